@@ -1,0 +1,78 @@
+/* moldseg — importers: exported filling results to SI field data.
+ *
+ * An importer reads what a molding simulator (or our fixture generator)
+ * exported and fills a `struct ms_export`: fill time per station, velocity
+ * profiles per (frame, station, layer), frozen-layer fraction per (frame,
+ * station). Everything is converted to SI; nodes are reduced to 2.5-D
+ * stations along the flow path x (nodes at the same x are averaged: the
+ * 2.5-D model assumes the flow is the same across the width).
+ */
+#ifndef MOLDSEG_IMPORT_H
+#define MOLDSEG_IMPORT_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Fill time per station (time-independent). */
+struct ms_station_series {
+    size_t n;
+    double *x_m;      /* [n], strictly increasing; owned */
+    double *value;    /* [n]; owned */
+};
+
+/* A time-dependent quantity on stations x layers. A station that has no
+ * value in a frame (not yet filled; Moldflow's >= 1e29) has valid = 0. */
+struct ms_frames {
+    size_t n_frames, n_stations, n_layers;
+    double *t_s;            /* [n_frames], strictly increasing; owned */
+    double *x_m;            /* [n_stations], strictly increasing; owned */
+    double *zeta;           /* [n_layers], normalized thickness 2z/H in [-1, 1]; owned */
+    double *a;              /* [frame][station][layer]: u (m/s) or frozen fraction; owned */
+    double *b;              /* same shape: w (m/s), or NULL when not exported; owned */
+    unsigned char *valid;   /* [frame][station]; owned */
+};
+
+/* Quantities an importer can be asked for (a run loads only what it needs). */
+enum ms_quantity {
+    MS_Q_FILL_TIME = 1u << 0,
+    MS_Q_VELOCITY = 1u << 1,
+    MS_Q_FROZEN = 1u << 2,
+};
+
+struct ms_export {
+    unsigned have;                   /* ms_quantity bits actually read */
+    struct ms_station_series fill;   /* fill time, s */
+    struct ms_frames velocity;       /* u (and w), m/s; layered */
+    struct ms_frames frozen;         /* frozen-layer fraction 0..1; n_layers = 1 */
+};
+
+/* Free what an export holds (not the struct itself); NULL is a no-op. */
+void ms_export_clear(struct ms_export *e);
+
+struct ms_importer {
+    const char *name;
+    /* 1 when the file looks like this importer's format. */
+    int (*probe)(const char *path);
+    /* Read `n` files; each is recognised from its content. Of what the
+     * files hold, only the quantities in `want` are read and stored
+     * (out->have says which). 0 or a negative ms_status (message set). */
+    int (*read)(const char *const *paths, size_t n, unsigned want, struct ms_export *out);
+};
+
+extern const struct ms_importer ms_importer_csv;
+
+/* The importer for a format name ("csv"), or NULL. */
+const struct ms_importer *ms_importer_find(const char *name);
+
+/* Read with the importer of `format`; fill time and velocity, when in
+ * `want`, must be among the files (the frozen fraction is optional). */
+int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
+                    struct ms_export *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MOLDSEG_IMPORT_H */

@@ -1,0 +1,27 @@
+/* moldseg — filler segregation in injection-molded parts (umbrella header).
+ *
+ * Stages, one header each:
+ *   import.h   exports (CSV ...) to SI field data
+ *   fields.h   time-indexed field cache, sampling
+ *   scene.h    INI scene and overrides
+ *   dem.h      the DEM pass
+ *   report.h   per-quarter filler content, outputs
+ *   burnoff.h  lab burnoff sheets, Eq. (1)
+ *   compare.h  RMSE, Eq. (3)
+ *   error.h    messages and status codes
+ *   constants.h defaults and their sources
+ */
+#ifndef MOLDSEG_MOLDSEG_H
+#define MOLDSEG_MOLDSEG_H
+
+#include "moldseg/burnoff.h"
+#include "moldseg/compare.h"
+#include "moldseg/constants.h"
+#include "moldseg/dem.h"
+#include "moldseg/error.h"
+#include "moldseg/fields.h"
+#include "moldseg/import.h"
+#include "moldseg/report.h"
+#include "moldseg/scene.h"
+
+#endif /* MOLDSEG_MOLDSEG_H */

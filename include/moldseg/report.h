@@ -1,0 +1,71 @@
+/* moldseg — report: filler content per quarter of the flow path.
+ *
+ * Content of a bin in wt%, from the glass volume V_g of the beads whose
+ * centre lies in it and the bin volume V (strip width x H x bin length):
+ *   w = rho_g V_g / (rho_g V_g + rho_p,solid (V - V_g))
+ * Beads still in the gate are not in any bin. The begin-end difference is
+ * quarter 1 minus quarter 4.
+ */
+#ifndef MOLDSEG_REPORT_H
+#define MOLDSEG_REPORT_H
+
+#include <stdio.h>
+
+#include "moldseg/compare.h"
+#include "moldseg/dem.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct ms_bin {
+    double x_start_m, x_end_m;
+    size_t particles;        /* beads in the bin (melt and frozen) */
+    size_t frozen;           /* of which captured by the frozen layer */
+    double glass_volume_m3, volume_m3;
+    double wt_percent;
+};
+
+struct ms_report {
+    struct ms_bin quarters[MS_QUARTERS];
+    unsigned nprofile;       /* finer bins ([numerics] bins), 0 when bins = 4 */
+    struct ms_bin *profile;  /* owned */
+    double begin_end_difference_wt_percent;
+    double nominal_wt_percent;
+    struct ms_plan plan;
+    struct ms_sim_counts counts;
+    unsigned long seed;
+    double time_s;
+    char name[MS_SCENE_NAME_MAX];
+    char interpolation[16];
+    int has_comparison;
+    struct ms_comparison comparison;
+};
+
+/* Bin contents of the beads of a finished (or any) simulation. */
+int ms_report_compute(const ms_sim *sim, struct ms_report *out);
+void ms_report_clear(struct ms_report *r);
+/* Attach a comparison (RMSE) to the report. */
+int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g);
+
+/* wt% of a bin (formula above). */
+double ms_report_bin_wt_percent(double glass_volume_m3, double volume_m3, double rho_glass,
+                                double rho_polymer);
+
+/* Outputs. Files are written whole or not at all (temporary file, then
+ * rename). */
+void ms_report_print(const struct ms_report *r, FILE *out);
+int ms_report_write_json(const struct ms_report *r, const char *path);
+int ms_report_write_csv(const struct ms_report *r, const char *path);
+/* Dry run: the plan alone. */
+void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out);
+int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path);
+/* Quarter contents (wt%) from a result JSON written by ms_report_write_json. */
+int ms_report_read_quarters(const char *path, double wt_percent[MS_QUARTERS]);
+/* The side-by-side table of a comparison. */
+void ms_comparison_print(const struct ms_comparison *c, FILE *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MOLDSEG_REPORT_H */

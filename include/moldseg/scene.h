@@ -1,0 +1,79 @@
+/* moldseg — scene: one INI file per case, plus key=value overrides.
+ *
+ * Keys carry their unit in the name (length_mm, diameter_um, ...); values
+ * are stored in SI. Unknown sections or keys and out-of-range values are
+ * errors naming the file and line. See README "Scene keys".
+ */
+#ifndef MOLDSEG_SCENE_H
+#define MOLDSEG_SCENE_H
+
+#include <stddef.h>
+
+#include "moldseg/fields.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MS_SCENE_MAX_FILES 16
+#define MS_SCENE_NAME_MAX 128
+
+struct ms_scene {
+    char path[4096];                          /* the scene file ("" when built in code) */
+    /* [case] */
+    char name[MS_SCENE_NAME_MAX];
+    char mixture[MS_SCENE_NAME_MAX];          /* burnoff sheet mixture label, optional */
+    /* [export] */
+    char format[32];                          /* importer name */
+    size_t n_files;
+    char files[MS_SCENE_MAX_FILES][4096];     /* resolved against the scene's folder */
+    /* [geometry], m */
+    double length_m, width_m, thickness_m;
+    double gate_thickness_m, gate_length_m;
+    double strip_width_m;                     /* periodic strip of the 2.5-D model */
+    /* [material], kg/m^3 */
+    double glass_density_kg_m3, polymer_density_kg_m3;
+    /* [filler] */
+    double weight_fraction;                   /* 0..1 */
+    double diameter_m;
+    /* [process] */
+    double injection_rate_m3_s;               /* 0: not given (no flow check) */
+    double flow_tolerance;                    /* relative */
+    /* [numerics] */
+    unsigned long seed;
+    char scheme[32];                          /* time-step scheme, "method" */
+    char capture[32];                         /* capture rule, "depth" */
+    double theta;                             /* capture depth in radii */
+    enum ms_interp interp;
+    double stiffness_N_m;                     /* 0: automatic */
+    double time_step_s;                       /* 0: automatic */
+    double characteristic_speed_m_s;          /* 0: largest speed of the export */
+    double end_time_s;                        /* 0: end of fill */
+    int contacts, freezing, fountain;         /* mechanisms on (1) / off (0) */
+    unsigned bins;                            /* report bins (4 = quarters) */
+};
+
+/* Defaults of every key (constants.h); no export files, no filler. */
+void ms_scene_init(struct ms_scene *s);
+
+/* Read an INI scene over the current values. */
+int ms_scene_load(struct ms_scene *s, const char *path);
+
+/* Apply one override "section.key=value". */
+int ms_scene_set(struct ms_scene *s, const char *assignment);
+
+/* Cross-key checks (required keys present, gate thinner than the cavity,
+ * strip wide enough for the cell list, ...). */
+int ms_scene_validate(const struct ms_scene *s);
+
+/* Describe every key (section, key, unit, default) to a stream, for --help
+ * and the README. */
+struct ms_scene_key_info {
+    const char *section, *key, *help;
+};
+size_t ms_scene_keys(const struct ms_scene_key_info **keys);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MOLDSEG_SCENE_H */

@@ -1,0 +1,39 @@
+project('moldseg', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 0.63',
+  default_options : [
+    'c_std=c11',
+    'warning_level=2',
+    'buildtype=release',
+    'default_library=static',
+    'b_ndebug=if-release',
+  ])
+
+cc = meson.get_compiler('c')
+# Results must be reproducible bit for bit across builds: no fused multiply-add.
+add_project_arguments(cc.get_supported_arguments(['-ffp-contract=off']), language : 'c')
+add_project_arguments('-D_DEFAULT_SOURCE', '-D_POSIX_C_SOURCE=200809L', language : 'c')
+
+m_dep = cc.find_library('m', required : false)
+gsl_dep = dependency('gsl')
+json_dep = dependency('json-c')
+inih_dep = dependency('inih')
+csv_dep = cc.find_library('csv', has_headers : ['csv.h'])
+# Wired now, used by the XML and HDF5 importers.
+xml_dep = dependency('libxml-2.0')
+hdf5_dep = dependency('hdf5', language : 'c')
+cmocka_dep = dependency('cmocka', required : get_option('tests'))
+
+inc = include_directories('include', 'src')
+
+conf = configuration_data()
+conf.set_quoted('MS_VERSION', meson.project_version())
+configure_file(output : 'ms_config.h', configuration : conf)
+config_inc = include_directories('.')
+
+subdir('src')
+subdir('tools')
+if get_option('tests')
+  subdir('tests')
+endif

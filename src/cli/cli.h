@@ -1,0 +1,15 @@
+/* moldseg CLI — subcommands (private to the program). Each returns the exit
+ * code: 0 ok, 1 failed run, 2 bad input or usage. */
+#ifndef MOLDSEG_CLI_H
+#define MOLDSEG_CLI_H
+
+int ms_cli_run(int argc, char **argv);
+int ms_cli_burnoff(int argc, char **argv);
+int ms_cli_compare(int argc, char **argv);
+
+/* Print "moldseg: MESSAGE" for a failed status and return its exit code. */
+int ms_cli_fail(int status);
+/* Print a usage error and return 2. */
+int ms_cli_usage(const char *cmd, const char *what);
+
+#endif /* MOLDSEG_CLI_H */

@@ -1,0 +1,60 @@
+/* moldseg compare — a result JSON against a burnoff sheet, Eq. (3). */
+#include "cli/cli.h"
+
+#include "moldseg/moldseg.h"
+
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+int ms_cli_compare(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"mixture", required_argument, NULL, 'x'}, {"rate", required_argument, NULL, 'r'},
+        {"skip-bad-rows", no_argument, NULL, 'k'}, {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    const char *mixture = NULL;
+    double rate = 0;
+    int skip = 0, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'x': mixture = optarg; break;
+        case 'r': {
+            char *end;
+            rate = strtod(optarg, &end);
+            if (*end || !(rate > 0))
+                return ms_cli_usage("compare", "--rate needs a positive number (cm3/s)");
+            break;
+        }
+        case 'k': skip = 1; break;
+        case 'h':
+            printf("usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
+                   "                       [--skip-bad-rows]\n"
+                   "\n"
+                   "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n");
+            return 0;
+        default: return ms_cli_usage("compare", "unknown option");
+        }
+    }
+    if (optind + 2 != argc)
+        return ms_cli_usage("compare", "expected RESULT.json SHEET.csv");
+    double wt[MS_QUARTERS];
+    int rc = ms_report_read_quarters(argv[optind], wt);
+    if (rc)
+        return ms_cli_fail(rc);
+    struct ms_burnoff *b;
+    if ((rc = ms_burnoff_read(argv[optind + 1], skip, &b)))
+        return ms_cli_fail(rc);
+    for (size_t i = 0; i < b->nskipped; i++)
+        fprintf(stderr, "moldseg: skipped %s\n", b->skipped[i]);
+    const struct ms_burnoff_group *g;
+    struct ms_comparison cmp;
+    rc = ms_burnoff_select(b, argv[optind + 1], mixture, rate, &g);
+    if (!rc)
+        rc = ms_compare_quarters(wt, g, &cmp);
+    if (!rc)
+        ms_comparison_print(&cmp, stdout);
+    ms_burnoff_free(b);
+    return rc ? ms_cli_fail(rc) : 0;
+}

@@ -1,0 +1,169 @@
+/* moldseg run — scene → export → field cache → DEM → report [→ compare]. */
+#include "cli/cli.h"
+
+#include "moldseg/moldseg.h"
+
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static void run_help(void)
+{
+    printf("usage: moldseg run SCENE.ini [options]\n"
+           "\n"
+           "  --set SECTION.KEY=VALUE  override a scene key (repeatable)\n"
+           "  --dry-run                check scene and export, print the derived numbers\n"
+           "                           (phi_v, mass, v_c, k, dt, steps, expected beads); no stepping\n"
+           "  --json FILE              write the result (or the plan) as JSON\n"
+           "  --csv FILE               write the per-quarter table as CSV\n"
+           "  --measured SHEET.csv     compare with a burnoff sheet (RMSE, Eq. 3)\n"
+           "  --mixture LABEL          pick this mixture from the sheet (default: [case] mixture)\n"
+           "  --rate CM3_S             pick this injection rate from the sheet\n"
+           "                           (default: [process] injection_rate_cm3_s)\n"
+           "  --skip-bad-rows          skip unusable sheet rows (listed) instead of failing\n"
+           "  --quiet                  no timing line on stderr\n"
+           "  --help\n"
+           "\n"
+           "scene keys ([section] key: meaning (default)):\n");
+    const struct ms_scene_key_info *k;
+    size_t n = ms_scene_keys(&k);
+    for (size_t i = 0; i < n; i++)
+        printf("  [%s] %s: %s\n", k[i].section, k[i].key, k[i].help);
+}
+
+struct run_opts {
+    const char *json, *csv, *measured, *mixture;
+    double rate;
+    int dry, skip_bad, quiet;
+};
+
+static int load_fields(const struct ms_scene *scene, ms_fields **fields)
+{
+    const char *paths[MS_SCENE_MAX_FILES];
+    for (size_t i = 0; i < scene->n_files; i++)
+        paths[i] = scene->files[i];
+    struct ms_export ex;
+    int rc = ms_import_files(scene->format, paths, scene->n_files,
+                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &ex);
+    if (rc)
+        return rc;
+    struct ms_fields_options fo = {.thickness_m = scene->thickness_m, .interp = scene->interp};
+    return ms_fields_create(&ex, &fo, fields);
+}
+
+static int simulate(const struct ms_scene *scene, const ms_fields *fields,
+                    const struct run_opts *o, const struct ms_burnoff *sheet)
+{
+    const struct ms_burnoff_group *group = NULL;
+    int rc = MS_OK;
+    if (sheet)
+        rc = ms_burnoff_select(sheet, o->measured, o->mixture ? o->mixture : scene->mixture,
+                               o->rate > 0 ? o->rate : scene->injection_rate_m3_s * 1e6, &group);
+    if (rc)
+        return rc;
+    ms_sim *sim;
+    if ((rc = ms_sim_create(scene, fields, &sim)))
+        return rc;
+    clock_t c0 = clock();
+    rc = ms_sim_run(sim);
+    double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    struct ms_report rep;
+    memset(&rep, 0, sizeof rep);
+    if (!rc)
+        rc = ms_report_compute(sim, &rep);
+    if (!rc && group)
+        rc = ms_report_compare(&rep, group);
+    if (!rc) {
+        printf("moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
+        ms_report_print(&rep, stdout);
+        if (!o->quiet)
+            fprintf(stderr, "moldseg: %lu steps, %zu beads, %.2f s CPU\n", rep.counts.steps,
+                    rep.counts.inserted, cpu_s);
+    }
+    if (!rc && o->json)
+        rc = ms_report_write_json(&rep, o->json);
+    if (!rc && o->csv)
+        rc = ms_report_write_csv(&rep, o->csv);
+    ms_report_clear(&rep);
+    ms_sim_free(sim);
+    return rc;
+}
+
+int ms_cli_run(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"set", required_argument, NULL, 's'},      {"dry-run", no_argument, NULL, 'n'},
+        {"json", required_argument, NULL, 'j'},     {"csv", required_argument, NULL, 'c'},
+        {"measured", required_argument, NULL, 'm'}, {"mixture", required_argument, NULL, 'x'},
+        {"rate", required_argument, NULL, 'r'},     {"skip-bad-rows", no_argument, NULL, 'k'},
+        {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    struct run_opts o = {0};
+    const char *sets[256];
+    size_t nsets = 0;
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+        switch (c) {
+        case 's':
+            if (nsets == sizeof sets / sizeof sets[0])
+                return ms_cli_usage("run", "too many --set");
+            sets[nsets++] = optarg;
+            break;
+        case 'n': o.dry = 1; break;
+        case 'j': o.json = optarg; break;
+        case 'c': o.csv = optarg; break;
+        case 'm': o.measured = optarg; break;
+        case 'x': o.mixture = optarg; break;
+        case 'r': {
+            char *end;
+            o.rate = strtod(optarg, &end);
+            if (*end || !(o.rate > 0))
+                return ms_cli_usage("run", "--rate needs a positive number (cm3/s)");
+            break;
+        }
+        case 'k': o.skip_bad = 1; break;
+        case 'q': o.quiet = 1; break;
+        case 'h': run_help(); return 0;
+        default: return ms_cli_usage("run", "unknown option");
+        }
+    }
+    if (optind + 1 != argc)
+        return ms_cli_usage("run", optind >= argc ? "missing SCENE.ini" : "one scene at a time");
+
+    struct ms_scene scene;
+    ms_scene_init(&scene);
+    int rc = ms_scene_load(&scene, argv[optind]);
+    for (size_t i = 0; !rc && i < nsets; i++)
+        rc = ms_scene_set(&scene, sets[i]);
+    if (!rc)
+        rc = ms_scene_validate(&scene);
+    if (rc)
+        return ms_cli_fail(rc);
+
+    struct ms_burnoff *sheet = NULL;
+    if (o.measured && (rc = ms_burnoff_read(o.measured, o.skip_bad, &sheet)))
+        return ms_cli_fail(rc);
+    for (size_t i = 0; sheet && i < sheet->nskipped; i++)
+        fprintf(stderr, "moldseg: skipped %s\n", sheet->skipped[i]);
+
+    ms_fields *fields = NULL;
+    rc = load_fields(&scene, &fields);
+    if (!rc && o.dry) {
+        struct ms_plan plan;
+        rc = ms_dem_plan(&scene, fields, &plan);
+        if (!rc) {
+            printf("moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
+            ms_plan_print(&plan, &scene, stdout);
+        }
+        if (!rc && o.json)
+            rc = ms_plan_write_json(&plan, &scene, o.json);
+    } else if (!rc) {
+        rc = simulate(&scene, fields, &o, sheet);
+    }
+    ms_fields_free(fields);
+    ms_burnoff_free(sheet);
+    return rc ? ms_cli_fail(rc) : 0;
+}

@@ -1,0 +1,65 @@
+/* moldseg — command line: wires the library's stages, nothing more. */
+#include "cli/cli.h"
+
+#include "moldseg/error.h"
+#include "ms_config.h"
+
+#include <gsl/gsl_errno.h>
+#include <stdio.h>
+#include <string.h>
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: moldseg COMMAND [options]\n"
+            "\n"
+            "Filler segregation in injection-molded parts: a DEM pass of the filler\n"
+            "through exported filling results, per-quarter content, RMSE versus burnoff.\n"
+            "\n"
+            "commands:\n"
+            "  run SCENE.ini      simulate a scene (or --dry-run to plan it)\n"
+            "  burnoff SHEET.csv  filler content of a lab burnoff sheet, Eq. (1)\n"
+            "  compare RESULT.json SHEET.csv  RMSE of a result against a sheet, Eq. (3)\n"
+            "\n"
+            "  moldseg COMMAND --help    options of a command\n"
+            "  moldseg --version\n");
+}
+
+int ms_cli_fail(int status)
+{
+    fprintf(stderr, "moldseg: %s\n", ms_error_message());
+    return ms_status_exit_code(status);
+}
+
+int ms_cli_usage(const char *cmd, const char *what)
+{
+    fprintf(stderr, "moldseg %s: %s (see moldseg %s --help)\n", cmd, what, cmd);
+    return 2;
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off();
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "--version")) {
+        printf("moldseg %s\n", MS_VERSION);
+        return 0;
+    }
+    if (!strcmp(cmd, "run"))
+        return ms_cli_run(argc - 1, argv + 1);
+    if (!strcmp(cmd, "burnoff"))
+        return ms_cli_burnoff(argc - 1, argv + 1);
+    if (!strcmp(cmd, "compare"))
+        return ms_cli_compare(argc - 1, argv + 1);
+    fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);
+    usage(stderr);
+    return 2;
+}

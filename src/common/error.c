@@ -1,0 +1,35 @@
+/* moldseg — per-thread error message. */
+#include "moldseg/error.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+
+static _Thread_local char ms_error_buf[2048];
+
+int ms_error(int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(ms_error_buf, sizeof ms_error_buf, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+const char *ms_error_message(void)
+{
+    return ms_error_buf;
+}
+
+void ms_error_clear(void)
+{
+    ms_error_buf[0] = '\0';
+}
+
+int ms_status_exit_code(int status)
+{
+    if (status == MS_OK)
+        return 0;
+    if (status == MS_ERR_RUN || status == MS_ERR_NOMEM)
+        return 1;
+    return 2;
+}

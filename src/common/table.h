@@ -1,0 +1,45 @@
+/* moldseg — delimited text tables (private to the library).
+ *
+ * One reader serves every CSV input (flow exports, burnoff sheets): header row
+ * required, comma or semicolon separated (detected from the header), decimal
+ * point or — with ';' — decimal comma, UTF-8 with or without BOM, CRLF or LF,
+ * blank lines and '#' comment lines skipped. Quoting is handled by libcsv.
+ * Every row remembers the line it started on, so errors can name it.
+ */
+#ifndef MOLDSEG_TABLE_H
+#define MOLDSEG_TABLE_H
+
+#include <stddef.h>
+
+struct ms_table;
+
+/* Read and parse `path`. NULL on failure (message set). */
+struct ms_table *ms_table_read(const char *path);
+/* Same from a memory buffer; `name` is used in messages. */
+struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t len);
+void ms_table_free(struct ms_table *t);
+
+const char *ms_table_path(const struct ms_table *t);
+char ms_table_delimiter(const struct ms_table *t);
+size_t ms_table_ncols(const struct ms_table *t);
+const char *ms_table_colname(const struct ms_table *t, size_t col);
+/* Column whose name equals `name` (case-insensitive, surrounding blanks
+ * ignored), or -1. */
+int ms_table_find(const struct ms_table *t, const char *name);
+size_t ms_table_header_line(const struct ms_table *t);
+
+size_t ms_table_nrows(const struct ms_table *t);
+size_t ms_table_row_line(const struct ms_table *t, size_t row);
+/* Field text (never NULL; "" for an empty field). */
+const char *ms_table_field(const struct ms_table *t, size_t row, size_t col);
+/* Parse a field as a finite number. On failure: MS_ERR_INPUT and a message
+ * "FILE:LINE: column 'NAME': 'TEXT' is not a number". */
+int ms_table_number(const struct ms_table *t, size_t row, size_t col, double *out);
+/* 1 when the field is empty or blank. */
+int ms_table_is_empty(const struct ms_table *t, size_t row, size_t col);
+
+/* Parse a number the way tables do (blanks trimmed; `decimal_comma` allows
+ * ',' as the decimal mark). 0 ok, -1 not a number, -2 not finite. */
+int ms_parse_number(const char *text, int decimal_comma, double *out);
+
+#endif /* MOLDSEG_TABLE_H */

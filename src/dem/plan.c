@@ -1,0 +1,107 @@
+/* moldseg — derived numbers of a DEM run (dry run) and the method's rules. */
+#include "moldseg/dem.h"
+
+#include "moldseg/constants.h"
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <string.h>
+
+double ms_volume_fraction(double w, double rho_g, double rho_p)
+{
+    double vg = w / rho_g, vp = (1.0 - w) / rho_p;
+    return vg / (vg + vp);
+}
+
+double ms_weight_fraction(double phi, double rho_g, double rho_p)
+{
+    double mg = rho_g * phi, mp = rho_p * (1.0 - phi);
+    return mg + mp > 0 ? mg / (mg + mp) : 0.0;
+}
+
+double ms_stiffness_rule(double mass, double speed, double diameter)
+{
+    double v = speed / (MS_STIFFNESS_OVERLAP_FRACTION * diameter);
+    return mass * v * v;
+}
+
+double ms_time_step_rule(double mass, double k)
+{
+    return MS_TIME_STEP_FACTOR * sqrt(mass / k);
+}
+
+/* Positions closer than this to the scene's ends count as covering them:
+ * 1 um, below any station spacing of an export. */
+#define COVER_TOL_M 1e-6
+
+int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
+{
+    memset(p, 0, sizeof *p);
+    const char *where = s->path[0] ? s->path : "scene";
+    if (fabs(ms_fields_thickness_m(f) - s->thickness_m) > 1e-12)
+        return ms_error(MS_ERR_INPUT, "%s: the field cache was made for H = %g mm, the scene says %g mm",
+                        where, ms_fields_thickness_m(f) * 1e3, s->thickness_m * 1e3);
+    if (ms_fields_x_min_m(f) > COVER_TOL_M || ms_fields_x_max_m(f) < s->length_m - COVER_TOL_M)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: the export covers x = %.6g..%.6g mm, the scene's flow path is 0..%.6g mm",
+                        where, ms_fields_x_min_m(f) * 1e3, ms_fields_x_max_m(f) * 1e3,
+                        s->length_m * 1e3);
+    p->volume_fraction =
+        ms_volume_fraction(s->weight_fraction, s->glass_density_kg_m3, s->polymer_density_kg_m3);
+    p->radius_m = 0.5 * s->diameter_m;
+    p->particle_volume_m3 = 4.0 / 3.0 * M_PI * pow(p->radius_m, 3);
+    p->particle_mass_kg = s->glass_density_kg_m3 * p->particle_volume_m3;
+    p->speed_auto = !(s->characteristic_speed_m_s > 0);
+    p->characteristic_speed_m_s =
+        p->speed_auto ? ms_fields_max_speed(f) : s->characteristic_speed_m_s;
+    if (!(p->characteristic_speed_m_s > 0))
+        return ms_error(MS_ERR_INPUT, "%s: the export has no flow (largest speed 0 m/s)", where);
+    p->stiffness_auto = !(s->stiffness_N_m > 0);
+    p->stiffness_N_m = p->stiffness_auto ? ms_stiffness_rule(p->particle_mass_kg,
+                                                             p->characteristic_speed_m_s,
+                                                             s->diameter_m)
+                                         : s->stiffness_N_m;
+    p->time_step_auto = !(s->time_step_s > 0);
+    p->time_step_s = p->time_step_auto ? ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m)
+                                       : s->time_step_s;
+    p->strip_width_m = s->strip_width_m;
+    p->start_time_s = ms_fields_t_min_s(f);
+    p->end_time_s = s->end_time_s > 0 ? s->end_time_s : ms_fields_fill_end_s(f);
+    if (p->end_time_s > ms_fields_t_max_s(f) + 1e-12)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: the run would end at %.6g s (%s), but the export's last frame is at "
+                        "%.6g s",
+                        where, p->end_time_s, s->end_time_s > 0 ? "end_time_s" : "end of fill",
+                        ms_fields_t_max_s(f));
+    if (!(p->end_time_s > p->start_time_s))
+        return ms_error(MS_ERR_INPUT, "%s: end time %.6g s is not after the first frame (%.6g s)",
+                        where, p->end_time_s, p->start_time_s);
+    p->steps = (unsigned long)ceil((p->end_time_s - p->start_time_s) / p->time_step_s - 1e-9);
+    double volume = (s->length_m * s->thickness_m + s->gate_length_m * s->gate_thickness_m) *
+                    s->strip_width_m;
+    p->expected_particles = p->volume_fraction * volume / p->particle_volume_m3;
+
+    /* Flow the export carries through the first station, over the part
+     * width, at the first frame where it has a value. */
+    p->flow_rate_m3_s = -1;
+    for (size_t k = 0; k < ms_fields_n_frames(f) && p->flow_rate_m3_s < 0; k++) {
+        double q = ms_fields_station_flow(f, k, 0);
+        if (q >= 0)
+            p->flow_rate_m3_s = q * s->width_m;
+    }
+    p->flow_deviation = -1;
+    if (s->injection_rate_m3_s > 0) {
+        size_t k = 0, i = 0;
+        double q_exp = s->injection_rate_m3_s / s->width_m;
+        p->flow_deviation = ms_fields_flow_deviation(f, q_exp, &k, &i);
+        if (p->flow_deviation > s->flow_tolerance)
+            return ms_error(MS_ERR_INPUT,
+                            "%s: the export carries %.4g cm3/s at t = %.6g s, x = %.6g mm, the "
+                            "scene's injection rate is %.4g cm3/s (%.1f %% off, tolerance %.1f %%)",
+                            where, ms_fields_station_flow(f, k, i) * s->width_m * 1e6,
+                            ms_fields_frame_time_s(f, k), ms_fields_station_x_m(f, i) * 1e3,
+                            s->injection_rate_m3_s * 1e6, 100 * p->flow_deviation,
+                            100 * s->flow_tolerance);
+    }
+    return MS_OK;
+}

@@ -1,0 +1,764 @@
+/* moldseg — the DEM pass (see include/moldseg/dem.h).
+ *
+ * One step, top to bottom:
+ *   cells → insert → sample field → freeze → contacts → integrate
+ *   → gate exit → fountain → stats
+ * Hot particle data is kept as struct-of-arrays; every workspace is made
+ * before the step loop and only grows (doubling) when beads outnumber the
+ * planned count.
+ */
+#include "moldseg/dem.h"
+
+#include "moldseg/error.h"
+
+#include <gsl/gsl_rng.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Attempts to find a free spot for one new bead before it is deferred to
+ * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
+ * a few attempts). */
+#define INSERT_ATTEMPTS 50
+
+struct ms_sim {
+    const struct ms_scene *scene;     /* borrowed */
+    const ms_fields *fields;          /* borrowed */
+    struct ms_plan plan;
+    const struct ms_scheme *scheme;
+    const struct ms_capture_rule *capture;
+    gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
+    ms_fields_accel *acc, *acc_gate, *acc_front;
+
+    double t;                         /* s */
+    unsigned long step;
+    int started, inserting;
+    double carry;                     /* fractional beads owed to the gate */
+
+    /* geometry and contact constants, SI */
+    double L, H, Hg, Lg, ws, r, d, k, m;
+    int has_w;
+
+    /* particles, struct of arrays [cap] */
+    size_t n, cap;
+    double *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz;
+    double *ux, *uz;                  /* fluid velocity sampled this step */
+    double *s;                        /* frozen thickness at the bead this step */
+    unsigned char *state;
+    int32_t *next;                    /* cell list chain */
+
+    /* cell list with epoch stamps (no clearing per step) */
+    size_t ncx, ncy, ncz;
+    double csx, csy, csz;
+    int32_t *head;
+    uint32_t *stamp;
+    uint32_t epoch;
+
+    /* gate state of this step */
+    size_t nl;
+    const double *zeta;               /* owned by the field cache */
+    double *gate_prof;                /* cavity inlet profile u(zeta) [nl] */
+    double *front_prof;               /* profile at the front [nl] */
+    double gate_ratio;                /* h0 / (Hg/2) */
+    double gate_umax;                 /* largest gate velocity, m/s */
+    double s0;                        /* frozen thickness at the inlet, m */
+    double gate_q;                    /* flow per unit width, m^2/s */
+
+    size_t fountain_moves, gate_exits, deferred, contacts;
+};
+
+/* ---- exchangeable parts ---------------------------------------------- */
+
+/* The method's drag: the bead takes the local flow velocity every step,
+ * plus what the contact force adds over the step. */
+static void method_velocity(const double u[3], const double f[3], double dt, double m, double v[3])
+{
+    for (int c = 0; c < 3; c++)
+        v[c] = u[c] + f[c] * dt / m;
+}
+
+const struct ms_scheme ms_scheme_method = {
+    .name = "method",
+    .velocity = method_velocity,
+};
+
+const struct ms_scheme *ms_scheme_find(const char *name)
+{
+    static const struct ms_scheme *const all[] = {&ms_scheme_method};
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        if (strcmp(all[i]->name, name) == 0)
+            return all[i];
+    return NULL;
+}
+
+/* The method's capture: embedded in a frozen layer deeper than theta r. */
+static int depth_captured(const struct ms_capture_input *in)
+{
+    return in->frozen_m > 0.0 && in->embed_m >= in->theta * in->radius_m;
+}
+
+const struct ms_capture_rule ms_capture_depth = {
+    .name = "depth",
+    .captured = depth_captured,
+};
+
+const struct ms_capture_rule *ms_capture_find(const char *name)
+{
+    static const struct ms_capture_rule *const all[] = {&ms_capture_depth};
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        if (strcmp(all[i]->name, name) == 0)
+            return all[i];
+    return NULL;
+}
+
+/* ---- storage ---------------------------------------------------------- */
+
+static int grow(ms_sim *sim, size_t need)
+{
+    if (need <= sim->cap)
+        return MS_OK;
+    size_t cap = sim->cap ? sim->cap : 1024;
+    while (cap < need)
+        cap *= 2;
+    double **d[] = {&sim->x, &sim->y, &sim->z, &sim->vx, &sim->vy, &sim->vz, &sim->fx,
+                    &sim->fy, &sim->fz, &sim->ux, &sim->uz, &sim->s};
+    for (size_t i = 0; i < sizeof d / sizeof d[0]; i++) {
+        double *p = realloc(*d[i], cap * sizeof **d[i]);
+        if (!p)
+            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
+        *d[i] = p;
+    }
+    unsigned char *st = realloc(sim->state, cap);
+    if (!st)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
+    sim->state = st;
+    int32_t *nx = realloc(sim->next, cap * sizeof *nx);
+    if (!nx)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
+    sim->next = nx;
+    sim->cap = cap;
+    return MS_OK;
+}
+
+/* ---- cell list --------------------------------------------------------- */
+
+static size_t cell_axis(double v, double lo, double cs, size_t n)
+{
+    double c = (v - lo) / cs;
+    if (!(c > 0))
+        return 0;
+    size_t i = (size_t)c;
+    return i >= n ? n - 1 : i;
+}
+
+static size_t cell_of(const ms_sim *sim, double x, double y, double z)
+{
+    size_t cx = cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
+    size_t cy = cell_axis(y, 0.0, sim->csy, sim->ncy);
+    size_t cz = cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz);
+    return (cx * sim->ncy + cy) * sim->ncz + cz;
+}
+
+static void cell_insert(ms_sim *sim, size_t i)
+{
+    size_t c = cell_of(sim, sim->x[i], sim->y[i], sim->z[i]);
+    if (sim->stamp[c] != sim->epoch) {
+        sim->stamp[c] = sim->epoch;
+        sim->head[c] = -1;
+    }
+    sim->next[i] = sim->head[c];
+    sim->head[c] = (int32_t)i;
+}
+
+static void cells_build(ms_sim *sim)
+{
+    sim->epoch++;
+    for (size_t i = 0; i < sim->n; i++)
+        cell_insert(sim, i);
+}
+
+static int32_t cell_head(const ms_sim *sim, size_t c)
+{
+    return sim->stamp[c] == sim->epoch ? sim->head[c] : -1;
+}
+
+/* Periodic minimum image across the strip. */
+static double wrap_dy(double dy, double ws)
+{
+    if (dy > 0.5 * ws)
+        return dy - ws;
+    if (dy < -0.5 * ws)
+        return dy + ws;
+    return dy;
+}
+
+/* 1 when a bead at (x, y, z) would overlap one already placed. */
+static int overlaps(const ms_sim *sim, double x, double y, double z)
+{
+    size_t cx = cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
+    size_t cy = cell_axis(y, 0.0, sim->csy, sim->ncy);
+    size_t cz = cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz);
+    double d2 = sim->d * sim->d;
+    for (int dx = -1; dx <= 1; dx++) {
+        if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
+            continue;
+        for (int dy = -1; dy <= 1; dy++) {
+            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
+            for (int dz = -1; dz <= 1; dz++) {
+                if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
+                    continue;
+                size_t c = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
+                           (cz + (size_t)(dz + 1) - 1);
+                for (int32_t j = cell_head(sim, c); j >= 0; j = sim->next[j]) {
+                    double ex = sim->x[j] - x, ey = wrap_dy(sim->y[j] - y, sim->ws),
+                           ez = sim->z[j] - z;
+                    if (ex * ex + ey * ey + ez * ez < d2)
+                        return 1;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
+/* ---- gate ------------------------------------------------------------- */
+
+/* Linear interpolation of a layer profile at zeta (0 outside). */
+static double profile_at(const double *zeta, const double *u, size_t n, double ze)
+{
+    if (ze < zeta[0] || ze > zeta[n - 1])
+        return 0.0;
+    size_t lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (zeta[mid] <= ze)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double a = (ze - zeta[lo]) / (zeta[hi] - zeta[lo]);
+    return (1.0 - a) * u[lo] + a * u[hi];
+}
+
+/* The film gate is short and stays hot: its profile is the cavity inlet
+ * profile (flowing part, between the frozen layers at x = 0) stretched to
+ * the gate thickness, scaled to carry the same flow. A gate layer z then
+ * carries the same share of the flow as the cavity layer z * ratio: that
+ * is the equal-stream-function layer of the gate-to-cavity mapping. */
+static double gate_velocity(const ms_sim *sim, double z)
+{
+    double zc = z * sim->gate_ratio;
+    return sim->gate_ratio * profile_at(sim->zeta, sim->gate_prof, sim->nl, 2.0 * zc / sim->H);
+}
+
+static int gate_prepare(ms_sim *sim)
+{
+    double x0 = 0.0;
+    int rc = ms_fields_profile(sim->fields, sim->acc_gate, sim->t, x0, sim->gate_prof);
+    double f0 = 0.0;
+    if (!rc)
+        rc = ms_fields_frozen(sim->fields, sim->acc_gate, sim->t, x0, &f0);
+    if (rc)
+        return rc;
+    sim->s0 = f0 * 0.5 * sim->H;
+    double h0 = 0.5 * sim->H - sim->s0;
+    sim->gate_ratio = h0 / (0.5 * sim->Hg);
+    double q = 0.0, umax = 0.0;
+    for (size_t l = 0; l + 1 < sim->nl; l++)
+        q += 0.5 * (sim->gate_prof[l] + sim->gate_prof[l + 1]) * (sim->zeta[l + 1] - sim->zeta[l]);
+    for (size_t l = 0; l < sim->nl; l++)
+        umax = fmax(umax, sim->gate_prof[l]);
+    sim->gate_q = q * 0.5 * sim->H;
+    sim->gate_umax = umax * sim->gate_ratio;
+    return MS_OK;
+}
+
+static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
+{
+    int rc = grow(sim, sim->n + 1);
+    if (rc)
+        return rc;
+    size_t i = sim->n++;
+    sim->x[i] = x;
+    sim->y[i] = y;
+    sim->z[i] = z;
+    sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
+    sim->ux[i] = sim->uz[i] = sim->s[i] = 0.0;
+    sim->state[i] = (unsigned char)st;
+    cell_insert(sim, i);
+    return MS_OK;
+}
+
+/* Try to place `count` beads; `inlet`: in the melt that entered the gate
+ * during this step (z weighted by the gate velocity, x within u dt of the
+ * inlet), else uniformly in the whole gate. Returns beads not placed. */
+static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
+{
+    double zmax = 0.5 * sim->Hg - sim->r;
+    *missed = 0;
+    for (size_t b = 0; b < count; b++) {
+        int done = 0;
+        for (int a = 0; a < INSERT_ATTEMPTS && !done; a++) {
+            double z = (2.0 * gsl_rng_uniform(sim->rng) - 1.0) * zmax;
+            double y = gsl_rng_uniform(sim->rng) * sim->ws;
+            double x;
+            if (inlet) {
+                double u = gate_velocity(sim, z);
+                if (gsl_rng_uniform(sim->rng) * sim->gate_umax >= u)
+                    continue; /* flux weighting: rejection on u(z) */
+                x = -sim->Lg + gsl_rng_uniform(sim->rng) * u * dt;
+            } else {
+                x = -sim->Lg + gsl_rng_uniform(sim->rng) * sim->Lg;
+            }
+            if (overlaps(sim, x, y, z))
+                continue;
+            int rc = place(sim, x, y, z, MS_P_GATE);
+            if (rc)
+                return rc;
+            done = 1;
+        }
+        if (!done)
+            (*missed)++;
+    }
+    return MS_OK;
+}
+
+static int insert_step(ms_sim *sim, double dt)
+{
+    if (!(sim->gate_umax > 0.0))
+        return MS_OK;
+    double owed = sim->carry + sim->plan.volume_fraction * sim->gate_q * sim->ws * dt /
+                                   sim->plan.particle_volume_m3;
+    size_t count = (size_t)owed, missed;
+    sim->carry = owed - (double)count;
+    int rc = insert_beads(sim, count, 1, dt, &missed);
+    sim->deferred += missed;
+    sim->carry += (double)missed;
+    return rc;
+}
+
+static int initial_fill(ms_sim *sim)
+{
+    double owed = sim->plan.volume_fraction * sim->Lg * sim->Hg * sim->ws /
+                  sim->plan.particle_volume_m3;
+    size_t count = (size_t)owed, missed;
+    sim->carry = owed - (double)count;
+    int rc = insert_beads(sim, count, 0, 0.0, &missed);
+    sim->deferred += missed;
+    sim->carry += (double)missed;
+    return rc;
+}
+
+/* ---- life cycle -------------------------------------------------------- */
+
+int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim **out)
+{
+    *out = NULL;
+    const struct ms_scheme *scheme = ms_scheme_find(scene->scheme);
+    if (!scheme)
+        return ms_error(MS_ERR_INPUT, "%s: [numerics] scheme = %s: unknown (known: method)",
+                        scene->path[0] ? scene->path : "scene", scene->scheme);
+    const struct ms_capture_rule *capture = ms_capture_find(scene->capture);
+    if (!capture)
+        return ms_error(MS_ERR_INPUT, "%s: [numerics] capture = %s: unknown (known: depth)",
+                        scene->path[0] ? scene->path : "scene", scene->capture);
+    int rc = ms_scene_validate(scene);
+    if (rc)
+        return rc;
+    ms_sim *sim = calloc(1, sizeof *sim);
+    if (!sim)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
+    sim->scene = scene;
+    sim->fields = fields;
+    sim->scheme = scheme;
+    sim->capture = capture;
+    rc = ms_dem_plan(scene, fields, &sim->plan);
+    if (rc) {
+        free(sim);
+        return rc;
+    }
+    sim->L = scene->length_m;
+    sim->H = scene->thickness_m;
+    sim->Hg = scene->gate_thickness_m;
+    sim->Lg = scene->gate_length_m;
+    sim->ws = scene->strip_width_m;
+    sim->d = scene->diameter_m;
+    sim->r = 0.5 * sim->d;
+    sim->k = sim->plan.stiffness_N_m;
+    sim->m = sim->plan.particle_mass_kg;
+    sim->has_w = ms_fields_has_w(fields);
+    sim->t = sim->plan.start_time_s;
+    sim->inserting = 1;
+    sim->nl = ms_fields_n_layers(fields);
+    sim->zeta = ms_fields_layers(fields);
+
+    /* Cells of at least one diameter; three or more across the strip
+     * (checked by the scene). */
+    sim->ncx = (size_t)fmax(1.0, floor((sim->L + sim->Lg) / sim->d));
+    sim->ncy = (size_t)fmax(1.0, floor(sim->ws / sim->d));
+    sim->ncz = (size_t)fmax(1.0, floor(sim->H / sim->d));
+    sim->csx = (sim->L + sim->Lg) / (double)sim->ncx;
+    sim->csy = sim->ws / (double)sim->ncy;
+    sim->csz = sim->H / (double)sim->ncz;
+    size_t ncell = sim->ncx * sim->ncy * sim->ncz;
+
+    sim->rng = gsl_rng_alloc(gsl_rng_mt19937);
+    sim->acc = ms_fields_accel_create();
+    sim->acc_gate = ms_fields_accel_create();
+    sim->acc_front = ms_fields_accel_create();
+    sim->head = malloc(ncell * sizeof *sim->head);
+    sim->stamp = calloc(ncell, sizeof *sim->stamp);
+    sim->gate_prof = calloc(sim->nl, sizeof *sim->gate_prof);
+    sim->front_prof = calloc(sim->nl, sizeof *sim->front_prof);
+    if (!sim->rng || !sim->acc || !sim->acc_gate || !sim->acc_front || !sim->head ||
+        !sim->stamp || !sim->gate_prof || !sim->front_prof) {
+        ms_sim_free(sim);
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
+    }
+    gsl_rng_set(sim->rng, scene->seed);
+    rc = grow(sim, (size_t)(1.25 * sim->plan.expected_particles) + 1024);
+    if (rc) {
+        ms_sim_free(sim);
+        return rc;
+    }
+    *out = sim;
+    return MS_OK;
+}
+
+void ms_sim_free(ms_sim *sim)
+{
+    if (!sim)
+        return;
+    double *d[] = {sim->x, sim->y, sim->z, sim->vx, sim->vy, sim->vz,
+                   sim->fx, sim->fy, sim->fz, sim->ux, sim->uz, sim->s};
+    for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
+        free(d[i]);
+    free(sim->state);
+    free(sim->next);
+    free(sim->head);
+    free(sim->stamp);
+    free(sim->gate_prof);
+    free(sim->front_prof);
+    ms_fields_accel_free(sim->acc);
+    ms_fields_accel_free(sim->acc_gate);
+    ms_fields_accel_free(sim->acc_front);
+    if (sim->rng)
+        gsl_rng_free(sim->rng);
+    free(sim);
+}
+
+void ms_sim_set_insertion(ms_sim *sim, int on) { sim->inserting = on; }
+
+int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
+{
+    int in_gate = x < 0.0;
+    double zlim = 0.5 * (in_gate ? sim->Hg : sim->H);
+    if (!(x >= -sim->Lg && x <= sim->L && y >= 0.0 && y < sim->ws && fabs(z) <= zlim))
+        return ms_error(MS_ERR_INPUT, "DEM: particle at (%g, %g, %g) mm is outside the domain",
+                        x * 1e3, y * 1e3, z * 1e3);
+    if (!sim->started) {
+        /* the cell list is rebuilt at every step; keep the chain valid */
+        sim->epoch++;
+        for (size_t i = 0; i < sim->n; i++)
+            cell_insert(sim, i);
+    }
+    return place(sim, x, y, z, in_gate ? MS_P_GATE : MS_P_MELT);
+}
+
+/* ---- the step ----------------------------------------------------------- */
+
+static int lost(const ms_sim *sim, size_t i, const char *why)
+{
+    return ms_error(MS_ERR_RUN,
+                    "DEM: particle %zu %s at t = %.9g s (x = %.6g mm, z = %.6g mm); the step "
+                    "(%.3g s) or the stiffness (%.3g N/m) is unstable for this scene",
+                    i, why, sim->t, sim->x[i] * 1e3, sim->z[i] * 1e3, sim->plan.time_step_s,
+                    sim->k);
+}
+
+static int sample_and_freeze(ms_sim *sim)
+{
+    double halfH = 0.5 * sim->H;
+    for (size_t i = 0; i < sim->n; i++) {
+        if (sim->state[i] == MS_P_FROZEN)
+            continue;
+        if (sim->state[i] == MS_P_GATE) {
+            sim->ux[i] = gate_velocity(sim, sim->z[i]);
+            sim->uz[i] = 0.0;
+            continue;
+        }
+        struct ms_field_sample fs;
+        int rc = ms_fields_sample(sim->fields, sim->acc, sim->t, sim->x[i], sim->z[i], &fs);
+        if (rc) {
+            char msg[1024];
+            snprintf(msg, sizeof msg, "%s", ms_error_message());
+            return ms_error(rc, "DEM: particle %zu: %s", i, msg);
+        }
+        sim->ux[i] = fs.u_m_s;
+        sim->uz[i] = fs.w_m_s;
+        sim->s[i] = fs.frozen_fraction * halfH;
+        if (sim->scene->freezing) {
+            struct ms_capture_input in = {
+                .embed_m = fabs(sim->z[i]) + sim->r - (halfH - sim->s[i]),
+                .radius_m = sim->r,
+                .frozen_m = sim->s[i],
+                .theta = sim->scene->theta,
+            };
+            if (sim->capture->captured(&in)) {
+                sim->state[i] = MS_P_FROZEN;
+                sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
+            }
+        }
+    }
+    return MS_OK;
+}
+
+static void pair_force(ms_sim *sim, size_t i, size_t j, double d2lim)
+{
+    double ex = sim->x[i] - sim->x[j];
+    double ey = wrap_dy(sim->y[i] - sim->y[j], sim->ws);
+    double ez = sim->z[i] - sim->z[j];
+    double r2 = ex * ex + ey * ey + ez * ez;
+    if (r2 >= d2lim || r2 == 0.0)
+        return;
+    double dist = sqrt(r2);
+    double f = sim->k * (sim->d - dist) / dist; /* F = k delta along the normal */
+    sim->fx[i] += f * ex;
+    sim->fy[i] += f * ey;
+    sim->fz[i] += f * ez;
+    sim->fx[j] -= f * ex;
+    sim->fy[j] -= f * ey;
+    sim->fz[j] -= f * ez;
+    sim->contacts++;
+}
+
+static void contacts_pairs(ms_sim *sim)
+{
+    /* half shell: each neighbouring cell pair once */
+    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
+                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
+                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
+    double d2 = sim->d * sim->d;
+    for (size_t i = 0; i < sim->n; i++) {
+        int frozen_i = sim->state[i] == MS_P_FROZEN;
+        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j])
+            if (!(frozen_i && sim->state[j] == MS_P_FROZEN))
+                pair_force(sim, i, (size_t)j, d2);
+        size_t cx = cell_axis(sim->x[i], -sim->Lg, sim->csx, sim->ncx);
+        size_t cy = cell_axis(sim->y[i], 0.0, sim->csy, sim->ncy);
+        size_t cz = cell_axis(sim->z[i], -0.5 * sim->H, sim->csz, sim->ncz);
+        for (int o = 0; o < 13; o++) {
+            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
+                continue;
+            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
+                continue;
+            size_t xx = cx + (size_t)off[o][0];
+            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
+            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
+            size_t c = (xx * sim->ncy + yy) * sim->ncz + zz;
+            for (int32_t j = cell_head(sim, c); j >= 0; j = sim->next[j])
+                if (!(frozen_i && sim->state[j] == MS_P_FROZEN))
+                    pair_force(sim, i, (size_t)j, d2);
+        }
+    }
+}
+
+/* Walls: gate walls and inlet, mold walls or frozen surfaces (tear-out),
+ * the shoulder at the gate exit, the end wall. F = k delta. */
+static void contacts_walls(ms_sim *sim)
+{
+    double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg, r = sim->r, k = sim->k;
+    for (size_t i = 0; i < sim->n; i++) {
+        double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0;
+        if (sim->state[i] == MS_P_FROZEN)
+            continue;
+        if (sim->state[i] == MS_P_GATE) {
+            double dz = fabs(z) + r - halfG;
+            if (dz > 0)
+                sim->fz[i] -= sgn * k * dz;
+            double dx = -sim->Lg - (sim->x[i] - r);
+            if (dx > 0)
+                sim->fx[i] += k * dx;
+            continue;
+        }
+        /* a bead not captured and touching the frozen surface (or the mold
+         * wall where there is none) is pushed back into the melt */
+        double e = fabs(z) + r - (halfH - sim->s[i]);
+        if (e > 0)
+            sim->fz[i] -= sgn * k * e;
+        if (sim->x[i] < r && fabs(z) > halfG)
+            sim->fx[i] += k * (r - sim->x[i]);
+        double de = sim->x[i] + r - sim->L;
+        if (de > 0)
+            sim->fx[i] -= k * de;
+    }
+}
+
+static int integrate(ms_sim *sim, double dt)
+{
+    double t1 = sim->t + dt;
+    double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg, r = sim->r;
+    double xf = ms_fields_front_x(sim->fields, t1);
+    double xf_cap = fmin(xf, sim->L - r);
+    int front_ready = 0;
+    for (size_t i = 0; i < sim->n; i++) {
+        if (sim->state[i] == MS_P_FROZEN)
+            continue;
+        double u[3] = {sim->ux[i], 0.0, sim->uz[i]};
+        double f[3] = {sim->fx[i], sim->fy[i], sim->fz[i]};
+        double v[3];
+        sim->scheme->velocity(u, f, dt, sim->m, v);
+        sim->vx[i] = v[0];
+        sim->vy[i] = v[1];
+        sim->vz[i] = v[2];
+        sim->x[i] += v[0] * dt;
+        double y = sim->y[i] + v[1] * dt;
+        y = fmod(y, sim->ws);
+        sim->y[i] = y < 0 ? y + sim->ws : y;
+        sim->z[i] += v[2] * dt;
+        if (!isfinite(sim->x[i]) || !isfinite(sim->y[i]) || !isfinite(sim->z[i]))
+            return lost(sim, i, "reached a non-finite position");
+
+        if (sim->state[i] == MS_P_GATE) {
+            if (sim->x[i] < -sim->Lg - sim->d)
+                return lost(sim, i, "left the gate backwards");
+            if (fabs(sim->z[i]) > halfG)
+                return lost(sim, i, "went through a gate wall");
+            if (sim->x[i] < 0.0)
+                continue;
+            /* gate exit: equal-stream-function layer, a radius off the
+             * wall or frozen surface */
+            double zc = sim->z[i] * sim->gate_ratio, lim = halfH - sim->s0 - r;
+            sim->z[i] = fmax(-lim, fmin(lim, zc));
+            sim->state[i] = MS_P_MELT;
+            sim->gate_exits++;
+        }
+        else if (sim->x[i] < 0.0) {
+            /* pushed back through the gate exit by a contact: back into
+             * the gate, on the same stream function */
+            double zg = sim->z[i] / sim->gate_ratio, lim = halfG - r;
+            sim->z[i] = fmax(-lim, fmin(lim, zg));
+            sim->state[i] = MS_P_GATE;
+            sim->gate_exits--;
+            continue;
+        }
+        if (fabs(sim->z[i]) > halfH)
+            return lost(sim, i, "went through a mold wall");
+        if (sim->x[i] > sim->L)
+            return lost(sim, i, "went through the end wall");
+        if (sim->x[i] > xf) {
+            if (sim->scene->fountain && !sim->has_w) {
+                if (!front_ready) {
+                    int rc = ms_fields_profile(sim->fields, sim->acc_front, t1, xf, sim->front_prof);
+                    if (rc)
+                        return rc;
+                    front_ready = 1;
+                }
+                double zd = ms_fountain_map(sim->zeta, sim->front_prof, sim->nl, sim->H, sim->z[i]);
+                if (zd != sim->z[i])
+                    sim->fountain_moves++;
+                sim->z[i] = fmax(-(halfH - r), fmin(halfH - r, zd));
+            }
+            sim->x[i] = xf_cap;
+        }
+    }
+    return MS_OK;
+}
+
+int ms_sim_done(const ms_sim *sim)
+{
+    return sim->step >= sim->plan.steps;
+}
+
+int ms_sim_step(ms_sim *sim)
+{
+    if (ms_sim_done(sim))
+        return MS_OK;
+    /* the last step ends exactly at the end time */
+    double t1 = sim->plan.start_time_s + (double)(sim->step + 1) * sim->plan.time_step_s;
+    if (sim->step + 1 == sim->plan.steps || t1 > sim->plan.end_time_s)
+        t1 = sim->plan.end_time_s;
+    double dt = t1 - sim->t;
+    int rc;
+
+    cells_build(sim);
+    if ((rc = gate_prepare(sim)))
+        return rc;
+    if (!sim->started) {
+        sim->started = 1;
+        if (sim->inserting && (rc = initial_fill(sim)))
+            return rc;
+    }
+    if (sim->inserting && (rc = insert_step(sim, dt)))
+        return rc;
+    if ((rc = sample_and_freeze(sim)))
+        return rc;
+    memset(sim->fx, 0, sim->n * sizeof *sim->fx);
+    memset(sim->fy, 0, sim->n * sizeof *sim->fy);
+    memset(sim->fz, 0, sim->n * sizeof *sim->fz);
+    sim->contacts = 0;
+    if (sim->scene->contacts)
+        contacts_pairs(sim);
+    contacts_walls(sim);
+    if ((rc = integrate(sim, dt)))
+        return rc;
+    sim->t = t1;
+    sim->step++;
+    return MS_OK;
+}
+
+int ms_sim_run(ms_sim *sim)
+{
+    while (!ms_sim_done(sim)) {
+        int rc = ms_sim_step(sim);
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
+}
+
+/* ---- read-out ------------------------------------------------------------ */
+
+double ms_sim_time_s(const ms_sim *sim) { return sim->t; }
+const struct ms_plan *ms_sim_plan(const ms_sim *sim) { return &sim->plan; }
+const struct ms_scene *ms_sim_scene(const ms_sim *sim) { return sim->scene; }
+size_t ms_sim_count(const ms_sim *sim) { return sim->n; }
+
+void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *p)
+{
+    p->x_m = sim->x[i];
+    p->y_m = sim->y[i];
+    p->z_m = sim->z[i];
+    p->vx_m_s = sim->vx[i];
+    p->vy_m_s = sim->vy[i];
+    p->vz_m_s = sim->vz[i];
+    p->radius_m = sim->r;
+    p->state = (enum ms_particle_state)sim->state[i];
+}
+
+int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
+{
+    memset(c, 0, sizeof *c);
+    c->inserted = sim->n;
+    for (size_t i = 0; i < sim->n; i++) {
+        switch (sim->state[i]) {
+        case MS_P_GATE: c->in_gate++; break;
+        case MS_P_MELT: c->in_melt++; break;
+        case MS_P_FROZEN: c->frozen++; break;
+        default: break;
+        }
+    }
+    c->fountain_moves = sim->fountain_moves;
+    c->gate_exits = sim->gate_exits;
+    c->deferred = sim->deferred;
+    c->steps = sim->step;
+    c->contacts_per_particle = sim->n ? 2.0 * (double)sim->contacts / (double)sim->n : 0.0;
+    if (c->frozen + c->in_melt + c->in_gate != c->inserted)
+        return ms_error(MS_ERR_RUN,
+                        "DEM: particle accounting does not balance: %zu inserted, %zu frozen + %zu "
+                        "in melt + %zu in gate",
+                        c->inserted, c->frozen, c->in_melt, c->in_gate);
+    return MS_OK;
+}

@@ -1,0 +1,376 @@
+/* moldseg — field cache (see include/moldseg/fields.h). */
+#include "moldseg/fields.h"
+
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct ms_fields {
+    struct ms_export data;        /* owned */
+    double thickness_m;
+    enum ms_interp interp;
+    double max_speed_m_s;
+};
+
+/* Cached brackets of the last sample, one per grid. */
+struct ms_fields_accel {
+    size_t tv, tf, xv, xf, xfill, layer;
+};
+
+/* Index i with grid[i] <= v <= grid[i+1] (n >= 2), starting from *hint. */
+static size_t bracket(const double *grid, size_t n, double v, size_t *hint)
+{
+    size_t i = *hint;
+    if (i + 1 < n && grid[i] <= v && v <= grid[i + 1])
+        return i;
+    if (i + 2 < n && grid[i + 1] <= v && v <= grid[i + 2])
+        return *hint = i + 1;
+    size_t lo = 0, hi = n - 1; /* grid[lo] <= v <= grid[hi] */
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (grid[mid] <= v)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return *hint = lo;
+}
+
+static int strictly_increasing(const double *v, size_t n)
+{
+    for (size_t i = 1; i < n; i++)
+        if (!(v[i] > v[i - 1]))
+            return 0;
+    return 1;
+}
+
+static int check_frames(const struct ms_frames *fr, const char *what, int layered)
+{
+    if (fr->n_frames < 1 || fr->n_stations < 2)
+        return ms_error(MS_ERR_INPUT, "%s: needs at least two stations along x (has %zu)", what,
+                        fr->n_stations);
+    if (layered && fr->n_layers < 2)
+        return ms_error(MS_ERR_INPUT, "%s: needs at least two layers through the thickness (has %zu)",
+                        what, fr->n_layers);
+    if (!strictly_increasing(fr->t_s, fr->n_frames))
+        return ms_error(MS_ERR_INPUT, "%s: frame times are not strictly increasing", what);
+    if (!strictly_increasing(fr->x_m, fr->n_stations))
+        return ms_error(MS_ERR_INPUT, "%s: station positions are not strictly increasing", what);
+    if (layered && !strictly_increasing(fr->zeta, fr->n_layers))
+        return ms_error(MS_ERR_INPUT, "%s: layers are not strictly increasing", what);
+    return MS_OK;
+}
+
+int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt, ms_fields **out)
+{
+    *out = NULL;
+    int rc = MS_OK;
+    if (!(opt->thickness_m > 0))
+        rc = ms_error(MS_ERR_INPUT, "field cache: thickness %g m must be positive", opt->thickness_m);
+    else if (!(data->have & MS_Q_VELOCITY) || !(data->have & MS_Q_FILL_TIME))
+        rc = ms_error(MS_ERR_INPUT, "field cache: the export needs a velocity and a fill time");
+    if (!rc)
+        rc = check_frames(&data->velocity, "velocity", 1);
+    if (!rc && (data->have & MS_Q_FROZEN))
+        rc = check_frames(&data->frozen, "frozen fraction", 0);
+    if (!rc && data->fill.n < 2)
+        rc = ms_error(MS_ERR_INPUT, "fill time: needs at least two stations along x (has %zu)",
+                      data->fill.n);
+    for (size_t i = 1; !rc && i < data->fill.n; i++) {
+        if (!(data->fill.x_m[i] > data->fill.x_m[i - 1]))
+            rc = ms_error(MS_ERR_INPUT, "fill time: stations are not strictly increasing in x");
+        else if (data->fill.value[i] < data->fill.value[i - 1])
+            rc = ms_error(MS_ERR_INPUT,
+                          "fill time: decreases along the flow path (%.6g s at x = %.6g mm, then "
+                          "%.6g s at x = %.6g mm); moldseg needs a front that moves forward",
+                          data->fill.value[i - 1], data->fill.x_m[i - 1] * 1e3, data->fill.value[i],
+                          data->fill.x_m[i] * 1e3);
+    }
+    ms_fields *f = rc ? NULL : calloc(1, sizeof *f);
+    if (!rc && !f)
+        rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    if (rc) {
+        ms_export_clear(data);
+        return rc;
+    }
+    f->data = *data;
+    memset(data, 0, sizeof *data);
+    f->thickness_m = opt->thickness_m;
+    f->interp = opt->interp;
+    const struct ms_frames *v = &f->data.velocity;
+    size_t nl = v->n_layers;
+    for (size_t fs = 0; fs < v->n_frames * v->n_stations; fs++) {
+        if (!v->valid[fs])
+            continue;
+        for (size_t l = 0; l < nl; l++) {
+            double u = v->a[fs * nl + l], w = v->b ? v->b[fs * nl + l] : 0.0;
+            double s = sqrt(u * u + w * w);
+            if (s > f->max_speed_m_s)
+                f->max_speed_m_s = s;
+        }
+    }
+    *out = f;
+    return MS_OK;
+}
+
+void ms_fields_free(ms_fields *f)
+{
+    if (!f)
+        return;
+    ms_export_clear(&f->data);
+    free(f);
+}
+
+ms_fields_accel *ms_fields_accel_create(void)
+{
+    return calloc(1, sizeof(ms_fields_accel));
+}
+
+void ms_fields_accel_free(ms_fields_accel *a)
+{
+    free(a);
+}
+
+/* Frames used at time t and their weights: one frame (hold, or the last
+ * frame exactly) or two. Returns the count, 0 outside the data. */
+static int time_weights(const struct ms_frames *fr, enum ms_interp mode, double t, size_t *hint,
+                        size_t k[2], double wt[2])
+{
+    size_t n = fr->n_frames;
+    if (!(t >= fr->t_s[0] && t <= fr->t_s[n - 1]))
+        return 0;
+    if (n == 1) {
+        k[0] = 0;
+        wt[0] = 1.0;
+        return 1;
+    }
+    size_t i = bracket(fr->t_s, n, t, hint);
+    if (mode == MS_INTERP_HOLD) {
+        k[0] = (t >= fr->t_s[i + 1]) ? i + 1 : i;
+        wt[0] = 1.0;
+        return 1;
+    }
+    double a = (t - fr->t_s[i]) / (fr->t_s[i + 1] - fr->t_s[i]);
+    k[0] = i;
+    k[1] = i + 1;
+    wt[0] = 1.0 - a;
+    wt[1] = a;
+    return 2;
+}
+
+/* Masked (t, x[, layer]) interpolation of one value array. `layer_w` gives
+ * the (up to) two layers and their weights; returns the total weight of the
+ * corners that have a value (0: no value here). */
+static double interp_tx(const struct ms_frames *fr, const double *vals, int nk, const size_t k[2],
+                        const double wt[2], size_t i, double ax, size_t l, double az, double *out)
+{
+    size_t ns = fr->n_stations, nl = fr->n_layers;
+    double sum = 0.0, wsum = 0.0;
+    for (int q = 0; q < nk; q++) {
+        for (int dx = 0; dx < 2; dx++) {
+            size_t s = i + (size_t)dx;
+            double w = wt[q] * (dx ? ax : 1.0 - ax);
+            if (w == 0.0 || !fr->valid[k[q] * ns + s])
+                continue;
+            const double *p = vals + (k[q] * ns + s) * nl + l;
+            double v = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
+            sum += w * v;
+            wsum += w;
+        }
+    }
+    *out = wsum > 0.0 ? sum / wsum : 0.0;
+    return wsum;
+}
+
+static int domain_error(const char *what, double t, double x, double z)
+{
+    return ms_error(MS_ERR_RUN,
+                    "field cache: %s outside the export at t = %.9g s, x = %.9g mm, z = %.9g mm",
+                    what, t, x * 1e3, z * 1e3);
+}
+
+int ms_fields_fill_time(const ms_fields *f, double x, double *t)
+{
+    const struct ms_station_series *s = &f->data.fill;
+    if (!(x >= s->x_m[0] && x <= s->x_m[s->n - 1]))
+        return domain_error("fill time", NAN, x, NAN);
+    size_t hint = 0;
+    size_t i = bracket(s->x_m, s->n, x, &hint);
+    double a = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
+    *t = (1.0 - a) * s->value[i] + a * s->value[i + 1];
+    return MS_OK;
+}
+
+static int fill_time_accel(const ms_fields *f, ms_fields_accel *acc, double x, double *t)
+{
+    const struct ms_station_series *s = &f->data.fill;
+    if (!(x >= s->x_m[0] && x <= s->x_m[s->n - 1]))
+        return domain_error("fill time", NAN, x, NAN);
+    size_t i = bracket(s->x_m, s->n, x, &acc->xfill);
+    double a = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
+    *t = (1.0 - a) * s->value[i] + a * s->value[i + 1];
+    return MS_OK;
+}
+
+double ms_fields_front_x(const ms_fields *f, double t)
+{
+    const struct ms_station_series *s = &f->data.fill;
+    if (t <= s->value[0])
+        return s->x_m[0];
+    if (t >= s->value[s->n - 1])
+        return s->x_m[s->n - 1];
+    /* Last station with fill time <= t (fill time is non-decreasing). */
+    size_t lo = 0, hi = s->n - 1;
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (s->value[mid] <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double dt = s->value[lo + 1] - s->value[lo];
+    double a = dt > 0 ? (t - s->value[lo]) / dt : 1.0;
+    return s->x_m[lo] + a * (s->x_m[lo + 1] - s->x_m[lo]);
+}
+
+int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double x, double *fraction)
+{
+    *fraction = 0.0;
+    if (!(f->data.have & MS_Q_FROZEN))
+        return MS_OK;
+    const struct ms_frames *fr = &f->data.frozen;
+    size_t k[2];
+    double wt[2];
+    int nk = time_weights(fr, f->interp, t, &acc->tf, k, wt);
+    if (nk == 0)
+        return domain_error("time of the frozen fraction", t, x, NAN);
+    if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
+        return domain_error("frozen fraction", t, x, NAN);
+    size_t i = bracket(fr->x_m, fr->n_stations, x, &acc->xf);
+    double ax = (x - fr->x_m[i]) / (fr->x_m[i + 1] - fr->x_m[i]);
+    interp_tx(fr, fr->a, nk, k, wt, i, ax, 0, 0.0, fraction);
+    return MS_OK;
+}
+
+int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double x, double z,
+                     struct ms_field_sample *out)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    memset(out, 0, sizeof *out);
+    size_t k[2];
+    double wt[2];
+    int nk = time_weights(v, f->interp, t, &acc->tv, k, wt);
+    if (nk == 0)
+        return domain_error("time", t, x, z);
+    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
+        return domain_error("position x", t, x, z);
+    double zeta = 2.0 * z / f->thickness_m;
+    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
+        return domain_error("position z", t, x, z);
+    double tfill = 0.0;
+    int rc = fill_time_accel(f, acc, x, &tfill);
+    if (rc)
+        return rc;
+    rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
+    if (rc)
+        return rc;
+    out->filled = t >= tfill;
+    if (!out->filled)
+        return MS_OK;
+    size_t i = bracket(v->x_m, v->n_stations, x, &acc->xv);
+    double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
+    size_t l = bracket(v->zeta, v->n_layers, zeta, &acc->layer);
+    double az = (zeta - v->zeta[l]) / (v->zeta[l + 1] - v->zeta[l]);
+    interp_tx(v, v->a, nk, k, wt, i, ax, l, az, &out->u_m_s);
+    if (v->b)
+        interp_tx(v, v->b, nk, k, wt, i, ax, l, az, &out->w_m_s);
+    return MS_OK;
+}
+
+int ms_fields_profile(const ms_fields *f, ms_fields_accel *acc, double t, double x, double *u)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    size_t k[2];
+    double wt[2];
+    int nk = time_weights(v, f->interp, t, &acc->tv, k, wt);
+    if (nk == 0)
+        return domain_error("time", t, x, NAN);
+    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
+        return domain_error("position x", t, x, NAN);
+    size_t i = bracket(v->x_m, v->n_stations, x, &acc->xv);
+    double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
+    for (size_t l = 0; l < v->n_layers; l++)
+        interp_tx(v, v->a, nk, k, wt, i, ax, l, 0.0, &u[l]);
+    return MS_OK;
+}
+
+size_t ms_fields_n_layers(const ms_fields *f) { return f->data.velocity.n_layers; }
+const double *ms_fields_layers(const ms_fields *f) { return f->data.velocity.zeta; }
+double ms_fields_thickness_m(const ms_fields *f) { return f->thickness_m; }
+int ms_fields_has_w(const ms_fields *f) { return f->data.velocity.b != NULL; }
+int ms_fields_has_frozen(const ms_fields *f) { return (f->data.have & MS_Q_FROZEN) != 0; }
+enum ms_interp ms_fields_interp(const ms_fields *f) { return f->interp; }
+double ms_fields_max_speed(const ms_fields *f) { return f->max_speed_m_s; }
+size_t ms_fields_n_frames(const ms_fields *f) { return f->data.velocity.n_frames; }
+size_t ms_fields_n_stations(const ms_fields *f) { return f->data.velocity.n_stations; }
+double ms_fields_frame_time_s(const ms_fields *f, size_t k) { return f->data.velocity.t_s[k]; }
+double ms_fields_station_x_m(const ms_fields *f, size_t i) { return f->data.velocity.x_m[i]; }
+
+double ms_fields_x_min_m(const ms_fields *f)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    return fmax(v->x_m[0], f->data.fill.x_m[0]);
+}
+
+double ms_fields_x_max_m(const ms_fields *f)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    return fmin(v->x_m[v->n_stations - 1], f->data.fill.x_m[f->data.fill.n - 1]);
+}
+
+double ms_fields_t_min_s(const ms_fields *f) { return f->data.velocity.t_s[0]; }
+
+double ms_fields_t_max_s(const ms_fields *f)
+{
+    return f->data.velocity.t_s[f->data.velocity.n_frames - 1];
+}
+
+double ms_fields_fill_end_s(const ms_fields *f) { return f->data.fill.value[f->data.fill.n - 1]; }
+
+double ms_fields_station_flow(const ms_fields *f, size_t frame, size_t station)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    size_t fs = frame * v->n_stations + station;
+    if (!v->valid[fs])
+        return -1.0;
+    const double *u = v->a + fs * v->n_layers;
+    double q = 0.0;
+    for (size_t l = 0; l + 1 < v->n_layers; l++)
+        q += 0.5 * (u[l] + u[l + 1]) * (v->zeta[l + 1] - v->zeta[l]);
+    return q * 0.5 * f->thickness_m; /* dz = (H/2) dzeta */
+}
+
+double ms_fields_flow_deviation(const ms_fields *f, double q_expected, size_t *frame,
+                                size_t *station)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    double worst = 0.0;
+    for (size_t k = 0; k < v->n_frames; k++) {
+        for (size_t i = 0; i < v->n_stations; i++) {
+            double q = ms_fields_station_flow(f, k, i);
+            if (q < 0)
+                continue;
+            double dev = fabs(q - q_expected) / q_expected;
+            if (dev > worst) {
+                worst = dev;
+                if (frame)
+                    *frame = k;
+                if (station)
+                    *station = i;
+            }
+        }
+    }
+    return worst;
+}

@@ -1,0 +1,235 @@
+/* moldseg — export data: ownership and the frame builder shared by importers. */
+#include "io/frames_build.h"
+
+#include "moldseg/constants.h"
+#include "moldseg/error.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* Positions closer than this are the same station or layer: 1 nm (x, in
+ * metres) and 1e-9 (zeta, dimensionless) — far below any mesh spacing, far
+ * above the rounding of a printed coordinate converted to SI. */
+#define X_TOL_M  1e-9
+#define ZETA_TOL 1e-9
+
+void ms_frames_clear(struct ms_frames *f)
+{
+    if (!f)
+        return;
+    free(f->t_s);
+    free(f->x_m);
+    free(f->zeta);
+    free(f->a);
+    free(f->b);
+    free(f->valid);
+    memset(f, 0, sizeof *f);
+}
+
+void ms_export_clear(struct ms_export *e)
+{
+    if (!e)
+        return;
+    free(e->fill.x_m);
+    free(e->fill.value);
+    ms_frames_clear(&e->velocity);
+    ms_frames_clear(&e->frozen);
+    memset(e, 0, sizeof *e);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int ms_unique_sorted(const double *v, size_t n, double tol, double **out, size_t *nout)
+{
+    double *s = malloc((n ? n : 1) * sizeof *s);
+    if (!s)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    memcpy(s, v, n * sizeof *s);
+    qsort(s, n, sizeof *s, cmp_double);
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (m == 0 || s[i] - s[m - 1] > tol)
+            s[m++] = s[i];
+    *out = s;
+    *nout = m;
+    return MS_OK;
+}
+
+long ms_grid_find(const double *grid, size_t n, double v, double tol)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (grid[mid] < v - tol)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < n && grid[lo] <= v + tol)
+        return (long)lo;
+    return -1;
+}
+
+int ms_frames_build(const char *file, const struct ms_frame_row *rows, size_t n, int layered,
+                    int has_b, struct ms_frames *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n == 0)
+        return ms_error(MS_ERR_INPUT, "%s: no data rows", file);
+
+    /* Frames from the row order: time may only stay or grow. */
+    size_t nf = 1;
+    for (size_t i = 1; i < n; i++) {
+        if (rows[i].t_s < rows[i - 1].t_s)
+            return ms_error(MS_ERR_INPUT,
+                            "%s:%zu: time %.9g s comes after %.9g s (line %zu): rows must be in "
+                            "increasing time, frame after frame",
+                            file, rows[i].line, rows[i].t_s, rows[i - 1].t_s, rows[i - 1].line);
+        if (rows[i].t_s > rows[i - 1].t_s)
+            nf++;
+    }
+    int rc = MS_ERR_NOMEM;
+    double *xs = malloc(n * sizeof *xs), *zs = malloc(n * sizeof *zs);
+    size_t *frame_of = malloc(n * sizeof *frame_of);
+    double *sum_a = NULL, *sum_b = NULL;
+    unsigned *count = NULL;
+    long *first_node = NULL;
+    size_t *first_line = NULL;
+    if (!xs || !zs || !frame_of)
+        goto fail_nomem;
+    out->t_s = malloc(nf * sizeof *out->t_s);
+    if (!out->t_s)
+        goto fail_nomem;
+    size_t f = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (i > 0 && rows[i].t_s > rows[i - 1].t_s)
+            f++;
+        frame_of[i] = f;
+        out->t_s[f] = rows[i].t_s;
+        xs[i] = rows[i].x_m;
+        zs[i] = layered ? rows[i].zeta : 0.0;
+        if (layered && !(rows[i].zeta >= -1.0 - ZETA_TOL && rows[i].zeta <= 1.0 + ZETA_TOL)) {
+            rc = ms_error(MS_ERR_INPUT, "%s:%zu: zeta %.9g is outside [-1, 1]", file, rows[i].line,
+                          rows[i].zeta);
+            goto fail;
+        }
+    }
+    out->n_frames = nf;
+    if (ms_unique_sorted(xs, n, X_TOL_M, &out->x_m, &out->n_stations) ||
+        ms_unique_sorted(zs, n, ZETA_TOL, &out->zeta, &out->n_layers))
+        goto fail_nomem;
+    size_t ns = out->n_stations, nl = out->n_layers;
+    size_t ncell = nf * ns * nl, nfs = nf * ns;
+    out->a = calloc(ncell, sizeof *out->a);
+    if (has_b)
+        out->b = calloc(ncell, sizeof *out->b);
+    out->valid = calloc(nfs, 1);
+    sum_a = out->a;
+    sum_b = out->b;
+    count = calloc(ncell, sizeof *count);
+    first_node = malloc(ncell * sizeof *first_node);
+    first_line = calloc(nfs, sizeof *first_line);
+    if (!out->a || (has_b && !out->b) || !out->valid || !count || !first_node || !first_line)
+        goto fail_nomem;
+
+    for (size_t i = 0; i < n; i++) {
+        long s = ms_grid_find(out->x_m, ns, rows[i].x_m, X_TOL_M);
+        long l = ms_grid_find(out->zeta, nl, zs[i], ZETA_TOL);
+        size_t fs = frame_of[i] * ns + (size_t)s;
+        size_t c = fs * nl + (size_t)l;
+        if (!first_line[fs])
+            first_line[fs] = rows[i].line;
+        if (rows[i].a >= MS_NO_VALUE_THRESHOLD)
+            continue;
+        if (count[c] > 0 && first_node[c] == rows[i].node) {
+            rc = ms_error(MS_ERR_INPUT, "%s:%zu: duplicate row: node %ld at time %.9g s%s", file,
+                          rows[i].line, rows[i].node, rows[i].t_s,
+                          layered ? " and the same zeta" : "");
+            goto fail;
+        }
+        if (count[c] == 0)
+            first_node[c] = rows[i].node;
+        count[c]++;
+        sum_a[c] += rows[i].a;
+        if (has_b)
+            sum_b[c] += rows[i].b;
+    }
+    for (size_t fs = 0; fs < nfs; fs++) {
+        size_t with = 0;
+        for (size_t l = 0; l < nl; l++)
+            with += count[fs * nl + l] > 0;
+        if (with == 0)
+            continue;
+        if (with != nl) {
+            rc = ms_error(MS_ERR_INPUT,
+                          "%s:%zu: time %.9g s, x = %.9g mm: values for %zu of %zu layers (a "
+                          "station must have all layers or none)",
+                          file, first_line[fs], out->t_s[fs / ns], out->x_m[fs % ns] * 1e3, with, nl);
+            goto fail;
+        }
+        out->valid[fs] = 1;
+        for (size_t l = 0; l < nl; l++) {
+            size_t c = fs * nl + l;
+            sum_a[c] /= count[c];
+            if (has_b)
+                sum_b[c] /= count[c];
+        }
+    }
+    free(xs);
+    free(zs);
+    free(frame_of);
+    free(count);
+    free(first_node);
+    free(first_line);
+    return MS_OK;
+
+fail_nomem:
+    rc = ms_error(MS_ERR_NOMEM, "%s: out of memory", file);
+fail:
+    free(xs);
+    free(zs);
+    free(frame_of);
+    free(count);
+    free(first_node);
+    free(first_line);
+    ms_frames_clear(out);
+    return rc;
+}
+
+const struct ms_importer *ms_importer_find(const char *name)
+{
+    static const struct ms_importer *const all[] = {&ms_importer_csv};
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        if (strcasecmp(all[i]->name, name) == 0)
+            return all[i];
+    return NULL;
+}
+
+int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
+                    struct ms_export *out)
+{
+    memset(out, 0, sizeof *out);
+    const struct ms_importer *imp = ms_importer_find(format);
+    if (!imp)
+        return ms_error(MS_ERR_INPUT, "export format '%s' is unknown (known: csv)", format);
+    int rc = imp->read(paths, n, want, out);
+    if (rc)
+        return rc;
+    static const struct {
+        unsigned bit;
+        const char *name;
+    } need[] = {{MS_Q_FILL_TIME, "fill time"}, {MS_Q_VELOCITY, "velocity"}};
+    for (size_t i = 0; i < sizeof need / sizeof need[0]; i++) {
+        if ((want & need[i].bit) && !(out->have & need[i].bit)) {
+            ms_export_clear(out);
+            return ms_error(MS_ERR_INPUT, "%s%s: no %s table among the %zu export file(s)",
+                            paths[0], n > 1 ? " ..." : "", need[i].name, n);
+        }
+    }
+    return MS_OK;
+}

@@ -1,0 +1,34 @@
+libmoldseg_sources = files(
+  'common/error.c',
+  'common/atomic.c',
+  'common/table.c',
+  'io/csv_import.c',
+  'io/export.c',
+  'fields/fields.c',
+  'scene/scene.c',
+  'dem/plan.c',
+  'dem/fountain.c',
+  'dem/sim.c',
+  'report/report.c',
+  'report/report_write.c',
+  'burnoff/burnoff.c',
+  'compare/compare.c',
+)
+
+libmoldseg_deps = [m_dep, gsl_dep, json_dep, inih_dep, csv_dep]
+
+libmoldseg = library('moldseg', libmoldseg_sources,
+  include_directories : [inc, config_inc],
+  dependencies : libmoldseg_deps,
+  install : true)
+
+moldseg_dep = declare_dependency(
+  link_with : libmoldseg,
+  include_directories : inc,
+  dependencies : libmoldseg_deps)
+
+moldseg_exe = executable('moldseg',
+  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c'),
+  include_directories : [inc, config_inc],
+  dependencies : moldseg_dep,
+  install : true)

@@ -1,0 +1,89 @@
+/* moldseg — per-quarter (and finer) filler content of a simulation. */
+#include "moldseg/report.h"
+
+#include "moldseg/error.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+double ms_report_bin_wt_percent(double vg, double v, double rho_g, double rho_p)
+{
+    double mg = rho_g * vg, mp = rho_p * (v - vg);
+    return 100.0 * mg / (mg + mp);
+}
+
+static void fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
+{
+    const struct ms_scene *s = ms_sim_scene(sim);
+    const struct ms_plan *p = ms_sim_plan(sim);
+    double len = s->length_m / n;
+    for (unsigned b = 0; b < n; b++) {
+        memset(&bins[b], 0, sizeof bins[b]);
+        bins[b].x_start_m = b * len;
+        bins[b].x_end_m = b + 1 == n ? s->length_m : (b + 1) * len;
+        bins[b].volume_m3 = (bins[b].x_end_m - bins[b].x_start_m) * s->thickness_m * s->strip_width_m;
+    }
+    for (size_t i = 0; i < ms_sim_count(sim); i++) {
+        struct ms_particle q;
+        ms_sim_particle(sim, i, &q);
+        if (q.state == MS_P_GATE)
+            continue;
+        long b = (long)(q.x_m / len);
+        if (b < 0)
+            b = 0;
+        if (b >= (long)n)
+            b = (long)n - 1;
+        bins[b].particles++;
+        bins[b].frozen += q.state == MS_P_FROZEN;
+    }
+    for (unsigned b = 0; b < n; b++) {
+        bins[b].glass_volume_m3 = (double)bins[b].particles * p->particle_volume_m3;
+        bins[b].wt_percent = ms_report_bin_wt_percent(bins[b].glass_volume_m3, bins[b].volume_m3,
+                                                      s->glass_density_kg_m3,
+                                                      s->polymer_density_kg_m3);
+    }
+}
+
+int ms_report_compute(const ms_sim *sim, struct ms_report *r)
+{
+    memset(r, 0, sizeof *r);
+    const struct ms_scene *s = ms_sim_scene(sim);
+    int rc = ms_sim_counts(sim, &r->counts);
+    if (rc)
+        return rc;
+    fill_bins(sim, r->quarters, MS_QUARTERS);
+    if (s->bins != MS_QUARTERS) {
+        r->profile = calloc(s->bins, sizeof *r->profile);
+        if (!r->profile)
+            return ms_error(MS_ERR_NOMEM, "report: out of memory");
+        r->nprofile = s->bins;
+        fill_bins(sim, r->profile, s->bins);
+    }
+    r->begin_end_difference_wt_percent = r->quarters[0].wt_percent - r->quarters[3].wt_percent;
+    r->nominal_wt_percent = 100.0 * s->weight_fraction;
+    r->plan = *ms_sim_plan(sim);
+    r->seed = s->seed;
+    r->time_s = ms_sim_time_s(sim);
+    strcpy(r->name, s->name);
+    strcpy(r->interpolation, s->interp == MS_INTERP_HOLD ? "hold" : "linear");
+    return MS_OK;
+}
+
+void ms_report_clear(struct ms_report *r)
+{
+    if (!r)
+        return;
+    free(r->profile);
+    r->profile = NULL;
+    r->nprofile = 0;
+}
+
+int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)
+{
+    double sim[MS_QUARTERS];
+    for (int q = 0; q < MS_QUARTERS; q++)
+        sim[q] = r->quarters[q].wt_percent;
+    int rc = ms_compare_quarters(sim, g, &r->comparison);
+    r->has_comparison = rc == MS_OK;
+    return rc;
+}

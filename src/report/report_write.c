@@ -1,0 +1,241 @@
+/* moldseg — report outputs: table, JSON (json-c), CSV; result JSON input. */
+#include "moldseg/report.h"
+
+#include "common/atomic.h"
+#include "moldseg/error.h"
+#include "ms_config.h"
+
+#include <json-c/json.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *interp_name(enum ms_interp m)
+{
+    return m == MS_INTERP_HOLD ? "hold" : "linear";
+}
+
+void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
+{
+    fprintf(out, "beads          d = %.4g um, %.4g wt%% nominal, phi_v = %.5f, m = %.5g kg\n",
+            s->diameter_m * 1e6, 100 * s->weight_fraction, p->volume_fraction,
+            p->particle_mass_kg);
+    fprintf(out, "flow           v_c = %.5g m/s (%s), export carries %.5g cm3/s", p->characteristic_speed_m_s,
+            p->speed_auto ? "largest speed in the export" : "scene", p->flow_rate_m3_s * 1e6);
+    if (p->flow_deviation >= 0)
+        fprintf(out, " (%.2f %% from the scene's %.5g cm3/s)", 100 * p->flow_deviation,
+                s->injection_rate_m3_s * 1e6);
+    fprintf(out, "\n");
+    fprintf(out, "contacts       k = %.5g N/m (%s), dt = %.5g s (%s)\n", p->stiffness_N_m,
+            p->stiffness_auto ? "k = m (v_c/(0.05 d))^2" : "scene", p->time_step_s,
+            p->time_step_auto ? "Eq. 2" : "scene");
+    fprintf(out, "run            t = %.5g .. %.5g s, %lu steps, %s interpolation, seed %lu\n",
+            p->start_time_s, p->end_time_s, p->steps, interp_name(s->interp), s->seed);
+    fprintf(out, "strip          w_s = %.4g mm, expected beads %.0f\n", p->strip_width_m * 1e3,
+            p->expected_particles);
+}
+
+void ms_comparison_print(const struct ms_comparison *c, FILE *out)
+{
+    fprintf(out, "quarter  simulated wt%%  measured wt%%  sd     n\n");
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        if (c->have[q])
+            fprintf(out, "%7d  %13.3f  %12.3f  %5.3f  %zu\n", q + 1, c->simulated_percent[q],
+                    c->measured_percent[q], c->measured_sd_percent[q], c->samples[q]);
+        else
+            fprintf(out, "%7d  %13.3f  %12s\n", q + 1, c->simulated_percent[q], "-");
+    }
+    fprintf(out, "RMSE (Eq. 3) over %zu quarters: %.4f wt%%\n", c->n_compared, c->rmse_percent);
+}
+
+void ms_report_print(const struct ms_report *r, FILE *out)
+{
+    fprintf(out, "quarter  x (mm)         wt%%     beads  captured\n");
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        const struct ms_bin *b = &r->quarters[q];
+        fprintf(out, "%7d  %5.1f - %5.1f  %7.3f  %8zu  %8zu\n", q + 1, b->x_start_m * 1e3,
+                b->x_end_m * 1e3, b->wt_percent, b->particles, b->frozen);
+    }
+    fprintf(out, "begin-end difference: %.3f wt%% (nominal %.3g wt%%)\n",
+            r->begin_end_difference_wt_percent, r->nominal_wt_percent);
+    fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
+            r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
+    fprintf(out, "k = %.5g N/m, dt = %.5g s, v_c = %.5g m/s, %lu steps, t_end = %.5g s\n",
+            r->plan.stiffness_N_m, r->plan.time_step_s, r->plan.characteristic_speed_m_s,
+            r->counts.steps, r->time_s);
+    if (r->has_comparison)
+        ms_comparison_print(&r->comparison, out);
+}
+
+static json_object *bin_json(const struct ms_bin *b, int index)
+{
+    json_object *o = json_object_new_object();
+    json_object_object_add(o, "index", json_object_new_int(index));
+    json_object_object_add(o, "x_start_m", json_object_new_double(b->x_start_m));
+    json_object_object_add(o, "x_end_m", json_object_new_double(b->x_end_m));
+    json_object_object_add(o, "wt_percent", json_object_new_double(b->wt_percent));
+    json_object_object_add(o, "particles", json_object_new_int64((int64_t)b->particles));
+    json_object_object_add(o, "captured", json_object_new_int64((int64_t)b->frozen));
+    return o;
+}
+
+static void plan_json(json_object *o, const struct ms_plan *p)
+{
+    json_object_object_add(o, "volume_fraction", json_object_new_double(p->volume_fraction));
+    json_object_object_add(o, "particle_mass_kg", json_object_new_double(p->particle_mass_kg));
+    json_object_object_add(o, "characteristic_speed_m_s",
+                           json_object_new_double(p->characteristic_speed_m_s));
+    json_object_object_add(o, "stiffness_N_m", json_object_new_double(p->stiffness_N_m));
+    json_object_object_add(o, "time_step_s", json_object_new_double(p->time_step_s));
+    json_object_object_add(o, "strip_width_m", json_object_new_double(p->strip_width_m));
+    json_object_object_add(o, "start_time_s", json_object_new_double(p->start_time_s));
+    json_object_object_add(o, "end_time_s", json_object_new_double(p->end_time_s));
+    json_object_object_add(o, "steps", json_object_new_int64((int64_t)p->steps));
+    json_object_object_add(o, "expected_particles", json_object_new_double(p->expected_particles));
+    json_object_object_add(o, "export_flow_rate_m3_s", json_object_new_double(p->flow_rate_m3_s));
+    if (p->flow_deviation >= 0)
+        json_object_object_add(o, "flow_deviation", json_object_new_double(p->flow_deviation));
+}
+
+static int write_json(json_object *root, const char *path)
+{
+    const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
+                                                                JSON_C_TO_STRING_NOSLASHESCAPE);
+    size_t len = strlen(text);
+    char *buf = malloc(len + 2);
+    if (!buf) {
+        json_object_put(root);
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    }
+    memcpy(buf, text, len);
+    buf[len] = '\n';
+    int rc = ms_file_write_atomic(path, buf, len + 1);
+    free(buf);
+    json_object_put(root);
+    return rc;
+}
+
+int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path)
+{
+    json_object *root = json_object_new_object();
+    json_object_object_add(root, "moldseg_version", json_object_new_string(MS_VERSION));
+    json_object_object_add(root, "dry_run", json_object_new_boolean(1));
+    json_object_object_add(root, "name", json_object_new_string(s->name));
+    json_object_object_add(root, "seed", json_object_new_int64((int64_t)s->seed));
+    plan_json(root, p);
+    return write_json(root, path);
+}
+
+int ms_report_write_json(const struct ms_report *r, const char *path)
+{
+    json_object *root = json_object_new_object();
+    json_object_object_add(root, "moldseg_version", json_object_new_string(MS_VERSION));
+    json_object_object_add(root, "name", json_object_new_string(r->name));
+    json_object_object_add(root, "seed", json_object_new_int64((int64_t)r->seed));
+    json_object_object_add(root, "interpolation", json_object_new_string(r->interpolation));
+    json_object_object_add(root, "nominal_wt_percent", json_object_new_double(r->nominal_wt_percent));
+    json_object *qs = json_object_new_array();
+    for (int q = 0; q < MS_QUARTERS; q++)
+        json_object_array_add(qs, bin_json(&r->quarters[q], q + 1));
+    json_object_object_add(root, "quarters", qs);
+    if (r->nprofile) {
+        json_object *pr = json_object_new_array();
+        for (unsigned b = 0; b < r->nprofile; b++)
+            json_object_array_add(pr, bin_json(&r->profile[b], (int)b + 1));
+        json_object_object_add(root, "profile", pr);
+    }
+    json_object_object_add(root, "begin_end_difference_wt_percent",
+                           json_object_new_double(r->begin_end_difference_wt_percent));
+    plan_json(root, &r->plan);
+    json_object *pa = json_object_new_object();
+    json_object_object_add(pa, "inserted", json_object_new_int64((int64_t)r->counts.inserted));
+    json_object_object_add(pa, "frozen", json_object_new_int64((int64_t)r->counts.frozen));
+    json_object_object_add(pa, "in_melt", json_object_new_int64((int64_t)r->counts.in_melt));
+    json_object_object_add(pa, "in_gate", json_object_new_int64((int64_t)r->counts.in_gate));
+    json_object_object_add(pa, "fountain_moves",
+                           json_object_new_int64((int64_t)r->counts.fountain_moves));
+    json_object_object_add(pa, "gate_exits", json_object_new_int64((int64_t)r->counts.gate_exits));
+    json_object_object_add(pa, "deferred_insertions",
+                           json_object_new_int64((int64_t)r->counts.deferred));
+    json_object_object_add(pa, "contacts_per_particle",
+                           json_object_new_double(r->counts.contacts_per_particle));
+    json_object_object_add(root, "particles", pa);
+    if (r->has_comparison) {
+        const struct ms_comparison *c = &r->comparison;
+        json_object_object_add(root, "rmse_wt_percent", json_object_new_double(c->rmse_percent));
+        json_object *m = json_object_new_object();
+        json_object_object_add(m, "mixture", json_object_new_string(c->mixture));
+        if (c->rate_cm3_s > 0)
+            json_object_object_add(m, "injection_rate_cm3_s", json_object_new_double(c->rate_cm3_s));
+        json_object_object_add(m, "quarters_compared", json_object_new_int64((int64_t)c->n_compared));
+        json_object *mq = json_object_new_array();
+        for (int q = 0; q < MS_QUARTERS; q++) {
+            if (!c->have[q])
+                continue;
+            json_object *o = json_object_new_object();
+            json_object_object_add(o, "index", json_object_new_int(q + 1));
+            json_object_object_add(o, "wt_percent", json_object_new_double(c->measured_percent[q]));
+            json_object_object_add(o, "sd_wt_percent", json_object_new_double(c->measured_sd_percent[q]));
+            json_object_object_add(o, "samples", json_object_new_int64((int64_t)c->samples[q]));
+            json_object_array_add(mq, o);
+        }
+        json_object_object_add(m, "quarters", mq);
+        json_object_object_add(root, "measured", m);
+    }
+    return write_json(root, path);
+}
+
+int ms_report_write_csv(const struct ms_report *r, const char *path)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *fp = open_memstream(&buf, &len);
+    if (!fp)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    fprintf(fp, "bin,x_start_mm,x_end_mm,wt_percent,particles,captured%s\n",
+            r->has_comparison ? ",measured_wt_percent,measured_sd_wt_percent,samples" : "");
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        const struct ms_bin *b = &r->quarters[q];
+        fprintf(fp, "%d,%.6g,%.6g,%.6f,%zu,%zu", q + 1, b->x_start_m * 1e3, b->x_end_m * 1e3,
+                b->wt_percent, b->particles, b->frozen);
+        if (r->has_comparison) {
+            const struct ms_comparison *c = &r->comparison;
+            if (c->have[q])
+                fprintf(fp, ",%.6f,%.6f,%zu", c->measured_percent[q], c->measured_sd_percent[q],
+                        c->samples[q]);
+            else
+                fprintf(fp, ",,,0");
+        }
+        fprintf(fp, "\n");
+    }
+    fclose(fp);
+    int rc = ms_file_write_atomic(path, buf, len);
+    free(buf);
+    return rc;
+}
+
+int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
+{
+    json_object *root = json_object_from_file(path);
+    if (!root)
+        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
+                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *qs;
+    int rc = MS_OK;
+    if (!json_object_object_get_ex(root, "quarters", &qs) ||
+        !json_object_is_type(qs, json_type_array) || json_object_array_length(qs) != MS_QUARTERS) {
+        rc = ms_error(MS_ERR_INPUT, "%s: no 'quarters' array of 4 entries (is it a moldseg result?)",
+                      path);
+    }
+    for (size_t q = 0; rc == MS_OK && q < MS_QUARTERS; q++) {
+        json_object *e = json_object_array_get_idx(qs, q), *v;
+        if (!json_object_object_get_ex(e, "wt_percent", &v) ||
+            !(json_object_is_type(v, json_type_double) || json_object_is_type(v, json_type_int)))
+            rc = ms_error(MS_ERR_INPUT, "%s: quarters[%zu] has no number 'wt_percent'", path, q);
+        else
+            wt[q] = json_object_get_double(v);
+    }
+    json_object_put(root);
+    return rc;
+}

@@ -1,0 +1,331 @@
+/* moldseg — INI scene files (inih) and key=value overrides. */
+#include "moldseg/scene.h"
+
+#include "common/table.h"
+#include "moldseg/constants.h"
+#include "moldseg/error.h"
+
+#include <ini.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+enum key_type { K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE };
+
+struct key {
+    const char *section, *name;
+    enum key_type type;
+    size_t offset;
+    size_t size;          /* K_STRING: buffer size */
+    double scale;         /* file value * scale = stored SI value */
+    double min, max;      /* allowed range of the value as written */
+    int min_open;         /* 1: min itself is not allowed */
+    const char *help;
+};
+
+#define OFF(f) offsetof(struct ms_scene, f)
+#define SZ(f) sizeof(((struct ms_scene *)0)->f)
+#define INF HUGE_VAL
+
+static const struct key keys[] = {
+    {"case", "name", K_STRING, OFF(name), SZ(name), 0, 0, 0, 0, "label of the case"},
+    {"case", "mixture", K_STRING, OFF(mixture), SZ(mixture), 0, 0, 0, 0,
+     "mixture label to pick from a burnoff sheet (column 'mixture')"},
+    {"export", "format", K_STRING, OFF(format), SZ(format), 0, 0, 0, 0, "importer: csv"},
+    {"export", "file", K_FILE, 0, 0, 0, 0, 0, 0,
+     "an export file, relative to the scene; repeat the key for each table"},
+    {"geometry", "length_mm", K_DOUBLE, OFF(length_m), 0, 1e-3, 0, INF, 1, "flow length L (80)"},
+    {"geometry", "width_mm", K_DOUBLE, OFF(width_m), 0, 1e-3, 0, INF, 1, "part width W (80)"},
+    {"geometry", "thickness_mm", K_DOUBLE, OFF(thickness_m), 0, 1e-3, 0, INF, 1,
+     "cavity thickness H (2)"},
+    {"geometry", "gate_thickness_mm", K_DOUBLE, OFF(gate_thickness_m), 0, 1e-3, 0, INF, 1,
+     "film gate thickness (1.0)"},
+    {"geometry", "gate_length_mm", K_DOUBLE, OFF(gate_length_m), 0, 1e-3, 0, INF, 1,
+     "film gate length (1.2)"},
+    {"geometry", "strip_width_mm", K_DOUBLE, OFF(strip_width_m), 0, 1e-3, 0, INF, 1,
+     "width of the simulated periodic strip (1.0)"},
+    {"material", "glass_density_kg_m3", K_DOUBLE, OFF(glass_density_kg_m3), 0, 1, 0, INF, 1,
+     "bead density (2600)"},
+    {"material", "polymer_density_kg_m3", K_DOUBLE, OFF(polymer_density_kg_m3), 0, 1, 0, INF, 1,
+     "solid polymer density (905)"},
+    {"filler", "weight_percent", K_DOUBLE, OFF(weight_fraction), 0, 1e-2, 0, 100, 1,
+     "nominal filler content, wt% (required)"},
+    {"filler", "diameter_um", K_DOUBLE, OFF(diameter_m), 0, 1e-6, 0, INF, 1,
+     "bead diameter d (required)"},
+    {"process", "injection_rate_cm3_s", K_DOUBLE, OFF(injection_rate_m3_s), 0, 1e-6, 0, INF, 1,
+     "injection rate Q; checks the export's flow rate (optional)"},
+    {"process", "flow_tolerance_percent", K_DOUBLE, OFF(flow_tolerance), 0, 1e-2, 0, 100, 1,
+     "allowed deviation of the export's flow rate from Q (5)"},
+    {"numerics", "seed", K_ULONG, OFF(seed), 0, 1, 0, 4294967295.0, 0, "random seed (1)"},
+    {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
+     "time-step scheme: method"},
+    {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
+     "capture rule: depth (e >= theta r)"},
+    {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
+    {"numerics", "interpolation", K_INTERP, OFF(interp), 0, 0, 0, 0, 0,
+     "field interpolation in time: linear or hold (linear)"},
+    {"numerics", "stiffness_N_m", K_DOUBLE, OFF(stiffness_N_m), 0, 1, 0, INF, 0,
+     "contact stiffness k; 0 = m (v_c / (0.05 d))^2 (0)"},
+    {"numerics", "time_step_s", K_DOUBLE, OFF(time_step_s), 0, 1, 0, INF, 0,
+     "time step; 0 = Eq. (2) 0.3 sqrt(m/k) (0)"},
+    {"numerics", "characteristic_speed_m_s", K_DOUBLE, OFF(characteristic_speed_m_s), 0, 1, 0, INF,
+     0, "v_c of the stiffness rule; 0 = largest speed in the export (0)"},
+    {"numerics", "end_time_s", K_DOUBLE, OFF(end_time_s), 0, 1, 0, INF, 0,
+     "stop time; 0 = end of fill (0)"},
+    {"numerics", "contacts", K_BOOL, OFF(contacts), 0, 0, 0, 0, 0, "particle contacts on/off (on)"},
+    {"numerics", "freezing", K_BOOL, OFF(freezing), 0, 0, 0, 0, 0,
+     "frozen-layer capture on/off (on)"},
+    {"numerics", "fountain", K_BOOL, OFF(fountain), 0, 0, 0, 0, 0,
+     "fountain deposition at the front on/off (on)"},
+    {"numerics", "bins", K_UINT, OFF(bins), 0, 1, 1, 1000, 0, "report bins along x (4)"},
+};
+
+#define N_KEYS (sizeof keys / sizeof keys[0])
+
+size_t ms_scene_keys(const struct ms_scene_key_info **out)
+{
+    static struct ms_scene_key_info info[N_KEYS];
+    for (size_t i = 0; i < N_KEYS; i++) {
+        info[i].section = keys[i].section;
+        info[i].key = keys[i].name;
+        info[i].help = keys[i].help;
+    }
+    *out = info;
+    return N_KEYS;
+}
+
+void ms_scene_init(struct ms_scene *s)
+{
+    memset(s, 0, sizeof *s);
+    strcpy(s->format, "csv");
+    s->length_m = MS_DEFAULT_LENGTH_M;
+    s->width_m = MS_DEFAULT_WIDTH_M;
+    s->thickness_m = MS_DEFAULT_THICKNESS_M;
+    s->gate_thickness_m = MS_DEFAULT_GATE_THICKNESS_M;
+    s->gate_length_m = MS_DEFAULT_GATE_LENGTH_M;
+    s->strip_width_m = MS_DEFAULT_STRIP_WIDTH_M;
+    s->glass_density_kg_m3 = MS_DEFAULT_GLASS_DENSITY_KG_M3;
+    s->polymer_density_kg_m3 = MS_DEFAULT_POLYMER_DENSITY_KG_M3;
+    s->flow_tolerance = MS_DEFAULT_FLOW_TOLERANCE;
+    s->seed = 1;
+    strcpy(s->scheme, "method");
+    strcpy(s->capture, "depth");
+    s->theta = MS_DEFAULT_THETA;
+    s->interp = MS_INTERP_LINEAR;
+    s->contacts = s->freezing = s->fountain = 1;
+    s->bins = 4;
+}
+
+static const struct key *find_key(const char *section, const char *name)
+{
+    for (size_t i = 0; i < N_KEYS; i++)
+        if (strcasecmp(keys[i].section, section) == 0 && strcasecmp(keys[i].name, name) == 0)
+            return &keys[i];
+    return NULL;
+}
+
+static int section_known(const char *section)
+{
+    for (size_t i = 0; i < N_KEYS; i++)
+        if (strcasecmp(keys[i].section, section) == 0)
+            return 1;
+    return 0;
+}
+
+/* Folder of the scene file, for relative export paths. */
+static void resolve_path(const char *scene_path, const char *value, char *out, size_t n)
+{
+    const char *slash = strrchr(scene_path, '/');
+    if (value[0] == '/' || !slash)
+        snprintf(out, n, "%s", value);
+    else
+        snprintf(out, n, "%.*s/%s", (int)(slash - scene_path), scene_path, value);
+}
+
+/* Store one value. On failure writes a message without location into msg
+ * and returns MS_ERR_INPUT. */
+static int assign(struct ms_scene *s, const char *section, const char *name, const char *value,
+                  char *msg, size_t nmsg)
+{
+    const struct key *k = find_key(section, name);
+    if (!k) {
+        if (!section_known(section))
+            snprintf(msg, nmsg, "unknown section [%s]", section);
+        else
+            snprintf(msg, nmsg, "unknown key '%s' in [%s]", name, section);
+        return MS_ERR_INPUT;
+    }
+    char *base = (char *)s + k->offset;
+    double v;
+    switch (k->type) {
+    case K_STRING:
+        if (strlen(value) >= k->size) {
+            snprintf(msg, nmsg, "[%s] %s: value longer than %zu characters", section, name,
+                     k->size - 1);
+            return MS_ERR_INPUT;
+        }
+        strcpy(base, value);
+        return MS_OK;
+    case K_FILE:
+        if (s->n_files == MS_SCENE_MAX_FILES) {
+            snprintf(msg, nmsg, "[export] file: more than %d files", MS_SCENE_MAX_FILES);
+            return MS_ERR_INPUT;
+        }
+        if (value[0] == '\0') {
+            snprintf(msg, nmsg, "[export] file: empty path");
+            return MS_ERR_INPUT;
+        }
+        char resolved[sizeof s->files[0]];
+        resolve_path(s->path, value, resolved, sizeof resolved);
+        memcpy(s->files[s->n_files], resolved, sizeof resolved);
+        s->n_files++;
+        return MS_OK;
+    case K_BOOL:
+        if (!strcasecmp(value, "on") || !strcasecmp(value, "true") || !strcmp(value, "1") ||
+            !strcasecmp(value, "yes"))
+            *(int *)base = 1;
+        else if (!strcasecmp(value, "off") || !strcasecmp(value, "false") || !strcmp(value, "0") ||
+                 !strcasecmp(value, "no"))
+            *(int *)base = 0;
+        else {
+            snprintf(msg, nmsg, "[%s] %s = %s: expected on or off", section, name, value);
+            return MS_ERR_INPUT;
+        }
+        return MS_OK;
+    case K_INTERP:
+        if (!strcasecmp(value, "linear"))
+            *(enum ms_interp *)base = MS_INTERP_LINEAR;
+        else if (!strcasecmp(value, "hold"))
+            *(enum ms_interp *)base = MS_INTERP_HOLD;
+        else {
+            snprintf(msg, nmsg, "[%s] %s = %s: expected linear or hold", section, name, value);
+            return MS_ERR_INPUT;
+        }
+        return MS_OK;
+    case K_DOUBLE:
+    case K_ULONG:
+    case K_UINT:
+        if (ms_parse_number(value, 0, &v) != 0) {
+            snprintf(msg, nmsg, "[%s] %s = '%s': not a number", section, name, value);
+            return MS_ERR_INPUT;
+        }
+        if (v < k->min || (k->min_open && v == k->min) || v > k->max) {
+            char range[96];
+            int n = snprintf(range, sizeof range, "%s %g", k->min_open ? ">" : ">=", k->min);
+            if (k->max < INF)
+                snprintf(range + n, sizeof range - (size_t)n, " and <= %g", k->max);
+            snprintf(msg, nmsg, "[%s] %s = %s: out of range, must be %s", section, name, value,
+                     range);
+            return MS_ERR_INPUT;
+        }
+        if (k->type != K_DOUBLE && v != floor(v)) {
+            snprintf(msg, nmsg, "[%s] %s = %s: must be a whole number", section, name, value);
+            return MS_ERR_INPUT;
+        }
+        if (k->type == K_DOUBLE)
+            *(double *)base = v * k->scale;
+        else if (k->type == K_ULONG)
+            *(unsigned long *)base = (unsigned long)v;
+        else
+            *(unsigned *)base = (unsigned)v;
+        return MS_OK;
+    }
+    return MS_ERR_INPUT;
+}
+
+struct ini_ctx {
+    struct ms_scene *s;
+    char msg[1024];
+    int failed;
+};
+
+static int on_ini(void *user, const char *section, const char *name, const char *value)
+{
+    struct ini_ctx *c = user;
+    if (c->failed)
+        return 1; /* only the first error is reported */
+    if (!name) /* a section header with no keys yet (INI_CALL_HANDLER_ON_NEW_SECTION) */
+        return 1;
+    if (assign(c->s, section, name, value, c->msg, sizeof c->msg)) {
+        c->failed = 1;
+        return 0;
+    }
+    return 1;
+}
+
+int ms_scene_load(struct ms_scene *s, const char *path)
+{
+    if (strlen(path) >= sizeof s->path)
+        return ms_error(MS_ERR_INPUT, "%s: path too long", path);
+    strcpy(s->path, path);
+    FILE *fp = fopen(path, "r");
+    if (!fp)
+        return ms_error(MS_ERR_IO, "%s: cannot open the scene file", path);
+    struct ini_ctx c = {.s = s};
+    int line = ini_parse_file(fp, on_ini, &c);
+    fclose(fp);
+    if (line == -2)
+        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+    if (line > 0 && c.failed)
+        return ms_error(MS_ERR_INPUT, "%s:%d: %s", path, line, c.msg);
+    if (line > 0)
+        return ms_error(MS_ERR_INPUT, "%s:%d: not an INI line (expected [section] or key = value)",
+                        path, line);
+    if (line < 0)
+        return ms_error(MS_ERR_INPUT, "%s: cannot read the scene file", path);
+    return MS_OK;
+}
+
+int ms_scene_set(struct ms_scene *s, const char *assignment)
+{
+    const char *dot = strchr(assignment, '.');
+    const char *eq = strchr(assignment, '=');
+    if (!dot || !eq || dot > eq || dot == assignment || eq == dot + 1)
+        return ms_error(MS_ERR_INPUT, "--set '%s': expected section.key=value", assignment);
+    char section[64], name[64];
+    size_t ns = (size_t)(dot - assignment), nn = (size_t)(eq - dot - 1);
+    if (ns >= sizeof section || nn >= sizeof name)
+        return ms_error(MS_ERR_INPUT, "--set '%s': section or key too long", assignment);
+    memcpy(section, assignment, ns);
+    section[ns] = '\0';
+    memcpy(name, dot + 1, nn);
+    name[nn] = '\0';
+    char msg[1024];
+    if (assign(s, section, name, eq + 1, msg, sizeof msg))
+        return ms_error(MS_ERR_INPUT, "--set '%s': %s", assignment, msg);
+    return MS_OK;
+}
+
+int ms_scene_validate(const struct ms_scene *s)
+{
+    const char *where = s->path[0] ? s->path : "scene";
+    if (s->n_files == 0)
+        return ms_error(MS_ERR_INPUT, "%s: [export] needs at least one 'file = ...'", where);
+    if (!(s->weight_fraction > 0))
+        return ms_error(MS_ERR_INPUT, "%s: [filler] weight_percent is required", where);
+    if (!(s->weight_fraction < 1))
+        return ms_error(MS_ERR_INPUT, "%s: [filler] weight_percent must be below 100", where);
+    if (!(s->diameter_m > 0))
+        return ms_error(MS_ERR_INPUT, "%s: [filler] diameter_um is required", where);
+    if (!(s->gate_thickness_m <= s->thickness_m))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: [geometry] gate_thickness_mm = %g is thicker than thickness_mm = %g",
+                        where, s->gate_thickness_m * 1e3, s->thickness_m * 1e3);
+    if (!(s->diameter_m < s->gate_thickness_m))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: [filler] diameter_um = %g does not fit the gate (%g um thick)", where,
+                        s->diameter_m * 1e6, s->gate_thickness_m * 1e6);
+    /* The cell list across the periodic strip needs three cells of at least
+     * one diameter, so that no pair is counted through two images. */
+    if (!(s->strip_width_m >= 3.0 * s->diameter_m))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: [geometry] strip_width_mm = %g must be at least 3 bead diameters (%g)",
+                        where, s->strip_width_m * 1e3, 3e3 * s->diameter_m);
+    if (!(s->strip_width_m <= s->width_m))
+        return ms_error(MS_ERR_INPUT, "%s: [geometry] strip_width_mm = %g is wider than the part",
+                        where, s->strip_width_m * 1e3);
+    return MS_OK;
+}

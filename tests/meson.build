@@ -1,1 +1,16 @@
-# placeholder, filled below
+test_env = ['MOLDSEG_FIXTURES=' + meson.project_source_root() / 'fixtures']
+
+foreach name : ['io', 'fields', 'scene', 'dem', 'report', 'burnoff']
+  exe = executable('test_' + name, 'test_' + name + '.c',
+    include_directories : [inc, config_inc, include_directories('../src')],
+    dependencies : [moldseg_dep, cmocka_dep])
+  test(name, exe, env : test_env, timeout : 600)
+endforeach
+
+test_cli = executable('test_cli', 'test_cli.c',
+  include_directories : [inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep])
+test('cli', test_cli,
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  depends : [moldseg_exe],
+  timeout : 1200)

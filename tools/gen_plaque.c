@@ -16,7 +16,7 @@
  *                    carrying q = Q/W per unit width.
  *
  * usage: gen_plaque export --rate CM3_S --out DIR [--stations N] [--layers N]
- *                          [--frames N]
+ *                          [--frames N] [--frozen on|off]
  *        gen_plaque burnoff --out FILE --wt PERCENT [--gradient WT] [--scatter WT]
  *                           [--specimens N] [--seed N] [--mixture LABEL] [--rate CM3_S]
  */
@@ -44,6 +44,7 @@ static const double N_INDEX = 0.2895;
 struct gen {
     double Q, q, U, alpha, xi;
     int stations, layers, frames;
+    int frozen;     /* 0: no frozen layer (isothermal reference case) */
 };
 
 static double solve_xi(double target)
@@ -64,7 +65,7 @@ static double fill_time(const struct gen *g, double x) { return x / g->U; }
 static double frozen_per_wall(const struct gen *g, double x, double t)
 {
     double tf = fill_time(g, x);
-    if (t <= tf)
+    if (t <= tf || !g->frozen)
         return 0.0;
     double s = 2.0 * g->xi * sqrt(g->alpha * (t - tf));
     double delta = cbrt(g->alpha * x * H / g->U);
@@ -90,10 +91,10 @@ static void header(FILE *fp, const struct gen *g, const char *what)
             "# tool: tools/gen_plaque (moldseg %s), analytic plaque model (see the tool's source)\n"
             "# parameters: Q = %g cm3/s, L = %g mm, W = %g mm, H = %g mm, power-law n = %g,\n"
             "#   alpha = %.5g m2/s (k %g, cp %g, rho %g), T_melt %g C, T_wall %g C, T_noflow %g C,\n"
-            "#   xi = %.6f, %d stations, %d layers, %d frames (every %g %% of the fill)\n",
+            "#   xi = %.6f, %d stations, %d layers, %d frames (every %g %% of the fill), frozen layer %s\n",
             what, MS_VERSION, g->Q * 1e6, L * 1e3, W * 1e3, H * 1e3, N_INDEX, g->alpha, K_MELT, CP,
             RHO_MELT, T_MELT, T_WALL, T_NOFLOW, g->xi, g->stations, g->layers, g->frames,
-            100.0 / g->frames);
+            100.0 / g->frames, g->frozen ? "on" : "off");
 }
 
 static FILE *open_out(const char *dir, const char *name)
@@ -210,7 +211,7 @@ int main(int argc, char **argv)
 {
     if (argc < 2 || (strcmp(argv[1], "export") && strcmp(argv[1], "burnoff"))) {
         fprintf(stderr, "usage: gen_plaque export --rate CM3_S --out DIR [--stations N] "
-                        "[--layers N] [--frames N]\n"
+                        "[--layers N] [--frames N] [--frozen on|off]\n"
                         "       gen_plaque burnoff --out FILE --wt PERCENT [--gradient WT] "
                         "[--scatter WT] [--specimens N] [--seed N] [--mixture L] [--rate R]\n");
         return 2;
@@ -233,6 +234,7 @@ int main(int argc, char **argv)
     g.stations = atoi(arg(argc, argv, "--stations", "81"));
     g.layers = atoi(arg(argc, argv, "--layers", "41"));
     g.frames = atoi(arg(argc, argv, "--frames", "25"));
+    g.frozen = strcmp(arg(argc, argv, "--frozen", "on"), "off") != 0;
     if (!(g.Q > 0) || g.stations < 2 || g.layers < 3 || g.frames < 1) {
         fprintf(stderr, "gen_plaque: bad --rate, --stations, --layers or --frames\n");
         return 2;

@@ -50,6 +50,7 @@ struct ms_scene {
     double characteristic_speed_m_s;          /* 0: largest speed of the export */
     double end_time_s;                        /* 0: end of fill */
     int contacts, freezing, fountain;         /* mechanisms on (1) / off (0) */
+    int tracer;                               /* point tracers: no size effects at all */
     unsigned bins;                            /* report bins (4 = quarters) */
 };
 

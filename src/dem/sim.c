@@ -23,6 +23,11 @@
  * a few attempts). */
 #define INSERT_ATTEMPTS 50
 
+/* Verlet skin as a fraction of d (our choice): beads move at most
+ * 0.015 d per step under Eq. (2) at v_c, so the list lasts ~10 steps or
+ * more; a larger skin only adds pairs. */
+#define SKIN_FRACTION 0.3
+
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
     const ms_fields *fields;          /* borrowed */
@@ -39,7 +44,8 @@ struct ms_sim {
 
     /* geometry and contact constants, SI */
     double L, H, Hg, Lg, ws, r, d, k, m;
-    int has_w;
+    double margin;                    /* closest a bead centre comes to a wall: r, 0 for tracers */
+    int has_w, tracer, contacts, freezing;
 
     /* particles, struct of arrays [cap] */
     size_t n, cap;
@@ -47,14 +53,28 @@ struct ms_sim {
     double *ux, *uz;                  /* fluid velocity sampled this step */
     double *s;                        /* frozen thickness at the bead this step */
     unsigned char *state;
+    unsigned char *moved;             /* teleported this step (gate exit, fountain) */
     int32_t *next;                    /* cell list chain */
+    uint32_t *cell;                   /* cell of the reference position */
+    double *x0, *y0, *z0;             /* reference positions of the pair list */
+    uint32_t *gen;                    /* bumped when a bead teleports: its old pairs die */
 
-    /* cell list with epoch stamps (no clearing per step) */
+    /* cell list of the reference positions, cells >= d + skin; epoch
+     * stamps instead of clearing */
     size_t ncx, ncy, ncz;
     double csx, csy, csz;
     int32_t *head;
     uint32_t *stamp;
     uint32_t epoch;
+
+    /* Verlet pair list: every pair closer than d + skin at its reference
+     * positions; rebuilt when a bead has moved skin/2 */
+    double skin;
+    size_t npairs, cap_pairs;
+    int32_t *pa, *pb;
+    uint32_t *ga, *gb;
+    int rebuild;
+    unsigned long rebuilds;
 
     /* gate state of this step */
     size_t nl;
@@ -66,7 +86,7 @@ struct ms_sim {
     double s0;                        /* frozen thickness at the inlet, m */
     double gate_q;                    /* flow per unit width, m^2/s */
 
-    size_t fountain_moves, gate_exits, deferred, contacts;
+    size_t fountain_moves, gate_exits, deferred, ncontacts;
 };
 
 /* ---- exchangeable parts ---------------------------------------------- */
@@ -122,8 +142,9 @@ static int grow(ms_sim *sim, size_t need)
     size_t cap = sim->cap ? sim->cap : 1024;
     while (cap < need)
         cap *= 2;
-    double **d[] = {&sim->x, &sim->y, &sim->z, &sim->vx, &sim->vy, &sim->vz, &sim->fx,
-                    &sim->fy, &sim->fz, &sim->ux, &sim->uz, &sim->s};
+    double **d[] = {&sim->x,  &sim->y,  &sim->z,  &sim->vx, &sim->vy, &sim->vz,
+                    &sim->fx, &sim->fy, &sim->fz, &sim->ux, &sim->uz, &sim->s,
+                    &sim->x0, &sim->y0, &sim->z0};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++) {
         double *p = realloc(*d[i], cap * sizeof **d[i]);
         if (!p)
@@ -131,13 +152,22 @@ static int grow(ms_sim *sim, size_t need)
         *d[i] = p;
     }
     unsigned char *st = realloc(sim->state, cap);
-    if (!st)
+    if (st)
+        sim->state = st;
+    unsigned char *mv = st ? realloc(sim->moved, cap) : NULL;
+    if (mv)
+        sim->moved = mv;
+    int32_t *nx = mv ? realloc(sim->next, cap * sizeof *nx) : NULL;
+    if (nx)
+        sim->next = nx;
+    uint32_t *ce = nx ? realloc(sim->cell, cap * sizeof *ce) : NULL;
+    if (ce)
+        sim->cell = ce;
+    uint32_t *ge = ce ? realloc(sim->gen, cap * sizeof *ge) : NULL;
+    if (ge)
+        sim->gen = ge;
+    if (!ge)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
-    sim->state = st;
-    int32_t *nx = realloc(sim->next, cap * sizeof *nx);
-    if (!nx)
-        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
-    sim->next = nx;
     sim->cap = cap;
     return MS_OK;
 }
@@ -161,22 +191,33 @@ static size_t cell_of(const ms_sim *sim, double x, double y, double z)
     return (cx * sim->ncy + cy) * sim->ncz + cz;
 }
 
+/* Put bead i into the cell of its reference position. */
 static void cell_insert(ms_sim *sim, size_t i)
 {
-    size_t c = cell_of(sim, sim->x[i], sim->y[i], sim->z[i]);
+    size_t c = cell_of(sim, sim->x0[i], sim->y0[i], sim->z0[i]);
     if (sim->stamp[c] != sim->epoch) {
         sim->stamp[c] = sim->epoch;
         sim->head[c] = -1;
     }
+    sim->cell[i] = (uint32_t)c;
     sim->next[i] = sim->head[c];
     sim->head[c] = (int32_t)i;
 }
 
-static void cells_build(ms_sim *sim)
+static void cell_remove(ms_sim *sim, size_t i)
 {
-    sim->epoch++;
-    for (size_t i = 0; i < sim->n; i++)
-        cell_insert(sim, i);
+    int32_t *p = &sim->head[sim->cell[i]];
+    while (*p >= 0 && *p != (int32_t)i)
+        p = &sim->next[*p];
+    if (*p == (int32_t)i)
+        *p = sim->next[i];
+}
+
+static void set_reference(ms_sim *sim, size_t i)
+{
+    sim->x0[i] = sim->x[i];
+    sim->y0[i] = sim->y[i];
+    sim->z0[i] = sim->z[i];
 }
 
 static int32_t cell_head(const ms_sim *sim, size_t c)
@@ -194,7 +235,9 @@ static double wrap_dy(double dy, double ws)
     return dy;
 }
 
-/* 1 when a bead at (x, y, z) would overlap one already placed. */
+/* 1 when a bead at (x, y, z) would overlap one already placed. Cells hold
+ * reference positions, within skin/2 of the current ones, and are at least
+ * d + skin wide: the 27 cells around cover every bead closer than d. */
 static int overlaps(const ms_sim *sim, double x, double y, double z)
 {
     size_t cx = cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
@@ -221,6 +264,139 @@ static int overlaps(const ms_sim *sim, double x, double y, double z)
         }
     }
     return 0;
+}
+
+/* ---- Verlet pair list ---------------------------------------------------- */
+
+static int pair_push(ms_sim *sim, size_t i, size_t j)
+{
+    if (sim->npairs == sim->cap_pairs) {
+        size_t cap = sim->cap_pairs ? 2 * sim->cap_pairs : 4096;
+        int32_t *a = realloc(sim->pa, cap * sizeof *a);
+        if (a)
+            sim->pa = a;
+        int32_t *b = a ? realloc(sim->pb, cap * sizeof *b) : NULL;
+        if (b)
+            sim->pb = b;
+        uint32_t *ga = b ? realloc(sim->ga, cap * sizeof *ga) : NULL;
+        if (ga)
+            sim->ga = ga;
+        uint32_t *gb = ga ? realloc(sim->gb, cap * sizeof *gb) : NULL;
+        if (gb)
+            sim->gb = gb;
+        if (!gb)
+            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
+        sim->cap_pairs = cap;
+    }
+    size_t p = sim->npairs++;
+    sim->pa[p] = (int32_t)i;
+    sim->pb[p] = (int32_t)j;
+    sim->ga[p] = sim->gen[i];
+    sim->gb[p] = sim->gen[j];
+    return MS_OK;
+}
+
+/* Reference distance below d + skin: a pair to watch. */
+static int pair_candidate(const ms_sim *sim, size_t i, size_t j)
+{
+    if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
+        return 0;
+    double ex = sim->x0[i] - sim->x0[j];
+    double ey = wrap_dy(sim->y0[i] - sim->y0[j], sim->ws);
+    double ez = sim->z0[i] - sim->z0[j];
+    double lim = sim->d + sim->skin;
+    return ex * ex + ey * ey + ez * ez < lim * lim;
+}
+
+/* Pairs of bead i with every bead in the 27 cells around it (a bead
+ * that was just placed or teleported). */
+static int pairs_add_around(ms_sim *sim, size_t i)
+{
+    if (!sim->contacts)
+        return MS_OK;
+    size_t c = sim->cell[i];
+    size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
+    for (int dx = -1; dx <= 1; dx++) {
+        if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
+            continue;
+        for (int dy = -1; dy <= 1; dy++) {
+            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
+            for (int dz = -1; dz <= 1; dz++) {
+                if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
+                    continue;
+                size_t cc = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
+                            (cz + (size_t)(dz + 1) - 1);
+                for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j]) {
+                    if ((size_t)j == i || !pair_candidate(sim, i, (size_t)j))
+                        continue;
+                    int rc = pair_push(sim, i, (size_t)j);
+                    if (rc)
+                        return rc;
+                }
+            }
+        }
+    }
+    return MS_OK;
+}
+
+/* Rebuild cells and pairs from the current positions. */
+static int pairs_rebuild(ms_sim *sim)
+{
+    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
+                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
+                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
+    sim->epoch++;
+    for (size_t i = 0; i < sim->n; i++) {
+        sim->moved[i] = 0;
+        set_reference(sim, i);
+        cell_insert(sim, i);
+    }
+    sim->npairs = 0;
+    sim->rebuild = 0;
+    sim->rebuilds++;
+    if (!sim->contacts)
+        return MS_OK;
+    for (size_t i = 0; i < sim->n; i++) {
+        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j]) {
+            if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
+                return MS_ERR_NOMEM;
+        }
+        size_t c = sim->cell[i];
+        size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
+        for (int o = 0; o < 13; o++) {
+            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
+                continue;
+            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
+                continue;
+            size_t xx = cx + (size_t)off[o][0];
+            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
+            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
+            size_t cc = (xx * sim->ncy + yy) * sim->ncz + zz;
+            for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j])
+                if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
+                    return MS_ERR_NOMEM;
+        }
+    }
+    return MS_OK;
+}
+
+/* Beads that teleported this step get a new reference and new pairs; their
+ * old pairs die with the generation bump. */
+static int pairs_refresh_moved(ms_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++) {
+        if (!sim->moved[i])
+            continue;
+        sim->moved[i] = 0;
+        sim->gen[i]++;
+        cell_remove(sim, i);
+        set_reference(sim, i);
+        cell_insert(sim, i);
+        int rc = pairs_add_around(sim, i);
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
 }
 
 /* ---- gate ------------------------------------------------------------- */
@@ -287,8 +463,11 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
     sim->ux[i] = sim->uz[i] = sim->s[i] = 0.0;
     sim->state[i] = (unsigned char)st;
+    sim->moved[i] = 0;
+    sim->gen[i] = 0;
+    set_reference(sim, i);
     cell_insert(sim, i);
-    return MS_OK;
+    return pairs_add_around(sim, i);
 }
 
 /* Try to place `count` beads; `inlet`: in the melt that entered the gate
@@ -296,7 +475,7 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
  * inlet), else uniformly in the whole gate. Returns beads not placed. */
 static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
 {
-    double zmax = 0.5 * sim->Hg - sim->r;
+    double zmax = 0.5 * sim->Hg - sim->margin;
     *missed = 0;
     for (size_t b = 0; b < count; b++) {
         int done = 0;
@@ -312,7 +491,7 @@ static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t 
             } else {
                 x = -sim->Lg + gsl_rng_uniform(sim->rng) * sim->Lg;
             }
-            if (overlaps(sim, x, y, z))
+            if (sim->contacts && overlaps(sim, x, y, z))
                 continue;
             int rc = place(sim, x, y, z, MS_P_GATE);
             if (rc)
@@ -387,18 +566,27 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->d = scene->diameter_m;
     sim->r = 0.5 * sim->d;
     sim->k = sim->plan.stiffness_N_m;
+    sim->tracer = scene->tracer;
+    sim->contacts = scene->contacts && !scene->tracer;
+    sim->freezing = scene->freezing && !scene->tracer;
+    sim->margin = scene->tracer ? 0.0 : sim->r;
     sim->m = sim->plan.particle_mass_kg;
     sim->has_w = ms_fields_has_w(fields);
     sim->t = sim->plan.start_time_s;
     sim->inserting = 1;
+    sim->rebuild = 1;
+    sim->epoch = 1; /* stamps start at 0: every cell empty */
     sim->nl = ms_fields_n_layers(fields);
     sim->zeta = ms_fields_layers(fields);
 
-    /* Cells of at least one diameter; three or more across the strip
-     * (checked by the scene). */
-    sim->ncx = (size_t)fmax(1.0, floor((sim->L + sim->Lg) / sim->d));
-    sim->ncy = (size_t)fmax(1.0, floor(sim->ws / sim->d));
-    sim->ncz = (size_t)fmax(1.0, floor(sim->H / sim->d));
+    /* Cells of at least d + skin; the pair list needs no more than one cell
+     * of neighbours, and three cells across the periodic strip never count
+     * a pair twice (the scene asks w_s >= 3 d; the skin shrinks to fit). */
+    sim->skin = fmin(SKIN_FRACTION * sim->d, sim->ws / 3.0 - sim->d);
+    double cmin = sim->d + sim->skin;
+    sim->ncx = (size_t)fmax(1.0, floor((sim->L + sim->Lg) / cmin));
+    sim->ncy = (size_t)fmax(3.0, floor(sim->ws / cmin));
+    sim->ncz = (size_t)fmax(1.0, floor(sim->H / cmin));
     sim->csx = (sim->L + sim->Lg) / (double)sim->ncx;
     sim->csy = sim->ws / (double)sim->ncy;
     sim->csz = sim->H / (double)sim->ncz;
@@ -431,12 +619,19 @@ void ms_sim_free(ms_sim *sim)
 {
     if (!sim)
         return;
-    double *d[] = {sim->x, sim->y, sim->z, sim->vx, sim->vy, sim->vz,
-                   sim->fx, sim->fy, sim->fz, sim->ux, sim->uz, sim->s};
+    double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx, sim->vy, sim->vz, sim->fx, sim->fy,
+                   sim->fz, sim->ux, sim->uz, sim->s,  sim->x0, sim->y0, sim->z0};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
+    free(sim->moved);
     free(sim->next);
+    free(sim->cell);
+    free(sim->gen);
+    free(sim->pa);
+    free(sim->pb);
+    free(sim->ga);
+    free(sim->gb);
     free(sim->head);
     free(sim->stamp);
     free(sim->gate_prof);
@@ -458,12 +653,6 @@ int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
     if (!(x >= -sim->Lg && x <= sim->L && y >= 0.0 && y < sim->ws && fabs(z) <= zlim))
         return ms_error(MS_ERR_INPUT, "DEM: particle at (%g, %g, %g) mm is outside the domain",
                         x * 1e3, y * 1e3, z * 1e3);
-    if (!sim->started) {
-        /* the cell list is rebuilt at every step; keep the chain valid */
-        sim->epoch++;
-        for (size_t i = 0; i < sim->n; i++)
-            cell_insert(sim, i);
-    }
     return place(sim, x, y, z, in_gate ? MS_P_GATE : MS_P_MELT);
 }
 
@@ -498,8 +687,10 @@ static int sample_and_freeze(ms_sim *sim)
         }
         sim->ux[i] = fs.u_m_s;
         sim->uz[i] = fs.w_m_s;
-        sim->s[i] = fs.frozen_fraction * halfH;
-        if (sim->scene->freezing) {
+        /* with freezing off the frozen layer is transparent to the beads:
+         * neither capture nor a wall (tracer runs) */
+        sim->s[i] = sim->freezing ? fs.frozen_fraction * halfH : 0.0;
+        if (sim->freezing) {
             struct ms_capture_input in = {
                 .embed_m = fabs(sim->z[i]) + sim->r - (halfH - sim->s[i]),
                 .radius_m = sim->r,
@@ -531,37 +722,19 @@ static void pair_force(ms_sim *sim, size_t i, size_t j, double d2lim)
     sim->fx[j] -= f * ex;
     sim->fy[j] -= f * ey;
     sim->fz[j] -= f * ez;
-    sim->contacts++;
+    sim->ncontacts++;
 }
 
 static void contacts_pairs(ms_sim *sim)
 {
-    /* half shell: each neighbouring cell pair once */
-    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
-                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
-                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
     double d2 = sim->d * sim->d;
-    for (size_t i = 0; i < sim->n; i++) {
-        int frozen_i = sim->state[i] == MS_P_FROZEN;
-        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j])
-            if (!(frozen_i && sim->state[j] == MS_P_FROZEN))
-                pair_force(sim, i, (size_t)j, d2);
-        size_t cx = cell_axis(sim->x[i], -sim->Lg, sim->csx, sim->ncx);
-        size_t cy = cell_axis(sim->y[i], 0.0, sim->csy, sim->ncy);
-        size_t cz = cell_axis(sim->z[i], -0.5 * sim->H, sim->csz, sim->ncz);
-        for (int o = 0; o < 13; o++) {
-            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
-                continue;
-            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
-                continue;
-            size_t xx = cx + (size_t)off[o][0];
-            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
-            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
-            size_t c = (xx * sim->ncy + yy) * sim->ncz + zz;
-            for (int32_t j = cell_head(sim, c); j >= 0; j = sim->next[j])
-                if (!(frozen_i && sim->state[j] == MS_P_FROZEN))
-                    pair_force(sim, i, (size_t)j, d2);
-        }
+    for (size_t p = 0; p < sim->npairs; p++) {
+        size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+        if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
+            continue; /* a bead of this pair has teleported since */
+        if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
+            continue;
+        pair_force(sim, i, j, d2);
     }
 }
 
@@ -615,8 +788,11 @@ static int integrate(ms_sim *sim, double dt)
         sim->vz[i] = v[2];
         sim->x[i] += v[0] * dt;
         double y = sim->y[i] + v[1] * dt;
-        y = fmod(y, sim->ws);
-        sim->y[i] = y < 0 ? y + sim->ws : y;
+        if (y >= sim->ws)
+            y -= sim->ws;
+        else if (y < 0.0)
+            y += sim->ws;
+        sim->y[i] = y;
         sim->z[i] += v[2] * dt;
         if (!isfinite(sim->x[i]) || !isfinite(sim->y[i]) || !isfinite(sim->z[i]))
             return lost(sim, i, "reached a non-finite position");
@@ -630,17 +806,19 @@ static int integrate(ms_sim *sim, double dt)
                 continue;
             /* gate exit: equal-stream-function layer, a radius off the
              * wall or frozen surface */
-            double zc = sim->z[i] * sim->gate_ratio, lim = halfH - sim->s0 - r;
+            double zc = sim->z[i] * sim->gate_ratio, lim = halfH - sim->s0 - sim->margin;
             sim->z[i] = fmax(-lim, fmin(lim, zc));
             sim->state[i] = MS_P_MELT;
+            sim->moved[i] = 1;
             sim->gate_exits++;
         }
         else if (sim->x[i] < 0.0) {
             /* pushed back through the gate exit by a contact: back into
              * the gate, on the same stream function */
-            double zg = sim->z[i] / sim->gate_ratio, lim = halfG - r;
+            double zg = sim->z[i] / sim->gate_ratio, lim = halfG - sim->margin;
             sim->z[i] = fmax(-lim, fmin(lim, zg));
             sim->state[i] = MS_P_GATE;
+            sim->moved[i] = 1;
             sim->gate_exits--;
             continue;
         }
@@ -659,9 +837,16 @@ static int integrate(ms_sim *sim, double dt)
                 double zd = ms_fountain_map(sim->zeta, sim->front_prof, sim->nl, sim->H, sim->z[i]);
                 if (zd != sim->z[i])
                     sim->fountain_moves++;
-                sim->z[i] = fmax(-(halfH - r), fmin(halfH - r, zd));
+                sim->z[i] = fmax(-(halfH - sim->margin), fmin(halfH - sim->margin, zd));
             }
             sim->x[i] = xf_cap;
+            sim->moved[i] = 1;
+        }
+        if (!sim->moved[i]) {
+            double ex = sim->x[i] - sim->x0[i], ey = wrap_dy(sim->y[i] - sim->y0[i], sim->ws),
+                   ez = sim->z[i] - sim->z0[i];
+            if (ex * ex + ey * ey + ez * ez > 0.25 * sim->skin * sim->skin)
+                sim->rebuild = 1;
         }
     }
     return MS_OK;
@@ -683,7 +868,8 @@ int ms_sim_step(ms_sim *sim)
     double dt = t1 - sim->t;
     int rc;
 
-    cells_build(sim);
+    if (sim->rebuild && (rc = pairs_rebuild(sim)))
+        return rc;
     if ((rc = gate_prepare(sim)))
         return rc;
     if (!sim->started) {
@@ -698,14 +884,20 @@ int ms_sim_step(ms_sim *sim)
     memset(sim->fx, 0, sim->n * sizeof *sim->fx);
     memset(sim->fy, 0, sim->n * sizeof *sim->fy);
     memset(sim->fz, 0, sim->n * sizeof *sim->fz);
-    sim->contacts = 0;
-    if (sim->scene->contacts)
+    sim->ncontacts = 0;
+    if (sim->contacts)
         contacts_pairs(sim);
-    contacts_walls(sim);
+    if (!sim->tracer)
+        contacts_walls(sim);
     if ((rc = integrate(sim, dt)))
+        return rc;
+    if (!sim->rebuild && (rc = pairs_refresh_moved(sim)))
         return rc;
     sim->t = t1;
     sim->step++;
+    /* the final state obeys the capture rule too */
+    if (ms_sim_done(sim) && (rc = sample_and_freeze(sim)))
+        return rc;
     return MS_OK;
 }
 
@@ -754,7 +946,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->gate_exits = sim->gate_exits;
     c->deferred = sim->deferred;
     c->steps = sim->step;
-    c->contacts_per_particle = sim->n ? 2.0 * (double)sim->contacts / (double)sim->n : 0.0;
+    c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;
     if (c->frozen + c->in_melt + c->in_gate != c->inserted)
         return ms_error(MS_ERR_RUN,
                         "DEM: particle accounting does not balance: %zu inserted, %zu frozen + %zu "

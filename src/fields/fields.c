@@ -4,19 +4,30 @@
 #include "moldseg/error.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
+/* O(1) bracket look-up on a fixed grid: a table over uniform bins gives a
+ * starting index, a short forward scan finishes. */
+struct locator {
+    double lo, inv_width;
+    size_t nbins;
+    uint32_t *start;              /* owned */
+};
+
 struct ms_fields {
     struct ms_export data;        /* owned */
+    struct locator loc_vx, loc_fx, loc_fill, loc_zeta;
     double thickness_m;
     enum ms_interp interp;
     double max_speed_m_s;
 };
 
-/* Cached brackets of the last sample, one per grid. */
+/* Cached time brackets of the last sample (space uses the cache's own
+ * look-up tables). */
 struct ms_fields_accel {
-    size_t tv, tf, xv, xf, xfill, layer;
+    size_t tv, tf;
 };
 
 /* Index i with grid[i] <= v <= grid[i+1] (n >= 2), starting from *hint. */
@@ -36,6 +47,34 @@ static size_t bracket(const double *grid, size_t n, double v, size_t *hint)
             hi = mid;
     }
     return *hint = lo;
+}
+
+static int locator_init(struct locator *L, const double *g, size_t n)
+{
+    L->nbins = n < 16384 ? 4 * n : 65536;
+    L->lo = g[0];
+    L->inv_width = (double)L->nbins / (g[n - 1] - g[0]);
+    L->start = malloc(L->nbins * sizeof *L->start);
+    if (!L->start)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    size_t i = 0;
+    for (size_t b = 0; b < L->nbins; b++) {
+        double v = g[0] + (double)b / L->inv_width;
+        while (i + 2 < n && g[i + 1] <= v)
+            i++;
+        L->start[b] = (uint32_t)i;
+    }
+    return MS_OK;
+}
+
+/* Index i with g[i] <= v <= g[i+1], for v within the grid. */
+static size_t locate(const struct locator *L, const double *g, size_t n, double v)
+{
+    double b = (v - L->lo) * L->inv_width;
+    size_t i = L->start[b >= (double)L->nbins ? L->nbins - 1 : (size_t)b];
+    while (i + 2 < n && g[i + 1] <= v)
+        i++;
+    return i;
 }
 
 static int strictly_increasing(const double *v, size_t n)
@@ -99,6 +138,15 @@ int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt
     memset(data, 0, sizeof *data);
     f->thickness_m = opt->thickness_m;
     f->interp = opt->interp;
+    const struct ms_export *d = &f->data;
+    if (locator_init(&f->loc_vx, d->velocity.x_m, d->velocity.n_stations) ||
+        locator_init(&f->loc_zeta, d->velocity.zeta, d->velocity.n_layers) ||
+        locator_init(&f->loc_fill, d->fill.x_m, d->fill.n) ||
+        ((d->have & MS_Q_FROZEN) &&
+         locator_init(&f->loc_fx, d->frozen.x_m, d->frozen.n_stations))) {
+        ms_fields_free(f);
+        return MS_ERR_NOMEM;
+    }
     const struct ms_frames *v = &f->data.velocity;
     size_t nl = v->n_layers;
     for (size_t fs = 0; fs < v->n_frames * v->n_stations; fs++) {
@@ -120,6 +168,10 @@ void ms_fields_free(ms_fields *f)
     if (!f)
         return;
     ms_export_clear(&f->data);
+    free(f->loc_vx.start);
+    free(f->loc_fx.start);
+    free(f->loc_fill.start);
+    free(f->loc_zeta.start);
     free(f);
 }
 
@@ -196,19 +248,7 @@ int ms_fields_fill_time(const ms_fields *f, double x, double *t)
     const struct ms_station_series *s = &f->data.fill;
     if (!(x >= s->x_m[0] && x <= s->x_m[s->n - 1]))
         return domain_error("fill time", NAN, x, NAN);
-    size_t hint = 0;
-    size_t i = bracket(s->x_m, s->n, x, &hint);
-    double a = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
-    *t = (1.0 - a) * s->value[i] + a * s->value[i + 1];
-    return MS_OK;
-}
-
-static int fill_time_accel(const ms_fields *f, ms_fields_accel *acc, double x, double *t)
-{
-    const struct ms_station_series *s = &f->data.fill;
-    if (!(x >= s->x_m[0] && x <= s->x_m[s->n - 1]))
-        return domain_error("fill time", NAN, x, NAN);
-    size_t i = bracket(s->x_m, s->n, x, &acc->xfill);
+    size_t i = locate(&f->loc_fill, s->x_m, s->n, x);
     double a = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
     *t = (1.0 - a) * s->value[i] + a * s->value[i + 1];
     return MS_OK;
@@ -248,7 +288,7 @@ int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double 
         return domain_error("time of the frozen fraction", t, x, NAN);
     if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
         return domain_error("frozen fraction", t, x, NAN);
-    size_t i = bracket(fr->x_m, fr->n_stations, x, &acc->xf);
+    size_t i = locate(&f->loc_fx, fr->x_m, fr->n_stations, x);
     double ax = (x - fr->x_m[i]) / (fr->x_m[i + 1] - fr->x_m[i]);
     interp_tx(fr, fr->a, nk, k, wt, i, ax, 0, 0.0, fraction);
     return MS_OK;
@@ -270,7 +310,7 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
         return domain_error("position z", t, x, z);
     double tfill = 0.0;
-    int rc = fill_time_accel(f, acc, x, &tfill);
+    int rc = ms_fields_fill_time(f, x, &tfill);
     if (rc)
         return rc;
     rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
@@ -279,9 +319,9 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     out->filled = t >= tfill;
     if (!out->filled)
         return MS_OK;
-    size_t i = bracket(v->x_m, v->n_stations, x, &acc->xv);
+    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
-    size_t l = bracket(v->zeta, v->n_layers, zeta, &acc->layer);
+    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
     double az = (zeta - v->zeta[l]) / (v->zeta[l + 1] - v->zeta[l]);
     interp_tx(v, v->a, nk, k, wt, i, ax, l, az, &out->u_m_s);
     if (v->b)
@@ -299,7 +339,7 @@ int ms_fields_profile(const ms_fields *f, ms_fields_accel *acc, double t, double
         return domain_error("time", t, x, NAN);
     if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
         return domain_error("position x", t, x, NAN);
-    size_t i = bracket(v->x_m, v->n_stations, x, &acc->xv);
+    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
     for (size_t l = 0; l < v->n_layers; l++)
         interp_tx(v, v->a, nk, k, wt, i, ax, l, 0.0, &u[l]);

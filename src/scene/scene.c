@@ -77,9 +77,11 @@ static const struct key keys[] = {
      "stop time; 0 = end of fill (0)"},
     {"numerics", "contacts", K_BOOL, OFF(contacts), 0, 0, 0, 0, 0, "particle contacts on/off (on)"},
     {"numerics", "freezing", K_BOOL, OFF(freezing), 0, 0, 0, 0, 0,
-     "frozen-layer capture on/off (on)"},
+     "frozen layer acts on the beads (capture and tear-out) on/off (on)"},
     {"numerics", "fountain", K_BOOL, OFF(fountain), 0, 0, 0, 0, 0,
      "fountain deposition at the front on/off (on)"},
+    {"numerics", "tracer", K_BOOL, OFF(tracer), 0, 0, 0, 0, 0,
+     "beads as point tracers: no contacts, walls or frozen layer, no wall margin (off)"},
     {"numerics", "bins", K_UINT, OFF(bins), 0, 1, 1, 1000, 0, "report bins along x (4)"},
 };
 

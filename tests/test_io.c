@@ -1,0 +1,189 @@
+/* Tests of the table reader and the CSV importer (FORMATS.md §3). */
+#include "testutil.h"
+
+#include "common/table.h"
+#include "io/frames_build.h"
+
+static void table_comma_bom_comments(void **state)
+{
+    (void)state;
+    const char *p = tu_write("t1.csv", "\xEF\xBB\xBF# generated\n\nA, b ,c\r\n1,2.5,\"x,y\"\r\n# mid\n"
+                                       "  \n3,-4e-3,z\n");
+    struct ms_table *t = ms_table_read(p);
+    assert_non_null(t);
+    assert_int_equal(ms_table_delimiter(t), ',');
+    assert_int_equal(ms_table_ncols(t), 3);
+    assert_int_equal(ms_table_find(t, "b"), 1);
+    assert_int_equal(ms_table_find(t, "a"), 0);
+    assert_int_equal(ms_table_nrows(t), 2);
+    assert_int_equal(ms_table_row_line(t, 0), 4);
+    assert_int_equal(ms_table_row_line(t, 1), 7);
+    assert_string_equal(ms_table_field(t, 0, 2), "x,y");
+    double v;
+    assert_int_equal(ms_table_number(t, 1, 1, &v), MS_OK);
+    assert_true(v == -4e-3);
+    ms_table_free(t);
+}
+
+static void table_semicolon_decimal_comma(void **state)
+{
+    (void)state;
+    const char *p = tu_write("t2.csv", "a;b\n2,385;7\n");
+    struct ms_table *t = ms_table_read(p);
+    assert_non_null(t);
+    assert_int_equal(ms_table_delimiter(t), ';');
+    double v;
+    assert_int_equal(ms_table_number(t, 0, 0, &v), MS_OK);
+    assert_true(v == 2.385);
+    ms_table_free(t);
+}
+
+static void table_errors(void **state)
+{
+    (void)state;
+    const char *p = tu_write("t3.csv", "x_mm,y\n1,abc\n2,nan\n3\n");
+    struct ms_table *t = ms_table_read(p);
+    assert_null(t); /* the short row on line 4 */
+    assert_message_has("t3.csv:4: 1 fields, but the header (line 1) has 2");
+    p = tu_write("t4.csv", "x_mm,y\n1,abc\n2,nan\n");
+    t = ms_table_read(p);
+    assert_non_null(t);
+    double v;
+    assert_int_equal(ms_table_number(t, 0, 1, &v), MS_ERR_INPUT);
+    assert_message_has("t4.csv:2: column 'y': 'abc' is not a number");
+    assert_int_equal(ms_table_number(t, 1, 1, &v), MS_ERR_INPUT);
+    assert_message_has("t4.csv:3: column 'y': 'nan' is not a finite number");
+    ms_table_free(t);
+    assert_null(ms_table_read(tu_write("t5.csv", "# only a comment\n")));
+    assert_message_has("no header row");
+    assert_null(ms_table_read("/nonexistent/dir/x.csv"));
+    assert_message_has("/nonexistent/dir/x.csv: cannot open");
+    assert_null(ms_table_read(tu_write("t6.csv", "a,b\n\"1,2\n")));
+    assert_message_has("t6.csv");
+}
+
+static void parse_number_rules(void **state)
+{
+    (void)state;
+    double v;
+    assert_int_equal(ms_parse_number(" 1.5e3 ", 0, &v), 0);
+    assert_true(v == 1500.0);
+    assert_int_equal(ms_parse_number("1,5", 0, &v), -1);
+    assert_int_equal(ms_parse_number("1,5", 1, &v), 0);
+    assert_true(v == 1.5);
+    assert_int_equal(ms_parse_number("0x10", 0, &v), -1);
+    assert_int_equal(ms_parse_number("inf", 0, &v), -2);
+    assert_int_equal(ms_parse_number("", 0, &v), -1);
+    assert_int_equal(ms_parse_number("1.2.3", 0, &v), -1);
+}
+
+static const char *fill_csv = "node,x_mm,y_mm,z_mm,fill_time_s\n"
+                              "1,0,40,0,0\n2,10,40,0,0.125\n3,10,41,0,0.135\n4,20,40,0,0.25\n";
+
+static void import_units_and_recognition(void **state)
+{
+    (void)state;
+    /* names do not say what the tables are: the headers do */
+    const char *a = tu_write("a.csv", fill_csv);
+    const char *b = tu_write("b.csv", "time_s;node;x_cm;zeta;u_cm_s;w_mm_s\n"
+                                      "0;1;0;-1;0;0\n0;1;0;1;0;0\n"
+                                      "0,5;1;0;-1;0;0\n0,5;1;0;1;2,5;1\n"
+                                      "0,5;2;1;-1;1e30;0\n0,5;2;1;1;1e30;0\n"
+                                      "0,5;3;2;-1;0;0\n0,5;3;2;1;4;0\n");
+    const char *c = tu_write("c.csv", "time_ms,node,x_m,frozen_fraction\n0,1,0,0\n500,1,0,0.25\n"
+                                      "500,2,0.02,0.5\n");
+    const char *paths[] = {c, a, b};
+    struct ms_export e;
+    assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN,
+                                     &e),
+                     MS_OK);
+    assert_int_equal(e.have, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN);
+    /* fill: nodes 2 and 3 share x = 10 mm and are averaged */
+    assert_int_equal(e.fill.n, 3);
+    assert_near(e.fill.x_m[1], 0.010, 1e-15);
+    assert_near(e.fill.value[1], 0.130, 1e-15);
+    /* velocity: cm -> m, cm/s -> m/s, mm/s -> m/s; 1e30 = no value */
+    struct ms_frames *v = &e.velocity;
+    assert_int_equal(v->n_frames, 2);
+    assert_int_equal(v->n_stations, 3);
+    assert_int_equal(v->n_layers, 2);
+    assert_near(v->x_m[2], 0.02, 1e-15);
+    assert_near(v->t_s[1], 0.5, 1e-15);
+    assert_near(v->a[(1 * 3 + 0) * 2 + 1], 0.025, 1e-15);
+    assert_near(v->b[(1 * 3 + 0) * 2 + 1], 0.001, 1e-15);
+    assert_int_equal(v->valid[0 * 3 + 0], 1);
+    assert_int_equal(v->valid[0 * 3 + 1], 0); /* no rows */
+    assert_int_equal(v->valid[1 * 3 + 1], 0); /* rows, but all "no value" */
+    assert_int_equal(v->valid[1 * 3 + 2], 1);
+    /* frozen: ms -> s */
+    assert_near(e.frozen.t_s[1], 0.5, 1e-15);
+    assert_near(e.frozen.a[1 * 2 + 1], 0.5, 1e-15);
+    ms_export_clear(&e);
+
+    /* only what is wanted is kept */
+    assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY, &e), MS_OK);
+    assert_int_equal(e.have, MS_Q_FILL_TIME | MS_Q_VELOCITY);
+    ms_export_clear(&e);
+}
+
+static void expect_import_error(const char *name, const char *text, const char *message)
+{
+    const char *p = tu_write(name, text);
+    const char *paths[] = {p};
+    struct ms_export e;
+    int rc = ms_import_files("csv", paths, 1, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &e);
+    if (rc == MS_OK) {
+        ms_export_clear(&e);
+        fail_msg("%s: imported, expected '%s'", name, message);
+    }
+    assert_int_equal(rc, MS_ERR_INPUT);
+    assert_message_has(message);
+}
+
+static void import_bad_input(void **state)
+{
+    (void)state;
+    expect_import_error("e1.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,abc,0,0,0\n",
+                        "e1.csv:2: column 'x_mm': 'abc' is not a number");
+    expect_import_error("e2.csv", "node,x_in,y_mm,z_mm,fill_time_s\n1,0,0,0,0\n",
+                        "e2.csv:1: column 'x_in': unknown length unit 'in' (known: m, mm, cm, um)");
+    expect_import_error("e3.csv", "node,x_mm,y_mm,fill_time_s\n1,0,0,0\n",
+                        "e3.csv:1: no column 'z_<unit>' (a length) in the header");
+    expect_import_error("e4.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,-0.5\n",
+                        "e4.csv:2: column 'fill_time_s': fill time -0.5 is negative");
+    expect_import_error("e5.csv", "time_s,node,x_mm,frozen_fraction\n0,1,0,1.5\n",
+                        "e5.csv:2: column 'frozen_fraction': 1.5 is outside [0, 1]");
+    expect_import_error("e6.csv", "time_s,node,x_mm,zeta,u_m_s\n0.2,1,0,0,1\n0.1,1,0,0,1\n",
+                        "e6.csv:3: time 0.1 s comes after 0.2 s (line 2)");
+    expect_import_error("e7.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,1\n0,1,0,1,1\n0,2,1,1,1\n",
+                        "e7.csv:4: time 0 s, x = 1 mm: values for 1 of 2 layers");
+    expect_import_error("e8.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,0,1\n0,1,0,0,2\n",
+                        "e8.csv:3: duplicate row: node 1 at time 0 s");
+    expect_import_error("e9.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,1.5,1\n",
+                        "e9.csv:2: zeta 1.5 is outside [-1, 1]");
+    expect_import_error("e10.csv", "a,b\n1,2\n", "e10.csv:1: the header names no known quantity");
+    expect_import_error("e11.csv", "time_s,node,x_mm,frozen_fraction\n0,1,0,0.1\n",
+                        "no fill time table among the 1 export file(s)");
+    expect_import_error("e12.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1.5,0,0,0,0\n",
+                        "e12.csv:2: column 'node': '1.5' is not a node number");
+    const char *a = tu_write("d1.csv", fill_csv), *b = tu_write("d2.csv", fill_csv);
+    const char *paths[] = {a, b};
+    struct ms_export e;
+    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME, &e), MS_ERR_INPUT);
+    assert_message_has("d2.csv: a second fill time table (the first is");
+    assert_int_equal(ms_import_files("xlsx", paths, 2, MS_Q_FILL_TIME, &e), MS_ERR_INPUT);
+    assert_message_has("export format 'xlsx' is unknown");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(table_comma_bom_comments),
+        cmocka_unit_test(table_semicolon_decimal_comma),
+        cmocka_unit_test(table_errors),
+        cmocka_unit_test(parse_number_rules),
+        cmocka_unit_test(import_units_and_recognition),
+        cmocka_unit_test(import_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

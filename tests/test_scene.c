@@ -1,0 +1,124 @@
+/* Tests of scene files: defaults, units, overrides, errors with lines. */
+#include "testutil.h"
+
+static void defaults_and_units(void **state)
+{
+    (void)state;
+    const char *p = tu_write("s1.ini", "; a case\n[case]\nname = demo\n[export]\nfile = a.csv\n"
+                                       "file = /abs/b.csv\n[geometry]\nlength_mm = 60\n"
+                                       "strip_width_mm = 0.75\n[filler]\nweight_percent = 12.5\n"
+                                       "diameter_um = 75\n[process]\ninjection_rate_cm3_s = 5\n"
+                                       "[numerics]\ninterpolation = hold\ncontacts = off\n"
+                                       "seed = 4242\ntheta = 0.5\n");
+    struct ms_scene s;
+    ms_scene_init(&s);
+    assert_int_equal(ms_scene_load(&s, p), MS_OK);
+    assert_int_equal(ms_scene_validate(&s), MS_OK);
+    assert_string_equal(s.name, "demo");
+    assert_int_equal(s.n_files, 2);
+    char want[600];
+    snprintf(want, sizeof want, "%s/a.csv", tu_tmpdir());
+    assert_string_equal(s.files[0], want); /* relative to the scene */
+    assert_string_equal(s.files[1], "/abs/b.csv");
+    assert_near(s.length_m, 0.060, 1e-15);
+    assert_near(s.width_m, MS_DEFAULT_WIDTH_M, 0);
+    assert_near(s.strip_width_m, 0.75e-3, 1e-18);
+    assert_near(s.weight_fraction, 0.125, 1e-15);
+    assert_near(s.diameter_m, 75e-6, 1e-18);
+    assert_near(s.injection_rate_m3_s, 5e-6, 1e-18);
+    assert_near(s.glass_density_kg_m3, 2600, 0);
+    assert_near(s.polymer_density_kg_m3, 905, 0);
+    assert_int_equal(s.interp, MS_INTERP_HOLD);
+    assert_int_equal(s.contacts, 0);
+    assert_int_equal(s.freezing, 1);
+    assert_int_equal(s.seed, 4242);
+    assert_near(s.theta, 0.5, 0);
+    assert_int_equal(s.bins, 4);
+    assert_string_equal(s.scheme, "method");
+}
+
+static void overrides(void **state)
+{
+    (void)state;
+    struct ms_scene s;
+    ms_scene_init(&s);
+    assert_int_equal(ms_scene_set(&s, "filler.diameter_um=250"), MS_OK);
+    assert_near(s.diameter_m, 250e-6, 1e-18);
+    assert_int_equal(ms_scene_set(&s, "numerics.time_step_s=2.5e-6"), MS_OK);
+    assert_near(s.time_step_s, 2.5e-6, 0);
+    assert_int_equal(ms_scene_set(&s, "numerics.thetaa=1"), MS_ERR_INPUT);
+    assert_message_has("--set 'numerics.thetaa=1': unknown key 'thetaa' in [numerics]");
+    assert_int_equal(ms_scene_set(&s, "numerics.theta=abc"), MS_ERR_INPUT);
+    assert_message_has("[numerics] theta = 'abc': not a number");
+    assert_int_equal(ms_scene_set(&s, "theta=1"), MS_ERR_INPUT);
+    assert_message_has("expected section.key=value");
+    assert_int_equal(ms_scene_set(&s, "numerics.seed=1.5"), MS_ERR_INPUT);
+    assert_message_has("must be a whole number");
+}
+
+static void expect_scene_error(const char *name, const char *text, const char *message)
+{
+    struct ms_scene s;
+    ms_scene_init(&s);
+    const char *p = tu_write(name, text);
+    int rc = ms_scene_load(&s, p);
+    if (rc == MS_OK)
+        rc = ms_scene_validate(&s);
+    assert_int_equal(rc, MS_ERR_INPUT);
+    assert_message_has(message);
+}
+
+static const char *base = "[export]\nfile = a.csv\n[filler]\nweight_percent = 25\ndiameter_um = 125\n";
+
+static void errors_name_line_and_value(void **state)
+{
+    (void)state;
+    char buf[1024];
+    expect_scene_error("e1.ini", "[geometry]\nlength_mm = 80\nlenght_mm = 80\n",
+                       "e1.ini:3: unknown key 'lenght_mm' in [geometry]");
+    expect_scene_error("e2.ini", "[geometri]\nlength_mm = 80\n", "e2.ini:2: unknown section [geometri]");
+    expect_scene_error("e3.ini", "[filler]\nweight_percent = 140\n",
+                       "e3.ini:2: [filler] weight_percent = 140: out of range, must be > 0 and <= 100");
+    expect_scene_error("e4.ini", "[geometry]\nthickness_mm = -2\n",
+                       "e4.ini:2: [geometry] thickness_mm = -2: out of range, must be > 0");
+    expect_scene_error("e5.ini", "[numerics]\ninterpolation = cubic\n",
+                       "e5.ini:2: [numerics] interpolation = cubic: expected linear or hold");
+    expect_scene_error("e6.ini", "[numerics]\nthis line has no equals sign\n",
+                       "e6.ini:2: not an INI line");
+    expect_scene_error("e7.ini", "[numerics]\ncontacts = maybe\n", "expected on or off");
+    expect_scene_error("e8.ini", "[filler]\nweight_percent = 25\n",
+                       "[export] needs at least one 'file = ...'");
+    snprintf(buf, sizeof buf, "%s[geometry]\ngate_thickness_mm = 2.5\n", base);
+    expect_scene_error("e9.ini", buf, "gate_thickness_mm = 2.5 is thicker than thickness_mm = 2");
+    snprintf(buf, sizeof buf, "%s[geometry]\nstrip_width_mm = 0.3\n", base);
+    expect_scene_error("e10.ini", buf, "strip_width_mm = 0.3 must be at least 3 bead diameters");
+    snprintf(buf, sizeof buf, "%s[filler]\ndiameter_um = 1000\n", base);
+    expect_scene_error("e11.ini", buf, "does not fit the gate");
+    expect_scene_error("e12.ini", "[export]\nfile = a.csv\n[filler]\ndiameter_um = 125\n",
+                       "[filler] weight_percent is required");
+    struct ms_scene s;
+    ms_scene_init(&s);
+    assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);
+    assert_message_has("/nonexistent/scene.ini: cannot open the scene file");
+}
+
+static void key_table_is_documented(void **state)
+{
+    (void)state;
+    const struct ms_scene_key_info *k;
+    size_t n = ms_scene_keys(&k);
+    assert_true(n > 20);
+    for (size_t i = 0; i < n; i++)
+        assert_true(k[i].help && k[i].help[0]);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(defaults_and_units),
+        cmocka_unit_test(overrides),
+        cmocka_unit_test(errors_name_line_and_value),
+        cmocka_unit_test(key_table_is_documented),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,1 +1,263 @@
-int main(void){return 0;}
+/* End-to-end tests of the moldseg program: the demo on the bundled fixture,
+ * determinism, and bad input through every stage (exit code, located
+ * message, nothing half-written).
+ * usage: test_cli MOLDSEG_BINARY FIXTURES_DIR */
+#include "testutil.h"
+
+#include <json-c/json.h>
+#include <limits.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+static const char *moldseg, *fixtures;
+static char out_text[1 << 16], err_text[1 << 16];
+
+static void slurp(const char *path, char *buf, size_t n)
+{
+    FILE *fp = fopen(path, "rb");
+    size_t got = fp ? fread(buf, 1, n - 1, fp) : 0;
+    buf[got] = '\0';
+    if (fp)
+        fclose(fp);
+}
+
+/* Run moldseg with NULL-terminated args; returns the exit code. */
+static int run(const char *const *args)
+{
+    char out[600], err[600];
+    snprintf(out, sizeof out, "%s/stdout", tu_tmpdir());
+    snprintf(err, sizeof err, "%s/stderr", tu_tmpdir());
+    pid_t pid = fork();
+    if (pid == 0) {
+        if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
+            _exit(127);
+        const char *argv[64] = {moldseg};
+        for (int i = 0; args[i] && i < 62; i++)
+            argv[i + 1] = args[i];
+        execv(moldseg, (char *const *)argv);
+        _exit(127);
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    slurp(out, out_text, sizeof out_text);
+    slurp(err, err_text, sizeof err_text);
+    if (WIFSIGNALED(st))
+        fail_msg("moldseg died with signal %d; stderr: %s", WTERMSIG(st), err_text);
+    return WEXITSTATUS(st);
+}
+
+static const char *fixture(const char *rel)
+{
+    static char buf[8][1024];
+    static int k;
+    char *p = buf[k++ % 8];
+    snprintf(p, 1024, "%s/%s", fixtures, rel);
+    return p;
+}
+
+static const char *tmp(const char *name)
+{
+    static char buf[8][1024];
+    static int k;
+    char *p = buf[k++ % 8];
+    snprintf(p, 1024, "%s/%s", tu_tmpdir(), name);
+    return p;
+}
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+#define assert_err_has(s) \
+    do { \
+        if (!tu_contains(err_text, (s))) \
+            fail_msg("stderr '%s' lacks '%s'", err_text, (s)); \
+    } while (0)
+
+static void demo_runs(void **state)
+{
+    (void)state;
+    const char *json = tmp("demo.json"), *csv = tmp("demo.csv");
+    const char *args[] = {"run", fixture("scenes/demo.ini"), "--json", json, "--csv", csv,
+                          "--measured", fixture("burnoff/demo_25wt_125um_20cm3s.csv"), "--quiet",
+                          NULL};
+    int rc = run(args);
+    if (rc != 0)
+        fail_msg("demo exited %d: %s", rc, err_text);
+    assert_true(tu_contains(out_text, "RMSE (Eq. 3)"));
+    json_object *root = json_object_from_file(json), *qs, *v;
+    assert_non_null(root);
+    assert_true(json_object_object_get_ex(root, "quarters", &qs));
+    for (size_t q = 0; q < 4; q++) {
+        json_object_object_get_ex(json_object_array_get_idx(qs, q), "wt_percent", &v);
+        double w = json_object_get_double(v);
+        if (!(w > 0 && w < 100))
+            fail_msg("quarter %zu: %g wt%%", q + 1, w);
+    }
+    assert_true(json_object_object_get_ex(root, "rmse_wt_percent", &v));
+    assert_true(isfinite(json_object_get_double(v)) && json_object_get_double(v) >= 0);
+    json_object_put(root);
+    assert_true(exists(csv));
+}
+
+static void deterministic_and_seeded(void **state)
+{
+    (void)state;
+    const char *a = tmp("d_a.json"), *b = tmp("d_b.json"), *c = tmp("d_c.json");
+    const char *base[] = {"run", fixture("scenes/demo.ini"), "--set", "filler.diameter_um=250",
+                          "--set", "geometry.strip_width_mm=0.75", "--quiet", "--json", NULL, NULL,
+                          NULL, NULL};
+    const char **args = base;
+    args[8] = a;
+    assert_int_equal(run(args), 0);
+    args[8] = b;
+    assert_int_equal(run(args), 0);
+    args[8] = c;
+    args[9] = "--set";
+    args[10] = "numerics.seed=2";
+    assert_int_equal(run(args), 0);
+    char ta[1 << 15], tb[1 << 15], tc[1 << 15];
+    slurp(a, ta, sizeof ta);
+    slurp(b, tb, sizeof tb);
+    slurp(c, tc, sizeof tc);
+    assert_true(strlen(ta) > 100);
+    assert_string_equal(ta, tb);
+    assert_true(strcmp(ta, tc) != 0);
+}
+
+static void dry_run_burnoff_compare(void **state)
+{
+    (void)state;
+    const char *json = tmp("plan.json");
+    const char *dry[] = {"run", fixture("scenes/demo.ini"), "--dry-run", "--json", json, NULL};
+    assert_int_equal(run(dry), 0);
+    assert_true(tu_contains(out_text, "expected beads"));
+    assert_true(tu_contains(out_text, "steps"));
+    json_object *root = json_object_from_file(json), *v;
+    assert_non_null(root);
+    const char *keys[] = {"volume_fraction", "particle_mass_kg", "characteristic_speed_m_s",
+                          "stiffness_N_m", "time_step_s", "strip_width_m", "expected_particles",
+                          "steps"};
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
+        if (!json_object_object_get_ex(root, keys[k], &v))
+            fail_msg("plan JSON lacks %s", keys[k]);
+    json_object_put(root);
+
+    const char *bo[] = {"burnoff", fixture("burnoff/demo_25wt_125um_20cm3s.csv"), NULL};
+    assert_int_equal(run(bo), 0);
+    assert_true(tu_contains(out_text, "mean wt%"));
+
+    /* compare a result written by an earlier run (demo_runs) */
+    const char *cmp[] = {"compare", tmp("demo.json"), fixture("burnoff/demo_25wt_125um_20cm3s.csv"),
+                         NULL};
+    assert_int_equal(run(cmp), 0);
+    assert_true(tu_contains(out_text, "RMSE (Eq. 3) over 4 quarters"));
+
+    const char *helps[][3] = {{"--help", NULL}, {"run", "--help"}, {"burnoff", "--help"},
+                              {"compare", "--help"}, {"--version", NULL}};
+    for (size_t i = 0; i < 5; i++) {
+        const char *h[] = {helps[i][0], helps[i][1], NULL};
+        assert_int_equal(run(h), 0);
+    }
+}
+
+/* A scene in the temp folder pointing at the bundled export, with extra
+ * lines. */
+static const char *scene_with(const char *name, const char *extra, const char *velocity)
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "[export]\nfile = %s\nfile = %s\nfile = %s\n[filler]\nweight_percent = 25\n"
+             "diameter_um = 250\n[geometry]\nstrip_width_mm = 0.75\n%s",
+             fixture("plaque_20cm3s/fill_time.csv"),
+             velocity ? velocity : fixture("plaque_20cm3s/velocity.csv"),
+             fixture("plaque_20cm3s/frozen.csv"), extra);
+    return tu_write(name, text);
+}
+
+static void bad_input(void **state)
+{
+    (void)state;
+    /* usage */
+    const char *none[] = {"run", NULL};
+    assert_int_equal(run(none), 2);
+    const char *unk[] = {"frobnicate", NULL};
+    assert_int_equal(run(unk), 2);
+    const char *opt[] = {"run", fixture("scenes/demo.ini"), "--bogus", NULL};
+    assert_int_equal(run(opt), 2);
+
+    /* scene */
+    const char *s1 = scene_with("bad1.ini", "[numerics]\nthetta = 1\n", NULL);
+    const char *a1[] = {"run", s1, NULL};
+    assert_int_equal(run(a1), 2);
+    assert_err_has("bad1.ini:11: unknown key 'thetta' in [numerics]");
+    const char *a2[] = {"run", fixture("scenes/demo.ini"), "--set", "filler.weight_percent=abc", NULL};
+    assert_int_equal(run(a2), 2);
+    assert_err_has("--set 'filler.weight_percent=abc'");
+
+    /* importer: a bad number in the velocity table */
+    const char *vel = tu_write("vel_bad.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,0\n0,1,0,1,abc\n");
+    const char *s3 = scene_with("bad3.ini", "", vel);
+    const char *a3[] = {"run", s3, "--json", tmp("never1.json"), NULL};
+    assert_int_equal(run(a3), 2);
+    assert_err_has("vel_bad.csv:3: column 'u_m_s': 'abc' is not a number");
+    assert_false(exists(tmp("never1.json")));
+
+    /* field cache / plan: the export does not carry the scene's rate */
+    const char *s4 = scene_with("bad4.ini", "[process]\ninjection_rate_cm3_s = 30\n", NULL);
+    const char *a4[] = {"run", s4, "--dry-run", NULL};
+    assert_int_equal(run(a4), 2);
+    assert_err_has("the scene's injection rate is 30 cm3/s");
+
+    /* DEM: an unstable step is a failed run (exit 1), no output written */
+    const char *a5[] = {"run",   s4, "--set", "process.injection_rate_cm3_s=20", "--set",
+                        "numerics.stiffness_N_m=1e4", "--set", "numerics.time_step_s=2e-4",
+                        "--json", tmp("never2.json"), NULL};
+    assert_int_equal(run(a5), 1);
+    assert_err_has("unstable");
+    assert_false(exists(tmp("never2.json")));
+
+    /* burnoff */
+    const char *sheet = tu_write("sheet_bad.csv", "sample,quarter,m_cup,m_sample_cup,m_ash\n"
+                                                  "a,1,20,22,20.5\nb,2,20,22,19\n");
+    const char *a6[] = {"burnoff", sheet, NULL};
+    assert_int_equal(run(a6), 2);
+    assert_err_has("sheet_bad.csv:3: m_ash 19 g is below m_cup 20 g");
+    const char *a7[] = {"burnoff", sheet, "--skip-bad-rows", NULL};
+    assert_int_equal(run(a7), 0);
+    assert_err_has("skipped");
+    const char *a8[] = {"run", fixture("scenes/demo.ini"), "--measured", sheet, "--json",
+                        tmp("never3.json"), NULL};
+    assert_int_equal(run(a8), 2);
+    assert_false(exists(tmp("never3.json")));
+
+    /* compare */
+    const char *res = tu_write("res_bad.json", "{\"quarters\": 3}");
+    const char *a9[] = {"compare", res, fixture("burnoff/demo_25wt_125um_20cm3s.csv"), NULL};
+    assert_int_equal(run(a9), 2);
+    assert_err_has("res_bad.json: no 'quarters' array of 4 entries");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 3) {
+        fprintf(stderr, "usage: test_cli MOLDSEG FIXTURES\n");
+        return 2;
+    }
+    static char bin[4096], fix[4096];
+    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
+        fprintf(stderr, "test_cli: %s or %s not found\n", argv[1], argv[2]);
+        return 2;
+    }
+    moldseg = bin;
+    fixtures = fix;
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(demo_runs),
+        cmocka_unit_test(deterministic_and_seeded),
+        cmocka_unit_test(dry_run_burnoff_compare),
+        cmocka_unit_test(bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,1 +1,156 @@
-int main(void){return 0;}
+/* Tests of the report (wt% per bin, outputs) and the comparison, Eq. (3). */
+#include "testutil.h"
+
+#include <json-c/json.h>
+#include <sys/stat.h>
+
+static void wt_percent_formula(void **state)
+{
+    (void)state;
+    /* w = rho_g Vg / (rho_g Vg + rho_p (V - Vg)) */
+    double vg = 2.385e-10, v = 1.0e-9;
+    double w = 2600 * vg / (2600 * vg + 905 * (v - vg)) * 100;
+    assert_near(ms_report_bin_wt_percent(vg, v, 2600, 905), w, 1e-12);
+    /* nominal in, nominal out: the bin at phi_v reports the weight fraction */
+    double phi = ms_volume_fraction(0.40, 2600, 905);
+    assert_near(ms_report_bin_wt_percent(phi * v, v, 2600, 905), 40.0, 1e-12);
+    assert_near(ms_report_bin_wt_percent(0, v, 2600, 905), 0.0, 0);
+}
+
+static void rmse_eq3(void **state)
+{
+    (void)state;
+    double s[4] = {24.5, 25.25, 26.0, 23.0}, m[4] = {25.0, 25.0, 24.0, 99.0};
+    int have[4] = {1, 1, 1, 0};
+    size_t n;
+    double r = ms_compare_rmse(s, m, have, 4, &n);
+    assert_int_equal(n, 3);
+    assert_near(r, sqrt((0.25 + 0.0625 + 4.0) / 3.0), 1e-14);
+    int none[4] = {0};
+    assert_true(isnan(ms_compare_rmse(s, m, none, 4, &n)));
+    assert_int_equal(n, 0);
+
+    struct ms_burnoff_group g;
+    memset(&g, 0, sizeof g);
+    for (int q = 0; q < 4; q++) {
+        g.count[q] = q == 2 ? 0 : 3;
+        g.mean_percent[q] = m[q];
+        g.sd_percent[q] = 0.1 * q;
+    }
+    struct ms_comparison c;
+    assert_int_equal(ms_compare_quarters(s, &g, &c), MS_OK);
+    assert_int_equal(c.n_compared, 3);
+    assert_near(c.rmse_percent, sqrt((0.25 + 0.0625 + 76.0 * 76.0) / 3.0), 1e-12);
+    memset(&g, 0, sizeof g);
+    assert_int_equal(ms_compare_quarters(s, &g, &c), MS_ERR_INPUT);
+}
+
+static void run_small(struct ms_report *rep, const struct tu_field *f, struct ms_scene *sc)
+{
+    ms_fields *fields = tu_make_fields(f, MS_INTERP_LINEAR);
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(sc, fields, &sim), MS_OK);
+    assert_int_equal(ms_sim_run(sim), MS_OK);
+    assert_int_equal(ms_report_compute(sim, rep), MS_OK);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
+static void outputs(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.2, .ns = 11,
+                         .nl = 21, .nf = 2, .with_frozen = 1};
+    f.t_end = f.L / (f.q / f.H);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.bins = 10;
+    struct ms_report rep;
+    run_small(&rep, &f, &sc);
+    /* the bins add up to the beads in the cavity */
+    size_t sum = 0, sum10 = 0;
+    for (int q = 0; q < 4; q++)
+        sum += rep.quarters[q].particles;
+    assert_int_equal(rep.nprofile, 10);
+    for (unsigned b = 0; b < rep.nprofile; b++)
+        sum10 += rep.profile[b].particles;
+    assert_int_equal(sum, rep.counts.in_melt + rep.counts.frozen);
+    assert_int_equal(sum10, sum);
+    assert_near(rep.begin_end_difference_wt_percent,
+                rep.quarters[0].wt_percent - rep.quarters[3].wt_percent, 0);
+
+    struct ms_burnoff_group g;
+    memset(&g, 0, sizeof g);
+    for (int q = 0; q < 4; q++) {
+        g.count[q] = 2;
+        g.mean_percent[q] = 25.0 + q;
+    }
+    strcpy(g.mixture, "25wt%-125um");
+    assert_int_equal(ms_report_compare(&rep, &g), MS_OK);
+
+    char path[600], csv[600];
+    snprintf(path, sizeof path, "%s/r.json", tu_tmpdir());
+    snprintf(csv, sizeof csv, "%s/r.csv", tu_tmpdir());
+    assert_int_equal(ms_report_write_json(&rep, path), MS_OK);
+    assert_int_equal(ms_report_write_csv(&rep, csv), MS_OK);
+    json_object *root = json_object_from_file(path), *v, *e;
+    assert_non_null(root);
+    const char *keys[] = {"quarters", "begin_end_difference_wt_percent", "time_step_s",
+                          "stiffness_N_m", "characteristic_speed_m_s", "particles", "seed",
+                          "rmse_wt_percent", "profile", "measured"};
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
+        if (!json_object_object_get_ex(root, keys[k], &v))
+            fail_msg("JSON lacks '%s'", keys[k]);
+    json_object_object_get_ex(root, "quarters", &v);
+    assert_int_equal(json_object_array_length(v), 4);
+    const char *qkeys[] = {"index", "x_start_m", "x_end_m", "wt_percent"};
+    for (size_t q = 0; q < 4; q++) {
+        json_object *o = json_object_array_get_idx(v, q);
+        for (size_t k = 0; k < 4; k++)
+            assert_true(json_object_object_get_ex(o, qkeys[k], &e));
+        json_object_object_get_ex(o, "wt_percent", &e);
+        assert_near(json_object_get_double(e), rep.quarters[q].wt_percent, 0);
+    }
+    json_object_object_get_ex(root, "particles", &v);
+    const char *pkeys[] = {"inserted", "frozen", "in_melt", "in_gate"};
+    for (size_t k = 0; k < 4; k++)
+        assert_true(json_object_object_get_ex(v, pkeys[k], &e));
+    json_object_put(root);
+
+    /* read back */
+    double wt[4];
+    assert_int_equal(ms_report_read_quarters(path, wt), MS_OK);
+    for (int q = 0; q < 4; q++)
+        assert_near(wt[q], rep.quarters[q].wt_percent, 0);
+    ms_report_clear(&rep);
+
+    /* nothing half-written: a folder that does not exist */
+    assert_int_equal(ms_report_write_json(&rep, "/nonexistent-dir/r.json"), MS_ERR_IO);
+    assert_message_has("/nonexistent-dir/r.json: cannot create");
+}
+
+static void read_bad_result(void **state)
+{
+    (void)state;
+    double wt[4];
+    assert_int_equal(ms_report_read_quarters(tu_write("bad1.json", "{ not json"), wt), MS_ERR_INPUT);
+    assert_message_has("bad1.json: not a readable JSON file");
+    assert_int_equal(ms_report_read_quarters(tu_write("bad2.json", "{\"quarters\": [1, 2]}"), wt),
+                     MS_ERR_INPUT);
+    assert_message_has("bad2.json: no 'quarters' array of 4 entries");
+    assert_int_equal(ms_report_read_quarters(
+                         tu_write("bad3.json", "{\"quarters\": [{}, {}, {}, {}]}"), wt),
+                     MS_ERR_INPUT);
+    assert_message_has("bad3.json: quarters[0] has no number 'wt_percent'");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(wt_percent_formula),
+        cmocka_unit_test(rmse_eq3),
+        cmocka_unit_test(outputs),
+        cmocka_unit_test(read_bad_result),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -3,6 +3,8 @@
 #ifndef MOLDSEG_TESTUTIL_H
 #define MOLDSEG_TESTUTIL_H
 
+#define _XOPEN_SOURCE 700 /* nftw */
+
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -14,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <ftw.h>
 #include <unistd.h>
 
 #include "moldseg/moldseg.h"
@@ -26,16 +29,32 @@
             fail_msg("%s = %.17g, expected %.17g within %g", #a, a_, b_, t_); \
     } while (0)
 
-/* A fresh temporary folder per test program. */
+static char tu_dir[256];
+
+static inline int tu_unlink_cb(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(path);
+}
+
+static inline void tu_cleanup(void)
+{
+    if (tu_dir[0])
+        nftw(tu_dir, tu_unlink_cb, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* A fresh temporary folder per test program, removed at exit. */
 static inline const char *tu_tmpdir(void)
 {
-    static char dir[256];
-    if (!dir[0]) {
-        snprintf(dir, sizeof dir, "/tmp/moldseg-test-XXXXXX");
-        if (!mkdtemp(dir))
+    if (!tu_dir[0]) {
+        snprintf(tu_dir, sizeof tu_dir, "/tmp/moldseg-test-XXXXXX");
+        if (!mkdtemp(tu_dir))
             abort();
+        atexit(tu_cleanup);
     }
-    return dir;
+    return tu_dir;
 }
 
 /* Write `text` to DIR/name; returns the path (static buffer ring). */

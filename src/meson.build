@@ -15,7 +15,7 @@ libmoldseg_sources = files(
   'compare/compare.c',
 )
 
-libmoldseg_deps = [m_dep, gsl_dep, json_dep, inih_dep, csv_dep]
+libmoldseg_deps = [m_dep, gsl_dep, json_dep, inih_dep, csv_dep, xml_dep, hdf5_dep]
 
 libmoldseg = library('moldseg', libmoldseg_sources,
   include_directories : [inc, config_inc],

@@ -100,6 +100,16 @@ static void demo_runs(void **state)
     assert_true(isfinite(json_object_get_double(v)) && json_object_get_double(v) >= 0);
     json_object_put(root);
     assert_true(exists(csv));
+
+    /* deterministic: the same run again gives the same bytes */
+    const char *again = tmp("demo2.json");
+    args[3] = again;
+    args[5] = tmp("demo2.csv");
+    assert_int_equal(run(args), 0);
+    static char ta[1 << 15], tb[1 << 15];
+    slurp(json, ta, sizeof ta);
+    slurp(again, tb, sizeof tb);
+    assert_string_equal(ta, tb);
 }
 
 static void deterministic_and_seeded(void **state)

@@ -65,9 +65,9 @@ double ms_fountain_psi(const double *zeta, const double *u, size_t n, double H, 
 /* Exchangeable parts. */
 struct ms_scheme {
     const char *name;
-    /* New velocity from the fluid velocity u and the contact force f. */
-    void (*velocity)(const double u[3], const double f[3], double dt_s, double mass_kg,
-                     double v[3]);
+    /* Both schemes move a bead at v = u_f + mobility * F; this gives the
+     * mobility (m/(N s)) for the step dt of a bead of mass m, diameter d. */
+    double (*mobility)(double dt_s, double mass_kg, double diameter_m);
 };
 extern const struct ms_scheme ms_scheme_method;
 const struct ms_scheme *ms_scheme_find(const char *name);
@@ -104,6 +104,7 @@ struct ms_sim_counts {
     size_t gate_exits;         /* beads that left the gate */
     size_t deferred;           /* insertions postponed (no free spot found) */
     unsigned long steps;
+    unsigned long pair_rebuilds;  /* Verlet list rebuilds */
     double contacts_per_particle; /* mean over the last step */
 };
 

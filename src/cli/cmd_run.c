@@ -79,8 +79,8 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         printf("moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
         ms_report_print(&rep, stdout);
         if (!o->quiet)
-            fprintf(stderr, "moldseg: %lu steps, %zu beads, %.2f s CPU\n", rep.counts.steps,
-                    rep.counts.inserted, cpu_s);
+            fprintf(stderr, "moldseg: %lu steps, %zu beads, %lu pair-list rebuilds, %.2f s CPU\n",
+                    rep.counts.steps, rep.counts.inserted, rep.counts.pair_rebuilds, cpu_s);
     }
     if (!rc && o->json)
         rc = ms_report_write_json(&rep, o->json);

@@ -92,16 +92,16 @@ struct ms_sim {
 /* ---- exchangeable parts ---------------------------------------------- */
 
 /* The method's drag: the bead takes the local flow velocity every step,
- * plus what the contact force adds over the step. */
-static void method_velocity(const double u[3], const double f[3], double dt, double m, double v[3])
+ * plus what the contact force adds over the step: v = u_f + F dt / m. */
+static double method_mobility(double dt, double m, double d)
 {
-    for (int c = 0; c < 3; c++)
-        v[c] = u[c] + f[c] * dt / m;
+    (void)d;
+    return dt / m;
 }
 
 const struct ms_scheme ms_scheme_method = {
     .name = "method",
-    .velocity = method_velocity,
+    .mobility = method_mobility,
 };
 
 const struct ms_scheme *ms_scheme_find(const char *name)
@@ -775,14 +775,13 @@ static int integrate(ms_sim *sim, double dt)
     double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg, r = sim->r;
     double xf = ms_fields_front_x(sim->fields, t1);
     double xf_cap = fmin(xf, sim->L - r);
+    double mob = sim->scheme->mobility(dt, sim->m, sim->d);
     int front_ready = 0;
     for (size_t i = 0; i < sim->n; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
-        double u[3] = {sim->ux[i], 0.0, sim->uz[i]};
-        double f[3] = {sim->fx[i], sim->fy[i], sim->fz[i]};
-        double v[3];
-        sim->scheme->velocity(u, f, dt, sim->m, v);
+        double v[3] = {sim->ux[i] + mob * sim->fx[i], mob * sim->fy[i],
+                       sim->uz[i] + mob * sim->fz[i]};
         sim->vx[i] = v[0];
         sim->vy[i] = v[1];
         sim->vz[i] = v[2];
@@ -946,6 +945,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->gate_exits = sim->gate_exits;
     c->deferred = sim->deferred;
     c->steps = sim->step;
+    c->pair_rebuilds = sim->rebuilds;
     c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;
     if (c->frozen + c->in_melt + c->in_gate != c->inserted)
         return ms_error(MS_ERR_RUN,

@@ -22,12 +22,14 @@ struct ms_fields {
     double thickness_m;
     enum ms_interp interp;
     double max_speed_m_s;
+    int frozen_on_velocity_grid;  /* same frame times and stations: share brackets */
 };
 
 /* Cached time brackets of the last sample (space uses the cache's own
  * look-up tables). */
 struct ms_fields_accel {
     size_t tv, tf;
+    double front_t, front_x;      /* last front position and its time */
 };
 
 /* Index i with grid[i] <= v <= grid[i+1] (n >= 2), starting from *hint. */
@@ -147,7 +149,11 @@ int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt
         ms_fields_free(f);
         return MS_ERR_NOMEM;
     }
-    const struct ms_frames *v = &f->data.velocity;
+    const struct ms_frames *v = &f->data.velocity, *fz = &f->data.frozen;
+    f->frozen_on_velocity_grid =
+        (d->have & MS_Q_FROZEN) && fz->n_frames == v->n_frames && fz->n_stations == v->n_stations &&
+        !memcmp(fz->t_s, v->t_s, v->n_frames * sizeof *v->t_s) &&
+        !memcmp(fz->x_m, v->x_m, v->n_stations * sizeof *v->x_m);
     size_t nl = v->n_layers;
     for (size_t fs = 0; fs < v->n_frames * v->n_stations; fs++) {
         if (!v->valid[fs])
@@ -177,7 +183,10 @@ void ms_fields_free(ms_fields *f)
 
 ms_fields_accel *ms_fields_accel_create(void)
 {
-    return calloc(1, sizeof(ms_fields_accel));
+    ms_fields_accel *a = calloc(1, sizeof *a);
+    if (a)
+        a->front_t = NAN;
+    return a;
 }
 
 void ms_fields_accel_free(ms_fields_accel *a)
@@ -257,10 +266,10 @@ int ms_fields_fill_time(const ms_fields *f, double x, double *t)
 double ms_fields_front_x(const ms_fields *f, double t)
 {
     const struct ms_station_series *s = &f->data.fill;
-    if (t <= s->value[0])
-        return s->x_m[0];
     if (t >= s->value[s->n - 1])
         return s->x_m[s->n - 1];
+    if (t <= s->value[0])
+        return s->x_m[0];
     /* Last station with fill time <= t (fill time is non-decreasing). */
     size_t lo = 0, hi = s->n - 1;
     while (hi - lo > 1) {
@@ -309,18 +318,28 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     double zeta = 2.0 * z / f->thickness_m;
     if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
         return domain_error("position z", t, x, z);
-    double tfill = 0.0;
-    int rc = ms_fields_fill_time(f, x, &tfill);
-    if (rc)
-        return rc;
-    rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
-    if (rc)
-        return rc;
-    out->filled = t >= tfill;
-    if (!out->filled)
-        return MS_OK;
+    const struct ms_station_series *fill = &f->data.fill;
+    if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
+        return domain_error("fill time", t, x, z);
     size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
+    if (f->frozen_on_velocity_grid) {
+        interp_tx(&f->data.frozen, f->data.frozen.a, nk, k, wt, i, ax, 0, 0.0,
+                  &out->frozen_fraction);
+    } else {
+        int rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
+        if (rc)
+            return rc;
+    }
+    /* filled: t >= fill time at x, that is x <= x_f(t) (the fill time is
+     * monotone); one front position per time serves every sample */
+    if (!(acc->front_t == t)) {
+        acc->front_t = t;
+        acc->front_x = ms_fields_front_x(f, t);
+    }
+    out->filled = x <= acc->front_x;
+    if (!out->filled)
+        return MS_OK;
     size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
     double az = (zeta - v->zeta[l]) / (v->zeta[l + 1] - v->zeta[l]);
     interp_tx(v, v->a, nk, k, wt, i, ax, l, az, &out->u_m_s);

@@ -180,24 +180,21 @@ int ms_frames_build(const char *file, const struct ms_frame_row *rows, size_t n,
                 sum_b[c] /= count[c];
         }
     }
-    free(xs);
-    free(zs);
-    free(frame_of);
-    free(count);
-    free(first_node);
-    free(first_line);
-    return MS_OK;
+    rc = MS_OK;
+    goto done;
 
 fail_nomem:
     rc = ms_error(MS_ERR_NOMEM, "%s: out of memory", file);
 fail:
+done:
     free(xs);
     free(zs);
     free(frame_of);
     free(count);
     free(first_node);
     free(first_line);
-    ms_frames_clear(out);
+    if (rc)
+        ms_frames_clear(out);
     return rc;
 }
 

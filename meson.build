@@ -15,6 +15,11 @@ cc = meson.get_compiler('c')
 add_project_arguments(cc.get_supported_arguments(['-ffp-contract=off']), language : 'c')
 add_project_arguments('-D_DEFAULT_SOURCE', '-D_POSIX_C_SOURCE=200809L', language : 'c')
 
+if get_option('fuzz')
+  # coverage for libFuzzer in the library too (clang only)
+  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'c')
+endif
+
 m_dep = cc.find_library('m', required : false)
 gsl_dep = dependency('gsl')
 json_dep = dependency('json-c')

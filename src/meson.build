@@ -4,6 +4,10 @@ libmoldseg_sources = files(
   'common/table.c',
   'io/csv_import.c',
   'io/export.c',
+  'io/h5_format.c',
+  'io/patran.c',
+  'io/xml_import.c',
+  'io/inspect.c',
   'fields/fields.c',
   'scene/scene.c',
   'dem/plan.c',
@@ -28,7 +32,7 @@ moldseg_dep = declare_dependency(
   dependencies : libmoldseg_deps)
 
 moldseg_exe = executable('moldseg',
-  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c'),
+  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c'),
   include_directories : [inc, config_inc],
   dependencies : moldseg_dep,
   install : true)

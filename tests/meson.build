@@ -7,6 +7,11 @@ foreach name : ['io', 'fields', 'scene', 'dem', 'report', 'burnoff']
   test(name, exe, env : test_env, timeout : 600)
 endforeach
 
+test_fillmodel = executable('test_fillmodel', 'test_fillmodel.c',
+  include_directories : [inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep, fillmodel_dep])
+test('fillmodel', test_fillmodel, timeout : 600)
+
 test_cli = executable('test_cli', 'test_cli.c',
   include_directories : [inc, config_inc],
   dependencies : [moldseg_dep, cmocka_dep])
@@ -14,3 +19,5 @@ test('cli', test_cli,
   args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
   depends : [moldseg_exe],
   timeout : 1200)
+
+subdir('fuzz')

@@ -81,7 +81,7 @@ static void demo_runs(void **state)
     (void)state;
     const char *json = tmp("demo.json"), *csv = tmp("demo.csv");
     const char *args[] = {"run", fixture("scenes/demo.ini"), "--json", json, "--csv", csv,
-                          "--measured", fixture("burnoff/demo_25wt_125um_20cm3s.csv"), "--quiet",
+                          "--measured", fixture("burnoff/plaque_20cm3s.csv"), "--quiet",
                           NULL};
     int rc = run(args);
     if (rc != 0)
@@ -155,12 +155,12 @@ static void dry_run_burnoff_compare(void **state)
             fail_msg("plan JSON lacks %s", keys[k]);
     json_object_put(root);
 
-    const char *bo[] = {"burnoff", fixture("burnoff/demo_25wt_125um_20cm3s.csv"), NULL};
+    const char *bo[] = {"burnoff", fixture("burnoff/plaque_20cm3s.csv"), NULL};
     assert_int_equal(run(bo), 0);
     assert_true(tu_contains(out_text, "mean wt%"));
 
     /* compare a result written by an earlier run (demo_runs) */
-    const char *cmp[] = {"compare", tmp("demo.json"), fixture("burnoff/demo_25wt_125um_20cm3s.csv"),
+    const char *cmp[] = {"compare", tmp("demo.json"), fixture("burnoff/plaque_20cm3s.csv"),
                          NULL};
     assert_int_equal(run(cmp), 0);
     assert_true(tu_contains(out_text, "RMSE (Eq. 3) over 4 quarters"));
@@ -245,7 +245,7 @@ static void bad_input(void **state)
 
     /* compare */
     const char *res = tu_write("res_bad.json", "{\"quarters\": 3}");
-    const char *a9[] = {"compare", res, fixture("burnoff/demo_25wt_125um_20cm3s.csv"), NULL};
+    const char *a9[] = {"compare", res, fixture("burnoff/plaque_20cm3s.csv"), NULL};
     assert_int_equal(run(a9), 2);
     assert_err_has("res_bad.json: no 'quarters' array of 4 entries");
 }

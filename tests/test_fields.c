@@ -167,7 +167,7 @@ static void masked_interpolation(void **state)
     paths[1] = tu_write("m_vel.csv", "time_s,node,x_mm,zeta,u_m_s\n"
                                      "0,1,0,-1,0\n0,1,0,1,0\n"
                                      "1,1,0,-1,2\n1,1,0,1,2\n1,2,80,-1,4\n1,2,80,1,4\n");
-    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY, &e), MS_OK);
+    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e), MS_OK);
     struct ms_fields_options o = {.thickness_m = 2e-3, .interp = MS_INTERP_LINEAR};
     ms_fields *f;
     assert_int_equal(ms_fields_create(&e, &o, &f), MS_OK);
@@ -208,13 +208,13 @@ static void create_errors(void **state)
     paths[0] = tu_write("c_fill.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,0.3\n2,80,0,0,0.2\n");
     paths[1] = tu_write("c_vel.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,1\n0,1,0,1,1\n"
                                      "0,2,80,-1,1\n0,2,80,1,1\n");
-    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY, &e), MS_OK);
+    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e), MS_OK);
     assert_int_equal(ms_fields_create(&e, &o, &f), MS_ERR_INPUT);
     assert_message_has("fill time: decreases along the flow path (0.3 s at x = 0 mm, then 0.2 s");
     assert_null(e.velocity.a); /* taken over and freed */
     paths[0] = tu_write("c_fill2.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,0\n2,80,0,0,0.2\n");
     paths[1] = tu_write("c_vel2.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,1\n0,1,0,1,1\n");
-    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY, &e), MS_OK);
+    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e), MS_OK);
     assert_int_equal(ms_fields_create(&e, &o, &f), MS_ERR_INPUT);
     assert_message_has("velocity: needs at least two stations");
     memset(&e, 0, sizeof e);

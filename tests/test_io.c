@@ -94,8 +94,7 @@ static void import_units_and_recognition(void **state)
                                       "500,2,0.02,0.5\n");
     const char *paths[] = {c, a, b};
     struct ms_export e;
-    assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN,
-                                     &e),
+    assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL, &e),
                      MS_OK);
     assert_int_equal(e.have, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN);
     /* fill: nodes 2 and 3 share x = 10 mm and are averaged */
@@ -120,8 +119,15 @@ static void import_units_and_recognition(void **state)
     assert_near(e.frozen.a[1 * 2 + 1], 0.5, 1e-15);
     ms_export_clear(&e);
 
+    /* a temperature table is recognised and not stored */
+    const char *te = tu_write("t.csv", "time_s,node,x_mm,zeta,temperature_C\n0,1,0,0,230\n");
+    const char *with_t[] = {a, b, te};
+    assert_int_equal(ms_import_files("csv", with_t, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e), MS_OK);
+    assert_int_equal(e.have, MS_Q_FILL_TIME | MS_Q_VELOCITY);
+    ms_export_clear(&e);
+
     /* only what is wanted is kept */
-    assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY, &e), MS_OK);
+    assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e), MS_OK);
     assert_int_equal(e.have, MS_Q_FILL_TIME | MS_Q_VELOCITY);
     ms_export_clear(&e);
 }
@@ -131,7 +137,7 @@ static void expect_import_error(const char *name, const char *text, const char *
     const char *p = tu_write(name, text);
     const char *paths[] = {p};
     struct ms_export e;
-    int rc = ms_import_files("csv", paths, 1, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &e);
+    int rc = ms_import_files("csv", paths, 1, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL, &e);
     if (rc == MS_OK) {
         ms_export_clear(&e);
         fail_msg("%s: imported, expected '%s'", name, message);
@@ -169,10 +175,10 @@ static void import_bad_input(void **state)
     const char *a = tu_write("d1.csv", fill_csv), *b = tu_write("d2.csv", fill_csv);
     const char *paths[] = {a, b};
     struct ms_export e;
-    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME, &e), MS_ERR_INPUT);
+    assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
     assert_message_has("d2.csv: a second fill time table (the first is");
-    assert_int_equal(ms_import_files("xlsx", paths, 2, MS_Q_FILL_TIME, &e), MS_ERR_INPUT);
-    assert_message_has("export format 'xlsx' is unknown");
+    assert_int_equal(ms_import_files("xlsx", paths, 2, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("export format 'xlsx' is unknown (known: auto, csv, hdf5)");
 }
 
 int main(void)

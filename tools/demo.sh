@@ -11,6 +11,6 @@ $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y $(cat tools/debian-p
 [ -d build ] || meson setup build
 meson compile -C build
 build/src/moldseg run fixtures/scenes/demo.ini \
-    --measured fixtures/burnoff/demo_25wt_125um_20cm3s.csv \
+    --measured fixtures/burnoff/plaque_20cm3s.csv \
     --json build/demo.json --csv build/demo.csv
 echo "results: build/demo.json, build/demo.csv"

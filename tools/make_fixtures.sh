@@ -1,13 +1,57 @@
 #!/bin/sh
-# Regenerate every GENERATED fixture under fixtures/ (deterministic).
-# usage: tools/make_fixtures.sh [BUILD_DIR]   (default: build)
+# Regenerate every GENERATED fixture under fixtures/ (deterministic):
+#   1. the plaque exports at 5, 20, 80 cm3/s from the thermal filling model,
+#      as CSV, Moldflow-style XML + Patran mesh, and the HDF5 cache;
+#   2. a burnoff sheet per rate with the nine mixtures (10/25/40 wt% x
+#      75/125/250 um), three specimens a quarter, from moldseg runs of each
+#      case (seed 101) plus simulated weighing (tools/gen_burnoff).
+# usage: tools/make_fixtures.sh [BUILD_DIR]     (default: build; ~15 min on 2 cores)
 set -eu
 build=${1:-build}
 top=$(cd "$(dirname "$0")/.." && pwd)
-gen="$build/tools/gen_plaque"
+fix="$top/fixtures"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
 for rate in 5 20 80; do
-    "$gen" export --rate "$rate" --out "$top/fixtures/plaque_${rate}cm3s"
+    dir="$fix/plaque_${rate}cm3s"
+    "$build/tools/thermal_fill" --rate "$rate" --out "$dir"
+    "$build/src/moldseg" convert "$dir/fill_time.csv" "$dir/velocity.csv" "$dir/frozen.csv" \
+        -o "$dir/plaque.h5" > /dev/null
 done
-"$gen" burnoff --out "$top/fixtures/burnoff/demo_25wt_125um_20cm3s.csv" --wt 25 --gradient 1 \
-    --scatter 0.3 --specimens 3 --seed 7 --mixture 25wt%-125um --rate 20
-echo "fixtures regenerated with $gen"
+
+sheet_for_rate() {
+    rate=$1
+    sheet="$work/plaque_${rate}cm3s.csv"
+    append=
+    seed=0
+    for wt in 10 25 40; do
+        for d in 75 125 250; do
+            # the strip: 3 to 4 bead diameters, enough beads, bounded cost
+            case $d in 75) strip=0.25 ;; 125) strip=0.5 ;; *) strip=0.75 ;; esac
+            mix="${wt}wt%-${d}um"
+            "$build/src/moldseg" run "$fix/scenes/plaque_${rate}cm3s.ini" --quiet \
+                --set filler.weight_percent=$wt --set filler.diameter_um=$d \
+                --set geometry.strip_width_mm=$strip --set numerics.seed=101 \
+                --json "$work/r_${rate}_${wt}_${d}.json" > /dev/null
+            seed=$((seed + 1))
+            "$build/tools/gen_burnoff" --from "$work/r_${rate}_${wt}_${d}.json" --out "$sheet" \
+                $append --mixture "$mix" --rate "$rate" --scatter 0.3 --specimens 3 \
+                --seed $((1000 * rate + seed))
+            append=--append
+        done
+    done
+    mv "$sheet" "$fix/burnoff/plaque_${rate}cm3s.csv"
+}
+
+mkdir -p "$fix/burnoff"
+sheet_for_rate 5 &
+p5=$!
+sheet_for_rate 20 &
+p20=$!
+sheet_for_rate 80 &
+p80=$!
+wait $p5
+wait $p20
+wait $p80
+echo "fixtures regenerated with $build"

@@ -11,6 +11,7 @@
 #define MOLDSEG_IMPORT_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -44,6 +45,8 @@ enum ms_quantity {
 
 struct ms_export {
     unsigned have;                   /* ms_quantity bits actually read */
+    char summary[1024];              /* what the importer did (reduction, skipped datasets) */
+    char importer[16];               /* name of the importer that read it */
     struct ms_station_series fill;   /* fill time, s */
     struct ms_frames velocity;       /* u (and w), m/s; layered */
     struct ms_frames frozen;         /* frozen-layer fraction 0..1; n_layers = 1 */
@@ -52,6 +55,19 @@ struct ms_export {
 /* Free what an export holds (not the struct itself); NULL is a no-op. */
 void ms_export_clear(struct ms_export *e);
 
+/* Options of the importers that need them (Moldflow XML). */
+#define MS_IMPORT_MAX_MAP 8
+struct ms_import_options {
+    /* result name -> quantity ("fill_time", "velocity", "frozen"), on top of
+     * the standard names "Fill time", "Velocity", "Frozen layer fraction" */
+    size_t n_map;
+    char map_name[MS_IMPORT_MAX_MAP][128];
+    unsigned map_quantity[MS_IMPORT_MAX_MAP];
+    /* half width of the mid-width band of nodes used, as a fraction of the
+     * part's width (0: 0.05) */
+    double band_fraction;
+};
+
 struct ms_importer {
     const char *name;
     /* 1 when the file looks like this importer's format. */
@@ -59,18 +75,34 @@ struct ms_importer {
     /* Read `n` files; each is recognised from its content. Of what the
      * files hold, only the quantities in `want` are read and stored
      * (out->have says which). 0 or a negative ms_status (message set). */
-    int (*read)(const char *const *paths, size_t n, unsigned want, struct ms_export *out);
+    int (*read)(const char *const *paths, size_t n, unsigned want,
+                const struct ms_import_options *opt, struct ms_export *out);
 };
 
 extern const struct ms_importer ms_importer_csv;
+extern const struct ms_importer ms_importer_h5;   /* the project's cache, docs/formats.md */
+extern const struct ms_importer ms_importer_moldflow; /* Moldflow XML results + Patran mesh */
 
 /* The importer for a format name ("csv"), or NULL. */
 const struct ms_importer *ms_importer_find(const char *name);
 
-/* Read with the importer of `format`; fill time and velocity, when in
- * `want`, must be among the files (the frozen fraction is optional). */
+/* Read with the importer of `format` ("auto": the first importer whose
+ * probe accepts the first file); fill time and velocity, when in `want`,
+ * must be among the files (the frozen fraction is optional). */
 int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
-                    struct ms_export *out);
+                    const struct ms_import_options *opt, struct ms_export *out);
+
+/* Describe what a file holds (any format: CSV, Moldflow XML of any result,
+ * Patran mesh, HDF5 cache) on `out`. */
+int ms_inspect(const char *path, FILE *out);
+
+/* "fill_time", "velocity", "frozen" -> ms_quantity bit, or 0. */
+unsigned ms_quantity_from_name(const char *name);
+
+/* Write an export as the HDF5 cache (whole or not at all). `importer` and
+ * `sources` are kept as provenance. */
+int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
+                       const char *sources);
 
 #ifdef __cplusplus
 }

@@ -10,6 +10,7 @@
 #include <stddef.h>
 
 #include "moldseg/fields.h"
+#include "moldseg/import.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -27,6 +28,7 @@ struct ms_scene {
     char format[32];                          /* importer name */
     size_t n_files;
     char files[MS_SCENE_MAX_FILES][4096];     /* resolved against the scene's folder */
+    struct ms_import_options import;          /* map = NAME=quantity, band_percent */
     /* [geometry], m */
     double length_m, width_m, thickness_m;
     double gate_thickness_m, gate_length_m;

@@ -39,16 +39,18 @@ struct run_opts {
     int dry, skip_bad, quiet;
 };
 
-static int load_fields(const struct ms_scene *scene, ms_fields **fields)
+static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fields)
 {
     const char *paths[MS_SCENE_MAX_FILES];
     for (size_t i = 0; i < scene->n_files; i++)
         paths[i] = scene->files[i];
     struct ms_export ex;
     int rc = ms_import_files(scene->format, paths, scene->n_files,
-                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &ex);
+                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &scene->import, &ex);
     if (rc)
         return rc;
+    if (!quiet && ex.summary[0])
+        fprintf(stderr, "moldseg: import: %s\n", ex.summary);
     struct ms_fields_options fo = {.thickness_m = scene->thickness_m, .interp = scene->interp};
     return ms_fields_create(&ex, &fo, fields);
 }
@@ -150,7 +152,7 @@ int ms_cli_run(int argc, char **argv)
         fprintf(stderr, "moldseg: skipped %s\n", sheet->skipped[i]);
 
     ms_fields *fields = NULL;
-    rc = load_fields(&scene, &fields);
+    rc = load_fields(&scene, o.quiet, &fields);
     if (!rc && o.dry) {
         struct ms_plan plan;
         rc = ms_dem_plan(&scene, fields, &plan);

@@ -20,6 +20,8 @@ static void usage(FILE *out)
             "  run SCENE.ini      simulate a scene (or --dry-run to plan it)\n"
             "  burnoff SHEET.csv  filler content of a lab burnoff sheet, Eq. (1)\n"
             "  compare RESULT.json SHEET.csv  RMSE of a result against a sheet, Eq. (3)\n"
+            "  convert INPUT... -o FILE.h5    an export to the HDF5 cache\n"
+            "  inspect FILE...    what export files hold (any format)\n"
             "\n"
             "  moldseg COMMAND --help    options of a command\n"
             "  moldseg --version\n");
@@ -59,6 +61,10 @@ int main(int argc, char **argv)
         return ms_cli_burnoff(argc - 1, argv + 1);
     if (!strcmp(cmd, "compare"))
         return ms_cli_compare(argc - 1, argv + 1);
+    if (!strcmp(cmd, "convert"))
+        return ms_cli_convert(argc - 1, argv + 1);
+    if (!strcmp(cmd, "inspect"))
+        return ms_cli_inspect(argc - 1, argv + 1);
     fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);
     usage(stderr);
     return 2;

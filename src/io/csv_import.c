@@ -123,20 +123,24 @@ static int get_node(const struct ms_table *t, size_t row, const struct column *c
     return MS_OK;
 }
 
-enum table_kind { KIND_UNKNOWN, KIND_FILL, KIND_VELOCITY, KIND_FROZEN };
+enum table_kind { KIND_UNKNOWN, KIND_FILL, KIND_VELOCITY, KIND_FROZEN, KIND_TEMPERATURE };
 
 static enum table_kind classify(const struct ms_table *t)
 {
     const char *rest;
-    int fill = 0, u = 0;
+    int fill = 0, u = 0, temp = 0;
     for (size_t c = 0; c < ms_table_ncols(t); c++) {
         if (has_base(ms_table_colname(t, c), "fill_time", &rest))
             fill = 1;
         if (has_base(ms_table_colname(t, c), "u", &rest))
             u = 1;
+        if (has_base(ms_table_colname(t, c), "temperature", &rest))
+            temp = 1;
     }
     if (ms_table_find(t, "frozen_fraction") >= 0)
         return KIND_FROZEN;
+    if (temp && ms_table_find(t, "zeta") >= 0)
+        return KIND_TEMPERATURE;
     if (u && ms_table_find(t, "zeta") >= 0)
         return KIND_VELOCITY;
     if (fill)
@@ -275,11 +279,16 @@ static int csv_probe(const char *path)
     return n >= 4 && strcasecmp(path + n - 4, ".csv") == 0;
 }
 
-static int csv_read(const char *const *paths, size_t n, unsigned want, struct ms_export *out)
+static int csv_read(const char *const *paths, size_t n, unsigned want,
+                    const struct ms_import_options *opt, struct ms_export *out)
 {
-    static const char *const kind_name[] = {"", "fill time", "velocity", "frozen fraction"};
-    static const unsigned kind_bit[] = {0, MS_Q_FILL_TIME, MS_Q_VELOCITY, MS_Q_FROZEN};
-    const char *seen[4] = {NULL};
+    (void)opt;
+    /* temperature profiles are recognised, and not stored (no stage uses
+     * them yet) */
+    static const char *const kind_name[] = {"", "fill time", "velocity", "frozen fraction",
+                                            "temperature"};
+    static const unsigned kind_bit[] = {0, MS_Q_FILL_TIME, MS_Q_VELOCITY, MS_Q_FROZEN, 0};
+    const char *seen[5] = {NULL};
     int rc = MS_OK;
     memset(out, 0, sizeof *out);
     for (size_t i = 0; i < n && rc == MS_OK; i++) {
@@ -292,7 +301,7 @@ static int csv_read(const char *const *paths, size_t n, unsigned want, struct ms
         if (k == KIND_UNKNOWN) {
             rc = ms_error(MS_ERR_INPUT,
                           "%s:%zu: the header names no known quantity (expected fill_time_s; "
-                          "zeta with u_m_s; or frozen_fraction — see FORMATS §3)",
+                          "zeta with u_m_s; frozen_fraction; or zeta with temperature_C)",
                           paths[i], ms_table_header_line(t));
         } else if (seen[k]) {
             rc = ms_error(MS_ERR_INPUT, "%s: a second %s table (the first is %s)", paths[i],

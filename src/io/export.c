@@ -198,25 +198,52 @@ done:
     return rc;
 }
 
+static const struct ms_importer *const importers[] = {&ms_importer_h5, &ms_importer_moldflow,
+                                                      &ms_importer_csv};
+
+unsigned ms_quantity_from_name(const char *name)
+{
+    if (!strcasecmp(name, "fill_time"))
+        return MS_Q_FILL_TIME;
+    if (!strcasecmp(name, "velocity"))
+        return MS_Q_VELOCITY;
+    if (!strcasecmp(name, "frozen"))
+        return MS_Q_FROZEN;
+    return 0;
+}
+
 const struct ms_importer *ms_importer_find(const char *name)
 {
-    static const struct ms_importer *const all[] = {&ms_importer_csv};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcasecmp(all[i]->name, name) == 0)
-            return all[i];
+    for (size_t i = 0; i < sizeof importers / sizeof importers[0]; i++)
+        if (strcasecmp(importers[i]->name, name) == 0)
+            return importers[i];
     return NULL;
 }
 
 int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
-                    struct ms_export *out)
+                    const struct ms_import_options *opt, struct ms_export *out)
 {
     memset(out, 0, sizeof *out);
-    const struct ms_importer *imp = ms_importer_find(format);
-    if (!imp)
-        return ms_error(MS_ERR_INPUT, "export format '%s' is unknown (known: csv)", format);
-    int rc = imp->read(paths, n, want, out);
+    if (n == 0)
+        return ms_error(MS_ERR_INPUT, "export: no files given");
+    const struct ms_importer *imp = NULL;
+    if (strcasecmp(format, "auto") == 0) {
+        for (size_t i = 0; i < sizeof importers / sizeof importers[0] && !imp; i++)
+            if (importers[i]->probe(paths[0]))
+                imp = importers[i];
+        if (!imp)
+            return ms_error(MS_ERR_INPUT, "%s: format not recognised (known: csv, hdf5, moldflow)",
+                            paths[0]);
+    } else if (!(imp = ms_importer_find(format))) {
+        return ms_error(MS_ERR_INPUT,
+                        "export format '%s' is unknown (known: auto, csv, hdf5, moldflow)", format);
+    }
+    struct ms_import_options none;
+    memset(&none, 0, sizeof none);
+    int rc = imp->read(paths, n, want, opt ? opt : &none, out);
     if (rc)
         return rc;
+    snprintf(out->importer, sizeof out->importer, "%s", imp->name);
     static const struct {
         unsigned bit;
         const char *name;

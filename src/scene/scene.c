@@ -13,7 +13,7 @@
 #include <string.h>
 #include <strings.h>
 
-enum key_type { K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE };
+enum key_type { K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE, K_MAP };
 
 struct key {
     const char *section, *name;
@@ -34,9 +34,14 @@ static const struct key keys[] = {
     {"case", "name", K_STRING, OFF(name), SZ(name), 0, 0, 0, 0, "label of the case"},
     {"case", "mixture", K_STRING, OFF(mixture), SZ(mixture), 0, 0, 0, 0,
      "mixture label to pick from a burnoff sheet (column 'mixture')"},
-    {"export", "format", K_STRING, OFF(format), SZ(format), 0, 0, 0, 0, "importer: csv"},
+    {"export", "format", K_STRING, OFF(format), SZ(format), 0, 0, 0, 0, "importer: auto (by content), csv, moldflow (XML + .pat) or hdf5 (auto)"},
     {"export", "file", K_FILE, 0, 0, 0, 0, 0, 0,
      "an export file, relative to the scene; repeat the key for each table"},
+    {"export", "map", K_MAP, 0, 0, 0, 0, 0, 0,
+     "NAME=fill_time|velocity|frozen: read a result of another name as that quantity (Moldflow "
+     "XML; repeatable)"},
+    {"export", "band_percent", K_DOUBLE, OFF(import.band_fraction), 0, 1e-2, 0, 50, 1,
+     "half width of the mid-width band of mesh nodes used, % of the width (5)"},
     {"geometry", "length_mm", K_DOUBLE, OFF(length_m), 0, 1e-3, 0, INF, 1, "flow length L (80)"},
     {"geometry", "width_mm", K_DOUBLE, OFF(width_m), 0, 1e-3, 0, INF, 1, "part width W (80)"},
     {"geometry", "thickness_mm", K_DOUBLE, OFF(thickness_m), 0, 1e-3, 0, INF, 1,
@@ -102,7 +107,7 @@ size_t ms_scene_keys(const struct ms_scene_key_info **out)
 void ms_scene_init(struct ms_scene *s)
 {
     memset(s, 0, sizeof *s);
-    strcpy(s->format, "csv");
+    strcpy(s->format, "auto");
     s->length_m = MS_DEFAULT_LENGTH_M;
     s->width_m = MS_DEFAULT_WIDTH_M;
     s->thickness_m = MS_DEFAULT_THICKNESS_M;
@@ -185,6 +190,25 @@ static int assign(struct ms_scene *s, const char *section, const char *name, con
         memcpy(s->files[s->n_files], resolved, sizeof resolved);
         s->n_files++;
         return MS_OK;
+    case K_MAP: {
+        const char *eq = strrchr(value, '=');
+        unsigned q = eq ? ms_quantity_from_name(eq + 1) : 0;
+        if (!eq || eq == value || !q) {
+            snprintf(msg, nmsg, "[export] map = %s: expected NAME=fill_time, NAME=velocity or "
+                                "NAME=frozen", value);
+            return MS_ERR_INPUT;
+        }
+        struct ms_import_options *o = &s->import;
+        if (o->n_map == MS_IMPORT_MAX_MAP || (size_t)(eq - value) >= sizeof o->map_name[0]) {
+            snprintf(msg, nmsg, "[export] map: at most %d names of up to %zu characters",
+                     MS_IMPORT_MAX_MAP, sizeof o->map_name[0] - 1);
+            return MS_ERR_INPUT;
+        }
+        memcpy(o->map_name[o->n_map], value, (size_t)(eq - value));
+        o->map_name[o->n_map][eq - value] = '\0';
+        o->map_quantity[o->n_map++] = q;
+        return MS_OK;
+    }
     case K_BOOL:
         if (!strcasecmp(value, "on") || !strcasecmp(value, "true") || !strcmp(value, "1") ||
             !strcasecmp(value, "yes"))

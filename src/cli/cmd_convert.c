@@ -1,0 +1,58 @@
+/* moldseg convert — any export to the HDF5 cache format. */
+#include "cli/cli.h"
+
+#include "moldseg/moldseg.h"
+
+#include <getopt.h>
+#include <stdio.h>
+#include <string.h>
+
+int ms_cli_convert(int argc, char **argv)
+{
+    static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
+                                             {"format", required_argument, NULL, 'f'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {NULL, 0, NULL, 0}};
+    const char *output = NULL, *format = "auto";
+    int c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
+        switch (c) {
+        case 'o': output = optarg; break;
+        case 'f': format = optarg; break;
+        case 'h':
+            printf("usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|hdf5]\n"
+                   "\n"
+                   "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
+                   "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
+                   "as on its source.\n");
+            return 0;
+        default: return ms_cli_usage("convert", "unknown option");
+        }
+    }
+    if (!output)
+        return ms_cli_usage("convert", "missing -o FILE.h5");
+    if (optind >= argc)
+        return ms_cli_usage("convert", "missing INPUT files");
+    const char *const *paths = (const char *const *)(argv + optind);
+    size_t n = (size_t)(argc - optind);
+    struct ms_export ex;
+    int rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL, &ex);
+    if (rc)
+        return ms_cli_fail(rc);
+    char sources[4096] = "";
+    for (size_t i = 0; i < n; i++) {
+        size_t len = strlen(sources);
+        snprintf(sources + len, sizeof sources - len, "%s%s", i ? "; " : "", paths[i]);
+    }
+    rc = ms_export_write_h5(&ex, output, ex.importer, sources);
+    if (!rc && ex.summary[0])
+        fprintf(stderr, "moldseg: import: %s\n", ex.summary);
+    if (!rc)
+        printf("moldseg convert: %s: %zu velocity frames x %zu stations x %zu layers, %zu fill-time "
+               "stations%s\n",
+               output, ex.velocity.n_frames, ex.velocity.n_stations, ex.velocity.n_layers,
+               ex.fill.n, (ex.have & MS_Q_FROZEN) ? ", frozen fraction" : "");
+    ms_export_clear(&ex);
+    return rc ? ms_cli_fail(rc) : 0;
+}

@@ -1,0 +1,437 @@
+/* moldseg — the project's HDF5 cache format (docs/formats.md): writer and
+ * importer. SI values, a `units` attribute on every dataset, one chunk per
+ * frame for the per-frame datasets, provenance on the root group. */
+#include "moldseg/import.h"
+
+#include "io/io_private.h"
+#include "moldseg/error.h"
+#include "ms_config.h"
+
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define FORMAT_NAME "moldseg-fields"
+#define FORMAT_VERSION 1
+
+/* ---- writing ----------------------------------------------------------- */
+
+static int put_string_attr(hid_t loc, const char *name, const char *value)
+{
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, strlen(value) + 1);
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t st = a < 0 ? -1 : H5Awrite(a, type, value);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(space);
+    H5Tclose(type);
+    return st < 0 ? -1 : 0;
+}
+
+/* A dataset of `rank` dims; chunked one frame (first dim) at a time when
+ * `per_frame`. */
+static int put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_type, int rank,
+                       const hsize_t *dims, const void *data, const char *units, int per_frame)
+{
+    hid_t space = H5Screate_simple(rank, dims, NULL);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (per_frame && dims[0] > 0) {
+        hsize_t chunk[3] = {1, dims[1] ? dims[1] : 1, rank > 2 ? (dims[2] ? dims[2] : 1) : 1};
+        H5Pset_chunk(dcpl, rank, chunk);
+    }
+    hid_t d = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    int rc = d < 0 ? -1 : 0;
+    if (!rc && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+        rc = -1;
+    if (!rc && units && put_string_attr(d, "units", units))
+        rc = -1;
+    if (d >= 0)
+        H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    return rc;
+}
+
+static int put_doubles(hid_t loc, const char *name, int rank, const hsize_t *dims,
+                       const double *data, const char *units, int per_frame)
+{
+    return put_dataset(loc, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, rank, dims, data, units,
+                       per_frame);
+}
+
+static int put_frames(hid_t file, const char *group, const struct ms_frames *f, int layered,
+                      const char *a_name, const char *a_units)
+{
+    hid_t g = H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (g < 0)
+        return -1;
+    hsize_t nf = f->n_frames, ns = f->n_stations, nl = f->n_layers;
+    hsize_t d3[3] = {nf, ns, nl}, d2[2] = {nf, ns};
+    int rc = put_doubles(g, "time", 1, &nf, f->t_s, "s", 0) ||
+             put_doubles(g, "x", 1, &ns, f->x_m, "m", 0) ||
+             (layered && put_doubles(g, "zeta", 1, &nl, f->zeta, "1", 0)) ||
+             put_doubles(g, a_name, layered ? 3 : 2, layered ? d3 : d2, f->a, a_units, 1) ||
+             (f->b && put_doubles(g, "w", 3, d3, f->b, "m/s", 1)) ||
+             put_dataset(g, "valid", H5T_NATIVE_UCHAR, H5T_STD_U8LE, 2, d2, f->valid, NULL, 1);
+    H5Gclose(g);
+    return rc ? -1 : 0;
+}
+
+int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
+                       const char *sources)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    size_t n = strlen(path) + 16;
+    char *tmp = malloc(n);
+    if (!tmp)
+        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+    snprintf(tmp, n, "%s.tmp%ld", path, (long)getpid());
+    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file < 0) {
+        free(tmp);
+        return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);
+    }
+    int version = FORMAT_VERSION;
+    hid_t scalar = H5Screate(H5S_SCALAR);
+    hid_t va = H5Acreate2(file, "format_version", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = va < 0 || H5Awrite(va, H5T_NATIVE_INT, &version) < 0;
+    if (va >= 0)
+        H5Aclose(va);
+    H5Sclose(scalar);
+    rc = rc || put_string_attr(file, "format", FORMAT_NAME) ||
+         put_string_attr(file, "moldseg_version", MS_VERSION) ||
+         put_string_attr(file, "importer", importer ? importer : "") ||
+         put_string_attr(file, "source_files", sources ? sources : "");
+    if (!rc && (e->have & MS_Q_FILL_TIME)) {
+        hid_t g = H5Gcreate2(file, "fill_time", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        hsize_t nn = e->fill.n;
+        rc = g < 0 || put_doubles(g, "x", 1, &nn, e->fill.x_m, "m", 0) ||
+             put_doubles(g, "time", 1, &nn, e->fill.value, "s", 0);
+        if (g >= 0)
+            H5Gclose(g);
+    }
+    if (!rc && (e->have & MS_Q_VELOCITY))
+        rc = put_frames(file, "velocity", &e->velocity, 1, "u", "m/s");
+    if (!rc && (e->have & MS_Q_FROZEN))
+        rc = put_frames(file, "frozen", &e->frozen, 0, "fraction", "1");
+    if (H5Fclose(file) < 0)
+        rc = 1;
+    if (rc || rename(tmp, path) != 0) {
+        unlink(tmp);
+        free(tmp);
+        return ms_error(MS_ERR_IO, "%s: cannot write the HDF5 file", path);
+    }
+    free(tmp);
+    return MS_OK;
+}
+
+/* ---- reading ----------------------------------------------------------- */
+
+static void read_string_attr(hid_t loc, const char *name, char *buf, size_t n);
+
+struct unit_conv {
+    const char *name;
+    double to_si;
+};
+
+static const struct unit_conv len_units[] = {{"m", 1}, {"mm", 1e-3}, {NULL, 0}};
+static const struct unit_conv time_units[] = {{"s", 1}, {"ms", 1e-3}, {NULL, 0}};
+static const struct unit_conv speed_units[] = {{"m/s", 1}, {"mm/s", 1e-3}, {NULL, 0}};
+static const struct unit_conv one_units[] = {{"1", 1}, {"", 1}, {NULL, 0}};
+
+/* Read dataset `name` of `rank` with the dims expected (0: any, then set);
+ * doubles converted to SI by its units attribute. */
+static int get_doubles(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
+                       const struct unit_conv *units, double **out)
+{
+    *out = NULL;
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+        return ms_error(MS_ERR_INPUT, "%s: dataset %s is missing", path, name);
+    hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    if (d < 0)
+        return ms_error(MS_ERR_INPUT, "%s: %s is not a dataset", path, name);
+    int rc = MS_OK;
+    hid_t space = H5Dget_space(d), type = H5Dget_type(d);
+    int r = H5Sget_simple_extent_ndims(space);
+    hsize_t got[8] = {0};
+    if (r != rank) {
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has rank %d, expected %d", path, name, r, rank);
+        goto out;
+    }
+    H5Sget_simple_extent_dims(space, got, NULL);
+    for (int i = 0; i < rank; i++) {
+        if (dims[i] && got[i] != dims[i]) {
+            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has %llu entries along dimension %d, "
+                                        "expected %llu",
+                          path, name, (unsigned long long)got[i], i, (unsigned long long)dims[i]);
+            goto out;
+        }
+        dims[i] = got[i];
+    }
+    if (H5Tget_class(type) != H5T_FLOAT) {
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not floating point", path, name);
+        goto out;
+    }
+    double scale = 1;
+    if (units) {
+        char u[64] = "";
+        if (H5Aexists(d, "units") > 0) {
+            read_string_attr(d, "units", u, sizeof u);
+        } else if (units != one_units) {
+            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has no 'units' attribute", path, name);
+            goto out;
+        }
+        const struct unit_conv *c = units;
+        while (c->name && strcmp(c->name, u) != 0)
+            c++;
+        if (!c->name) {
+            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
+            goto out;
+        }
+        scale = c->to_si;
+    }
+    size_t count = 1;
+    for (int i = 0; i < rank; i++)
+        count *= (size_t)got[i];
+    *out = malloc((count ? count : 1) * sizeof **out);
+    if (!*out) {
+        rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
+        goto out;
+    }
+    if (count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0) {
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
+        goto out;
+    }
+    for (size_t i = 0; i < count && scale != 1; i++)
+        (*out)[i] *= scale;
+out:
+    H5Tclose(type);
+    H5Sclose(space);
+    H5Dclose(d);
+    if (rc) {
+        free(*out);
+        *out = NULL;
+    }
+    return rc;
+}
+
+static int get_valid(hid_t file, const char *path, const char *name, hsize_t nf, hsize_t ns,
+                     unsigned char **out)
+{
+    *out = NULL;
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+        return ms_error(MS_ERR_INPUT, "%s: dataset %s is missing", path, name);
+    hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    if (d < 0)
+        return ms_error(MS_ERR_INPUT, "%s: %s is not a dataset", path, name);
+    hid_t space = H5Dget_space(d), type = H5Dget_type(d);
+    hsize_t got[8] = {0};
+    int rc = MS_OK;
+    if (H5Sget_simple_extent_ndims(space) != 2 ||
+        (H5Sget_simple_extent_dims(space, got, NULL), got[0] != nf || got[1] != ns))
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s must be [%llu][%llu]", path, name,
+                      (unsigned long long)nf, (unsigned long long)ns);
+    else if (H5Tget_class(type) != H5T_INTEGER)
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not an integer mask", path, name);
+    else if (!(*out = malloc(nf * ns > 0 ? nf * ns : 1)))
+        rc = ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+    else if (nf * ns > 0 && H5Dread(d, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
+    H5Tclose(type);
+    H5Sclose(space);
+    H5Dclose(d);
+    if (rc) {
+        free(*out);
+        *out = NULL;
+    }
+    return rc;
+}
+
+static int get_frames(hid_t file, const char *path, const char *group, int layered,
+                      const char *a_name, const struct unit_conv *a_units, struct ms_frames *f)
+{
+    char name[128];
+    hsize_t nf = 0, ns = 0, nl = 1;
+    int rc;
+    snprintf(name, sizeof name, "/%s/time", group);
+    if ((rc = get_doubles(file, path, name, 1, &nf, time_units, &f->t_s)))
+        return rc;
+    snprintf(name, sizeof name, "/%s/x", group);
+    if ((rc = get_doubles(file, path, name, 1, &ns, len_units, &f->x_m)))
+        return rc;
+    if (layered) {
+        nl = 0;
+        snprintf(name, sizeof name, "/%s/zeta", group);
+        if ((rc = get_doubles(file, path, name, 1, &nl, one_units, &f->zeta)))
+            return rc;
+    } else if (!(f->zeta = calloc(1, sizeof *f->zeta))) {
+        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+    }
+    f->n_frames = nf;
+    f->n_stations = ns;
+    f->n_layers = nl;
+    hsize_t d3[3] = {nf, ns, nl};
+    snprintf(name, sizeof name, "/%s/%s", group, a_name);
+    if ((rc = get_doubles(file, path, name, layered ? 3 : 2, d3, a_units, &f->a)))
+        return rc;
+    snprintf(name, sizeof name, "/%s/w", group);
+    if (layered && H5Lexists(file, name, H5P_DEFAULT) > 0) {
+        hsize_t dw[3] = {nf, ns, nl};
+        if ((rc = get_doubles(file, path, name, 3, dw, speed_units, &f->b)))
+            return rc;
+    }
+    snprintf(name, sizeof name, "/%s/valid", group);
+    return get_valid(file, path, name, nf, ns, &f->valid);
+}
+
+static int h5_probe(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return 0;
+    unsigned char sig[8] = {0};
+    size_t n = fread(sig, 1, 8, fp);
+    fclose(fp);
+    return n == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
+}
+
+static int h5_read(const char *const *paths, size_t n, unsigned want,
+                   const struct ms_import_options *opt, struct ms_export *out)
+{
+    (void)opt;
+    memset(out, 0, sizeof *out);
+    if (n != 1)
+        return ms_error(MS_ERR_INPUT, "hdf5: one cache file holds the whole export (%zu given)", n);
+    const char *path = paths[0];
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    if (!h5_probe(path))
+        return ms_error(MS_ERR_INPUT, "%s: not an HDF5 file", path);
+    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0)
+        return ms_error(MS_ERR_INPUT, "%s: cannot open the HDF5 file", path);
+    int rc = MS_OK;
+    if (H5Aexists(file, "format") <= 0) {
+        rc = ms_error(MS_ERR_INPUT, "%s: no 'format' attribute: not a moldseg cache (see "
+                                    "docs/formats.md)",
+                      path);
+        goto out;
+    }
+    if ((want & MS_Q_FILL_TIME) && H5Lexists(file, "/fill_time", H5P_DEFAULT) > 0) {
+        hsize_t nn = 0;
+        if ((rc = get_doubles(file, path, "/fill_time/x", 1, &nn, len_units, &out->fill.x_m)) ||
+            (rc = get_doubles(file, path, "/fill_time/time", 1, &nn, time_units,
+                              &out->fill.value)))
+            goto out;
+        out->fill.n = nn;
+        out->have |= MS_Q_FILL_TIME;
+    }
+    if ((want & MS_Q_VELOCITY) && H5Lexists(file, "/velocity", H5P_DEFAULT) > 0) {
+        if ((rc = get_frames(file, path, "velocity", 1, "u", speed_units, &out->velocity)))
+            goto out;
+        out->have |= MS_Q_VELOCITY;
+    }
+    if ((want & MS_Q_FROZEN) && H5Lexists(file, "/frozen", H5P_DEFAULT) > 0) {
+        if ((rc = get_frames(file, path, "frozen", 0, "fraction", one_units, &out->frozen)))
+            goto out;
+        out->have |= MS_Q_FROZEN;
+    }
+out:
+    H5Fclose(file);
+    if (rc)
+        ms_export_clear(out);
+    return rc;
+}
+
+const struct ms_importer ms_importer_h5 = {
+    .name = "hdf5",
+    .probe = h5_probe,
+    .read = h5_read,
+};
+
+/* ---- inspect --------------------------------------------------------------- */
+
+/* A fixed-length string attribute into buf ("" when absent). */
+static void read_string_attr(hid_t loc, const char *name, char *buf, size_t n)
+{
+    buf[0] = '\0';
+    if (H5Aexists(loc, name) <= 0)
+        return;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT), t = H5Aget_type(a);
+    if (H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t) && H5Tget_size(t) < n) {
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mt, H5Tget_size(t) + 1);
+        if (H5Aread(a, mt, buf) < 0)
+            buf[0] = '\0';
+        H5Tclose(mt);
+    }
+    H5Tclose(t);
+    H5Aclose(a);
+}
+
+static void print_string_attr(hid_t loc, const char *name, FILE *out)
+{
+    char buf[4096];
+    read_string_attr(loc, name, buf, sizeof buf);
+    if (buf[0])
+        fprintf(out, "  %s: %s\n", name, buf);
+}
+
+int ms_h5_inspect(const char *path, FILE *out)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0)
+        return ms_error(MS_ERR_INPUT, "%s: cannot open the HDF5 file", path);
+    fprintf(out, "%s: HDF5\n", path);
+    print_string_attr(file, "format", out);
+    print_string_attr(file, "moldseg_version", out);
+    print_string_attr(file, "importer", out);
+    print_string_attr(file, "source_files", out);
+    static const char *const names[] = {
+        "/fill_time/x", "/fill_time/time", "/velocity/time", "/velocity/x", "/velocity/zeta",
+        "/velocity/u", "/velocity/w", "/velocity/valid", "/frozen/time", "/frozen/x",
+        "/frozen/fraction", "/frozen/valid"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        if (H5Lexists(file, "/fill_time", H5P_DEFAULT) <= 0 && i < 2)
+            continue;
+        if (H5Lexists(file, i < 2 ? "/fill_time" : i < 8 ? "/velocity" : "/frozen", H5P_DEFAULT) <= 0 ||
+            H5Lexists(file, names[i], H5P_DEFAULT) <= 0)
+            continue;
+        hid_t d = H5Dopen2(file, names[i], H5P_DEFAULT);
+        if (d < 0)
+            continue;
+        hid_t sp = H5Dget_space(d);
+        hsize_t dims[8] = {0};
+        int rank = H5Sget_simple_extent_ndims(sp);
+        H5Sget_simple_extent_dims(sp, dims, NULL);
+        size_t count = 1;
+        fprintf(out, "  %-18s [", names[i]);
+        for (int k = 0; k < rank && k < 8; k++) {
+            fprintf(out, "%s%llu", k ? "][" : "", (unsigned long long)dims[k]);
+            count *= (size_t)dims[k];
+        }
+        fprintf(out, "]");
+        double *v = count ? malloc(count * sizeof *v) : NULL;
+        if (v && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0) {
+            double lo = HUGE_VAL, hi = -HUGE_VAL;
+            for (size_t k = 0; k < count; k++) {
+                lo = lo < v[k] ? lo : v[k];
+                hi = hi > v[k] ? hi : v[k];
+            }
+            fprintf(out, " values %g .. %g", lo, hi);
+        }
+        free(v);
+        char units[64];
+        read_string_attr(d, "units", units, sizeof units);
+        fprintf(out, units[0] ? ", units %s\n" : "\n", units);
+        H5Sclose(sp);
+        H5Dclose(d);
+    }
+    H5Fclose(file);
+    return MS_OK;
+}

@@ -1,0 +1,94 @@
+/* moldseg — `inspect`: what an export file holds, for any of the formats. */
+#include "moldseg/import.h"
+
+#include "common/table.h"
+#include "io/io_private.h"
+#include "io/patran.h"
+#include "moldseg/constants.h"
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static int inspect_patran(const char *path, FILE *out)
+{
+    struct ms_mesh m;
+    int rc = ms_patran_read(path, &m);
+    if (rc)
+        return rc;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t i = 0; i < m.nnodes; i++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = fmin(lo[a], m.xyz[3 * i + a]);
+            hi[a] = fmax(hi[a], m.xyz[3 * i + a]);
+        }
+    size_t by_count[65] = {0};
+    for (size_t e = 0; e < m.nelems; e++) {
+        size_t k = m.eoff[e + 1] - m.eoff[e];
+        by_count[k < 64 ? k : 64]++;
+    }
+    fprintf(out, "%s: Patran neutral mesh\n  %zu nodes (IDs %ld .. %ld), %zu elements", path,
+            m.nnodes, m.id[0], m.id[m.nnodes - 1], m.nelems);
+    for (size_t k = 1; k <= 64; k++)
+        if (by_count[k])
+            fprintf(out, ", %zu with %zu nodes", by_count[k], k);
+    fprintf(out, "\n  x %g .. %g m, y %g .. %g m, z %g .. %g m (%s)\n", lo[0], hi[0], lo[1], hi[1],
+            lo[2], hi[2], hi[2] - lo[2] > 1e-9 ? "3-D" : "midplane");
+    ms_mesh_clear(&m);
+    return MS_OK;
+}
+
+static int inspect_csv(const char *path, FILE *out)
+{
+    struct ms_table *t = ms_table_read(path);
+    if (!t)
+        return MS_ERR_INPUT;
+    fprintf(out, "%s: CSV table, '%c' separated, %zu rows (header on line %zu)\n  columns:", path,
+            ms_table_delimiter(t), ms_table_nrows(t), ms_table_header_line(t));
+    for (size_t c = 0; c < ms_table_ncols(t); c++)
+        fprintf(out, " %s", ms_table_colname(t, c));
+    fprintf(out, "\n");
+    for (size_t c = 0; c < ms_table_ncols(t); c++) {
+        double lo = HUGE_VAL, hi = -HUGE_VAL, v;
+        size_t numbers = 0, novalue = 0;
+        for (size_t r = 0; r < ms_table_nrows(t); r++) {
+            if (ms_parse_number(ms_table_field(t, r, c), ms_table_delimiter(t) == ';', &v))
+                continue;
+            if (v >= MS_NO_VALUE_THRESHOLD) {
+                novalue++;
+                continue;
+            }
+            numbers++;
+            lo = fmin(lo, v);
+            hi = fmax(hi, v);
+        }
+        if (numbers)
+            fprintf(out, "  %-22s %g .. %g (%zu numbers, %zu \"no value\")\n",
+                    ms_table_colname(t, c), lo, hi, numbers, novalue);
+        else
+            fprintf(out, "  %-22s text\n", ms_table_colname(t, c));
+    }
+    ms_table_free(t);
+    return MS_OK;
+}
+
+int ms_inspect(const char *path, FILE *out)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return ms_error(MS_ERR_IO, "%s: cannot open", path);
+    fclose(fp);
+    if (ms_importer_h5.probe(path))
+        return ms_h5_inspect(path, out);
+    char head[256] = {0};
+    fp = fopen(path, "rb");
+    size_t n = fread(head, 1, sizeof head - 1, fp);
+    fclose(fp);
+    head[n] = '\0';
+    if (strstr(head, "<?xml") || strstr(head, "<MoldflowXMLDocument"))
+        return ms_xml_inspect(path, out);
+    if (ms_patran_probe(path))
+        return inspect_patran(path, out);
+    return inspect_csv(path, out);
+}

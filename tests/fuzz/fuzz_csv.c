@@ -1,0 +1,19 @@
+/* Fuzz target: the CSV importer and the field cache built from its output. */
+#include "fuzz_common.h"
+
+#include "moldseg/moldseg.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    const char *path = fuzz_file(data, size, ".csv");
+    const char *paths[] = {path};
+    struct ms_export e;
+    if (ms_import_files("csv", paths, 1, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL, &e))
+        return 0;
+    /* a table alone has one quantity: the cache refuses it cleanly */
+    struct ms_fields_options o = {.thickness_m = 2e-3, .interp = MS_INTERP_LINEAR};
+    ms_fields *f = NULL;
+    if (ms_fields_create(&e, &o, &f) == MS_OK)
+        ms_fields_free(f);
+    return 0;
+}

@@ -7,6 +7,11 @@ foreach name : ['io', 'fields', 'scene', 'dem', 'report', 'burnoff']
   test(name, exe, env : test_env, timeout : 600)
 endforeach
 
+test_formats = executable('test_formats', 'test_formats.c',
+  include_directories : [inc, config_inc, include_directories('../src')],
+  dependencies : [moldseg_dep, cmocka_dep, hdf5_dep])
+test('formats', test_formats, timeout : 600)
+
 test_fillmodel = executable('test_fillmodel', 'test_fillmodel.c',
   include_directories : [inc, config_inc],
   dependencies : [moldseg_dep, cmocka_dep, fillmodel_dep])

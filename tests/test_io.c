@@ -178,7 +178,7 @@ static void import_bad_input(void **state)
     assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
     assert_message_has("d2.csv: a second fill time table (the first is");
     assert_int_equal(ms_import_files("xlsx", paths, 2, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
-    assert_message_has("export format 'xlsx' is unknown (known: auto, csv, hdf5)");
+    assert_message_has("export format 'xlsx' is unknown (known: auto, csv, hdf5, moldflow)");
 }
 
 int main(void)

@@ -89,7 +89,8 @@ struct ctx {
     int nbv;
     size_t block_line;
     long entity;
-    int entity_open;
+    int entity_open, entity_depth, entity_values;
+    int block_values;
     /* accumulation of the current dataset */
     struct slice *slices;
     size_t nslices, capslices;
@@ -123,9 +124,13 @@ static void on_xml_error(void *arg, const char *msg, xmlParserSeverities sev,
              xmlTextReaderLocatorLineNumber(loc), m);
 }
 
+/* Line of the node being read (the parser itself may be ahead). */
 static size_t line_of(const struct ctx *c)
 {
-    int l = xmlTextReaderGetParserLineNumber(c->r);
+    xmlNodePtr n = xmlTextReaderCurrentNode(c->r);
+    long l = n ? xmlGetLineNo(n) : -1;
+    if (l <= 0)
+        l = xmlTextReaderGetParserLineNumber(c->r);
     return l > 0 ? (size_t)l : 0;
 }
 
@@ -605,6 +610,7 @@ static int on_start(struct ctx *c, const char *name)
         c->block_line = line_of(c);
         c->block_no++;
         c->ds.nblocks++;
+        c->block_values = 0;
         return MS_OK;
     }
     if (!strcmp(name, "Data")) {
@@ -618,6 +624,8 @@ static int on_start(struct ctx *c, const char *name)
             return ms_error(MS_ERR_INPUT, "%s:%zu: ID '%s' is not a number", c->path, line_of(c),
                             id);
         c->entity_open = 1;
+        c->entity_depth = c->depth;
+        c->entity_values = 0;
         return MS_OK;
     }
     return MS_OK;
@@ -671,6 +679,8 @@ static int on_text_end(struct ctx *c, const char *name, char *text)
         if (!c->in_data && d->type != DT_NONMESH)
             return ms_error(MS_ERR_INPUT, "%s:%zu: DeptValues outside <Data> in mesh data",
                             c->path, line_of(c));
+        c->entity_values++;
+        c->block_values++;
         return take_values(c, text);
     }
     return MS_OK;
@@ -679,6 +689,9 @@ static int on_text_end(struct ctx *c, const char *name, char *text)
 static int on_end(struct ctx *c, const char *name)
 {
     if (!strcmp(name, "Block")) {
+        if (!c->block_values)
+            return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': block %zu has no DeptValues",
+                            c->path, c->block_line, c->ds.name, c->ds.nblocks);
         for (int i = 0; i < c->nbv; i++)
             if (!strcasecmp(c->bname[i], "Time")) {
                 c->tmin = fmin(c->tmin, c->bval[i]);
@@ -692,11 +705,11 @@ static int on_end(struct ctx *c, const char *name)
         c->in_data = 0;
         return MS_OK;
     }
-    if (c->in_data && c->entity_open && c->depth >= 1) {
-        /* closing the entity element itself (ID holder) */
-        const char *parent = c->depth >= 2 ? c->stack[c->depth - 2] : "";
-        if (!strcmp(parent, "Data"))
-            c->entity_open = 0;
+    if (c->entity_open && c->depth == c->entity_depth) {
+        c->entity_open = 0;
+        if (!c->entity_values)
+            return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': ID %ld has no DeptValues", c->path,
+                            line_of(c), c->ds.name, c->entity);
     }
     if (!strcmp(name, "Dataset")) {
         if (c->ds.nblocks == 0)

@@ -1,0 +1,517 @@
+/* Tests of the Moldflow XML importer, the Patran mesh reader and the HDF5
+ * cache: both layered encodings, element data, skipped datasets, the
+ * reduction to stations, round trips, and every kind of bad input. */
+#include "testutil.h"
+
+#include "io/patran.h"
+
+#include <hdf5.h>
+
+/* Four nodes on a line along x (mm): IDs 11, 22, 33, 44 at 0, 10, 20, 30;
+ * three line elements between them. */
+static const char *mesh_text =
+    "25       0       0       1       0       0       0       0       0\n"
+    "test mesh\n"
+    " 1      11       0       2       0       0       0       0       0\n"
+    " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n"
+    "1G       6       0       0  000000\n"
+    " 1      22       0       2       0       0       0       0       0\n"
+    " 1.000000000E-02 0.000000000E+00 0.000000000E+00\n"
+    "1G       6       0       0  000000\n"
+    " 1      33       0       2       0       0       0       0       0\n"
+    " 2.000000000E-02 0.000000000E+00 0.000000000E+00\n"
+    "1G       6       0       0  000000\n"
+    " 1      44       0       2       0       0       0       0       0\n"
+    " 3.000000000E-02 0.000000000E+00 0.000000000E+00\n"
+    "1G       6       0       0  000000\n"
+    " 2     901       2       2       0       0       0       0       0\n"
+    "       2       0       1       0 0.000000000E+00 0.000000000E+00 0.000000000E+00\n"
+    "      11      22\n"
+    " 2     902       2       2       0       0       0       0       0\n"
+    "       2       0       1       0 0.000000000E+00 0.000000000E+00 0.000000000E+00\n"
+    "      22      33\n"
+    " 2     903       2       2       0       0       0       0       0\n"
+    "       2       0       1       0 0.000000000E+00 0.000000000E+00 0.000000000E+00\n"
+    "      33      44\n"
+    "99       0       0       1       0       0       0       0       0\n";
+
+static const char *head(const char *name, long id, const char *type, const char *unit, int ncomp,
+                        const char *indep)
+{
+    static char buf[2048];
+    snprintf(buf, sizeof buf,
+             "<?xml version=\"1.0\" encoding=\"windows-1252\"?>\r\n<!-- a comment \xb0 -->\r\n"
+             "<MoldflowXMLDocument>\r\n<HEADER><NAME> Writer</NAME><Version> 1.00</Version></HEADER>\r\n"
+             "<Dataset Name=\"%s\" ID=\"%ld\">\r\n<DataType> %s</DataType>\r\n"
+             "<DeptVar Name=\"%s\" Unit=\"%s\"/>\r\n<NumberOfComponents>%4d</NumberOfComponents>\r\n"
+             "%s<Blocks>\r\n<NumberOfBlocks>   9</NumberOfBlocks>\r\n",
+             name, id, type, name, unit, ncomp, indep);
+    return buf;
+}
+
+static const char *tail = "</Blocks>\r\n</Dataset>\r\n</MoldflowXMLDocument>\r\n";
+
+static const char *block(int index, const char *t, const char *zeta, const char *data)
+{
+    static char ring[4][4096];
+    static int next;
+    char *buf = ring[next++ % 4];
+    char iv[256] = "";
+    if (t)
+        snprintf(iv, sizeof iv, "<IndpVar Name=\"Time\" Value=\"%s\" Unit=\"s\"/>\r\n/>\r\n", t);
+    if (zeta)
+        snprintf(iv + strlen(iv), sizeof iv - strlen(iv),
+                 "<IndpVar Name=\"Normalized thickness\" Value=\"%s\" Unit=\"\"/>\r\n/>\r\n", zeta);
+    snprintf(buf, sizeof ring[0],
+             "<Block Index=\"%d\">\r\n%s<NumberOfDependentVariables>   1</NumberOfDependentVariables>\r\n"
+             "<Data>\r\n%s</Data>\r\n</Block>\r\n",
+             index, iv, data);
+    return buf;
+}
+
+static const char *nodes4(const char *a, const char *b, const char *c, const char *d)
+{
+    static char ring[4][2048];
+    static int next;
+    char *buf = ring[next++ % 4];
+    snprintf(buf, sizeof ring[0],
+             "<NodeData ID=\"11\"><DeptValues> %s </DeptValues></NodeData>\r\n"
+             "<NodeData ID=\"22\"><DeptValues> %s </DeptValues></NodeData>\r\n"
+             "<NodeData ID=\"33\"><DeptValues> %s </DeptValues></NodeData>\r\n"
+             "<NodeData ID=\"44\"><DeptValues> %s </DeptValues></NodeData>\r\n",
+             a, b, c, d);
+    return buf;
+}
+
+static char *join(const char *a, const char *b)
+{
+    size_t n = strlen(a) + strlen(b) + 1;
+    char *s = malloc(n);
+    snprintf(s, n, "%s%s", a, b);
+    return s;
+}
+
+/* Builders of the three standard datasets. */
+static const char *fill_xml(const char *name, const char *values4)
+{
+    char *x = join(head("Fill time", 1610, "NDDT(Node data)", "s", 1, ""), "");
+    char *y = join(x, block(1, NULL, NULL, values4));
+    char *z = join(y, tail);
+    const char *p = tu_write(name, z);
+    free(x);
+    free(y);
+    free(z);
+    return p;
+}
+
+static const char *velocity_a_xml(const char *name)
+{
+    /* a block per (time, layer); vectors, mm/s */
+    const char *ind = "<NumberOfIndpVariables>   2</NumberOfIndpVariables>\r\n"
+                      "<IndpVar Name=\"Time\" Unit=\"s\"/>\r\n"
+                      "<IndpVar Name=\"Normalized thickness\" Unit=\"\"/>\r\n";
+    char *s = join(head("Velocity", 1900, "NDDT(Node data)", "mm/s", 3, ind), "");
+    const char *t[] = {"0.000000", "0.500000"}, *z[] = {"-1.000000", "1.000000"};
+    int k = 1;
+    for (int f = 0; f < 2; f++)
+        for (int l = 0; l < 2; l++) {
+            char v[4][64];
+            for (int i = 0; i < 4; i++)
+                snprintf(v[i], sizeof v[i], "%s 0 0",
+                         (f == 0 && i > 0) ? "1.0e+30" : (l == 0 ? "0" : "250"));
+            char *n = join(s, block(k++, t[f], z[l], nodes4(v[0], v[1], v[2], v[3])));
+            free(s);
+            s = n;
+        }
+    char *full = join(s, tail);
+    const char *p = tu_write(name, full);
+    free(s);
+    free(full);
+    return p;
+}
+
+static const char *frozen_xml(const char *name, const char *type, const char *data0,
+                              const char *data1)
+{
+    const char *ind = "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n"
+                      "<IndpVar Name=\"Time\" Unit=\"s\"/>\r\n";
+    char *a = join(head("Frozen layer fraction", 1700, type, "", 1, ind), "");
+    char *b = join(a, block(1, "0.000000", NULL, data0));
+    char *c = join(b, block(2, "0.500000", NULL, data1));
+    char *d = join(c, tail);
+    const char *p = tu_write(name, d);
+    free(a);
+    free(b);
+    free(c);
+    free(d);
+    return p;
+}
+
+static int import(const char **paths, size_t n, struct ms_export *e)
+{
+    return ms_import_files("auto", paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL, e);
+}
+
+static void xml_encoding_a_and_reduction(void **state)
+{
+    (void)state;
+    const char *paths[] = {tu_write("m.pat", mesh_text),
+                           fill_xml("f.xml", nodes4("0", "0.125", "0.25", "0.375")),
+                           velocity_a_xml("v.xml"),
+                           frozen_xml("z.xml", "NDDT(Node data)", nodes4("0", "1e30", "1e30", "1e30"),
+                                      nodes4("0.5", "0.25", "0.125", "0"))};
+    struct ms_export e;
+    if (import(paths, 4, &e))
+        fail_msg("%s", ms_error_message());
+    assert_string_equal(e.importer, "moldflow");
+    assert_true(tu_contains(e.summary, "4 nodes; 4 in the mid-width band"));
+    assert_int_equal(e.fill.n, 4);
+    assert_near(e.fill.x_m[3], 0.03, 1e-15);
+    assert_near(e.fill.value[2], 0.25, 0);
+    struct ms_frames *v = &e.velocity;
+    assert_int_equal(v->n_frames, 2);
+    assert_int_equal(v->n_stations, 4);
+    assert_int_equal(v->n_layers, 2);
+    assert_int_equal(v->valid[0 * 4 + 1], 0);           /* 1e30 at t = 0 */
+    assert_near(v->a[(1 * 4 + 2) * 2 + 1], 0.25, 1e-15); /* mm/s -> m/s */
+    assert_near(e.frozen.a[1 * 4 + 0], 0.5, 0);
+    assert_int_equal(e.frozen.valid[0 * 4 + 3], 0);
+    ms_export_clear(&e);
+}
+
+static void xml_encoding_b_element_data_and_skips(void **state)
+{
+    (void)state;
+    /* velocity with one value per layer (3 layers) */
+    const char *ind = "<NumberOfIndpVariables>   2</NumberOfIndpVariables>\r\n"
+                      "<IndpVar Name=\"Time\" Unit=\"s\"/>\r\n"
+                      "<IndpVar Name=\"Normalized thickness\" Unit=\"\"/>\r\n";
+    char *a = join(head("Velocity", 1900, "NDDT(Node data)", "m/s", 3, ind),
+                   block(1, "0.000000", NULL, nodes4("0 1 0", "0 2 0", "0 3 0", "0 4 0")));
+    char *b = join(a, tail);
+    /* frozen as element data: averaged to the nodes */
+    const char *el = "<ElementData ID=\"901\"><DeptValues> 0.2 </DeptValues></ElementData>\r\n"
+                     "<ElementData ID=\"902\"><DeptValues> 0.4 </DeptValues></ElementData>\r\n"
+                     "<ElementData ID=\"903\"><DeptValues> 0.6 </DeptValues></ElementData>\r\n";
+    /* a tensor result and non-mesh data: described, skipped */
+    char *t = join(head("Stress tensor", 4000, "NDDT(Node data)", "MPa", 6, ""),
+                   block(1, NULL, NULL, nodes4("1 2 3 4 5 6", "1 2 3 4 5 6", "1 2 3 4 5 6",
+                                               "1 2 3 4 5 6")));
+    char *t2 = join(t, tail);
+    char *nm = join(head("Pressure at injection", 5000, "NMDT(Non-mesh data)", "MPa", 1,
+                         "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n"
+                         "<IndpVar Name=\"Time\" Unit=\"s\"/>\r\n"),
+                    "<Block Index=\"1\">\r\n<IndpVar Name=\"Time\" Value=\"0.1\" Unit=\"s\"/>\r\n"
+                    "<DeptValues> 12.5 </DeptValues>\r\n</Block>\r\n");
+    char *nm2 = join(nm, tail);
+    const char *paths[] = {tu_write("m2.pat", mesh_text),
+                           fill_xml("f2.xml", nodes4("0", "0.125", "0.25", "0.375")),
+                           tu_write("vb.xml", b),
+                           frozen_xml("ze.xml", "ELDT(Element data)", el, el),
+                           tu_write("t.xml", t2), tu_write("nm.xml", nm2)};
+    struct ms_export e;
+    if (import(paths, 6, &e))
+        fail_msg("%s", ms_error_message());
+    assert_int_equal(e.velocity.n_layers, 3);
+    assert_near(e.velocity.zeta[1], 0.0, 0);
+    assert_near(e.velocity.a[(0 * 4 + 3) * 3 + 1], 4.0, 0);
+    /* node 22 touches elements 901 and 902: (0.2 + 0.4) / 2 */
+    assert_near(e.frozen.a[0 * 4 + 1], 0.3, 1e-15);
+    assert_near(e.frozen.a[0 * 4 + 0], 0.2, 1e-15);
+    assert_true(tu_contains(e.summary, "skipped datasets: 'Stress tensor' (ID 4000)"));
+    assert_true(tu_contains(e.summary, "'Pressure at injection' (ID 5000"));
+    ms_export_clear(&e);
+
+    /* inspect describes every dataset, tensor and non-mesh included */
+    char out[600];
+    snprintf(out, sizeof out, "%s/inspect.txt", tu_tmpdir());
+    FILE *fp = fopen(out, "w");
+    assert_int_equal(ms_inspect(paths[4], fp), MS_OK);
+    assert_int_equal(ms_inspect(paths[5], fp), MS_OK);
+    assert_int_equal(ms_inspect(paths[0], fp), MS_OK);
+    fclose(fp);
+    char text[4096];
+    fp = fopen(out, "r");
+    size_t n = fread(text, 1, sizeof text - 1, fp);
+    text[n] = '\0';
+    fclose(fp);
+    assert_true(tu_contains(text, "dataset 'Stress tensor' ID 4000: NDDT (node data), unit 'MPa', 6 components"));
+    assert_true(tu_contains(text, "NMDT (non-mesh data)"));
+    assert_true(tu_contains(text, "4 nodes (IDs 11 .. 44), 3 elements"));
+    free(a);
+    free(b);
+    free(t);
+    free(t2);
+    free(nm);
+    free(nm2);
+}
+
+/* A name mapped by the user. */
+static void xml_name_mapping(void **state)
+{
+    (void)state;
+    char *a = join(head("Frozen skin", 1777, "NDDT(Node data)", "", 1,
+                        "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n"),
+                   block(1, "0.000000", NULL, nodes4("0.1", "0.1", "0.1", "0.1")));
+    char *b = join(a, tail);
+    const char *paths[] = {tu_write("m3.pat", mesh_text), tu_write("skin.xml", b)};
+    struct ms_import_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.n_map = 1;
+    strcpy(opt.map_name[0], "Frozen skin");
+    opt.map_quantity[0] = MS_Q_FROZEN;
+    struct ms_export e;
+    assert_int_equal(ms_import_files("moldflow", paths, 2, MS_Q_FROZEN, &opt, &e), MS_OK);
+    assert_true(e.have & MS_Q_FROZEN);
+    ms_export_clear(&e);
+    free(a);
+    free(b);
+}
+
+static void expect_xml_error(const char *name, const char *xml, const char *message)
+{
+    const char *paths[] = {tu_write("bad.pat", mesh_text), tu_write(name, xml)};
+    struct ms_export e;
+    int rc = ms_import_files("moldflow", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN,
+                             NULL, &e);
+    if (rc == MS_OK) {
+        ms_export_clear(&e);
+        fail_msg("%s: imported, expected '%s'", name, message);
+    }
+    assert_int_equal(rc, MS_ERR_INPUT);
+    assert_message_has(message);
+}
+
+static void xml_bad_input(void **state)
+{
+    (void)state;
+    static char buf[16384];
+    static char h[2048];
+    snprintf(h, sizeof h, "%s", head("Fill time", 1610, "NDDT(Node data)", "s", 1, ""));
+    snprintf(buf, sizeof buf, "%s%s", h, block(1, NULL, NULL, nodes4("0", "1", "2", "3")));
+    expect_xml_error("trunc.xml", buf, "trunc.xml:");                 /* truncated */
+    expect_xml_error("notxml.xml", "<?xml version=\"1.0\"?>\nthis is not xml", "notxml.xml:2: not well-formed XML");
+    expect_xml_error("root.xml", "<?xml version=\"1.0\"?>\n<Results></Results>\n",
+                     "root.xml:2: root element <Results>, expected <MoldflowXMLDocument>");
+    snprintf(buf, sizeof buf, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<MoldflowXMLDocument>"
+                              "<!-- \xb0\xb0 --></MoldflowXMLDocument>\n");
+    expect_xml_error("enc.xml", buf, "enc.xml:2: not well-formed XML");
+    snprintf(buf, sizeof buf, "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument><Dataset Name=\"Fill "
+                              "time\" ID=\"1\"><DataType>NDDT</DataType></Dataset></MoldflowXMLDocument>\n");
+    expect_xml_error("noblocks.xml", buf, "noblocks.xml:2: dataset 'Fill time' (ID 1) has no Blocks");
+    snprintf(buf, sizeof buf, "%s%s%s", h,
+             block(1, NULL, NULL, "<NodeData ID=\"11\"></NodeData>\r\n"), tail);
+    expect_xml_error("nodv.xml", buf, "dataset 'Fill time': ID 11 has no DeptValues");
+    snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "abc", "2", "3")), tail);
+    expect_xml_error("nan1.xml", buf, "dataset 'Fill time', ID 22: value 'abc' is not a number");
+    snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "1", "NaN", "3")), tail);
+    expect_xml_error("nan2.xml", buf, "ID 33: value 'NaN' is not finite");
+    snprintf(buf, sizeof buf, "%s%s%s", head("Velocity", 9, "NDDT", "m/s", 3, ""),
+             block(1, "0.0", "0.0", nodes4("1 0 0", "1 0", "1 0 0", "1 0 0")), tail);
+    expect_xml_error("few.xml", buf, "ID 22: 2 values, NumberOfComponents is 3");
+    snprintf(buf, sizeof buf, "%s%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
+             block(1, "0.5", NULL, nodes4("0", "0", "0", "0")),
+             block(2, "0.25", NULL, nodes4("0", "0", "0", "0")), tail);
+    expect_xml_error("time.xml", buf, "time 0.25 s comes after 0.5 s");
+    snprintf(buf, sizeof buf, "%s%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
+             block(1, "0.5", NULL, nodes4("0", "0", "0", "0")),
+             block(2, "0.5", NULL, nodes4("0", "0", "0", "0")), tail);
+    expect_xml_error("time2.xml", buf, "a second block at time 0.5 s: times must increase");
+    snprintf(buf, sizeof buf, "%s%s%s", h,
+             block(1, NULL, NULL, "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>"
+                                  "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>"),
+             tail);
+    expect_xml_error("dup.xml", buf, "ID 11 appears twice in the block");
+    snprintf(buf, sizeof buf, "%s%s%s", h,
+             block(1, NULL, NULL, "<NodeData ID=\"12345\"><DeptValues>0</DeptValues></NodeData>"),
+             tail);
+    expect_xml_error("absent.xml", buf, "node ID 12345 is not in the mesh");
+    snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "-1", "2", "3")), tail);
+    expect_xml_error("neg.xml", buf, "ID 22: fill time -1 is negative");
+    snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
+             block(1, "0.5", NULL, nodes4("0", "1.5", "0", "0")), tail);
+    expect_xml_error("frac.xml", buf, "ID 22: frozen fraction 1.5 is outside [0, 1]");
+    snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "fortnights", 1, ""),
+             block(1, NULL, NULL, nodes4("0", "1", "2", "3")), tail);
+    expect_xml_error("unit.xml", buf, "dataset 'Fill time': unknown unit 'fortnights'");
+    snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
+             block(1, NULL, NULL, nodes4("0", "0", "0", "0")), tail);
+    expect_xml_error("notime.xml", buf, "block without a Time IndpVar");
+    snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "s", 1, ""),
+             "<Block Index=\"1\"><Data></Data></Block>", tail);
+    expect_xml_error("emptyblock.xml", buf, "block 1 has no DeptValues");
+    /* no mesh given */
+    const char *only[] = {fill_xml("nomesh.xml", nodes4("0", "1", "2", "3"))};
+    struct ms_export e;
+    assert_int_equal(ms_import_files("moldflow", only, 1, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("give the Patran mesh (.pat) too");
+    /* element data without elements */
+    const char *nodes_only = " 1      11       0       2       0       0       0       0       0\n"
+                             " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n"
+                             "1G       6       0       0  000000\n"
+                             " 1      22       0       2       0       0       0       0       0\n"
+                             " 1.000000000E-02 0.000000000E+00 0.000000000E+00\n"
+                             "1G       6       0       0  000000\n"
+                             "99       0       0       1       0       0       0       0       0\n";
+    const char *pe[] = {tu_write("nodes.pat", nodes_only),
+                        frozen_xml("el.xml", "ELDT(Element data)",
+                                   "<ElementData ID=\"1\"><DeptValues>0</DeptValues></ElementData>",
+                                   "<ElementData ID=\"1\"><DeptValues>0</DeptValues></ElementData>")};
+    assert_int_equal(ms_import_files("moldflow", pe, 2, MS_Q_FROZEN, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("is element data (ELDT): the mesh must have elements");
+}
+
+static void patran_fields_and_errors(void **state)
+{
+    (void)state;
+    /* fields that run together (negative coordinates, 8-digit IDs) */
+    const char *run = " 112345678       0       2       0       0       0       0       0\n"
+                      "-1.000000000E-02-2.000000000E-02 3.500000000E-03\n"
+                      "1G       6       0       0  000000\n"
+                      "99       0       0       1       0       0       0       0       0\n";
+    struct ms_mesh m;
+    assert_int_equal(ms_patran_read_buffer("run.pat", run, strlen(run), &m), MS_OK);
+    assert_int_equal(m.nnodes, 1);
+    assert_int_equal(m.id[0], 12345678);
+    assert_near(m.xyz[0], -0.01, 0);
+    assert_near(m.xyz[1], -0.02, 0);
+    assert_near(m.xyz[2], 0.0035, 0);
+    ms_mesh_clear(&m);
+    const char *trunc = " 1       1       0       2       0       0       0       0       0\n"
+                        " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n";
+    assert_int_equal(ms_patran_read_buffer("t.pat", trunc, strlen(trunc), &m), MS_ERR_INPUT);
+    assert_message_has("t.pat:");
+    const char *twice = " 1       1       0       2       0       0       0       0       0\n"
+                        " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n1G\n"
+                        " 1       1       0       2       0       0       0       0       0\n"
+                        " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n1G\n"
+                        "99       0       0       1       0       0       0       0       0\n";
+    assert_int_equal(ms_patran_read_buffer("d.pat", twice, strlen(twice), &m), MS_ERR_INPUT);
+    assert_message_has("d.pat:4: node 1 defined twice (first on line 1)");
+    const char *badnum = " 1       1       0       2       0       0       0       0       0\n"
+                         " 0.00000000xE+00 0.000000000E+00 0.000000000E+00\n1G\n"
+                         "99       0       0       1       0       0       0       0       0\n";
+    assert_int_equal(ms_patran_read_buffer("n.pat", badnum, strlen(badnum), &m), MS_ERR_INPUT);
+    assert_message_has("n.pat:2: x '0.00000000xE+00' (columns 1-16) is not a number");
+    const char *badel = " 1       1       0       2       0       0       0       0       0\n"
+                        " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n1G\n"
+                        " 2       5       2       2       0       0       0       0       0\n"
+                        "       2       0       1       0\n       1       9\n"
+                        "99       0       0       1       0       0       0       0       0\n";
+    assert_int_equal(ms_patran_read_buffer("e.pat", badel, strlen(badel), &m), MS_ERR_INPUT);
+    assert_message_has("e.pat:4: element 5 uses node 9, which is not in the mesh");
+}
+
+static void h5_round_trip_and_errors(void **state)
+{
+    (void)state;
+    const char *csv[] = {tu_write("rt_fill.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,0\n2,80,0,0,0.64\n"),
+                         tu_write("rt_vel.csv", "time_s,node,x_mm,zeta,u_m_s,w_m_s\n"
+                                                "0,1,0,-1,0,0\n0,1,0,1,0.2385,0.01\n"
+                                                "0.64,1,0,-1,0,0\n0.64,1,0,1,0.2,0\n"
+                                                "0.64,2,80,-1,0,0\n0.64,2,80,1,0.3,0\n"),
+                         tu_write("rt_frz.csv", "time_s,node,x_mm,frozen_fraction\n0,1,0,0\n0.64,1,0,0.1\n0.64,2,80,0.05\n")};
+    struct ms_export a, b;
+    assert_int_equal(import(csv, 3, &a), MS_OK);
+    char path[600];
+    snprintf(path, sizeof path, "%s/rt.h5", tu_tmpdir());
+    assert_int_equal(ms_export_write_h5(&a, path, "csv", "rt_*.csv"), MS_OK);
+    const char *h5[] = {path};
+    assert_int_equal(import(h5, 1, &b), MS_OK);
+    assert_string_equal(b.importer, "hdf5");
+    assert_int_equal(b.have, a.have);
+    size_t nv = a.velocity.n_frames * a.velocity.n_stations * a.velocity.n_layers;
+    assert_int_equal(b.velocity.n_frames * b.velocity.n_stations * b.velocity.n_layers, nv);
+    assert_memory_equal(a.velocity.a, b.velocity.a, nv * sizeof(double));
+    assert_memory_equal(a.velocity.b, b.velocity.b, nv * sizeof(double));
+    assert_memory_equal(a.velocity.valid, b.velocity.valid, a.velocity.n_frames * a.velocity.n_stations);
+    assert_memory_equal(a.frozen.a, b.frozen.a, a.frozen.n_frames * a.frozen.n_stations * sizeof(double));
+    assert_memory_equal(a.fill.value, b.fill.value, a.fill.n * sizeof(double));
+    ms_export_clear(&a);
+    ms_export_clear(&b);
+
+    /* broken caches */
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    struct {
+        const char *name, *message;
+        int kind;
+    } cases[] = {{"missing.h5", "dataset /velocity/u is missing", 0},
+                 {"rank.h5", "dataset /velocity/u has rank 2, expected 3", 1},
+                 {"shape.h5", "dataset /velocity/u has 3 entries along dimension 1, expected 2", 2},
+                 {"dtype.h5", "dataset /velocity/u is not floating point", 3},
+                 {"units.h5", "dataset /velocity/x: unknown unit 'furlong'", 4},
+                 {"noformat.h5", "no 'format' attribute: not a moldseg cache", 5}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        char p[600];
+        snprintf(p, sizeof p, "%s/%s", tu_tmpdir(), cases[c].name);
+        hid_t f = H5Fcreate(p, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+        if (cases[c].kind != 5) {
+            hid_t sp = H5Screate(H5S_SCALAR), ty = H5Tcopy(H5T_C_S1);
+            H5Tset_size(ty, 15);
+            hid_t at = H5Acreate2(f, "format", ty, sp, H5P_DEFAULT, H5P_DEFAULT);
+            H5Awrite(at, ty, "moldseg-fields");
+            H5Aclose(at);
+            H5Tclose(ty);
+            H5Sclose(sp);
+        }
+        hid_t g = H5Gcreate2(f, "velocity", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        double t[2] = {0, 1}, x[2] = {0, 0.08}, z[2] = {-1, 1}, u[12] = {0};
+        hsize_t d1 = 2;
+        const char *xunit = cases[c].kind == 4 ? "furlong" : "m";
+        const char *names[] = {"time", "x", "zeta"};
+        const char *units[] = {"s", xunit, "1"};
+        double *vals[] = {t, x, z};
+        for (int k = 0; k < 3; k++) {
+            hid_t sp = H5Screate_simple(1, &d1, NULL);
+            hid_t d = H5Dcreate2(g, names[k], H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+            H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vals[k]);
+            hid_t ssp = H5Screate(H5S_SCALAR), ty = H5Tcopy(H5T_C_S1);
+            H5Tset_size(ty, strlen(units[k]) + 1);
+            hid_t at = H5Acreate2(d, "units", ty, ssp, H5P_DEFAULT, H5P_DEFAULT);
+            H5Awrite(at, ty, units[k]);
+            H5Aclose(at);
+            H5Tclose(ty);
+            H5Sclose(ssp);
+            H5Dclose(d);
+            H5Sclose(sp);
+        }
+        if (cases[c].kind >= 1 && cases[c].kind <= 3) {
+            hsize_t d3[3] = {2, cases[c].kind == 2 ? 3 : 2, 2};
+            int rank = cases[c].kind == 1 ? 2 : 3;
+            hid_t sp = H5Screate_simple(rank, d3, NULL);
+            hid_t ty = cases[c].kind == 3 ? H5T_STD_I32LE : H5T_IEEE_F64LE;
+            hid_t d = H5Dcreate2(g, "u", ty, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+            H5Dwrite(d, cases[c].kind == 3 ? H5T_NATIVE_INT : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
+                     H5P_DEFAULT, u);
+            H5Dclose(d);
+            H5Sclose(sp);
+        }
+        H5Gclose(g);
+        H5Fclose(f);
+        const char *one[] = {p};
+        struct ms_export e;
+        int rc = ms_import_files("hdf5", one, 1, MS_Q_VELOCITY, NULL, &e);
+        if (rc == MS_OK) {
+            ms_export_clear(&e);
+            fail_msg("%s: imported", cases[c].name);
+        }
+        assert_message_has(cases[c].message);
+    }
+    const char *noth5[] = {tu_write("text.h5", "just text\n")};
+    struct ms_export e;
+    assert_int_equal(ms_import_files("hdf5", noth5, 1, MS_Q_VELOCITY, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("text.h5: not an HDF5 file");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(xml_encoding_a_and_reduction),
+        cmocka_unit_test(xml_encoding_b_element_data_and_skips),
+        cmocka_unit_test(xml_name_mapping),
+        cmocka_unit_test(xml_bad_input),
+        cmocka_unit_test(patran_fields_and_errors),
+        cmocka_unit_test(h5_round_trip_and_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -187,6 +187,60 @@ static const char *scene_with(const char *name, const char *extra, const char *v
     return tu_write(name, text);
 }
 
+/* The same case from CSV, Moldflow XML + Patran, and HDF5 (bundled, and
+ * converted here) gives the same report, byte for byte. */
+static void formats_give_identical_reports(void **state)
+{
+    (void)state;
+    char text[4096];
+    const char *d = fixture("plaque_20cm3s");
+    const char *common = "[filler]\nweight_percent = 25\ndiameter_um = 250\n[geometry]\n"
+                         "strip_width_mm = 0.75\n[process]\ninjection_rate_cm3_s = 20\n";
+    snprintf(text, sizeof text, "[export]\nfile = %s/fill_time.csv\nfile = %s/velocity.csv\n"
+                                "file = %s/frozen.csv\n%s", d, d, d, common);
+    const char *s_csv = tu_write("f_csv.ini", text);
+    snprintf(text, sizeof text, "[export]\nfile = %s/plaque.pat\nfile = %s/fill_time.xml\n"
+                                "file = %s/velocity.xml\nfile = %s/frozen.xml\n"
+                                "file = %s/temperature.xml\n%s", d, d, d, d, d, common);
+    const char *s_xml = tu_write("f_xml.ini", text);
+    snprintf(text, sizeof text, "[export]\nfile = %s/plaque.h5\n%s", d, common);
+    const char *s_h5 = tu_write("f_h5.ini", text);
+    char conv[1024];
+    snprintf(conv, sizeof conv, "%s", tmp("conv.h5"));
+    char pat[1024], fx[1024], vx[1024], zx[1024];
+    snprintf(pat, sizeof pat, "%s/plaque.pat", d);
+    snprintf(fx, sizeof fx, "%s/fill_time.xml", d);
+    snprintf(vx, sizeof vx, "%s/velocity.xml", d);
+    snprintf(zx, sizeof zx, "%s/frozen.xml", d);
+    const char *cv[] = {"convert", pat, fx, vx, zx, "-o", conv, NULL};
+    assert_int_equal(run(cv), 0);
+    assert_err_has("81 stations along x (midplane mesh)");
+    snprintf(text, sizeof text, "[export]\nfile = %s\n%s", conv, common);
+    const char *s_conv = tu_write("f_conv.ini", text);
+    const char *scenes[] = {s_csv, s_xml, s_h5, s_conv};
+    static char first[1 << 15], other[1 << 15];
+    for (int k = 0; k < 4; k++) {
+        const char *json = tmp(k ? "f_other.json" : "f_first.json");
+        const char *args[] = {"run", scenes[k], "--json", json, "--quiet", NULL};
+        if (run(args) != 0)
+            fail_msg("%s: %s", scenes[k], err_text);
+        slurp(json, k ? other : first, sizeof first);
+        if (k)
+            assert_string_equal(first, other);
+    }
+    /* inspect reads every bundled file */
+    const char *files[] = {"plaque.pat", "fill_time.xml", "velocity.xml", "frozen.xml",
+                           "temperature.xml", "plaque.h5", "velocity.csv", "temperature.csv"};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        char p[1024];
+        snprintf(p, sizeof p, "%s/%s", d, files[i]);
+        const char *args[] = {"inspect", p, NULL};
+        if (run(args) != 0)
+            fail_msg("inspect %s: %s", files[i], err_text);
+    }
+    assert_true(tu_contains(out_text, "columns:"));
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -243,6 +297,19 @@ static void bad_input(void **state)
     assert_int_equal(run(a8), 2);
     assert_false(exists(tmp("never3.json")));
 
+    /* Moldflow XML: a broken file names its line; convert leaves no file */
+    const char *bad_xml = tu_write("broken.xml", "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument>\n"
+                                                 "<Dataset Name=\"Fill time\" ID=\"1\">\n");
+    char pat[1024];
+    snprintf(pat, sizeof pat, "%s", fixture("plaque_20cm3s/plaque.pat"));
+    const char *a10[] = {"convert", pat, bad_xml, "-o", tmp("never4.h5"), NULL};
+    assert_int_equal(run(a10), 2);
+    assert_err_has("broken.xml:");
+    assert_false(exists(tmp("never4.h5")));
+    const char *a11[] = {"inspect", tu_write("junk.h5", "\x89HDF\r\n\x1a\nnot really"), NULL};
+    assert_int_equal(run(a11), 2);
+    assert_err_has("junk.h5");
+
     /* compare */
     const char *res = tu_write("res_bad.json", "{\"quarters\": 3}");
     const char *a9[] = {"compare", res, fixture("burnoff/plaque_20cm3s.csv"), NULL};
@@ -267,6 +334,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(demo_runs),
         cmocka_unit_test(deterministic_and_seeded),
         cmocka_unit_test(dry_run_burnoff_compare),
+        cmocka_unit_test(formats_give_identical_reports),
         cmocka_unit_test(bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

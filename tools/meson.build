@@ -15,3 +15,8 @@ thermal_fill = executable('thermal_fill', 'thermal_fill.c',
   include_directories : [config_inc],
   dependencies : [fillmodel_dep],
   install : false)
+
+bench_import = executable('bench_import', 'bench_import.c',
+  include_directories : [inc, config_inc],
+  dependencies : [moldseg_dep],
+  install : false)

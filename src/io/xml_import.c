@@ -87,6 +87,10 @@ struct ctx {
     double bval[4];
     char bname[4][64], bunit[4][64];
     int nbv;
+    int btime_ready, b_has_t, b_has_zeta;  /* block time, decoded once per block */
+    double b_t, b_zeta;
+    int scale_ready;                       /* dataset unit, decoded once */
+    double scale;
     size_t block_line;
     long entity;
     int entity_open, entity_depth, entity_values;
@@ -169,6 +173,57 @@ static int parse_long(const char *s, long *v)
         return -1;
     *v = (long)d;
     return 0;
+}
+
+/* ---- windows-1252 -------------------------------------------------------- */
+
+/* The declared encoding of real exports. A table decoder: libxml2 would
+ * otherwise go through iconv for every byte. 0x81, 0x8D, 0x8F, 0x90, 0x9D
+ * are not assigned: an error, as iconv would report. */
+static const unsigned short cp1252_high[32] = {
+    0x20AC, 0, 0x201A, 0x0192, 0x201E, 0x2026, 0x2020, 0x2021, 0x02C6, 0x2030, 0x0160,
+    0x2039, 0x0152, 0, 0x017D, 0, 0, 0x2018, 0x2019, 0x201C, 0x201D, 0x2022,
+    0x2013, 0x2014, 0x02DC, 0x2122, 0x0161, 0x203A, 0x0153, 0, 0x017E, 0x0178};
+
+static int cp1252_to_utf8(unsigned char *out, int *outlen, const unsigned char *in, int *inlen)
+{
+    int i = 0, o = 0;
+    while (i < *inlen) {
+        unsigned c = in[i];
+        unsigned cp = c < 0x80 ? c : c < 0xA0 ? cp1252_high[c - 0x80] : c;
+        if (!cp && c) {
+            *outlen = o;
+            *inlen = i;
+            return -2;
+        }
+        int need = cp < 0x80 ? 1 : cp < 0x800 ? 2 : 3;
+        if (o + need > *outlen)
+            break;
+        if (need == 1)
+            out[o++] = (unsigned char)cp;
+        else if (need == 2) {
+            out[o++] = (unsigned char)(0xC0 | (cp >> 6));
+            out[o++] = (unsigned char)(0x80 | (cp & 0x3F));
+        } else {
+            out[o++] = (unsigned char)(0xE0 | (cp >> 12));
+            out[o++] = (unsigned char)(0x80 | ((cp >> 6) & 0x3F));
+            out[o++] = (unsigned char)(0x80 | (cp & 0x3F));
+        }
+        i++;
+    }
+    *outlen = o;
+    *inlen = i;
+    return o;
+}
+
+static void register_cp1252(void)
+{
+    static int done;
+    if (done)
+        return;
+    done = 1;
+    xmlCharEncodingHandlerPtr h = xmlNewCharEncodingHandler("WINDOWS-1252", cp1252_to_utf8, NULL);
+    (void)h; /* registered by libxml2, lives as long as the process */
 }
 
 /* ---- units ------------------------------------------------------------- */
@@ -366,7 +421,7 @@ static int slice_error(struct ctx *c, int dup, double t)
 
 /* ---- values -------------------------------------------------------------- */
 
-static int block_time(struct ctx *c, double *t, int *has_t, double *zeta, int *has_zeta)
+static int block_time_decode(struct ctx *c, double *t, int *has_t, double *zeta, int *has_zeta)
 {
     *has_t = *has_zeta = 0;
     for (int i = 0; i < c->nbv; i++) {
@@ -388,6 +443,21 @@ static int block_time(struct ctx *c, double *t, int *has_t, double *zeta, int *h
     return MS_OK;
 }
 
+static int block_time(struct ctx *c, double *t, int *has_t, double *zeta, int *has_zeta)
+{
+    if (!c->btime_ready) {
+        int rc = block_time_decode(c, &c->b_t, &c->b_has_t, &c->b_zeta, &c->b_has_zeta);
+        if (rc)
+            return rc;
+        c->btime_ready = 1;
+    }
+    *t = c->b_t;
+    *has_t = c->b_has_t;
+    *zeta = c->b_zeta;
+    *has_zeta = c->b_has_zeta;
+    return MS_OK;
+}
+
 static void add_to_station(struct ctx *c, struct slice *s, size_t node, double v)
 {
     long st = c->red->station[node];
@@ -397,11 +467,35 @@ static void add_to_station(struct ctx *c, struct slice *s, size_t node, double v
     s->cnt[st]++;
 }
 
+/* A number spelled with digits, sign, point and exponent only (no hex, no
+ * nan/inf words), parsed in place by strtod — the same conversion as the
+ * CSV reader's, so both formats give the same doubles. */
+static int scan_number(const char *p, const char *q, double *out)
+{
+    for (const char *s = p; s < q; s++) {
+        unsigned char ch = (unsigned char)*s;
+        if (!((ch >= '0' && ch <= '9') || ch == '.' || ch == '-' || ch == '+' || ch == 'e' ||
+              ch == 'E')) {
+            if ((q - p >= 3) && (strncasecmp(p + (*p == '-' || *p == '+'), "nan", 3) == 0 ||
+                                 strncasecmp(p + (*p == '-' || *p == '+'), "inf", 3) == 0))
+                return -2;
+            return -1;
+        }
+    }
+    char *end;
+    double v = strtod(p, &end);
+    if (end != q)
+        return -1;
+    if (!isfinite(v))
+        return -2;
+    *out = v;
+    return 0;
+}
+
 /* One entity's DeptValues. */
 static int take_values(struct ctx *c, const char *text)
 {
     const struct dataset *d = &c->ds;
-    size_t line = line_of(c);
     double v[512];
     long n = 0;
     const char *p = text;
@@ -413,25 +507,28 @@ static int take_values(struct ctx *c, const char *text)
         const char *q = p;
         while (*q && *q != ' ' && *q != '\t' && *q != '\r' && *q != '\n')
             q++;
-        char tok[64];
-        size_t len = (size_t)(q - p) < sizeof tok - 1 ? (size_t)(q - p) : sizeof tok - 1;
-        memcpy(tok, p, len);
-        tok[len] = '\0';
         double x;
-        int rc = ms_parse_number(tok, 0, &x);
-        if (rc)
+        int rc = scan_number(p, q, &x);
+        if (rc) {
+            char tok[64];
+            size_t len = (size_t)(q - p) < sizeof tok - 1 ? (size_t)(q - p) : sizeof tok - 1;
+            memcpy(tok, p, len);
+            tok[len] = '\0';
             return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: value '%s' is %s",
-                            c->path, line, d->name, c->entity, tok,
+                            c->path, line_of(c), d->name, c->entity, tok,
                             rc == -2 ? "not finite" : "not a number");
-        if (n < (long)(sizeof v / sizeof v[0]))
+        }        if (n < (long)(sizeof v / sizeof v[0]))
             v[n] = x;
         n++;
         p = q;
     }
+    size_t line = 0;
     if (n < d->ncomp)
         return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: %ld values, NumberOfComponents "
                                       "is %ld",
-                        c->path, line, d->name, c->entity, n, d->ncomp);
+                        c->path, line_of(c), d->name, c->entity, n, d->ncomp);
+    if (d->target)
+        line = line_of(c);
     c->values += (size_t)n;
     if (c->inspect) {
         for (long k = 0; k < n && k < (long)(sizeof v / sizeof v[0]); k++) {
@@ -455,9 +552,13 @@ static int take_values(struct ctx *c, const char *text)
     int has_t, has_zeta, rc;
     if ((rc = block_time(c, &t, &has_t, &zeta, &has_zeta)))
         return rc;
-    if (unit_scale(d->target, d->unit, &scale))
-        return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': unknown unit '%s'", c->path, d->line,
-                        d->name, d->unit);
+    if (!c->scale_ready) {
+        if (unit_scale(d->target, d->unit, &c->scale))
+            return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': unknown unit '%s'", c->path,
+                            d->line, d->name, d->unit);
+        c->scale_ready = 1;
+    }
+    scale = c->scale;
     /* entity -> nodes */
     long idx = d->type == DT_ELEM ? ms_mesh_element(c->mesh, c->entity)
                                   : ms_mesh_node(c->mesh, c->entity);
@@ -567,6 +668,7 @@ static int on_start(struct ctx *c, const char *name)
             c->ds.id = -1;
         c->ds.line = line_of(c);
         c->ds.ncomp = 1;
+        c->scale_ready = 0;
         c->ds.target = c->inspect ? 0 : target_of(c, c->ds.name) & c->want;
         if (c->ds.target && (c->out->have & c->ds.target))
             return ms_error(MS_ERR_INPUT, "%s:%zu: a second dataset for the quantity of '%s' "
@@ -611,6 +713,7 @@ static int on_start(struct ctx *c, const char *name)
         c->block_no++;
         c->ds.nblocks++;
         c->block_values = 0;
+        c->btime_ready = 0;
         return MS_OK;
     }
     if (!strcmp(name, "Data")) {
@@ -747,6 +850,7 @@ static int on_end(struct ctx *c, const char *name)
 
 static int parse_file(struct ctx *c)
 {
+    register_cp1252();
     c->r = xmlReaderForFile(c->path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_COMPACT);
     if (!c->r)
         return ms_error(MS_ERR_IO, "%s: cannot open", c->path);
@@ -857,6 +961,13 @@ static int reduce_mesh(const struct ms_mesh *m, double band_fraction, struct red
         }
     }
     red->used = k;
+    if (k == 0) {
+        free(xs);
+        return ms_error(MS_ERR_INPUT,
+                        "%s: no mesh node lies in the mid-width band |y - %.6g mm| <= %.6g mm; "
+                        "widen it with [export] band_percent",
+                        mesh_path, ymid * 1e3, red->band_m * 1e3);
+    }
     int rc = ms_unique_sorted(xs, k, 1e-9, &red->x, &red->nst);
     free(xs);
     if (rc)

@@ -30,6 +30,7 @@ static ms_fields *linear_field(enum ms_interp mode, int front)
     memcpy(v->zeta, zs, sizeof zs);
     v->a = malloc(nf * ns * nl * sizeof(double));
     v->b = malloc(nf * ns * nl * sizeof(double));
+    v->has_b = 1;
     v->valid = malloc(nf * ns);
     for (size_t k = 0; k < nf; k++)
         for (size_t i = 0; i < ns; i++) {

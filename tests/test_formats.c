@@ -420,13 +420,25 @@ static void h5_round_trip_and_errors(void **state)
     assert_int_equal(import(h5, 1, &b), MS_OK);
     assert_string_equal(b.importer, "hdf5");
     assert_int_equal(b.have, a.have);
-    size_t nv = a.velocity.n_frames * a.velocity.n_stations * a.velocity.n_layers;
-    assert_int_equal(b.velocity.n_frames * b.velocity.n_stations * b.velocity.n_layers, nv);
-    assert_memory_equal(a.velocity.a, b.velocity.a, nv * sizeof(double));
-    assert_memory_equal(a.velocity.b, b.velocity.b, nv * sizeof(double));
+    /* the cache reads frames on demand; every frame matches its source */
+    assert_null(b.velocity.a);
+    assert_true(b.velocity.has_b);
+    assert_int_equal(b.velocity.n_frames, a.velocity.n_frames);
+    size_t n = a.velocity.n_stations * a.velocity.n_layers;
+    double ua[64], wa[64], ub[64], wb[64];
+    assert_true(n <= 64);
+    for (size_t k = 0; k < a.velocity.n_frames; k++) {
+        assert_int_equal(ms_export_frame(&a, MS_Q_VELOCITY, k, ua, wa), MS_OK);
+        assert_int_equal(ms_export_frame(&b, MS_Q_VELOCITY, k, ub, wb), MS_OK);
+        assert_memory_equal(ua, ub, n * sizeof(double));
+        assert_memory_equal(wa, wb, n * sizeof(double));
+        assert_int_equal(ms_export_frame(&a, MS_Q_FROZEN, k, ua, NULL), MS_OK);
+        assert_int_equal(ms_export_frame(&b, MS_Q_FROZEN, k, ub, NULL), MS_OK);
+        assert_memory_equal(ua, ub, a.frozen.n_stations * sizeof(double));
+    }
     assert_memory_equal(a.velocity.valid, b.velocity.valid, a.velocity.n_frames * a.velocity.n_stations);
-    assert_memory_equal(a.frozen.a, b.frozen.a, a.frozen.n_frames * a.frozen.n_stations * sizeof(double));
     assert_memory_equal(a.fill.value, b.fill.value, a.fill.n * sizeof(double));
+    assert_near(b.max_speed_m_s, 0.3, 0); /* stored with the cache */
     ms_export_clear(&a);
     ms_export_clear(&b);
 
@@ -503,6 +515,51 @@ static void h5_round_trip_and_errors(void **state)
     assert_message_has("text.h5: not an HDF5 file");
 }
 
+/* A run on the cache reads only the frames it needs. */
+static void h5_reads_only_needed_frames(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.1, .ns = 11,
+                         .nl = 21, .nf = 26, .with_frozen = 1};
+    f.t_end = f.L / (f.q / f.H);
+    /* a 26-frame export, written as a cache */
+    struct ms_export e;
+    memset(&e, 0, sizeof e);
+    char csvf[4096], csvv[1 << 16];
+    size_t len = (size_t)snprintf(csvf, sizeof csvf, "node,x_m,y_m,z_m,fill_time_s\n");
+    for (size_t i = 0; i < f.ns; i++)
+        len += (size_t)snprintf(csvf + len, sizeof csvf - len, "%zu,%.6e,0,0,%.9e\n", i + 1,
+                                f.L * (double)i / 10, f.L * (double)i / 10 / (f.q / f.H));
+    len = (size_t)snprintf(csvv, sizeof csvv, "time_s,node,x_m,zeta,u_m_s\n");
+    for (size_t k = 0; k < f.nf; k++)
+        for (size_t i = 0; i < f.ns; i++)
+            for (int l = 0; l < 3; l++)
+                len += (size_t)snprintf(csvv + len, sizeof csvv - len, "%.9e,%zu,%.6e,%d,%g\n",
+                                        f.t_end * (double)k / 25, i + 1, f.L * (double)i / 10,
+                                        l - 1, l == 1 ? 0.19 : 0.0);
+    const char *paths[] = {tu_write("lz_fill.csv", csvf), tu_write("lz_vel.csv", csvv)};
+    assert_int_equal(import(paths, 2, &e), MS_OK);
+    char h5[600];
+    snprintf(h5, sizeof h5, "%s/lazy.h5", tu_tmpdir());
+    assert_int_equal(ms_export_write_h5(&e, h5, "csv", "lz_*.csv"), MS_OK);
+    ms_export_clear(&e);
+    const char *one[] = {h5};
+    assert_int_equal(import(one, 1, &e), MS_OK);
+    struct ms_fields_options o = {.thickness_m = 2e-3, .interp = MS_INTERP_LINEAR};
+    ms_fields *fields;
+    assert_int_equal(ms_fields_create(&e, &o, &fields), MS_OK);
+    ms_fields_accel *acc = ms_fields_accel_create();
+    struct ms_field_sample s;
+    /* sample through the first 10 % of the fill */
+    for (double t = 0; t <= 0.1 * f.t_end; t += f.t_end / 1000)
+        for (double x = 0; x <= 0.1 * f.L; x += f.L / 100)
+            assert_int_equal(ms_fields_sample(fields, acc, t, x, 0.0, &s), MS_OK);
+    assert_true(ms_fields_accel_loads(acc) > 0);
+    assert_true(ms_fields_accel_loads(acc) <= 4); /* frames 0..3 of 26 */
+    ms_fields_accel_free(acc);
+    ms_fields_free(fields);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -512,6 +569,7 @@ int main(void)
         cmocka_unit_test(xml_bad_input),
         cmocka_unit_test(patran_fields_and_errors),
         cmocka_unit_test(h5_round_trip_and_errors),
+        cmocka_unit_test(h5_reads_only_needed_frames),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

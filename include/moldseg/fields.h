@@ -44,6 +44,8 @@ void ms_fields_free(ms_fields *f);
 
 ms_fields_accel *ms_fields_accel_create(void);
 void ms_fields_accel_free(ms_fields_accel *a);
+/* Frames this accelerator has read from a lazy export (HDF5 cache). */
+size_t ms_fields_accel_loads(const ms_fields_accel *a);
 
 struct ms_field_sample {
     double u_m_s;            /* flow-direction velocity */

@@ -27,10 +27,29 @@ struct ms_fields {
 
 /* Cached time brackets of the last sample (space uses the cache's own
  * look-up tables). */
+/* Frames of a lazy export live here, per thread: a small LRU. A sample
+ * needs at most four frames (two times of the velocity and of the frozen
+ * fraction), so six slots never evict one in use. */
+#define LRU_SLOTS 6
+struct lru_slot {
+    unsigned q;                   /* MS_Q_VELOCITY or MS_Q_FROZEN, 0: empty */
+    size_t k;
+    double *a, *b;                /* owned */
+    unsigned long used;
+};
+
 struct ms_fields_accel {
     size_t tv, tf;
     double front_t, front_x;      /* last front position and its time */
+    struct lru_slot lru[LRU_SLOTS];
+    size_t slot_size;             /* doubles per slot array */
+    unsigned long tick;
+    size_t loads;                 /* frames read from the source */
+    const ms_fields *owner;
 };
+
+static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size_t k,
+                      const double **a, const double **b);
 
 /* Index i with grid[i] <= v <= grid[i+1] (n >= 2), starting from *hint. */
 static size_t bracket(const double *grid, size_t n, double v, size_t *hint)
@@ -155,15 +174,33 @@ int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt
         !memcmp(fz->t_s, v->t_s, v->n_frames * sizeof *v->t_s) &&
         !memcmp(fz->x_m, v->x_m, v->n_stations * sizeof *v->x_m);
     size_t nl = v->n_layers;
-    for (size_t fs = 0; fs < v->n_frames * v->n_stations; fs++) {
-        if (!v->valid[fs])
-            continue;
-        for (size_t l = 0; l < nl; l++) {
-            double u = v->a[fs * nl + l], w = v->b ? v->b[fs * nl + l] : 0.0;
-            double s = sqrt(u * u + w * w);
-            if (s > f->max_speed_m_s)
-                f->max_speed_m_s = s;
+    if (d->max_speed_m_s > 0) {
+        f->max_speed_m_s = d->max_speed_m_s;
+    } else {
+        ms_fields_accel *acc = ms_fields_accel_create();
+        for (size_t k = 0; acc && k < v->n_frames; k++) {
+            const double *a, *b;
+            if (frame_data(f, acc, MS_Q_VELOCITY, k, &a, &b)) {
+                ms_fields_accel_free(acc);
+                ms_fields_free(f);
+                return MS_ERR_INPUT;
+            }
+            for (size_t i = 0; i < v->n_stations; i++) {
+                if (!v->valid[k * v->n_stations + i])
+                    continue;
+                for (size_t l = 0; l < nl; l++) {
+                    double u = a[i * nl + l], w = b ? b[i * nl + l] : 0.0;
+                    double sp = sqrt(u * u + w * w);
+                    if (sp > f->max_speed_m_s)
+                        f->max_speed_m_s = sp;
+                }
+            }
         }
+        if (!acc) {
+            ms_fields_free(f);
+            return ms_error(MS_ERR_NOMEM, "out of memory");
+        }
+        ms_fields_accel_free(acc);
     }
     *out = f;
     return MS_OK;
@@ -191,7 +228,74 @@ ms_fields_accel *ms_fields_accel_create(void)
 
 void ms_fields_accel_free(ms_fields_accel *a)
 {
+    if (!a)
+        return;
+    for (int i = 0; i < LRU_SLOTS; i++) {
+        free(a->lru[i].a);
+        free(a->lru[i].b);
+    }
     free(a);
+}
+
+size_t ms_fields_accel_loads(const ms_fields_accel *a) { return a->loads; }
+
+/* Values of frame k of quantity q ([station][layer]); b: w or NULL. */
+static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size_t k,
+                      const double **a, const double **b)
+{
+    const struct ms_frames *fr = q == MS_Q_VELOCITY ? &f->data.velocity : &f->data.frozen;
+    size_t n = fr->n_stations * fr->n_layers;
+    if (fr->a) {
+        *a = fr->a + k * n;
+        *b = fr->b ? fr->b + k * n : NULL;
+        return MS_OK;
+    }
+    if (acc->owner != f) {
+        for (int i = 0; i < LRU_SLOTS; i++)
+            acc->lru[i].q = 0;
+        acc->owner = f;
+    }
+    int victim = 0;
+    for (int i = 0; i < LRU_SLOTS; i++) {
+        struct lru_slot *sl = &acc->lru[i];
+        if (sl->q == q && sl->k == k) {
+            sl->used = ++acc->tick;
+            *a = sl->a;
+            *b = fr->has_b ? sl->b : NULL;
+            return MS_OK;
+        }
+        if (sl->used < acc->lru[victim].used)
+            victim = i;
+    }
+    size_t need = f->data.velocity.n_stations * f->data.velocity.n_layers;
+    if (f->data.frozen.n_stations > need)
+        need = f->data.frozen.n_stations;
+    if (acc->slot_size < need) {
+        for (int i = 0; i < LRU_SLOTS; i++) {
+            double *na = realloc(acc->lru[i].a, need * sizeof *na);
+            if (na)
+                acc->lru[i].a = na;
+            double *nb = realloc(acc->lru[i].b, need * sizeof *nb);
+            if (nb)
+                acc->lru[i].b = nb;
+            if (!na || !nb)
+                return ms_error(MS_ERR_NOMEM, "field cache: out of memory for frames");
+            acc->lru[i].q = 0;
+        }
+        acc->slot_size = need;
+    }
+    struct lru_slot *sl = &acc->lru[victim];
+    sl->q = 0;
+    int rc = ms_export_frame(&f->data, q, k, sl->a, fr->has_b ? sl->b : NULL);
+    if (rc)
+        return rc;
+    acc->loads++;
+    sl->q = q;
+    sl->k = k;
+    sl->used = ++acc->tick;
+    *a = sl->a;
+    *b = fr->has_b ? sl->b : NULL;
+    return MS_OK;
 }
 
 /* Frames used at time t and their weights: one frame (hold, or the last
@@ -221,11 +325,12 @@ static int time_weights(const struct ms_frames *fr, enum ms_interp mode, double 
     return 2;
 }
 
-/* Masked (t, x[, layer]) interpolation of one value array. `layer_w` gives
- * the (up to) two layers and their weights; returns the total weight of the
- * corners that have a value (0: no value here). */
-static double interp_tx(const struct ms_frames *fr, const double *vals, int nk, const size_t k[2],
-                        const double wt[2], size_t i, double ax, size_t l, double az, double *out)
+/* Masked (t, x[, layer]) interpolation over the frames' values fa[q]
+ * ([station][layer]); the corners without a value are left out. Returns the
+ * total weight of the corners used (0: no value here). */
+static double interp_tx(const struct ms_frames *fr, const double *const fa[2], int nk,
+                        const size_t k[2], const double wt[2], size_t i, double ax, size_t l,
+                        double az, double *out)
 {
     size_t ns = fr->n_stations, nl = fr->n_layers;
     double sum = 0.0, wsum = 0.0;
@@ -235,7 +340,7 @@ static double interp_tx(const struct ms_frames *fr, const double *vals, int nk, 
             double w = wt[q] * (dx ? ax : 1.0 - ax);
             if (w == 0.0 || !fr->valid[k[q] * ns + s])
                 continue;
-            const double *p = vals + (k[q] * ns + s) * nl + l;
+            const double *p = fa[q] + s * nl + l;
             double v = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
             sum += w * v;
             wsum += w;
@@ -243,6 +348,18 @@ static double interp_tx(const struct ms_frames *fr, const double *vals, int nk, 
     }
     *out = wsum > 0.0 ? sum / wsum : 0.0;
     return wsum;
+}
+
+/* The values of the (one or two) frames in use. */
+static int frames_in_use(const ms_fields *f, ms_fields_accel *acc, unsigned q, int nk,
+                         const size_t k[2], const double *fa[2], const double *fb[2])
+{
+    for (int j = 0; j < nk; j++) {
+        int rc = frame_data(f, acc, q, k[j], &fa[j], &fb[j]);
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
 }
 
 static int domain_error(const char *what, double t, double x, double z)
@@ -299,7 +416,11 @@ int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double 
         return domain_error("frozen fraction", t, x, NAN);
     size_t i = locate(&f->loc_fx, fr->x_m, fr->n_stations, x);
     double ax = (x - fr->x_m[i]) / (fr->x_m[i + 1] - fr->x_m[i]);
-    interp_tx(fr, fr->a, nk, k, wt, i, ax, 0, 0.0, fraction);
+    const double *fa[2], *fb[2];
+    int rc = frames_in_use(f, acc, MS_Q_FROZEN, nk, k, fa, fb);
+    if (rc)
+        return rc;
+    interp_tx(fr, fa, nk, k, wt, i, ax, 0, 0.0, fraction);
     return MS_OK;
 }
 
@@ -324,8 +445,11 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
     if (f->frozen_on_velocity_grid) {
-        interp_tx(&f->data.frozen, f->data.frozen.a, nk, k, wt, i, ax, 0, 0.0,
-                  &out->frozen_fraction);
+        const double *fa[2], *fb[2];
+        int rc = frames_in_use(f, acc, MS_Q_FROZEN, nk, k, fa, fb);
+        if (rc)
+            return rc;
+        interp_tx(&f->data.frozen, fa, nk, k, wt, i, ax, 0, 0.0, &out->frozen_fraction);
     } else {
         int rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
         if (rc)
@@ -342,9 +466,13 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
         return MS_OK;
     size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
     double az = (zeta - v->zeta[l]) / (v->zeta[l + 1] - v->zeta[l]);
-    interp_tx(v, v->a, nk, k, wt, i, ax, l, az, &out->u_m_s);
-    if (v->b)
-        interp_tx(v, v->b, nk, k, wt, i, ax, l, az, &out->w_m_s);
+    const double *fa[2], *fb[2];
+    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
+    if (rc)
+        return rc;
+    interp_tx(v, fa, nk, k, wt, i, ax, l, az, &out->u_m_s);
+    if (v->has_b)
+        interp_tx(v, fb, nk, k, wt, i, ax, l, az, &out->w_m_s);
     return MS_OK;
 }
 
@@ -360,15 +488,19 @@ int ms_fields_profile(const ms_fields *f, ms_fields_accel *acc, double t, double
         return domain_error("position x", t, x, NAN);
     size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
+    const double *fa[2], *fb[2];
+    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
+    if (rc)
+        return rc;
     for (size_t l = 0; l < v->n_layers; l++)
-        interp_tx(v, v->a, nk, k, wt, i, ax, l, 0.0, &u[l]);
+        interp_tx(v, fa, nk, k, wt, i, ax, l, 0.0, &u[l]);
     return MS_OK;
 }
 
 size_t ms_fields_n_layers(const ms_fields *f) { return f->data.velocity.n_layers; }
 const double *ms_fields_layers(const ms_fields *f) { return f->data.velocity.zeta; }
 double ms_fields_thickness_m(const ms_fields *f) { return f->thickness_m; }
-int ms_fields_has_w(const ms_fields *f) { return f->data.velocity.b != NULL; }
+int ms_fields_has_w(const ms_fields *f) { return f->data.velocity.has_b; }
 int ms_fields_has_frozen(const ms_fields *f) { return (f->data.have & MS_Q_FROZEN) != 0; }
 enum ms_interp ms_fields_interp(const ms_fields *f) { return f->interp; }
 double ms_fields_max_speed(const ms_fields *f) { return f->max_speed_m_s; }
@@ -398,17 +530,29 @@ double ms_fields_t_max_s(const ms_fields *f)
 
 double ms_fields_fill_end_s(const ms_fields *f) { return f->data.fill.value[f->data.fill.n - 1]; }
 
-double ms_fields_station_flow(const ms_fields *f, size_t frame, size_t station)
+static double station_flow(const ms_fields *f, ms_fields_accel *acc, size_t frame,
+                           size_t station)
 {
     const struct ms_frames *v = &f->data.velocity;
     size_t fs = frame * v->n_stations + station;
     if (!v->valid[fs])
         return -1.0;
-    const double *u = v->a + fs * v->n_layers;
+    const double *a, *b;
+    if (frame_data(f, acc, MS_Q_VELOCITY, frame, &a, &b))
+        return -1.0;
+    const double *u = a + station * v->n_layers;
     double q = 0.0;
     for (size_t l = 0; l + 1 < v->n_layers; l++)
         q += 0.5 * (u[l] + u[l + 1]) * (v->zeta[l + 1] - v->zeta[l]);
     return q * 0.5 * f->thickness_m; /* dz = (H/2) dzeta */
+}
+
+double ms_fields_station_flow(const ms_fields *f, size_t frame, size_t station)
+{
+    ms_fields_accel *acc = ms_fields_accel_create();
+    double q = acc ? station_flow(f, acc, frame, station) : -1.0;
+    ms_fields_accel_free(acc);
+    return q;
 }
 
 double ms_fields_flow_deviation(const ms_fields *f, double q_expected, size_t *frame,
@@ -416,9 +560,10 @@ double ms_fields_flow_deviation(const ms_fields *f, double q_expected, size_t *f
 {
     const struct ms_frames *v = &f->data.velocity;
     double worst = 0.0;
-    for (size_t k = 0; k < v->n_frames; k++) {
+    ms_fields_accel *acc = ms_fields_accel_create();
+    for (size_t k = 0; acc && k < v->n_frames; k++) {
         for (size_t i = 0; i < v->n_stations; i++) {
-            double q = ms_fields_station_flow(f, k, i);
+            double q = station_flow(f, acc, k, i);
             if (q < 0)
                 continue;
             double dev = fabs(q - q_expected) / q_expected;
@@ -431,5 +576,6 @@ double ms_fields_flow_deviation(const ms_fields *f, double q_expected, size_t *f
             }
         }
     }
+    ms_fields_accel_free(acc);
     return worst;
 }

@@ -27,10 +27,29 @@ void ms_frames_clear(struct ms_frames *f)
     memset(f, 0, sizeof *f);
 }
 
+int ms_export_frame(const struct ms_export *e, unsigned q, size_t k, double *a, double *b)
+{
+    const struct ms_frames *f = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
+    size_t n = f->n_stations * f->n_layers;
+    if (k >= f->n_frames)
+        return ms_error(MS_ERR_RUN, "export: frame %zu of %zu", k, f->n_frames);
+    if (f->a) {
+        memcpy(a, f->a + k * n, n * sizeof *a);
+        if (b && f->b)
+            memcpy(b, f->b + k * n, n * sizeof *b);
+        return MS_OK;
+    }
+    if (!e->lazy.read)
+        return ms_error(MS_ERR_RUN, "export: no data for frame %zu", k);
+    return e->lazy.read(e->lazy.state, q, k, a, b);
+}
+
 void ms_export_clear(struct ms_export *e)
 {
     if (!e)
         return;
+    if (e->lazy.close)
+        e->lazy.close(e->lazy.state);
     free(e->fill.x_m);
     free(e->fill.value);
     ms_frames_clear(&e->velocity);
@@ -128,6 +147,7 @@ int ms_frames_build(const char *file, const struct ms_frame_row *rows, size_t n,
     out->a = calloc(ncell, sizeof *out->a);
     if (has_b)
         out->b = calloc(ncell, sizeof *out->b);
+    out->has_b = has_b;
     out->valid = calloc(nfs, 1);
     sum_a = out->a;
     sum_b = out->b;

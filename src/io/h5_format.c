@@ -64,27 +64,96 @@ static int put_doubles(hid_t loc, const char *name, int rank, const hsize_t *dim
                        per_frame);
 }
 
-static int put_frames(hid_t file, const char *group, const struct ms_frames *f, int layered,
+/* A per-frame dataset written frame by frame (works for lazy exports). */
+static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *e, unsigned q,
+                             int second, int rank, const hsize_t *dims, const char *units,
+                             double *buf, double *other)
+{
+    hid_t space = H5Screate_simple(rank, dims, NULL);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    hsize_t chunk[3] = {1, dims[1] ? dims[1] : 1, rank > 2 ? (dims[2] ? dims[2] : 1) : 1};
+    if (dims[0] > 0)
+        H5Pset_chunk(dcpl, rank, chunk);
+    hid_t d = H5Dcreate2(g, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    int rc = d < 0 ? -1 : 0;
+    hsize_t count[3] = {1, dims[1], rank > 2 ? dims[2] : 1}, start[3] = {0, 0, 0};
+    hid_t mem = H5Screate_simple(rank, count, NULL);
+    for (hsize_t k = 0; !rc && k < dims[0]; k++) {
+        if (ms_export_frame(e, q, (size_t)k, second ? other : buf, second ? buf : other)) {
+            rc = -1;
+            break;
+        }
+        start[0] = k;
+        H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count, NULL);
+        if (H5Dwrite(d, H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, buf) < 0)
+            rc = -1;
+    }
+    H5Sclose(mem);
+    if (!rc && units && put_string_attr(d, "units", units))
+        rc = -1;
+    if (d >= 0)
+        H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    return rc;
+}
+
+static int put_frames(hid_t file, const char *group, const struct ms_export *e, unsigned q,
                       const char *a_name, const char *a_units)
 {
+    const struct ms_frames *f = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
+    int layered = q == MS_Q_VELOCITY;
     hid_t g = H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     if (g < 0)
         return -1;
     hsize_t nf = f->n_frames, ns = f->n_stations, nl = f->n_layers;
     hsize_t d3[3] = {nf, ns, nl}, d2[2] = {nf, ns};
-    int rc = put_doubles(g, "time", 1, &nf, f->t_s, "s", 0) ||
-             put_doubles(g, "x", 1, &ns, f->x_m, "m", 0) ||
-             (layered && put_doubles(g, "zeta", 1, &nl, f->zeta, "1", 0)) ||
-             put_doubles(g, a_name, layered ? 3 : 2, layered ? d3 : d2, f->a, a_units, 1) ||
-             (f->b && put_doubles(g, "w", 3, d3, f->b, "m/s", 1)) ||
-             put_dataset(g, "valid", H5T_NATIVE_UCHAR, H5T_STD_U8LE, 2, d2, f->valid, NULL, 1);
+    size_t n = (size_t)(ns * nl);
+    double *buf = malloc((n ? n : 1) * sizeof *buf), *other = malloc((n ? n : 1) * sizeof *other);
+    int rc = !buf || !other;
+    rc = rc || put_doubles(g, "time", 1, &nf, f->t_s, "s", 0) ||
+         put_doubles(g, "x", 1, &ns, f->x_m, "m", 0) ||
+         (layered && put_doubles(g, "zeta", 1, &nl, f->zeta, "1", 0)) ||
+         put_frame_dataset(g, a_name, e, q, 0, layered ? 3 : 2, layered ? d3 : d2, a_units, buf,
+                           f->has_b ? other : NULL) ||
+         (f->has_b && put_frame_dataset(g, "w", e, q, 1, 3, d3, "m/s", buf, other)) ||
+         put_dataset(g, "valid", H5T_NATIVE_UCHAR, H5T_STD_U8LE, 2, d2, f->valid, NULL, 1);
+    free(buf);
+    free(other);
     H5Gclose(g);
     return rc ? -1 : 0;
+}
+
+/* Largest speed over the frames (streamed; 0 without velocity). */
+static double export_max_speed(const struct ms_export *e)
+{
+    if (e->max_speed_m_s > 0)
+        return e->max_speed_m_s;
+    const struct ms_frames *v = &e->velocity;
+    size_t n = v->n_stations * v->n_layers;
+    double *a = malloc((n ? n : 1) * sizeof *a), *b = malloc((n ? n : 1) * sizeof *b), best = 0;
+    for (size_t k = 0; a && b && k < v->n_frames; k++) {
+        if (ms_export_frame(e, MS_Q_VELOCITY, k, a, v->has_b ? b : NULL))
+            break;
+        for (size_t i = 0; i < v->n_stations; i++) {
+            if (!v->valid[k * v->n_stations + i])
+                continue;
+            for (size_t l = 0; l < v->n_layers; l++) {
+                double u = a[i * v->n_layers + l], w = v->has_b ? b[i * v->n_layers + l] : 0;
+                double s = sqrt(u * u + w * w);
+                best = s > best ? s : best;
+            }
+        }
+    }
+    free(a);
+    free(b);
+    return best;
 }
 
 int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
                        const char *sources)
 {
+    double max_speed = (e->have & MS_Q_VELOCITY) ? export_max_speed(e) : 0;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     size_t n = strlen(path) + 16;
     char *tmp = malloc(n);
@@ -116,9 +185,18 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
             H5Gclose(g);
     }
     if (!rc && (e->have & MS_Q_VELOCITY))
-        rc = put_frames(file, "velocity", &e->velocity, 1, "u", "m/s");
+        rc = put_frames(file, "velocity", e, MS_Q_VELOCITY, "u", "m/s");
     if (!rc && (e->have & MS_Q_FROZEN))
-        rc = put_frames(file, "frozen", &e->frozen, 0, "fraction", "1");
+        rc = put_frames(file, "frozen", e, MS_Q_FROZEN, "fraction", "1");
+    if (!rc && (e->have & MS_Q_VELOCITY) && max_speed > 0) {
+        /* v_c without reading every frame back */
+        hid_t sp = H5Screate(H5S_SCALAR);
+        hid_t a = H5Acreate2(file, "max_speed_m_s", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+        rc = a < 0 || H5Awrite(a, H5T_NATIVE_DOUBLE, &max_speed) < 0;
+        if (a >= 0)
+            H5Aclose(a);
+        H5Sclose(sp);
+    }
     if (H5Fclose(file) < 0)
         rc = 1;
     if (rc || rename(tmp, path) != 0) {
@@ -252,8 +330,114 @@ static int get_valid(hid_t file, const char *path, const char *name, hsize_t nf,
     return rc;
 }
 
+/* The open datasets of a lazy cache. */
+struct h5_lazy {
+    hid_t file;
+    hid_t u, w, frac;              /* -1 when absent */
+    double u_scale, w_scale;
+    size_t ns, nl, nsf;
+    char path[1024];
+};
+
+static int open_frame_dataset(hid_t file, const char *path, const char *name, int rank,
+                              const hsize_t *dims, const struct unit_conv *units, hid_t *out,
+                              double *scale)
+{
+    *out = -1;
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+        return ms_error(MS_ERR_INPUT, "%s: dataset %s is missing", path, name);
+    hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    if (d < 0)
+        return ms_error(MS_ERR_INPUT, "%s: %s is not a dataset", path, name);
+    hid_t space = H5Dget_space(d), type = H5Dget_type(d);
+    hsize_t got[8] = {0};
+    int r = H5Sget_simple_extent_ndims(space), rc = MS_OK;
+    if (r != rank)
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has rank %d, expected %d", path, name, r, rank);
+    if (!rc) {
+        H5Sget_simple_extent_dims(space, got, NULL);
+        for (int i = 0; i < rank && !rc; i++)
+            if (got[i] != dims[i])
+                rc = ms_error(MS_ERR_INPUT,
+                              "%s: dataset %s has %llu entries along dimension %d, expected %llu",
+                              path, name, (unsigned long long)got[i], i,
+                              (unsigned long long)dims[i]);
+    }
+    if (!rc && H5Tget_class(type) != H5T_FLOAT)
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not floating point", path, name);
+    char u[64] = "";
+    if (!rc) {
+        read_string_attr(d, "units", u, sizeof u);
+        const struct unit_conv *c = units;
+        while (c->name && strcmp(c->name, u) != 0)
+            c++;
+        if (!c->name)
+            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
+        else
+            *scale = c->to_si;
+    }
+    H5Tclose(type);
+    H5Sclose(space);
+    if (rc)
+        H5Dclose(d);
+    else
+        *out = d;
+    return rc;
+}
+
+static int read_slab(hid_t d, size_t frame, hsize_t n1, hsize_t n2, int rank, double scale,
+                     double *out)
+{
+    hid_t space = H5Dget_space(d);
+    hsize_t start[3] = {frame, 0, 0}, count[3] = {1, n1, n2};
+    hid_t mem = H5Screate_simple(rank, count, NULL);
+    int bad = H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
+              H5Dread(d, H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, out) < 0;
+    H5Sclose(mem);
+    H5Sclose(space);
+    size_t n = (size_t)(n1 * n2);
+    for (size_t i = 0; !bad && scale != 1 && i < n; i++)
+        out[i] *= scale;
+    return bad;
+}
+
+static int lazy_read(void *state, unsigned q, size_t frame, double *a, double *b)
+{
+    struct h5_lazy *z = state;
+    int bad;
+    if (q == MS_Q_VELOCITY) {
+        bad = read_slab(z->u, frame, z->ns, z->nl, 3, z->u_scale, a);
+        if (!bad && b && z->w >= 0)
+            bad = read_slab(z->w, frame, z->ns, z->nl, 3, z->w_scale, b);
+    } else {
+        bad = z->frac < 0 || read_slab(z->frac, frame, z->nsf, 1, 2, 1.0, a);
+    }
+    if (bad)
+        return ms_error(MS_ERR_RUN, "%s: cannot read frame %zu of the %s", z->path, frame,
+                        q == MS_Q_VELOCITY ? "velocity" : "frozen fraction");
+    return MS_OK;
+}
+
+static void lazy_close(void *state)
+{
+    struct h5_lazy *z = state;
+    if (!z)
+        return;
+    if (z->u >= 0)
+        H5Dclose(z->u);
+    if (z->w >= 0)
+        H5Dclose(z->w);
+    if (z->frac >= 0)
+        H5Dclose(z->frac);
+    if (z->file >= 0)
+        H5Fclose(z->file);
+    free(z);
+}
+
+/* Grids and masks now; values per frame later (lazy). */
 static int get_frames(hid_t file, const char *path, const char *group, int layered,
-                      const char *a_name, const struct unit_conv *a_units, struct ms_frames *f)
+                      const char *a_name, const struct unit_conv *a_units, struct ms_frames *f,
+                      struct h5_lazy *z)
 {
     char name[128];
     hsize_t nf = 0, ns = 0, nl = 1;
@@ -277,13 +461,24 @@ static int get_frames(hid_t file, const char *path, const char *group, int layer
     f->n_layers = nl;
     hsize_t d3[3] = {nf, ns, nl};
     snprintf(name, sizeof name, "/%s/%s", group, a_name);
-    if ((rc = get_doubles(file, path, name, layered ? 3 : 2, d3, a_units, &f->a)))
+    double scale = 1;
+    hid_t d;
+    if ((rc = open_frame_dataset(file, path, name, layered ? 3 : 2, d3, a_units, &d, &scale)))
         return rc;
-    snprintf(name, sizeof name, "/%s/w", group);
-    if (layered && H5Lexists(file, name, H5P_DEFAULT) > 0) {
-        hsize_t dw[3] = {nf, ns, nl};
-        if ((rc = get_doubles(file, path, name, 3, dw, speed_units, &f->b)))
-            return rc;
+    if (layered) {
+        z->u = d;
+        z->u_scale = scale;
+        z->ns = ns;
+        z->nl = nl;
+        snprintf(name, sizeof name, "/%s/w", group);
+        if (H5Lexists(file, name, H5P_DEFAULT) > 0) {
+            if ((rc = open_frame_dataset(file, path, name, 3, d3, speed_units, &z->w, &z->w_scale)))
+                return rc;
+            f->has_b = 1;
+        }
+    } else {
+        z->frac = d;
+        z->nsf = ns;
     }
     snprintf(name, sizeof name, "/%s/valid", group);
     return get_valid(file, path, name, nf, ns, &f->valid);
@@ -314,12 +509,31 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0)
         return ms_error(MS_ERR_INPUT, "%s: cannot open the HDF5 file", path);
+    struct h5_lazy *z = calloc(1, sizeof *z);
+    if (!z) {
+        H5Fclose(file);
+        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+    }
+    z->file = file;
+    z->u = z->w = z->frac = -1;
+    snprintf(z->path, sizeof z->path, "%s", path);
+    out->lazy.state = z;
+    out->lazy.read = lazy_read;
+    out->lazy.close = lazy_close;
     int rc = MS_OK;
     if (H5Aexists(file, "format") <= 0) {
         rc = ms_error(MS_ERR_INPUT, "%s: no 'format' attribute: not a moldseg cache (see "
                                     "docs/formats.md)",
                       path);
         goto out;
+    }
+    if (H5Aexists(file, "max_speed_m_s") > 0) {
+        hid_t a = H5Aopen(file, "max_speed_m_s", H5P_DEFAULT);
+        double v = 0;
+        if (a >= 0 && H5Aread(a, H5T_NATIVE_DOUBLE, &v) >= 0 && v > 0 && isfinite(v))
+            out->max_speed_m_s = v;
+        if (a >= 0)
+            H5Aclose(a);
     }
     if ((want & MS_Q_FILL_TIME) && H5Lexists(file, "/fill_time", H5P_DEFAULT) > 0) {
         hsize_t nn = 0;
@@ -331,19 +545,18 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
         out->have |= MS_Q_FILL_TIME;
     }
     if ((want & MS_Q_VELOCITY) && H5Lexists(file, "/velocity", H5P_DEFAULT) > 0) {
-        if ((rc = get_frames(file, path, "velocity", 1, "u", speed_units, &out->velocity)))
+        if ((rc = get_frames(file, path, "velocity", 1, "u", speed_units, &out->velocity, z)))
             goto out;
         out->have |= MS_Q_VELOCITY;
     }
     if ((want & MS_Q_FROZEN) && H5Lexists(file, "/frozen", H5P_DEFAULT) > 0) {
-        if ((rc = get_frames(file, path, "frozen", 0, "fraction", one_units, &out->frozen)))
+        if ((rc = get_frames(file, path, "frozen", 0, "fraction", one_units, &out->frozen, z)))
             goto out;
         out->have |= MS_Q_FROZEN;
     }
 out:
-    H5Fclose(file);
     if (rc)
-        ms_export_clear(out);
+        ms_export_clear(out); /* closes the file */
     return rc;
 }
 

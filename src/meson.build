@@ -1,6 +1,7 @@
 libmoldseg_sources = files(
   'common/error.c',
   'common/atomic.c',
+  'common/fileio.c',
   'common/table.c',
   'io/csv_import.c',
   'io/export.c',

@@ -1,6 +1,7 @@
 /* moldseg — delimited text tables on top of libcsv. */
 #include "common/table.h"
 
+#include "common/fileio.h"
 #include "moldseg/error.h"
 
 #include <csv.h>
@@ -230,38 +231,10 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
 
 struct ms_table *ms_table_read(const char *path)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
-        ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    size_t len;
+    char *buf = ms_file_read_all(path, &len);
+    if (!buf)
         return NULL;
-    }
-    size_t cap = 1 << 16, len = 0;
-    char *buf = malloc(cap);
-    size_t got;
-    while (buf && (got = fread(buf + len, 1, cap - len, fp)) > 0) {
-        len += got;
-        if (len == cap) {
-            char *nb = realloc(buf, cap * 2);
-            if (!nb) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-    }
-    int err = ferror(fp);
-    fclose(fp);
-    if (!buf) {
-        ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
-        return NULL;
-    }
-    if (err) {
-        free(buf);
-        ms_error(MS_ERR_IO, "%s: read error", path);
-        return NULL;
-    }
     struct ms_table *t = ms_table_read_buffer(path, buf, len);
     free(buf);
     return t;

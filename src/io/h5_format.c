@@ -222,74 +222,89 @@ static const struct unit_conv time_units[] = {{"s", 1}, {"ms", 1e-3}, {NULL, 0}}
 static const struct unit_conv speed_units[] = {{"m/s", 1}, {"mm/s", 1e-3}, {NULL, 0}};
 static const struct unit_conv one_units[] = {{"1", 1}, {"", 1}, {NULL, 0}};
 
-/* Read dataset `name` of `rank` with the dims expected (0: any, then set);
- * doubles converted to SI by its units attribute. */
-static int get_doubles(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
-                       const struct unit_conv *units, double **out)
+/* Open dataset `name`, checking rank, the dims expected (0: any, then
+ * set) and the type class. */
+static int open_checked(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
+                        H5T_class_t klass, hid_t *out)
 {
-    *out = NULL;
+    *out = -1;
     if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
         return ms_error(MS_ERR_INPUT, "%s: dataset %s is missing", path, name);
     hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
     if (d < 0)
         return ms_error(MS_ERR_INPUT, "%s: %s is not a dataset", path, name);
-    int rc = MS_OK;
     hid_t space = H5Dget_space(d), type = H5Dget_type(d);
-    int r = H5Sget_simple_extent_ndims(space);
     hsize_t got[8] = {0};
-    if (r != rank) {
+    int r = H5Sget_simple_extent_ndims(space), rc = MS_OK;
+    if (r != rank)
         rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has rank %d, expected %d", path, name, r, rank);
-        goto out;
-    }
-    H5Sget_simple_extent_dims(space, got, NULL);
-    for (int i = 0; i < rank; i++) {
-        if (dims[i] && got[i] != dims[i]) {
-            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has %llu entries along dimension %d, "
-                                        "expected %llu",
-                          path, name, (unsigned long long)got[i], i, (unsigned long long)dims[i]);
-            goto out;
+    if (!rc) {
+        H5Sget_simple_extent_dims(space, got, NULL);
+        for (int i = 0; i < rank && !rc; i++) {
+            if (dims[i] && got[i] != dims[i])
+                rc = ms_error(MS_ERR_INPUT,
+                              "%s: dataset %s has %llu entries along dimension %d, expected %llu",
+                              path, name, (unsigned long long)got[i], i,
+                              (unsigned long long)dims[i]);
+            dims[i] = got[i];
         }
-        dims[i] = got[i];
     }
-    if (H5Tget_class(type) != H5T_FLOAT) {
-        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not floating point", path, name);
-        goto out;
-    }
-    double scale = 1;
-    if (units) {
-        char u[64] = "";
-        if (H5Aexists(d, "units") > 0) {
-            read_string_attr(d, "units", u, sizeof u);
-        } else if (units != one_units) {
-            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has no 'units' attribute", path, name);
-            goto out;
-        }
-        const struct unit_conv *c = units;
-        while (c->name && strcmp(c->name, u) != 0)
-            c++;
-        if (!c->name) {
-            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
-            goto out;
-        }
-        scale = c->to_si;
-    }
-    size_t count = 1;
-    for (int i = 0; i < rank; i++)
-        count *= (size_t)got[i];
-    *out = malloc((count ? count : 1) * sizeof **out);
-    if (!*out) {
-        rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
-        goto out;
-    }
-    if (count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0) {
-        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
-        goto out;
-    }
-    for (size_t i = 0; i < count && scale != 1; i++)
-        (*out)[i] *= scale;
-out:
+    if (!rc && H5Tget_class(type) != klass)
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not %s", path, name,
+                      klass == H5T_FLOAT ? "floating point" : "an integer mask");
     H5Tclose(type);
     H5Sclose(space);
+    if (rc)
+        H5Dclose(d);
+    else
+        *out = d;
+    return rc;
+}
+
+/* SI factor of a dataset's `units` attribute. */
+static int units_of(hid_t d, const char *path, const char *name, const struct unit_conv *units,
+                    double *scale)
+{
+    char u[64] = "";
+    if (H5Aexists(d, "units") > 0)
+        read_string_attr(d, "units", u, sizeof u);
+    else if (units != one_units)
+        return ms_error(MS_ERR_INPUT, "%s: dataset %s has no 'units' attribute", path, name);
+    const struct unit_conv *c = units;
+    while (c->name && strcmp(c->name, u) != 0)
+        c++;
+    if (!c->name)
+        return ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
+    *scale = c->to_si;
+    return MS_OK;
+}
+
+static size_t count_of(const hsize_t *dims, int rank)
+{
+    size_t n = 1;
+    for (int i = 0; i < rank; i++)
+        n *= (size_t)dims[i];
+    return n;
+}
+
+/* Read a whole float dataset, converted to SI. */
+static int get_doubles(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
+                       const struct unit_conv *units, double **out)
+{
+    *out = NULL;
+    hid_t d;
+    double scale = 1;
+    int rc = open_checked(file, path, name, rank, dims, H5T_FLOAT, &d);
+    if (rc)
+        return rc;
+    size_t count = count_of(dims, rank);
+    if (!(rc = units_of(d, path, name, units, &scale)) &&
+        !(*out = malloc((count ? count : 1) * sizeof **out)))
+        rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
+    if (!rc && count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
+    for (size_t i = 0; !rc && scale != 1 && i < count; i++)
+        (*out)[i] *= scale;
     H5Dclose(d);
     if (rc) {
         free(*out);
@@ -302,26 +317,15 @@ static int get_valid(hid_t file, const char *path, const char *name, hsize_t nf,
                      unsigned char **out)
 {
     *out = NULL;
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
-        return ms_error(MS_ERR_INPUT, "%s: dataset %s is missing", path, name);
-    hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
-    if (d < 0)
-        return ms_error(MS_ERR_INPUT, "%s: %s is not a dataset", path, name);
-    hid_t space = H5Dget_space(d), type = H5Dget_type(d);
-    hsize_t got[8] = {0};
-    int rc = MS_OK;
-    if (H5Sget_simple_extent_ndims(space) != 2 ||
-        (H5Sget_simple_extent_dims(space, got, NULL), got[0] != nf || got[1] != ns))
-        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s must be [%llu][%llu]", path, name,
-                      (unsigned long long)nf, (unsigned long long)ns);
-    else if (H5Tget_class(type) != H5T_INTEGER)
-        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not an integer mask", path, name);
-    else if (!(*out = malloc(nf * ns > 0 ? nf * ns : 1)))
+    hsize_t dims[2] = {nf, ns};
+    hid_t d;
+    int rc = open_checked(file, path, name, 2, dims, H5T_INTEGER, &d);
+    if (rc)
+        return rc;
+    if (!(*out = malloc(nf * ns > 0 ? nf * ns : 1)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
     else if (nf * ns > 0 && H5Dread(d, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
         rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
-    H5Tclose(type);
-    H5Sclose(space);
     H5Dclose(d);
     if (rc) {
         free(*out);
@@ -343,45 +347,12 @@ static int open_frame_dataset(hid_t file, const char *path, const char *name, in
                               const hsize_t *dims, const struct unit_conv *units, hid_t *out,
                               double *scale)
 {
-    *out = -1;
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
-        return ms_error(MS_ERR_INPUT, "%s: dataset %s is missing", path, name);
-    hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
-    if (d < 0)
-        return ms_error(MS_ERR_INPUT, "%s: %s is not a dataset", path, name);
-    hid_t space = H5Dget_space(d), type = H5Dget_type(d);
-    hsize_t got[8] = {0};
-    int r = H5Sget_simple_extent_ndims(space), rc = MS_OK;
-    if (r != rank)
-        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s has rank %d, expected %d", path, name, r, rank);
-    if (!rc) {
-        H5Sget_simple_extent_dims(space, got, NULL);
-        for (int i = 0; i < rank && !rc; i++)
-            if (got[i] != dims[i])
-                rc = ms_error(MS_ERR_INPUT,
-                              "%s: dataset %s has %llu entries along dimension %d, expected %llu",
-                              path, name, (unsigned long long)got[i], i,
-                              (unsigned long long)dims[i]);
+    hsize_t want[3] = {dims[0], dims[1], rank > 2 ? dims[2] : 0};
+    int rc = open_checked(file, path, name, rank, want, H5T_FLOAT, out);
+    if (!rc && (rc = units_of(*out, path, name, units, scale))) {
+        H5Dclose(*out);
+        *out = -1;
     }
-    if (!rc && H5Tget_class(type) != H5T_FLOAT)
-        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not floating point", path, name);
-    char u[64] = "";
-    if (!rc) {
-        read_string_attr(d, "units", u, sizeof u);
-        const struct unit_conv *c = units;
-        while (c->name && strcmp(c->name, u) != 0)
-            c++;
-        if (!c->name)
-            rc = ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
-        else
-            *scale = c->to_si;
-    }
-    H5Tclose(type);
-    H5Sclose(space);
-    if (rc)
-        H5Dclose(d);
-    else
-        *out = d;
     return rc;
 }
 

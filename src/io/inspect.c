@@ -81,12 +81,7 @@ int ms_inspect(const char *path, FILE *out)
     fclose(fp);
     if (ms_importer_h5.probe(path))
         return ms_h5_inspect(path, out);
-    char head[256] = {0};
-    fp = fopen(path, "rb");
-    size_t n = fread(head, 1, sizeof head - 1, fp);
-    fclose(fp);
-    head[n] = '\0';
-    if (strstr(head, "<?xml") || strstr(head, "<MoldflowXMLDocument"))
+    if (ms_xml_probe(path))
         return ms_xml_inspect(path, out);
     if (ms_patran_probe(path))
         return inspect_patran(path, out);

@@ -1,6 +1,7 @@
 /* moldseg — Patran neutral mesh reader (see patran.h). */
 #include "io/patran.h"
 
+#include "common/fileio.h"
 #include "common/table.h"
 #include "moldseg/error.h"
 
@@ -310,23 +311,10 @@ out:
 
 int ms_patran_read(const char *path, struct ms_mesh *m)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 1 << 16, n = 0, got;
-    char *buf = malloc(cap);
-    while (buf && (got = fread(buf + n, 1, cap - n, fp)) > 0) {
-        n += got;
-        if (n == cap) {
-            char *nb = realloc(buf, cap *= 2);
-            if (!nb)
-                free(buf);
-            buf = nb;
-        }
-    }
-    fclose(fp);
+    size_t n;
+    char *buf = ms_file_read_all(path, &n);
     if (!buf)
-        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+        return MS_ERR_IO;
     int rc = ms_patran_read_buffer(path, buf, n, m);
     free(buf);
     return rc;
@@ -337,12 +325,8 @@ int ms_patran_probe(const char *path)
     size_t n = strlen(path);
     if (n >= 4 && (strcmp(path + n - 4, ".pat") == 0 || strcmp(path + n - 4, ".PAT") == 0))
         return 1;
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return 0;
-    char head[16] = {0};
-    size_t got = fread(head, 1, sizeof head - 1, fp);
-    fclose(fp);
+    char head[16];
+    size_t got = ms_file_head(path, head, sizeof head);
     /* a title (25) or node (1) packet header in columns 1-2 */
     return got >= 10 && (strncmp(head, "25", 2) == 0 || strncmp(head, " 1", 2) == 0) &&
            isdigit((unsigned char)head[9]);

@@ -14,6 +14,7 @@
  */
 #include "moldseg/import.h"
 
+#include "common/fileio.h"
 #include "common/table.h"
 #include "io/frames_build.h"
 #include "io/patran.h"
@@ -989,21 +990,16 @@ static void reduction_clear(struct reduction *r)
     memset(r, 0, sizeof *r);
 }
 
-static int is_xml(const char *path)
+int ms_xml_probe(const char *path)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return 0;
-    char head[256] = {0};
-    size_t n = fread(head, 1, sizeof head - 1, fp);
-    fclose(fp);
-    head[n] = '\0';
+    char head[256];
+    ms_file_head(path, head, sizeof head);
     return strstr(head, "<?xml") != NULL || strstr(head, "<MoldflowXMLDocument") != NULL;
 }
 
 static int mf_probe(const char *path)
 {
-    return is_xml(path) || ms_patran_probe(path);
+    return ms_xml_probe(path) || ms_patran_probe(path);
 }
 
 static int mf_read(const char *const *paths, size_t n, unsigned want,
@@ -1012,7 +1008,7 @@ static int mf_read(const char *const *paths, size_t n, unsigned want,
     memset(out, 0, sizeof *out);
     const char *mesh_path = NULL;
     for (size_t i = 0; i < n; i++)
-        if (!is_xml(paths[i]) && ms_patran_probe(paths[i])) {
+        if (!ms_xml_probe(paths[i]) && ms_patran_probe(paths[i])) {
             if (mesh_path)
                 return ms_error(MS_ERR_INPUT, "%s: a second mesh (the first is %s)", paths[i],
                                 mesh_path);
@@ -1047,7 +1043,7 @@ static int mf_read(const char *const *paths, size_t n, unsigned want,
     for (size_t i = 0; rc == MS_OK && i < n; i++) {
         if (paths[i] == mesh_path)
             continue;
-        if (!is_xml(paths[i])) {
+        if (!ms_xml_probe(paths[i])) {
             rc = ms_error(MS_ERR_INPUT, "%s: neither Moldflow XML nor a Patran mesh", paths[i]);
             break;
         }

@@ -415,7 +415,7 @@ static void h5_round_trip_and_errors(void **state)
     assert_int_equal(import(csv, 3, &a), MS_OK);
     char path[600];
     snprintf(path, sizeof path, "%s/rt.h5", tu_tmpdir());
-    assert_int_equal(ms_export_write_h5(&a, path, "csv", "rt_*.csv"), MS_OK);
+    assert_int_equal(ms_export_write_h5(&a, path, "csv", "rt_*.csv", NULL), MS_OK);
     const char *h5[] = {path};
     assert_int_equal(import(h5, 1, &b), MS_OK);
     assert_string_equal(b.importer, "hdf5");
@@ -541,7 +541,7 @@ static void h5_reads_only_needed_frames(void **state)
     assert_int_equal(import(paths, 2, &e), MS_OK);
     char h5[600];
     snprintf(h5, sizeof h5, "%s/lazy.h5", tu_tmpdir());
-    assert_int_equal(ms_export_write_h5(&e, h5, "csv", "lz_*.csv"), MS_OK);
+    assert_int_equal(ms_export_write_h5(&e, h5, "csv", "lz_*.csv", "test"), MS_OK);
     ms_export_clear(&e);
     const char *one[] = {h5};
     assert_int_equal(import(one, 1, &e), MS_OK);

@@ -17,6 +17,7 @@ for rate in 5 20 80; do
     dir="$fix/plaque_${rate}cm3s"
     "$build/tools/thermal_fill" --rate "$rate" --out "$dir"
     "$build/src/moldseg" convert "$dir/fill_time.csv" "$dir/velocity.csv" "$dir/frozen.csv" \
+        --note "GENERATED fixture: tools/thermal_fill --rate $rate (2.5-D thermal filling model, see the CSV headers for every parameter), converted by moldseg convert; not a simulator export, not measured" \
         -o "$dir/plaque.h5" > /dev/null
 done
 

@@ -117,10 +117,10 @@ int ms_inspect(const char *path, FILE *out);
 /* "fill_time", "velocity", "frozen" -> ms_quantity bit, or 0. */
 unsigned ms_quantity_from_name(const char *name);
 
-/* Write an export as the HDF5 cache (whole or not at all). `importer` and
- * `sources` are kept as provenance. */
+/* Write an export as the HDF5 cache (whole or not at all). `importer`,
+ * `sources` and `note` (may be NULL) are kept as provenance attributes. */
 int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
-                       const char *sources);
+                       const char *sources, const char *note);
 
 #ifdef __cplusplus
 }

@@ -11,21 +11,40 @@ int ms_cli_convert(int argc, char **argv)
 {
     static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
                                              {"format", required_argument, NULL, 'f'},
+                                             {"map", required_argument, NULL, 'm'},
+                                             {"note", required_argument, NULL, 'n'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
-    const char *output = NULL, *format = "auto";
+    const char *output = NULL, *format = "auto", *note = "";
+    struct ms_import_options opt;
+    memset(&opt, 0, sizeof opt);
     int c;
     optind = 1;
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
         switch (c) {
         case 'o': output = optarg; break;
         case 'f': format = optarg; break;
+        case 'n': note = optarg; break;
+        case 'm': {
+            const char *eq = strrchr(optarg, '=');
+            unsigned q = eq ? ms_quantity_from_name(eq + 1) : 0;
+            if (!q || eq == optarg || opt.n_map == MS_IMPORT_MAX_MAP ||
+                (size_t)(eq - optarg) >= sizeof opt.map_name[0])
+                return ms_cli_usage("convert", "--map NAME=fill_time|velocity|frozen");
+            memcpy(opt.map_name[opt.n_map], optarg, (size_t)(eq - optarg));
+            opt.map_name[opt.n_map][eq - optarg] = '\0';
+            opt.map_quantity[opt.n_map++] = q;
+            break;
+        }
         case 'h':
-            printf("usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|hdf5]\n"
+            printf("usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|moldflow|hdf5]\n"
+                   "                       [--map NAME=QUANTITY]... [--note TEXT]\n"
                    "\n"
                    "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
                    "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
-                   "as on its source.\n");
+                   "as on its source. --map reads a differently named Moldflow result as\n"
+                   "fill_time, velocity or frozen; --note is kept as the cache's 'note'\n"
+                   "attribute (say there that a file is generated, and how).\n");
             return 0;
         default: return ms_cli_usage("convert", "unknown option");
         }
@@ -37,7 +56,8 @@ int ms_cli_convert(int argc, char **argv)
     const char *const *paths = (const char *const *)(argv + optind);
     size_t n = (size_t)(argc - optind);
     struct ms_export ex;
-    int rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL, &ex);
+    int rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &opt,
+                             &ex);
     if (rc)
         return ms_cli_fail(rc);
     char sources[4096] = "";
@@ -45,7 +65,7 @@ int ms_cli_convert(int argc, char **argv)
         size_t len = strlen(sources);
         snprintf(sources + len, sizeof sources - len, "%s%s", i ? "; " : "", paths[i]);
     }
-    rc = ms_export_write_h5(&ex, output, ex.importer, sources);
+    rc = ms_export_write_h5(&ex, output, ex.importer, sources, note);
     if (!rc && ex.summary[0])
         fprintf(stderr, "moldseg: import: %s\n", ex.summary);
     if (!rc)

@@ -40,6 +40,7 @@ static int put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_t
 {
     hid_t space = H5Screate_simple(rank, dims, NULL);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(dcpl, 0); /* no time stamps: the same export, the same bytes */
     if (per_frame && dims[0] > 0) {
         hsize_t chunk[3] = {1, dims[1] ? dims[1] : 1, rank > 2 ? (dims[2] ? dims[2] : 1) : 1};
         H5Pset_chunk(dcpl, rank, chunk);
@@ -64,6 +65,15 @@ static int put_doubles(hid_t loc, const char *name, int rank, const hsize_t *dim
                        per_frame);
 }
 
+static hid_t new_group(hid_t file, const char *name)
+{
+    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    H5Pset_obj_track_times(gcpl, 0);
+    hid_t g = H5Gcreate2(file, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+    H5Pclose(gcpl);
+    return g;
+}
+
 /* A per-frame dataset written frame by frame (works for lazy exports). */
 static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *e, unsigned q,
                              int second, int rank, const hsize_t *dims, const char *units,
@@ -71,6 +81,7 @@ static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *
 {
     hid_t space = H5Screate_simple(rank, dims, NULL);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(dcpl, 0);
     hsize_t chunk[3] = {1, dims[1] ? dims[1] : 1, rank > 2 ? (dims[2] ? dims[2] : 1) : 1};
     if (dims[0] > 0)
         H5Pset_chunk(dcpl, rank, chunk);
@@ -103,7 +114,7 @@ static int put_frames(hid_t file, const char *group, const struct ms_export *e, 
 {
     const struct ms_frames *f = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
     int layered = q == MS_Q_VELOCITY;
-    hid_t g = H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t g = new_group(file, group);
     if (g < 0)
         return -1;
     hsize_t nf = f->n_frames, ns = f->n_stations, nl = f->n_layers;
@@ -151,7 +162,7 @@ static double export_max_speed(const struct ms_export *e)
 }
 
 int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
-                       const char *sources)
+                       const char *sources, const char *note)
 {
     double max_speed = (e->have & MS_Q_VELOCITY) ? export_max_speed(e) : 0;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -175,9 +186,10 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     rc = rc || put_string_attr(file, "format", FORMAT_NAME) ||
          put_string_attr(file, "moldseg_version", MS_VERSION) ||
          put_string_attr(file, "importer", importer ? importer : "") ||
-         put_string_attr(file, "source_files", sources ? sources : "");
+         put_string_attr(file, "source_files", sources ? sources : "") ||
+         put_string_attr(file, "note", note ? note : "");
     if (!rc && (e->have & MS_Q_FILL_TIME)) {
-        hid_t g = H5Gcreate2(file, "fill_time", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        hid_t g = new_group(file, "fill_time");
         hsize_t nn = e->fill.n;
         rc = g < 0 || put_doubles(g, "x", 1, &nn, e->fill.x_m, "m", 0) ||
              put_doubles(g, "time", 1, &nn, e->fill.value, "s", 0);
@@ -576,6 +588,7 @@ int ms_h5_inspect(const char *path, FILE *out)
     print_string_attr(file, "moldseg_version", out);
     print_string_attr(file, "importer", out);
     print_string_attr(file, "source_files", out);
+    print_string_attr(file, "note", out);
     static const char *const names[] = {
         "/fill_time/x", "/fill_time/time", "/velocity/time", "/velocity/x", "/velocity/zeta",
         "/velocity/u", "/velocity/w", "/velocity/valid", "/frozen/time", "/frozen/x",

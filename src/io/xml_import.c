@@ -573,6 +573,11 @@ static int take_values(struct ctx *c, const char *text)
     c->stamp[idx] = c->block_no;
     /* the values of this entity, per layer */
     int per_layer = layered_target(d->target) && !has_zeta && !c->red->three_d && d->ncomp > 1;
+    if (per_layer && d->type == DT_ELEM)
+        return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': element data with one value per "
+                                      "layer is not supported (give node data, or a block per "
+                                      "layer)",
+                        c->path, line, d->name);
     long nvals = per_layer ? d->ncomp : 1;
     for (long k = 0; k < nvals; k++) {
         double x = v[per_layer ? k : 0];

@@ -241,6 +241,32 @@ static void tracers_stay_nominal(void **state)
     ms_report_clear(&rep);
 }
 
+/* A tracer at the end wall when the cavity is full stays on the front (the
+ * end of the cavity), it is not lost through the wall. */
+static void tracer_at_the_end_wall(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21, .nf = 2,
+                         .t_end = 1.0, .filled = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.tracer = 1;
+    sc.end_time_s = 0.001;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    assert_int_equal(ms_sim_add_particle(sim, f.L - 1e-7, 0.25e-3, 0.0), MS_OK);
+    if (ms_sim_run(sim))
+        fail_msg("%s", ms_error_message());
+    struct ms_particle p;
+    ms_sim_particle(sim, 0, &p);
+    assert_true(p.x_m <= f.L);
+    assert_int_equal(p.state, MS_P_MELT);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* Accounting balances and the inflow matches the nominal fraction. */
 static void accounting_and_inflow(void **state)
 {
@@ -368,6 +394,7 @@ int main(void)
         cmocka_unit_test(tear_out_pushes_back),
         cmocka_unit_test(hold_jump_captures_linear_does_not),
         cmocka_unit_test(tracers_stay_nominal),
+        cmocka_unit_test(tracer_at_the_end_wall),
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
         cmocka_unit_test(unstable_step_is_a_run_error),

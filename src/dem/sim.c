@@ -772,9 +772,9 @@ static void contacts_walls(ms_sim *sim)
 static int integrate(ms_sim *sim, double dt)
 {
     double t1 = sim->t + dt;
-    double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg, r = sim->r;
+    double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg;
     double xf = ms_fields_front_x(sim->fields, t1);
-    double xf_cap = fmin(xf, sim->L - r);
+    double xf_cap = fmin(xf, sim->L - sim->margin);
     double mob = sim->scheme->mobility(dt, sim->m, sim->d);
     int front_ready = 0;
     for (size_t i = 0; i < sim->n; i++) {
@@ -821,10 +821,6 @@ static int integrate(ms_sim *sim, double dt)
             sim->gate_exits--;
             continue;
         }
-        if (fabs(sim->z[i]) > halfH)
-            return lost(sim, i, "went through a mold wall");
-        if (sim->x[i] > sim->L)
-            return lost(sim, i, "went through the end wall");
         if (sim->x[i] > xf) {
             if (sim->scene->fountain && !sim->has_w) {
                 if (!front_ready) {
@@ -841,6 +837,11 @@ static int integrate(ms_sim *sim, double dt)
             sim->x[i] = xf_cap;
             sim->moved[i] = 1;
         }
+        /* a bead ahead of the front was put back on it above */
+        if (fabs(sim->z[i]) > halfH)
+            return lost(sim, i, "went through a mold wall");
+        if (sim->x[i] > sim->L)
+            return lost(sim, i, "went through the end wall");
         if (!sim->moved[i]) {
             double ex = sim->x[i] - sim->x0[i], ey = wrap_dy(sim->y[i] - sim->y0[i], sim->ws),
                    ez = sim->z[i] - sim->z0[i];

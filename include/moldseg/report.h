@@ -37,6 +37,8 @@ struct ms_report {
     unsigned long seed;
     double time_s;
     char name[MS_SCENE_NAME_MAX];
+    char mixture[MS_SCENE_NAME_MAX];   /* the scene's [case] mixture */
+    double injection_rate_cm3_s;       /* the scene's, 0 when not given */
     char interpolation[16];
     int has_comparison;
     struct ms_comparison comparison;
@@ -60,8 +62,12 @@ int ms_report_write_csv(const struct ms_report *r, const char *path);
 /* Dry run: the plan alone. */
 void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out);
 int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path);
-/* Quarter contents (wt%) from a result JSON written by ms_report_write_json. */
+/* Quarter contents (wt%) from a result JSON written by ms_report_write_json,
+ * and (when not NULL) its mixture label and injection rate ("" and 0 when
+ * the run had none). */
 int ms_report_read_quarters(const char *path, double wt_percent[MS_QUARTERS]);
+int ms_report_read_result(const char *path, double wt_percent[MS_QUARTERS], char *mixture,
+                          size_t nmixture, double *rate_cm3_s);
 /* The side-by-side table of a comparison. */
 void ms_comparison_print(const struct ms_comparison *c, FILE *out);
 

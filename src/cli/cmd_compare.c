@@ -32,6 +32,8 @@ int ms_cli_compare(int argc, char **argv)
             printf("usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
                    "                       [--skip-bad-rows]\n"
                    "\n"
+                   "The sheet's group is the one of the run's mixture and injection rate (kept\n"
+                   "in the result), unless --mixture / --rate say otherwise.\n"
                    "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n");
             return 0;
         default: return ms_cli_usage("compare", "unknown option");
@@ -39,10 +41,16 @@ int ms_cli_compare(int argc, char **argv)
     }
     if (optind + 2 != argc)
         return ms_cli_usage("compare", "expected RESULT.json SHEET.csv");
-    double wt[MS_QUARTERS];
-    int rc = ms_report_read_quarters(argv[optind], wt);
+    double wt[MS_QUARTERS], run_rate = 0;
+    char run_mixture[MS_BURNOFF_LABEL_MAX];
+    int rc = ms_report_read_result(argv[optind], wt, run_mixture, sizeof run_mixture, &run_rate);
     if (rc)
         return ms_cli_fail(rc);
+    /* the run's own mixture and rate pick the group unless told otherwise */
+    if (!mixture)
+        mixture = run_mixture;
+    if (!(rate > 0))
+        rate = run_rate;
     struct ms_burnoff *b;
     if ((rc = ms_burnoff_read(argv[optind + 1], skip, &b)))
         return ms_cli_fail(rc);

@@ -65,6 +65,8 @@ int ms_report_compute(const ms_sim *sim, struct ms_report *r)
     r->seed = s->seed;
     r->time_s = ms_sim_time_s(sim);
     strcpy(r->name, s->name);
+    strcpy(r->mixture, s->mixture);
+    r->injection_rate_cm3_s = s->injection_rate_m3_s * 1e6;
     strcpy(r->interpolation, s->interp == MS_INTERP_HOLD ? "hold" : "linear");
     return MS_OK;
 }

@@ -132,6 +132,10 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object *root = json_object_new_object();
     json_object_object_add(root, "moldseg_version", json_object_new_string(MS_VERSION));
     json_object_object_add(root, "name", json_object_new_string(r->name));
+    json_object_object_add(root, "mixture", json_object_new_string(r->mixture));
+    if (r->injection_rate_cm3_s > 0)
+        json_object_object_add(root, "injection_rate_cm3_s",
+                               json_object_new_double(r->injection_rate_cm3_s));
     json_object_object_add(root, "seed", json_object_new_int64((int64_t)r->seed));
     json_object_object_add(root, "interpolation", json_object_new_string(r->interpolation));
     json_object_object_add(root, "nominal_wt_percent", json_object_new_double(r->nominal_wt_percent));
@@ -217,6 +221,12 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
 
 int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
 {
+    return ms_report_read_result(path, wt, NULL, 0, NULL);
+}
+
+int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixture,
+                          size_t nmixture, double *rate)
+{
     json_object *root = json_object_from_file(path);
     if (!root)
         return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
@@ -236,6 +246,15 @@ int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
         else
             wt[q] = json_object_get_double(v);
     }
+    json_object *m;
+    if (mixture && nmixture)
+        snprintf(mixture, nmixture, "%s",
+                 json_object_object_get_ex(root, "mixture", &m) && json_object_is_type(m, json_type_string)
+                     ? json_object_get_string(m)
+                     : "");
+    if (rate)
+        *rate = json_object_object_get_ex(root, "injection_rate_cm3_s", &m) ? json_object_get_double(m)
+                                                                           : 0.0;
     json_object_put(root);
     return rc;
 }

@@ -84,7 +84,7 @@ struct ctx {
     size_t ntext, captext;
     int collecting;
     struct dataset ds;
-    int in_block, in_data;
+    int in_dataset, in_block, in_data;
     double bval[4];
     char bname[4][64], bunit[4][64];
     int nbv;
@@ -301,6 +301,9 @@ static int finish_dataset(struct ctx *c)
     const struct dataset *d = &c->ds;
     if (!d->target)
         return MS_OK;
+    if (c->out->have & d->target)
+        return ms_error(MS_ERR_INPUT, "%s:%zu: a second dataset for the quantity of '%s' (ID %ld)",
+                        c->path, d->line, d->name, d->id);
     if (c->nslices == 0)
         return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s' (ID %ld) has no Blocks", c->path,
                         d->line, d->name, d->id);
@@ -666,6 +669,10 @@ static int on_start(struct ctx *c, const char *name)
         return ms_error(MS_ERR_INPUT, "%s:%zu: root element <%s>, expected <MoldflowXMLDocument>",
                         c->path, line_of(c), name);
     if (!strcmp(name, "Dataset")) {
+        if (c->in_dataset)
+            return ms_error(MS_ERR_INPUT, "%s:%zu: a Dataset inside the Dataset '%s'", c->path,
+                            line_of(c), c->ds.name);
+        c->in_dataset = 1;
         memset(&c->ds, 0, sizeof c->ds);
         get_attr(c, "Name", c->ds.name, sizeof c->ds.name);
         char id[64];
@@ -847,6 +854,7 @@ static int on_end(struct ctx *c, const char *name)
         }
         if (!c->inspect && !c->ds.target && !target_of(c, c->ds.name))
             note_skipped(c, NULL);
+        c->in_dataset = 0;
         int rc = finish_dataset(c);
         slices_clear(c);
         return rc;

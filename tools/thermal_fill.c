@@ -153,9 +153,37 @@ static int xml_close(FILE *fp)
     return fclose(fp) != 0;
 }
 
-static int write_xml(const struct fm_params *p, const struct fm_result *r, const char *dir)
+/* A layered result, one value per layer and node, a block per frame:
+ * velocity (temperature = 0) or temperature in degrees Celsius. */
+static int write_layered(const char *dir, const char *file, const struct fm_params *p,
+                         const struct fm_result *r, const char *name, long id, const char *unit,
+                         int temperature)
 {
     size_t nx = r->nx, nl = r->nlayers;
+    FILE *fp = xml_open(dir, file, p, name, id, unit, (int)nl, 2, 1);
+    if (!fp)
+        return 1;
+    xml_blocks_begin(fp, r->nframes);
+    for (size_t k = 0; k < r->nframes; k++) {
+        const struct fm_frame *f = &r->frames[k];
+        const double *v = temperature ? f->T : f->u;
+        double shift = temperature ? -273.15 : 0.0;
+        xml_block_begin(fp, k + 1, &f->t, NULL);
+        for (size_t row = 0; row < ROWS; row++)
+            for (size_t i = 0; i < nx; i++) {
+                fprintf(fp, "<NodeData ID=\"%ld\"><DeptValues>", node_id(r, i, row));
+                for (size_t l = 0; l < nl; l++)
+                    fprintf(fp, " %.4e", i < f->filled ? v[i * nl + l] + shift : 1e30);
+                fprintf(fp, " </DeptValues></NodeData>\r\n");
+            }
+        xml_block_end(fp);
+    }
+    return xml_close(fp);
+}
+
+static int write_xml(const struct fm_params *p, const struct fm_result *r, const char *dir)
+{
+    size_t nx = r->nx;
     int bad = 0;
     /* fill time: one block, no time */
     FILE *fp = xml_open(dir, "fill_time.xml", p, "Fill time", 1610, "s", 1, 0, 0);
@@ -189,43 +217,11 @@ static int write_xml(const struct fm_params *p, const struct fm_result *r, const
         xml_block_end(fp);
     }
     bad |= xml_close(fp);
-    /* velocity: a block per time, one value per layer (NumberOfComponents =
-     * layers, uniform from -1 to 1) — the compact one of the two layouts */
-    fp = xml_open(dir, "velocity.xml", p, "Velocity", 1900, "m/s", (int)nl, 2, 1);
-    if (!fp)
-        return 1;
-    xml_blocks_begin(fp, r->nframes);
-    for (size_t k = 0; k < r->nframes; k++) {
-        const struct fm_frame *f = &r->frames[k];
-        xml_block_begin(fp, k + 1, &f->t, NULL);
-        for (size_t row = 0; row < ROWS; row++)
-            for (size_t i = 0; i < nx; i++) {
-                fprintf(fp, "<NodeData ID=\"%ld\"><DeptValues>", node_id(r, i, row));
-                for (size_t l = 0; l < nl; l++)
-                    fprintf(fp, " %.4e", i < f->filled ? f->u[i * nl + l] : 1e30);
-                fprintf(fp, " </DeptValues></NodeData>\r\n");
-            }
-        xml_block_end(fp);
-    }
-    bad |= xml_close(fp);
-    /* temperature: a block per time, one value per layer */
-    fp = xml_open(dir, "temperature.xml", p, "Temperature", 1200, "C", (int)nl, 2, 1);
-    if (!fp)
-        return 1;
-    xml_blocks_begin(fp, r->nframes);
-    for (size_t k = 0; k < r->nframes; k++) {
-        const struct fm_frame *f = &r->frames[k];
-        xml_block_begin(fp, k + 1, &f->t, NULL);
-        for (size_t row = 0; row < ROWS; row++)
-            for (size_t i = 0; i < nx; i++) {
-                fprintf(fp, "<NodeData ID=\"%ld\"><DeptValues>", node_id(r, i, row));
-                for (size_t l = 0; l < nl; l++)
-                    fprintf(fp, " %.4e", i < f->filled ? f->T[i * nl + l] - 273.15 : 1e30);
-                fprintf(fp, " </DeptValues></NodeData>\r\n");
-            }
-        xml_block_end(fp);
-    }
-    bad |= xml_close(fp);
+    /* velocity and temperature: a block per time, one value per layer
+     * (NumberOfComponents = layers, uniform from -1 to 1) — the compact one
+     * of the two layouts */
+    bad |= write_layered(dir, "velocity.xml", p, r, "Velocity", 1900, "m/s", 0);
+    bad |= write_layered(dir, "temperature.xml", p, r, "Temperature", 1200, "C", 1);
     return bad;
 }
 

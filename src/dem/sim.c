@@ -238,12 +238,10 @@ static double wrap_dy(double dy, double ws)
 /* 1 when a bead at (x, y, z) would overlap one already placed. Cells hold
  * reference positions, within skin/2 of the current ones, and are at least
  * d + skin wide: the 27 cells around cover every bead closer than d. */
-static int overlaps(const ms_sim *sim, double x, double y, double z)
+/* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip. */
+static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, size_t out[27])
 {
-    size_t cx = cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
-    size_t cy = cell_axis(y, 0.0, sim->csy, sim->ncy);
-    size_t cz = cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz);
-    double d2 = sim->d * sim->d;
+    size_t n = 0;
     for (int dx = -1; dx <= 1; dx++) {
         if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
             continue;
@@ -252,15 +250,26 @@ static int overlaps(const ms_sim *sim, double x, double y, double z)
             for (int dz = -1; dz <= 1; dz++) {
                 if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
                     continue;
-                size_t c = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
+                out[n++] = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
                            (cz + (size_t)(dz + 1) - 1);
-                for (int32_t j = cell_head(sim, c); j >= 0; j = sim->next[j]) {
-                    double ex = sim->x[j] - x, ey = wrap_dy(sim->y[j] - y, sim->ws),
-                           ez = sim->z[j] - z;
-                    if (ex * ex + ey * ey + ez * ez < d2)
-                        return 1;
-                }
             }
+        }
+    }
+    return n;
+}
+
+static int overlaps(const ms_sim *sim, double x, double y, double z)
+{
+    size_t cells[27];
+    size_t n = cells_around(sim, cell_axis(x, -sim->Lg, sim->csx, sim->ncx),
+                            cell_axis(y, 0.0, sim->csy, sim->ncy),
+                            cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz), cells);
+    double d2 = sim->d * sim->d;
+    for (size_t k = 0; k < n; k++) {
+        for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
+            double ex = sim->x[j] - x, ey = wrap_dy(sim->y[j] - y, sim->ws), ez = sim->z[j] - z;
+            if (ex * ex + ey * ey + ez * ez < d2)
+                return 1;
         }
     }
     return 0;
@@ -314,26 +323,16 @@ static int pairs_add_around(ms_sim *sim, size_t i)
 {
     if (!sim->contacts)
         return MS_OK;
-    size_t c = sim->cell[i];
+    size_t c = sim->cell[i], cells[27];
     size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
-    for (int dx = -1; dx <= 1; dx++) {
-        if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
-            continue;
-        for (int dy = -1; dy <= 1; dy++) {
-            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
-            for (int dz = -1; dz <= 1; dz++) {
-                if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
-                    continue;
-                size_t cc = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
-                            (cz + (size_t)(dz + 1) - 1);
-                for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j]) {
-                    if ((size_t)j == i || !pair_candidate(sim, i, (size_t)j))
-                        continue;
-                    int rc = pair_push(sim, i, (size_t)j);
-                    if (rc)
-                        return rc;
-                }
-            }
+    size_t n = cells_around(sim, cx, cy, cz, cells);
+    for (size_t k = 0; k < n; k++) {
+        for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
+            if ((size_t)j == i || !pair_candidate(sim, i, (size_t)j))
+                continue;
+            int rc = pair_push(sim, i, (size_t)j);
+            if (rc)
+                return rc;
         }
     }
     return MS_OK;

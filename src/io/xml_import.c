@@ -21,7 +21,9 @@
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
+#include <libxml/xmlerror.h>
 #include <libxml/xmlreader.h>
+#include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -125,11 +127,32 @@ static void on_xml_error(void *arg, const char *msg, xmlParserSeverities sev,
     size_t n = strlen(m);
     while (n && (m[n - 1] == '\n' || m[n - 1] == ' '))
         m[--n] = '\0';
+    for (char *q = m; *q; q++)
+        if (*q == '\n')
+            *q = ' ';
     snprintf(c->errmsg, sizeof c->errmsg, "%s:%d: not well-formed XML: %s", c->path,
              xmlTextReaderLocatorLineNumber(loc), m);
 }
 
 /* Line of the node being read (the parser itself may be ahead). */
+/* libxml2's own messages (encoding errors come this way): kept for ours,
+ * never printed. */
+static void on_generic_error(void *arg, const char *fmt, ...)
+{
+    struct ctx *c = arg;
+    if (c->errmsg[0])
+        return;
+    char m[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(m, sizeof m, fmt, ap);
+    va_end(ap);
+    size_t n = strlen(m);
+    while (n && (m[n - 1] == '\n' || m[n - 1] == ' '))
+        m[--n] = '\0';
+    snprintf(c->errmsg, sizeof c->errmsg, "%s: not readable XML: %s", c->path, m);
+}
+
 static size_t line_of(const struct ctx *c)
 {
     xmlNodePtr n = xmlTextReaderCurrentNode(c->r);
@@ -865,6 +888,7 @@ static int on_end(struct ctx *c, const char *name)
 static int parse_file(struct ctx *c)
 {
     register_cp1252();
+    xmlSetGenericErrorFunc(c, on_generic_error);
     c->r = xmlReaderForFile(c->path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_COMPACT);
     if (!c->r)
         return ms_error(MS_ERR_IO, "%s: cannot open", c->path);
@@ -935,6 +959,7 @@ static int parse_file(struct ctx *c)
                       line_of(c), c->stack[c->depth > 0 ? c->depth - 1 : 0]);
     xmlFreeTextReader(c->r);
     c->r = NULL;
+    xmlSetGenericErrorFunc(NULL, NULL);
     return rc;
 }
 

@@ -1,13 +1,15 @@
 /* moldseg — the DEM pass (see include/moldseg/dem.h).
  *
  * One step, top to bottom:
- *   cells → insert → sample field → freeze → contacts → integrate
- *   → gate exit → fountain → stats
+ *   pair list → gate → insert → sample field → freeze → contacts
+ *   → integrate (gate exit, fountain) → refresh moved beads
+ * Neighbours (cells, pairs, bead-bead forces) are in neighbours.c, the
+ * exchangeable schemes and capture rules in parts.c.
  * Hot particle data is kept as struct-of-arrays; every workspace is made
  * before the step loop and only grows (doubling) when beads outnumber the
  * planned count.
  */
-#include "moldseg/dem.h"
+#include "dem/sim_private.h"
 
 #include "moldseg/error.h"
 
@@ -22,116 +24,6 @@
  * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
  * a few attempts). */
 #define INSERT_ATTEMPTS 50
-
-/* Verlet skin as a fraction of d (our choice): beads move at most
- * 0.015 d per step under Eq. (2) at v_c, so the list lasts ~10 steps or
- * more; a larger skin only adds pairs. */
-#define SKIN_FRACTION 0.3
-
-struct ms_sim {
-    const struct ms_scene *scene;     /* borrowed */
-    const ms_fields *fields;          /* borrowed */
-    struct ms_plan plan;
-    const struct ms_scheme *scheme;
-    const struct ms_capture_rule *capture;
-    gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
-    ms_fields_accel *acc, *acc_gate, *acc_front;
-
-    double t;                         /* s */
-    unsigned long step;
-    int started, inserting;
-    double carry;                     /* fractional beads owed to the gate */
-
-    /* geometry and contact constants, SI */
-    double L, H, Hg, Lg, ws, r, d, k, m;
-    double margin;                    /* closest a bead centre comes to a wall: r, 0 for tracers */
-    int has_w, tracer, contacts, freezing;
-
-    /* particles, struct of arrays [cap] */
-    size_t n, cap;
-    double *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz;
-    double *ux, *uz;                  /* fluid velocity sampled this step */
-    double *s;                        /* frozen thickness at the bead this step */
-    unsigned char *state;
-    unsigned char *moved;             /* teleported this step (gate exit, fountain) */
-    int32_t *next;                    /* cell list chain */
-    uint32_t *cell;                   /* cell of the reference position */
-    double *x0, *y0, *z0;             /* reference positions of the pair list */
-    uint32_t *gen;                    /* bumped when a bead teleports: its old pairs die */
-
-    /* cell list of the reference positions, cells >= d + skin; epoch
-     * stamps instead of clearing */
-    size_t ncx, ncy, ncz;
-    double csx, csy, csz;
-    int32_t *head;
-    uint32_t *stamp;
-    uint32_t epoch;
-
-    /* Verlet pair list: every pair closer than d + skin at its reference
-     * positions; rebuilt when a bead has moved skin/2 */
-    double skin;
-    size_t npairs, cap_pairs;
-    int32_t *pa, *pb;
-    uint32_t *ga, *gb;
-    int rebuild;
-    unsigned long rebuilds;
-
-    /* gate state of this step */
-    size_t nl;
-    const double *zeta;               /* owned by the field cache */
-    double *gate_prof;                /* cavity inlet profile u(zeta) [nl] */
-    double *front_prof;               /* profile at the front [nl] */
-    double gate_ratio;                /* h0 / (Hg/2) */
-    double gate_umax;                 /* largest gate velocity, m/s */
-    double s0;                        /* frozen thickness at the inlet, m */
-    double gate_q;                    /* flow per unit width, m^2/s */
-
-    size_t fountain_moves, gate_exits, deferred, ncontacts;
-};
-
-/* ---- exchangeable parts ---------------------------------------------- */
-
-/* The method's drag: the bead takes the local flow velocity every step,
- * plus what the contact force adds over the step: v = u_f + F dt / m. */
-static double method_mobility(double dt, double m, double d)
-{
-    (void)d;
-    return dt / m;
-}
-
-const struct ms_scheme ms_scheme_method = {
-    .name = "method",
-    .mobility = method_mobility,
-};
-
-const struct ms_scheme *ms_scheme_find(const char *name)
-{
-    static const struct ms_scheme *const all[] = {&ms_scheme_method};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcmp(all[i]->name, name) == 0)
-            return all[i];
-    return NULL;
-}
-
-/* The method's capture: embedded in a frozen layer deeper than theta r. */
-static int depth_captured(const struct ms_capture_input *in)
-{
-    return in->frozen_m > 0.0 && in->embed_m >= in->theta * in->radius_m;
-}
-
-const struct ms_capture_rule ms_capture_depth = {
-    .name = "depth",
-    .captured = depth_captured,
-};
-
-const struct ms_capture_rule *ms_capture_find(const char *name)
-{
-    static const struct ms_capture_rule *const all[] = {&ms_capture_depth};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcmp(all[i]->name, name) == 0)
-            return all[i];
-    return NULL;
-}
 
 /* ---- storage ---------------------------------------------------------- */
 
@@ -169,232 +61,6 @@ static int grow(ms_sim *sim, size_t need)
     if (!ge)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
-    return MS_OK;
-}
-
-/* ---- cell list --------------------------------------------------------- */
-
-static size_t cell_axis(double v, double lo, double cs, size_t n)
-{
-    double c = (v - lo) / cs;
-    if (!(c > 0))
-        return 0;
-    size_t i = (size_t)c;
-    return i >= n ? n - 1 : i;
-}
-
-static size_t cell_of(const ms_sim *sim, double x, double y, double z)
-{
-    size_t cx = cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
-    size_t cy = cell_axis(y, 0.0, sim->csy, sim->ncy);
-    size_t cz = cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz);
-    return (cx * sim->ncy + cy) * sim->ncz + cz;
-}
-
-/* Put bead i into the cell of its reference position. */
-static void cell_insert(ms_sim *sim, size_t i)
-{
-    size_t c = cell_of(sim, sim->x0[i], sim->y0[i], sim->z0[i]);
-    if (sim->stamp[c] != sim->epoch) {
-        sim->stamp[c] = sim->epoch;
-        sim->head[c] = -1;
-    }
-    sim->cell[i] = (uint32_t)c;
-    sim->next[i] = sim->head[c];
-    sim->head[c] = (int32_t)i;
-}
-
-static void cell_remove(ms_sim *sim, size_t i)
-{
-    int32_t *p = &sim->head[sim->cell[i]];
-    while (*p >= 0 && *p != (int32_t)i)
-        p = &sim->next[*p];
-    if (*p == (int32_t)i)
-        *p = sim->next[i];
-}
-
-static void set_reference(ms_sim *sim, size_t i)
-{
-    sim->x0[i] = sim->x[i];
-    sim->y0[i] = sim->y[i];
-    sim->z0[i] = sim->z[i];
-}
-
-static int32_t cell_head(const ms_sim *sim, size_t c)
-{
-    return sim->stamp[c] == sim->epoch ? sim->head[c] : -1;
-}
-
-/* Periodic minimum image across the strip. */
-static double wrap_dy(double dy, double ws)
-{
-    if (dy > 0.5 * ws)
-        return dy - ws;
-    if (dy < -0.5 * ws)
-        return dy + ws;
-    return dy;
-}
-
-/* 1 when a bead at (x, y, z) would overlap one already placed. Cells hold
- * reference positions, within skin/2 of the current ones, and are at least
- * d + skin wide: the 27 cells around cover every bead closer than d. */
-/* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip. */
-static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, size_t out[27])
-{
-    size_t n = 0;
-    for (int dx = -1; dx <= 1; dx++) {
-        if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
-            continue;
-        for (int dy = -1; dy <= 1; dy++) {
-            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
-            for (int dz = -1; dz <= 1; dz++) {
-                if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
-                    continue;
-                out[n++] = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
-                           (cz + (size_t)(dz + 1) - 1);
-            }
-        }
-    }
-    return n;
-}
-
-static int overlaps(const ms_sim *sim, double x, double y, double z)
-{
-    size_t cells[27];
-    size_t n = cells_around(sim, cell_axis(x, -sim->Lg, sim->csx, sim->ncx),
-                            cell_axis(y, 0.0, sim->csy, sim->ncy),
-                            cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz), cells);
-    double d2 = sim->d * sim->d;
-    for (size_t k = 0; k < n; k++) {
-        for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
-            double ex = sim->x[j] - x, ey = wrap_dy(sim->y[j] - y, sim->ws), ez = sim->z[j] - z;
-            if (ex * ex + ey * ey + ez * ez < d2)
-                return 1;
-        }
-    }
-    return 0;
-}
-
-/* ---- Verlet pair list ---------------------------------------------------- */
-
-static int pair_push(ms_sim *sim, size_t i, size_t j)
-{
-    if (sim->npairs == sim->cap_pairs) {
-        size_t cap = sim->cap_pairs ? 2 * sim->cap_pairs : 4096;
-        int32_t *a = realloc(sim->pa, cap * sizeof *a);
-        if (a)
-            sim->pa = a;
-        int32_t *b = a ? realloc(sim->pb, cap * sizeof *b) : NULL;
-        if (b)
-            sim->pb = b;
-        uint32_t *ga = b ? realloc(sim->ga, cap * sizeof *ga) : NULL;
-        if (ga)
-            sim->ga = ga;
-        uint32_t *gb = ga ? realloc(sim->gb, cap * sizeof *gb) : NULL;
-        if (gb)
-            sim->gb = gb;
-        if (!gb)
-            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
-        sim->cap_pairs = cap;
-    }
-    size_t p = sim->npairs++;
-    sim->pa[p] = (int32_t)i;
-    sim->pb[p] = (int32_t)j;
-    sim->ga[p] = sim->gen[i];
-    sim->gb[p] = sim->gen[j];
-    return MS_OK;
-}
-
-/* Reference distance below d + skin: a pair to watch. */
-static int pair_candidate(const ms_sim *sim, size_t i, size_t j)
-{
-    if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
-        return 0;
-    double ex = sim->x0[i] - sim->x0[j];
-    double ey = wrap_dy(sim->y0[i] - sim->y0[j], sim->ws);
-    double ez = sim->z0[i] - sim->z0[j];
-    double lim = sim->d + sim->skin;
-    return ex * ex + ey * ey + ez * ez < lim * lim;
-}
-
-/* Pairs of bead i with every bead in the 27 cells around it (a bead
- * that was just placed or teleported). */
-static int pairs_add_around(ms_sim *sim, size_t i)
-{
-    if (!sim->contacts)
-        return MS_OK;
-    size_t c = sim->cell[i], cells[27];
-    size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
-    size_t n = cells_around(sim, cx, cy, cz, cells);
-    for (size_t k = 0; k < n; k++) {
-        for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
-            if ((size_t)j == i || !pair_candidate(sim, i, (size_t)j))
-                continue;
-            int rc = pair_push(sim, i, (size_t)j);
-            if (rc)
-                return rc;
-        }
-    }
-    return MS_OK;
-}
-
-/* Rebuild cells and pairs from the current positions. */
-static int pairs_rebuild(ms_sim *sim)
-{
-    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
-                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
-                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
-    sim->epoch++;
-    for (size_t i = 0; i < sim->n; i++) {
-        sim->moved[i] = 0;
-        set_reference(sim, i);
-        cell_insert(sim, i);
-    }
-    sim->npairs = 0;
-    sim->rebuild = 0;
-    sim->rebuilds++;
-    if (!sim->contacts)
-        return MS_OK;
-    for (size_t i = 0; i < sim->n; i++) {
-        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j]) {
-            if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
-                return MS_ERR_NOMEM;
-        }
-        size_t c = sim->cell[i];
-        size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
-        for (int o = 0; o < 13; o++) {
-            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
-                continue;
-            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
-                continue;
-            size_t xx = cx + (size_t)off[o][0];
-            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
-            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
-            size_t cc = (xx * sim->ncy + yy) * sim->ncz + zz;
-            for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j])
-                if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
-                    return MS_ERR_NOMEM;
-        }
-    }
-    return MS_OK;
-}
-
-/* Beads that teleported this step get a new reference and new pairs; their
- * old pairs die with the generation bump. */
-static int pairs_refresh_moved(ms_sim *sim)
-{
-    for (size_t i = 0; i < sim->n; i++) {
-        if (!sim->moved[i])
-            continue;
-        sim->moved[i] = 0;
-        sim->gen[i]++;
-        cell_remove(sim, i);
-        set_reference(sim, i);
-        cell_insert(sim, i);
-        int rc = pairs_add_around(sim, i);
-        if (rc)
-            return rc;
-    }
     return MS_OK;
 }
 
@@ -464,9 +130,9 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->state[i] = (unsigned char)st;
     sim->moved[i] = 0;
     sim->gen[i] = 0;
-    set_reference(sim, i);
-    cell_insert(sim, i);
-    return pairs_add_around(sim, i);
+    ms_dem_set_reference(sim, i);
+    ms_dem_cell_insert(sim, i);
+    return ms_dem_pairs_add_around(sim, i);
 }
 
 /* Try to place `count` beads; `inlet`: in the melt that entered the gate
@@ -490,7 +156,7 @@ static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t 
             } else {
                 x = -sim->Lg + gsl_rng_uniform(sim->rng) * sim->Lg;
             }
-            if (sim->contacts && overlaps(sim, x, y, z))
+            if (sim->contacts && ms_dem_overlaps(sim, x, y, z))
                 continue;
             int rc = place(sim, x, y, z, MS_P_GATE);
             if (rc)
@@ -705,38 +371,6 @@ static int sample_and_freeze(ms_sim *sim)
     return MS_OK;
 }
 
-static void pair_force(ms_sim *sim, size_t i, size_t j, double d2lim)
-{
-    double ex = sim->x[i] - sim->x[j];
-    double ey = wrap_dy(sim->y[i] - sim->y[j], sim->ws);
-    double ez = sim->z[i] - sim->z[j];
-    double r2 = ex * ex + ey * ey + ez * ez;
-    if (r2 >= d2lim || r2 == 0.0)
-        return;
-    double dist = sqrt(r2);
-    double f = sim->k * (sim->d - dist) / dist; /* F = k delta along the normal */
-    sim->fx[i] += f * ex;
-    sim->fy[i] += f * ey;
-    sim->fz[i] += f * ez;
-    sim->fx[j] -= f * ex;
-    sim->fy[j] -= f * ey;
-    sim->fz[j] -= f * ez;
-    sim->ncontacts++;
-}
-
-static void contacts_pairs(ms_sim *sim)
-{
-    double d2 = sim->d * sim->d;
-    for (size_t p = 0; p < sim->npairs; p++) {
-        size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
-        if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
-            continue; /* a bead of this pair has teleported since */
-        if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
-            continue;
-        pair_force(sim, i, j, d2);
-    }
-}
-
 /* Walls: gate walls and inlet, mold walls or frozen surfaces (tear-out),
  * the shoulder at the gate exit, the end wall. F = k delta. */
 static void contacts_walls(ms_sim *sim)
@@ -842,7 +476,7 @@ static int integrate(ms_sim *sim, double dt)
         if (sim->x[i] > sim->L)
             return lost(sim, i, "went through the end wall");
         if (!sim->moved[i]) {
-            double ex = sim->x[i] - sim->x0[i], ey = wrap_dy(sim->y[i] - sim->y0[i], sim->ws),
+            double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], sim->ws),
                    ez = sim->z[i] - sim->z0[i];
             if (ex * ex + ey * ey + ez * ez > 0.25 * sim->skin * sim->skin)
                 sim->rebuild = 1;
@@ -867,7 +501,7 @@ int ms_sim_step(ms_sim *sim)
     double dt = t1 - sim->t;
     int rc;
 
-    if (sim->rebuild && (rc = pairs_rebuild(sim)))
+    if (sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
         return rc;
     if ((rc = gate_prepare(sim)))
         return rc;
@@ -885,12 +519,12 @@ int ms_sim_step(ms_sim *sim)
     memset(sim->fz, 0, sim->n * sizeof *sim->fz);
     sim->ncontacts = 0;
     if (sim->contacts)
-        contacts_pairs(sim);
+        ms_dem_contacts_pairs(sim);
     if (!sim->tracer)
         contacts_walls(sim);
     if ((rc = integrate(sim, dt)))
         return rc;
-    if (!sim->rebuild && (rc = pairs_refresh_moved(sim)))
+    if (!sim->rebuild && (rc = ms_dem_pairs_refresh_moved(sim)))
         return rc;
     sim->t = t1;
     sim->step++;

@@ -4,11 +4,36 @@
 
 #include <stdio.h>
 
+#include "io/patran.h"
+
 /* 1 when the file starts like XML. */
 int ms_xml_probe(const char *path);
 /* Describe every dataset of a Moldflow XML file (no mesh needed). */
 int ms_xml_inspect(const char *path, FILE *out);
 /* Describe an HDF5 cache. */
 int ms_h5_inspect(const char *path, FILE *out);
+
+/* Node -> station/layer map of the 2.5-D reduction. */
+struct reduction {
+    size_t nst;            /* stations */
+    double *x;             /* [nst], m from the smallest x */
+    long *station;         /* [nnodes]: station of the node, -1 outside the band */
+    double *zeta;          /* [nnodes]: layer of the node (3-D meshes) */
+    int three_d;
+    size_t used;
+    double spread_m;       /* largest |y - y_mid| used */
+    double band_m;
+};
+
+int ms_reduce_mesh(const struct ms_mesh *m, double band_fraction, struct reduction *red,
+                   const char *mesh_path);
+void ms_reduction_clear(struct reduction *r);
+
+/* The HDF5 cache (h5_format.c reads, h5_write.c writes). */
+#define MS_H5_FORMAT_NAME "moldseg-fields"
+#define MS_H5_FORMAT_VERSION 1
+
+/* Register the windows-1252 decoder with libxml2 (once). */
+void ms_xml_register_cp1252(void);
 
 #endif /* MOLDSEG_IO_PRIVATE_H */

@@ -34,18 +34,6 @@
 
 enum dtype { DT_UNKNOWN, DT_NODE, DT_ELEM, DT_NONMESH };
 
-/* Node -> station/layer map of the 2.5-D reduction. */
-struct reduction {
-    size_t nst;            /* stations */
-    double *x;             /* [nst], m from the smallest x */
-    long *station;         /* [nnodes]: station of the node, -1 outside the band */
-    double *zeta;          /* [nnodes]: layer of the node (3-D meshes) */
-    int three_d;
-    size_t used;
-    double spread_m;       /* largest |y - y_mid| used */
-    double band_m;
-};
-
 /* One block's values reduced to stations (and, for 3-D, node layers). */
 struct slice {
     double t, zeta;
@@ -197,57 +185,6 @@ static int parse_long(const char *s, long *v)
         return -1;
     *v = (long)d;
     return 0;
-}
-
-/* ---- windows-1252 -------------------------------------------------------- */
-
-/* The declared encoding of real exports. A table decoder: libxml2 would
- * otherwise go through iconv for every byte. 0x81, 0x8D, 0x8F, 0x90, 0x9D
- * are not assigned: an error, as iconv would report. */
-static const unsigned short cp1252_high[32] = {
-    0x20AC, 0, 0x201A, 0x0192, 0x201E, 0x2026, 0x2020, 0x2021, 0x02C6, 0x2030, 0x0160,
-    0x2039, 0x0152, 0, 0x017D, 0, 0, 0x2018, 0x2019, 0x201C, 0x201D, 0x2022,
-    0x2013, 0x2014, 0x02DC, 0x2122, 0x0161, 0x203A, 0x0153, 0, 0x017E, 0x0178};
-
-static int cp1252_to_utf8(unsigned char *out, int *outlen, const unsigned char *in, int *inlen)
-{
-    int i = 0, o = 0;
-    while (i < *inlen) {
-        unsigned c = in[i];
-        unsigned cp = c < 0x80 ? c : c < 0xA0 ? cp1252_high[c - 0x80] : c;
-        if (!cp && c) {
-            *outlen = o;
-            *inlen = i;
-            return -2;
-        }
-        int need = cp < 0x80 ? 1 : cp < 0x800 ? 2 : 3;
-        if (o + need > *outlen)
-            break;
-        if (need == 1)
-            out[o++] = (unsigned char)cp;
-        else if (need == 2) {
-            out[o++] = (unsigned char)(0xC0 | (cp >> 6));
-            out[o++] = (unsigned char)(0x80 | (cp & 0x3F));
-        } else {
-            out[o++] = (unsigned char)(0xE0 | (cp >> 12));
-            out[o++] = (unsigned char)(0x80 | ((cp >> 6) & 0x3F));
-            out[o++] = (unsigned char)(0x80 | (cp & 0x3F));
-        }
-        i++;
-    }
-    *outlen = o;
-    *inlen = i;
-    return o;
-}
-
-static void register_cp1252(void)
-{
-    static int done;
-    if (done)
-        return;
-    done = 1;
-    xmlCharEncodingHandlerPtr h = xmlNewCharEncodingHandler("WINDOWS-1252", cp1252_to_utf8, NULL);
-    (void)h; /* registered by libxml2, lives as long as the process */
 }
 
 /* ---- units ------------------------------------------------------------- */
@@ -887,7 +824,7 @@ static int on_end(struct ctx *c, const char *name)
 
 static int parse_file(struct ctx *c)
 {
-    register_cp1252();
+    ms_xml_register_cp1252();
     xmlSetGenericErrorFunc(c, on_generic_error);
     c->r = xmlReaderForFile(c->path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_COMPACT);
     if (!c->r)
@@ -963,71 +900,6 @@ static int parse_file(struct ctx *c)
     return rc;
 }
 
-/* ---- reduction ------------------------------------------------------------ */
-
-static int reduce_mesh(const struct ms_mesh *m, double band_fraction, struct reduction *red,
-                       const char *mesh_path)
-{
-    memset(red, 0, sizeof *red);
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (size_t i = 0; i < m->nnodes; i++)
-        for (int a = 0; a < 3; a++) {
-            lo[a] = fmin(lo[a], m->xyz[3 * i + a]);
-            hi[a] = fmax(hi[a], m->xyz[3 * i + a]);
-        }
-    if (!(hi[0] > lo[0]))
-        return ms_error(MS_ERR_INPUT, "%s: the mesh has no extent along x (the flow direction)",
-                        mesh_path);
-    double ymid = 0.5 * (lo[1] + hi[1]);
-    red->band_m = (band_fraction > 0 ? band_fraction : 0.05) * (hi[1] - lo[1]);
-    red->three_d = hi[2] - lo[2] > 1e-9;
-    red->station = malloc(m->nnodes * sizeof *red->station);
-    red->zeta = malloc(m->nnodes * sizeof *red->zeta);
-    double *xs = malloc(m->nnodes * sizeof *xs);
-    if (!red->station || !red->zeta || !xs) {
-        free(xs);
-        return ms_error(MS_ERR_NOMEM, "out of memory");
-    }
-    size_t k = 0;
-    for (size_t i = 0; i < m->nnodes; i++) {
-        double dy = fabs(m->xyz[3 * i + 1] - ymid);
-        red->zeta[i] = red->three_d ? 2.0 * (m->xyz[3 * i + 2] - 0.5 * (lo[2] + hi[2])) /
-                                          (hi[2] - lo[2])
-                                    : 0.0;
-        if (dy <= red->band_m + 1e-12) {
-            xs[k++] = m->xyz[3 * i] - lo[0];
-            red->spread_m = fmax(red->spread_m, dy);
-        }
-    }
-    red->used = k;
-    if (k == 0) {
-        free(xs);
-        return ms_error(MS_ERR_INPUT,
-                        "%s: no mesh node lies in the mid-width band |y - %.6g mm| <= %.6g mm; "
-                        "widen it with [export] band_percent",
-                        mesh_path, ymid * 1e3, red->band_m * 1e3);
-    }
-    int rc = ms_unique_sorted(xs, k, 1e-9, &red->x, &red->nst);
-    free(xs);
-    if (rc)
-        return rc;
-    for (size_t i = 0; i < m->nnodes; i++) {
-        double dy = fabs(m->xyz[3 * i + 1] - ymid);
-        red->station[i] =
-            dy <= red->band_m + 1e-12 ? ms_grid_find(red->x, red->nst, m->xyz[3 * i] - lo[0], 1e-9)
-                                      : -1;
-    }
-    return MS_OK;
-}
-
-static void reduction_clear(struct reduction *r)
-{
-    free(r->x);
-    free(r->station);
-    free(r->zeta);
-    memset(r, 0, sizeof *r);
-}
-
 int ms_xml_probe(const char *path)
 {
     char head[256];
@@ -1061,7 +933,7 @@ static int mf_read(const char *const *paths, size_t n, unsigned want,
     if (rc)
         return rc;
     struct reduction red;
-    if ((rc = reduce_mesh(&mesh, opt->band_fraction, &red, mesh_path))) {
+    if ((rc = ms_reduce_mesh(&mesh, opt->band_fraction, &red, mesh_path))) {
         ms_mesh_clear(&mesh);
         return rc;
     }
@@ -1104,7 +976,7 @@ static int mf_read(const char *const *paths, size_t n, unsigned want,
     free(c.ncnt);
     if (c.r)
         xmlFreeTextReader(c.r);
-    reduction_clear(&red);
+    ms_reduction_clear(&red);
     ms_mesh_clear(&mesh);
     if (rc)
         ms_export_clear(out);

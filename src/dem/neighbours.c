@@ -1,0 +1,270 @@
+/* moldseg — neighbours of the beads: a cell list of reference positions
+ * and a Verlet pair list with skin, and the bead-bead spring forces.
+ * Cells are at least d + skin wide; the list is rebuilt when a bead has
+ * moved skin/2; a bead that jumps (gate exit, fountain) gets new pairs at
+ * once and its old ones die with a generation bump. */
+#include "dem/sim_private.h"
+
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+
+size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n)
+{
+    double c = (v - lo) / cs;
+    if (!(c > 0))
+        return 0;
+    size_t i = (size_t)c;
+    return i >= n ? n - 1 : i;
+}
+
+static size_t cell_of(const ms_sim *sim, double x, double y, double z)
+{
+    size_t cx = ms_dem_cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
+    size_t cy = ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy);
+    size_t cz = ms_dem_cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz);
+    return (cx * sim->ncy + cy) * sim->ncz + cz;
+}
+
+/* Put bead i into the cell of its reference position. */
+void ms_dem_cell_insert(ms_sim *sim, size_t i)
+{
+    size_t c = cell_of(sim, sim->x0[i], sim->y0[i], sim->z0[i]);
+    if (sim->stamp[c] != sim->epoch) {
+        sim->stamp[c] = sim->epoch;
+        sim->head[c] = -1;
+    }
+    sim->cell[i] = (uint32_t)c;
+    sim->next[i] = sim->head[c];
+    sim->head[c] = (int32_t)i;
+}
+
+static void cell_remove(ms_sim *sim, size_t i)
+{
+    int32_t *p = &sim->head[sim->cell[i]];
+    while (*p >= 0 && *p != (int32_t)i)
+        p = &sim->next[*p];
+    if (*p == (int32_t)i)
+        *p = sim->next[i];
+}
+
+void ms_dem_set_reference(ms_sim *sim, size_t i)
+{
+    sim->x0[i] = sim->x[i];
+    sim->y0[i] = sim->y[i];
+    sim->z0[i] = sim->z[i];
+}
+
+static int32_t cell_head(const ms_sim *sim, size_t c)
+{
+    return sim->stamp[c] == sim->epoch ? sim->head[c] : -1;
+}
+
+/* Periodic minimum image across the strip. */
+double ms_dem_wrap_dy(double dy, double ws)
+{
+    if (dy > 0.5 * ws)
+        return dy - ws;
+    if (dy < -0.5 * ws)
+        return dy + ws;
+    return dy;
+}
+
+/* 1 when a bead at (x, y, z) would overlap one already placed. Cells hold
+ * reference positions, within skin/2 of the current ones, and are at least
+ * d + skin wide: the 27 cells around cover every bead closer than d. */
+/* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip. */
+static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, size_t out[27])
+{
+    size_t n = 0;
+    for (int dx = -1; dx <= 1; dx++) {
+        if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
+            continue;
+        for (int dy = -1; dy <= 1; dy++) {
+            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
+            for (int dz = -1; dz <= 1; dz++) {
+                if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
+                    continue;
+                out[n++] = ((cx + (size_t)(dx + 1) - 1) * sim->ncy + yy) * sim->ncz +
+                           (cz + (size_t)(dz + 1) - 1);
+            }
+        }
+    }
+    return n;
+}
+
+int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z)
+{
+    size_t cells[27];
+    size_t n = cells_around(sim, ms_dem_cell_axis(x, -sim->Lg, sim->csx, sim->ncx),
+                            ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy),
+                            ms_dem_cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz), cells);
+    double d2 = sim->d * sim->d;
+    for (size_t k = 0; k < n; k++) {
+        for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
+            double ex = sim->x[j] - x, ey = ms_dem_wrap_dy(sim->y[j] - y, sim->ws), ez = sim->z[j] - z;
+            if (ex * ex + ey * ey + ez * ez < d2)
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* ---- Verlet pair list ---------------------------------------------------- */
+
+static int pair_push(ms_sim *sim, size_t i, size_t j)
+{
+    if (sim->npairs == sim->cap_pairs) {
+        size_t cap = sim->cap_pairs ? 2 * sim->cap_pairs : 4096;
+        int32_t *a = realloc(sim->pa, cap * sizeof *a);
+        if (a)
+            sim->pa = a;
+        int32_t *b = a ? realloc(sim->pb, cap * sizeof *b) : NULL;
+        if (b)
+            sim->pb = b;
+        uint32_t *ga = b ? realloc(sim->ga, cap * sizeof *ga) : NULL;
+        if (ga)
+            sim->ga = ga;
+        uint32_t *gb = ga ? realloc(sim->gb, cap * sizeof *gb) : NULL;
+        if (gb)
+            sim->gb = gb;
+        if (!gb)
+            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
+        sim->cap_pairs = cap;
+    }
+    size_t p = sim->npairs++;
+    sim->pa[p] = (int32_t)i;
+    sim->pb[p] = (int32_t)j;
+    sim->ga[p] = sim->gen[i];
+    sim->gb[p] = sim->gen[j];
+    return MS_OK;
+}
+
+/* Reference distance below d + skin: a pair to watch. */
+static int pair_candidate(const ms_sim *sim, size_t i, size_t j)
+{
+    if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
+        return 0;
+    double ex = sim->x0[i] - sim->x0[j];
+    double ey = ms_dem_wrap_dy(sim->y0[i] - sim->y0[j], sim->ws);
+    double ez = sim->z0[i] - sim->z0[j];
+    double lim = sim->d + sim->skin;
+    return ex * ex + ey * ey + ez * ez < lim * lim;
+}
+
+/* Pairs of bead i with every bead in the 27 cells around it (a bead
+ * that was just placed or teleported). */
+int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
+{
+    if (!sim->contacts)
+        return MS_OK;
+    size_t c = sim->cell[i], cells[27];
+    size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
+    size_t n = cells_around(sim, cx, cy, cz, cells);
+    for (size_t k = 0; k < n; k++) {
+        for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
+            if ((size_t)j == i || !pair_candidate(sim, i, (size_t)j))
+                continue;
+            int rc = pair_push(sim, i, (size_t)j);
+            if (rc)
+                return rc;
+        }
+    }
+    return MS_OK;
+}
+
+/* Rebuild cells and pairs from the current positions. */
+int ms_dem_pairs_rebuild(ms_sim *sim)
+{
+    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
+                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
+                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
+    sim->epoch++;
+    for (size_t i = 0; i < sim->n; i++) {
+        sim->moved[i] = 0;
+        ms_dem_set_reference(sim, i);
+        ms_dem_cell_insert(sim, i);
+    }
+    sim->npairs = 0;
+    sim->rebuild = 0;
+    sim->rebuilds++;
+    if (!sim->contacts)
+        return MS_OK;
+    for (size_t i = 0; i < sim->n; i++) {
+        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j]) {
+            if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
+                return MS_ERR_NOMEM;
+        }
+        size_t c = sim->cell[i];
+        size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
+        for (int o = 0; o < 13; o++) {
+            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
+                continue;
+            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
+                continue;
+            size_t xx = cx + (size_t)off[o][0];
+            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
+            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
+            size_t cc = (xx * sim->ncy + yy) * sim->ncz + zz;
+            for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j])
+                if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
+                    return MS_ERR_NOMEM;
+        }
+    }
+    return MS_OK;
+}
+
+/* Beads that teleported this step get a new reference and new pairs; their
+ * old pairs die with the generation bump. */
+int ms_dem_pairs_refresh_moved(ms_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++) {
+        if (!sim->moved[i])
+            continue;
+        sim->moved[i] = 0;
+        sim->gen[i]++;
+        cell_remove(sim, i);
+        ms_dem_set_reference(sim, i);
+        ms_dem_cell_insert(sim, i);
+        int rc = ms_dem_pairs_add_around(sim, i);
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
+}
+
+static void pair_force(ms_sim *sim, size_t i, size_t j, double d2lim)
+{
+    double ex = sim->x[i] - sim->x[j];
+    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->ws);
+    double ez = sim->z[i] - sim->z[j];
+    double r2 = ex * ex + ey * ey + ez * ez;
+    if (r2 >= d2lim || r2 == 0.0)
+        return;
+    double dist = sqrt(r2);
+    double f = sim->k * (sim->d - dist) / dist; /* F = k delta along the normal */
+    sim->fx[i] += f * ex;
+    sim->fy[i] += f * ey;
+    sim->fz[i] += f * ez;
+    sim->fx[j] -= f * ex;
+    sim->fy[j] -= f * ey;
+    sim->fz[j] -= f * ez;
+    sim->ncontacts++;
+}
+
+void ms_dem_contacts_pairs(ms_sim *sim)
+{
+    double d2 = sim->d * sim->d;
+    for (size_t p = 0; p < sim->npairs; p++) {
+        size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+        if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
+            continue; /* a bead of this pair has teleported since */
+        if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
+            continue;
+        pair_force(sim, i, j, d2);
+    }
+}
+

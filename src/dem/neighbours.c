@@ -119,19 +119,12 @@ static int pair_push(ms_sim *sim, size_t i, size_t j)
 {
     if (sim->npairs == sim->cap_pairs) {
         size_t cap = sim->cap_pairs ? 2 * sim->cap_pairs : 4096;
-        int32_t *a = realloc(sim->pa, cap * sizeof *a);
-        if (a)
-            sim->pa = a;
-        int32_t *b = a ? realloc(sim->pb, cap * sizeof *b) : NULL;
-        if (b)
-            sim->pb = b;
-        uint32_t *ga = b ? realloc(sim->ga, cap * sizeof *ga) : NULL;
-        if (ga)
-            sim->ga = ga;
-        uint32_t *gb = ga ? realloc(sim->gb, cap * sizeof *gb) : NULL;
-        if (gb)
-            sim->gb = gb;
-        if (!gb)
+        int ok = 1;
+        MS_DEM_RESIZE(sim->pa, cap, ok);
+        MS_DEM_RESIZE(sim->pb, cap, ok);
+        MS_DEM_RESIZE(sim->ga, cap, ok);
+        MS_DEM_RESIZE(sim->gb, cap, ok);
+        if (!ok)
             return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
         sim->cap_pairs = cap;
     }

@@ -34,31 +34,28 @@ static int grow(ms_sim *sim, size_t need)
     size_t cap = sim->cap ? sim->cap : 1024;
     while (cap < need)
         cap *= 2;
-    double **d[] = {&sim->x,  &sim->y,  &sim->z,  &sim->vx, &sim->vy, &sim->vz,
-                    &sim->fx, &sim->fy, &sim->fz, &sim->ux, &sim->uz, &sim->s,
-                    &sim->x0, &sim->y0, &sim->z0};
-    for (size_t i = 0; i < sizeof d / sizeof d[0]; i++) {
-        double *p = realloc(*d[i], cap * sizeof **d[i]);
-        if (!p)
-            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
-        *d[i] = p;
-    }
-    unsigned char *st = realloc(sim->state, cap);
-    if (st)
-        sim->state = st;
-    unsigned char *mv = st ? realloc(sim->moved, cap) : NULL;
-    if (mv)
-        sim->moved = mv;
-    int32_t *nx = mv ? realloc(sim->next, cap * sizeof *nx) : NULL;
-    if (nx)
-        sim->next = nx;
-    uint32_t *ce = nx ? realloc(sim->cell, cap * sizeof *ce) : NULL;
-    if (ce)
-        sim->cell = ce;
-    uint32_t *ge = ce ? realloc(sim->gen, cap * sizeof *ge) : NULL;
-    if (ge)
-        sim->gen = ge;
-    if (!ge)
+    int ok = 1;
+    MS_DEM_RESIZE(sim->x, cap, ok);
+    MS_DEM_RESIZE(sim->y, cap, ok);
+    MS_DEM_RESIZE(sim->z, cap, ok);
+    MS_DEM_RESIZE(sim->vx, cap, ok);
+    MS_DEM_RESIZE(sim->vy, cap, ok);
+    MS_DEM_RESIZE(sim->vz, cap, ok);
+    MS_DEM_RESIZE(sim->fx, cap, ok);
+    MS_DEM_RESIZE(sim->fy, cap, ok);
+    MS_DEM_RESIZE(sim->fz, cap, ok);
+    MS_DEM_RESIZE(sim->ux, cap, ok);
+    MS_DEM_RESIZE(sim->uz, cap, ok);
+    MS_DEM_RESIZE(sim->s, cap, ok);
+    MS_DEM_RESIZE(sim->x0, cap, ok);
+    MS_DEM_RESIZE(sim->y0, cap, ok);
+    MS_DEM_RESIZE(sim->z0, cap, ok);
+    MS_DEM_RESIZE(sim->state, cap, ok);
+    MS_DEM_RESIZE(sim->moved, cap, ok);
+    MS_DEM_RESIZE(sim->next, cap, ok);
+    MS_DEM_RESIZE(sim->cell, cap, ok);
+    MS_DEM_RESIZE(sim->gen, cap, ok);
+    if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
     return MS_OK;

@@ -7,6 +7,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 #include <gsl/gsl_rng.h>
 
@@ -75,6 +76,16 @@ struct ms_sim {
 
     size_t fountain_moves, gate_exits, deferred, ncontacts;
 };
+
+/* Resize array `ptr` to n elements; on failure keep it and clear `ok`. */
+#define MS_DEM_RESIZE(ptr, n, ok) \
+    do { \
+        void *q_ = realloc((ptr), (n) * sizeof *(ptr)); \
+        if (q_) \
+            (ptr) = q_; \
+        else \
+            (ok) = 0; \
+    } while (0)
 
 /* Cell list and Verlet pair list (neighbours.c). */
 size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n);

@@ -6,7 +6,6 @@
 
 #include <csv.h>
 #include <ctype.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -316,20 +315,25 @@ int ms_parse_number(const char *text, int decimal_comma, double *out)
             *c = '.';
         }
     }
-    /* strtod would accept hexadecimal floats and "nan"/"inf" spelled out. */
-    for (size_t i = 0; i < n; i++) {
-        unsigned char ch = (unsigned char)buf[i];
-        if (!(isdigit(ch) || ch == '.' || ch == '-' || ch == '+' || ch == 'e' || ch == 'E')) {
-            if (isalpha(ch) && (strncasecmp(buf + (buf[0] == '-' || buf[0] == '+'), "nan", 3) == 0 ||
-                                strncasecmp(buf + (buf[0] == '-' || buf[0] == '+'), "inf", 3) == 0))
-                return -2;
-            return -1;
-        }
+    return ms_parse_number_span(buf, buf + strlen(buf), out);
+}
+
+int ms_parse_number_span(const char *p, const char *q, double *out)
+{
+    /* strtod would accept hexadecimal floats and "nan"/"inf" spelled out */
+    for (const char *s = p; s < q; s++) {
+        unsigned char ch = (unsigned char)*s;
+        if (isdigit(ch) || ch == '.' || ch == '-' || ch == '+' || ch == 'e' || ch == 'E')
+            continue;
+        const char *w = p + (*p == '-' || *p == '+');
+        if (isalpha(ch) && q - w >= 3 &&
+            (strncasecmp(w, "nan", 3) == 0 || strncasecmp(w, "inf", 3) == 0))
+            return -2;
+        return -1;
     }
-    errno = 0;
     char *end;
-    double v = strtod(buf, &end);
-    if (end == buf || *end != '\0')
+    double v = strtod(p, &end);
+    if (end == p || end != q)
         return -1;
     if (!isfinite(v))
         return -2;

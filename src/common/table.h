@@ -38,6 +38,12 @@ int ms_table_number(const struct ms_table *t, size_t row, size_t col, double *ou
 /* 1 when the field is empty or blank. */
 int ms_table_is_empty(const struct ms_table *t, size_t row, size_t col);
 
+/* Parse the number spelled by [p, q) in place: digits, sign, point and
+ * exponent only (no hex, no nan/inf words), converted by strtod — one
+ * conversion for every format, so they all give the same doubles.
+ * 0 ok, -1 not a number, -2 not finite. */
+int ms_parse_number_span(const char *p, const char *q, double *out);
+
 /* Parse a number the way tables do (blanks trimmed; `decimal_comma` allows
  * ',' as the decimal mark). 0 ok, -1 not a number, -2 not finite. */
 int ms_parse_number(const char *text, int decimal_comma, double *out);

@@ -431,31 +431,6 @@ static void add_to_station(struct ctx *c, struct slice *s, size_t node, double v
     s->cnt[st]++;
 }
 
-/* A number spelled with digits, sign, point and exponent only (no hex, no
- * nan/inf words), parsed in place by strtod — the same conversion as the
- * CSV reader's, so both formats give the same doubles. */
-static int scan_number(const char *p, const char *q, double *out)
-{
-    for (const char *s = p; s < q; s++) {
-        unsigned char ch = (unsigned char)*s;
-        if (!((ch >= '0' && ch <= '9') || ch == '.' || ch == '-' || ch == '+' || ch == 'e' ||
-              ch == 'E')) {
-            if ((q - p >= 3) && (strncasecmp(p + (*p == '-' || *p == '+'), "nan", 3) == 0 ||
-                                 strncasecmp(p + (*p == '-' || *p == '+'), "inf", 3) == 0))
-                return -2;
-            return -1;
-        }
-    }
-    char *end;
-    double v = strtod(p, &end);
-    if (end != q)
-        return -1;
-    if (!isfinite(v))
-        return -2;
-    *out = v;
-    return 0;
-}
-
 /* One entity's DeptValues. */
 static int take_values(struct ctx *c, const char *text)
 {
@@ -472,7 +447,7 @@ static int take_values(struct ctx *c, const char *text)
         while (*q && *q != ' ' && *q != '\t' && *q != '\r' && *q != '\n')
             q++;
         double x;
-        int rc = scan_number(p, q, &x);
+        int rc = ms_parse_number_span(p, q, &x);
         if (rc) {
             char tok[64];
             size_t len = (size_t)(q - p) < sizeof tok - 1 ? (size_t)(q - p) : sizeof tok - 1;
@@ -486,13 +461,10 @@ static int take_values(struct ctx *c, const char *text)
         n++;
         p = q;
     }
-    size_t line = 0;
     if (n < d->ncomp)
         return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: %ld values, NumberOfComponents "
                                       "is %ld",
                         c->path, line_of(c), d->name, c->entity, n, d->ncomp);
-    if (d->target)
-        line = line_of(c);
     c->values += (size_t)n;
     if (c->inspect) {
         for (long k = 0; k < n && k < (long)(sizeof v / sizeof v[0]); k++) {
@@ -528,11 +500,11 @@ static int take_values(struct ctx *c, const char *text)
                                   : ms_mesh_node(c->mesh, c->entity);
     if (idx < 0)
         return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': %s ID %ld is not in the mesh",
-                        c->path, line, d->name, d->type == DT_ELEM ? "element" : "node",
+                        c->path, line_of(c), d->name, d->type == DT_ELEM ? "element" : "node",
                         c->entity);
     if (c->stamp[idx] == c->block_no)
         return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': ID %ld appears twice in the block",
-                        c->path, line, d->name, c->entity);
+                        c->path, line_of(c), d->name, c->entity);
     c->stamp[idx] = c->block_no;
     /* the values of this entity, per layer */
     int per_layer = layered_target(d->target) && !has_zeta && !c->red->three_d && d->ncomp > 1;
@@ -540,7 +512,7 @@ static int take_values(struct ctx *c, const char *text)
         return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': element data with one value per "
                                       "layer is not supported (give node data, or a block per "
                                       "layer)",
-                        c->path, line, d->name);
+                        c->path, line_of(c), d->name);
     long nvals = per_layer ? d->ncomp : 1;
     for (long k = 0; k < nvals; k++) {
         double x = v[per_layer ? k : 0];
@@ -551,11 +523,11 @@ static int take_values(struct ctx *c, const char *text)
         x *= scale;
         if (d->target == MS_Q_FILL_TIME && x < 0)
             return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: fill time %g is negative",
-                            c->path, line, d->name, c->entity, x);
+                            c->path, line_of(c), d->name, c->entity, x);
         if (d->target == MS_Q_FROZEN && !(x >= 0 && x <= 1))
             return ms_error(MS_ERR_INPUT,
                             "%s:%zu: dataset '%s', ID %ld: frozen fraction %g is outside [0, 1]",
-                            c->path, line, d->name, c->entity, x);
+                            c->path, line_of(c), d->name, c->entity, x);
         if (d->type == DT_ELEM) {
             for (size_t e = c->mesh->eoff[idx]; e < c->mesh->eoff[idx + 1]; e++) {
                 c->nsum[c->mesh->enode[e]] += x;

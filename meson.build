@@ -30,7 +30,9 @@ xml_dep = dependency('libxml-2.0')
 hdf5_dep = dependency('hdf5', language : 'c')
 cmocka_dep = dependency('cmocka', required : get_option('tests'))
 
-inc = include_directories('include', 'src')
+# Users see include/ only; src/ is for the library, the CLI, tests and tools.
+inc = include_directories('include')
+src_inc = include_directories('src')
 
 conf = configuration_data()
 conf.set_quoted('MS_VERSION', meson.project_version())

@@ -9,6 +9,9 @@ libmoldseg_sources = files(
   'io/h5_write.c',
   'io/patran.c',
   'io/xml_import.c',
+  'io/xml_reader.c',
+  'io/xml_dataset.c',
+  'io/units.c',
   'io/reduce.c',
   'io/cp1252.c',
   'io/inspect.c',
@@ -19,6 +22,7 @@ libmoldseg_sources = files(
   'dem/sim.c',
   'dem/neighbours.c',
   'dem/parts.c',
+  'dem/capture_rate.c',
   'report/report.c',
   'report/report_write.c',
   'burnoff/burnoff.c',
@@ -27,9 +31,12 @@ libmoldseg_sources = files(
 
 libmoldseg_deps = [m_dep, gsl_dep, json_dep, inih_dep, csv_dep, xml_dep, hdf5_dep]
 
+# Hidden symbols by default: only what include/moldseg/ marks MS_API is
+# exported (tests/check_symbols.sh checks it).
 libmoldseg = library('moldseg', libmoldseg_sources,
-  include_directories : [inc, config_inc],
+  include_directories : [inc, src_inc, config_inc],
   dependencies : libmoldseg_deps,
+  gnu_symbol_visibility : 'hidden',
   install : true)
 
 moldseg_dep = declare_dependency(
@@ -39,6 +46,6 @@ moldseg_dep = declare_dependency(
 
 moldseg_exe = executable('moldseg',
   files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c'),
-  include_directories : [inc, config_inc],
+  include_directories : [inc, src_inc, config_inc],
   dependencies : moldseg_dep,
   install : true)

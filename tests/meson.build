@@ -1,6 +1,6 @@
 test_env = ['MOLDSEG_FIXTURES=' + meson.project_source_root() / 'fixtures']
 
-foreach name : ['io', 'fields', 'scene', 'dem', 'report', 'burnoff']
+foreach name : ['io', 'fields', 'scene', 'dem', 'report', 'burnoff', 'transport']
   exe = executable('test_' + name, 'test_' + name + '.c',
     include_directories : [inc, config_inc, include_directories('../src')],
     dependencies : [moldseg_dep, cmocka_dep])
@@ -24,5 +24,9 @@ test('cli', test_cli,
   args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
   depends : [moldseg_exe],
   timeout : 1200)
+
+test('symbols', find_program('check_symbols.sh'),
+  args : [libmoldseg.full_path(), meson.project_source_root() / 'include'],
+  depends : [libmoldseg])
 
 subdir('fuzz')

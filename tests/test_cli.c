@@ -4,6 +4,7 @@
  * usage: test_cli MOLDSEG_BINARY FIXTURES_DIR */
 #include "testutil.h"
 
+#include <errno.h>
 #include <json-c/json.h>
 #include <limits.h>
 #include <sys/stat.h>
@@ -11,6 +12,40 @@
 
 static const char *moldseg, *fixtures;
 static char out_text[1 << 16], err_text[1 << 16];
+
+/* Each test works in a folder of its own (made by use_dir) and reads no
+ * file another test wrote. */
+static char test_dir[1024];
+
+static void use_dir(const char *name)
+{
+    snprintf(test_dir, sizeof test_dir, "%s/%s", tu_tmpdir(), name);
+    if (mkdir(test_dir, 0700) != 0 && errno != EEXIST)
+        fail_msg("cannot make %s", test_dir);
+}
+
+static const char *tmp(const char *name)
+{
+    static char buf[8][1200];
+    static int k;
+    if (!test_dir[0])
+        fail_msg("tmp(%s) before use_dir", name);
+    char *p = buf[k++ % 8];
+    snprintf(p, 1200, "%s/%s", test_dir, name);
+    return p;
+}
+
+/* Write `text` to the test's folder; returns the path. */
+static const char *write_file(const char *name, const char *text)
+{
+    const char *p = tmp(name);
+    FILE *fp = fopen(p, "wb");
+    if (!fp)
+        fail_msg("cannot write %s", p);
+    fputs(text, fp);
+    fclose(fp);
+    return p;
+}
 
 static void slurp(const char *path, char *buf, size_t n)
 {
@@ -24,9 +59,11 @@ static void slurp(const char *path, char *buf, size_t n)
 /* Run moldseg with NULL-terminated args; returns the exit code. */
 static int run(const char *const *args)
 {
-    char out[600], err[600];
-    snprintf(out, sizeof out, "%s/stdout", tu_tmpdir());
-    snprintf(err, sizeof err, "%s/stderr", tu_tmpdir());
+    char out[1200], err[1200];
+    if (!test_dir[0])
+        fail_msg("run before use_dir");
+    snprintf(out, sizeof out, "%s/stdout", test_dir);
+    snprintf(err, sizeof err, "%s/stderr", test_dir);
     pid_t pid = fork();
     if (pid == 0) {
         if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
@@ -55,15 +92,6 @@ static const char *fixture(const char *rel)
     return p;
 }
 
-static const char *tmp(const char *name)
-{
-    static char buf[8][1024];
-    static int k;
-    char *p = buf[k++ % 8];
-    snprintf(p, 1024, "%s/%s", tu_tmpdir(), name);
-    return p;
-}
-
 static int exists(const char *path)
 {
     struct stat st;
@@ -79,6 +107,7 @@ static int exists(const char *path)
 static void demo_runs(void **state)
 {
     (void)state;
+    use_dir("demo_runs");
     const char *json = tmp("demo.json"), *csv = tmp("demo.csv");
     const char *args[] = {"run", fixture("scenes/demo.ini"), "--json", json, "--csv", csv,
                           "--measured", fixture("burnoff/plaque_20cm3s.csv"), "--quiet",
@@ -115,6 +144,7 @@ static void demo_runs(void **state)
 static void deterministic_and_seeded(void **state)
 {
     (void)state;
+    use_dir("deterministic_and_seeded");
     const char *a = tmp("d_a.json"), *b = tmp("d_b.json"), *c = tmp("d_c.json");
     const char *base[] = {"run", fixture("scenes/demo.ini"), "--set", "filler.diameter_um=250",
                           "--set", "geometry.strip_width_mm=0.75", "--quiet", "--json", NULL, NULL,
@@ -140,6 +170,7 @@ static void deterministic_and_seeded(void **state)
 static void dry_run_burnoff_compare(void **state)
 {
     (void)state;
+    use_dir("dry_run_burnoff_compare");
     const char *json = tmp("plan.json");
     const char *dry[] = {"run", fixture("scenes/demo.ini"), "--dry-run", "--json", json, NULL};
     assert_int_equal(run(dry), 0);
@@ -159,11 +190,21 @@ static void dry_run_burnoff_compare(void **state)
     assert_int_equal(run(bo), 0);
     assert_true(tu_contains(out_text, "mean wt%"));
 
-    /* compare a result written by an earlier run (demo_runs) */
-    const char *cmp[] = {"compare", tmp("demo.json"), fixture("burnoff/plaque_20cm3s.csv"),
-                         NULL};
+    /* compare a result of its own (a short run: 250 um beads, 0.75 mm strip) */
+    const char *res = tmp("result.json");
+    const char *short_run[] = {"run", fixture("scenes/demo.ini"), "--set",
+                               "filler.diameter_um=250", "--set", "geometry.strip_width_mm=0.75",
+                               "--quiet", "--json", res, NULL};
+    assert_int_equal(run(short_run), 0);
+    const char *cmp[] = {"compare", res, fixture("burnoff/plaque_20cm3s.csv"), NULL};
     assert_int_equal(run(cmp), 0);
     assert_true(tu_contains(out_text, "RMSE (Eq. 3) over 4 quarters"));
+    /* the group named on the command line: the sheet has no 5 cm3/s group */
+    const char *cmp5[] = {"compare", res, fixture("burnoff/plaque_20cm3s.csv"), "--rate", "5",
+                          NULL};
+    assert_int_equal(run(cmp5), 2);
+    assert_err_has("plaque_20cm3s.csv: none of the sheet's groups match mixture '25wt%-125um' "
+                   "and rate 5 cm3/s");
 
     const char *helps[][3] = {{"--help", NULL}, {"run", "--help"}, {"burnoff", "--help"},
                               {"compare", "--help"}, {"--version", NULL}};
@@ -184,7 +225,7 @@ static const char *scene_with(const char *name, const char *extra, const char *v
              fixture("plaque_20cm3s/fill_time.csv"),
              velocity ? velocity : fixture("plaque_20cm3s/velocity.csv"),
              fixture("plaque_20cm3s/frozen.csv"), extra);
-    return tu_write(name, text);
+    return write_file(name, text);
 }
 
 /* The same case from CSV, Moldflow XML + Patran, and HDF5 (bundled, and
@@ -192,19 +233,20 @@ static const char *scene_with(const char *name, const char *extra, const char *v
 static void formats_give_identical_reports(void **state)
 {
     (void)state;
+    use_dir("formats_give_identical_reports");
     char text[4096];
     const char *d = fixture("plaque_20cm3s");
     const char *common = "[filler]\nweight_percent = 25\ndiameter_um = 250\n[geometry]\n"
                          "strip_width_mm = 0.75\n[process]\ninjection_rate_cm3_s = 20\n";
     snprintf(text, sizeof text, "[export]\nfile = %s/fill_time.csv\nfile = %s/velocity.csv\n"
                                 "file = %s/frozen.csv\n%s", d, d, d, common);
-    const char *s_csv = tu_write("f_csv.ini", text);
+    const char *s_csv = write_file("f_csv.ini", text);
     snprintf(text, sizeof text, "[export]\nfile = %s/plaque.pat\nfile = %s/fill_time.xml\n"
                                 "file = %s/velocity.xml\nfile = %s/frozen.xml\n"
                                 "file = %s/temperature.xml\n%s", d, d, d, d, d, common);
-    const char *s_xml = tu_write("f_xml.ini", text);
+    const char *s_xml = write_file("f_xml.ini", text);
     snprintf(text, sizeof text, "[export]\nfile = %s/plaque.h5\n%s", d, common);
-    const char *s_h5 = tu_write("f_h5.ini", text);
+    const char *s_h5 = write_file("f_h5.ini", text);
     char conv[1024];
     snprintf(conv, sizeof conv, "%s", tmp("conv.h5"));
     char pat[1024], fx[1024], vx[1024], zx[1024];
@@ -216,7 +258,7 @@ static void formats_give_identical_reports(void **state)
     assert_int_equal(run(cv), 0);
     assert_err_has("81 stations along x (midplane mesh)");
     snprintf(text, sizeof text, "[export]\nfile = %s\n%s", conv, common);
-    const char *s_conv = tu_write("f_conv.ini", text);
+    const char *s_conv = write_file("f_conv.ini", text);
     const char *scenes[] = {s_csv, s_xml, s_h5, s_conv};
     static char first[1 << 15], other[1 << 15];
     for (int k = 0; k < 4; k++) {
@@ -244,6 +286,7 @@ static void formats_give_identical_reports(void **state)
 static void bad_input(void **state)
 {
     (void)state;
+    use_dir("bad_input");
     /* usage */
     const char *none[] = {"run", NULL};
     assert_int_equal(run(none), 2);
@@ -260,9 +303,28 @@ static void bad_input(void **state)
     const char *a2[] = {"run", fixture("scenes/demo.ini"), "--set", "filler.weight_percent=abc", NULL};
     assert_int_equal(run(a2), 2);
     assert_err_has("--set 'filler.weight_percent=abc'");
+    const char *s2 = scene_with("bad_map.ini", "[export]\nmap = Skin\n", NULL);
+    const char *a2m[] = {"run", s2, "--dry-run", NULL};
+    assert_int_equal(run(a2m), 2);
+    assert_err_has("bad_map.ini:11: [export] map = Skin: expected NAME=fill_time, NAME=velocity "
+                   "or NAME=frozen");
+
+    /* options: one parser each for --rate (run, compare) and --map */
+    const char *r1[] = {"run", fixture("scenes/demo.ini"), "--rate", "fast", NULL};
+    assert_int_equal(run(r1), 2);
+    assert_err_has("moldseg run: --rate needs a positive number (cm3/s) (see moldseg run --help)");
+    const char *r2[] = {"compare", "a.json", "b.csv", "--rate", "0", NULL};
+    assert_int_equal(run(r2), 2);
+    assert_err_has("moldseg compare: --rate needs a positive number (cm3/s) (see moldseg compare "
+                   "--help)");
+    const char *m1[] = {"convert", "in.xml", "-o", tmp("never0.h5"), "--map", "Skin=skin", NULL};
+    assert_int_equal(run(m1), 2);
+    assert_err_has("moldseg convert: --map NAME=fill_time|velocity|frozen (see moldseg convert "
+                   "--help)");
+    assert_false(exists(tmp("never0.h5")));
 
     /* importer: a bad number in the velocity table */
-    const char *vel = tu_write("vel_bad.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,0\n0,1,0,1,abc\n");
+    const char *vel = write_file("vel_bad.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,0\n0,1,0,1,abc\n");
     const char *s3 = scene_with("bad3.ini", "", vel);
     const char *a3[] = {"run", s3, "--json", tmp("never1.json"), NULL};
     assert_int_equal(run(a3), 2);
@@ -284,8 +346,8 @@ static void bad_input(void **state)
     assert_false(exists(tmp("never2.json")));
 
     /* burnoff */
-    const char *sheet = tu_write("sheet_bad.csv", "sample,quarter,m_cup,m_sample_cup,m_ash\n"
-                                                  "a,1,20,22,20.5\nb,2,20,22,19\n");
+    const char *sheet = write_file("sheet_bad.csv", "sample,quarter,m_cup,m_sample_cup,m_ash\n"
+                                                    "a,1,20,22,20.5\nb,2,20,22,19\n");
     const char *a6[] = {"burnoff", sheet, NULL};
     assert_int_equal(run(a6), 2);
     assert_err_has("sheet_bad.csv:3: m_ash 19 g is below m_cup 20 g");
@@ -295,23 +357,24 @@ static void bad_input(void **state)
     const char *a8[] = {"run", fixture("scenes/demo.ini"), "--measured", sheet, "--json",
                         tmp("never3.json"), NULL};
     assert_int_equal(run(a8), 2);
+    assert_err_has("sheet_bad.csv:3: m_ash 19 g is below m_cup 20 g");
     assert_false(exists(tmp("never3.json")));
 
     /* Moldflow XML: a broken file names its line; convert leaves no file */
-    const char *bad_xml = tu_write("broken.xml", "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument>\n"
-                                                 "<Dataset Name=\"Fill time\" ID=\"1\">\n");
+    const char *bad_xml = write_file("broken.xml", "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument>\n"
+                                                   "<Dataset Name=\"Fill time\" ID=\"1\">\n");
     char pat[1024];
     snprintf(pat, sizeof pat, "%s", fixture("plaque_20cm3s/plaque.pat"));
     const char *a10[] = {"convert", pat, bad_xml, "-o", tmp("never4.h5"), NULL};
     assert_int_equal(run(a10), 2);
-    assert_err_has("broken.xml:");
+    assert_err_has("broken.xml:3: not well-formed XML: ");
     assert_false(exists(tmp("never4.h5")));
-    const char *a11[] = {"inspect", tu_write("junk.h5", "\x89HDF\r\n\x1a\nnot really"), NULL};
+    const char *a11[] = {"inspect", write_file("junk.h5", "\x89HDF\r\n\x1a\nnot really"), NULL};
     assert_int_equal(run(a11), 2);
-    assert_err_has("junk.h5");
+    assert_err_has("junk.h5: cannot open the HDF5 file");
 
     /* compare */
-    const char *res = tu_write("res_bad.json", "{\"quarters\": 3}");
+    const char *res = write_file("res_bad.json", "{\"quarters\": 3}");
     const char *a9[] = {"compare", res, fixture("burnoff/plaque_20cm3s.csv"), NULL};
     assert_int_equal(run(a9), 2);
     assert_err_has("res_bad.json: no 'quarters' array of 4 entries");

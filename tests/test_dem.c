@@ -2,6 +2,8 @@
  * physics of transport, capture and tear-out in fields built in memory. */
 #include "testutil.h"
 
+#include "dem/sim_private.h"
+
 static void rules(void **state)
 {
     (void)state;
@@ -26,26 +28,58 @@ static void fountain_mapping(void **state)
         zeta[j] = -1.0 + j / 20.0;
         u[j] = tu_power_law(&f, zeta[j]);
     }
+    struct ms_fountain_ws ws;
+    assert_int_equal(ms_dem_fountain_ws_init(&ws, 41), MS_OK);
     /* the centre line goes to the wall */
-    assert_near(ms_fountain_map(zeta, u, 41, H, 0.0), 0.5 * H, 1e-12);
+    assert_near(ms_dem_fountain_map(&ws, zeta, u, 41, H, 0.0), 0.5 * H, 1e-12);
     /* psi is preserved, the side kept, and the bead lands beyond z* */
+    int mapped = 0;
     for (double z0 = -0.61e-3; z0 <= 0.62e-3; z0 += 0.0973e-3) {
-        double zd = ms_fountain_map(zeta, u, 41, H, z0);
-        double p0 = ms_fountain_psi(zeta, u, 41, H, z0), pd = ms_fountain_psi(zeta, u, 41, H, zd);
+        double zd = ms_dem_fountain_map(&ws, zeta, u, 41, H, z0);
+        double p0 = ms_dem_fountain_psi(&ws, zeta, u, 41, H, z0);
+        double pd = ms_dem_fountain_psi(&ws, zeta, u, 41, H, zd);
         if (zd == z0)
             continue; /* beyond z*: stays */
+        mapped++;
         assert_true(zd * z0 >= 0);
         assert_true(fabs(zd) > fabs(z0));
         assert_near(pd, p0, 1e-12 * fabs(p0) + 1e-18);
     }
+    assert_true(mapped >= 10);
     /* a bead near the wall (slower than the front) stays */
-    assert_near(ms_fountain_map(zeta, u, 41, H, 0.95e-3), 0.95e-3, 0);
+    assert_near(ms_dem_fountain_map(&ws, zeta, u, 41, H, 0.95e-3), 0.95e-3, 0);
     /* psi vanishes at the centre and at the wall */
-    assert_near(ms_fountain_psi(zeta, u, 41, H, 0.0), 0.0, 1e-18);
-    assert_near(ms_fountain_psi(zeta, u, 41, H, 0.5 * H), 0.0, 1e-15);
+    assert_near(ms_dem_fountain_psi(&ws, zeta, u, 41, H, 0.0), 0.0, 1e-18);
+    assert_near(ms_dem_fountain_psi(&ws, zeta, u, 41, H, 0.5 * H), 0.0, 1e-15);
     /* no flow: nothing to map */
     double zero[41] = {0};
-    assert_near(ms_fountain_map(zeta, zero, 41, H, 0.3e-3), 0.3e-3, 0);
+    assert_near(ms_dem_fountain_map(&ws, zeta, zero, 41, H, 0.3e-3), 0.3e-3, 0);
+    ms_dem_fountain_ws_free(&ws);
+}
+
+/* A profile on far more layers than an export usually has (1201) maps
+ * the centre line to the wall and keeps psi: no layer is dropped (the
+ * mapping once truncated profiles over 510 layers). */
+static void fountain_many_layers(void **state)
+{
+    (void)state;
+    enum { N = 1201 };
+    double H = 2e-3, *zeta = malloc(N * sizeof *zeta), *u = malloc(N * sizeof *u);
+    struct tu_field f = {.H = H, .q = 2.5e-4, .n = 0.2895, .f0 = 0.0};
+    for (int j = 0; j < N; j++) {
+        zeta[j] = -1.0 + 2.0 * j / (N - 1);
+        u[j] = tu_power_law(&f, zeta[j]);
+    }
+    struct ms_fountain_ws ws;
+    assert_int_equal(ms_dem_fountain_ws_init(&ws, N), MS_OK);
+    assert_near(ms_dem_fountain_map(&ws, zeta, u, N, H, 0.0), 0.5 * H, 1e-9);
+    double z0 = 0.2137e-3, zd = ms_dem_fountain_map(&ws, zeta, u, N, H, z0);
+    assert_true(zd > 0.8e-3);
+    assert_near(ms_dem_fountain_psi(&ws, zeta, u, N, H, zd),
+                ms_dem_fountain_psi(&ws, zeta, u, N, H, z0), 1e-15);
+    ms_dem_fountain_ws_free(&ws);
+    free(zeta);
+    free(u);
 }
 
 /* A particle released at z0 in a steady Poiseuille field with contacts off
@@ -84,6 +118,42 @@ static void poiseuille_travel_time(void **state)
     ms_fields_free(fields);
 }
 
+/* The report's bins and counts against our own count of the beads by
+ * position and state. */
+static void check_report_by_position(const ms_sim *sim, const struct ms_report *rep)
+{
+    const struct ms_plan *p = ms_sim_plan(sim);
+    size_t gate = 0, melt = 0, frozen = 0, inq[4] = {0}, frq[4] = {0};
+    for (size_t i = 0; i < ms_sim_count(sim); i++) {
+        struct ms_particle b;
+        ms_sim_particle(sim, i, &b);
+        assert_true(b.x_m >= -p->gate_length_m && b.x_m <= p->length_m);
+        if (b.x_m < 0.0) {
+            assert_int_equal(b.state, MS_P_GATE);
+            gate++;
+            continue;
+        }
+        assert_true(b.state != MS_P_GATE);
+        melt += b.state == MS_P_MELT;
+        frozen += b.state == MS_P_FROZEN;
+        for (int q = 0; q < 4; q++) {
+            double lo = q * 0.25 * p->length_m, hi = (q + 1) * 0.25 * p->length_m;
+            if (b.x_m >= lo && (b.x_m < hi || q == 3)) {
+                inq[q]++;
+                frq[q] += b.state == MS_P_FROZEN;
+                break;
+            }
+        }
+    }
+    assert_int_equal(rep->counts.in_gate, gate);
+    assert_int_equal(rep->counts.in_melt, melt);
+    assert_int_equal(rep->counts.frozen, frozen);
+    for (int q = 0; q < 4; q++) {
+        assert_int_equal(rep->quarters[q].particles, inq[q]);
+        assert_int_equal(rep->quarters[q].frozen, frq[q]);
+    }
+}
+
 static void run_scene(const struct tu_field *f, struct ms_scene *sc, struct ms_report *rep,
                       const char *json)
 {
@@ -94,42 +164,18 @@ static void run_scene(const struct tu_field *f, struct ms_scene *sc, struct ms_r
     if (ms_sim_run(sim))
         fail_msg("%s", ms_error_message());
     assert_int_equal(ms_report_compute(sim, rep), MS_OK);
+    check_report_by_position(sim, rep);
     if (json)
         assert_int_equal(ms_report_write_json(rep, json), MS_OK);
     ms_sim_free(sim);
     ms_fields_free(fields);
 }
 
-/* Frozen layer thicker than d everywhere behind the front: the beads the
- * fountain lays on the wall freeze. */
-/* Every bead embedded at least theta r is frozen, and every frozen bead is. */
-static void check_capture_rule(const struct tu_field *f, const struct ms_scene *sc)
-{
-    ms_fields *fields = tu_make_fields(f, sc->interp);
-    ms_fields_accel *a = ms_fields_accel_create();
-    ms_sim *sim;
-    assert_int_equal(ms_sim_create(sc, fields, &sim), MS_OK);
-    assert_int_equal(ms_sim_run(sim), MS_OK);
-    double r = 0.5 * sc->diameter_m, halfH = 0.5 * sc->thickness_m;
-    for (size_t i = 0; i < ms_sim_count(sim); i++) {
-        struct ms_particle p;
-        ms_sim_particle(sim, i, &p);
-        if (p.state == MS_P_GATE)
-            continue;
-        double frac;
-        assert_int_equal(ms_fields_frozen(fields, a, ms_sim_time_s(sim), p.x_m, &frac), MS_OK);
-        double e = fabs(p.z_m) + r - (halfH - frac * halfH);
-        if (p.state == MS_P_FROZEN)
-            assert_true(e >= sc->theta * r - 1e-12);
-        else
-            assert_true(e < sc->theta * r);
-    }
-    ms_sim_free(sim);
-    ms_fields_accel_free(a);
-    ms_fields_free(fields);
-}
-
-static void thick_frozen_layer_captures(void **state)
+/* The fountain lays core beads on the walls outside the frozen surface:
+ * with a frozen layer that does not grow, even the method's depth rule
+ * captures nothing (once, beads were laid inside it and captured at the
+ * next step, an artefact). */
+static void fountain_lays_beads_outside_the_frozen_layer(void **state)
 {
     (void)state;
     struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.3, .ns = 11,
@@ -137,24 +183,8 @@ static void thick_frozen_layer_captures(void **state)
     f.t_end = f.L / (f.q / f.H);
     struct ms_scene sc;
     tu_scene(&sc, &f);
+    strcpy(sc.capture, "depth");
     struct ms_report rep;
-    run_scene(&f, &sc, &rep, NULL);
-    assert_true(rep.counts.fountain_moves > 50);
-    assert_true(rep.counts.frozen > 0);
-    /* the fountain spreads core melt over [z*, H/2]: what lands in the
-     * frozen layer (a share of the moves) is captured */
-    assert_true((double)rep.counts.frozen >= 0.3 * (double)rep.counts.fountain_moves);
-    size_t captured = 0;
-    for (int q = 0; q < 4; q++)
-        captured += rep.quarters[q].frozen;
-    assert_int_equal(captured, rep.counts.frozen);
-    assert_int_equal(rep.counts.inserted,
-                     rep.counts.frozen + rep.counts.in_melt + rep.counts.in_gate);
-    ms_report_clear(&rep);
-    check_capture_rule(&f, &sc);
-
-    /* no frozen layer: nothing freezes */
-    f.f0 = 0.0;
     run_scene(&f, &sc, &rep, NULL);
     assert_true(rep.counts.fountain_moves > 50);
     assert_int_equal(rep.counts.frozen, 0);
@@ -200,6 +230,7 @@ static void hold_jump_captures_linear_does_not(void **state)
         ms_fields *fields = tu_make_fields(&f, m);
         struct ms_scene sc;
         tu_scene(&sc, &f);
+        strcpy(sc.capture, "depth"); /* the method's reading */
         sc.interp = m;
         sc.end_time_s = 0.1;
         ms_sim *sim;
@@ -280,7 +311,6 @@ static void accounting_and_inflow(void **state)
     run_scene(&f, &sc, &rep, NULL);
     const struct ms_sim_counts *c = &rep.counts;
     assert_true(c->inserted > 500);
-    assert_int_equal(c->inserted, c->frozen + c->in_melt + c->in_gate);
     double vp = rep.plan.particle_volume_m3;
     double cavity = rep.plan.volume_fraction * f.L * f.H * sc.strip_width_m / vp;
     assert_near((double)(c->inserted - c->in_gate), cavity, 0.03 * cavity);
@@ -384,13 +414,196 @@ static void plan_checks_the_export(void **state)
     ms_fields_free(fields);
 }
 
+/* A bead leaving the gate goes to the cavity layer that carries the same
+ * share of the flow: z_c = z_g (H/2 - s_0) / (H_g / 2); here, without a
+ * frozen layer and with H = 2 H_g, z_c = 2 z_g. */
+static void gate_exit_layer(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
+                         .nf = 2, .t_end = 1.0, .filled = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.contacts = 0;
+    sc.end_time_s = 0.05;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    double zg = 0.1837e-3;
+    assert_int_equal(ms_sim_add_particle(sim, -0.2e-3, 0.25e-3, zg), MS_OK);
+    struct ms_particle p;
+    ms_sim_particle(sim, 0, &p);
+    while (p.state == MS_P_GATE && !ms_sim_done(sim)) {
+        assert_near(p.z_m, zg, 0); /* the gate flow is along x */
+        assert_int_equal(ms_sim_step(sim), MS_OK);
+        ms_sim_particle(sim, 0, &p);
+    }
+    assert_int_equal(p.state, MS_P_MELT);
+    assert_true(p.x_m >= 0.0 && p.x_m < 0.1e-3);
+    assert_near(p.z_m, 2.0 * zg, 1e-15);
+    p.state = MS_P_GATE;
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_int_equal(c.gate_exits, 1);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+    /* with a frozen layer s_0 = 0.2 mm at the inlet: z_c = 1.6 z_g */
+    f.f0 = 0.2;
+    f.with_frozen = 1;
+    fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    sc.freezing = 0; /* the layer maps the gate exit, nothing else here */
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    assert_int_equal(ms_sim_add_particle(sim, -1e-6, 0.25e-3, -0.3e-3), MS_OK);
+    for (int k = 0; k < 100000 && p.state != MS_P_MELT; k++) {
+        assert_int_equal(ms_sim_step(sim), MS_OK);
+        ms_sim_particle(sim, 0, &p);
+    }
+    assert_int_equal(p.state, MS_P_MELT);
+    assert_near(p.z_m, -0.3e-3 * 1.6, 1e-15);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
+/* The skin is the DEM's own: 0.3 d however narrow the strip, so a 250 um
+ * bead in a 0.75 mm (3 d) strip does not rebuild its pair list every step;
+ * a strip below 2 (d + skin) is refused by the plan. */
+static void narrow_strip_keeps_skin(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
+                         .nf = 2, .t_end = 1.0, .filled = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.diameter_m = 250e-6;
+    sc.strip_width_m = 0.75e-3;
+    sc.end_time_s = 0.02;
+    struct ms_plan p;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    assert_near(p.skin_m, 0.3 * 250e-6, 1e-18);
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    assert_int_equal(ms_sim_run(sim), MS_OK);
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_true(c.steps > 50 && c.inserted > 20);
+    assert_true(c.pair_rebuilds * 4 < c.steps);
+    ms_sim_free(sim);
+    sc.strip_width_m = 0.6e-3;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_ERR_INPUT);
+    assert_message_has("strip_width_mm = 0.6 must be at least 2 (d + skin) = 0.65 mm");
+    ms_fields_free(fields);
+}
+
+/* In a strip too narrow for three cells across (one cell spans it), a pair
+ * is found once, not through both periodic neighbours. */
+static void one_cell_strip_counts_pairs_once(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
+                         .nf = 2, .t_end = 1.0, .filled = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.strip_width_m = 0.35e-3; /* 2.15 (d + skin): one cell across */
+    sc.end_time_s = 0.01;
+    sc.freezing = 0;
+    ms_sim *sim;
+    if (ms_sim_create(&sc, fields, &sim))
+        fail_msg("%s", ms_error_message());
+    ms_sim_set_insertion(sim, 0);
+    /* overlapping by 10 % of d across the periodic boundary */
+    assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.01e-3, 0.1e-3), MS_OK);
+    assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.35e-3 - 0.1025e-3, 0.1e-3), MS_OK);
+    assert_int_equal(ms_sim_step(sim), MS_OK);
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_near(c.contacts_per_particle, 1.0, 0);
+    struct ms_particle a, b;
+    ms_sim_particle(sim, 0, &a);
+    ms_sim_particle(sim, 1, &b);
+    /* pushed apart across the boundary: a to +y, b to -y (F = k delta) */
+    assert_true(a.vy_m_s > 0 && b.vy_m_s < 0);
+    assert_near(a.vy_m_s, -b.vy_m_s, 1e-12 * fabs(a.vy_m_s));
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
+/* Rate capture: a bead touching the frozen surface is captured when the
+ * front advances faster than the flow rolls it out (ds/dt > c gamma_w r),
+ * after the front has gained theta r on it, and not when it is slower;
+ * the capture time converges as the step is halved. */
+static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
+{
+    /* melt over the whole gap, a frozen layer growing from 0 to 0.2 */
+    struct tu_field f = {.L = 0.02, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.0, .ff = 0.2,
+                         .ns = 11, .nl = 41, .nf = 2, .t_end = t_ramp, .filled = 1,
+                         .with_frozen = 1, .ramp = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.end_time_s = t_ramp;
+    sc.time_step_s = dt;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    double r = 62.5e-6;
+    assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.25e-3, 1e-3 - r), MS_OK);
+    /* the roll-out speed at mid-ramp, from the field itself */
+    ms_fields_accel *a = ms_fields_accel_create();
+    double g;
+    assert_int_equal(ms_fields_shear_rate(fields, a, 0.5 * t_ramp, 5e-3, 1e-3 - 0.1e-3, &g),
+                     MS_OK);
+    *roll_m_s = sc.rollout_c * g * r;
+    ms_fields_accel_free(a);
+    struct ms_particle p;
+    double t_cap = -1;
+    while (!ms_sim_done(sim) && t_cap < 0) {
+        assert_int_equal(ms_sim_step(sim), MS_OK);
+        ms_sim_particle(sim, 0, &p);
+        if (p.state == MS_P_FROZEN)
+            t_cap = ms_sim_time_s(sim);
+    }
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+    return t_cap;
+}
+
+static void rate_capture_race(void **state)
+{
+    (void)state;
+    double roll, s_final = 0.2 * 1e-3; /* f0 H / 2 at the end of the ramp */
+    (void)rate_capture_time(1.0, 1e-4, &roll);
+    assert_true(roll > 0);
+    /* front 5x faster than the roll-out: captured, after about
+     * theta r / (ds/dt - roll) */
+    double t_fast = s_final / (5.0 * roll);
+    double t1 = rate_capture_time(t_fast, t_fast / 400, &roll);
+    double t2 = rate_capture_time(t_fast, t_fast / 800, &roll);
+    assert_true(t1 > 0 && t2 > 0);
+    double sdot = s_final / t_fast;
+    double expect = 62.5e-6 / (sdot - roll);
+    assert_true(fabs(t1 - expect) < 0.25 * expect);
+    assert_true(fabs(t1 - t2) < 0.02 * t2); /* halved step, same capture */
+    /* front 5x slower: torn out, never captured */
+    double t_slow = s_final / (0.2 * roll);
+    assert_true(rate_capture_time(t_slow, t_slow / 400, &roll) < 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(rules),
         cmocka_unit_test(fountain_mapping),
+        cmocka_unit_test(fountain_many_layers),
+        cmocka_unit_test(gate_exit_layer),
+        cmocka_unit_test(narrow_strip_keeps_skin),
+        cmocka_unit_test(one_cell_strip_counts_pairs_once),
+        cmocka_unit_test(rate_capture_race),
         cmocka_unit_test(poiseuille_travel_time),
-        cmocka_unit_test(thick_frozen_layer_captures),
+        cmocka_unit_test(fountain_lays_beads_outside_the_frozen_layer),
         cmocka_unit_test(tear_out_pushes_back),
         cmocka_unit_test(hold_jump_captures_linear_does_not),
         cmocka_unit_test(tracers_stay_nominal),

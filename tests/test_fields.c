@@ -56,7 +56,7 @@ static ms_fields *linear_field(enum ms_interp mode, int front)
             f->a[k * ns + i] = 0.1 + 0.5 * ts[k] + 1.5 * xs[i];
             f->valid[k * ns + i] = 1;
         }
-    struct ms_fields_options o = {.thickness_m = 2e-3, .interp = mode};
+    struct ms_fields_options o = {.thickness_m = 2e-3, .interp = mode, .frozen_linear_in_t = 1};
     ms_fields *out = NULL;
     if (ms_fields_create(&e, &o, &out))
         fail_msg("%s", ms_error_message());
@@ -189,13 +189,15 @@ static void flow_rate_check(void **state)
     struct tu_field spec = {.L = 0.08, .H = 2e-3, .q = 2.5e-4, .n = 0.2895, .ns = 9, .nl = 41,
                             .nf = 2, .t_end = 1.0, .filled = 1};
     ms_fields *f = tu_make_fields(&spec, MS_INTERP_LINEAR);
-    double dev = ms_fields_flow_deviation(f, 2.5e-4, NULL, NULL);
-    assert_true(dev < 0.01); /* trapezoid over 41 layers of a power-law profile */
+    double dev = -1, dev2 = -1, q = -1;
+    assert_int_equal(ms_fields_flow_deviation(f, 2.5e-4, &dev, NULL, NULL), MS_OK);
+    assert_true(dev >= 0 && dev < 0.01); /* trapezoid over 41 layers of a power-law profile */
     size_t k = 9, i = 9;
-    double dev2 = ms_fields_flow_deviation(f, 2.5e-4 * 1.1, &k, &i);
+    assert_int_equal(ms_fields_flow_deviation(f, 2.5e-4 * 1.1, &dev2, &k, &i), MS_OK);
     assert_near(dev2, 1.0 - (1.0 - dev) / 1.1, 0.011);
     assert_true(k < 2 && i < 9);
-    assert_near(ms_fields_station_flow(f, 0, 0), 2.5e-4, 0.01 * 2.5e-4);
+    assert_int_equal(ms_fields_station_flow(f, 0, 0, &q), MS_OK);
+    assert_near(q, 2.5e-4, 0.01 * 2.5e-4);
     ms_fields_free(f);
 }
 
@@ -225,6 +227,78 @@ static void create_errors(void **state)
     assert_message_has("thickness 0 m must be positive");
 }
 
+/* The cache checks what it is given, whatever the importer, and names the
+ * export's files: finite values, frozen fraction in [0, 1], fill time >= 0,
+ * increasing times. */
+static void cache_validates_values(void **state)
+{
+    (void)state;
+    struct tu_field spec = {.L = 0.08, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 9, .nl = 11,
+                            .nf = 3, .t_end = 1.0, .f0 = 0.1, .with_frozen = 1};
+    struct ms_fields_options o = {.thickness_m = 2e-3};
+    struct {
+        int what;
+        const char *msg;
+    } cases[] = {
+        {0, "a.csv: velocity at t = 0.5 s, x = 20 mm, zeta = -0.8: nan m/s is not a finite speed"},
+        {1, "a.csv: frozen fraction at t = 1 s, x = 80 mm: 1.3 is not a fraction in [0, 1]"},
+        {2, "a.csv: fill time at x = 10 mm: -0.25 s is not a time >= 0"},
+        {3, "a.csv: velocity: frame times are not finite and strictly increasing"},
+        {4, "a.csv: frozen fraction at t = 0 s, x = 0 mm: -0.01 is not a fraction in [0, 1]"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        struct ms_export e;
+        tu_make_export(&spec, &e);
+        snprintf(e.source, sizeof e.source, "a.csv");
+        size_t ns = spec.ns, nl = spec.nl;
+        switch (cases[c].what) {
+        case 0: e.velocity.a[(1 * ns + 2) * nl + 1] = NAN; break;
+        case 1: e.frozen.a[2 * ns + 8] = 1.3; break;
+        case 2: e.fill.value[1] = -0.25; break;
+        case 3: e.velocity.t_s[2] = e.velocity.t_s[1]; break;
+        case 4: e.frozen.a[0] = -0.01; break;
+        }
+        ms_fields *f = NULL;
+        assert_int_equal(ms_fields_create(&e, &o, &f), MS_ERR_INPUT);
+        assert_null(f);
+        assert_message_has(cases[c].msg);
+    }
+}
+
+/* Behind the front the frozen layer starts from 0 and grows like
+ * sqrt(t - t_fill): a point the front has just reached has none (not the
+ * next frame's value), and between frames the fraction is linear in
+ * sqrt(t - t_fill). */
+static void frozen_grows_from_the_front(void **state)
+{
+    (void)state;
+    struct tu_field spec = {.L = 0.08, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 9, .nl = 11,
+                            .nf = 5, .t_end = 0.64, .f0 = 0.2, .with_frozen = 1};
+    struct ms_export e;
+    tu_make_export(&spec, &e);
+    /* unfilled stations have no value, as in a real export */
+    for (size_t k = 0; k < spec.nf; k++)
+        for (size_t i = 0; i < spec.ns; i++)
+            if (e.frozen.t_s[k] < e.fill.value[i])
+                e.frozen.valid[k * spec.ns + i] = e.velocity.valid[k * spec.ns + i] = 0;
+    struct ms_fields_options o = {.thickness_m = 2e-3};
+    ms_fields *f;
+    assert_int_equal(ms_fields_create(&e, &o, &f), MS_OK);
+    ms_fields_accel *a = ms_fields_accel_create();
+    double x = 0.0237, tf, fr;
+    assert_int_equal(ms_fields_fill_time(f, x, &tf), MS_OK);
+    /* frames at 0, 0.16, 0.32 ...; tf = 0.0237 / 0.125 = 0.1896 s */
+    assert_int_equal(ms_fields_frozen(f, a, tf, x, &fr), MS_OK);
+    assert_near(fr, 0.0, 0);
+    double t1 = 0.32, t = tf + 0.25 * (t1 - tf);
+    assert_int_equal(ms_fields_frozen(f, a, t, x, &fr), MS_OK);
+    assert_near(fr, 0.2 * sqrt(0.25), 1e-12); /* linear in sqrt(t - tf) */
+    assert_int_equal(ms_fields_frozen(f, a, t1, x, &fr), MS_OK);
+    assert_near(fr, 0.2, 1e-12);
+    ms_fields_accel_free(a);
+    ms_fields_free(f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -234,6 +308,8 @@ int main(void)
         cmocka_unit_test(unfilled_has_no_velocity_and_front),
         cmocka_unit_test(masked_interpolation),
         cmocka_unit_test(flow_rate_check),
+        cmocka_unit_test(cache_validates_values),
+        cmocka_unit_test(frozen_grows_from_the_front),
         cmocka_unit_test(create_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -3,9 +3,11 @@
  * reduction to stations, round trips, and every kind of bad input. */
 #include "testutil.h"
 
+#include "io/io_private.h"
 #include "io/patran.h"
 
 #include <hdf5.h>
+#include <libxml/globals.h>
 
 /* Four nodes on a line along x (mm): IDs 11, 22, 33, 44 at 0, 10, 20, 30;
  * three line elements between them. */
@@ -280,6 +282,8 @@ static void expect_xml_error(const char *name, const char *xml, const char *mess
     }
     assert_int_equal(rc, MS_ERR_INPUT);
     assert_message_has(message);
+    /* libxml2 is not left calling back into the importer's context */
+    assert_null(xmlGenericErrorContext);
 }
 
 static void xml_bad_input(void **state)
@@ -289,62 +293,68 @@ static void xml_bad_input(void **state)
     static char h[2048];
     snprintf(h, sizeof h, "%s", head("Fill time", 1610, "NDDT(Node data)", "s", 1, ""));
     snprintf(buf, sizeof buf, "%s%s", h, block(1, NULL, NULL, nodes4("0", "1", "2", "3")));
-    expect_xml_error("trunc.xml", buf, "trunc.xml:");                 /* truncated */
-    expect_xml_error("notxml.xml", "<?xml version=\"1.0\"?>\nthis is not xml", "notxml.xml:2: not well-formed XML");
+    /* truncated: libxml2 (2.9) reports it, at the line of the open <Blocks> */
+    expect_xml_error("trunc.xml", buf, "trunc.xml:9: not well-formed XML: ");
+    expect_xml_error("notxml.xml", "<?xml version=\"1.0\"?>\nthis is not xml",
+                     "notxml.xml:2: not well-formed XML: ");
     expect_xml_error("root.xml", "<?xml version=\"1.0\"?>\n<Results></Results>\n",
                      "root.xml:2: root element <Results>, expected <MoldflowXMLDocument>");
     snprintf(buf, sizeof buf, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<MoldflowXMLDocument>"
                               "<!-- \xb0\xb0 --></MoldflowXMLDocument>\n");
-    expect_xml_error("enc.xml", buf, "enc.xml:2: not well-formed XML");
+    expect_xml_error("enc.xml", buf, "enc.xml:2: not well-formed XML: ");
+    assert_message_has("0xB0"); /* the byte that is not UTF-8 */
     snprintf(buf, sizeof buf, "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument><Dataset Name=\"Fill "
                               "time\" ID=\"1\"><DataType>NDDT</DataType></Dataset></MoldflowXMLDocument>\n");
     expect_xml_error("noblocks.xml", buf, "noblocks.xml:2: dataset 'Fill time' (ID 1) has no Blocks");
     snprintf(buf, sizeof buf, "%s%s%s", h,
              block(1, NULL, NULL, "<NodeData ID=\"11\"></NodeData>\r\n"), tail);
-    expect_xml_error("nodv.xml", buf, "dataset 'Fill time': ID 11 has no DeptValues");
+    expect_xml_error("nodv.xml", buf, "nodv.xml:14: dataset 'Fill time': ID 11 has no DeptValues");
     snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "abc", "2", "3")), tail);
-    expect_xml_error("nan1.xml", buf, "dataset 'Fill time', ID 22: value 'abc' is not a number");
+    expect_xml_error("nan1.xml", buf, "nan1.xml:15: dataset 'Fill time', ID 22: value 'abc' is not a number");
     snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "1", "NaN", "3")), tail);
-    expect_xml_error("nan2.xml", buf, "ID 33: value 'NaN' is not finite");
+    expect_xml_error("nan2.xml", buf, "nan2.xml:16: dataset 'Fill time', ID 33: value 'NaN' is not finite");
     snprintf(buf, sizeof buf, "%s%s%s", head("Velocity", 9, "NDDT", "m/s", 3, ""),
              block(1, "0.0", "0.0", nodes4("1 0 0", "1 0", "1 0 0", "1 0 0")), tail);
-    expect_xml_error("few.xml", buf, "ID 22: 2 values, NumberOfComponents is 3");
+    expect_xml_error("few.xml", buf, "few.xml:19: dataset 'Velocity', ID 22: 2 values, NumberOfComponents is 3");
     snprintf(buf, sizeof buf, "%s%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, "0.5", NULL, nodes4("0", "0", "0", "0")),
              block(2, "0.25", NULL, nodes4("0", "0", "0", "0")), tail);
-    expect_xml_error("time.xml", buf, "time 0.25 s comes after 0.5 s");
+    expect_xml_error("time.xml", buf, "time.xml:22: time 0.25 s comes after 0.5 s (line 11)");
     snprintf(buf, sizeof buf, "%s%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, "0.5", NULL, nodes4("0", "0", "0", "0")),
              block(2, "0.5", NULL, nodes4("0", "0", "0", "0")), tail);
-    expect_xml_error("time2.xml", buf, "a second block at time 0.5 s: times must increase");
+    expect_xml_error("time2.xml", buf, "time2.xml:22: dataset 'Frozen layer fraction': a second block at time 0.5 s: "
+                     "times must increase from block to block");
     snprintf(buf, sizeof buf, "%s%s%s", h,
              block(1, NULL, NULL, "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>"
                                   "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>"),
              tail);
-    expect_xml_error("dup.xml", buf, "ID 11 appears twice in the block");
+    expect_xml_error("dup.xml", buf, "dup.xml:14: dataset 'Fill time': ID 11 appears twice in the block");
     snprintf(buf, sizeof buf, "%s%s%s", h,
              block(1, NULL, NULL, "<NodeData ID=\"12345\"><DeptValues>0</DeptValues></NodeData>"),
              tail);
-    expect_xml_error("absent.xml", buf, "node ID 12345 is not in the mesh");
+    expect_xml_error("absent.xml", buf, "absent.xml:14: dataset 'Fill time': node ID 12345 is not in the mesh");
     snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "-1", "2", "3")), tail);
-    expect_xml_error("neg.xml", buf, "ID 22: fill time -1 is negative");
+    expect_xml_error("neg.xml", buf, "neg.xml:15: dataset 'Fill time', ID 22: fill time -1 is negative");
     snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, "0.5", NULL, nodes4("0", "1.5", "0", "0")), tail);
-    expect_xml_error("frac.xml", buf, "ID 22: frozen fraction 1.5 is outside [0, 1]");
+    expect_xml_error("frac.xml", buf, "frac.xml:17: dataset 'Frozen layer fraction', ID 22: frozen fraction 1.5 "
+                     "is outside [0, 1]");
     snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "fortnights", 1, ""),
              block(1, NULL, NULL, nodes4("0", "1", "2", "3")), tail);
-    expect_xml_error("unit.xml", buf, "dataset 'Fill time': unknown unit 'fortnights'");
+    expect_xml_error("unit.xml", buf, "unit.xml:5: dataset 'Fill time': unknown unit 'fortnights'");
     snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, NULL, NULL, nodes4("0", "0", "0", "0")), tail);
-    expect_xml_error("notime.xml", buf, "block without a Time IndpVar");
+    expect_xml_error("notime.xml", buf, "notime.xml:11: dataset 'Frozen layer fraction': block without a Time IndpVar");
     snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "s", 1, ""),
              "<Block Index=\"1\"><Data></Data></Block>", tail);
-    expect_xml_error("emptyblock.xml", buf, "block 1 has no DeptValues");
+    expect_xml_error("emptyblock.xml", buf, "emptyblock.xml:11: dataset 'Fill time': block 1 has no DeptValues");
     /* no mesh given */
     const char *only[] = {fill_xml("nomesh.xml", nodes4("0", "1", "2", "3"))};
     struct ms_export e;
     assert_int_equal(ms_import_files("moldflow", only, 1, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
-    assert_message_has("give the Patran mesh (.pat) too");
+    assert_message_has("nomesh.xml: Moldflow XML results carry node IDs only: give the Patran mesh "
+                       "(.pat) too");
     /* element data without elements */
     const char *nodes_only = " 1      11       0       2       0       0       0       0       0\n"
                              " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n"
@@ -358,7 +368,8 @@ static void xml_bad_input(void **state)
                                    "<ElementData ID=\"1\"><DeptValues>0</DeptValues></ElementData>",
                                    "<ElementData ID=\"1\"><DeptValues>0</DeptValues></ElementData>")};
     assert_int_equal(ms_import_files("moldflow", pe, 2, MS_Q_FROZEN, NULL, &e), MS_ERR_INPUT);
-    assert_message_has("is element data (ELDT): the mesh must have elements");
+    assert_message_has("el.xml:6: dataset 'Frozen layer fraction' is element data (ELDT): the mesh "
+                       "must have elements to average it to nodes");
 }
 
 static void patran_fields_and_errors(void **state)
@@ -380,7 +391,7 @@ static void patran_fields_and_errors(void **state)
     const char *trunc = " 1       1       0       2       0       0       0       0       0\n"
                         " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n";
     assert_int_equal(ms_patran_read_buffer("t.pat", trunc, strlen(trunc), &m), MS_ERR_INPUT);
-    assert_message_has("t.pat:");
+    assert_message_has("t.pat:2: node 1: file ends inside the packet");
     const char *twice = " 1       1       0       2       0       0       0       0       0\n"
                         " 0.000000000E+00 0.000000000E+00 0.000000000E+00\n1G\n"
                         " 1       1       0       2       0       0       0       0       0\n"
@@ -447,12 +458,13 @@ static void h5_round_trip_and_errors(void **state)
     struct {
         const char *name, *message;
         int kind;
-    } cases[] = {{"missing.h5", "dataset /velocity/u is missing", 0},
-                 {"rank.h5", "dataset /velocity/u has rank 2, expected 3", 1},
-                 {"shape.h5", "dataset /velocity/u has 3 entries along dimension 1, expected 2", 2},
-                 {"dtype.h5", "dataset /velocity/u is not floating point", 3},
-                 {"units.h5", "dataset /velocity/x: unknown unit 'furlong'", 4},
-                 {"noformat.h5", "no 'format' attribute: not a moldseg cache", 5}};
+    } cases[] = {{"missing.h5", "missing.h5: dataset /velocity/u is missing", 0},
+                 {"rank.h5", "rank.h5: dataset /velocity/u has rank 2, expected 3", 1},
+                 {"shape.h5",
+                  "shape.h5: dataset /velocity/u has 3 entries along dimension 1, expected 2", 2},
+                 {"dtype.h5", "dtype.h5: dataset /velocity/u is not floating point", 3},
+                 {"units.h5", "units.h5: dataset /velocity/x: unknown unit 'furlong'", 4},
+                 {"noformat.h5", "noformat.h5: no 'format' attribute: not a moldseg cache", 5}};
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         char p[600];
         snprintf(p, sizeof p, "%s/%s", tu_tmpdir(), cases[c].name);
@@ -507,6 +519,7 @@ static void h5_round_trip_and_errors(void **state)
             ms_export_clear(&e);
             fail_msg("%s: imported", cases[c].name);
         }
+        assert_int_equal(rc, MS_ERR_INPUT);
         assert_message_has(cases[c].message);
     }
     const char *noth5[] = {tu_write("text.h5", "just text\n")};
@@ -560,6 +573,216 @@ static void h5_reads_only_needed_frames(void **state)
     ms_fields_free(fields);
 }
 
+/* The user's map of result names: one parser for --map and [export] map. */
+static void import_map_option(void **state)
+{
+    (void)state;
+    struct ms_import_options o;
+    memset(&o, 0, sizeof o);
+    char msg[256];
+    assert_int_equal(ms_import_options_add_map(&o, "Frozen skin=frozen", msg, sizeof msg), MS_OK);
+    assert_int_equal(ms_import_options_add_map(&o, "a=b=velocity", msg, sizeof msg), MS_OK);
+    assert_int_equal(o.n_map, 2);
+    assert_string_equal(o.map_name[0], "Frozen skin");
+    assert_int_equal(o.map_quantity[0], MS_Q_FROZEN);
+    assert_string_equal(o.map_name[1], "a=b"); /* the last '=' separates */
+    assert_int_equal(o.map_quantity[1], MS_Q_VELOCITY);
+    const char *bad[] = {"novalue", "=velocity", "Name=pressure", "Name="};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char want[256];
+        snprintf(want, sizeof want,
+                 "map = %s: expected NAME=fill_time, NAME=velocity or NAME=frozen", bad[i]);
+        msg[0] = '\0';
+        assert_int_equal(ms_import_options_add_map(&o, bad[i], msg, sizeof msg), MS_ERR_INPUT);
+        assert_string_equal(msg, want);
+        assert_message_has(want);
+    }
+    char longname[200];
+    memset(longname, 'x', 128);
+    snprintf(longname + 128, sizeof longname - 128, "=fill_time");
+    assert_int_equal(ms_import_options_add_map(&o, longname, msg, sizeof msg), MS_ERR_INPUT);
+    assert_string_equal(msg, "map: at most 8 names of up to 127 characters");
+    assert_int_equal(o.n_map, 2);
+    while (o.n_map < MS_IMPORT_MAX_MAP)
+        assert_int_equal(ms_import_options_add_map(&o, "n=fill_time", msg, sizeof msg), MS_OK);
+    assert_int_equal(ms_import_options_add_map(&o, "one more=fill_time", msg, sizeof msg),
+                     MS_ERR_INPUT);
+    assert_string_equal(msg, "map: at most 8 names of up to 127 characters");
+    assert_message_has("map: at most 8 names of up to 127 characters");
+    assert_int_equal(o.n_map, MS_IMPORT_MAX_MAP);
+}
+
+/* A Patran node card pair for node `id` at (x, y, 0) mm. */
+static void pat_node(char *buf, size_t n, long id, double x_mm, double y_mm)
+{
+    size_t len = strlen(buf);
+    snprintf(buf + len, n - len,
+             " 1%8ld       0       2       0       0       0       0       0\n"
+             "%16.9E%16.9E%16.9E\n1G       6       0       0  000000\n",
+             id, x_mm * 1e-3, y_mm * 1e-3, 0.0);
+}
+
+/* The reduction to stations refuses a mesh it cannot use, naming it, and
+ * leaves nothing allocated (the ASan build checks). */
+static void mesh_reduction_errors(void **state)
+{
+    (void)state;
+    /* nodes on the two long edges only: none in the mid-width band */
+    char edges[4096] = "";
+    pat_node(edges, sizeof edges, 11, 0, 0);
+    pat_node(edges, sizeof edges, 22, 0, 10);
+    pat_node(edges, sizeof edges, 33, 10, 0);
+    pat_node(edges, sizeof edges, 44, 10, 10);
+    strcat(edges, "99       0       0       1       0       0       0       0       0\n");
+    struct ms_mesh m;
+    assert_int_equal(ms_patran_read_buffer("edges.pat", edges, strlen(edges), &m), MS_OK);
+    struct reduction red;
+    memset(&red, 0xff, sizeof red);
+    assert_int_equal(ms_reduce_mesh(&m, 0, &red, "edges.pat"), MS_ERR_INPUT);
+    assert_message_has("edges.pat: no mesh node lies in the mid-width band |y - 5 mm| <= 0.5 mm; "
+                       "widen it with [export] band_percent");
+    assert_null(red.station);
+    assert_null(red.zeta);
+    assert_null(red.x);
+    ms_reduction_clear(&red); /* a no-op after a failure */
+    /* a wider band takes them */
+    assert_int_equal(ms_reduce_mesh(&m, 0.5, &red, "edges.pat"), MS_OK);
+    assert_int_equal(red.used, 4);
+    assert_int_equal(red.nst, 2);
+    ms_reduction_clear(&red);
+    ms_mesh_clear(&m);
+
+    /* no extent along the flow direction */
+    char line[4096] = "";
+    pat_node(line, sizeof line, 1, 5, 0);
+    pat_node(line, sizeof line, 2, 5, 10);
+    strcat(line, "99       0       0       1       0       0       0       0       0\n");
+    assert_int_equal(ms_patran_read_buffer("x0.pat", line, strlen(line), &m), MS_OK);
+    assert_int_equal(ms_reduce_mesh(&m, 0, &red, "x0.pat"), MS_ERR_INPUT);
+    assert_message_has("x0.pat: the mesh has no extent along x (the flow direction)");
+    assert_null(red.station);
+    ms_mesh_clear(&m);
+
+    /* through the importer */
+    const char *paths[] = {tu_write("edges.pat", edges),
+                           fill_xml("edges_fill.xml", nodes4("0", "0.125", "0.25", "0.375"))};
+    struct ms_export e;
+    assert_int_equal(ms_import_files("moldflow", paths, 2, MS_Q_FILL_TIME, NULL, &e),
+                     MS_ERR_INPUT);
+    assert_message_has("edges.pat: no mesh node lies in the mid-width band |y - 5 mm| <= 0.5 mm");
+    assert_int_equal(e.have, 0);
+    assert_null(e.fill.x_m);
+}
+
+/* Units: one table for every format (m, mm, cm, um; s, ms; m/s, mm/s,
+ * cm/s; "1", "", "-"), each format spelling them its own way. */
+static void h5_put(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                   const void *data, hid_t memtype, const char *units)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    hid_t d = H5Dcreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+    if (units) {
+        hid_t ssp = H5Screate(H5S_SCALAR), ty = H5Tcopy(H5T_C_S1);
+        H5Tset_size(ty, strlen(units) + 1);
+        hid_t at = H5Acreate2(d, "units", ty, ssp, H5P_DEFAULT, H5P_DEFAULT);
+        H5Awrite(at, ty, units);
+        H5Aclose(at);
+        H5Tclose(ty);
+        H5Sclose(ssp);
+    }
+    H5Dclose(d);
+    H5Sclose(sp);
+}
+
+static const char *h5_units_cache(const char *name, const char *x_unit, const char *u_unit,
+                                  const char *zeta_unit)
+{
+    static char p[600];
+    snprintf(p, sizeof p, "%s/%s", tu_tmpdir(), name);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fcreate(p, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t sp = H5Screate(H5S_SCALAR), ty = H5Tcopy(H5T_C_S1);
+    H5Tset_size(ty, 15);
+    hid_t at = H5Acreate2(f, "format", ty, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(at, ty, "moldseg-fields");
+    H5Aclose(at);
+    H5Tclose(ty);
+    H5Sclose(sp);
+    hid_t g = H5Gcreate2(f, "velocity", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    double t[2] = {0, 1}, x[2] = {0, 8}, z[2] = {-1, 1}, u[8] = {0, 10, 0, 20, 0, 30, 0, 40};
+    unsigned char valid[4] = {1, 1, 1, 1};
+    hsize_t d1 = 2, d2[2] = {2, 2}, d3[3] = {2, 2, 2};
+    h5_put(g, "time", H5T_IEEE_F64LE, 1, &d1, t, H5T_NATIVE_DOUBLE, "ms");
+    h5_put(g, "x", H5T_IEEE_F64LE, 1, &d1, x, H5T_NATIVE_DOUBLE, x_unit);
+    h5_put(g, "zeta", H5T_IEEE_F64LE, 1, &d1, z, H5T_NATIVE_DOUBLE, zeta_unit);
+    h5_put(g, "u", H5T_IEEE_F64LE, 3, d3, u, H5T_NATIVE_DOUBLE, u_unit);
+    h5_put(g, "valid", H5T_STD_U8LE, 2, d2, valid, H5T_NATIVE_UCHAR, NULL);
+    H5Gclose(g);
+    H5Fclose(f);
+    return p;
+}
+
+static void units_one_table(void **state)
+{
+    (void)state;
+    /* HDF5: cm, cm/s and "-" (from the union), ms */
+    const char *one[] = {h5_units_cache("units_cm.h5", "cm", "cm/s", "-")};
+    struct ms_export e;
+    if (ms_import_files("hdf5", one, 1, MS_Q_VELOCITY, NULL, &e))
+        fail_msg("%s", ms_error_message());
+    assert_near(e.velocity.x_m[1], 0.08, 1e-15);
+    assert_near(e.velocity.t_s[1], 1e-3, 1e-18);
+    double a[4];
+    assert_int_equal(ms_export_frame(&e, MS_Q_VELOCITY, 1, a, NULL), MS_OK);
+    assert_near(a[3], 0.40, 1e-15);
+    ms_export_clear(&e);
+    one[0] = h5_units_cache("units_um.h5", "um", "mm/s", "1");
+    assert_int_equal(ms_import_files("hdf5", one, 1, MS_Q_VELOCITY, NULL, &e), MS_OK);
+    assert_near(e.velocity.x_m[1], 8e-6, 1e-18);
+    ms_export_clear(&e);
+    /* unknown units are refused, naming the file and the unit */
+    one[0] = h5_units_cache("units_bad.h5", "m", "km/h", "1");
+    assert_int_equal(ms_import_files("hdf5", one, 1, MS_Q_VELOCITY, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("units_bad.h5: dataset /velocity/u: unknown unit 'km/h'");
+    one[0] = h5_units_cache("units_case.h5", "MM", "m/s", "1"); /* spelled exactly */
+    assert_int_equal(ms_import_files("hdf5", one, 1, MS_Q_VELOCITY, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("units_case.h5: dataset /velocity/x: unknown unit 'MM'");
+
+    /* Moldflow XML: cm/s values, times in ms */
+    static char buf[8192];
+    const char *ind = "<NumberOfIndpVariables>   2</NumberOfIndpVariables>\r\n"
+                      "<IndpVar Name=\"Time\" Unit=\"ms\"/>\r\n"
+                      "<IndpVar Name=\"Normalized thickness\" Unit=\"\"/>\r\n";
+    const char *blk = "<Block Index=\"1\">\r\n"
+                      "<IndpVar Name=\"Time\" Value=\"250\" Unit=\"ms\"/>\r\n"
+                      "<IndpVar Name=\"Normalized thickness\" Value=\"0.0\" Unit=\"\"/>\r\n"
+                      "<Data>\r\n%s</Data>\r\n</Block>\r\n";
+    char data[2048];
+    snprintf(data, sizeof data, blk, nodes4("10 0 0", "20 0 0", "30 0 0", "40 0 0"));
+    snprintf(buf, sizeof buf, "%s%s%s", head("Velocity", 1900, "NDDT", "cm/s", 3, ind), data,
+             tail);
+    const char *paths[] = {tu_write("u_mesh.pat", mesh_text),
+                           fill_xml("u_fill.xml", nodes4("0", "0.125", "0.25", "0.375")),
+                           tu_write("u_cm.xml", buf)};
+    if (ms_import_files("moldflow", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e))
+        fail_msg("%s", ms_error_message());
+    assert_near(e.velocity.t_s[0], 0.25, 1e-15);
+    assert_near(e.velocity.a[3], 0.40, 1e-15);
+    ms_export_clear(&e);
+    /* an IndpVar time in an unknown unit */
+    const char *hours = "<Block Index=\"1\">\r\n"
+                        "<IndpVar Name=\"Time\" Value=\"1\" Unit=\"h\"/>\r\n"
+                        "<Data>\r\n%s</Data>\r\n</Block>\r\n";
+    snprintf(data, sizeof data, hours, nodes4("0", "0", "0", "0"));
+    snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "-", 1, ""),
+             data, tail);
+    expect_xml_error("hours.xml", buf, "hours.xml:11: IndpVar Time: unknown unit 'h'");
+    snprintf(data, sizeof data, blk, nodes4("1 0 0", "1 0 0", "1 0 0", "1 0 0"));
+    snprintf(buf, sizeof buf, "%s%s%s", head("Velocity", 9, "NDDT", "km/h", 3, ind), data, tail);
+    expect_xml_error("kmh.xml", buf, "kmh.xml:5: dataset 'Velocity': unknown unit 'km/h'");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -570,6 +793,9 @@ int main(void)
         cmocka_unit_test(patran_fields_and_errors),
         cmocka_unit_test(h5_round_trip_and_errors),
         cmocka_unit_test(h5_reads_only_needed_frames),
+        cmocka_unit_test(import_map_option),
+        cmocka_unit_test(mesh_reduction_errors),
+        cmocka_unit_test(units_one_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

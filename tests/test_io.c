@@ -55,11 +55,12 @@ static void table_errors(void **state)
     assert_message_has("t4.csv:3: column 'y': 'nan' is not a finite number");
     ms_table_free(t);
     assert_null(ms_table_read(tu_write("t5.csv", "# only a comment\n")));
-    assert_message_has("no header row");
+    assert_message_has("t5.csv: no header row (the file is empty or only comments)");
     assert_null(ms_table_read("/nonexistent/dir/x.csv"));
     assert_message_has("/nonexistent/dir/x.csv: cannot open");
     assert_null(ms_table_read(tu_write("t6.csv", "a,b\n\"1,2\n")));
-    assert_message_has("t6.csv");
+    /* the quote left open takes the rest of the file into one field */
+    assert_message_has("t6.csv:2: 1 fields, but the header (line 1) has 2");
 }
 
 static void parse_number_rules(void **state)
@@ -130,6 +131,15 @@ static void import_units_and_recognition(void **state)
     assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY, NULL, &e), MS_OK);
     assert_int_equal(e.have, MS_Q_FILL_TIME | MS_Q_VELOCITY);
     ms_export_clear(&e);
+
+    /* suffixes are case-insensitive: um and ms from the one unit table */
+    const char *um[] = {tu_write("um.csv", "node,X_UM,y_mm,z_mm,Fill_Time_MS\n1,0,0,0,0\n"
+                                           "2,2500,0,0,125\n")};
+    assert_int_equal(ms_import_files("csv", um, 1, MS_Q_FILL_TIME, NULL, &e), MS_OK);
+    assert_int_equal(e.fill.n, 2);
+    assert_near(e.fill.x_m[1], 2.5e-3, 1e-15);
+    assert_near(e.fill.value[1], 0.125, 1e-15);
+    ms_export_clear(&e);
 }
 
 static void expect_import_error(const char *name, const char *text, const char *message)
@@ -153,6 +163,15 @@ static void import_bad_input(void **state)
                         "e1.csv:2: column 'x_mm': 'abc' is not a number");
     expect_import_error("e2.csv", "node,x_in,y_mm,z_mm,fill_time_s\n1,0,0,0,0\n",
                         "e2.csv:1: column 'x_in': unknown length unit 'in' (known: m, mm, cm, um)");
+    /* the one unit table, spelled as column suffixes ('/' as '_') */
+    expect_import_error("e2s.csv", "time_s,node,x_mm,zeta,u_in_s\n0,1,0,0,1\n",
+                        "e2s.csv:1: column 'u_in_s': unknown speed unit 'in_s' "
+                        "(known: m_s, mm_s, cm_s)");
+    expect_import_error("e2t.csv", "time_h,node,x_mm,frozen_fraction\n0,1,0,0\n",
+                        "e2t.csv:1: column 'time_h': unknown time unit 'h' (known: s, ms)");
+    expect_import_error("e2u.csv", "time_s,node,x_mm,zeta,u_m/s\n0,1,0,0,1\n",
+                        "e2u.csv:1: column 'u_m/s': unknown speed unit 'm/s' "
+                        "(known: m_s, mm_s, cm_s)");
     expect_import_error("e3.csv", "node,x_mm,y_mm,fill_time_s\n1,0,0,0\n",
                         "e3.csv:1: no column 'z_<unit>' (a length) in the header");
     expect_import_error("e4.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,-0.5\n",
@@ -169,14 +188,16 @@ static void import_bad_input(void **state)
                         "e9.csv:2: zeta 1.5 is outside [-1, 1]");
     expect_import_error("e10.csv", "a,b\n1,2\n", "e10.csv:1: the header names no known quantity");
     expect_import_error("e11.csv", "time_s,node,x_mm,frozen_fraction\n0,1,0,0.1\n",
-                        "no fill time table among the 1 export file(s)");
+                        "e11.csv: no fill time table among the 1 export file(s)");
     expect_import_error("e12.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1.5,0,0,0,0\n",
                         "e12.csv:2: column 'node': '1.5' is not a node number");
     const char *a = tu_write("d1.csv", fill_csv), *b = tu_write("d2.csv", fill_csv);
     const char *paths[] = {a, b};
     struct ms_export e;
     assert_int_equal(ms_import_files("csv", paths, 2, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
-    assert_message_has("d2.csv: a second fill time table (the first is");
+    char second[1200];
+    snprintf(second, sizeof second, "%s: a second fill time table (the first is %s)", b, a);
+    assert_message_has(second);
     assert_int_equal(ms_import_files("xlsx", paths, 2, MS_Q_FILL_TIME, NULL, &e), MS_ERR_INPUT);
     assert_message_has("export format 'xlsx' is unknown (known: auto, csv, hdf5, moldflow)");
 }

@@ -76,8 +76,8 @@ static void outputs(void **state)
         sum10 += rep.profile[b].particles;
     assert_int_equal(sum, rep.counts.in_melt + rep.counts.frozen);
     assert_int_equal(sum10, sum);
-    assert_near(rep.begin_end_difference_wt_percent,
-                rep.quarters[0].wt_percent - rep.quarters[3].wt_percent, 0);
+    assert_near(rep.end_minus_begin_wt_percent,
+                rep.quarters[3].wt_percent - rep.quarters[0].wt_percent, 0);
 
     struct ms_burnoff_group g;
     memset(&g, 0, sizeof g);
@@ -95,7 +95,7 @@ static void outputs(void **state)
     assert_int_equal(ms_report_write_csv(&rep, csv), MS_OK);
     json_object *root = json_object_from_file(path), *v, *e;
     assert_non_null(root);
-    const char *keys[] = {"quarters", "begin_end_difference_wt_percent", "time_step_s",
+    const char *keys[] = {"quarters", "end_minus_begin_wt_percent", "time_step_s",
                           "stiffness_N_m", "characteristic_speed_m_s", "particles", "seed",
                           "rmse_wt_percent", "profile", "measured"};
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)

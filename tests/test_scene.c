@@ -27,7 +27,7 @@ static void defaults_and_units(void **state)
     assert_near(s.diameter_m, 75e-6, 1e-18);
     assert_near(s.injection_rate_m3_s, 5e-6, 1e-18);
     assert_near(s.glass_density_kg_m3, 2600, 0);
-    assert_near(s.polymer_density_kg_m3, 905, 0);
+    assert_near(s.polymer_density_kg_m3, 738, 0);
     assert_int_equal(s.interp, MS_INTERP_HOLD);
     assert_int_equal(s.contacts, 0);
     assert_int_equal(s.freezing, 1);
@@ -90,8 +90,8 @@ static void errors_name_line_and_value(void **state)
                        "[export] needs at least one 'file = ...'");
     snprintf(buf, sizeof buf, "%s[geometry]\ngate_thickness_mm = 2.5\n", base);
     expect_scene_error("e9.ini", buf, "gate_thickness_mm = 2.5 is thicker than thickness_mm = 2");
-    snprintf(buf, sizeof buf, "%s[geometry]\nstrip_width_mm = 0.3\n", base);
-    expect_scene_error("e10.ini", buf, "strip_width_mm = 0.3 must be at least 3 bead diameters");
+    snprintf(buf, sizeof buf, "%s[geometry]\nstrip_width_mm = 90\n", base);
+    expect_scene_error("e10.ini", buf, "strip_width_mm = 90 is wider than the part");
     snprintf(buf, sizeof buf, "%s[filler]\ndiameter_um = 1000\n", base);
     expect_scene_error("e11.ini", buf, "does not fit the gate");
     expect_scene_error("e12.ini", "[export]\nfile = a.csv\n[filler]\ndiameter_um = 125\n",

@@ -95,6 +95,7 @@ struct tu_field {
     double t_end;
     int filled, with_frozen;
     int ramp;      /* frozen fraction 0 in frame 0, f0 from frame 1 on */
+    double ff;     /* > 0: the frozen frames' fraction instead of f0 (flow keeps f0) */
 };
 
 static inline double tu_power_law(const struct tu_field *s, double zeta)
@@ -107,7 +108,8 @@ static inline double tu_power_law(const struct tu_field *s, double zeta)
     return uc * (1.0 - pow(fabs(zeta) / hz, 1.0 + 1.0 / n));
 }
 
-static inline ms_fields *tu_make_fields(const struct tu_field *s, enum ms_interp mode)
+/* The export of a tu_field, in memory (for ms_fields_create). */
+static inline void tu_make_export(const struct tu_field *s, struct ms_export *out)
 {
     struct ms_export e;
     memset(&e, 0, sizeof e);
@@ -154,11 +156,20 @@ static inline ms_fields *tu_make_fields(const struct tu_field *s, enum ms_interp
         memcpy(f->t_s, v->t_s, s->nf * sizeof(double));
         memcpy(f->x_m, v->x_m, s->ns * sizeof(double));
         for (size_t c = 0; c < s->nf * s->ns; c++) {
-            f->a[c] = (s->ramp && c < s->ns) ? 0.0 : s->f0;
+            f->a[c] = (s->ramp && c < s->ns) ? 0.0 : (s->ff > 0 ? s->ff : s->f0);
             f->valid[c] = 1;
         }
     }
-    struct ms_fields_options o = {.thickness_m = s->H, .interp = mode};
+    *out = e;
+}
+
+static inline ms_fields *tu_make_fields(const struct tu_field *s, enum ms_interp mode)
+{
+    struct ms_export e;
+    tu_make_export(s, &e);
+    /* the synthetic frozen layers are there from t = 0 (not grown behind a
+     * front): linear in t */
+    struct ms_fields_options o = {.thickness_m = s->H, .interp = mode, .frozen_linear_in_t = 1};
     ms_fields *fields = NULL;
     if (ms_fields_create(&e, &o, &fields) != MS_OK)
         fail_msg("tu_make_fields: %s", ms_error_message());

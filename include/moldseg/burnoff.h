@@ -10,6 +10,8 @@
 #ifndef MOLDSEG_BURNOFF_H
 #define MOLDSEG_BURNOFF_H
 
+#include "moldseg/api.h"
+
 #include <stddef.h>
 
 #ifdef __cplusplus
@@ -20,7 +22,7 @@ extern "C" {
 #define MS_BURNOFF_LABEL_MAX 128
 
 /* Eq. (1), in percent. */
-double ms_burnoff_phi(double m_cup_g, double m_sample_cup_g, double m_ash_g);
+MS_API double ms_burnoff_phi(double m_cup_g, double m_sample_cup_g, double m_ash_g);
 
 struct ms_burnoff_row {
     size_t line;                       /* sheet row (line of the file) */
@@ -52,14 +54,14 @@ struct ms_burnoff {
 /* Read a CSV sheet. A row that cannot be used (missing mass, m_ash < m_cup,
  * m_sample_cup <= m_cup, phi outside 0-100 %, quarter not 1-4) is an error
  * naming its row, or — with `skip_bad` — is skipped and listed. */
-int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out);
-void ms_burnoff_free(struct ms_burnoff *b);
+MS_API int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out);
+MS_API void ms_burnoff_free(struct ms_burnoff *b);
 
 /* The group to compare with: the only one; else the one whose mixture
  * (when given, non-empty) and rate (when > 0) match. MS_ERR_INPUT when none
  * or several match. */
-int ms_burnoff_select(const struct ms_burnoff *b, const char *path, const char *mixture,
-                      double rate_cm3_s, const struct ms_burnoff_group **out);
+MS_API int ms_burnoff_select(const struct ms_burnoff *b, const char *path, const char *mixture,
+                             double rate_cm3_s, const struct ms_burnoff_group **out);
 
 #ifdef __cplusplus
 }

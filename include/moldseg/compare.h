@@ -4,6 +4,8 @@
 #ifndef MOLDSEG_COMPARE_H
 #define MOLDSEG_COMPARE_H
 
+#include "moldseg/api.h"
+
 #include <stddef.h>
 
 #include "moldseg/burnoff.h"
@@ -14,8 +16,8 @@ extern "C" {
 
 /* Eq. (3) over the entries where have[i] is non-zero; n_used gets their
  * count (RMSE is NaN when none). */
-double ms_compare_rmse(const double *simulated, const double *measured, const int *have, size_t n,
-                       size_t *n_used);
+MS_API double ms_compare_rmse(const double *simulated, const double *measured, const int *have, size_t n,
+                              size_t *n_used);
 
 struct ms_comparison {
     double simulated_percent[MS_QUARTERS];
@@ -31,8 +33,8 @@ struct ms_comparison {
 
 /* Compare simulated quarter contents (wt%) with a burnoff group. MS_ERR_INPUT
  * when the group has no quarter in common. */
-int ms_compare_quarters(const double simulated_percent[MS_QUARTERS],
-                        const struct ms_burnoff_group *g, struct ms_comparison *out);
+MS_API int ms_compare_quarters(const double simulated_percent[MS_QUARTERS],
+                               const struct ms_burnoff_group *g, struct ms_comparison *out);
 
 #ifdef __cplusplus
 }

@@ -17,10 +17,13 @@
 
 /* Glass beads, soda-lime glass: 2600 kg/m^3 (DESIGN.md, particles). */
 #define MS_DEFAULT_GLASS_DENSITY_KG_M3    2600.0
-/* Solid polypropylene: 905 kg/m^3 (DESIGN.md, report formula). The same
- * density converts the nominal weight fraction to the inserted volume
- * fraction, so that a uniform distribution reports the nominal wt%. */
-#define MS_DEFAULT_POLYMER_DENSITY_KG_M3  905.0
+/* Polypropylene melt: 738 kg/m^3 at 230 C (the melt temperature of the
+ * reference case; PP's solid density is 905 kg/m^3, its melt density
+ * 0.73-0.75 g/cm^3 at 200-250 C in material data sheets). The simulated
+ * volume is molten, so the same density converts the nominal weight
+ * fraction to the inserted volume fraction and a bin's glass volume back
+ * to wt%: a uniform distribution reports the nominal wt%. */
+#define MS_DEFAULT_MELT_DENSITY_KG_M3  738.0
 
 /* Method constants (published method, DESIGN.md "The DEM pass"):
  * stiffness keeps the overlap <= 5 % of d at the characteristic speed,
@@ -30,6 +33,19 @@
 /* Capture threshold: embedded deeper than theta * r is frozen; theta = 1 in
  * the method. */
 #define MS_DEFAULT_THETA               1.0
+
+/* Verlet skin of the DEM's pair list as a fraction of d (our choice):
+ * beads move at most 0.015 d per step under Eq. (2) at v_c, so the list
+ * lasts ~10 steps or more; a larger skin only adds pairs. The strip must be
+ * at least 2 (d + skin) wide (minimum image across the periodic strip). */
+#define MS_DEM_SKIN_FRACTION           0.3
+
+/* Rate capture (docs/method.md): a bead on the frozen front is rolled out
+ * at c gamma_w r. c is of order one from the moment balance on a partly
+ * embedded sphere; 0.5 because a sphere almost touching a wall in simple
+ * shear rolls at roughly half of gamma r (Goldman, Cox and Brenner 1967,
+ * Chem. Eng. Sci. 22, 653). Not fitted to any result. */
+#define MS_DEFAULT_ROLLOUT_C           0.5
 
 /* Default strip width of the periodic 2.5-D model (across the flow). Our
  * choice: 1 mm keeps the demo case below a minute on two cores while holding

@@ -14,6 +14,9 @@
 #ifndef MOLDSEG_DEM_H
 #define MOLDSEG_DEM_H
 
+#include "moldseg/api.h"
+
+#include <math.h>
 #include <stddef.h>
 
 #include "moldseg/fields.h"
@@ -23,14 +26,29 @@
 extern "C" {
 #endif
 
-/* Derived numbers of a run, computed without stepping (dry run). */
+/* Derived numbers of a run, computed without stepping (dry run). This is
+ * the one owner of every derived quantity: the simulator, the report and
+ * the outputs read them from here, never from the scene again. */
 struct ms_plan {
+    /* beads (mono-disperse here; the simulator keeps per-bead radius and
+     * mass arrays initialised from these, so a size distribution only
+     * changes how they are filled) */
+    double diameter_m, radius_m;
+    double particle_volume_m3, particle_mass_kg;
+    double glass_density_kg_m3;
+    double polymer_density_kg_m3;    /* of the simulated (molten) volume: inserting and reporting */
     double volume_fraction;          /* phi_v of the inflowing melt */
-    double radius_m, particle_volume_m3, particle_mass_kg;
+    /* geometry, m */
+    double length_m, thickness_m;    /* flow path L, cavity thickness H */
+    double gate_length_m, gate_thickness_m;
+    double strip_width_m;            /* periodic strip w_s of the 2.5-D model */
+    double wall_margin_m;            /* closest a bead centre comes to a wall: r, 0 for tracers */
+    /* neighbour list (DEM's own rule): Verlet skin, never 0 */
+    double skin_m;
+    /* contacts and step */
     double characteristic_speed_m_s; /* v_c */
     double stiffness_N_m;            /* k */
     double time_step_s;              /* dt */
-    double strip_width_m;
     double start_time_s, end_time_s;
     unsigned long steps;
     double expected_particles;       /* cavity + gate at nominal phi_v */
@@ -40,50 +58,89 @@ struct ms_plan {
 };
 
 /* phi_v = (w / rho_g) / (w / rho_g + (1 - w) / rho_p). */
-double ms_volume_fraction(double weight_fraction, double rho_glass, double rho_polymer);
+MS_API double ms_volume_fraction(double weight_fraction, double rho_glass, double rho_polymer);
 /* Inverse: w = rho_g phi / (rho_g phi + rho_p (1 - phi)). */
-double ms_weight_fraction(double volume_fraction, double rho_glass, double rho_polymer);
+MS_API double ms_weight_fraction(double volume_fraction, double rho_glass, double rho_polymer);
+/* Volume of a sphere of radius r, 4/3 pi r^3 (m^3): a bead's volume. */
+MS_API double ms_sphere_volume_m3(double radius_m);
 /* Stiffness rule k = m (v_c / (0.05 d))^2. */
-double ms_stiffness_rule(double mass_kg, double speed_m_s, double diameter_m);
+MS_API double ms_stiffness_rule(double mass_kg, double speed_m_s, double diameter_m);
 /* Eq. (2): dt = 0.3 sqrt(m / k). */
-double ms_time_step_rule(double mass_kg, double stiffness_N_m);
+MS_API double ms_time_step_rule(double mass_kg, double stiffness_N_m);
 
 /* Check the scene against the export and derive the numbers of the run. */
-int ms_dem_plan(const struct ms_scene *scene, const ms_fields *fields, struct ms_plan *out);
+MS_API int ms_dem_plan(const struct ms_scene *scene, const ms_fields *fields, struct ms_plan *out);
 
-/* Fountain mapping at the front (DESIGN.md step 4). `zeta`, `u`: the
- * velocity profile at the front on n layers (ascending zeta); H the
- * thickness. With U the mean velocity over the half thickness on z0's side
- * and psi(z) = integral_0^z (u - U) dz', a bead at |z0| < z* (u(z*) = U) goes
- * to |z_d| > z* with psi(z_d) = psi(z0), on the same side. A bead at
- * |z0| >= z* stays. Returns the new z (not yet limited to a radius from the
- * wall). */
-double ms_fountain_map(const double *zeta, const double *u, size_t n, double H, double z0);
-/* psi(z) of the same construction, for tests and diagnostics. */
-double ms_fountain_psi(const double *zeta, const double *u, size_t n, double H, double z);
+/* Frozen layer geometry (DESIGN.md step 5), the one definition of each.
+ * f: frozen share of the whole thickness (both walls together), H the
+ * cavity thickness. */
+/* Frozen thickness per wall s = f H / 2 (m). */
+static inline double ms_frozen_thickness_m(double fraction, double thickness_m)
+{
+    return 0.5 * thickness_m * fraction;
+}
+/* |z| of the frozen surface (melt side) on either side: H/2 - s (m). */
+static inline double ms_frozen_surface_m(double thickness_m, double frozen_m)
+{
+    return 0.5 * thickness_m - frozen_m;
+}
+/* Embedding depth of a bead of radius r at z: e = |z| + r - (H/2 - s) (m);
+ * > 0 when it reaches past the frozen surface. */
+static inline double ms_embedding_depth_m(double z_m, double radius_m, double thickness_m,
+                                          double frozen_m)
+{
+    return fabs(z_m) + radius_m - ms_frozen_surface_m(thickness_m, frozen_m);
+}
 
-/* Exchangeable parts. */
-struct ms_scheme {
-    const char *name;
-    /* Both schemes move a bead at v = u_f + mobility * F; this gives the
-     * mobility (m/(N s)) for the step dt of a bead of mass m, diameter d. */
-    double (*mobility)(double dt_s, double mass_kg, double diameter_m);
+/* Exchangeable parts: const tables with a state made for one simulation.
+ * A new scheme or capture rule is one new file with its table plus one
+ * entry in the list in src/dem/parts.c. `create` and `free` may be NULL
+ * (no state). */
+
+/* Local inputs of the time-step scheme at one bead (NAN: not known). */
+struct ms_scheme_input {
+    double dt_s;
+    double mass_kg, radius_m;
+    double viscosity_Pa_s;           /* melt viscosity at the bead */
+    double shear_rate_1_s;           /* local shear rate |du/dz| */
 };
-extern const struct ms_scheme ms_scheme_method;
-const struct ms_scheme *ms_scheme_find(const char *name);
+struct ms_scheme {
+    const char *name, *help;
+    int (*create)(const struct ms_plan *plan, const struct ms_scene *scene, void **state);
+    void (*free)(void *state);
+    /* A bead moves at v = u_f + mobility * F; the mobility in m/(N s). */
+    double (*mobility)(void *state, const struct ms_scheme_input *in);
+};
+MS_API extern const struct ms_scheme ms_scheme_method;
 
+/* Local inputs of a capture rule at one bead touching the frozen layer
+ * (NAN: not known here). */
 struct ms_capture_input {
-    double embed_m;     /* e = |z| + r - (H/2 - s) */
+    double embed_m;                  /* e, ms_embedding_depth_m */
     double radius_m;
-    double frozen_m;    /* s, frozen thickness on the bead's side */
-    double theta;
+    double frozen_m;                 /* s, frozen thickness on the bead's side */
+    double frozen_speed_m_s;         /* ds/dt the bead sees (Lagrangian, over the last step) */
+    double shear_rate_1_s;           /* shear rate at the frozen surface */
+    double viscosity_Pa_s;           /* melt viscosity there */
+    double theta;                    /* capture depth in radii */
+    double dt_s;
+    double *held_m;                  /* the bead's own memory of the rule (m), in/out */
 };
 struct ms_capture_rule {
-    const char *name;
-    int (*captured)(const struct ms_capture_input *in);
+    const char *name, *help;
+    int (*create)(const struct ms_plan *plan, const struct ms_scene *scene, void **state);
+    void (*free)(void *state);
+    /* 1: captured now. */
+    int (*captured)(void *state, const struct ms_capture_input *in);
 };
-extern const struct ms_capture_rule ms_capture_depth;
-const struct ms_capture_rule *ms_capture_find(const char *name);
+MS_API extern const struct ms_capture_rule ms_capture_depth; /* the method's reading */
+MS_API extern const struct ms_capture_rule ms_capture_rate;  /* race of rates (default) */
+
+/* Look-up by name, NULL when unknown; the lists, for messages and --help. */
+MS_API const struct ms_scheme *ms_scheme_find(const char *name);
+MS_API const struct ms_capture_rule *ms_capture_find(const char *name);
+MS_API size_t ms_schemes(const struct ms_scheme *const **all);
+MS_API size_t ms_capture_rules(const struct ms_capture_rule *const **all);
 
 enum ms_particle_state {
     MS_P_GATE = 0,    /* in the film gate */
@@ -111,28 +168,22 @@ struct ms_sim_counts {
 typedef struct ms_sim ms_sim;
 
 /* A simulation of `scene` in `fields` (borrowed: both must outlive it). */
-int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim **out);
-void ms_sim_free(ms_sim *sim);
+MS_API int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim **out);
+MS_API void ms_sim_free(ms_sim *sim);
 
 /* Advance one step; run until the end time. */
-int ms_sim_step(ms_sim *sim);
-int ms_sim_run(ms_sim *sim);
+MS_API int ms_sim_step(ms_sim *sim);
+MS_API int ms_sim_run(ms_sim *sim);
 /* 1 once the end time is reached. */
-int ms_sim_done(const ms_sim *sim);
+MS_API int ms_sim_done(const ms_sim *sim);
 
-double ms_sim_time_s(const ms_sim *sim);
-const struct ms_plan *ms_sim_plan(const ms_sim *sim);
-const struct ms_scene *ms_sim_scene(const ms_sim *sim);
-size_t ms_sim_count(const ms_sim *sim);
-void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *out);
-/* Counts, with the check inserted == frozen + in melt + in gate
- * (MS_ERR_RUN on a mismatch). */
-int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);
-
-/* For tests and tools: stop inserting at the gate (and empty the gate
- * before the first step), and place a bead by hand. */
-void ms_sim_set_insertion(ms_sim *sim, int on);
-int ms_sim_add_particle(ms_sim *sim, double x_m, double y_m, double z_m);
+MS_API double ms_sim_time_s(const ms_sim *sim);
+MS_API const struct ms_plan *ms_sim_plan(const ms_sim *sim);
+MS_API const struct ms_scene *ms_sim_scene(const ms_sim *sim);
+MS_API size_t ms_sim_count(const ms_sim *sim);
+MS_API void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *out);
+/* Counts of the beads by state and of the events of the run. */
+MS_API int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);
 
 #ifdef __cplusplus
 }

@@ -8,6 +8,8 @@
 #ifndef MOLDSEG_ERROR_H
 #define MOLDSEG_ERROR_H
 
+#include "moldseg/api.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -22,20 +24,20 @@ enum ms_status {
 
 /* Record a message (printf-style) and return `code`, so that a caller can
  * write `return ms_error(MS_ERR_INPUT, "%s:%zu: ...", ...)`. */
-int ms_error(int code, const char *fmt, ...)
+MS_API int ms_error(int code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
 
 /* The last message recorded in this thread ("" when none). */
-const char *ms_error_message(void);
+MS_API const char *ms_error_message(void);
 
 /* Forget the last message. */
-void ms_error_clear(void);
+MS_API void ms_error_clear(void);
 
 /* Map a status to the CLI exit code: 0 ok, 1 failed run, 2 bad input. */
-int ms_status_exit_code(int status);
+MS_API int ms_status_exit_code(int status);
 
 #ifdef __cplusplus
 }

@@ -58,6 +58,7 @@ struct ms_export {
     unsigned have;                   /* ms_quantity bits actually read */
     char summary[1024];              /* what the importer did (reduction, skipped datasets) */
     char importer[16];               /* name of the importer that read it */
+    char source[1024];               /* the files read, for messages ("" when made in memory) */
     struct ms_station_series fill;   /* fill time, s */
     struct ms_frames velocity;       /* u (and w), m/s; layered */
     struct ms_frames frozen;         /* frozen-layer fraction 0..1; n_layers = 1 */
@@ -116,6 +117,14 @@ int ms_inspect(const char *path, FILE *out);
 
 /* "fill_time", "velocity", "frozen" -> ms_quantity bit, or 0. */
 unsigned ms_quantity_from_name(const char *name);
+
+/* Add one `NAME=quantity` assignment (the --map option, the scene's
+ * [export] map key) to o's map: the last '=' separates the result name from
+ * the quantity ("fill_time", "velocity", "frozen"). MS_OK, or MS_ERR_INPUT
+ * with a message without location (also set as the error message) in msg:
+ * "map = VALUE: expected ..." or "map: at most ...". */
+int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,
+                              size_t nmsg);
 
 /* Write an export as the HDF5 cache (whole or not at all). `importer`,
  * `sources` and `note` (may be NULL) are kept as provenance attributes. */

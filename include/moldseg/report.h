@@ -3,11 +3,14 @@
  * Content of a bin in wt%, from the glass volume V_g of the beads whose
  * centre lies in it and the bin volume V (strip width x H x bin length):
  *   w = rho_g V_g / (rho_g V_g + rho_p,solid (V - V_g))
- * Beads still in the gate are not in any bin. The begin-end difference is
- * quarter 1 minus quarter 4.
+ * Beads still in the gate are not in any bin. end - begin is quarter 4
+ * minus quarter 1: positive when the end of the flow path is richer, as
+ * the literature quotes it.
  */
 #ifndef MOLDSEG_REPORT_H
 #define MOLDSEG_REPORT_H
+
+#include "moldseg/api.h"
 
 #include <stdio.h>
 
@@ -30,7 +33,7 @@ struct ms_report {
     struct ms_bin quarters[MS_QUARTERS];
     unsigned nprofile;       /* finer bins ([numerics] bins), 0 when bins = 4 */
     struct ms_bin *profile;  /* owned */
-    double begin_end_difference_wt_percent;
+    double end_minus_begin_wt_percent;
     double nominal_wt_percent;
     struct ms_plan plan;
     struct ms_sim_counts counts;
@@ -45,31 +48,31 @@ struct ms_report {
 };
 
 /* Bin contents of the beads of a finished (or any) simulation. */
-int ms_report_compute(const ms_sim *sim, struct ms_report *out);
-void ms_report_clear(struct ms_report *r);
+MS_API int ms_report_compute(const ms_sim *sim, struct ms_report *out);
+MS_API void ms_report_clear(struct ms_report *r);
 /* Attach a comparison (RMSE) to the report. */
-int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g);
+MS_API int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g);
 
 /* wt% of a bin (formula above). */
-double ms_report_bin_wt_percent(double glass_volume_m3, double volume_m3, double rho_glass,
-                                double rho_polymer);
+MS_API double ms_report_bin_wt_percent(double glass_volume_m3, double volume_m3, double rho_glass,
+                                       double rho_polymer);
 
 /* Outputs. Files are written whole or not at all (temporary file, then
  * rename). */
-void ms_report_print(const struct ms_report *r, FILE *out);
-int ms_report_write_json(const struct ms_report *r, const char *path);
-int ms_report_write_csv(const struct ms_report *r, const char *path);
+MS_API void ms_report_print(const struct ms_report *r, FILE *out);
+MS_API int ms_report_write_json(const struct ms_report *r, const char *path);
+MS_API int ms_report_write_csv(const struct ms_report *r, const char *path);
 /* Dry run: the plan alone. */
-void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out);
-int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path);
+MS_API void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out);
+MS_API int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path);
 /* Quarter contents (wt%) from a result JSON written by ms_report_write_json,
  * and (when not NULL) its mixture label and injection rate ("" and 0 when
  * the run had none). */
-int ms_report_read_quarters(const char *path, double wt_percent[MS_QUARTERS]);
-int ms_report_read_result(const char *path, double wt_percent[MS_QUARTERS], char *mixture,
-                          size_t nmixture, double *rate_cm3_s);
+MS_API int ms_report_read_quarters(const char *path, double wt_percent[MS_QUARTERS]);
+MS_API int ms_report_read_result(const char *path, double wt_percent[MS_QUARTERS], char *mixture,
+                                 size_t nmixture, double *rate_cm3_s);
 /* The side-by-side table of a comparison. */
-void ms_comparison_print(const struct ms_comparison *c, FILE *out);
+MS_API void ms_comparison_print(const struct ms_comparison *c, FILE *out);
 
 #ifdef __cplusplus
 }

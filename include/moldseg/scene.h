@@ -7,6 +7,8 @@
 #ifndef MOLDSEG_SCENE_H
 #define MOLDSEG_SCENE_H
 
+#include "moldseg/api.h"
+
 #include <stddef.h>
 
 #include "moldseg/fields.h"
@@ -34,7 +36,8 @@ struct ms_scene {
     double gate_thickness_m, gate_length_m;
     double strip_width_m;                     /* periodic strip of the 2.5-D model */
     /* [material], kg/m^3 */
-    double glass_density_kg_m3, polymer_density_kg_m3;
+    double glass_density_kg_m3;
+    double polymer_density_kg_m3;             /* of the melt ([material] melt_density_kg_m3) */
     /* [filler] */
     double weight_fraction;                   /* 0..1 */
     double diameter_m;
@@ -44,37 +47,41 @@ struct ms_scene {
     /* [numerics] */
     unsigned long seed;
     char scheme[32];                          /* time-step scheme, "method" */
-    char capture[32];                         /* capture rule, "depth" */
+    char capture[32];                         /* capture rule, "rate" or "depth" */
     double theta;                             /* capture depth in radii */
+    double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */
     double time_step_s;                       /* 0: automatic */
     double characteristic_speed_m_s;          /* 0: largest speed of the export */
     double end_time_s;                        /* 0: end of fill */
     int contacts, freezing, fountain;         /* mechanisms on (1) / off (0) */
+    int continuity;                           /* derive w where not exported */
+    int frozen_sqrt_time;                     /* frozen fraction in sqrt(t - t_fill) */
     int tracer;                               /* point tracers: no size effects at all */
     unsigned bins;                            /* report bins (4 = quarters) */
 };
 
 /* Defaults of every key (constants.h); no export files, no filler. */
-void ms_scene_init(struct ms_scene *s);
+MS_API void ms_scene_init(struct ms_scene *s);
 
 /* Read an INI scene over the current values. */
-int ms_scene_load(struct ms_scene *s, const char *path);
+MS_API int ms_scene_load(struct ms_scene *s, const char *path);
 
 /* Apply one override "section.key=value". */
-int ms_scene_set(struct ms_scene *s, const char *assignment);
+MS_API int ms_scene_set(struct ms_scene *s, const char *assignment);
 
 /* Cross-key checks (required keys present, gate thinner than the cavity,
- * strip wide enough for the cell list, ...). */
-int ms_scene_validate(const struct ms_scene *s);
+ * strip no wider than the part, ...); the DEM checks its own rules (strip
+ * width for the neighbour list) in ms_dem_plan. */
+MS_API int ms_scene_validate(const struct ms_scene *s);
 
 /* Describe every key (section, key, unit, default) to a stream, for --help
  * and the README. */
 struct ms_scene_key_info {
     const char *section, *key, *help;
 };
-size_t ms_scene_keys(const struct ms_scene_key_info **keys);
+MS_API size_t ms_scene_keys(const struct ms_scene_key_info **keys);
 
 #ifdef __cplusplus
 }

@@ -13,5 +13,8 @@ int ms_cli_inspect(int argc, char **argv);
 int ms_cli_fail(int status);
 /* Print a usage error and return 2. */
 int ms_cli_usage(const char *cmd, const char *what);
+/* The --rate option of `cmd` (run, compare): a positive number of cm3/s
+ * into *rate, 0; else the usage error printed and its exit code. */
+int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate);
 
 #endif /* MOLDSEG_CLI_H */

@@ -7,6 +7,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)
+{
+    char *end;
+    *rate = strtod(arg, &end);
+    if (*end || !(*rate > 0))
+        return ms_cli_usage(cmd, "--rate needs a positive number (cm3/s)");
+    return 0;
+}
+
 int ms_cli_compare(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -21,10 +30,9 @@ int ms_cli_compare(int argc, char **argv)
         switch (c) {
         case 'x': mixture = optarg; break;
         case 'r': {
-            char *end;
-            rate = strtod(optarg, &end);
-            if (*end || !(rate > 0))
-                return ms_cli_usage("compare", "--rate needs a positive number (cm3/s)");
+            int usage = ms_cli_parse_rate("compare", optarg, &rate);
+            if (usage)
+                return usage;
             break;
         }
         case 'k': skip = 1; break;

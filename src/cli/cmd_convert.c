@@ -26,14 +26,9 @@ int ms_cli_convert(int argc, char **argv)
         case 'f': format = optarg; break;
         case 'n': note = optarg; break;
         case 'm': {
-            const char *eq = strrchr(optarg, '=');
-            unsigned q = eq ? ms_quantity_from_name(eq + 1) : 0;
-            if (!q || eq == optarg || opt.n_map == MS_IMPORT_MAX_MAP ||
-                (size_t)(eq - optarg) >= sizeof opt.map_name[0])
+            char msg[256];
+            if (ms_import_options_add_map(&opt, optarg, msg, sizeof msg))
                 return ms_cli_usage("convert", "--map NAME=fill_time|velocity|frozen");
-            memcpy(opt.map_name[opt.n_map], optarg, (size_t)(eq - optarg));
-            opt.map_name[opt.n_map][eq - optarg] = '\0';
-            opt.map_quantity[opt.n_map++] = q;
             break;
         }
         case 'h':

@@ -51,7 +51,10 @@ static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fiel
         return rc;
     if (!quiet && ex.summary[0])
         fprintf(stderr, "moldseg: import: %s\n", ex.summary);
-    struct ms_fields_options fo = {.thickness_m = scene->thickness_m, .interp = scene->interp};
+    struct ms_fields_options fo = {.thickness_m = scene->thickness_m,
+                                   .interp = scene->interp,
+                                   .exported_w_only = !scene->continuity,
+                                   .frozen_linear_in_t = !scene->frozen_sqrt_time};
     return ms_fields_create(&ex, &fo, fields);
 }
 
@@ -120,10 +123,9 @@ int ms_cli_run(int argc, char **argv)
         case 'm': o.measured = optarg; break;
         case 'x': o.mixture = optarg; break;
         case 'r': {
-            char *end;
-            o.rate = strtod(optarg, &end);
-            if (*end || !(o.rate > 0))
-                return ms_cli_usage("run", "--rate needs a positive number (cm3/s)");
+            int usage = ms_cli_parse_rate("run", optarg, &o.rate);
+            if (usage)
+                return usage;
             break;
         }
         case 'k': o.skip_bad = 1; break;

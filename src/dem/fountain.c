@@ -7,12 +7,12 @@
  * the export, so psi is exact and piecewise quadratic; u = 0 is assumed at
  * the wall when the layers stop short of it.
  */
-#include "moldseg/dem.h"
+#include "dem/sim_private.h"
+
+#include "moldseg/error.h"
 
 #include <math.h>
 #include <stddef.h>
-
-#define MAX_HALF 512
 
 /* The half profile on `side` (+1: z >= 0, -1: z <= 0) as (z >= 0, u)
  * pairs from the mid-plane to the wall. Returns the count. */
@@ -38,7 +38,7 @@ static size_t half_profile(const double *zeta, const double *u, size_t n, double
     hz[m] = 0.0;
     hu[m] = u0;
     m++;
-    for (size_t q = 0; q < n && m < MAX_HALF - 1; q++) {
+    for (size_t q = 0; q < n; q++) {
         size_t j = side > 0 ? q : n - 1 - q;
         double zj = side * zeta[j];
         if (zj <= 0.0 || zj > 1.0)
@@ -82,9 +82,33 @@ static void psi_nodes(const double *hz, const double *hu, size_t m, double U, do
         psi[j + 1] = psi[j] + (0.5 * (hu[j] + hu[j + 1]) - U) * (hz[j + 1] - hz[j]);
 }
 
-double ms_fountain_psi(const double *zeta, const double *u, size_t n, double H, double z)
+/* The half profile holds the mid-plane, at most n layers and the wall. */
+int ms_dem_fountain_ws_init(struct ms_fountain_ws *ws, size_t n_layers)
 {
-    double hz[MAX_HALF], hu[MAX_HALF], psi[MAX_HALF];
+    ws->cap = n_layers + 2;
+    ws->hz = malloc(ws->cap * sizeof *ws->hz);
+    ws->hu = malloc(ws->cap * sizeof *ws->hu);
+    ws->psi = malloc(ws->cap * sizeof *ws->psi);
+    if (!ws->hz || !ws->hu || !ws->psi) {
+        ms_dem_fountain_ws_free(ws);
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the fountain mapping");
+    }
+    return MS_OK;
+}
+
+void ms_dem_fountain_ws_free(struct ms_fountain_ws *ws)
+{
+    free(ws->hz);
+    free(ws->hu);
+    free(ws->psi);
+    ws->hz = ws->hu = ws->psi = NULL;
+    ws->cap = 0;
+}
+
+double ms_dem_fountain_psi(struct ms_fountain_ws *ws, const double *zeta, const double *u, size_t n,
+                           double H, double z)
+{
+    double *hz = ws->hz, *hu = ws->hu, *psi = ws->psi;
     int side = z < 0 ? -1 : 1;
     size_t m = half_profile(zeta, u, n, H, side, hz, hu);
     double U = mean_velocity(hz, hu, m);
@@ -92,9 +116,10 @@ double ms_fountain_psi(const double *zeta, const double *u, size_t n, double H, 
     return psi_at(hz, hu, psi, m, U, fmin(fabs(z), 0.5 * H));
 }
 
-double ms_fountain_map(const double *zeta, const double *u, size_t n, double H, double z0)
+double ms_dem_fountain_map(struct ms_fountain_ws *ws, const double *zeta, const double *u, size_t n,
+                           double H, double z0)
 {
-    double hz[MAX_HALF], hu[MAX_HALF], psi[MAX_HALF];
+    double *hz = ws->hz, *hu = ws->hu, *psi = ws->psi;
     int side = z0 < 0 ? -1 : 1;
     size_t m = half_profile(zeta, u, n, H, side, hz, hu);
     double U = mean_velocity(hz, hu, m);

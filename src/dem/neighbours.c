@@ -1,8 +1,11 @@
 /* moldseg — neighbours of the beads: a cell list of reference positions
  * and a Verlet pair list with skin, and the bead-bead spring forces.
- * Cells are at least d + skin wide; the list is rebuilt when a bead has
- * moved skin/2; a bead that jumps (gate exit, fountain) gets new pairs at
- * once and its old ones die with a generation bump. */
+ * Cells are at least 2 r_max + skin wide; the list is rebuilt when a bead
+ * has moved skin/2; a bead that jumps (gate exit, fountain) gets new pairs
+ * at once and its old ones die with a generation bump. Across the periodic
+ * strip there are at least three cells, or one when the strip is too
+ * narrow for three (then the stencil has no y neighbours: the one cell is
+ * its own neighbour through the minimum image). */
 #include "dem/sim_private.h"
 
 #include "moldseg/error.h"
@@ -23,9 +26,9 @@ size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n)
 
 static size_t cell_of(const ms_sim *sim, double x, double y, double z)
 {
-    size_t cx = ms_dem_cell_axis(x, -sim->Lg, sim->csx, sim->ncx);
+    size_t cx = ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx);
     size_t cy = ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy);
-    size_t cz = ms_dem_cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz);
+    size_t cz = ms_dem_cell_axis(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->ncz);
     return (cx * sim->ncy + cy) * sim->ncz + cz;
 }
 
@@ -73,10 +76,8 @@ double ms_dem_wrap_dy(double dy, double ws)
     return dy;
 }
 
-/* 1 when a bead at (x, y, z) would overlap one already placed. Cells hold
- * reference positions, within skin/2 of the current ones, and are at least
- * d + skin wide: the 27 cells around cover every bead closer than d. */
-/* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip. */
+/* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip
+ * (only the own column when the strip has one cell). */
 static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, size_t out[27])
 {
     size_t n = 0;
@@ -84,6 +85,8 @@ static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, s
         if ((dx < 0 && cx == 0) || (dx > 0 && cx + 1 >= sim->ncx))
             continue;
         for (int dy = -1; dy <= 1; dy++) {
+            if (sim->ncy == 1 && dy != 0)
+                continue;
             size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
             for (int dz = -1; dz <= 1; dz++) {
                 if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
@@ -96,17 +99,23 @@ static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, s
     return n;
 }
 
-int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z)
+/* 1 when a bead of radius r at (x, y, z) would overlap one already placed.
+ * Cells hold reference positions, within skin/2 of the current ones, and
+ * are at least 2 r_max + skin wide: the 27 cells around cover every bead
+ * that could touch it. */
+int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r)
 {
     size_t cells[27];
-    size_t n = cells_around(sim, ms_dem_cell_axis(x, -sim->Lg, sim->csx, sim->ncx),
+    size_t n = cells_around(sim, ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx),
                             ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy),
-                            ms_dem_cell_axis(z, -0.5 * sim->H, sim->csz, sim->ncz), cells);
-    double d2 = sim->d * sim->d;
+                            ms_dem_cell_axis(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->ncz),
+                            cells);
     for (size_t k = 0; k < n; k++) {
         for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
-            double ex = sim->x[j] - x, ey = ms_dem_wrap_dy(sim->y[j] - y, sim->ws), ez = sim->z[j] - z;
-            if (ex * ex + ey * ey + ez * ez < d2)
+            double ex = sim->x[j] - x, ez = sim->z[j] - z;
+            double ey = ms_dem_wrap_dy(sim->y[j] - y, sim->plan.strip_width_m);
+            double c = r + sim->rad[j];
+            if (ex * ex + ey * ey + ez * ez < c * c)
                 return 1;
         }
     }
@@ -136,15 +145,15 @@ static int pair_push(ms_sim *sim, size_t i, size_t j)
     return MS_OK;
 }
 
-/* Reference distance below d + skin: a pair to watch. */
+/* Reference distance below r_i + r_j + skin: a pair to watch. */
 static int pair_candidate(const ms_sim *sim, size_t i, size_t j)
 {
     if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
         return 0;
     double ex = sim->x0[i] - sim->x0[j];
-    double ey = ms_dem_wrap_dy(sim->y0[i] - sim->y0[j], sim->ws);
+    double ey = ms_dem_wrap_dy(sim->y0[i] - sim->y0[j], sim->plan.strip_width_m);
     double ez = sim->z0[i] - sim->z0[j];
-    double lim = sim->d + sim->skin;
+    double lim = sim->rad[i] + sim->rad[j] + sim->plan.skin_m;
     return ex * ex + ey * ey + ez * ez < lim * lim;
 }
 
@@ -196,6 +205,8 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
         for (int o = 0; o < 13; o++) {
             if (off[o][0] > 0 && cx + 1 >= sim->ncx)
                 continue;
+            if (sim->ncy == 1 && off[o][1] != 0)
+                continue;
             if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
                 continue;
             size_t xx = cx + (size_t)off[o][0];
@@ -229,16 +240,17 @@ int ms_dem_pairs_refresh_moved(ms_sim *sim)
     return MS_OK;
 }
 
-static void pair_force(ms_sim *sim, size_t i, size_t j, double d2lim)
+static void pair_force(ms_sim *sim, size_t i, size_t j)
 {
     double ex = sim->x[i] - sim->x[j];
-    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->ws);
+    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
     double ez = sim->z[i] - sim->z[j];
-    double r2 = ex * ex + ey * ey + ez * ez;
-    if (r2 >= d2lim || r2 == 0.0)
+    double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
+    if (r2 >= c * c || r2 == 0.0)
         return;
     double dist = sqrt(r2);
-    double f = sim->k * (sim->d - dist) / dist; /* F = k delta along the normal */
+    /* F = k delta along the normal */
+    double f = sim->plan.stiffness_N_m * (c - dist) / dist;
     sim->fx[i] += f * ex;
     sim->fy[i] += f * ey;
     sim->fz[i] += f * ez;
@@ -250,14 +262,13 @@ static void pair_force(ms_sim *sim, size_t i, size_t j, double d2lim)
 
 void ms_dem_contacts_pairs(ms_sim *sim)
 {
-    double d2 = sim->d * sim->d;
     for (size_t p = 0; p < sim->npairs; p++) {
         size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
         if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
             continue; /* a bead of this pair has teleported since */
         if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
             continue;
-        pair_force(sim, i, j, d2);
+        pair_force(sim, i, j);
     }
 }
 

@@ -1,49 +1,81 @@
-/* moldseg — the exchangeable parts of the DEM pass: time-step schemes and
- * capture rules, as const tables. */
-#include "moldseg/dem.h"
+/* moldseg — the exchangeable parts of the DEM pass: the lists of time-step
+ * schemes and capture rules. A new part is a file with its const table
+ * (designated initializers, a state made per simulation) and one entry in
+ * a list here. */
+#include "dem/sim_private.h"
 
+#include <stdio.h>
 #include <string.h>
-
 
 /* The method's drag: the bead takes the local flow velocity every step,
  * plus what the contact force adds over the step: v = u_f + F dt / m. */
-static double method_mobility(double dt, double m, double d)
+static double method_mobility(void *state, const struct ms_scheme_input *in)
 {
-    (void)d;
-    return dt / m;
+    (void)state;
+    return in->dt_s / in->mass_kg;
 }
 
 const struct ms_scheme ms_scheme_method = {
     .name = "method",
+    .help = "the method's drag: the flow velocity plus F dt / m each step",
     .mobility = method_mobility,
 };
 
-const struct ms_scheme *ms_scheme_find(const char *name)
-{
-    static const struct ms_scheme *const all[] = {&ms_scheme_method};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcmp(all[i]->name, name) == 0)
-            return all[i];
-    return NULL;
-}
-
 /* The method's capture: embedded in a frozen layer deeper than theta r. */
-static int depth_captured(const struct ms_capture_input *in)
+static int depth_captured(void *state, const struct ms_capture_input *in)
 {
+    (void)state;
     return in->frozen_m > 0.0 && in->embed_m >= in->theta * in->radius_m;
 }
 
 const struct ms_capture_rule ms_capture_depth = {
     .name = "depth",
+    .help = "embedded deeper than theta r in the frozen layer (e >= theta r)",
     .captured = depth_captured,
 };
 
-const struct ms_capture_rule *ms_capture_find(const char *name)
+static const struct ms_scheme *const all_schemes[] = {&ms_scheme_method};
+static const struct ms_capture_rule *const all_captures[] = {&ms_capture_rate, &ms_capture_depth};
+
+#define COUNT(a) (sizeof(a) / sizeof((a)[0]))
+
+size_t ms_schemes(const struct ms_scheme *const **all)
 {
-    static const struct ms_capture_rule *const all[] = {&ms_capture_depth};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcmp(all[i]->name, name) == 0)
-            return all[i];
+    *all = all_schemes;
+    return COUNT(all_schemes);
+}
+
+size_t ms_capture_rules(const struct ms_capture_rule *const **all)
+{
+    *all = all_captures;
+    return COUNT(all_captures);
+}
+
+const struct ms_scheme *ms_scheme_find(const char *name)
+{
+    for (size_t i = 0; i < COUNT(all_schemes); i++)
+        if (strcmp(all_schemes[i]->name, name) == 0)
+            return all_schemes[i];
     return NULL;
 }
 
+const struct ms_capture_rule *ms_capture_find(const char *name)
+{
+    for (size_t i = 0; i < COUNT(all_captures); i++)
+        if (strcmp(all_captures[i]->name, name) == 0)
+            return all_captures[i];
+    return NULL;
+}
+
+void ms_dem_part_names(char *buf, size_t n, int captures)
+{
+    size_t used = 0, count = captures ? COUNT(all_captures) : COUNT(all_schemes);
+    buf[0] = '\0';
+    for (size_t i = 0; i < count && used < n; i++) {
+        const char *name = captures ? all_captures[i]->name : all_schemes[i]->name;
+        int w = snprintf(buf + used, n - used, "%s%s", i ? ", " : "", name);
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
+}

@@ -19,6 +19,11 @@ double ms_weight_fraction(double phi, double rho_g, double rho_p)
     return mg + mp > 0 ? mg / (mg + mp) : 0.0;
 }
 
+double ms_sphere_volume_m3(double r)
+{
+    return 4.0 / 3.0 * M_PI * pow(r, 3);
+}
+
 double ms_stiffness_rule(double mass, double speed, double diameter)
 {
     double v = speed / (MS_STIFFNESS_OVERLAP_FRACTION * diameter);
@@ -46,11 +51,30 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
                         "%s: the export covers x = %.6g..%.6g mm, the scene's flow path is 0..%.6g mm",
                         where, ms_fields_x_min_m(f) * 1e3, ms_fields_x_max_m(f) * 1e3,
                         s->length_m * 1e3);
-    p->volume_fraction =
-        ms_volume_fraction(s->weight_fraction, s->glass_density_kg_m3, s->polymer_density_kg_m3);
+    p->diameter_m = s->diameter_m;
     p->radius_m = 0.5 * s->diameter_m;
-    p->particle_volume_m3 = 4.0 / 3.0 * M_PI * pow(p->radius_m, 3);
-    p->particle_mass_kg = s->glass_density_kg_m3 * p->particle_volume_m3;
+    p->particle_volume_m3 = ms_sphere_volume_m3(p->radius_m);
+    p->glass_density_kg_m3 = s->glass_density_kg_m3;
+    p->polymer_density_kg_m3 = s->polymer_density_kg_m3;
+    p->particle_mass_kg = p->glass_density_kg_m3 * p->particle_volume_m3;
+    p->volume_fraction =
+        ms_volume_fraction(s->weight_fraction, p->glass_density_kg_m3, p->polymer_density_kg_m3);
+    p->length_m = s->length_m;
+    p->thickness_m = s->thickness_m;
+    p->gate_length_m = s->gate_length_m;
+    p->gate_thickness_m = s->gate_thickness_m;
+    p->strip_width_m = s->strip_width_m;
+    p->wall_margin_m = s->tracer ? 0.0 : p->radius_m;
+    /* The neighbour list's own rule: the skin is a fixed share of d, and
+     * the pair cut-off d + skin must stay below half the periodic strip
+     * (minimum image). */
+    p->skin_m = MS_DEM_SKIN_FRACTION * p->diameter_m;
+    if (!(p->strip_width_m >= 2.0 * (p->diameter_m + p->skin_m)))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: [geometry] strip_width_mm = %g must be at least 2 (d + skin) = %g mm "
+                        "(%g bead diameters) for the periodic neighbour list",
+                        where, p->strip_width_m * 1e3, 2e3 * (p->diameter_m + p->skin_m),
+                        2.0 * (1.0 + MS_DEM_SKIN_FRACTION));
     p->speed_auto = !(s->characteristic_speed_m_s > 0);
     p->characteristic_speed_m_s =
         p->speed_auto ? ms_fields_max_speed(f) : s->characteristic_speed_m_s;
@@ -59,12 +83,11 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     p->stiffness_auto = !(s->stiffness_N_m > 0);
     p->stiffness_N_m = p->stiffness_auto ? ms_stiffness_rule(p->particle_mass_kg,
                                                              p->characteristic_speed_m_s,
-                                                             s->diameter_m)
+                                                             p->diameter_m)
                                          : s->stiffness_N_m;
     p->time_step_auto = !(s->time_step_s > 0);
     p->time_step_s = p->time_step_auto ? ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m)
                                        : s->time_step_s;
-    p->strip_width_m = s->strip_width_m;
     p->start_time_s = ms_fields_t_min_s(f);
     p->end_time_s = s->end_time_s > 0 ? s->end_time_s : ms_fields_fill_end_s(f);
     if (p->end_time_s > ms_fields_t_max_s(f) + 1e-12)
@@ -77,31 +100,35 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
         return ms_error(MS_ERR_INPUT, "%s: end time %.6g s is not after the first frame (%.6g s)",
                         where, p->end_time_s, p->start_time_s);
     p->steps = (unsigned long)ceil((p->end_time_s - p->start_time_s) / p->time_step_s - 1e-9);
-    double volume = (s->length_m * s->thickness_m + s->gate_length_m * s->gate_thickness_m) *
-                    s->strip_width_m;
+    double volume = (p->length_m * p->thickness_m + p->gate_length_m * p->gate_thickness_m) *
+                    p->strip_width_m;
     p->expected_particles = p->volume_fraction * volume / p->particle_volume_m3;
 
     /* Flow the export carries through the first station, over the part
      * width, at the first frame where it has a value. */
     p->flow_rate_m3_s = -1;
     for (size_t k = 0; k < ms_fields_n_frames(f) && p->flow_rate_m3_s < 0; k++) {
-        double q = ms_fields_station_flow(f, k, 0);
+        double q;
+        int rc = ms_fields_station_flow(f, k, 0, &q);
+        if (rc)
+            return rc;
         if (q >= 0)
             p->flow_rate_m3_s = q * s->width_m;
     }
     p->flow_deviation = -1;
     if (s->injection_rate_m3_s > 0) {
         size_t k = 0, i = 0;
-        double q_exp = s->injection_rate_m3_s / s->width_m;
-        p->flow_deviation = ms_fields_flow_deviation(f, q_exp, &k, &i);
-        if (p->flow_deviation > s->flow_tolerance)
+        double q_exp = s->injection_rate_m3_s / s->width_m, q = 0;
+        int rc = ms_fields_flow_deviation(f, q_exp, &p->flow_deviation, &k, &i);
+        if (!rc && p->flow_deviation > s->flow_tolerance && !(rc = ms_fields_station_flow(f, k, i, &q)))
             return ms_error(MS_ERR_INPUT,
                             "%s: the export carries %.4g cm3/s at t = %.6g s, x = %.6g mm, the "
                             "scene's injection rate is %.4g cm3/s (%.1f %% off, tolerance %.1f %%)",
-                            where, ms_fields_station_flow(f, k, i) * s->width_m * 1e6,
-                            ms_fields_frame_time_s(f, k), ms_fields_station_x_m(f, i) * 1e3,
-                            s->injection_rate_m3_s * 1e6, 100 * p->flow_deviation,
-                            100 * s->flow_tolerance);
+                            where, q * s->width_m * 1e6, ms_fields_frame_time_s(f, k),
+                            ms_fields_station_x_m(f, i) * 1e3, s->injection_rate_m3_s * 1e6,
+                            100 * p->flow_deviation, 100 * s->flow_tolerance);
+        if (rc)
+            return rc;
     }
     return MS_OK;
 }

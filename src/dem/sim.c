@@ -13,6 +13,7 @@
 
 #include "moldseg/error.h"
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdint.h>
@@ -44,9 +45,12 @@ static int grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->fx, cap, ok);
     MS_DEM_RESIZE(sim->fy, cap, ok);
     MS_DEM_RESIZE(sim->fz, cap, ok);
+    MS_DEM_RESIZE(sim->rad, cap, ok);
+    MS_DEM_RESIZE(sim->mass, cap, ok);
     MS_DEM_RESIZE(sim->ux, cap, ok);
     MS_DEM_RESIZE(sim->uz, cap, ok);
     MS_DEM_RESIZE(sim->s, cap, ok);
+    MS_DEM_RESIZE(sim->held, cap, ok);
     MS_DEM_RESIZE(sim->x0, cap, ok);
     MS_DEM_RESIZE(sim->y0, cap, ok);
     MS_DEM_RESIZE(sim->z0, cap, ok);
@@ -88,7 +92,8 @@ static double profile_at(const double *zeta, const double *u, size_t n, double z
 static double gate_velocity(const ms_sim *sim, double z)
 {
     double zc = z * sim->gate_ratio;
-    return sim->gate_ratio * profile_at(sim->zeta, sim->gate_prof, sim->nl, 2.0 * zc / sim->H);
+    return sim->gate_ratio *
+           profile_at(sim->zeta, sim->gate_prof, sim->nl, 2.0 * zc / sim->plan.thickness_m);
 }
 
 static int gate_prepare(ms_sim *sim)
@@ -100,19 +105,20 @@ static int gate_prepare(ms_sim *sim)
         rc = ms_fields_frozen(sim->fields, sim->acc_gate, sim->t, x0, &f0);
     if (rc)
         return rc;
-    sim->s0 = f0 * 0.5 * sim->H;
-    double h0 = 0.5 * sim->H - sim->s0;
-    sim->gate_ratio = h0 / (0.5 * sim->Hg);
+    sim->s0 = ms_frozen_thickness_m(f0, sim->plan.thickness_m);
+    double h0 = ms_frozen_surface_m(sim->plan.thickness_m, sim->s0);
+    sim->gate_ratio = h0 / (0.5 * sim->plan.gate_thickness_m);
     double q = 0.0, umax = 0.0;
     for (size_t l = 0; l + 1 < sim->nl; l++)
         q += 0.5 * (sim->gate_prof[l] + sim->gate_prof[l + 1]) * (sim->zeta[l + 1] - sim->zeta[l]);
     for (size_t l = 0; l < sim->nl; l++)
         umax = fmax(umax, sim->gate_prof[l]);
-    sim->gate_q = q * 0.5 * sim->H;
+    sim->gate_q = q * 0.5 * sim->plan.thickness_m;
     sim->gate_umax = umax * sim->gate_ratio;
     return MS_OK;
 }
 
+/* A new bead of the plan's size. */
 static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
 {
     int rc = grow(sim, sim->n + 1);
@@ -122,8 +128,11 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->x[i] = x;
     sim->y[i] = y;
     sim->z[i] = z;
+    sim->rad[i] = sim->plan.radius_m;
+    sim->mass[i] = sim->plan.particle_mass_kg;
     sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
-    sim->ux[i] = sim->uz[i] = sim->s[i] = 0.0;
+    sim->ux[i] = sim->uz[i] = sim->held[i] = 0.0;
+    sim->s[i] = NAN; /* no frozen surface seen yet */
     sim->state[i] = (unsigned char)st;
     sim->moved[i] = 0;
     sim->gen[i] = 0;
@@ -137,23 +146,24 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
  * inlet), else uniformly in the whole gate. Returns beads not placed. */
 static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
 {
-    double zmax = 0.5 * sim->Hg - sim->margin;
+    const struct ms_plan *p = &sim->plan;
+    double zmax = 0.5 * p->gate_thickness_m - p->wall_margin_m;
     *missed = 0;
     for (size_t b = 0; b < count; b++) {
         int done = 0;
         for (int a = 0; a < INSERT_ATTEMPTS && !done; a++) {
             double z = (2.0 * gsl_rng_uniform(sim->rng) - 1.0) * zmax;
-            double y = gsl_rng_uniform(sim->rng) * sim->ws;
+            double y = gsl_rng_uniform(sim->rng) * p->strip_width_m;
             double x;
             if (inlet) {
                 double u = gate_velocity(sim, z);
                 if (gsl_rng_uniform(sim->rng) * sim->gate_umax >= u)
                     continue; /* flux weighting: rejection on u(z) */
-                x = -sim->Lg + gsl_rng_uniform(sim->rng) * u * dt;
+                x = -p->gate_length_m + gsl_rng_uniform(sim->rng) * u * dt;
             } else {
-                x = -sim->Lg + gsl_rng_uniform(sim->rng) * sim->Lg;
+                x = -p->gate_length_m + gsl_rng_uniform(sim->rng) * p->gate_length_m;
             }
-            if (sim->contacts && ms_dem_overlaps(sim, x, y, z))
+            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, p->radius_m))
                 continue;
             int rc = place(sim, x, y, z, MS_P_GATE);
             if (rc)
@@ -170,8 +180,9 @@ static int insert_step(ms_sim *sim, double dt)
 {
     if (!(sim->gate_umax > 0.0))
         return MS_OK;
-    double owed = sim->carry + sim->plan.volume_fraction * sim->gate_q * sim->ws * dt /
-                                   sim->plan.particle_volume_m3;
+    const struct ms_plan *p = &sim->plan;
+    double owed = sim->carry +
+                  p->volume_fraction * sim->gate_q * p->strip_width_m * dt / p->particle_volume_m3;
     size_t count = (size_t)owed, missed;
     sim->carry = owed - (double)count;
     int rc = insert_beads(sim, count, 1, dt, &missed);
@@ -182,8 +193,9 @@ static int insert_step(ms_sim *sim, double dt)
 
 static int initial_fill(ms_sim *sim)
 {
-    double owed = sim->plan.volume_fraction * sim->Lg * sim->Hg * sim->ws /
-                  sim->plan.particle_volume_m3;
+    const struct ms_plan *p = &sim->plan;
+    double owed = p->volume_fraction * p->gate_length_m * p->gate_thickness_m * p->strip_width_m /
+                  p->particle_volume_m3;
     size_t count = (size_t)owed, missed;
     sim->carry = owed - (double)count;
     int rc = insert_beads(sim, count, 0, 0.0, &missed);
@@ -197,14 +209,22 @@ static int initial_fill(ms_sim *sim)
 int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim **out)
 {
     *out = NULL;
+    /* GSL's default error handler aborts; the library never does. */
+    gsl_set_error_handler_off();
+    const char *where = scene->path[0] ? scene->path : "scene";
+    char known[256];
     const struct ms_scheme *scheme = ms_scheme_find(scene->scheme);
-    if (!scheme)
-        return ms_error(MS_ERR_INPUT, "%s: [numerics] scheme = %s: unknown (known: method)",
-                        scene->path[0] ? scene->path : "scene", scene->scheme);
+    if (!scheme) {
+        ms_dem_part_names(known, sizeof known, 0);
+        return ms_error(MS_ERR_INPUT, "%s: [numerics] scheme = %s: unknown (known: %s)", where,
+                        scene->scheme, known);
+    }
     const struct ms_capture_rule *capture = ms_capture_find(scene->capture);
-    if (!capture)
-        return ms_error(MS_ERR_INPUT, "%s: [numerics] capture = %s: unknown (known: depth)",
-                        scene->path[0] ? scene->path : "scene", scene->capture);
+    if (!capture) {
+        ms_dem_part_names(known, sizeof known, 1);
+        return ms_error(MS_ERR_INPUT, "%s: [numerics] capture = %s: unknown (known: %s)", where,
+                        scene->capture, known);
+    }
     int rc = ms_scene_validate(scene);
     if (rc)
         return rc;
@@ -215,43 +235,42 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->fields = fields;
     sim->scheme = scheme;
     sim->capture = capture;
-    rc = ms_dem_plan(scene, fields, &sim->plan);
-    if (rc) {
+    if ((rc = ms_dem_plan(scene, fields, &sim->plan))) {
         free(sim);
         return rc;
     }
-    sim->L = scene->length_m;
-    sim->H = scene->thickness_m;
-    sim->Hg = scene->gate_thickness_m;
-    sim->Lg = scene->gate_length_m;
-    sim->ws = scene->strip_width_m;
-    sim->d = scene->diameter_m;
-    sim->r = 0.5 * sim->d;
-    sim->k = sim->plan.stiffness_N_m;
+    const struct ms_plan *p = &sim->plan;
+    if ((scheme->create && (rc = scheme->create(p, scene, &sim->scheme_state))) ||
+        (capture->create && (rc = capture->create(p, scene, &sim->capture_state)))) {
+        ms_sim_free(sim);
+        return rc;
+    }
     sim->tracer = scene->tracer;
     sim->contacts = scene->contacts && !scene->tracer;
     sim->freezing = scene->freezing && !scene->tracer;
-    sim->margin = scene->tracer ? 0.0 : sim->r;
-    sim->m = sim->plan.particle_mass_kg;
     sim->has_w = ms_fields_has_w(fields);
-    sim->t = sim->plan.start_time_s;
+    sim->t = p->start_time_s;
     sim->inserting = 1;
     sim->rebuild = 1;
     sim->epoch = 1; /* stamps start at 0: every cell empty */
     sim->nl = ms_fields_n_layers(fields);
     sim->zeta = ms_fields_layers(fields);
+    sim->rmax = p->radius_m;
 
-    /* Cells of at least d + skin; the pair list needs no more than one cell
-     * of neighbours, and three cells across the periodic strip never count
-     * a pair twice (the scene asks w_s >= 3 d; the skin shrinks to fit). */
-    sim->skin = fmin(SKIN_FRACTION * sim->d, sim->ws / 3.0 - sim->d);
-    double cmin = sim->d + sim->skin;
-    sim->ncx = (size_t)fmax(1.0, floor((sim->L + sim->Lg) / cmin));
-    sim->ncy = (size_t)fmax(3.0, floor(sim->ws / cmin));
-    sim->ncz = (size_t)fmax(1.0, floor(sim->H / cmin));
-    sim->csx = (sim->L + sim->Lg) / (double)sim->ncx;
-    sim->csy = sim->ws / (double)sim->ncy;
-    sim->csz = sim->H / (double)sim->ncz;
+    /* Cells of at least 2 r_max + skin: the pair list needs no more than
+     * one cell of neighbours. Three cells across the periodic strip never
+     * count a pair twice; where the strip is too narrow for three, one
+     * cell spans it (the plan keeps 2 (d + skin) <= w_s for the minimum
+     * image). */
+    double cmin = 2.0 * sim->rmax + p->skin_m, span = p->length_m + p->gate_length_m;
+    sim->ncx = (size_t)fmax(1.0, floor(span / cmin));
+    sim->ncy = (size_t)floor(p->strip_width_m / cmin);
+    if (sim->ncy < 3)
+        sim->ncy = 1;
+    sim->ncz = (size_t)fmax(1.0, floor(p->thickness_m / cmin));
+    sim->csx = span / (double)sim->ncx;
+    sim->csy = p->strip_width_m / (double)sim->ncy;
+    sim->csz = p->thickness_m / (double)sim->ncz;
     size_t ncell = sim->ncx * sim->ncy * sim->ncz;
 
     sim->rng = gsl_rng_alloc(gsl_rng_mt19937);
@@ -267,8 +286,12 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
         ms_sim_free(sim);
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
     }
+    if ((rc = ms_dem_fountain_ws_init(&sim->fountain_ws, sim->nl))) {
+        ms_sim_free(sim);
+        return rc;
+    }
     gsl_rng_set(sim->rng, scene->seed);
-    rc = grow(sim, (size_t)(1.25 * sim->plan.expected_particles) + 1024);
+    rc = grow(sim, (size_t)(1.25 * p->expected_particles) + 1024);
     if (rc) {
         ms_sim_free(sim);
         return rc;
@@ -281,8 +304,9 @@ void ms_sim_free(ms_sim *sim)
 {
     if (!sim)
         return;
-    double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx, sim->vy, sim->vz, sim->fx, sim->fy,
-                   sim->fz, sim->ux, sim->uz, sim->s,  sim->x0, sim->y0, sim->z0};
+    double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx,  sim->vy,   sim->vz, sim->fx, sim->fy,
+                   sim->fz, sim->ux, sim->uz, sim->s,   sim->x0,   sim->y0, sim->z0, sim->rad,
+                   sim->mass, sim->held};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
@@ -298,11 +322,16 @@ void ms_sim_free(ms_sim *sim)
     free(sim->stamp);
     free(sim->gate_prof);
     free(sim->front_prof);
+    ms_dem_fountain_ws_free(&sim->fountain_ws);
     ms_fields_accel_free(sim->acc);
     ms_fields_accel_free(sim->acc_gate);
     ms_fields_accel_free(sim->acc_front);
     if (sim->rng)
         gsl_rng_free(sim->rng);
+    if (sim->scheme->free)
+        sim->scheme->free(sim->scheme_state);
+    if (sim->capture->free)
+        sim->capture->free(sim->capture_state);
     free(sim);
 }
 
@@ -310,9 +339,11 @@ void ms_sim_set_insertion(ms_sim *sim, int on) { sim->inserting = on; }
 
 int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
 {
+    const struct ms_plan *p = &sim->plan;
     int in_gate = x < 0.0;
-    double zlim = 0.5 * (in_gate ? sim->Hg : sim->H);
-    if (!(x >= -sim->Lg && x <= sim->L && y >= 0.0 && y < sim->ws && fabs(z) <= zlim))
+    double zlim = 0.5 * (in_gate ? p->gate_thickness_m : p->thickness_m);
+    if (!(x >= -p->gate_length_m && x <= p->length_m && y >= 0.0 && y < p->strip_width_m &&
+          fabs(z) <= zlim))
         return ms_error(MS_ERR_INPUT, "DEM: particle at (%g, %g, %g) mm is outside the domain",
                         x * 1e3, y * 1e3, z * 1e3);
     return place(sim, x, y, z, in_gate ? MS_P_GATE : MS_P_MELT);
@@ -326,12 +357,12 @@ static int lost(const ms_sim *sim, size_t i, const char *why)
                     "DEM: particle %zu %s at t = %.9g s (x = %.6g mm, z = %.6g mm); the step "
                     "(%.3g s) or the stiffness (%.3g N/m) is unstable for this scene",
                     i, why, sim->t, sim->x[i] * 1e3, sim->z[i] * 1e3, sim->plan.time_step_s,
-                    sim->k);
+                    sim->plan.stiffness_N_m);
 }
 
 static int sample_and_freeze(ms_sim *sim)
 {
-    double halfH = 0.5 * sim->H;
+    double H = sim->plan.thickness_m;
     for (size_t i = 0; i < sim->n; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
@@ -351,15 +382,31 @@ static int sample_and_freeze(ms_sim *sim)
         sim->uz[i] = fs.w_m_s;
         /* with freezing off the frozen layer is transparent to the beads:
          * neither capture nor a wall (tracer runs) */
-        sim->s[i] = sim->freezing ? fs.frozen_fraction * halfH : 0.0;
+        double s_old = sim->s[i];
+        sim->s[i] = sim->freezing ? ms_frozen_thickness_m(fs.frozen_fraction, H) : 0.0;
         if (sim->freezing) {
+            double e = ms_embedding_depth_m(sim->z[i], sim->rad[i], H, sim->s[i]);
+            /* the frozen surface motion this bead has seen over the last
+             * step (none right after a jump or insertion) */
+            double ds = isnan(s_old) ? 0.0 : sim->s[i] - s_old;
+            double gw = NAN;
+            if (e > 0.0) {
+                double zs = copysign(ms_frozen_surface_m(H, sim->s[i]), sim->z[i]);
+                if ((rc = ms_fields_shear_rate(sim->fields, sim->acc, sim->t, sim->x[i], zs, &gw)))
+                    return rc;
+            }
             struct ms_capture_input in = {
-                .embed_m = fabs(sim->z[i]) + sim->r - (halfH - sim->s[i]),
-                .radius_m = sim->r,
+                .embed_m = e,
+                .radius_m = sim->rad[i],
                 .frozen_m = sim->s[i],
+                .frozen_speed_m_s = ds / sim->plan.time_step_s,
+                .shear_rate_1_s = gw,
+                .viscosity_Pa_s = NAN,
                 .theta = sim->scene->theta,
+                .dt_s = sim->plan.time_step_s,
+                .held_m = &sim->held[i],
             };
-            if (sim->capture->captured(&in)) {
+            if (sim->capture->captured(sim->capture_state, &in)) {
                 sim->state[i] = MS_P_FROZEN;
                 sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
             }
@@ -372,44 +419,54 @@ static int sample_and_freeze(ms_sim *sim)
  * the shoulder at the gate exit, the end wall. F = k delta. */
 static void contacts_walls(ms_sim *sim)
 {
-    double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg, r = sim->r, k = sim->k;
+    const struct ms_plan *p = &sim->plan;
+    double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m, k = p->stiffness_N_m;
     for (size_t i = 0; i < sim->n; i++) {
-        double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0;
+        double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0, r = sim->rad[i];
         if (sim->state[i] == MS_P_FROZEN)
             continue;
         if (sim->state[i] == MS_P_GATE) {
             double dz = fabs(z) + r - halfG;
             if (dz > 0)
                 sim->fz[i] -= sgn * k * dz;
-            double dx = -sim->Lg - (sim->x[i] - r);
+            double dx = -p->gate_length_m - (sim->x[i] - r);
             if (dx > 0)
                 sim->fx[i] += k * dx;
             continue;
         }
         /* a bead not captured and touching the frozen surface (or the mold
          * wall where there is none) is pushed back into the melt */
-        double e = fabs(z) + r - (halfH - sim->s[i]);
+        double e = ms_embedding_depth_m(z, r, H, sim->s[i]);
         if (e > 0)
             sim->fz[i] -= sgn * k * e;
         if (sim->x[i] < r && fabs(z) > halfG)
             sim->fx[i] += k * (r - sim->x[i]);
-        double de = sim->x[i] + r - sim->L;
+        double de = sim->x[i] + r - p->length_m;
         if (de > 0)
             sim->fx[i] -= k * de;
     }
 }
 
+/* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
+static double margin(const ms_sim *sim, size_t i)
+{
+    return sim->tracer ? 0.0 : sim->rad[i];
+}
+
 static int integrate(ms_sim *sim, double dt)
 {
-    double t1 = sim->t + dt;
-    double halfH = 0.5 * sim->H, halfG = 0.5 * sim->Hg;
+    const struct ms_plan *p = &sim->plan;
+    double t1 = sim->t + dt, ws = p->strip_width_m, skin = p->skin_m;
+    double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
     double xf = ms_fields_front_x(sim->fields, t1);
-    double xf_cap = fmin(xf, sim->L - sim->margin);
-    double mob = sim->scheme->mobility(dt, sim->m, sim->d);
     int front_ready = 0;
+    double front_surface = halfH;
     for (size_t i = 0; i < sim->n; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
+        struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i], .radius_m = sim->rad[i],
+                                     .viscosity_Pa_s = NAN, .shear_rate_1_s = NAN};
+        double mob = sim->scheme->mobility(sim->scheme_state, &in);
         double v[3] = {sim->ux[i] + mob * sim->fx[i], mob * sim->fy[i],
                        sim->uz[i] + mob * sim->fz[i]};
         sim->vx[i] = v[0];
@@ -417,17 +474,17 @@ static int integrate(ms_sim *sim, double dt)
         sim->vz[i] = v[2];
         sim->x[i] += v[0] * dt;
         double y = sim->y[i] + v[1] * dt;
-        if (y >= sim->ws)
-            y -= sim->ws;
+        if (y >= ws)
+            y -= ws;
         else if (y < 0.0)
-            y += sim->ws;
+            y += ws;
         sim->y[i] = y;
         sim->z[i] += v[2] * dt;
         if (!isfinite(sim->x[i]) || !isfinite(sim->y[i]) || !isfinite(sim->z[i]))
             return lost(sim, i, "reached a non-finite position");
 
         if (sim->state[i] == MS_P_GATE) {
-            if (sim->x[i] < -sim->Lg - sim->d)
+            if (sim->x[i] < -p->gate_length_m - 2.0 * sim->rad[i])
                 return lost(sim, i, "left the gate backwards");
             if (fabs(sim->z[i]) > halfG)
                 return lost(sim, i, "went through a gate wall");
@@ -435,16 +492,18 @@ static int integrate(ms_sim *sim, double dt)
                 continue;
             /* gate exit: equal-stream-function layer, a radius off the
              * wall or frozen surface */
-            double zc = sim->z[i] * sim->gate_ratio, lim = halfH - sim->s0 - sim->margin;
+            double zc = sim->z[i] * sim->gate_ratio;
+            double lim = ms_frozen_surface_m(H, sim->s0) - margin(sim, i);
             sim->z[i] = fmax(-lim, fmin(lim, zc));
             sim->state[i] = MS_P_MELT;
             sim->moved[i] = 1;
+            sim->s[i] = NAN;
             sim->gate_exits++;
         }
         else if (sim->x[i] < 0.0) {
             /* pushed back through the gate exit by a contact: back into
              * the gate, on the same stream function */
-            double zg = sim->z[i] / sim->gate_ratio, lim = halfG - sim->margin;
+            double zg = sim->z[i] / sim->gate_ratio, lim = halfG - margin(sim, i);
             sim->z[i] = fmax(-lim, fmin(lim, zg));
             sim->state[i] = MS_P_GATE;
             sim->moved[i] = 1;
@@ -454,28 +513,38 @@ static int integrate(ms_sim *sim, double dt)
         if (sim->x[i] > xf) {
             if (sim->scene->fountain && !sim->has_w) {
                 if (!front_ready) {
+                    double f_front;
                     int rc = ms_fields_profile(sim->fields, sim->acc_front, t1, xf, sim->front_prof);
+                    if (!rc)
+                        rc = ms_fields_frozen(sim->fields, sim->acc_front, t1, xf, &f_front);
                     if (rc)
                         return rc;
+                    /* deposited beads start outside the frozen surface */
+                    front_surface = sim->freezing
+                                        ? ms_frozen_surface_m(H, ms_frozen_thickness_m(f_front, H))
+                                        : halfH;
                     front_ready = 1;
                 }
-                double zd = ms_fountain_map(sim->zeta, sim->front_prof, sim->nl, sim->H, sim->z[i]);
+                double zd = ms_dem_fountain_map(&sim->fountain_ws, sim->zeta, sim->front_prof,
+                                                sim->nl, H, sim->z[i]);
                 if (zd != sim->z[i])
                     sim->fountain_moves++;
-                sim->z[i] = fmax(-(halfH - sim->margin), fmin(halfH - sim->margin, zd));
+                double lim = front_surface - margin(sim, i);
+                sim->z[i] = fmax(-lim, fmin(lim, zd));
+                sim->s[i] = NAN;
             }
-            sim->x[i] = xf_cap;
+            sim->x[i] = fmin(xf, p->length_m - margin(sim, i));
             sim->moved[i] = 1;
         }
         /* a bead ahead of the front was put back on it above */
         if (fabs(sim->z[i]) > halfH)
             return lost(sim, i, "went through a mold wall");
-        if (sim->x[i] > sim->L)
+        if (sim->x[i] > p->length_m)
             return lost(sim, i, "went through the end wall");
         if (!sim->moved[i]) {
-            double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], sim->ws),
+            double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], ws),
                    ez = sim->z[i] - sim->z0[i];
-            if (ex * ex + ey * ey + ez * ez > 0.25 * sim->skin * sim->skin)
+            if (ex * ex + ey * ey + ez * ez > 0.25 * skin * skin)
                 sim->rebuild = 1;
         }
     }
@@ -556,7 +625,7 @@ void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *p)
     p->vx_m_s = sim->vx[i];
     p->vy_m_s = sim->vy[i];
     p->vz_m_s = sim->vz[i];
-    p->radius_m = sim->r;
+    p->radius_m = sim->rad[i];
     p->state = (enum ms_particle_state)sim->state[i];
 }
 
@@ -578,10 +647,5 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->steps = sim->step;
     c->pair_rebuilds = sim->rebuilds;
     c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;
-    if (c->frozen + c->in_melt + c->in_gate != c->inserted)
-        return ms_error(MS_ERR_RUN,
-                        "DEM: particle accounting does not balance: %zu inserted, %zu frozen + %zu "
-                        "in melt + %zu in gate",
-                        c->inserted, c->frozen, c->in_melt, c->in_gate);
     return MS_OK;
 }

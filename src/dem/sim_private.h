@@ -11,17 +11,21 @@
 
 #include <gsl/gsl_rng.h>
 
-/* Verlet skin as a fraction of d (our choice): beads move at most
- * 0.015 d per step under Eq. (2) at v_c, so the list lasts ~10 steps or
- * more; a larger skin only adds pairs. */
-#define SKIN_FRACTION 0.3
+/* Workspace of the fountain mapping (fountain.c), sized for the export's
+ * layers before the step loop. */
+struct ms_fountain_ws {
+    size_t cap;
+    double *hz, *hu, *psi;            /* owned, [cap] */
+};
 
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
     const ms_fields *fields;          /* borrowed */
-    struct ms_plan plan;
+    struct ms_plan plan;              /* every derived number of the run */
     const struct ms_scheme *scheme;
+    void *scheme_state;               /* owned, made by scheme->create */
     const struct ms_capture_rule *capture;
+    void *capture_state;              /* owned, made by capture->create */
     gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
     ms_fields_accel *acc, *acc_gate, *acc_front;
 
@@ -30,16 +34,15 @@ struct ms_sim {
     int started, inserting;
     double carry;                     /* fractional beads owed to the gate */
 
-    /* geometry and contact constants, SI */
-    double L, H, Hg, Lg, ws, r, d, k, m;
-    double margin;                    /* closest a bead centre comes to a wall: r, 0 for tracers */
     int has_w, tracer, contacts, freezing;
 
     /* particles, struct of arrays [cap] */
     size_t n, cap;
     double *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz;
+    double *rad, *mass;               /* radius (m) and mass (kg) per bead */
     double *ux, *uz;                  /* fluid velocity sampled this step */
-    double *s;                        /* frozen thickness at the bead this step */
+    double *s;                        /* frozen thickness at the bead this step (NAN: not seen) */
+    double *held;                     /* the capture rule's memory per bead (m) */
     unsigned char *state;
     unsigned char *moved;             /* teleported this step (gate exit, fountain) */
     int32_t *next;                    /* cell list chain */
@@ -55,9 +58,10 @@ struct ms_sim {
     uint32_t *stamp;
     uint32_t epoch;
 
-    /* Verlet pair list: every pair closer than d + skin at its reference
-     * positions; rebuilt when a bead has moved skin/2 */
-    double skin;
+    /* Verlet pair list: every pair closer than r_i + r_j + skin at its
+     * reference positions; rebuilt when a bead has moved skin/2 (the skin
+     * is plan.skin_m) */
+    double rmax;                      /* largest bead radius, m */
     size_t npairs, cap_pairs;
     int32_t *pa, *pb;
     uint32_t *ga, *gb;
@@ -69,6 +73,7 @@ struct ms_sim {
     const double *zeta;               /* owned by the field cache */
     double *gate_prof;                /* cavity inlet profile u(zeta) [nl] */
     double *front_prof;               /* profile at the front [nl] */
+    struct ms_fountain_ws fountain_ws;
     double gate_ratio;                /* h0 / (Hg/2) */
     double gate_umax;                 /* largest gate velocity, m/s */
     double s0;                        /* frozen thickness at the inlet, m */
@@ -76,6 +81,30 @@ struct ms_sim {
 
     size_t fountain_moves, gate_exits, deferred, ncontacts;
 };
+
+/* Fountain mapping at the front (fountain.c, DESIGN.md step 4), on a
+ * workspace made for the export's layer count before the step loop. With
+ * U the mean velocity over the half thickness on z0's side and
+ * psi(z) = integral_0^z (u - U) dz', a bead at |z0| < z* (u(z*) = U) goes
+ * to |z_d| > z* with psi(z_d) = psi(z0), on the same side. A bead at
+ * |z0| >= z* stays. `zeta`, `u`: the profile on n layers (ascending zeta),
+ * H the thickness. Returns the new z (not limited to a radius off the
+ * wall). */
+int ms_dem_fountain_ws_init(struct ms_fountain_ws *ws, size_t n_layers);
+void ms_dem_fountain_ws_free(struct ms_fountain_ws *ws);
+double ms_dem_fountain_map(struct ms_fountain_ws *ws, const double *zeta, const double *u, size_t n,
+                           double H, double z0);
+/* psi(z) of the same construction, for tests and diagnostics. */
+double ms_dem_fountain_psi(struct ms_fountain_ws *ws, const double *zeta, const double *u, size_t n,
+                           double H, double z);
+
+/* "a, b, c": the names of the schemes (captures = 0) or capture rules. */
+void ms_dem_part_names(char *buf, size_t n, int captures);
+
+/* For tests and tools: stop inserting at the gate (and empty the gate
+ * before the first step), and place a bead by hand. */
+void ms_sim_set_insertion(ms_sim *sim, int on);
+int ms_sim_add_particle(ms_sim *sim, double x_m, double y_m, double z_m);
 
 /* Resize array `ptr` to n elements; on failure keep it and clear `ok`. */
 #define MS_DEM_RESIZE(ptr, n, ok) \
@@ -92,7 +121,7 @@ size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n);
 void ms_dem_cell_insert(ms_sim *sim, size_t i);
 void ms_dem_set_reference(ms_sim *sim, size_t i);
 double ms_dem_wrap_dy(double dy, double ws);
-int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z);
+int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r);
 int ms_dem_pairs_add_around(ms_sim *sim, size_t i);
 int ms_dem_pairs_rebuild(ms_sim *sim);
 int ms_dem_pairs_refresh_moved(ms_sim *sim);

@@ -22,7 +22,9 @@ struct ms_fields {
     double thickness_m;
     enum ms_interp interp;
     double max_speed_m_s;
-    int frozen_on_velocity_grid;  /* same frame times and stations: share brackets */
+    int derive_w;                 /* w not exported: derived from continuity */
+    int frozen_linear_in_t;       /* frozen fraction linear in t, not sqrt(t - t_fill) */
+    double *w_derived;            /* in-memory exports: w of every frame; owned */
 };
 
 /* Cached time brackets of the last sample (space uses the cache's own
@@ -50,6 +52,7 @@ struct ms_fields_accel {
 
 static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size_t k,
                       const double **a, const double **b);
+static void derive_w(const struct ms_frames *fr, size_t k, const double *a, double *w, double H);
 
 /* Index i with grid[i] <= v <= grid[i+1] (n >= 2), starting from *hint. */
 static size_t bracket(const double *grid, size_t n, double v, size_t *hint)
@@ -106,48 +109,128 @@ static int strictly_increasing(const double *v, size_t n)
     return 1;
 }
 
-static int check_frames(const struct ms_frames *fr, const char *what, int layered)
+static const char *source_of(const struct ms_export *e)
 {
+    return e->source[0] ? e->source : "export";
+}
+
+static int all_finite(const double *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+/* The grids of one quantity: counts, finite and strictly increasing. */
+static int check_frames(const struct ms_export *e, const struct ms_frames *fr, const char *what,
+                        int layered)
+{
+    const char *src = source_of(e);
     if (fr->n_frames < 1 || fr->n_stations < 2)
-        return ms_error(MS_ERR_INPUT, "%s: needs at least two stations along x (has %zu)", what,
-                        fr->n_stations);
+        return ms_error(MS_ERR_INPUT, "%s: %s: needs at least two stations along x (has %zu)", src,
+                        what, fr->n_stations);
     if (layered && fr->n_layers < 2)
-        return ms_error(MS_ERR_INPUT, "%s: needs at least two layers through the thickness (has %zu)",
+        return ms_error(MS_ERR_INPUT,
+                        "%s: %s: needs at least two layers through the thickness (has %zu)", src,
                         what, fr->n_layers);
-    if (!strictly_increasing(fr->t_s, fr->n_frames))
-        return ms_error(MS_ERR_INPUT, "%s: frame times are not strictly increasing", what);
-    if (!strictly_increasing(fr->x_m, fr->n_stations))
-        return ms_error(MS_ERR_INPUT, "%s: station positions are not strictly increasing", what);
-    if (layered && !strictly_increasing(fr->zeta, fr->n_layers))
-        return ms_error(MS_ERR_INPUT, "%s: layers are not strictly increasing", what);
+    if (!layered && fr->n_layers != 1)
+        return ms_error(MS_ERR_INPUT, "%s: %s: has %zu layers, expected one value per station",
+                        src, what, fr->n_layers);
+    if (!all_finite(fr->t_s, fr->n_frames) || !strictly_increasing(fr->t_s, fr->n_frames))
+        return ms_error(MS_ERR_INPUT, "%s: %s: frame times are not finite and strictly increasing",
+                        src, what);
+    if (!all_finite(fr->x_m, fr->n_stations) || !strictly_increasing(fr->x_m, fr->n_stations))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: %s: station positions are not finite and strictly increasing", src,
+                        what);
+    if (layered && (!strictly_increasing(fr->zeta, fr->n_layers) || !(fr->zeta[0] >= -1.0) ||
+                    !(fr->zeta[fr->n_layers - 1] <= 1.0)))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: %s: layers are not strictly increasing within -1..1 (normalized "
+                        "thickness)",
+                        src, what);
     return MS_OK;
+}
+
+/* The values of frame k of quantity q (a, and b when given): finite where
+ * the station has a value; frozen fractions in [0, 1]. Every frame passes
+ * here once, in memory at creation, from a lazy source when read. */
+static int check_values(const struct ms_export *e, unsigned q, size_t k, const double *a,
+                        const double *b)
+{
+    const struct ms_frames *fr = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
+    size_t ns = fr->n_stations, nl = fr->n_layers;
+    for (size_t i = 0; i < ns; i++) {
+        if (!fr->valid[k * ns + i])
+            continue;
+        for (size_t l = 0; l < nl; l++) {
+            double v = a[i * nl + l], w = b ? b[i * nl + l] : 0.0;
+            if (q == MS_Q_FROZEN && !(v >= 0.0 && v <= 1.0))
+                return ms_error(MS_ERR_INPUT,
+                                "%s: frozen fraction at t = %.6g s, x = %.6g mm: %g is not a "
+                                "fraction in [0, 1]",
+                                source_of(e), fr->t_s[k], fr->x_m[i] * 1e3, v);
+            if (!isfinite(v) || !isfinite(w))
+                return ms_error(MS_ERR_INPUT,
+                                "%s: velocity at t = %.6g s, x = %.6g mm, zeta = %g: %g m/s is not "
+                                "a finite speed",
+                                source_of(e), fr->t_s[k], fr->x_m[i] * 1e3, fr->zeta[l],
+                                isfinite(v) ? w : v);
+        }
+    }
+    return MS_OK;
+}
+
+/* Everything the cache is given, whatever the importer. */
+static int check_export(const struct ms_export *d, const struct ms_fields_options *opt)
+{
+    const char *src = source_of(d);
+    if (!(opt->thickness_m > 0))
+        return ms_error(MS_ERR_INPUT, "field cache: thickness %g m must be positive",
+                        opt->thickness_m);
+    if (!(d->have & MS_Q_VELOCITY) || !(d->have & MS_Q_FILL_TIME))
+        return ms_error(MS_ERR_INPUT, "%s: the export needs a velocity and a fill time", src);
+    int rc = check_frames(d, &d->velocity, "velocity", 1);
+    if (!rc && (d->have & MS_Q_FROZEN))
+        rc = check_frames(d, &d->frozen, "frozen fraction", 0);
+    if (rc)
+        return rc;
+    if (d->fill.n < 2)
+        return ms_error(MS_ERR_INPUT, "%s: fill time: needs at least two stations along x (has %zu)",
+                        src, d->fill.n);
+    for (size_t i = 0; i < d->fill.n; i++) {
+        double x = d->fill.x_m[i], t = d->fill.value[i];
+        if (!isfinite(x) || (i > 0 && !(x > d->fill.x_m[i - 1])))
+            return ms_error(MS_ERR_INPUT,
+                            "%s: fill time: stations are not finite and strictly increasing in x "
+                            "(station %zu at %g mm)",
+                            src, i + 1, x * 1e3);
+        if (!isfinite(t) || !(t >= 0.0))
+            return ms_error(MS_ERR_INPUT,
+                            "%s: fill time at x = %.6g mm: %g s is not a time >= 0", src, x * 1e3,
+                            t);
+        if (i > 0 && t < d->fill.value[i - 1])
+            return ms_error(MS_ERR_INPUT,
+                            "%s: fill time: decreases along the flow path (%.6g s at x = %.6g mm, "
+                            "then %.6g s at x = %.6g mm); moldseg needs a front that moves forward",
+                            src, d->fill.value[i - 1], d->fill.x_m[i - 1] * 1e3, t, x * 1e3);
+    }
+    const struct ms_frames *fz = &d->frozen;
+    for (size_t k = 0; !d->lazy.read && k < d->velocity.n_frames && !rc; k++) {
+        size_t n = d->velocity.n_stations * d->velocity.n_layers;
+        rc = check_values(d, MS_Q_VELOCITY, k, d->velocity.a + k * n,
+                          d->velocity.b ? d->velocity.b + k * n : NULL);
+    }
+    for (size_t k = 0; !d->lazy.read && (d->have & MS_Q_FROZEN) && k < fz->n_frames && !rc; k++)
+        rc = check_values(d, MS_Q_FROZEN, k, fz->a + k * fz->n_stations, NULL);
+    return rc;
 }
 
 int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt, ms_fields **out)
 {
     *out = NULL;
-    int rc = MS_OK;
-    if (!(opt->thickness_m > 0))
-        rc = ms_error(MS_ERR_INPUT, "field cache: thickness %g m must be positive", opt->thickness_m);
-    else if (!(data->have & MS_Q_VELOCITY) || !(data->have & MS_Q_FILL_TIME))
-        rc = ms_error(MS_ERR_INPUT, "field cache: the export needs a velocity and a fill time");
-    if (!rc)
-        rc = check_frames(&data->velocity, "velocity", 1);
-    if (!rc && (data->have & MS_Q_FROZEN))
-        rc = check_frames(&data->frozen, "frozen fraction", 0);
-    if (!rc && data->fill.n < 2)
-        rc = ms_error(MS_ERR_INPUT, "fill time: needs at least two stations along x (has %zu)",
-                      data->fill.n);
-    for (size_t i = 1; !rc && i < data->fill.n; i++) {
-        if (!(data->fill.x_m[i] > data->fill.x_m[i - 1]))
-            rc = ms_error(MS_ERR_INPUT, "fill time: stations are not strictly increasing in x");
-        else if (data->fill.value[i] < data->fill.value[i - 1])
-            rc = ms_error(MS_ERR_INPUT,
-                          "fill time: decreases along the flow path (%.6g s at x = %.6g mm, then "
-                          "%.6g s at x = %.6g mm); moldseg needs a front that moves forward",
-                          data->fill.value[i - 1], data->fill.x_m[i - 1] * 1e3, data->fill.value[i],
-                          data->fill.x_m[i] * 1e3);
-    }
+    int rc = check_export(data, opt);
     ms_fields *f = rc ? NULL : calloc(1, sizeof *f);
     if (!rc && !f)
         rc = ms_error(MS_ERR_NOMEM, "out of memory");
@@ -168,12 +251,20 @@ int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt
         ms_fields_free(f);
         return MS_ERR_NOMEM;
     }
-    const struct ms_frames *v = &f->data.velocity, *fz = &f->data.frozen;
-    f->frozen_on_velocity_grid =
-        (d->have & MS_Q_FROZEN) && fz->n_frames == v->n_frames && fz->n_stations == v->n_stations &&
-        !memcmp(fz->t_s, v->t_s, v->n_frames * sizeof *v->t_s) &&
-        !memcmp(fz->x_m, v->x_m, v->n_stations * sizeof *v->x_m);
+    const struct ms_frames *v = &f->data.velocity;
     size_t nl = v->n_layers;
+    f->derive_w = !v->has_b && !opt->exported_w_only;
+    f->frozen_linear_in_t = opt->frozen_linear_in_t;
+    if (f->derive_w && v->a) {
+        size_t n = v->n_stations * nl;
+        f->w_derived = malloc(v->n_frames * n * sizeof *f->w_derived);
+        if (!f->w_derived) {
+            ms_fields_free(f);
+            return ms_error(MS_ERR_NOMEM, "field cache: out of memory for w");
+        }
+        for (size_t k = 0; k < v->n_frames; k++)
+            derive_w(v, k, v->a + k * n, f->w_derived + k * n, f->thickness_m);
+    }
     if (d->max_speed_m_s > 0) {
         f->max_speed_m_s = d->max_speed_m_s;
     } else {
@@ -189,7 +280,8 @@ int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt
                 if (!v->valid[k * v->n_stations + i])
                     continue;
                 for (size_t l = 0; l < nl; l++) {
-                    double u = a[i * nl + l], w = b ? b[i * nl + l] : 0.0;
+                    /* the exported speeds (a derived w is not part of v_c) */
+                    double u = a[i * nl + l], w = v->has_b ? b[i * nl + l] : 0.0;
                     double sp = sqrt(u * u + w * w);
                     if (sp > f->max_speed_m_s)
                         f->max_speed_m_s = sp;
@@ -211,6 +303,7 @@ void ms_fields_free(ms_fields *f)
     if (!f)
         return;
     ms_export_clear(&f->data);
+    free(f->w_derived);
     free(f->loc_vx.start);
     free(f->loc_fx.start);
     free(f->loc_fill.start);
@@ -239,6 +332,68 @@ void ms_fields_accel_free(ms_fields_accel *a)
 
 size_t ms_fields_accel_loads(const ms_fields_accel *a) { return a->loads; }
 
+/* Thickness-direction velocity from continuity, for exports of u alone
+ * (DESIGN.md, field cache: mass conservation): du/dx + dw/dz = 0 with
+ * w = 0 on the mid-plane, w(z) = -integral_0^z du/dx dz'. du/dx by
+ * differences between stations that have a value (central inside, one-
+ * sided next to an unfilled station or the ends), the integral by the
+ * trapezoid rule over the layers (exact for the linear-in-zeta profile the
+ * sampler uses), from the mid-plane out to both walls. Where the flow rate
+ * q = integral u dz does not change along x, w vanishes at both walls. */
+static void derive_w(const struct ms_frames *fr, size_t k, const double *a, double *w, double H)
+{
+    size_t ns = fr->n_stations, nl = fr->n_layers;
+    const unsigned char *valid = fr->valid + k * ns;
+    const double *zeta = fr->zeta;
+    double half = 0.5 * H; /* dz = (H/2) dzeta */
+    for (size_t i = 0; i < ns; i++) {
+        double *wi = w + i * nl;
+        if (!valid[i]) {
+            memset(wi, 0, nl * sizeof *wi);
+            continue;
+        }
+        size_t lo = (i > 0 && valid[i - 1]) ? i - 1 : i;
+        size_t hi = (i + 1 < ns && valid[i + 1]) ? i + 1 : i;
+        if (lo == hi) {
+            memset(wi, 0, nl * sizeof *wi);
+            continue;
+        }
+        double inv_dx = 1.0 / (fr->x_m[hi] - fr->x_m[lo]);
+        const double *ua = a + lo * nl, *ub = a + hi * nl;
+        /* g = du/dx per layer; F = integral of g from the first layer */
+        double F = 0.0, g_prev = (ub[0] - ua[0]) * inv_dx, F0 = 0.0;
+        wi[0] = 0.0;
+        for (size_t l = 1; l < nl; l++) {
+            double g = (ub[l] - ua[l]) * inv_dx, dz = (zeta[l] - zeta[l - 1]) * half;
+            if (zeta[l - 1] <= 0.0 && zeta[l] > 0.0) {
+                /* F at the mid-plane, on the linear g between the layers */
+                double t = (0.0 - zeta[l - 1]) / (zeta[l] - zeta[l - 1]);
+                double g0 = g_prev + t * (g - g_prev);
+                F0 = F + 0.5 * (g_prev + g0) * t * dz;
+            }
+            F += 0.5 * (g_prev + g) * dz;
+            wi[l] = F;
+            g_prev = g;
+        }
+        /* the mid-plane outside the layers: g held constant beyond them */
+        if (zeta[0] > 0.0)
+            F0 = -((ub[0] - ua[0]) * inv_dx) * zeta[0] * half;
+        else if (zeta[nl - 1] <= 0.0)
+            F0 = F - g_prev * zeta[nl - 1] * half;
+        for (size_t l = 0; l < nl; l++)
+            wi[l] = -(wi[l] - F0);
+        /* The export's flow rate is not exactly constant along x (the
+         * differences of a discrete profile), which leaves w(wall) =
+         * -dq/dx / 2 instead of 0; take that share out linearly in zeta so
+         * that no melt crosses a wall. */
+        double wlo = wi[0], whi = wi[nl - 1], z0 = zeta[0], z1 = zeta[nl - 1];
+        for (size_t l = 0; l < nl; l++) {
+            double a = (zeta[l] - z0) / (z1 - z0);
+            wi[l] -= (1.0 - a) * wlo + a * whi;
+        }
+    }
+}
+
 /* Values of frame k of quantity q ([station][layer]); b: w or NULL. */
 static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size_t k,
                       const double **a, const double **b)
@@ -248,6 +403,8 @@ static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size
     if (fr->a) {
         *a = fr->a + k * n;
         *b = fr->b ? fr->b + k * n : NULL;
+        if (q == MS_Q_VELOCITY && f->derive_w)
+            *b = f->w_derived + k * n;
         return MS_OK;
     }
     if (acc->owner != f) {
@@ -261,7 +418,7 @@ static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size
         if (sl->q == q && sl->k == k) {
             sl->used = ++acc->tick;
             *a = sl->a;
-            *b = fr->has_b ? sl->b : NULL;
+            *b = (fr->has_b || (q == MS_Q_VELOCITY && f->derive_w)) ? sl->b : NULL;
             return MS_OK;
         }
         if (sl->used < acc->lru[victim].used)
@@ -287,14 +444,19 @@ static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size
     struct lru_slot *sl = &acc->lru[victim];
     sl->q = 0;
     int rc = ms_export_frame(&f->data, q, k, sl->a, fr->has_b ? sl->b : NULL);
+    if (!rc)
+        rc = check_values(&f->data, q, k, sl->a, fr->has_b ? sl->b : NULL);
     if (rc)
         return rc;
+    int with_w = fr->has_b || (q == MS_Q_VELOCITY && f->derive_w);
+    if (q == MS_Q_VELOCITY && f->derive_w)
+        derive_w(fr, k, sl->a, sl->b, f->thickness_m);
     acc->loads++;
     sl->q = q;
     sl->k = k;
     sl->used = ++acc->tick;
     *a = sl->a;
-    *b = fr->has_b ? sl->b : NULL;
+    *b = with_w ? sl->b : NULL;
     return MS_OK;
 }
 
@@ -346,8 +508,35 @@ static double interp_tx(const struct ms_frames *fr, const double *const fa[2], i
             wsum += w;
         }
     }
+    for (int q = 0; q < nk && wsum == 0.0; q++) {
+        /* No corner has a value: the point lies past the last filled
+         * station of the frame(s) in use (the front has moved on since, in
+         * hold mode or between sparse frames). The last valid profile
+         * reaches the front (DESIGN.md, field cache), so that the fountain
+         * still has a profile to map. */
+        size_t s = i + 1;
+        while (s > 0 && !fr->valid[k[q] * ns + s])
+            s--;
+        if (wt[q] > 0.0 && fr->valid[k[q] * ns + s]) {
+            const double *p = fa[q] + s * nl + l;
+            sum = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
+            wsum = 1.0;
+        }
+    }
     *out = wsum > 0.0 ? sum / wsum : 0.0;
     return wsum;
+}
+
+/* Frozen fraction of frame k at x (station i, weight ax): a station
+ * without a value is not filled yet, so it has no frozen layer (0) -- not
+ * the neighbour's or the next frame's value. */
+static double frozen_value(const struct ms_frames *fr, const double *a, size_t k, size_t i,
+                           double ax)
+{
+    size_t ns = fr->n_stations;
+    double v0 = fr->valid[k * ns + i] ? a[i] : 0.0;
+    double v1 = fr->valid[k * ns + i + 1] ? a[i + 1] : 0.0;
+    return (1.0 - ax) * v0 + ax * v1;
 }
 
 /* The values of the (one or two) frames in use. */
@@ -401,6 +590,12 @@ double ms_fields_front_x(const ms_fields *f, double t)
     return s->x_m[lo] + a * (s->x_m[lo + 1] - s->x_m[lo]);
 }
 
+/* Frozen fraction at (t, x). hold: the frame's value until the next frame
+ * (the method's reading). linear: between frames k and k+1 the fraction is
+ * linear in tau = sqrt(t - t_fill(x)), the conduction law of a layer that
+ * starts growing when the front passes (s ~ sqrt(t - t_fill)): a point the
+ * front has just reached has s = 0, and s follows the physics between
+ * frames rather than the frame spacing. */
 int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double x, double *fraction)
 {
     *fraction = 0.0;
@@ -420,7 +615,53 @@ int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double 
     int rc = frames_in_use(f, acc, MS_Q_FROZEN, nk, k, fa, fb);
     if (rc)
         return rc;
-    interp_tx(fr, fa, nk, k, wt, i, ax, 0, 0.0, fraction);
+    double v0 = frozen_value(fr, fa[0], k[0], i, ax);
+    if (nk == 1) {
+        *fraction = v0;
+        return MS_OK;
+    }
+    double v1 = frozen_value(fr, fa[1], k[1], i, ax), t_fill;
+    if (ms_fields_fill_time(f, x, &t_fill)) {
+        *fraction = wt[0] * v0 + wt[1] * v1; /* outside the fill-time stations */
+        return MS_OK;
+    }
+    double tau = sqrt(fmax(0.0, t - t_fill));
+    double tau0 = sqrt(fmax(0.0, fr->t_s[k[0]] - t_fill));
+    double tau1 = sqrt(fmax(0.0, fr->t_s[k[1]] - t_fill));
+    if (f->frozen_linear_in_t || !(tau1 > tau0)) {
+        *fraction = wt[0] * v0 + wt[1] * v1; /* or not filled at either frame */
+        return MS_OK;
+    }
+    if (tau0 == 0.0)
+        v0 = 0.0; /* the frame precedes the front at x: no layer there yet */
+    double a = (tau - tau0) / (tau1 - tau0);
+    *fraction = v0 + fmin(1.0, fmax(0.0, a)) * (v1 - v0);
+    return MS_OK;
+}
+
+int ms_fields_shear_rate(const ms_fields *f, ms_fields_accel *acc, double t, double x, double z,
+                         double *rate)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    *rate = 0.0;
+    size_t k[2];
+    double wt[2];
+    int nk = time_weights(v, f->interp, t, &acc->tv, k, wt);
+    double zeta = 2.0 * z / f->thickness_m;
+    if (nk == 0 || !(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]) ||
+        !(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
+        return domain_error("shear rate", t, x, z);
+    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
+    double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
+    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
+    const double *fa[2], *fb[2];
+    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
+    if (rc)
+        return rc;
+    double u0, u1;
+    interp_tx(v, fa, nk, k, wt, i, ax, l, 0.0, &u0);
+    interp_tx(v, fa, nk, k, wt, i, ax, l + 1, 0.0, &u1);
+    *rate = fabs(u1 - u0) / ((v->zeta[l + 1] - v->zeta[l]) * 0.5 * f->thickness_m);
     return MS_OK;
 }
 
@@ -444,17 +685,9 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
         return domain_error("fill time", t, x, z);
     size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
-    if (f->frozen_on_velocity_grid) {
-        const double *fa[2], *fb[2];
-        int rc = frames_in_use(f, acc, MS_Q_FROZEN, nk, k, fa, fb);
-        if (rc)
-            return rc;
-        interp_tx(&f->data.frozen, fa, nk, k, wt, i, ax, 0, 0.0, &out->frozen_fraction);
-    } else {
-        int rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
-        if (rc)
-            return rc;
-    }
+    int rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
+    if (rc)
+        return rc;
     /* filled: t >= fill time at x, that is x <= x_f(t) (the fill time is
      * monotone); one front position per time serves every sample */
     if (!(acc->front_t == t)) {
@@ -467,11 +700,11 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
     double az = (zeta - v->zeta[l]) / (v->zeta[l + 1] - v->zeta[l]);
     const double *fa[2], *fb[2];
-    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
+    rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
     if (rc)
         return rc;
     interp_tx(v, fa, nk, k, wt, i, ax, l, az, &out->u_m_s);
-    if (v->has_b)
+    if (v->has_b || f->derive_w)
         interp_tx(v, fb, nk, k, wt, i, ax, l, az, &out->w_m_s);
     return MS_OK;
 }
@@ -530,45 +763,55 @@ double ms_fields_t_max_s(const ms_fields *f)
 
 double ms_fields_fill_end_s(const ms_fields *f) { return f->data.fill.value[f->data.fill.n - 1]; }
 
-static double station_flow(const ms_fields *f, ms_fields_accel *acc, size_t frame,
-                           size_t station)
+/* q of one station of one frame into *q (-1: no value there). */
+static int station_flow(const ms_fields *f, ms_fields_accel *acc, size_t frame, size_t station,
+                        double *q)
 {
     const struct ms_frames *v = &f->data.velocity;
-    size_t fs = frame * v->n_stations + station;
-    if (!v->valid[fs])
-        return -1.0;
+    *q = -1.0;
+    if (!v->valid[frame * v->n_stations + station])
+        return MS_OK;
     const double *a, *b;
-    if (frame_data(f, acc, MS_Q_VELOCITY, frame, &a, &b))
-        return -1.0;
+    int rc = frame_data(f, acc, MS_Q_VELOCITY, frame, &a, &b);
+    if (rc)
+        return rc;
     const double *u = a + station * v->n_layers;
-    double q = 0.0;
+    double sum = 0.0;
     for (size_t l = 0; l + 1 < v->n_layers; l++)
-        q += 0.5 * (u[l] + u[l + 1]) * (v->zeta[l + 1] - v->zeta[l]);
-    return q * 0.5 * f->thickness_m; /* dz = (H/2) dzeta */
+        sum += 0.5 * (u[l] + u[l + 1]) * (v->zeta[l + 1] - v->zeta[l]);
+    *q = sum * 0.5 * f->thickness_m; /* dz = (H/2) dzeta */
+    return MS_OK;
 }
 
-double ms_fields_station_flow(const ms_fields *f, size_t frame, size_t station)
+int ms_fields_station_flow(const ms_fields *f, size_t frame, size_t station, double *q)
 {
+    *q = -1.0;
     ms_fields_accel *acc = ms_fields_accel_create();
-    double q = acc ? station_flow(f, acc, frame, station) : -1.0;
+    if (!acc)
+        return ms_error(MS_ERR_NOMEM, "field cache: out of memory");
+    int rc = station_flow(f, acc, frame, station, q);
     ms_fields_accel_free(acc);
-    return q;
+    return rc;
 }
 
-double ms_fields_flow_deviation(const ms_fields *f, double q_expected, size_t *frame,
-                                size_t *station)
+int ms_fields_flow_deviation(const ms_fields *f, double q_expected, double *worst, size_t *frame,
+                             size_t *station)
 {
     const struct ms_frames *v = &f->data.velocity;
-    double worst = 0.0;
+    *worst = 0.0;
     ms_fields_accel *acc = ms_fields_accel_create();
-    for (size_t k = 0; acc && k < v->n_frames; k++) {
-        for (size_t i = 0; i < v->n_stations; i++) {
-            double q = station_flow(f, acc, k, i);
-            if (q < 0)
+    if (!acc)
+        return ms_error(MS_ERR_NOMEM, "field cache: out of memory");
+    int rc = MS_OK;
+    for (size_t k = 0; k < v->n_frames && !rc; k++) {
+        for (size_t i = 0; i < v->n_stations && !rc; i++) {
+            double q;
+            rc = station_flow(f, acc, k, i, &q);
+            if (rc || q < 0)
                 continue;
             double dev = fabs(q - q_expected) / q_expected;
-            if (dev > worst) {
-                worst = dev;
+            if (dev > *worst) {
+                *worst = dev;
                 if (frame)
                     *frame = k;
                 if (station)
@@ -577,5 +820,5 @@ double ms_fields_flow_deviation(const ms_fields *f, double q_expected, size_t *f
         }
     }
     ms_fields_accel_free(acc);
-    return worst;
+    return rc;
 }

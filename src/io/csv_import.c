@@ -11,25 +11,16 @@
 
 #include "common/table.h"
 #include "io/frames_build.h"
+#include "io/units.h"
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
 #include <ctype.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-
-struct unit {
-    const char *suffix;
-    double to_si;
-};
-
-static const struct unit length_units[] = {
-    {"m", 1.0}, {"mm", 1e-3}, {"cm", 1e-2}, {"um", 1e-6}, {NULL, 0}};
-static const struct unit time_units[] = {{"s", 1.0}, {"ms", 1e-3}, {NULL, 0}};
-static const struct unit speed_units[] = {
-    {"m_s", 1.0}, {"mm_s", 1e-3}, {"cm_s", 1e-2}, {NULL, 0}};
 
 struct column {
     int index;      /* -1: absent */
@@ -58,9 +49,19 @@ static int unit_equals(const char *have, const char *want)
     return n == strlen(want) && strncasecmp(have, want, n) == 0;
 }
 
-/* Find column `base`_UNIT. Absent: index -1 (and an error when `required`).
- * A known base with an unknown unit is always an error. */
-static int find_unit_column(const struct ms_table *t, const char *base, const struct unit *units,
+/* A unit as a column suffix spells '/' as '_': "mm/s" is "mm_s". */
+static void csv_spelling(const struct ms_unit *u, char *buf, size_t n)
+{
+    snprintf(buf, n, "%s", u->name);
+    for (char *p = buf; *p; p++)
+        if (*p == '/')
+            *p = '_';
+}
+
+/* Find column `base`_UNIT, UNIT a unit of `dim`. Absent: index -1 (and an
+ * error when `required`). A known base with an unknown unit is always an
+ * error. */
+static int find_unit_column(const struct ms_table *t, const char *base, enum ms_dimension dim,
                             const char *kind, int required, struct column *out)
 {
     out->index = -1;
@@ -68,17 +69,20 @@ static int find_unit_column(const struct ms_table *t, const char *base, const st
         const char *rest;
         if (!has_base(ms_table_colname(t, c), base, &rest))
             continue;
-        for (const struct unit *u = units; u->suffix; u++) {
-            if (unit_equals(rest, u->suffix)) {
+        char spelled[32];
+        for (const struct ms_unit *u = ms_unit_first(dim); u; u = ms_unit_next(u)) {
+            csv_spelling(u, spelled, sizeof spelled);
+            if (unit_equals(rest, spelled)) {
                 out->index = (int)c;
                 out->to_si = u->to_si;
                 return MS_OK;
             }
         }
         char known[128] = "";
-        for (const struct unit *u = units; u->suffix; u++) {
-            strcat(known, u->suffix);
-            strcat(known, u[1].suffix ? ", " : "");
+        for (const struct ms_unit *u = ms_unit_first(dim); u; u = ms_unit_next(u)) {
+            size_t len = strlen(known);
+            csv_spelling(u, spelled, sizeof spelled);
+            snprintf(known + len, sizeof known - len, "%s%s", len ? ", " : "", spelled);
         }
         return ms_error(MS_ERR_INPUT, "%s:%zu: column '%s': unknown %s unit '%s' (known: %s)",
                         ms_table_path(t), ms_table_header_line(t), ms_table_colname(t, c), kind,
@@ -163,10 +167,10 @@ static int read_fill(const struct ms_table *t, struct ms_station_series *out)
     struct column node, x, y, z, ft;
     int rc;
     if ((rc = find_plain_column(t, "node", &node)) ||
-        (rc = find_unit_column(t, "x", length_units, "length", 1, &x)) ||
-        (rc = find_unit_column(t, "y", length_units, "length", 1, &y)) ||
-        (rc = find_unit_column(t, "z", length_units, "length", 1, &z)) ||
-        (rc = find_unit_column(t, "fill_time", time_units, "time", 1, &ft)))
+        (rc = find_unit_column(t, "x", MS_DIM_LENGTH, "length", 1, &x)) ||
+        (rc = find_unit_column(t, "y", MS_DIM_LENGTH, "length", 1, &y)) ||
+        (rc = find_unit_column(t, "z", MS_DIM_LENGTH, "length", 1, &z)) ||
+        (rc = find_unit_column(t, "fill_time", MS_DIM_TIME, "time", 1, &ft)))
         return rc;
     size_t n = ms_table_nrows(t);
     if (n == 0)
@@ -233,14 +237,14 @@ static int read_frames(const struct ms_table *t, int velocity, struct ms_frames 
 {
     struct column tc, node, x, zeta = {-1, 1.0}, a, b = {-1, 1.0};
     int rc;
-    if ((rc = find_unit_column(t, "time", time_units, "time", 1, &tc)) ||
+    if ((rc = find_unit_column(t, "time", MS_DIM_TIME, "time", 1, &tc)) ||
         (rc = find_plain_column(t, "node", &node)) ||
-        (rc = find_unit_column(t, "x", length_units, "length", 1, &x)))
+        (rc = find_unit_column(t, "x", MS_DIM_LENGTH, "length", 1, &x)))
         return rc;
     if (velocity) {
         if ((rc = find_plain_column(t, "zeta", &zeta)) ||
-            (rc = find_unit_column(t, "u", speed_units, "speed", 1, &a)) ||
-            (rc = find_unit_column(t, "w", speed_units, "speed", 0, &b)))
+            (rc = find_unit_column(t, "u", MS_DIM_SPEED, "speed", 1, &a)) ||
+            (rc = find_unit_column(t, "w", MS_DIM_SPEED, "speed", 0, &b)))
             return rc;
     } else if ((rc = find_plain_column(t, "frozen_fraction", &a))) {
         return rc;

@@ -4,6 +4,7 @@
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -230,6 +231,30 @@ unsigned ms_quantity_from_name(const char *name)
     if (!strcasecmp(name, "frozen"))
         return MS_Q_FROZEN;
     return 0;
+}
+
+int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,
+                              size_t nmsg)
+{
+    char m[1024];
+    const char *eq = strrchr(assignment, '=');
+    unsigned q = eq ? ms_quantity_from_name(eq + 1) : 0;
+    size_t len = eq ? (size_t)(eq - assignment) : 0;
+    if (!eq || eq == assignment || !q)
+        snprintf(m, sizeof m, "map = %s: expected NAME=fill_time, NAME=velocity or NAME=frozen",
+                 assignment);
+    else if (o->n_map == MS_IMPORT_MAX_MAP || len >= sizeof o->map_name[0])
+        snprintf(m, sizeof m, "map: at most %d names of up to %zu characters", MS_IMPORT_MAX_MAP,
+                 sizeof o->map_name[0] - 1);
+    else {
+        memcpy(o->map_name[o->n_map], assignment, len);
+        o->map_name[o->n_map][len] = '\0';
+        o->map_quantity[o->n_map++] = q;
+        return MS_OK;
+    }
+    if (msg && nmsg)
+        snprintf(msg, nmsg, "%s", m);
+    return ms_error(MS_ERR_INPUT, "%s", m);
 }
 
 const struct ms_importer *ms_importer_find(const char *name)

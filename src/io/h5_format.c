@@ -4,6 +4,7 @@
 #include "moldseg/import.h"
 
 #include "io/io_private.h"
+#include "io/units.h"
 #include "moldseg/error.h"
 
 #include <hdf5.h>
@@ -16,16 +17,6 @@
 /* ---- reading ----------------------------------------------------------- */
 
 static void read_string_attr(hid_t loc, const char *name, char *buf, size_t n);
-
-struct unit_conv {
-    const char *name;
-    double to_si;
-};
-
-static const struct unit_conv len_units[] = {{"m", 1}, {"mm", 1e-3}, {NULL, 0}};
-static const struct unit_conv time_units[] = {{"s", 1}, {"ms", 1e-3}, {NULL, 0}};
-static const struct unit_conv speed_units[] = {{"m/s", 1}, {"mm/s", 1e-3}, {NULL, 0}};
-static const struct unit_conv one_units[] = {{"1", 1}, {"", 1}, {NULL, 0}};
 
 /* Open dataset `name`, checking rank, the dims expected (0: any, then
  * set) and the type class. */
@@ -66,19 +57,18 @@ static int open_checked(hid_t file, const char *path, const char *name, int rank
     return rc;
 }
 
-/* SI factor of a dataset's `units` attribute. */
-static int units_of(hid_t d, const char *path, const char *name, const struct unit_conv *units,
+/* SI factor of a dataset's `units` attribute, a unit of `dim` (absent:
+ * dimensionless). */
+static int units_of(hid_t d, const char *path, const char *name, enum ms_dimension dim,
                     double *scale)
 {
     char u[64] = "";
     if (H5Aexists(d, "units") > 0)
         read_string_attr(d, "units", u, sizeof u);
-    else if (units != one_units)
+    else if (dim != MS_DIM_ONE)
         return ms_error(MS_ERR_INPUT, "%s: dataset %s has no 'units' attribute", path, name);
-    const struct unit_conv *c = units;
-    while (c->name && strcmp(c->name, u) != 0)
-        c++;
-    if (!c->name)
+    const struct ms_unit *c = ms_unit_find(dim, u);
+    if (!c)
         return ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
     *scale = c->to_si;
     return MS_OK;
@@ -94,7 +84,7 @@ static size_t count_of(const hsize_t *dims, int rank)
 
 /* Read a whole float dataset, converted to SI. */
 static int get_doubles(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
-                       const struct unit_conv *units, double **out)
+                       enum ms_dimension dim, double **out)
 {
     *out = NULL;
     hid_t d;
@@ -103,7 +93,7 @@ static int get_doubles(hid_t file, const char *path, const char *name, int rank,
     if (rc)
         return rc;
     size_t count = count_of(dims, rank);
-    if (!(rc = units_of(d, path, name, units, &scale)) &&
+    if (!(rc = units_of(d, path, name, dim, &scale)) &&
         !(*out = malloc((count ? count : 1) * sizeof **out)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
     if (!rc && count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
@@ -149,12 +139,12 @@ struct h5_lazy {
 };
 
 static int open_frame_dataset(hid_t file, const char *path, const char *name, int rank,
-                              const hsize_t *dims, const struct unit_conv *units, hid_t *out,
+                              const hsize_t *dims, enum ms_dimension dim, hid_t *out,
                               double *scale)
 {
     hsize_t want[3] = {dims[0], dims[1], rank > 2 ? dims[2] : 0};
     int rc = open_checked(file, path, name, rank, want, H5T_FLOAT, out);
-    if (!rc && (rc = units_of(*out, path, name, units, scale))) {
+    if (!rc && (rc = units_of(*out, path, name, dim, scale))) {
         H5Dclose(*out);
         *out = -1;
     }
@@ -212,22 +202,22 @@ static void lazy_close(void *state)
 
 /* Grids and masks now; values per frame later (lazy). */
 static int get_frames(hid_t file, const char *path, const char *group, int layered,
-                      const char *a_name, const struct unit_conv *a_units, struct ms_frames *f,
+                      const char *a_name, enum ms_dimension a_dim, struct ms_frames *f,
                       struct h5_lazy *z)
 {
     char name[128];
     hsize_t nf = 0, ns = 0, nl = 1;
     int rc;
     snprintf(name, sizeof name, "/%s/time", group);
-    if ((rc = get_doubles(file, path, name, 1, &nf, time_units, &f->t_s)))
+    if ((rc = get_doubles(file, path, name, 1, &nf, MS_DIM_TIME, &f->t_s)))
         return rc;
     snprintf(name, sizeof name, "/%s/x", group);
-    if ((rc = get_doubles(file, path, name, 1, &ns, len_units, &f->x_m)))
+    if ((rc = get_doubles(file, path, name, 1, &ns, MS_DIM_LENGTH, &f->x_m)))
         return rc;
     if (layered) {
         nl = 0;
         snprintf(name, sizeof name, "/%s/zeta", group);
-        if ((rc = get_doubles(file, path, name, 1, &nl, one_units, &f->zeta)))
+        if ((rc = get_doubles(file, path, name, 1, &nl, MS_DIM_ONE, &f->zeta)))
             return rc;
     } else if (!(f->zeta = calloc(1, sizeof *f->zeta))) {
         return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
@@ -239,7 +229,7 @@ static int get_frames(hid_t file, const char *path, const char *group, int layer
     snprintf(name, sizeof name, "/%s/%s", group, a_name);
     double scale = 1;
     hid_t d;
-    if ((rc = open_frame_dataset(file, path, name, layered ? 3 : 2, d3, a_units, &d, &scale)))
+    if ((rc = open_frame_dataset(file, path, name, layered ? 3 : 2, d3, a_dim, &d, &scale)))
         return rc;
     if (layered) {
         z->u = d;
@@ -248,7 +238,7 @@ static int get_frames(hid_t file, const char *path, const char *group, int layer
         z->nl = nl;
         snprintf(name, sizeof name, "/%s/w", group);
         if (H5Lexists(file, name, H5P_DEFAULT) > 0) {
-            if ((rc = open_frame_dataset(file, path, name, 3, d3, speed_units, &z->w, &z->w_scale)))
+            if ((rc = open_frame_dataset(file, path, name, 3, d3, MS_DIM_SPEED, &z->w, &z->w_scale)))
                 return rc;
             f->has_b = 1;
         }
@@ -313,20 +303,20 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
     }
     if ((want & MS_Q_FILL_TIME) && H5Lexists(file, "/fill_time", H5P_DEFAULT) > 0) {
         hsize_t nn = 0;
-        if ((rc = get_doubles(file, path, "/fill_time/x", 1, &nn, len_units, &out->fill.x_m)) ||
-            (rc = get_doubles(file, path, "/fill_time/time", 1, &nn, time_units,
+        if ((rc = get_doubles(file, path, "/fill_time/x", 1, &nn, MS_DIM_LENGTH, &out->fill.x_m)) ||
+            (rc = get_doubles(file, path, "/fill_time/time", 1, &nn, MS_DIM_TIME,
                               &out->fill.value)))
             goto out;
         out->fill.n = nn;
         out->have |= MS_Q_FILL_TIME;
     }
     if ((want & MS_Q_VELOCITY) && H5Lexists(file, "/velocity", H5P_DEFAULT) > 0) {
-        if ((rc = get_frames(file, path, "velocity", 1, "u", speed_units, &out->velocity, z)))
+        if ((rc = get_frames(file, path, "velocity", 1, "u", MS_DIM_SPEED, &out->velocity, z)))
             goto out;
         out->have |= MS_Q_VELOCITY;
     }
     if ((want & MS_Q_FROZEN) && H5Lexists(file, "/frozen", H5P_DEFAULT) > 0) {
-        if ((rc = get_frames(file, path, "frozen", 0, "fraction", one_units, &out->frozen, z)))
+        if ((rc = get_frames(file, path, "frozen", 0, "fraction", MS_DIM_ONE, &out->frozen, z)))
             goto out;
         out->have |= MS_Q_FROZEN;
     }

@@ -4,12 +4,91 @@
 #include "common/table.h"
 #include "io/io_private.h"
 #include "io/patran.h"
+#include "io/xml_private.h"
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
+
+/* ---- Moldflow XML: every dataset described, none stored --------------------- */
+
+void ms_xml_inspect_values(struct xml_ctx *c, const double *v, long n, long nv)
+{
+    struct xml_inspect *s = &c->insp;
+    for (long k = 0; k < n && k < nv; k++) {
+        if (v[k] >= MS_NO_VALUE_THRESHOLD) {
+            s->novalue++;
+            continue;
+        }
+        s->vmin = fmin(s->vmin, v[k]);
+        s->vmax = fmax(s->vmax, v[k]);
+    }
+    s->values += (size_t)n;
+    if (c->ds.nblocks == 1 && c->blk.in_data)
+        s->entities++;
+}
+
+void ms_xml_inspect_block(struct xml_ctx *c)
+{
+    for (int i = 0; i < c->blk.n; i++)
+        if (!strcasecmp(c->blk.name[i], "Time")) {
+            c->insp.tmin = fmin(c->insp.tmin, c->blk.val[i]);
+            c->insp.tmax = fmax(c->insp.tmax, c->blk.val[i]);
+        }
+}
+
+void ms_xml_inspect_dataset(const struct xml_ctx *c)
+{
+    static const char *const types[] = {"?", "NDDT (node data)", "ELDT (element data)",
+                                        "NMDT (non-mesh data)"};
+    const struct xml_dataset *d = &c->ds;
+    const struct xml_inspect *s = &c->insp;
+    FILE *out = s->out;
+    fprintf(out, "  dataset '%s' ID %ld: %s, unit '%s', %ld component%s", d->name, d->id,
+            types[d->type], d->unit, d->ncomp, d->ncomp == 1 ? "" : "s");
+    fprintf(out, ", independent variables:");
+    for (size_t i = 0; i < d->nindep_seen; i++)
+        fprintf(out, " %s%s'%s' [%s]", i ? ", " : "", "", d->indep[i], d->indep_unit[i]);
+    if (!d->nindep_seen)
+        fprintf(out, " none (time-independent)");
+    fprintf(out, "\n    %zu blocks", d->nblocks);
+    if (s->tmax >= s->tmin)
+        fprintf(out, ", time %g .. %g", s->tmin, s->tmax);
+    fprintf(out, ", %zu entities in the first block, %zu values", s->entities, s->values);
+    if (s->vmax >= s->vmin)
+        fprintf(out, " in %g .. %g", s->vmin, s->vmax);
+    fprintf(out, ", %zu \"no value\" (>= 1e29)\n", s->novalue);
+}
+
+/* Describe every dataset of a Moldflow XML file (no mesh needed). */
+static int inspect_xml(const char *path, FILE *out)
+{
+    struct ms_mesh none;
+    memset(&none, 0, sizeof none);
+    struct reduction red;
+    memset(&red, 0, sizeof red);
+    struct ms_import_options opt;
+    memset(&opt, 0, sizeof opt);
+    struct ms_export ex;
+    memset(&ex, 0, sizeof ex);
+    struct xml_ctx c;
+    memset(&c, 0, sizeof c);
+    c.mesh = &none;
+    c.red = &red;
+    c.opt = &opt;
+    c.out = &ex;
+    c.insp.out = out;
+    fprintf(out, "%s: Moldflow XML results\n", path);
+    int rc = ms_xml_parse(&c, path);
+    ms_xml_accum_clear(&c.acc);
+    ms_xml_reader_clear(&c.rd);
+    return rc;
+}
+
+/* ---- the other formats ------------------------------------------------------- */
 
 static int inspect_patran(const char *path, FILE *out)
 {
@@ -82,7 +161,7 @@ int ms_inspect(const char *path, FILE *out)
     if (ms_importer_h5.probe(path))
         return ms_h5_inspect(path, out);
     if (ms_xml_probe(path))
-        return ms_xml_inspect(path, out);
+        return inspect_xml(path, out);
     if (ms_patran_probe(path))
         return inspect_patran(path, out);
     return inspect_csv(path, out);

@@ -8,8 +8,6 @@
 
 /* 1 when the file starts like XML. */
 int ms_xml_probe(const char *path);
-/* Describe every dataset of a Moldflow XML file (no mesh needed). */
-int ms_xml_inspect(const char *path, FILE *out);
 /* Describe an HDF5 cache. */
 int ms_h5_inspect(const char *path, FILE *out);
 
@@ -25,6 +23,8 @@ struct reduction {
     double band_m;
 };
 
+/* The reduction of mesh `m` (band_fraction 0: 0.05). On failure (message
+ * naming mesh_path) *red holds nothing; ms_reduction_clear is a no-op. */
 int ms_reduce_mesh(const struct ms_mesh *m, double band_fraction, struct reduction *red,
                    const char *mesh_path);
 void ms_reduction_clear(struct reduction *r);

@@ -13,7 +13,7 @@
 
 
 int ms_reduce_mesh(const struct ms_mesh *m, double band_fraction, struct reduction *red,
-                       const char *mesh_path)
+                   const char *mesh_path)
 {
     memset(red, 0, sizeof *red);
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
@@ -31,9 +31,10 @@ int ms_reduce_mesh(const struct ms_mesh *m, double band_fraction, struct reducti
     red->station = malloc(m->nnodes * sizeof *red->station);
     red->zeta = malloc(m->nnodes * sizeof *red->zeta);
     double *xs = malloc(m->nnodes * sizeof *xs);
+    int rc = MS_OK;
     if (!red->station || !red->zeta || !xs) {
-        free(xs);
-        return ms_error(MS_ERR_NOMEM, "out of memory");
+        rc = ms_error(MS_ERR_NOMEM, "out of memory");
+        goto end;
     }
     size_t k = 0;
     for (size_t i = 0; i < m->nnodes; i++) {
@@ -48,23 +49,25 @@ int ms_reduce_mesh(const struct ms_mesh *m, double band_fraction, struct reducti
     }
     red->used = k;
     if (k == 0) {
-        free(xs);
-        return ms_error(MS_ERR_INPUT,
-                        "%s: no mesh node lies in the mid-width band |y - %.6g mm| <= %.6g mm; "
-                        "widen it with [export] band_percent",
-                        mesh_path, ymid * 1e3, red->band_m * 1e3);
+        rc = ms_error(MS_ERR_INPUT,
+                      "%s: no mesh node lies in the mid-width band |y - %.6g mm| <= %.6g mm; "
+                      "widen it with [export] band_percent",
+                      mesh_path, ymid * 1e3, red->band_m * 1e3);
+        goto end;
     }
-    int rc = ms_unique_sorted(xs, k, 1e-9, &red->x, &red->nst);
-    free(xs);
-    if (rc)
-        return rc;
+    if ((rc = ms_unique_sorted(xs, k, 1e-9, &red->x, &red->nst)))
+        goto end;
     for (size_t i = 0; i < m->nnodes; i++) {
         double dy = fabs(m->xyz[3 * i + 1] - ymid);
         red->station[i] =
             dy <= red->band_m + 1e-12 ? ms_grid_find(red->x, red->nst, m->xyz[3 * i] - lo[0], 1e-9)
                                       : -1;
     }
-    return MS_OK;
+end:
+    free(xs);
+    if (rc)
+        ms_reduction_clear(red); /* nothing half-made is left to the caller */
+    return rc;
 }
 
 void ms_reduction_clear(struct reduction *r)

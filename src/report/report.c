@@ -12,16 +12,19 @@ double ms_report_bin_wt_percent(double vg, double v, double rho_g, double rho_p)
     return 100.0 * mg / (mg + mp);
 }
 
-static void fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
+static int fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
 {
-    const struct ms_scene *s = ms_sim_scene(sim);
+    size_t *plan_size = calloc(n, sizeof *plan_size);
+    if (!plan_size)
+        return ms_error(MS_ERR_NOMEM, "report: out of memory");
     const struct ms_plan *p = ms_sim_plan(sim);
-    double len = s->length_m / n;
+    double len = p->length_m / n;
     for (unsigned b = 0; b < n; b++) {
         memset(&bins[b], 0, sizeof bins[b]);
         bins[b].x_start_m = b * len;
-        bins[b].x_end_m = b + 1 == n ? s->length_m : (b + 1) * len;
-        bins[b].volume_m3 = (bins[b].x_end_m - bins[b].x_start_m) * s->thickness_m * s->strip_width_m;
+        bins[b].x_end_m = b + 1 == n ? p->length_m : (b + 1) * len;
+        bins[b].volume_m3 =
+            (bins[b].x_end_m - bins[b].x_start_m) * p->thickness_m * p->strip_width_m;
     }
     for (size_t i = 0; i < ms_sim_count(sim); i++) {
         struct ms_particle q;
@@ -35,13 +38,20 @@ static void fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
             b = (long)n - 1;
         bins[b].particles++;
         bins[b].frozen += q.state == MS_P_FROZEN;
+        /* beads of the plan's size are counted, others summed one by one */
+        if (q.radius_m == p->radius_m)
+            plan_size[b]++;
+        else
+            bins[b].glass_volume_m3 += ms_sphere_volume_m3(q.radius_m);
     }
     for (unsigned b = 0; b < n; b++) {
-        bins[b].glass_volume_m3 = (double)bins[b].particles * p->particle_volume_m3;
+        bins[b].glass_volume_m3 += (double)plan_size[b] * p->particle_volume_m3;
         bins[b].wt_percent = ms_report_bin_wt_percent(bins[b].glass_volume_m3, bins[b].volume_m3,
-                                                      s->glass_density_kg_m3,
-                                                      s->polymer_density_kg_m3);
+                                                      p->glass_density_kg_m3,
+                                                      p->polymer_density_kg_m3);
     }
+    free(plan_size);
+    return MS_OK;
 }
 
 int ms_report_compute(const ms_sim *sim, struct ms_report *r)
@@ -51,15 +61,17 @@ int ms_report_compute(const ms_sim *sim, struct ms_report *r)
     int rc = ms_sim_counts(sim, &r->counts);
     if (rc)
         return rc;
-    fill_bins(sim, r->quarters, MS_QUARTERS);
+    if ((rc = fill_bins(sim, r->quarters, MS_QUARTERS)))
+        return rc;
     if (s->bins != MS_QUARTERS) {
         r->profile = calloc(s->bins, sizeof *r->profile);
         if (!r->profile)
             return ms_error(MS_ERR_NOMEM, "report: out of memory");
         r->nprofile = s->bins;
-        fill_bins(sim, r->profile, s->bins);
+        if ((rc = fill_bins(sim, r->profile, s->bins)))
+            return rc;
     }
-    r->begin_end_difference_wt_percent = r->quarters[0].wt_percent - r->quarters[3].wt_percent;
+    r->end_minus_begin_wt_percent = r->quarters[3].wt_percent - r->quarters[0].wt_percent;
     r->nominal_wt_percent = 100.0 * s->weight_fraction;
     r->plan = *ms_sim_plan(sim);
     r->seed = s->seed;

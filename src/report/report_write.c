@@ -57,8 +57,8 @@ void ms_report_print(const struct ms_report *r, FILE *out)
         fprintf(out, "%7d  %5.1f - %5.1f  %7.3f  %8zu  %8zu\n", q + 1, b->x_start_m * 1e3,
                 b->x_end_m * 1e3, b->wt_percent, b->particles, b->frozen);
     }
-    fprintf(out, "begin-end difference: %.3f wt%% (nominal %.3g wt%%)\n",
-            r->begin_end_difference_wt_percent, r->nominal_wt_percent);
+    fprintf(out, "end - begin (quarter 4 - quarter 1, positive: end richer): %.3f wt%% (nominal %.3g wt%%)\n",
+            r->end_minus_begin_wt_percent, r->nominal_wt_percent);
     fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
             r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
     fprintf(out, "k = %.5g N/m, dt = %.5g s, v_c = %.5g m/s, %lu steps, t_end = %.5g s\n",
@@ -149,8 +149,8 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
             json_object_array_add(pr, bin_json(&r->profile[b], (int)b + 1));
         json_object_object_add(root, "profile", pr);
     }
-    json_object_object_add(root, "begin_end_difference_wt_percent",
-                           json_object_new_double(r->begin_end_difference_wt_percent));
+    json_object_object_add(root, "end_minus_begin_wt_percent",
+                           json_object_new_double(r->end_minus_begin_wt_percent));
     plan_json(root, &r->plan);
     json_object *pa = json_object_new_object();
     json_object_object_add(pa, "inserted", json_object_new_int64((int64_t)r->counts.inserted));

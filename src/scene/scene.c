@@ -54,8 +54,9 @@ static const struct key keys[] = {
      "width of the simulated periodic strip (1.0)"},
     {"material", "glass_density_kg_m3", K_DOUBLE, OFF(glass_density_kg_m3), 0, 1, 0, INF, 1,
      "bead density (2600)"},
-    {"material", "polymer_density_kg_m3", K_DOUBLE, OFF(polymer_density_kg_m3), 0, 1, 0, INF, 1,
-     "solid polymer density (905)"},
+    {"material", "melt_density_kg_m3", K_DOUBLE, OFF(polymer_density_kg_m3), 0, 1, 0, INF, 1,
+     "polymer melt density: the simulated volume is molten, so inserting and reporting use it "
+     "(738, PP at 230 C)"},
     {"filler", "weight_percent", K_DOUBLE, OFF(weight_fraction), 0, 1e-2, 0, 100, 1,
      "nominal filler content, wt% (required)"},
     {"filler", "diameter_um", K_DOUBLE, OFF(diameter_m), 0, 1e-6, 0, INF, 1,
@@ -68,8 +69,15 @@ static const struct key keys[] = {
     {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
      "time-step scheme: method"},
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
-     "capture rule: depth (e >= theta r)"},
+     "capture rule: rate (race of front and roll-out, default) or depth (e >= theta r, the method)"},
     {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
+    {"numerics", "rollout_c", K_DOUBLE, OFF(rollout_c), 0, 1, 0, INF, 1,
+     "roll-out speed c gamma_w r of a bead on the frozen front, rate capture (0.5)"},
+    {"numerics", "frozen_sqrt_time", K_BOOL, OFF(frozen_sqrt_time), 0, 0, 0, 0, 0,
+     "frozen fraction between frames linear in sqrt(t - t_fill), the conduction law (on); off: "
+     "linear in t"},
+    {"numerics", "continuity", K_BOOL, OFF(continuity), 0, 0, 0, 0, 0,
+     "derive w from continuity where the export has none (on)"},
     {"numerics", "interpolation", K_INTERP, OFF(interp), 0, 0, 0, 0, 0,
      "field interpolation in time: linear or hold (linear)"},
     {"numerics", "stiffness_N_m", K_DOUBLE, OFF(stiffness_N_m), 0, 1, 0, INF, 0,
@@ -115,14 +123,15 @@ void ms_scene_init(struct ms_scene *s)
     s->gate_length_m = MS_DEFAULT_GATE_LENGTH_M;
     s->strip_width_m = MS_DEFAULT_STRIP_WIDTH_M;
     s->glass_density_kg_m3 = MS_DEFAULT_GLASS_DENSITY_KG_M3;
-    s->polymer_density_kg_m3 = MS_DEFAULT_POLYMER_DENSITY_KG_M3;
+    s->polymer_density_kg_m3 = MS_DEFAULT_MELT_DENSITY_KG_M3;
     s->flow_tolerance = MS_DEFAULT_FLOW_TOLERANCE;
     s->seed = 1;
     strcpy(s->scheme, "method");
-    strcpy(s->capture, "depth");
+    strcpy(s->capture, "rate");
     s->theta = MS_DEFAULT_THETA;
     s->interp = MS_INTERP_LINEAR;
-    s->contacts = s->freezing = s->fountain = 1;
+    s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;
+    s->rollout_c = MS_DEFAULT_ROLLOUT_C;
     s->bins = 4;
 }
 
@@ -191,22 +200,11 @@ static int assign(struct ms_scene *s, const char *section, const char *name, con
         s->n_files++;
         return MS_OK;
     case K_MAP: {
-        const char *eq = strrchr(value, '=');
-        unsigned q = eq ? ms_quantity_from_name(eq + 1) : 0;
-        if (!eq || eq == value || !q) {
-            snprintf(msg, nmsg, "[export] map = %s: expected NAME=fill_time, NAME=velocity or "
-                                "NAME=frozen", value);
+        /* the importer's message, after its key's section: "[export] map = ..." */
+        int at = snprintf(msg, nmsg, "[export] ");
+        size_t off = at > 0 && (size_t)at < nmsg ? (size_t)at : 0;
+        if (ms_import_options_add_map(&s->import, value, msg + off, nmsg - off))
             return MS_ERR_INPUT;
-        }
-        struct ms_import_options *o = &s->import;
-        if (o->n_map == MS_IMPORT_MAX_MAP || (size_t)(eq - value) >= sizeof o->map_name[0]) {
-            snprintf(msg, nmsg, "[export] map: at most %d names of up to %zu characters",
-                     MS_IMPORT_MAX_MAP, sizeof o->map_name[0] - 1);
-            return MS_ERR_INPUT;
-        }
-        memcpy(o->map_name[o->n_map], value, (size_t)(eq - value));
-        o->map_name[o->n_map][eq - value] = '\0';
-        o->map_quantity[o->n_map++] = q;
         return MS_OK;
     }
     case K_BOOL:
@@ -344,12 +342,6 @@ int ms_scene_validate(const struct ms_scene *s)
         return ms_error(MS_ERR_INPUT,
                         "%s: [filler] diameter_um = %g does not fit the gate (%g um thick)", where,
                         s->diameter_m * 1e6, s->gate_thickness_m * 1e6);
-    /* The cell list across the periodic strip needs three cells of at least
-     * one diameter, so that no pair is counted through two images. */
-    if (!(s->strip_width_m >= 3.0 * s->diameter_m))
-        return ms_error(MS_ERR_INPUT,
-                        "%s: [geometry] strip_width_mm = %g must be at least 3 bead diameters (%g)",
-                        where, s->strip_width_m * 1e3, 3e3 * s->diameter_m);
     if (!(s->strip_width_m <= s->width_m))
         return ms_error(MS_ERR_INPUT, "%s: [geometry] strip_width_mm = %g is wider than the part",
                         where, s->strip_width_m * 1e3);

@@ -1,0 +1,31 @@
+/* moldseg — the one unit table of the importers (private): every unit any
+ * format accepts, with its factor to SI. Each format keeps its own way of
+ * spelling a unit (CSV: the column suffix, "u_mm_s"; HDF5: the `units`
+ * attribute; Moldflow XML: the `Unit` attribute) and looks it up here. */
+#ifndef MOLDSEG_IO_UNITS_H
+#define MOLDSEG_IO_UNITS_H
+
+#include <stddef.h>
+
+enum ms_dimension {
+    MS_DIM_LENGTH,   /* m */
+    MS_DIM_TIME,     /* s */
+    MS_DIM_SPEED,    /* m/s */
+    MS_DIM_ONE,      /* dimensionless (fractions, normalized thickness) */
+};
+
+struct ms_unit {
+    enum ms_dimension dim;
+    const char *name;   /* canonical spelling: "mm", "mm/s", "" */
+    double to_si;
+};
+
+/* The units of `dim` in table order: for (u = ms_unit_first(d); u; u =
+ * ms_unit_next(u)). */
+const struct ms_unit *ms_unit_first(enum ms_dimension dim);
+const struct ms_unit *ms_unit_next(const struct ms_unit *u);
+
+/* The unit of `dim` spelled exactly `name` (case-sensitive), or NULL. */
+const struct ms_unit *ms_unit_find(enum ms_dimension dim, const char *name);
+
+#endif /* MOLDSEG_IO_UNITS_H */

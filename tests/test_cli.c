@@ -324,7 +324,8 @@ static void bad_input(void **state)
     assert_false(exists(tmp("never0.h5")));
 
     /* importer: a bad number in the velocity table */
-    const char *vel = write_file("vel_bad.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,0\n0,1,0,1,abc\n");
+    const char *vel =
+        write_file("vel_bad.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,0\n0,1,0,1,abc\n");
     const char *s3 = scene_with("bad3.ini", "", vel);
     const char *a3[] = {"run", s3, "--json", tmp("never1.json"), NULL};
     assert_int_equal(run(a3), 2);
@@ -361,8 +362,9 @@ static void bad_input(void **state)
     assert_false(exists(tmp("never3.json")));
 
     /* Moldflow XML: a broken file names its line; convert leaves no file */
-    const char *bad_xml = write_file("broken.xml", "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument>\n"
-                                                   "<Dataset Name=\"Fill time\" ID=\"1\">\n");
+    const char *bad_xml = write_file("broken.xml",
+                                     "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument>\n"
+                                     "<Dataset Name=\"Fill time\" ID=\"1\">\n");
     char pat[1024];
     snprintf(pat, sizeof pat, "%s", fixture("plaque_20cm3s/plaque.pat"));
     const char *a10[] = {"convert", pat, bad_xml, "-o", tmp("never4.h5"), NULL};

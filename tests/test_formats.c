@@ -305,17 +305,21 @@ static void xml_bad_input(void **state)
     assert_message_has("0xB0"); /* the byte that is not UTF-8 */
     snprintf(buf, sizeof buf, "<?xml version=\"1.0\"?>\n<MoldflowXMLDocument><Dataset Name=\"Fill "
                               "time\" ID=\"1\"><DataType>NDDT</DataType></Dataset></MoldflowXMLDocument>\n");
-    expect_xml_error("noblocks.xml", buf, "noblocks.xml:2: dataset 'Fill time' (ID 1) has no Blocks");
+    expect_xml_error("noblocks.xml", buf,
+                     "noblocks.xml:2: dataset 'Fill time' (ID 1) has no Blocks");
     snprintf(buf, sizeof buf, "%s%s%s", h,
              block(1, NULL, NULL, "<NodeData ID=\"11\"></NodeData>\r\n"), tail);
     expect_xml_error("nodv.xml", buf, "nodv.xml:14: dataset 'Fill time': ID 11 has no DeptValues");
     snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "abc", "2", "3")), tail);
-    expect_xml_error("nan1.xml", buf, "nan1.xml:15: dataset 'Fill time', ID 22: value 'abc' is not a number");
+    expect_xml_error("nan1.xml", buf,
+                     "nan1.xml:15: dataset 'Fill time', ID 22: value 'abc' is not a number");
     snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "1", "NaN", "3")), tail);
-    expect_xml_error("nan2.xml", buf, "nan2.xml:16: dataset 'Fill time', ID 33: value 'NaN' is not finite");
+    expect_xml_error("nan2.xml", buf,
+                     "nan2.xml:16: dataset 'Fill time', ID 33: value 'NaN' is not finite");
     snprintf(buf, sizeof buf, "%s%s%s", head("Velocity", 9, "NDDT", "m/s", 3, ""),
              block(1, "0.0", "0.0", nodes4("1 0 0", "1 0", "1 0 0", "1 0 0")), tail);
-    expect_xml_error("few.xml", buf, "few.xml:19: dataset 'Velocity', ID 22: 2 values, NumberOfComponents is 3");
+    expect_xml_error("few.xml", buf,
+                     "few.xml:19: dataset 'Velocity', ID 22: 2 values, NumberOfComponents is 3");
     snprintf(buf, sizeof buf, "%s%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, "0.5", NULL, nodes4("0", "0", "0", "0")),
              block(2, "0.25", NULL, nodes4("0", "0", "0", "0")), tail);
@@ -323,32 +327,40 @@ static void xml_bad_input(void **state)
     snprintf(buf, sizeof buf, "%s%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, "0.5", NULL, nodes4("0", "0", "0", "0")),
              block(2, "0.5", NULL, nodes4("0", "0", "0", "0")), tail);
-    expect_xml_error("time2.xml", buf, "time2.xml:22: dataset 'Frozen layer fraction': a second block at time 0.5 s: "
+    expect_xml_error("time2.xml", buf,
+                     "time2.xml:22: dataset 'Frozen layer fraction': a second block at time 0.5 s: "
                      "times must increase from block to block");
     snprintf(buf, sizeof buf, "%s%s%s", h,
              block(1, NULL, NULL, "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>"
                                   "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>"),
              tail);
-    expect_xml_error("dup.xml", buf, "dup.xml:14: dataset 'Fill time': ID 11 appears twice in the block");
+    expect_xml_error("dup.xml", buf,
+                     "dup.xml:14: dataset 'Fill time': ID 11 appears twice in the block");
     snprintf(buf, sizeof buf, "%s%s%s", h,
              block(1, NULL, NULL, "<NodeData ID=\"12345\"><DeptValues>0</DeptValues></NodeData>"),
              tail);
-    expect_xml_error("absent.xml", buf, "absent.xml:14: dataset 'Fill time': node ID 12345 is not in the mesh");
+    expect_xml_error("absent.xml", buf,
+                     "absent.xml:14: dataset 'Fill time': node ID 12345 is not in the mesh");
     snprintf(buf, sizeof buf, "%s%s%s", h, block(1, NULL, NULL, nodes4("0", "-1", "2", "3")), tail);
-    expect_xml_error("neg.xml", buf, "neg.xml:15: dataset 'Fill time', ID 22: fill time -1 is negative");
+    expect_xml_error("neg.xml", buf,
+                     "neg.xml:15: dataset 'Fill time', ID 22: fill time -1 is negative");
     snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, "0.5", NULL, nodes4("0", "1.5", "0", "0")), tail);
-    expect_xml_error("frac.xml", buf, "frac.xml:17: dataset 'Frozen layer fraction', ID 22: frozen fraction 1.5 "
+    expect_xml_error("frac.xml", buf,
+                     "frac.xml:17: dataset 'Frozen layer fraction', ID 22: frozen fraction 1.5 "
                      "is outside [0, 1]");
     snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "fortnights", 1, ""),
              block(1, NULL, NULL, nodes4("0", "1", "2", "3")), tail);
     expect_xml_error("unit.xml", buf, "unit.xml:5: dataset 'Fill time': unknown unit 'fortnights'");
     snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, NULL, NULL, nodes4("0", "0", "0", "0")), tail);
-    expect_xml_error("notime.xml", buf, "notime.xml:11: dataset 'Frozen layer fraction': block without a Time IndpVar");
+    expect_xml_error("notime.xml", buf,
+                     "notime.xml:11: dataset 'Frozen layer fraction': block without a Time "
+                     "IndpVar");
     snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "s", 1, ""),
              "<Block Index=\"1\"><Data></Data></Block>", tail);
-    expect_xml_error("emptyblock.xml", buf, "emptyblock.xml:11: dataset 'Fill time': block 1 has no DeptValues");
+    expect_xml_error("emptyblock.xml", buf,
+                     "emptyblock.xml:11: dataset 'Fill time': block 1 has no DeptValues");
     /* no mesh given */
     const char *only[] = {fill_xml("nomesh.xml", nodes4("0", "1", "2", "3"))};
     struct ms_export e;

@@ -289,6 +289,15 @@ int ms_import_files(const char *format, const char *const *paths, size_t n, unsi
     if (rc)
         return rc;
     snprintf(out->importer, sizeof out->importer, "%s", imp->name);
+    /* the files, for the field cache's messages */
+    size_t used = 0;
+    for (size_t i = 0; i < n && used + 1 < sizeof out->source; i++) {
+        int w = snprintf(out->source + used, sizeof out->source - used, "%s%s", i ? ", " : "",
+                         paths[i]);
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
     static const struct {
         unsigned bit;
         const char *name;

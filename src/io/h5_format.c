@@ -238,7 +238,8 @@ static int get_frames(hid_t file, const char *path, const char *group, int layer
         z->nl = nl;
         snprintf(name, sizeof name, "/%s/w", group);
         if (H5Lexists(file, name, H5P_DEFAULT) > 0) {
-            if ((rc = open_frame_dataset(file, path, name, 3, d3, MS_DIM_SPEED, &z->w, &z->w_scale)))
+            if ((rc = open_frame_dataset(file, path, name, 3, d3, MS_DIM_SPEED, &z->w,
+                                         &z->w_scale)))
                 return rc;
             f->has_b = 1;
         }

@@ -10,6 +10,8 @@
 #ifndef MOLDSEG_IMPORT_H
 #define MOLDSEG_IMPORT_H
 
+#include "moldseg/api.h"
+
 #include <stddef.h>
 #include <stdio.h>
 
@@ -69,10 +71,10 @@ struct ms_export {
 /* Frame k of a quantity (MS_Q_VELOCITY or MS_Q_FROZEN) into a (and b, when
  * not NULL and w is exported): n_stations * n_layers values; in-memory and
  * lazy exports alike. */
-int ms_export_frame(const struct ms_export *e, unsigned quantity, size_t k, double *a, double *b);
+MS_API int ms_export_frame(const struct ms_export *e, unsigned quantity, size_t k, double *a, double *b);
 
 /* Free what an export holds (not the struct itself); NULL is a no-op. */
-void ms_export_clear(struct ms_export *e);
+MS_API void ms_export_clear(struct ms_export *e);
 
 /* Options of the importers that need them (Moldflow XML). */
 #define MS_IMPORT_MAX_MAP 8
@@ -98,38 +100,38 @@ struct ms_importer {
                 const struct ms_import_options *opt, struct ms_export *out);
 };
 
-extern const struct ms_importer ms_importer_csv;
-extern const struct ms_importer ms_importer_h5;   /* the project's cache, docs/formats.md */
-extern const struct ms_importer ms_importer_moldflow; /* Moldflow XML results + Patran mesh */
+MS_API extern const struct ms_importer ms_importer_csv;
+MS_API extern const struct ms_importer ms_importer_h5;   /* the project's cache, docs/formats.md */
+MS_API extern const struct ms_importer ms_importer_moldflow; /* Moldflow XML results + Patran mesh */
 
 /* The importer for a format name ("csv"), or NULL. */
-const struct ms_importer *ms_importer_find(const char *name);
+MS_API const struct ms_importer *ms_importer_find(const char *name);
 
 /* Read with the importer of `format` ("auto": the first importer whose
  * probe accepts the first file); fill time and velocity, when in `want`,
  * must be among the files (the frozen fraction is optional). */
-int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
-                    const struct ms_import_options *opt, struct ms_export *out);
+MS_API int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
+                           const struct ms_import_options *opt, struct ms_export *out);
 
 /* Describe what a file holds (any format: CSV, Moldflow XML of any result,
  * Patran mesh, HDF5 cache) on `out`. */
-int ms_inspect(const char *path, FILE *out);
+MS_API int ms_inspect(const char *path, FILE *out);
 
 /* "fill_time", "velocity", "frozen" -> ms_quantity bit, or 0. */
-unsigned ms_quantity_from_name(const char *name);
+MS_API unsigned ms_quantity_from_name(const char *name);
 
 /* Add one `NAME=quantity` assignment (the --map option, the scene's
  * [export] map key) to o's map: the last '=' separates the result name from
  * the quantity ("fill_time", "velocity", "frozen"). MS_OK, or MS_ERR_INPUT
  * with a message without location (also set as the error message) in msg:
  * "map = VALUE: expected ..." or "map: at most ...". */
-int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,
-                              size_t nmsg);
+MS_API int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,
+                                     size_t nmsg);
 
 /* Write an export as the HDF5 cache (whole or not at all). `importer`,
  * `sources` and `note` (may be NULL) are kept as provenance attributes. */
-int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
-                       const char *sources, const char *note);
+MS_API int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,
+                              const char *sources, const char *note);
 
 #ifdef __cplusplus
 }

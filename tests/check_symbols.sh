@@ -8,8 +8,14 @@ lib="$1"
 inc="$2"
 command -v readelf >/dev/null 2>&1 || { echo "readelf not found"; exit 77; }
 # readelf -sW: Num Value Size Type Bind Vis Ndx Name
-exported=$(readelf -sW "$lib" | awk '$5 == "GLOBAL" && $7 != "UND" && $6 == "DEFAULT" && ($4 == "FUNC" || $4 == "OBJECT") {print $8}' | sort -u)
-hidden=$(readelf -sW "$lib" | awk '$5 == "GLOBAL" && $7 != "UND" && $6 == "HIDDEN" && ($4 == "FUNC" || $4 == "OBJECT") {print $8}' | sort -u)
+# (symbols of the compiler's own, such as AddressSanitizer's __odr_asan.*,
+# start with two underscores and are not ours)
+syms() {
+    readelf -sW "$lib" | awk -v vis="$1" '$5 == "GLOBAL" && $7 != "UND" && $6 == vis &&
+        ($4 == "FUNC" || $4 == "OBJECT") && $8 !~ /^__/ {print $8}' | sort -u
+}
+exported=$(syms DEFAULT)
+hidden=$(syms HIDDEN)
 fail=0
 n_exp=0
 for s in $exported; do

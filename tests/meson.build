@@ -1,10 +1,12 @@
 test_env = ['MOLDSEG_FIXTURES=' + meson.project_source_root() / 'fixtures']
 
+# The transport test runs tracers through three whole plaque exports: a few
+# minutes in a release build, several times that under the sanitizers.
 foreach name : ['io', 'fields', 'scene', 'dem', 'report', 'burnoff', 'transport']
   exe = executable('test_' + name, 'test_' + name + '.c',
     include_directories : [inc, config_inc, include_directories('../src')],
     dependencies : [moldseg_dep, cmocka_dep])
-  test(name, exe, env : test_env, timeout : 600)
+  test(name, exe, env : test_env, timeout : name == 'transport' ? 2400 : 600)
 endforeach
 
 test_formats = executable('test_formats', 'test_formats.c',
@@ -23,7 +25,7 @@ test_cli = executable('test_cli', 'test_cli.c',
 test('cli', test_cli,
   args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
   depends : [moldseg_exe],
-  timeout : 1200)
+  timeout : 2400)
 
 test('symbols', find_program('check_symbols.sh'),
   args : [libmoldseg.full_path(), meson.project_source_root() / 'include'],

@@ -144,12 +144,58 @@ static void read_bad_result(void **state)
     assert_message_has("bad3.json: quarters[0] has no number 'wt_percent'");
 }
 
+/* Seeds: the combined report is the mean of the seeds run one by one, its
+ * standard error their spread / sqrt(n), and the result does not depend on
+ * the number of threads. */
+static void seeds_mean_and_error(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.2, .ns = 11,
+                         .nl = 21, .nf = 2, .with_frozen = 1};
+    f.t_end = f.L / (f.q / f.H);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.seed = 7;
+    double wt[3][4], eb[3];
+    for (int k = 0; k < 3; k++) {
+        struct ms_report one;
+        sc.seed = 7 + (unsigned long)k;
+        run_small(&one, &f, &sc);
+        for (int q = 0; q < 4; q++)
+            wt[k][q] = one.quarters[q].wt_percent;
+        eb[k] = one.end_minus_begin_wt_percent;
+        ms_report_clear(&one);
+    }
+    sc.seed = 7;
+    sc.seeds = 3;
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_report r1, r2;
+    assert_int_equal(ms_report_run_seeds(&sc, fields, 1, &r1), MS_OK);
+    assert_int_equal(ms_report_run_seeds(&sc, fields, 2, &r2), MS_OK);
+    assert_int_equal(r1.seeds, 3);
+    for (int q = 0; q < 4; q++) {
+        double m = (wt[0][q] + wt[1][q] + wt[2][q]) / 3, ss = 0;
+        for (int k = 0; k < 3; k++)
+            ss += (wt[k][q] - m) * (wt[k][q] - m);
+        assert_near(r1.quarters[q].wt_percent, m, 1e-12);
+        assert_near(r1.quarters[q].wt_se_percent, sqrt(ss / 2 / 3), 1e-12);
+        assert_true(r1.quarters[q].wt_se_percent > 0);
+        assert_near(r2.quarters[q].wt_percent, r1.quarters[q].wt_percent, 0);
+        assert_near(r2.quarters[q].wt_se_percent, r1.quarters[q].wt_se_percent, 0);
+    }
+    assert_near(r1.end_minus_begin_wt_percent, (eb[0] + eb[1] + eb[2]) / 3, 1e-12);
+    ms_report_clear(&r1);
+    ms_report_clear(&r2);
+    ms_fields_free(fields);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(wt_percent_formula),
         cmocka_unit_test(rmse_eq3),
         cmocka_unit_test(outputs),
+        cmocka_unit_test(seeds_mean_and_error),
         cmocka_unit_test(read_bad_result),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -27,6 +27,7 @@ struct ms_comparison {
     int have[MS_QUARTERS];
     size_t n_compared;
     double rmse_percent;
+    double rmse_se_percent;  /* its standard error, from the simulated and measured errors */
     char mixture[MS_BURNOFF_LABEL_MAX];
     double rate_cm3_s;
 };

@@ -160,6 +160,8 @@ struct ms_sim_counts {
     size_t fountain_moves;     /* beads moved by the fountain mapping */
     size_t gate_exits;         /* beads that left the gate */
     size_t deferred;           /* insertions postponed (no free spot found) */
+    size_t deferred_moves;     /* gate exits and fountain moves put off (no free spot) */
+    double max_overlap_ratio;  /* largest bead-bead overlap over the run / d */
     unsigned long steps;
     unsigned long pair_rebuilds;  /* Verlet list rebuilds */
     double contacts_per_particle; /* mean over the last step */

@@ -26,7 +26,8 @@ struct ms_bin {
     size_t particles;        /* beads in the bin (melt and frozen) */
     size_t frozen;           /* of which captured by the frozen layer */
     double glass_volume_m3, volume_m3;
-    double wt_percent;
+    double wt_percent;       /* with several seeds: the mean over seeds */
+    double wt_se_percent;    /* standard error of the mean over seeds (0: one seed) */
 };
 
 struct ms_report {
@@ -34,6 +35,9 @@ struct ms_report {
     unsigned nprofile;       /* finer bins ([numerics] bins), 0 when bins = 4 */
     struct ms_bin *profile;  /* owned */
     double end_minus_begin_wt_percent;
+    double end_minus_begin_se_percent; /* standard error over seeds (0: one seed) */
+    size_t seeds;                      /* runs combined (1: one seed); particle counts are
+                                          summed over them */
     double nominal_wt_percent;
     struct ms_plan plan;
     struct ms_sim_counts counts;
@@ -50,6 +54,13 @@ struct ms_report {
 /* Bin contents of the beads of a finished (or any) simulation. */
 MS_API int ms_report_compute(const ms_sim *sim, struct ms_report *out);
 MS_API void ms_report_clear(struct ms_report *r);
+/* The scene's [numerics] seeds runs (seed, seed + 1, ...), on `threads`
+ * threads (0: every core), combined: per bin the mean and standard error
+ * over seeds, end - begin likewise. */
+MS_API int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields,
+                               unsigned threads, struct ms_report *out);
+/* Combine reports of the same case with different seeds. */
+MS_API int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out);
 /* Attach a comparison (RMSE) to the report. */
 MS_API int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g);
 

@@ -46,6 +46,8 @@ struct ms_scene {
     double flow_tolerance;                    /* relative */
     /* [numerics] */
     unsigned long seed;
+    unsigned seeds;                           /* runs: seed, seed + 1, ... */
+    unsigned threads;                         /* for the seeds, 0: every core */
     char scheme[32];                          /* time-step scheme, "method" */
     char capture[32];                         /* capture rule, "rate" or "depth" */
     double theta;                             /* capture depth in radii */

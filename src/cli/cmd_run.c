@@ -68,31 +68,27 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                                o->rate > 0 ? o->rate : scene->injection_rate_m3_s * 1e6, &group);
     if (rc)
         return rc;
-    ms_sim *sim;
-    if ((rc = ms_sim_create(scene, fields, &sim)))
-        return rc;
-    clock_t c0 = clock();
-    rc = ms_sim_run(sim);
-    double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     struct ms_report rep;
-    memset(&rep, 0, sizeof rep);
-    if (!rc)
-        rc = ms_report_compute(sim, &rep);
+    clock_t c0 = clock();
+    rc = ms_report_run_seeds(scene, fields, scene->threads, &rep);
+    double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     if (!rc && group)
         rc = ms_report_compare(&rep, group);
     if (!rc) {
         printf("moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
         ms_report_print(&rep, stdout);
         if (!o->quiet)
-            fprintf(stderr, "moldseg: %lu steps, %zu beads, %lu pair-list rebuilds, %.2f s CPU\n",
-                    rep.counts.steps, rep.counts.inserted, rep.counts.pair_rebuilds, cpu_s);
+            fprintf(stderr,
+                    "moldseg: %zu seed(s), %lu steps each, %zu beads, %lu pair-list rebuilds, "
+                    "%.2f s CPU\n",
+                    rep.seeds, rep.counts.steps, rep.counts.inserted, rep.counts.pair_rebuilds,
+                    cpu_s);
     }
     if (!rc && o->json)
         rc = ms_report_write_json(&rep, o->json);
     if (!rc && o->csv)
         rc = ms_report_write_csv(&rep, o->csv);
     ms_report_clear(&rep);
-    ms_sim_free(sim);
     return rc;
 }
 

@@ -99,11 +99,30 @@ static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, s
     return n;
 }
 
-/* 1 when a bead of radius r at (x, y, z) would overlap one already placed.
- * Cells hold reference positions, within skin/2 of the current ones, and
- * are at least 2 r_max + skin wide: the 27 cells around cover every bead
- * that could touch it. */
-int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r)
+/* 1 when bead j overlaps a sphere of radius r at (x, y, z). */
+static int touches(const ms_sim *sim, size_t j, double x, double y, double z, double r)
+{
+    double ex = sim->x[j] - x, ez = sim->z[j] - z;
+    double ey = ms_dem_wrap_dy(sim->y[j] - y, sim->plan.strip_width_m);
+    double c = r + sim->rad[j];
+    return ex * ex + ey * ey + ez * ez < c * c;
+}
+
+/* Beads in the gate and in the cavity have z in different coordinates (the
+ * gate exit maps them): a bead only meets beads of its own region. */
+static int same_region(const ms_sim *sim, size_t j, int gate)
+{
+    return (sim->state[j] == MS_P_GATE) == (gate != 0);
+}
+
+/* 1 when a bead of radius r at (x, y, z) in the gate (gate = 1) or the
+ * cavity would overlap a bead of that region other than `skip`. Cells hold
+ * reference positions, within skin/2 of the current ones, and are at least
+ * 2 r_max + skin wide: the 27 cells around cover every bead that could
+ * touch it, except beads that jumped this step (their cell is stale): those
+ * are in sim->jumped and are checked one by one. */
+int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, size_t skip,
+                    int gate)
 {
     size_t cells[27];
     size_t n = cells_around(sim, ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx),
@@ -112,12 +131,16 @@ int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r)
                             cells);
     for (size_t k = 0; k < n; k++) {
         for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
-            double ex = sim->x[j] - x, ez = sim->z[j] - z;
-            double ey = ms_dem_wrap_dy(sim->y[j] - y, sim->plan.strip_width_m);
-            double c = r + sim->rad[j];
-            if (ex * ex + ey * ey + ez * ez < c * c)
+            if ((size_t)j == skip || sim->moved[j] || !same_region(sim, (size_t)j, gate))
+                continue;
+            if (touches(sim, (size_t)j, x, y, z, r))
                 return 1;
         }
+    }
+    for (size_t k = 0; k < sim->njumped; k++) {
+        size_t j = (size_t)sim->jumped[k];
+        if (j != skip && same_region(sim, j, gate) && touches(sim, j, x, y, z, r))
+            return 1;
     }
     return 0;
 }
@@ -248,7 +271,11 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
     double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
     if (r2 >= c * c || r2 == 0.0)
         return;
+    if ((sim->state[i] == MS_P_GATE) != (sim->state[j] == MS_P_GATE))
+        return; /* gate and cavity coordinates differ (see same_region) */
     double dist = sqrt(r2);
+    if (c - dist > sim->max_overlap * c)
+        sim->max_overlap = (c - dist) / c;
     /* F = k delta along the normal */
     double f = sim->plan.stiffness_N_m * (c - dist) / dist;
     sim->fx[i] += f * ex;

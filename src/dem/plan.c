@@ -5,6 +5,7 @@
 #include "moldseg/error.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 double ms_volume_fraction(double w, double rho_g, double rho_p)
@@ -33,6 +34,31 @@ double ms_stiffness_rule(double mass, double speed, double diameter)
 double ms_time_step_rule(double mass, double k)
 {
     return MS_TIME_STEP_FACTOR * sqrt(mass / k);
+}
+
+/* Largest speed in the film gate (m/s): the gate carries the cavity's
+ * inlet flow through the thinner gap, its profile is the inlet profile
+ * stretched by (H/2 - s_0) / (H_g / 2) (src/dem/sim.c, gate_velocity), so
+ * it runs faster than the cavity by that ratio. Over every frame. */
+static int gate_max_speed(const ms_fields *f, double H, double Hg, double *out)
+{
+    size_t nl = ms_fields_n_layers(f);
+    double *u = malloc(nl * sizeof *u);
+    ms_fields_accel *acc = ms_fields_accel_create();
+    int rc = (u && acc) ? MS_OK : ms_error(MS_ERR_NOMEM, "plan: out of memory");
+    *out = 0.0;
+    for (size_t k = 0; !rc && k < ms_fields_n_frames(f); k++) {
+        double t = ms_fields_frame_time_s(f, k), frac = 0.0;
+        rc = ms_fields_profile(f, acc, t, 0.0, u);
+        if (!rc)
+            rc = ms_fields_frozen(f, acc, t, 0.0, &frac);
+        double ratio = ms_frozen_surface_m(H, ms_frozen_thickness_m(frac, H)) / (0.5 * Hg);
+        for (size_t l = 0; !rc && l < nl; l++)
+            *out = fmax(*out, ratio * u[l]);
+    }
+    ms_fields_accel_free(acc);
+    free(u);
+    return rc;
 }
 
 /* Positions closer than this to the scene's ends count as covering them:
@@ -76,8 +102,14 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
                         where, p->strip_width_m * 1e3, 2e3 * (p->diameter_m + p->skin_m),
                         2.0 * (1.0 + MS_DEM_SKIN_FRACTION));
     p->speed_auto = !(s->characteristic_speed_m_s > 0);
-    p->characteristic_speed_m_s =
-        p->speed_auto ? ms_fields_max_speed(f) : s->characteristic_speed_m_s;
+    p->characteristic_speed_m_s = s->characteristic_speed_m_s;
+    if (p->speed_auto) {
+        double gate = 0.0;
+        int rc = gate_max_speed(f, p->thickness_m, p->gate_thickness_m, &gate);
+        if (rc)
+            return rc;
+        p->characteristic_speed_m_s = fmax(ms_fields_max_speed(f), gate);
+    }
     if (!(p->characteristic_speed_m_s > 0))
         return ms_error(MS_ERR_INPUT, "%s: the export has no flow (largest speed 0 m/s)", where);
     p->stiffness_auto = !(s->stiffness_N_m > 0);

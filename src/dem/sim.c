@@ -56,6 +56,7 @@ static int grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->z0, cap, ok);
     MS_DEM_RESIZE(sim->state, cap, ok);
     MS_DEM_RESIZE(sim->moved, cap, ok);
+    MS_DEM_RESIZE(sim->jumped, cap, ok);
     MS_DEM_RESIZE(sim->next, cap, ok);
     MS_DEM_RESIZE(sim->cell, cap, ok);
     MS_DEM_RESIZE(sim->gen, cap, ok);
@@ -148,6 +149,7 @@ static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t 
 {
     const struct ms_plan *p = &sim->plan;
     double zmax = 0.5 * p->gate_thickness_m - p->wall_margin_m;
+    double x_in = -p->gate_length_m + p->wall_margin_m; /* a radius off the inlet wall */
     *missed = 0;
     for (size_t b = 0; b < count; b++) {
         int done = 0;
@@ -159,11 +161,11 @@ static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t 
                 double u = gate_velocity(sim, z);
                 if (gsl_rng_uniform(sim->rng) * sim->gate_umax >= u)
                     continue; /* flux weighting: rejection on u(z) */
-                x = -p->gate_length_m + gsl_rng_uniform(sim->rng) * u * dt;
+                x = x_in + gsl_rng_uniform(sim->rng) * u * dt;
             } else {
-                x = -p->gate_length_m + gsl_rng_uniform(sim->rng) * p->gate_length_m;
+                x = x_in + gsl_rng_uniform(sim->rng) * (p->gate_length_m - p->wall_margin_m);
             }
-            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, p->radius_m))
+            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, p->radius_m, SIZE_MAX, 1))
                 continue;
             int rc = place(sim, x, y, z, MS_P_GATE);
             if (rc)
@@ -311,6 +313,7 @@ void ms_sim_free(ms_sim *sim)
         free(d[i]);
     free(sim->state);
     free(sim->moved);
+    free(sim->jumped);
     free(sim->next);
     free(sim->cell);
     free(sim->gen);
@@ -453,6 +456,34 @@ static double margin(const ms_sim *sim, size_t i)
     return sim->tracer ? 0.0 : sim->rad[i];
 }
 
+/* Bead i jumps to (x, z) in the cavity (gate = 0) or the gate: it goes to
+ * the first free spot along that layer, its own y first, then steps of r/2
+ * to either side across the strip. 0 when there is none (the move is put
+ * off). Teleported beads are listed in sim->jumped for the next checks. */
+static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
+{
+    double ws = sim->plan.strip_width_m, step = 0.5 * sim->rad[i], y = sim->y[i];
+    size_t tries = sim->contacts ? (size_t)(ws / step) + 1 : 1;
+    for (size_t k = 0; k < tries; k++) {
+        double yk = y + (k % 2 ? 1.0 : -1.0) * (double)((k + 1) / 2) * step;
+        yk -= ws * floor(yk / ws);
+        if (yk >= ws)
+            yk = 0.0;
+        if (sim->contacts && ms_dem_overlaps(sim, x, yk, z, sim->rad[i], i, gate))
+            continue;
+        sim->x[i] = x;
+        sim->y[i] = yk;
+        sim->z[i] = z;
+        sim->moved[i] = 1;
+        sim->jumped[sim->njumped++] = (int32_t)i;
+        return 1;
+    }
+    return 0;
+}
+
+/* A gate exit put off stays just inside the gate and tries again next step. */
+#define DEFER_X_M (-1e-9)
+
 static int integrate(ms_sim *sim, double dt)
 {
     const struct ms_plan *p = &sim->plan;
@@ -461,9 +492,11 @@ static int integrate(ms_sim *sim, double dt)
     double xf = ms_fields_front_x(sim->fields, t1);
     int front_ready = 0;
     double front_surface = halfH;
+    sim->njumped = 0;
     for (size_t i = 0; i < sim->n; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
+        double x_old = sim->x[i], z_old = sim->z[i];
         struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i], .radius_m = sim->rad[i],
                                      .viscosity_Pa_s = NAN, .shear_rate_1_s = NAN};
         double mob = sim->scheme->mobility(sim->scheme_state, &in);
@@ -494,9 +527,12 @@ static int integrate(ms_sim *sim, double dt)
              * wall or frozen surface */
             double zc = sim->z[i] * sim->gate_ratio;
             double lim = ms_frozen_surface_m(H, sim->s0) - margin(sim, i);
-            sim->z[i] = fmax(-lim, fmin(lim, zc));
+            if (!place_jump(sim, i, sim->x[i], fmax(-lim, fmin(lim, zc)), 0)) {
+                sim->x[i] = DEFER_X_M;
+                sim->deferred_moves++;
+                continue;
+            }
             sim->state[i] = MS_P_MELT;
-            sim->moved[i] = 1;
             sim->s[i] = NAN;
             sim->gate_exits++;
         }
@@ -504,11 +540,14 @@ static int integrate(ms_sim *sim, double dt)
             /* pushed back through the gate exit by a contact: back into
              * the gate, on the same stream function */
             double zg = sim->z[i] / sim->gate_ratio, lim = halfG - margin(sim, i);
-            sim->z[i] = fmax(-lim, fmin(lim, zg));
-            sim->state[i] = MS_P_GATE;
-            sim->moved[i] = 1;
-            sim->gate_exits--;
-            continue;
+            if (!place_jump(sim, i, sim->x[i], fmax(-lim, fmin(lim, zg)), 1)) {
+                sim->x[i] = 0.0; /* stays at the gate exit, in the cavity */
+                sim->deferred_moves++;
+            } else {
+                sim->state[i] = MS_P_GATE;
+                sim->gate_exits--;
+                continue;
+            }
         }
         if (sim->x[i] > xf) {
             if (sim->scene->fountain && !sim->has_w) {
@@ -527,14 +566,22 @@ static int integrate(ms_sim *sim, double dt)
                 }
                 double zd = ms_dem_fountain_map(&sim->fountain_ws, sim->zeta, sim->front_prof,
                                                 sim->nl, H, sim->z[i]);
-                if (zd != sim->z[i])
-                    sim->fountain_moves++;
                 double lim = front_surface - margin(sim, i);
-                sim->z[i] = fmax(-lim, fmin(lim, zd));
-                sim->s[i] = NAN;
+                double xn = fmin(xf, p->length_m - margin(sim, i));
+                if (place_jump(sim, i, xn, fmax(-lim, fmin(lim, zd)), 0)) {
+                    if (zd != z_old)
+                        sim->fountain_moves++;
+                    sim->s[i] = NAN;
+                } else {
+                    /* no free spot on the mapped layer: stay behind the front */
+                    sim->x[i] = fmin(x_old, xn);
+                    sim->z[i] = z_old;
+                    sim->deferred_moves++;
+                }
+            } else {
+                sim->x[i] = fmin(xf, p->length_m - margin(sim, i));
+                sim->moved[i] = 1;
             }
-            sim->x[i] = fmin(xf, p->length_m - margin(sim, i));
-            sim->moved[i] = 1;
         }
         /* a bead ahead of the front was put back on it above */
         if (fabs(sim->z[i]) > halfH)
@@ -644,6 +691,8 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->fountain_moves = sim->fountain_moves;
     c->gate_exits = sim->gate_exits;
     c->deferred = sim->deferred;
+    c->deferred_moves = sim->deferred_moves;
+    c->max_overlap_ratio = sim->max_overlap;
     c->steps = sim->step;
     c->pair_rebuilds = sim->rebuilds;
     c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;

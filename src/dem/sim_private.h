@@ -45,6 +45,8 @@ struct ms_sim {
     double *held;                     /* the capture rule's memory per bead (m) */
     unsigned char *state;
     unsigned char *moved;             /* teleported this step (gate exit, fountain) */
+    int32_t *jumped;                  /* the beads teleported this step, [njumped] */
+    size_t njumped;
     int32_t *next;                    /* cell list chain */
     uint32_t *cell;                   /* cell of the reference position */
     double *x0, *y0, *z0;             /* reference positions of the pair list */
@@ -80,6 +82,8 @@ struct ms_sim {
     double gate_q;                    /* flow per unit width, m^2/s */
 
     size_t fountain_moves, gate_exits, deferred, ncontacts;
+    size_t deferred_moves;            /* gate exits and fountain moves put off: no free spot */
+    double max_overlap;               /* largest bead-bead overlap / contact distance so far */
 };
 
 /* Fountain mapping at the front (fountain.c, DESIGN.md step 4), on a
@@ -121,7 +125,8 @@ size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n);
 void ms_dem_cell_insert(ms_sim *sim, size_t i);
 void ms_dem_set_reference(ms_sim *sim, size_t i);
 double ms_dem_wrap_dy(double dy, double ws);
-int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r);
+int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, size_t skip,
+                    int gate);
 int ms_dem_pairs_add_around(ms_sim *sim, size_t i);
 int ms_dem_pairs_rebuild(ms_sim *sim);
 int ms_dem_pairs_refresh_moved(ms_sim *sim);

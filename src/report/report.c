@@ -3,6 +3,7 @@
 
 #include "moldseg/error.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -73,6 +74,7 @@ int ms_report_compute(const ms_sim *sim, struct ms_report *r)
     }
     r->end_minus_begin_wt_percent = r->quarters[3].wt_percent - r->quarters[0].wt_percent;
     r->nominal_wt_percent = 100.0 * s->weight_fraction;
+    r->seeds = 1;
     r->plan = *ms_sim_plan(sim);
     r->seed = s->seed;
     r->time_s = ms_sim_time_s(sim);
@@ -99,5 +101,23 @@ int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)
         sim[q] = r->quarters[q].wt_percent;
     int rc = ms_compare_quarters(sim, g, &r->comparison);
     r->has_comparison = rc == MS_OK;
-    return rc;
+    if (rc)
+        return rc;
+    /* Error propagation of RMSE = sqrt(mean d_i^2), d_i = s_i - m_i:
+     * sigma_RMSE = sqrt(sum d_i^2 (se_s,i^2 + se_m,i^2)) / (n RMSE), with
+     * se_m,i = sd_i / sqrt(samples_i). */
+    struct ms_comparison *c = &r->comparison;
+    double var = 0.0;
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        if (!c->have[q])
+            continue;
+        double d = sim[q] - c->measured_percent[q], se_s = r->quarters[q].wt_se_percent;
+        double se_m = c->samples[q] > 0 ? c->measured_sd_percent[q] / sqrt((double)c->samples[q])
+                                        : 0.0;
+        var += d * d * (se_s * se_s + se_m * se_m);
+    }
+    c->rmse_se_percent = c->rmse_percent > 0
+                             ? sqrt(var) / ((double)c->n_compared * c->rmse_percent)
+                             : 0.0;
+    return MS_OK;
 }

@@ -46,7 +46,8 @@ void ms_comparison_print(const struct ms_comparison *c, FILE *out)
         else
             fprintf(out, "%7d  %13.3f  %12s\n", q + 1, c->simulated_percent[q], "-");
     }
-    fprintf(out, "RMSE (Eq. 3) over %zu quarters: %.4f wt%%\n", c->n_compared, c->rmse_percent);
+    fprintf(out, "RMSE (Eq. 3) over %zu quarters: %.4f +- %.4f wt%%\n", c->n_compared,
+            c->rmse_percent, c->rmse_se_percent);
 }
 
 void ms_report_print(const struct ms_report *r, FILE *out)
@@ -54,13 +55,28 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     fprintf(out, "quarter  x (mm)         wt%%     beads  captured\n");
     for (int q = 0; q < MS_QUARTERS; q++) {
         const struct ms_bin *b = &r->quarters[q];
-        fprintf(out, "%7d  %5.1f - %5.1f  %7.3f  %8zu  %8zu\n", q + 1, b->x_start_m * 1e3,
+        fprintf(out, "%7d  %5.1f - %5.1f  %7.3f  %8zu  %8zu", q + 1, b->x_start_m * 1e3,
                 b->x_end_m * 1e3, b->wt_percent, b->particles, b->frozen);
+        if (r->seeds > 1)
+            fprintf(out, "  +- %.3f", b->wt_se_percent);
+        fputc('\n', out);
     }
-    fprintf(out, "end - begin (quarter 4 - quarter 1, positive: end richer): %.3f wt%% (nominal %.3g wt%%)\n",
+    if (r->seeds > 1)
+        fprintf(out, "(%zu seeds: mean +- standard error; beads and captured summed over seeds)\n",
+                r->seeds);
+    fprintf(out,
+            "end - begin (quarter 4 - quarter 1, positive: end richer): %.3f wt%% (nominal %.3g "
+            "wt%%)",
             r->end_minus_begin_wt_percent, r->nominal_wt_percent);
+    if (r->seeds > 1)
+        fprintf(out, " +- %.3f", r->end_minus_begin_se_percent);
+    fputc('\n', out);
     fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
             r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
+    fprintf(out, "moves: %zu fountain, %zu gate exits, %zu put off (no free spot); largest "
+                 "overlap %.1f %% of d\n",
+            r->counts.fountain_moves, r->counts.gate_exits, r->counts.deferred_moves,
+            100 * r->counts.max_overlap_ratio);
     fprintf(out, "k = %.5g N/m, dt = %.5g s, v_c = %.5g m/s, %lu steps, t_end = %.5g s\n",
             r->plan.stiffness_N_m, r->plan.time_step_s, r->plan.characteristic_speed_m_s,
             r->counts.steps, r->time_s);
@@ -68,13 +84,15 @@ void ms_report_print(const struct ms_report *r, FILE *out)
         ms_comparison_print(&r->comparison, out);
 }
 
-static json_object *bin_json(const struct ms_bin *b, int index)
+static json_object *bin_json(const struct ms_bin *b, int index, size_t seeds)
 {
     json_object *o = json_object_new_object();
     json_object_object_add(o, "index", json_object_new_int(index));
     json_object_object_add(o, "x_start_m", json_object_new_double(b->x_start_m));
     json_object_object_add(o, "x_end_m", json_object_new_double(b->x_end_m));
     json_object_object_add(o, "wt_percent", json_object_new_double(b->wt_percent));
+    if (seeds > 1)
+        json_object_object_add(o, "wt_se_percent", json_object_new_double(b->wt_se_percent));
     json_object_object_add(o, "particles", json_object_new_int64((int64_t)b->particles));
     json_object_object_add(o, "captured", json_object_new_int64((int64_t)b->frozen));
     return o;
@@ -141,16 +159,20 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(root, "nominal_wt_percent", json_object_new_double(r->nominal_wt_percent));
     json_object *qs = json_object_new_array();
     for (int q = 0; q < MS_QUARTERS; q++)
-        json_object_array_add(qs, bin_json(&r->quarters[q], q + 1));
+        json_object_array_add(qs, bin_json(&r->quarters[q], q + 1, r->seeds));
     json_object_object_add(root, "quarters", qs);
     if (r->nprofile) {
         json_object *pr = json_object_new_array();
         for (unsigned b = 0; b < r->nprofile; b++)
-            json_object_array_add(pr, bin_json(&r->profile[b], (int)b + 1));
+            json_object_array_add(pr, bin_json(&r->profile[b], (int)b + 1, r->seeds));
         json_object_object_add(root, "profile", pr);
     }
     json_object_object_add(root, "end_minus_begin_wt_percent",
                            json_object_new_double(r->end_minus_begin_wt_percent));
+    json_object_object_add(root, "seeds", json_object_new_int64((int64_t)r->seeds));
+    if (r->seeds > 1)
+        json_object_object_add(root, "end_minus_begin_se_percent",
+                               json_object_new_double(r->end_minus_begin_se_percent));
     plan_json(root, &r->plan);
     json_object *pa = json_object_new_object();
     json_object_object_add(pa, "inserted", json_object_new_int64((int64_t)r->counts.inserted));
@@ -162,12 +184,18 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(pa, "gate_exits", json_object_new_int64((int64_t)r->counts.gate_exits));
     json_object_object_add(pa, "deferred_insertions",
                            json_object_new_int64((int64_t)r->counts.deferred));
+    json_object_object_add(pa, "deferred_moves",
+                           json_object_new_int64((int64_t)r->counts.deferred_moves));
+    json_object_object_add(pa, "max_overlap_ratio",
+                           json_object_new_double(r->counts.max_overlap_ratio));
     json_object_object_add(pa, "contacts_per_particle",
                            json_object_new_double(r->counts.contacts_per_particle));
     json_object_object_add(root, "particles", pa);
     if (r->has_comparison) {
         const struct ms_comparison *c = &r->comparison;
         json_object_object_add(root, "rmse_wt_percent", json_object_new_double(c->rmse_percent));
+        json_object_object_add(root, "rmse_se_wt_percent",
+                               json_object_new_double(c->rmse_se_percent));
         json_object *m = json_object_new_object();
         json_object_object_add(m, "mixture", json_object_new_string(c->mixture));
         if (c->rate_cm3_s > 0)

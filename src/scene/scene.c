@@ -66,6 +66,10 @@ static const struct key keys[] = {
     {"process", "flow_tolerance_percent", K_DOUBLE, OFF(flow_tolerance), 0, 1e-2, 0, 100, 1,
      "allowed deviation of the export's flow rate from Q (5)"},
     {"numerics", "seed", K_ULONG, OFF(seed), 0, 1, 0, 4294967295.0, 0, "random seed (1)"},
+    {"numerics", "seeds", K_UINT, OFF(seeds), 0, 1, 1, 1000, 0,
+     "runs with seeds seed, seed + 1, ...: mean and standard error over them (1)"},
+    {"numerics", "threads", K_UINT, OFF(threads), 0, 1, 0, 1024, 0,
+     "threads for the seeds; 0 = every core (0)"},
     {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
      "time-step scheme: method"},
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
@@ -133,6 +137,7 @@ void ms_scene_init(struct ms_scene *s)
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;
     s->rollout_c = MS_DEFAULT_ROLLOUT_C;
     s->bins = 4;
+    s->seeds = 1;
 }
 
 static const struct key *find_key(const char *section, const char *name)

@@ -1,0 +1,179 @@
+/* moldseg — several seeds of one case: runs in parallel (one simulation per
+ * seed, each with its own random stream and field accelerators; the field
+ * cache is shared read-only), and the mean and standard error over seeds of
+ * every bin and of end - begin. A seed's result does not depend on the
+ * number of threads. */
+#include "moldseg/report.h"
+
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+struct seed_job {
+    ms_sim *sim;
+    int rc;
+    char msg[1024];                  /* the worker thread's message */
+};
+
+struct pool {
+    struct seed_job *jobs;
+    size_t n, next;
+    pthread_mutex_t lock;
+};
+
+static void *worker(void *arg)
+{
+    struct pool *p = arg;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        size_t k = p->next++;
+        pthread_mutex_unlock(&p->lock);
+        if (k >= p->n)
+            return NULL;
+        struct seed_job *j = &p->jobs[k];
+        j->rc = ms_sim_run(j->sim);
+        if (j->rc)
+            snprintf(j->msg, sizeof j->msg, "%s", ms_error_message());
+    }
+}
+
+/* Mean and standard error of v[0..n) (SE 0 for one value). */
+static void mean_se(const double *v, size_t n, double *mean, double *se)
+{
+    double m = 0.0, ss = 0.0;
+    for (size_t i = 0; i < n; i++)
+        m += v[i];
+    m /= (double)n;
+    for (size_t i = 0; i < n; i++)
+        ss += (v[i] - m) * (v[i] - m);
+    *mean = m;
+    *se = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : 0.0;
+}
+
+static void combine_bins(struct ms_bin *out, const struct ms_report *runs, size_t n, int profile,
+                         unsigned b, double *work)
+{
+    for (size_t k = 0; k < n; k++)
+        work[k] = profile ? runs[k].profile[b].wt_percent : runs[k].quarters[b].wt_percent;
+    size_t particles = 0, frozen = 0;
+    for (size_t k = 0; k < n; k++) {
+        const struct ms_bin *bk = profile ? &runs[k].profile[b] : &runs[k].quarters[b];
+        particles += bk->particles;
+        frozen += bk->frozen;
+    }
+    mean_se(work, n, &out->wt_percent, &out->wt_se_percent);
+    out->particles = particles;
+    out->frozen = frozen;
+}
+
+int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n == 0)
+        return ms_error(MS_ERR_INPUT, "report: no seeds to combine");
+    *out = runs[0];
+    out->profile = NULL;
+    out->nprofile = 0;
+    out->seeds = n;
+    double *work = malloc(n * sizeof *work);
+    if (!work)
+        return ms_error(MS_ERR_NOMEM, "report: out of memory");
+    if (runs[0].nprofile) {
+        out->profile = calloc(runs[0].nprofile, sizeof *out->profile);
+        if (!out->profile) {
+            free(work);
+            return ms_error(MS_ERR_NOMEM, "report: out of memory");
+        }
+        out->nprofile = runs[0].nprofile;
+    }
+    for (unsigned b = 0; b < MS_QUARTERS; b++)
+        combine_bins(&out->quarters[b], runs, n, 0, b, work);
+    for (unsigned b = 0; b < out->nprofile; b++) {
+        out->profile[b] = runs[0].profile[b];
+        combine_bins(&out->profile[b], runs, n, 1, b, work);
+    }
+    for (size_t k = 0; k < n; k++)
+        work[k] = runs[k].end_minus_begin_wt_percent;
+    mean_se(work, n, &out->end_minus_begin_wt_percent, &out->end_minus_begin_se_percent);
+    /* counts: summed over seeds, but the largest overlap is the largest */
+    memset(&out->counts, 0, sizeof out->counts);
+    for (size_t k = 0; k < n; k++) {
+        const struct ms_sim_counts *c = &runs[k].counts;
+        out->counts.inserted += c->inserted;
+        out->counts.frozen += c->frozen;
+        out->counts.in_melt += c->in_melt;
+        out->counts.in_gate += c->in_gate;
+        out->counts.fountain_moves += c->fountain_moves;
+        out->counts.gate_exits += c->gate_exits;
+        out->counts.deferred += c->deferred;
+        out->counts.deferred_moves += c->deferred_moves;
+        out->counts.steps = c->steps;
+        out->counts.pair_rebuilds += c->pair_rebuilds;
+        out->counts.contacts_per_particle += c->contacts_per_particle / (double)n;
+        out->counts.max_overlap_ratio = fmax(out->counts.max_overlap_ratio, c->max_overlap_ratio);
+    }
+    free(work);
+    return MS_OK;
+}
+
+int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, unsigned threads,
+                        struct ms_report *out)
+{
+    memset(out, 0, sizeof *out);
+    size_t n = scene->seeds ? scene->seeds : 1;
+    if (threads == 0) {
+        long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+        threads = cpus > 0 ? (unsigned)cpus : 1;
+    }
+    if (threads > n)
+        threads = (unsigned)n;
+    struct ms_scene *scenes = calloc(n, sizeof *scenes);
+    struct seed_job *jobs = calloc(n, sizeof *jobs);
+    struct ms_report *runs = calloc(n, sizeof *runs);
+    pthread_t *tid = calloc(threads, sizeof *tid);
+    int rc = (scenes && jobs && runs && tid) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
+    /* made here, run in the workers: each seed k runs seed + k */
+    for (size_t k = 0; !rc && k < n; k++) {
+        scenes[k] = *scene;
+        scenes[k].seed = scene->seed + k;
+        rc = ms_sim_create(&scenes[k], fields, &jobs[k].sim);
+    }
+    struct pool pool = {.jobs = jobs, .n = n, .next = 0};
+    size_t started = 0;
+    if (!rc && pthread_mutex_init(&pool.lock, NULL) == 0) {
+        for (; started < threads; started++)
+            if (pthread_create(&tid[started], NULL, worker, &pool))
+                break;
+        if (started == 0)
+            worker(&pool); /* no thread could start: run here */
+        for (size_t t = 0; t < started; t++)
+            pthread_join(tid[t], NULL);
+        pthread_mutex_destroy(&pool.lock);
+    } else if (!rc) {
+        rc = ms_error(MS_ERR_RUN, "seeds: cannot make a lock");
+    }
+    for (size_t k = 0; !rc && k < n; k++) {
+        if (jobs[k].rc)
+            rc = ms_error(jobs[k].rc, "seed %lu: %s", scenes[k].seed, jobs[k].msg);
+        else
+            rc = ms_report_compute(jobs[k].sim, &runs[k]);
+    }
+    if (!rc)
+        rc = ms_report_combine(runs, n, out);
+    for (size_t k = 0; k < n; k++) {
+        if (runs)
+            ms_report_clear(&runs[k]);
+        if (jobs)
+            ms_sim_free(jobs[k].sim);
+    }
+    free(scenes);
+    free(jobs);
+    free(runs);
+    free(tid);
+    return rc;
+}

@@ -15,12 +15,12 @@ test_formats = executable('test_formats', 'test_formats.c',
 test('formats', test_formats, timeout : 600)
 
 test_fillmodel = executable('test_fillmodel', 'test_fillmodel.c',
-  include_directories : [inc, config_inc],
+  include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep, cmocka_dep, fillmodel_dep])
 test('fillmodel', test_fillmodel, timeout : 600)
 
 test_cli = executable('test_cli', 'test_cli.c',
-  include_directories : [inc, config_inc],
+  include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep, cmocka_dep])
 test('cli', test_cli,
   args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],

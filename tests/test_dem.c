@@ -311,6 +311,11 @@ static void accounting_and_inflow(void **state)
     run_scene(&f, &sc, &rep, NULL);
     const struct ms_sim_counts *c = &rep.counts;
     assert_true(c->inserted > 500);
+    /* moves that teleport do not overlap: the largest bead-bead overlap
+     * stays near the method's 5 % design (flow-driven beads pressed
+     * together reach a few times that, docs/method.md) */
+    assert_true(c->max_overlap_ratio > 0.0 && c->max_overlap_ratio < 0.15);
+    assert_true(c->gate_exits > 500);
     double vp = rep.plan.particle_volume_m3;
     double cavity = rep.plan.volume_fraction * f.L * f.H * sc.strip_width_m / vp;
     assert_near((double)(c->inserted - c->in_gate), cavity, 0.03 * cavity);

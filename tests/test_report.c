@@ -45,6 +45,27 @@ static void rmse_eq3(void **state)
     assert_int_equal(ms_compare_quarters(s, &g, &c), MS_ERR_INPUT);
 }
 
+/* Beads of a finished simulation counted by position, bin by bin: an
+ * independent check of the report's binning. */
+static void check_bins_by_position(const ms_sim *sim, const struct ms_report *rep)
+{
+    const struct ms_plan *p = ms_sim_plan(sim);
+    for (int kind = 0; kind < 2; kind++) {
+        unsigned nb = kind ? rep->nprofile : 4;
+        const struct ms_bin *bins = kind ? rep->profile : rep->quarters;
+        for (unsigned b = 0; b < nb; b++) {
+            double lo = p->length_m * b / nb, hi = p->length_m * (b + 1) / nb;
+            size_t n = 0;
+            for (size_t i = 0; i < ms_sim_count(sim); i++) {
+                struct ms_particle q;
+                ms_sim_particle(sim, i, &q);
+                n += q.x_m >= 0.0 && q.x_m >= lo && (q.x_m < hi || (b + 1 == nb && q.x_m <= hi));
+            }
+            assert_int_equal(bins[b].particles, n);
+        }
+    }
+}
+
 static void run_small(struct ms_report *rep, const struct tu_field *f, struct ms_scene *sc)
 {
     ms_fields *fields = tu_make_fields(f, MS_INTERP_LINEAR);
@@ -52,6 +73,7 @@ static void run_small(struct ms_report *rep, const struct tu_field *f, struct ms
     assert_int_equal(ms_sim_create(sc, fields, &sim), MS_OK);
     assert_int_equal(ms_sim_run(sim), MS_OK);
     assert_int_equal(ms_report_compute(sim, rep), MS_OK);
+    check_bins_by_position(sim, rep);
     ms_sim_free(sim);
     ms_fields_free(fields);
 }
@@ -67,15 +89,9 @@ static void outputs(void **state)
     sc.bins = 10;
     struct ms_report rep;
     run_small(&rep, &f, &sc);
-    /* the bins add up to the beads in the cavity */
-    size_t sum = 0, sum10 = 0;
-    for (int q = 0; q < 4; q++)
-        sum += rep.quarters[q].particles;
+    /* run_small counted every bin by position; here the bins exist */
     assert_int_equal(rep.nprofile, 10);
-    for (unsigned b = 0; b < rep.nprofile; b++)
-        sum10 += rep.profile[b].particles;
-    assert_int_equal(sum, rep.counts.in_melt + rep.counts.frozen);
-    assert_int_equal(sum10, sum);
+    assert_true(rep.quarters[0].particles > 50);
     assert_near(rep.end_minus_begin_wt_percent,
                 rep.quarters[3].wt_percent - rep.quarters[0].wt_percent, 0);
 

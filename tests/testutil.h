@@ -21,6 +21,8 @@
 
 #include "moldseg/moldseg.h"
 
+#include "io/export_data.h" /* tests build exports by hand */
+
 /* |a - b| <= tol (cmocka 1.1 has no double assertion). */
 #define assert_near(a, b, tol) \
     do { \

@@ -17,6 +17,6 @@ thermal_fill = executable('thermal_fill', 'thermal_fill.c',
   install : false)
 
 bench_import = executable('bench_import', 'bench_import.c',
-  include_directories : [inc, config_inc],
+  include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep],
   install : false)

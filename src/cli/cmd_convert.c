@@ -50,24 +50,30 @@ int ms_cli_convert(int argc, char **argv)
         return ms_cli_usage("convert", "missing INPUT files");
     const char *const *paths = (const char *const *)(argv + optind);
     size_t n = (size_t)(argc - optind);
-    struct ms_export ex;
+    struct ms_export *ex = ms_export_new();
+    if (!ex)
+        return ms_cli_fail(MS_ERR_NOMEM);
     int rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &opt,
-                             &ex);
-    if (rc)
+                             ex);
+    if (rc) {
+        ms_export_free(ex);
         return ms_cli_fail(rc);
+    }
     char sources[4096] = "";
     for (size_t i = 0; i < n; i++) {
         size_t len = strlen(sources);
         snprintf(sources + len, sizeof sources - len, "%s%s", i ? "; " : "", paths[i]);
     }
-    rc = ms_export_write_h5(&ex, output, ex.importer, sources, note);
-    if (!rc && ex.summary[0])
-        fprintf(stderr, "moldseg: import: %s\n", ex.summary);
+    struct ms_export_info info;
+    ms_export_describe(ex, &info);
+    rc = ms_export_write_h5(ex, output, info.importer, sources, note);
+    if (!rc && info.summary[0])
+        fprintf(stderr, "moldseg: import: %s\n", info.summary);
     if (!rc)
         printf("moldseg convert: %s: %zu velocity frames x %zu stations x %zu layers, %zu fill-time "
                "stations%s\n",
-               output, ex.velocity.n_frames, ex.velocity.n_stations, ex.velocity.n_layers,
-               ex.fill.n, (ex.have & MS_Q_FROZEN) ? ", frozen fraction" : "");
-    ms_export_clear(&ex);
+               output, info.frames, info.stations, info.layers, info.fill_stations,
+               (info.have & MS_Q_FROZEN) ? ", frozen fraction" : "");
+    ms_export_free(ex);
     return rc ? ms_cli_fail(rc) : 0;
 }

@@ -44,18 +44,26 @@ static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fiel
     const char *paths[MS_SCENE_MAX_FILES];
     for (size_t i = 0; i < scene->n_files; i++)
         paths[i] = scene->files[i];
-    struct ms_export ex;
+    struct ms_export *ex = ms_export_new();
+    if (!ex)
+        return MS_ERR_NOMEM;
     int rc = ms_import_files(scene->format, paths, scene->n_files,
-                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &scene->import, &ex);
-    if (rc)
+                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &scene->import, ex);
+    if (rc) {
+        ms_export_free(ex);
         return rc;
-    if (!quiet && ex.summary[0])
-        fprintf(stderr, "moldseg: import: %s\n", ex.summary);
+    }
+    struct ms_export_info info;
+    ms_export_describe(ex, &info);
+    if (!quiet && info.summary[0])
+        fprintf(stderr, "moldseg: import: %s\n", info.summary);
     struct ms_fields_options fo = {.thickness_m = scene->thickness_m,
                                    .interp = scene->interp,
                                    .exported_w_only = !scene->continuity,
                                    .frozen_linear_in_t = !scene->frozen_sqrt_time};
-    return ms_fields_create(&ex, &fo, fields);
+    rc = ms_fields_create(ex, &fo, fields);
+    ms_export_free(ex);
+    return rc;
 }
 
 static int simulate(const struct ms_scene *scene, const ms_fields *fields,

@@ -1,5 +1,6 @@
 /* moldseg — field cache (see include/moldseg/fields.h). */
 #include "moldseg/fields.h"
+#include "io/export_data.h"
 
 #include "moldseg/error.h"
 

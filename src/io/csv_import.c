@@ -8,6 +8,7 @@
  * name. Units come from the column-name suffix and are converted to SI.
  */
 #include "moldseg/import.h"
+#include "io/export_data.h"
 
 #include "common/table.h"
 #include "io/frames_build.h"

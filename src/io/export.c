@@ -1,5 +1,6 @@
 /* moldseg — export data: ownership and the frame builder shared by importers. */
 #include "io/frames_build.h"
+#include "io/export_data.h"
 
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
@@ -43,6 +44,33 @@ int ms_export_frame(const struct ms_export *e, unsigned q, size_t k, double *a, 
     if (!e->lazy.read)
         return ms_error(MS_ERR_RUN, "export: no data for frame %zu", k);
     return e->lazy.read(e->lazy.state, q, k, a, b);
+}
+
+struct ms_export *ms_export_new(void)
+{
+    struct ms_export *e = calloc(1, sizeof *e);
+    if (!e)
+        ms_error(MS_ERR_NOMEM, "out of memory");
+    return e;
+}
+
+void ms_export_free(struct ms_export *e)
+{
+    ms_export_clear(e);
+    free(e);
+}
+
+void ms_export_describe(const struct ms_export *e, struct ms_export_info *out)
+{
+    out->have = e->have;
+    out->frames = e->velocity.n_frames;
+    out->stations = e->velocity.n_stations;
+    out->layers = e->velocity.n_layers;
+    out->fill_stations = e->fill.n;
+    out->has_w = e->velocity.has_b;
+    out->importer = e->importer;
+    out->summary = e->summary;
+    out->source = e->source;
 }
 
 void ms_export_clear(struct ms_export *e)

@@ -4,7 +4,7 @@
 #ifndef MOLDSEG_FRAMES_BUILD_H
 #define MOLDSEG_FRAMES_BUILD_H
 
-#include "moldseg/import.h"
+#include "io/export_data.h"
 
 struct ms_frame_row {
     double t_s, x_m, zeta;

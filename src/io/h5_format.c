@@ -2,6 +2,7 @@
  * (grids at once, frame values on demand) and inspect. The writer is in
  * h5_write.c. */
 #include "moldseg/import.h"
+#include "io/export_data.h"
 
 #include "io/io_private.h"
 #include "io/units.h"

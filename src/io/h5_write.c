@@ -3,6 +3,7 @@
  * datasets (written a frame at a time, so lazy exports convert too),
  * provenance on the root group, no time stamps (same export, same bytes). */
 #include "moldseg/import.h"
+#include "io/export_data.h"
 
 #include "io/io_private.h"
 #include "moldseg/error.h"

@@ -1,5 +1,6 @@
 /* moldseg — `inspect`: what an export file holds, for any of the formats. */
 #include "moldseg/import.h"
+#include "io/export_data.h"
 
 #include "common/table.h"
 #include "io/io_private.h"

@@ -9,6 +9,7 @@
  * a node from its z. Element data is averaged to the nodes of each element.
  */
 #include "io/xml_private.h"
+#include "io/export_data.h"
 
 #include "common/table.h"
 #include "io/frames_build.h"

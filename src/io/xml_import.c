@@ -10,6 +10,7 @@
  * >= 1e29 are "no value".
  */
 #include "io/xml_private.h"
+#include "io/export_data.h"
 
 #include "common/fileio.h"
 #include "common/table.h"

@@ -12,7 +12,7 @@
 #define MOLDSEG_IO_XML_PRIVATE_H
 
 #include "io/io_private.h"
-#include "moldseg/import.h"
+#include "io/export_data.h"
 
 #include <libxml/xmlreader.h>
 #include <stddef.h>

@@ -2,6 +2,7 @@
 #include "fuzz_common.h"
 
 #include "moldseg/moldseg.h"
+#include "io/export_data.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {

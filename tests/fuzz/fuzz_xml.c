@@ -3,6 +3,7 @@
 #include "fuzz_common.h"
 
 #include "moldseg/moldseg.h"
+#include "io/export_data.h"
 
 static const char *mesh =
     " 1      11       0       2       0       0       0       0       0\n"

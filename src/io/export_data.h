@@ -1,0 +1,61 @@
+/* moldseg — the layout of an export (private to the library: the
+ * importers fill it, the field cache takes it over; tests and tools of the
+ * repository may build one by hand). */
+#ifndef MOLDSEG_IO_EXPORT_DATA_H
+#define MOLDSEG_IO_EXPORT_DATA_H
+
+#include <stddef.h>
+
+#include "moldseg/import.h"
+
+/* Fill time per station (time-independent). */
+struct ms_station_series {
+    size_t n;
+    double *x_m;      /* [n], strictly increasing; owned */
+    double *value;    /* [n]; owned */
+};
+
+/* A time-dependent quantity on stations x layers. A station that has no
+ * value in a frame (not yet filled; Moldflow's >= 1e29) has valid = 0. */
+struct ms_frames {
+    size_t n_frames, n_stations, n_layers;
+    double *t_s;            /* [n_frames], strictly increasing; owned */
+    double *x_m;            /* [n_stations], strictly increasing; owned */
+    double *zeta;           /* [n_layers], normalized thickness 2z/H in [-1, 1]; owned */
+    double *a;              /* [frame][station][layer]: u (m/s) or frozen fraction; owned */
+    double *b;              /* same shape: w (m/s), or NULL when not exported; owned */
+    unsigned char *valid;   /* [frame][station]; owned */
+    int has_b;              /* w exported (in b, or in the lazy source) */
+};
+
+/* Frames that stay on disk until asked for (the HDF5 cache): a and b of
+ * the velocity and a of the frozen fraction are NULL, this reads them. */
+struct ms_frame_source {
+    void *state;            /* owned by the export */
+    /* Frame `frame` of MS_Q_VELOCITY (u into a, w into b when exported) or
+     * MS_Q_FROZEN (into a): n_stations * n_layers values each. */
+    int (*read)(void *state, unsigned quantity, size_t frame, double *a, double *b);
+    void (*close)(void *state);
+};
+
+struct ms_export {
+    unsigned have;                   /* ms_quantity bits actually read */
+    char summary[1024];              /* what the importer did (reduction, skipped datasets) */
+    char importer[16];               /* name of the importer that read it */
+    char source[1024];               /* the files read, for messages ("" when made in memory) */
+    struct ms_station_series fill;   /* fill time, s */
+    struct ms_frames velocity;       /* u (and w), m/s; layered */
+    struct ms_frames frozen;         /* frozen-layer fraction 0..1; n_layers = 1 */
+    struct ms_frame_source lazy;     /* read != NULL: frames come from here */
+    double max_speed_m_s;            /* > 0 when known without reading the frames */
+};
+
+/* Frame k of a quantity (MS_Q_VELOCITY or MS_Q_FROZEN) into a (and b, when
+ * not NULL and w is exported): n_stations * n_layers values; in-memory and
+ * lazy exports alike. */
+int ms_export_frame(const struct ms_export *e, unsigned quantity, size_t k, double *a, double *b);
+
+/* Free what an export holds (not the struct itself); NULL is a no-op. */
+void ms_export_clear(struct ms_export *e);
+
+#endif /* MOLDSEG_IO_EXPORT_DATA_H */

@@ -31,6 +31,15 @@ static void run_help(void)
     size_t n = ms_scene_keys(&k);
     for (size_t i = 0; i < n; i++)
         printf("  [%s] %s: %s\n", k[i].section, k[i].key, k[i].help);
+    const struct ms_scheme *const *sch;
+    const struct ms_capture_rule *const *cap;
+    size_t ns = ms_schemes(&sch), nc = ms_capture_rules(&cap);
+    printf("\ntime-step schemes ([numerics] scheme):\n");
+    for (size_t i = 0; i < ns; i++)
+        printf("  %s: %s\n", sch[i]->name, sch[i]->help);
+    printf("capture rules ([numerics] capture):\n");
+    for (size_t i = 0; i < nc; i++)
+        printf("  %s: %s\n", cap[i]->name, cap[i]->help);
 }
 
 struct run_opts {

@@ -582,6 +582,21 @@ static void h5_reads_only_needed_frames(void **state)
     assert_true(ms_fields_accel_loads(acc) > 0);
     assert_true(ms_fields_accel_loads(acc) <= 4); /* frames 0..3 of 26 */
     ms_fields_accel_free(acc);
+    /* several seeds on two threads read the cache's frames concurrently
+     * (one read at a time inside): the same results as on one thread */
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.seeds = 3;
+    sc.end_time_s = 0.2 * f.t_end;
+    struct ms_report r1, r2;
+    if (ms_report_run_seeds(&sc, fields, 1, &r1) || ms_report_run_seeds(&sc, fields, 2, &r2))
+        fail_msg("%s", ms_error_message());
+    assert_true(r1.counts.inserted > 100);
+    for (int q = 0; q < 4; q++)
+        assert_near(r2.quarters[q].wt_percent, r1.quarters[q].wt_percent, 0);
+    assert_int_equal(r2.counts.inserted, r1.counts.inserted);
+    ms_report_clear(&r1);
+    ms_report_clear(&r2);
     ms_fields_free(fields);
 }
 

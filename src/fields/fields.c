@@ -5,9 +5,12 @@
 #include "moldseg/error.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+static pthread_mutex_t lazy_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* O(1) bracket look-up on a fixed grid: a table over uniform bins gives a
  * starting index, a short forward scan finishes. */
@@ -444,7 +447,11 @@ static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size
     }
     struct lru_slot *sl = &acc->lru[victim];
     sl->q = 0;
+    /* The lazy source (HDF5, a serial build) is not thread-safe: one read
+     * at a time, whichever thread's accelerator asks. */
+    pthread_mutex_lock(&lazy_lock);
     int rc = ms_export_frame(&f->data, q, k, sl->a, fr->has_b ? sl->b : NULL);
+    pthread_mutex_unlock(&lazy_lock);
     if (!rc)
         rc = check_values(&f->data, q, k, sl->a, fr->has_b ? sl->b : NULL);
     if (rc)

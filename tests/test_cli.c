@@ -125,8 +125,16 @@ static void demo_runs(void **state)
         if (!(w > 0 && w < 100))
             fail_msg("quarter %zu: %g wt%%", q + 1, w);
     }
+    /* The demo's group of the bundled sheet is a round trip of this model
+     * (another strip, other seeds, 0.3 wt% specimen scatter): the RMSE is
+     * small, and the end of the flow path is richer than the gate. */
     assert_true(json_object_object_get_ex(root, "rmse_wt_percent", &v));
-    assert_true(isfinite(json_object_get_double(v)) && json_object_get_double(v) >= 0);
+    double rmse = json_object_get_double(v);
+    if (!(rmse >= 0 && rmse < 1.5))
+        fail_msg("demo RMSE %g wt%% against its round-trip sheet", rmse);
+    assert_true(json_object_object_get_ex(root, "end_minus_begin_wt_percent", &v));
+    if (!(json_object_get_double(v) > 2.0))
+        fail_msg("demo end - begin %g wt%%", json_object_get_double(v));
     json_object_put(root);
     assert_true(exists(csv));
 

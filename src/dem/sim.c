@@ -474,8 +474,9 @@ static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
         sim->x[i] = x;
         sim->y[i] = yk;
         sim->z[i] = z;
+        if (!sim->moved[i]) /* once, even when it jumps twice (gate exit, then fountain) */
+            sim->jumped[sim->njumped++] = (int32_t)i;
         sim->moved[i] = 1;
-        sim->jumped[sim->njumped++] = (int32_t)i;
         return 1;
     }
     return 0;
@@ -580,6 +581,8 @@ static int integrate(ms_sim *sim, double dt)
                 }
             } else {
                 sim->x[i] = fmin(xf, p->length_m - margin(sim, i));
+                if (!sim->moved[i])
+                    sim->jumped[sim->njumped++] = (int32_t)i;
                 sim->moved[i] = 1;
             }
         }

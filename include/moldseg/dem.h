@@ -71,7 +71,7 @@ MS_API double ms_time_step_rule(double mass_kg, double stiffness_N_m);
 /* Check the scene against the export and derive the numbers of the run. */
 MS_API int ms_dem_plan(const struct ms_scene *scene, const ms_fields *fields, struct ms_plan *out);
 
-/* Frozen layer geometry (DESIGN.md step 5), the one definition of each.
+/* Frozen layer geometry (docs/method.md, step 6), the one definition of each.
  * f: frozen share of the whole thickness (both walls together), H the
  * cavity thickness. */
 /* Frozen thickness per wall s = f H / 2 (m). */

@@ -86,7 +86,7 @@ struct ms_sim {
     double max_overlap;               /* largest bead-bead overlap / contact distance so far */
 };
 
-/* Fountain mapping at the front (fountain.c, DESIGN.md step 4), on a
+/* Fountain mapping at the front (fountain.c, docs/method.md step 5), on a
  * workspace made for the export's layer count before the step loop. With
  * U the mean velocity over the half thickness on z0's side and
  * psi(z) = integral_0^z (u - U) dz', a bead at |z0| < z* (u(z*) = U) goes

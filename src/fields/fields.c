@@ -337,7 +337,7 @@ void ms_fields_accel_free(ms_fields_accel *a)
 size_t ms_fields_accel_loads(const ms_fields_accel *a) { return a->loads; }
 
 /* Thickness-direction velocity from continuity, for exports of u alone
- * (DESIGN.md, field cache: mass conservation): du/dx + dw/dz = 0 with
+ * (docs/method.md, conserved transport): du/dx + dw/dz = 0 with
  * w = 0 on the mid-plane, w(z) = -integral_0^z du/dx dz'. du/dx by
  * differences between stations that have a value (central inside, one-
  * sided next to an unfilled station or the ends), the integral by the
@@ -520,7 +520,7 @@ static double interp_tx(const struct ms_frames *fr, const double *const fa[2], i
         /* No corner has a value: the point lies past the last filled
          * station of the frame(s) in use (the front has moved on since, in
          * hold mode or between sparse frames). The last valid profile
-         * reaches the front (DESIGN.md, field cache), so that the fountain
+         * reaches the front (docs/method.md), so that the fountain
          * still has a profile to map. */
         size_t s = i + 1;
         while (s > 0 && !fr->valid[k[q] * ns + s])

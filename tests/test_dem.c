@@ -419,17 +419,27 @@ static void plan_checks_the_export(void **state)
     ms_fields_free(fields);
 }
 
+/* A 10 mm plaque filled from the start, steady power-law flow: the field
+ * and scene of the tests of single moves. */
+static const struct tu_field steady_filled = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5,
+                                              .ns = 11, .nl = 21, .nf = 2, .t_end = 1.0,
+                                              .filled = 1};
+
+static ms_fields *steady_case(const struct tu_field *f, struct ms_scene *sc)
+{
+    tu_scene(sc, f);
+    return tu_make_fields(f, MS_INTERP_LINEAR);
+}
+
 /* A bead leaving the gate goes to the cavity layer that carries the same
  * share of the flow: z_c = z_g (H/2 - s_0) / (H_g / 2); here, without a
  * frozen layer and with H = 2 H_g, z_c = 2 z_g. */
 static void gate_exit_layer(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
-                         .nf = 2, .t_end = 1.0, .filled = 1};
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f = steady_filled;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = steady_case(&f, &sc);
     sc.contacts = 0;
     sc.end_time_s = 0.05;
     ms_sim *sim;
@@ -477,11 +487,9 @@ static void gate_exit_layer(void **state)
 static void narrow_strip_keeps_skin(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
-                         .nf = 2, .t_end = 1.0, .filled = 1};
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f = steady_filled;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = steady_case(&f, &sc);
     sc.diameter_m = 250e-6;
     sc.strip_width_m = 0.75e-3;
     sc.end_time_s = 0.02;
@@ -507,11 +515,9 @@ static void narrow_strip_keeps_skin(void **state)
 static void one_cell_strip_counts_pairs_once(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
-                         .nf = 2, .t_end = 1.0, .filled = 1};
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f = steady_filled;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = steady_case(&f, &sc);
     sc.strip_width_m = 0.35e-3; /* 2.15 (d + skin): one cell across */
     sc.end_time_s = 0.01;
     sc.freezing = 0;

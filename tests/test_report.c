@@ -78,12 +78,20 @@ static void run_small(struct ms_report *rep, const struct tu_field *f, struct ms
     ms_fields_free(fields);
 }
 
-static void outputs(void **state)
+/* A 10 mm plaque with a frozen layer, filled once: the case of the output
+ * and seed tests. */
+static struct tu_field small_case(void)
 {
-    (void)state;
     struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.2, .ns = 11,
                          .nl = 21, .nf = 2, .with_frozen = 1};
     f.t_end = f.L / (f.q / f.H);
+    return f;
+}
+
+static void outputs(void **state)
+{
+    (void)state;
+    struct tu_field f = small_case();
     struct ms_scene sc;
     tu_scene(&sc, &f);
     sc.bins = 10;
@@ -166,9 +174,7 @@ static void read_bad_result(void **state)
 static void seeds_mean_and_error(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.2, .ns = 11,
-                         .nl = 21, .nf = 2, .with_frozen = 1};
-    f.t_end = f.L / (f.q / f.H);
+    struct tu_field f = small_case();
     struct ms_scene sc;
     tu_scene(&sc, &f);
     sc.seed = 7;

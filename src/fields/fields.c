@@ -647,28 +647,49 @@ int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double 
     return MS_OK;
 }
 
+/* Where a velocity sample at (t, x) lies: the frames in use with their
+ * weights and the station bracket. z only goes into the message. */
+struct tx_point {
+    int nk;
+    size_t k[2];
+    double wt[2];
+    size_t i;                     /* x between stations i and i + 1 */
+    double ax;
+};
+
+static int velocity_point(const ms_fields *f, ms_fields_accel *acc, double t, double x, double z,
+                          struct tx_point *p)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    p->nk = time_weights(v, f->interp, t, &acc->tv, p->k, p->wt);
+    if (p->nk == 0)
+        return domain_error("time", t, x, z);
+    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
+        return domain_error("position x", t, x, z);
+    p->i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
+    p->ax = (x - v->x_m[p->i]) / (v->x_m[p->i + 1] - v->x_m[p->i]);
+    return MS_OK;
+}
+
 int ms_fields_shear_rate(const ms_fields *f, ms_fields_accel *acc, double t, double x, double z,
                          double *rate)
 {
     const struct ms_frames *v = &f->data.velocity;
     *rate = 0.0;
-    size_t k[2];
-    double wt[2];
-    int nk = time_weights(v, f->interp, t, &acc->tv, k, wt);
-    double zeta = 2.0 * z / f->thickness_m;
-    if (nk == 0 || !(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]) ||
-        !(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
-        return domain_error("shear rate", t, x, z);
-    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
-    double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
-    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
-    const double *fa[2], *fb[2];
-    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
+    struct tx_point p;
+    int rc = velocity_point(f, acc, t, x, z, &p);
     if (rc)
         return rc;
+    double zeta = 2.0 * z / f->thickness_m;
+    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
+        return domain_error("position z", t, x, z);
+    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
+    const double *fa[2], *fb[2];
+    if ((rc = frames_in_use(f, acc, MS_Q_VELOCITY, p.nk, p.k, fa, fb)))
+        return rc;
     double u0, u1;
-    interp_tx(v, fa, nk, k, wt, i, ax, l, 0.0, &u0);
-    interp_tx(v, fa, nk, k, wt, i, ax, l + 1, 0.0, &u1);
+    interp_tx(v, fa, p.nk, p.k, p.wt, p.i, p.ax, l, 0.0, &u0);
+    interp_tx(v, fa, p.nk, p.k, p.wt, p.i, p.ax, l + 1, 0.0, &u1);
     *rate = fabs(u1 - u0) / ((v->zeta[l + 1] - v->zeta[l]) * 0.5 * f->thickness_m);
     return MS_OK;
 }
@@ -678,23 +699,17 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
 {
     const struct ms_frames *v = &f->data.velocity;
     memset(out, 0, sizeof *out);
-    size_t k[2];
-    double wt[2];
-    int nk = time_weights(v, f->interp, t, &acc->tv, k, wt);
-    if (nk == 0)
-        return domain_error("time", t, x, z);
-    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
-        return domain_error("position x", t, x, z);
+    struct tx_point p;
+    int rc = velocity_point(f, acc, t, x, z, &p);
+    if (rc)
+        return rc;
     double zeta = 2.0 * z / f->thickness_m;
     if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
         return domain_error("position z", t, x, z);
     const struct ms_station_series *fill = &f->data.fill;
     if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
         return domain_error("fill time", t, x, z);
-    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
-    double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
-    int rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction);
-    if (rc)
+    if ((rc = ms_fields_frozen(f, acc, t, x, &out->frozen_fraction)))
         return rc;
     /* filled: t >= fill time at x, that is x <= x_f(t) (the fill time is
      * monotone); one front position per time serves every sample */
@@ -708,33 +723,26 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
     double az = (zeta - v->zeta[l]) / (v->zeta[l + 1] - v->zeta[l]);
     const double *fa[2], *fb[2];
-    rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
-    if (rc)
+    if ((rc = frames_in_use(f, acc, MS_Q_VELOCITY, p.nk, p.k, fa, fb)))
         return rc;
-    interp_tx(v, fa, nk, k, wt, i, ax, l, az, &out->u_m_s);
+    interp_tx(v, fa, p.nk, p.k, p.wt, p.i, p.ax, l, az, &out->u_m_s);
     if (v->has_b || f->derive_w)
-        interp_tx(v, fb, nk, k, wt, i, ax, l, az, &out->w_m_s);
+        interp_tx(v, fb, p.nk, p.k, p.wt, p.i, p.ax, l, az, &out->w_m_s);
     return MS_OK;
 }
 
 int ms_fields_profile(const ms_fields *f, ms_fields_accel *acc, double t, double x, double *u)
 {
     const struct ms_frames *v = &f->data.velocity;
-    size_t k[2];
-    double wt[2];
-    int nk = time_weights(v, f->interp, t, &acc->tv, k, wt);
-    if (nk == 0)
-        return domain_error("time", t, x, NAN);
-    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
-        return domain_error("position x", t, x, NAN);
-    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
-    double ax = (x - v->x_m[i]) / (v->x_m[i + 1] - v->x_m[i]);
+    struct tx_point p;
+    int rc = velocity_point(f, acc, t, x, NAN, &p);
     const double *fa[2], *fb[2];
-    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, nk, k, fa, fb);
+    if (!rc)
+        rc = frames_in_use(f, acc, MS_Q_VELOCITY, p.nk, p.k, fa, fb);
     if (rc)
         return rc;
     for (size_t l = 0; l < v->n_layers; l++)
-        interp_tx(v, fa, nk, k, wt, i, ax, l, 0.0, &u[l]);
+        interp_tx(v, fa, p.nk, p.k, p.wt, p.i, p.ax, l, 0.0, &u[l]);
     return MS_OK;
 }
 

@@ -96,6 +96,16 @@ static void errors_name_line_and_value(void **state)
     expect_scene_error("e11.ini", buf, "does not fit the gate");
     expect_scene_error("e12.ini", "[export]\nfile = a.csv\n[filler]\ndiameter_um = 125\n",
                        "[filler] weight_percent is required");
+    /* the keys of seeds, rate capture, continuity and the melt density */
+    expect_scene_error("e13.ini", "[numerics]\nseeds = 0\n",
+                       "e13.ini:2: [numerics] seeds = 0: out of range, must be >= 1 and <= 1000");
+    expect_scene_error("e14.ini", "[numerics]\nrollout_c = -1\n",
+                       "e14.ini:2: [numerics] rollout_c = -1: out of range, must be > 0");
+    expect_scene_error("e15.ini", "[material]\nmelt_density_kg_m3 = 0\n",
+                       "e15.ini:2: [material] melt_density_kg_m3 = 0: out of range, must be > 0");
+    expect_scene_error("e16.ini", "[numerics]\ncontinuity = sometimes\n", "expected on or off");
+    expect_scene_error("e17.ini", "[material]\npolymer_density_kg_m3 = 905\n",
+                       "polymer_density_kg_m3");
     struct ms_scene s;
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);

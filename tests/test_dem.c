@@ -481,6 +481,38 @@ static void gate_exit_layer(void **state)
     ms_fields_free(fields);
 }
 
+/* A gate layer that maps outside the gate opening (|z_c| > H_g / 2) lands
+ * a radius in front of the shoulder, the cavity wall at x = 0 around the
+ * gate: before, it landed at x ~ 0, a full radius into that wall, and the
+ * wall's kick gave the demo its largest overlap (12.8 % of d; now 9.1 %). */
+static void gate_exit_clears_the_shoulder(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    sc.contacts = 0;
+    sc.end_time_s = 0.05;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    double zg = 0.4e-3, r = 0.5 * sc.diameter_m;
+    assert_true(2.0 * zg > 0.5 * sc.gate_thickness_m); /* outside the opening */
+    assert_int_equal(ms_sim_add_particle(sim, -1e-6, 0.25e-3, zg), MS_OK);
+    struct ms_particle p;
+    ms_sim_particle(sim, 0, &p);
+    for (int k = 0; k < 1000 && p.state == MS_P_GATE; k++) {
+        assert_int_equal(ms_sim_step(sim), MS_OK);
+        ms_sim_particle(sim, 0, &p);
+    }
+    assert_int_equal(p.state, MS_P_MELT);
+    assert_near(p.z_m, 2.0 * zg, 1e-15);
+    assert_true(p.x_m >= r);
+    assert_true(p.x_m < r + 0.1e-3);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* The skin is the DEM's own: 0.3 d however narrow the strip, so a 250 um
  * bead in a 0.75 mm (3 d) strip does not rebuild its pair list every step;
  * a strip below 2 (d + skin) is refused by the plan. */
@@ -610,6 +642,7 @@ int main(void)
         cmocka_unit_test(fountain_mapping),
         cmocka_unit_test(fountain_many_layers),
         cmocka_unit_test(gate_exit_layer),
+        cmocka_unit_test(gate_exit_clears_the_shoulder),
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(rate_capture_race),

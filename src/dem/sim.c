@@ -526,9 +526,12 @@ static int integrate(ms_sim *sim, double dt)
                 continue;
             /* gate exit: equal-stream-function layer, a radius off the
              * wall or frozen surface */
-            double zc = sim->z[i] * sim->gate_ratio;
             double lim = ms_frozen_surface_m(H, sim->s0) - margin(sim, i);
-            if (!place_jump(sim, i, sim->x[i], fmax(-lim, fmin(lim, zc)), 0)) {
+            double zc = fmax(-lim, fmin(lim, sim->z[i] * sim->gate_ratio));
+            /* a layer outside the gate opening lands in front of the
+             * shoulder (the cavity wall at x = 0), a radius off it */
+            double xc = fabs(zc) > halfG ? fmax(sim->x[i], margin(sim, i)) : sim->x[i];
+            if (!place_jump(sim, i, xc, zc, 0)) {
                 sim->x[i] = DEFER_X_M;
                 sim->deferred_moves++;
                 continue;

@@ -614,6 +614,57 @@ static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
     return t_cap;
 }
 
+/* theta(gamma_w) from the moment balance: theta_max at and above the
+ * reference shear rate, falling below it; a bead embedded half a radius in
+ * a steady frozen layer is held (depth rule) only where the shear rate at
+ * the frozen surface is well below the reference. */
+static void theta_falls_at_low_shear(void **state)
+{
+    (void)state;
+    assert_near(ms_theta_of_shear(1.0, 50.0, 0.0), 1.0, 0); /* off: fixed */
+    assert_near(ms_theta_of_shear(1.0, 50.0, 50.0), 1.0, 1e-15);
+    assert_near(ms_theta_of_shear(1.0, 500.0, 50.0), 1.0, 0);
+    assert_near(ms_theta_of_shear(1.0, 0.0, 50.0), 0.0, 1e-15);
+    /* (a / r)^3 = (theta (2 - theta))^(3/2) equals gamma_w / gamma_theta */
+    double th = ms_theta_of_shear(1.0, 5.0, 50.0);
+    assert_near(pow(th * (2.0 - th), 1.5), 0.1, 1e-12);
+    for (double g = 1.0; g < 50.0; g *= 1.5)
+        assert_true(ms_theta_of_shear(1.0, g, 50.0) < ms_theta_of_shear(1.0, 1.5 * g, 50.0));
+
+    struct tu_field f = steady_filled;
+    f.f0 = 0.2;
+    f.with_frozen = 1;
+    double r = 62.5e-6, s = 0.2e-3, zs = 1e-3 - s;
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    ms_fields_accel *a = ms_fields_accel_create();
+    double gw;
+    /* on the melt side, as the DEM reads it (zs is a layer node here) */
+    assert_int_equal(ms_fields_shear_rate(fields, a, 0.01, 5e-3, zs - 1e-9, &gw), MS_OK);
+    ms_fields_accel_free(a);
+    assert_true(gw > 0);
+    /* gamma_theta: off; 10 gamma_w (theta = 0.11: held); gamma_w / 2 (theta = 1) */
+    const double ref[3] = {0.0, 10.0 * gw, 0.5 * gw};
+    const int held[3] = {0, 1, 0};
+    for (int c = 0; c < 3; c++) {
+        struct ms_scene sc;
+        tu_scene(&sc, &f);
+        strcpy(sc.capture, "depth");
+        sc.theta_shear_rate_1_s = ref[c];
+        sc.end_time_s = 0.01;
+        ms_sim *sim;
+        assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+        ms_sim_set_insertion(sim, 0);
+        assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.25e-3, zs - 0.5 * r), MS_OK);
+        for (int k = 0; k < 20; k++)
+            assert_int_equal(ms_sim_step(sim), MS_OK);
+        struct ms_particle p;
+        ms_sim_particle(sim, 0, &p);
+        assert_int_equal(p.state, held[c] ? MS_P_FROZEN : MS_P_MELT);
+        ms_sim_free(sim);
+    }
+    ms_fields_free(fields);
+}
+
 static void rate_capture_race(void **state)
 {
     (void)state;
@@ -646,6 +697,7 @@ int main(void)
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(rate_capture_race),
+        cmocka_unit_test(theta_falls_at_low_shear),
         cmocka_unit_test(poiseuille_travel_time),
         cmocka_unit_test(fountain_lays_beads_outside_the_frozen_layer),
         cmocka_unit_test(tear_out_pushes_back),

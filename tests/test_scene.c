@@ -101,6 +101,8 @@ static void errors_name_line_and_value(void **state)
                        "e13.ini:2: [numerics] seeds = 0: out of range, must be >= 1 and <= 1000");
     expect_scene_error("e14.ini", "[numerics]\nrollout_c = -1\n",
                        "e14.ini:2: [numerics] rollout_c = -1: out of range, must be > 0");
+    expect_scene_error("e18.ini", "[numerics]\ntheta_shear_rate_1_s = -5\n",
+                       "e18.ini:2: [numerics] theta_shear_rate_1_s = -5: out of range, must be >= 0");
     expect_scene_error("e15.ini", "[material]\nmelt_density_kg_m3 = 0\n",
                        "e15.ini:2: [material] melt_density_kg_m3 = 0: out of range, must be > 0");
     expect_scene_error("e16.ini", "[numerics]\ncontinuity = sometimes\n", "expected on or off");

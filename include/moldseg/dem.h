@@ -92,6 +92,25 @@ static inline double ms_embedding_depth_m(double z_m, double radius_m, double th
     return fabs(z_m) + radius_m - ms_frozen_surface_m(thickness_m, frozen_m);
 }
 
+/* Capture depth at a shear rate gamma_w of the frozen surface, from the
+ * moment balance on a bead embedded h = theta r in the skin (docs/method.md
+ * "theta(gamma_w)"): the flow's moment about the rim ~ mu gamma_w r^3 is
+ * held by the skin over the contact disc of radius a = r sqrt(theta (2 -
+ * theta)) with lever a, so the bead holds once (a / r)^3 >= gamma_w /
+ * gamma_theta: theta(gamma_w) = theta_max (1 - sqrt(1 - (gamma_w /
+ * gamma_theta)^(2/3))), theta_max from gamma_theta on (1/s). gamma_theta
+ * <= 0 (or gamma_w unknown): theta_max. */
+static inline double ms_theta_of_shear(double theta_max, double shear_rate_1_s,
+                                       double theta_shear_rate_1_s)
+{
+    if (!(theta_shear_rate_1_s > 0) || !isfinite(shear_rate_1_s))
+        return theta_max;
+    double g = fabs(shear_rate_1_s) / theta_shear_rate_1_s;
+    if (g >= 1.0)
+        return theta_max;
+    return theta_max * (1.0 - sqrt(1.0 - cbrt(g * g)));
+}
+
 /* Exchangeable parts: const tables with a state made for one simulation.
  * A new scheme or capture rule is one new file with its table plus one
  * entry in the list in src/dem/parts.c. `create` and `free` may be NULL

@@ -52,6 +52,7 @@ struct ms_scene {
     char capture[32];                         /* capture rule, "rate" or "depth" */
     double theta;                             /* capture depth in radii */
     double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
+    double theta_shear_rate_1_s;              /* theta(gamma_w) reaches theta here; 0: fixed */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */
     double time_step_s;                       /* 0: automatic */

@@ -354,6 +354,10 @@ int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
 
 /* ---- the step ----------------------------------------------------------- */
 
+/* How far into the melt the shear rate at the frozen surface is read: 1 nm,
+ * below any layer spacing of an export (our choice). */
+#define MELT_SIDE_M 1e-9
+
 static int lost(const ms_sim *sim, size_t i, const char *why)
 {
     return ms_error(MS_ERR_RUN,
@@ -394,7 +398,10 @@ static int sample_and_freeze(ms_sim *sim)
             double ds = isnan(s_old) ? 0.0 : sim->s[i] - s_old;
             double gw = NAN;
             if (e > 0.0) {
-                double zs = copysign(ms_frozen_surface_m(H, sim->s[i]), sim->z[i]);
+                /* the slope on the melt side of the frozen surface: a
+                 * surface on a layer node would otherwise read the
+                 * frozen interval beyond it (u = 0, no shear) */
+                double zs = copysign(ms_frozen_surface_m(H, sim->s[i]) - MELT_SIDE_M, sim->z[i]);
                 if ((rc = ms_fields_shear_rate(sim->fields, sim->acc, sim->t, sim->x[i], zs, &gw)))
                     return rc;
             }
@@ -405,7 +412,8 @@ static int sample_and_freeze(ms_sim *sim)
                 .frozen_speed_m_s = ds / sim->plan.time_step_s,
                 .shear_rate_1_s = gw,
                 .viscosity_Pa_s = NAN,
-                .theta = sim->scene->theta,
+                .theta = ms_theta_of_shear(sim->scene->theta, gw,
+                                           sim->scene->theta_shear_rate_1_s),
                 .dt_s = sim->plan.time_step_s,
                 .held_m = &sim->held[i],
             };

@@ -77,6 +77,9 @@ static const struct key keys[] = {
     {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
     {"numerics", "rollout_c", K_DOUBLE, OFF(rollout_c), 0, 1, 0, INF, 1,
      "roll-out speed c gamma_w r of a bead on the frozen front, rate capture (0.5)"},
+    {"numerics", "theta_shear_rate_1_s", K_DOUBLE, OFF(theta_shear_rate_1_s), 0, 1, 0, INF, 0,
+     "shear rate at the frozen surface above which theta holds in full; below it theta(gamma_w) "
+     "falls (moment balance, docs/method.md); 0 = theta fixed (0)"},
     {"numerics", "frozen_sqrt_time", K_BOOL, OFF(frozen_sqrt_time), 0, 0, 0, 0, 0,
      "frozen fraction between frames linear in sqrt(t - t_fill), the conduction law (on); off: "
      "linear in t"},

@@ -7,12 +7,15 @@
  * test shows on one export so that it can fail. */
 #include "testutil.h"
 
+#include <gsl/gsl_rng.h>
+
 struct drift {
     double worst_sigma;      /* largest |count - expected| / sqrt(expected) over the bins */
     double q1_wt, q4_wt;
 };
 
-static void run_tracers(const char *rate, int continuity, unsigned bins, struct drift *out)
+/* The bundled generated plaque export of one rate. */
+static void load_plaque(const char *rate, struct ms_export *e)
 {
     const char *root = getenv("MOLDSEG_FIXTURES");
     if (!root)
@@ -24,10 +27,15 @@ static void run_tracers(const char *rate, int continuity, unsigned bins, struct 
         snprintf(p[i], sizeof p[i], "%s/plaque_%scm3s/%s", root, rate, names[i]);
         paths[i] = p[i];
     }
-    struct ms_export e;
     assert_int_equal(ms_import_files("csv", paths, 3, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN,
-                                     NULL, &e),
+                                     NULL, e),
                      MS_OK);
+}
+
+static void run_tracers(const char *rate, int continuity, unsigned bins, struct drift *out)
+{
+    struct ms_export e;
+    load_plaque(rate, &e);
     struct ms_scene sc;
     ms_scene_init(&sc);
     sc.n_files = 1;
@@ -86,11 +94,79 @@ static void without_continuity_tracers_drift(void **state)
     assert_true(d.worst_sigma > 3.0);
 }
 
+/* A slice (what the DEM sets once per step) gives the samples of
+ * ms_fields_sample within rounding, on the generated exports with their
+ * moving fronts and unfilled stations: linear and hold, w derived or not,
+ * frozen fraction in sqrt(t - t_fill) or in t; also the same domain errors. */
+static void slice_equals_sample(void **state)
+{
+    (void)state;
+    const char *rates[] = {"5", "80"};
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t compared = 0, unfilled = 0, errors = 0;
+    for (int r = 0; r < 2; r++)
+        for (int mode = 0; mode < 4; mode++) {
+            struct ms_export e;
+            load_plaque(rates[r], &e);
+            struct ms_fields_options o = {.thickness_m = 2e-3,
+                                          .interp = (mode & 1) ? MS_INTERP_HOLD : MS_INTERP_LINEAR,
+                                          .exported_w_only = (mode & 2) != 0,
+                                          .frozen_linear_in_t = (mode & 2) != 0};
+            ms_fields *f;
+            assert_int_equal(ms_fields_create(&e, &o, &f), MS_OK);
+            ms_fields_accel *a = ms_fields_accel_create(), *b = ms_fields_accel_create();
+            ms_fields_slice *sl = ms_fields_slice_create(f);
+            assert_non_null(sl);
+            double t0 = ms_fields_t_min_s(f), t1 = ms_fields_t_max_s(f);
+            double x1 = ms_fields_x_max_m(f);
+            for (int it = 0; it < 120; it++) {
+                /* frame times exactly, then anywhere between */
+                double t = it < 10 ? ms_fields_frame_time_s(f, (size_t)it % ms_fields_n_frames(f))
+                                   : t0 + gsl_rng_uniform(rng) * (t1 - t0);
+                assert_int_equal(ms_fields_slice_set(sl, a, t), MS_OK);
+                double xf = ms_fields_slice_front_x(sl);
+                assert_near(xf, ms_fields_front_x(f, t), 0);
+                for (int ip = 0; ip < 200; ip++) {
+                    /* half the points within 2 mm of the front */
+                    double x = ip % 2 ? gsl_rng_uniform(rng) * x1
+                                      : fmin(x1, fmax(0.0, xf + (gsl_rng_uniform(rng) - 0.7) * 2e-3));
+                    double z = (2.0 * gsl_rng_uniform(rng) - 1.0) * (ip % 17 ? 1e-3 : 1.05e-3);
+                    if (ip == 199)
+                        x = -1e-3; /* outside */
+                    struct ms_field_sample p, q;
+                    int rp = ms_fields_sample(f, b, t, x, z, &p);
+                    int rq = ms_fields_slice_sample(sl, x, z, &q);
+                    assert_int_equal(rp, rq);
+                    if (rp) {
+                        errors++;
+                        continue;
+                    }
+                    assert_int_equal(p.filled, q.filled);
+                    unfilled += !p.filled;
+                    double tol = 1e-12 * (1.0 + fabs(p.u_m_s));
+                    assert_true(fabs(p.u_m_s - q.u_m_s) <= tol);
+                    assert_true(fabs(p.w_m_s - q.w_m_s) <= 1e-12 * (1.0 + fabs(p.w_m_s)));
+                    assert_true(fabs(p.frozen_fraction - q.frozen_fraction) <= 1e-12);
+                    compared++;
+                }
+            }
+            ms_fields_slice_free(sl);
+            ms_fields_accel_free(a);
+            ms_fields_accel_free(b);
+            ms_fields_free(f);
+        }
+    gsl_rng_free(rng);
+    printf("# slice vs sample: %zu points equal, %zu of them unfilled, %zu domain errors alike\n",
+           compared, unfilled, errors);
+    assert_true(compared > 50000 && unfilled > 1000 && errors > 1000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(tracers_conserve_on_generated_exports),
         cmocka_unit_test(without_continuity_tracers_drift),
+        cmocka_unit_test(slice_equals_sample),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

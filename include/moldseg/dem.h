@@ -174,6 +174,20 @@ struct ms_particle {
     enum ms_particle_state state;
 };
 
+/* Stages of a step, timed (wall clock of the thread that runs the
+ * simulation): insertion, field sample with the capture test, pair list
+ * (rebuilds and teleported beads), contacts (bead-bead and walls), and
+ * integration with gate exit and fountain. */
+enum ms_sim_stage {
+    MS_STAGE_INSERT,
+    MS_STAGE_SAMPLE,
+    MS_STAGE_PAIRS,
+    MS_STAGE_CONTACTS,
+    MS_STAGE_INTEGRATE,
+    MS_SIM_STAGES
+};
+MS_API const char *ms_sim_stage_name(int stage);
+
 struct ms_sim_counts {
     size_t inserted, frozen, in_melt, in_gate;
     size_t fountain_moves;     /* beads moved by the fountain mapping */
@@ -184,6 +198,9 @@ struct ms_sim_counts {
     unsigned long steps;
     unsigned long pair_rebuilds;  /* Verlet list rebuilds */
     double contacts_per_particle; /* mean over the last step */
+    unsigned long long bead_steps;      /* beads sampled and moved, summed over the steps */
+    unsigned long long captured_skipped; /* bead-steps of captured beads, skipped */
+    double stage_s[MS_SIM_STAGES];      /* seconds per stage (not deterministic) */
 };
 
 typedef struct ms_sim ms_sim;
@@ -205,6 +222,35 @@ MS_API size_t ms_sim_count(const ms_sim *sim);
 MS_API void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *out);
 /* Counts of the beads by state and of the events of the run. */
 MS_API int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);
+
+/* The contact-throughput scene of the peer benchmark (tools/bench/: the
+ * same scene as LAMMPS and LIGGGHTS inputs there): beads on a simple cubic
+ * lattice filling a periodic cube, velocities uniform in [-1, 1] m/s per
+ * component drawn as the peers draw them, linear springs without damping,
+ * velocity Verlet. Units SI. */
+struct ms_bench_contact_scene {
+    double lattice_m, box_m, diameter_m, density_kg_m3, stiffness_N_m, time_step_s, skin_m;
+    unsigned long steps, thermo_every;
+    int seed;                          /* of the velocities (LAMMPS RanMars) */
+    unsigned threads;                  /* 1 or 2; the same bytes either way */
+};
+MS_API void ms_bench_contact_default(struct ms_bench_contact_scene *s);
+
+#define MS_BENCH_THERMO_MAX 64
+struct ms_bench_contact_result {
+    size_t n;
+    unsigned long steps, rebuilds;
+    unsigned threads;
+    double seconds;                    /* wall time of the steps (setup not counted) */
+    double particle_steps_per_s;
+    double bytes_per_bead;             /* memory the kernel holds, per bead */
+    size_t n_thermo;
+    unsigned long thermo_step[MS_BENCH_THERMO_MAX];
+    double thermo_ke_J[MS_BENCH_THERMO_MAX];       /* sum m v^2 / 2 */
+    double thermo_contacts[MS_BENCH_THERMO_MAX];   /* contacts per particle */
+};
+MS_API int ms_bench_contact_run(const struct ms_bench_contact_scene *s,
+                                struct ms_bench_contact_result *r);
 
 #ifdef __cplusplus
 }

@@ -70,6 +70,21 @@ struct ms_field_sample {
 MS_API int ms_fields_sample(const ms_fields *f, ms_fields_accel *a, double t_s, double x_m, double z_m,
                             struct ms_field_sample *out);
 
+/* A slice: what every sample at one time shares (the frames in use and
+ * their time weights, blended per station; the front position), made once
+ * per time so that a sample is a division-light bilinear look-up. The DEM
+ * sets one per step. ms_fields_slice_sample gives ms_fields_sample's values
+ * at the slice's time (equal within rounding, test `slice_equals_sample`).
+ * A slice reads frames through the accelerator given to set; sampling
+ * through that accelerator at other times in between makes it stale. */
+typedef struct ms_fields_slice ms_fields_slice;
+MS_API ms_fields_slice *ms_fields_slice_create(const ms_fields *f);   /* NULL: out of memory */
+MS_API void ms_fields_slice_free(ms_fields_slice *s);
+MS_API int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *a, double t_s);
+MS_API int ms_fields_slice_sample(const ms_fields_slice *s, double x_m, double z_m,
+                                  struct ms_field_sample *out);
+MS_API double ms_fields_slice_front_x(const ms_fields_slice *s);
+
 /* Velocity u at every layer of the export at (t, x); `u` has
  * ms_fields_n_layers() entries. Zero where the point has no value. */
 MS_API int ms_fields_profile(const ms_fields *f, ms_fields_accel *a, double t_s, double x_m, double *u);

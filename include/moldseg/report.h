@@ -49,6 +49,9 @@ struct ms_report {
     char interpolation[16];
     int has_comparison;
     struct ms_comparison comparison;
+    int timings;                       /* 1: print and JSON carry the stage times (they
+                                          differ run to run; off: the JSON is the same bytes
+                                          for the same scene and seed) */
 };
 
 /* Bin contents of the beads of a finished (or any) simulation. */

@@ -8,6 +8,7 @@ int ms_cli_burnoff(int argc, char **argv);
 int ms_cli_compare(int argc, char **argv);
 int ms_cli_convert(int argc, char **argv);
 int ms_cli_inspect(int argc, char **argv);
+int ms_cli_bench(int argc, char **argv);
 
 /* Print "moldseg: MESSAGE" for a failed status and return its exit code. */
 int ms_cli_fail(int status);

@@ -24,6 +24,8 @@ static void run_help(void)
            "                           (default: [process] injection_rate_cm3_s)\n"
            "  --skip-bad-rows          skip unusable sheet rows (listed) instead of failing\n"
            "  --quiet                  no timing line on stderr\n"
+           "  --verbose                time per stage and per bead-step in the output and the "
+           "JSON\n"
            "  --help\n"
            "\n"
            "scene keys ([section] key: meaning (default)):\n");
@@ -45,7 +47,7 @@ static void run_help(void)
 struct run_opts {
     const char *json, *csv, *measured, *mixture;
     double rate;
-    int dry, skip_bad, quiet;
+    int dry, skip_bad, quiet, verbose;
 };
 
 static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fields)
@@ -89,6 +91,7 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     clock_t c0 = clock();
     rc = ms_report_run_seeds(scene, fields, scene->threads, &rep);
     double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    rep.timings = o->verbose;
     if (!rc && group)
         rc = ms_report_compare(&rep, group);
     if (!rc) {
@@ -97,9 +100,9 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         if (!o->quiet)
             fprintf(stderr,
                     "moldseg: %zu seed(s), %lu steps each, %zu beads, %lu pair-list rebuilds, "
-                    "%.2f s CPU\n",
+                    "%.2f s CPU, %.1f ns CPU per bead-step\n",
                     rep.seeds, rep.counts.steps, rep.counts.inserted, rep.counts.pair_rebuilds,
-                    cpu_s);
+                    cpu_s, rep.counts.bead_steps ? 1e9 * cpu_s / (double)rep.counts.bead_steps : 0.0);
     }
     if (!rc && o->json)
         rc = ms_report_write_json(&rep, o->json);
@@ -116,7 +119,8 @@ int ms_cli_run(int argc, char **argv)
         {"json", required_argument, NULL, 'j'},     {"csv", required_argument, NULL, 'c'},
         {"measured", required_argument, NULL, 'm'}, {"mixture", required_argument, NULL, 'x'},
         {"rate", required_argument, NULL, 'r'},     {"skip-bad-rows", no_argument, NULL, 'k'},
-        {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
+        {"quiet", no_argument, NULL, 'q'},          {"verbose", no_argument, NULL, 'v'},
+                 {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -143,6 +147,7 @@ int ms_cli_run(int argc, char **argv)
         }
         case 'k': o.skip_bad = 1; break;
         case 'q': o.quiet = 1; break;
+        case 'v': o.verbose = 1; break;
         case 'h': run_help(); return 0;
         default: return ms_cli_usage("run", "unknown option");
         }

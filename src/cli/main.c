@@ -22,6 +22,7 @@ static void usage(FILE *out)
             "  compare RESULT.json SHEET.csv  RMSE of a result against a sheet, Eq. (3)\n"
             "  convert INPUT... -o FILE.h5    an export to the HDF5 cache\n"
             "  inspect FILE...    what export files hold (any format)\n"
+            "  bench contact      contact-kernel throughput on the peers' benchmark scene\n"
             "\n"
             "  moldseg COMMAND --help    options of a command\n"
             "  moldseg --version\n");
@@ -65,6 +66,8 @@ int main(int argc, char **argv)
         return ms_cli_convert(argc - 1, argv + 1);
     if (!strcmp(cmd, "inspect"))
         return ms_cli_inspect(argc - 1, argv + 1);
+    if (!strcmp(cmd, "bench"))
+        return ms_cli_bench(argc - 1, argv + 1);
     fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);
     usage(stderr);
     return 2;

@@ -20,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* Attempts to find a free spot for one new bead before it is deferred to
  * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
@@ -279,11 +280,12 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->acc = ms_fields_accel_create();
     sim->acc_gate = ms_fields_accel_create();
     sim->acc_front = ms_fields_accel_create();
+    sim->slice = ms_fields_slice_create(fields);
     sim->head = malloc(ncell * sizeof *sim->head);
     sim->stamp = calloc(ncell, sizeof *sim->stamp);
     sim->gate_prof = calloc(sim->nl, sizeof *sim->gate_prof);
     sim->front_prof = calloc(sim->nl, sizeof *sim->front_prof);
-    if (!sim->rng || !sim->acc || !sim->acc_gate || !sim->acc_front || !sim->head ||
+    if (!sim->rng || !sim->acc || !sim->acc_gate || !sim->acc_front || !sim->slice || !sim->head ||
         !sim->stamp || !sim->gate_prof || !sim->front_prof) {
         ms_sim_free(sim);
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
@@ -329,6 +331,7 @@ void ms_sim_free(ms_sim *sim)
     ms_fields_accel_free(sim->acc);
     ms_fields_accel_free(sim->acc_gate);
     ms_fields_accel_free(sim->acc_front);
+    ms_fields_slice_free(sim->slice);
     if (sim->rng)
         gsl_rng_free(sim->rng);
     if (sim->scheme->free)
@@ -354,6 +357,28 @@ int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
 
 /* ---- the step ----------------------------------------------------------- */
 
+const char *ms_sim_stage_name(int stage)
+{
+    static const char *const names[MS_SIM_STAGES] = {"insert", "sample", "pairs", "contacts",
+                                                      "integrate"};
+    return stage >= 0 && stage < MS_SIM_STAGES ? names[stage] : "?";
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Time since *mark goes to stage `st`; *mark moves on. */
+static void lap(ms_sim *sim, int st, double *mark)
+{
+    double t = now_s();
+    sim->stage_s[st] += t - *mark;
+    *mark = t;
+}
+
 /* How far into the melt the shear rate at the frozen surface is read: 1 nm,
  * below any layer spacing of an export (our choice). */
 #define MELT_SIDE_M 1e-9
@@ -370,16 +395,23 @@ static int lost(const ms_sim *sim, size_t i, const char *why)
 static int sample_and_freeze(ms_sim *sim)
 {
     double H = sim->plan.thickness_m;
+    /* what every bead's sample shares, once per step */
+    int rc = ms_fields_slice_set(sim->slice, sim->acc, sim->t);
+    if (rc)
+        return rc;
     for (size_t i = 0; i < sim->n; i++) {
-        if (sim->state[i] == MS_P_FROZEN)
+        if (sim->state[i] == MS_P_FROZEN) {
+            sim->captured_skipped++;
             continue;
+        }
+        sim->bead_steps++;
         if (sim->state[i] == MS_P_GATE) {
             sim->ux[i] = gate_velocity(sim, sim->z[i]);
             sim->uz[i] = 0.0;
             continue;
         }
         struct ms_field_sample fs;
-        int rc = ms_fields_sample(sim->fields, sim->acc, sim->t, sim->x[i], sim->z[i], &fs);
+        rc = ms_fields_slice_sample(sim->slice, sim->x[i], sim->z[i], &fs);
         if (rc) {
             char msg[1024];
             snprintf(msg, sizeof msg, "%s", ms_error_message());
@@ -625,11 +657,12 @@ int ms_sim_step(ms_sim *sim)
     double t1 = sim->plan.start_time_s + (double)(sim->step + 1) * sim->plan.time_step_s;
     if (sim->step + 1 == sim->plan.steps || t1 > sim->plan.end_time_s)
         t1 = sim->plan.end_time_s;
-    double dt = t1 - sim->t;
+    double dt = t1 - sim->t, mark = now_s();
     int rc;
 
     if (sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
         return rc;
+    lap(sim, MS_STAGE_PAIRS, &mark);
     if ((rc = gate_prepare(sim)))
         return rc;
     if (!sim->started) {
@@ -639,8 +672,10 @@ int ms_sim_step(ms_sim *sim)
     }
     if (sim->inserting && (rc = insert_step(sim, dt)))
         return rc;
+    lap(sim, MS_STAGE_INSERT, &mark);
     if ((rc = sample_and_freeze(sim)))
         return rc;
+    lap(sim, MS_STAGE_SAMPLE, &mark);
     memset(sim->fx, 0, sim->n * sizeof *sim->fx);
     memset(sim->fy, 0, sim->n * sizeof *sim->fy);
     memset(sim->fz, 0, sim->n * sizeof *sim->fz);
@@ -649,10 +684,13 @@ int ms_sim_step(ms_sim *sim)
         ms_dem_contacts_pairs(sim);
     if (!sim->tracer)
         contacts_walls(sim);
+    lap(sim, MS_STAGE_CONTACTS, &mark);
     if ((rc = integrate(sim, dt)))
         return rc;
+    lap(sim, MS_STAGE_INTEGRATE, &mark);
     if (!sim->rebuild && (rc = ms_dem_pairs_refresh_moved(sim)))
         return rc;
+    lap(sim, MS_STAGE_PAIRS, &mark);
     sim->t = t1;
     sim->step++;
     /* the final state obeys the capture rule too */
@@ -710,5 +748,8 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->steps = sim->step;
     c->pair_rebuilds = sim->rebuilds;
     c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;
+    c->bead_steps = sim->bead_steps;
+    c->captured_skipped = sim->captured_skipped;
+    memcpy(c->stage_s, sim->stage_s, sizeof c->stage_s);
     return MS_OK;
 }

@@ -28,6 +28,7 @@ struct ms_sim {
     void *capture_state;              /* owned, made by capture->create */
     gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
     ms_fields_accel *acc, *acc_gate, *acc_front;
+    ms_fields_slice *slice;           /* the field at t, set once per step for every bead */
 
     double t;                         /* s */
     unsigned long step;
@@ -83,6 +84,8 @@ struct ms_sim {
 
     size_t fountain_moves, gate_exits, deferred, ncontacts;
     size_t deferred_moves;            /* gate exits and fountain moves put off: no free spot */
+    unsigned long long bead_steps, captured_skipped; /* see ms_sim_counts */
+    double stage_s[MS_SIM_STAGES];
     double max_overlap;               /* largest bead-bead overlap / contact distance so far */
 };
 

@@ -18,6 +18,7 @@ struct locator {
     double lo, inv_width;
     size_t nbins;
     uint32_t *start;              /* owned */
+    double *inv_dx;               /* [n - 1]: 1 / (g[i + 1] - g[i]), owned */
 };
 
 struct ms_fields {
@@ -83,8 +84,11 @@ static int locator_init(struct locator *L, const double *g, size_t n)
     L->lo = g[0];
     L->inv_width = (double)L->nbins / (g[n - 1] - g[0]);
     L->start = malloc(L->nbins * sizeof *L->start);
-    if (!L->start)
+    L->inv_dx = malloc((n - 1) * sizeof *L->inv_dx);
+    if (!L->start || !L->inv_dx)
         return ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; k + 1 < n; k++)
+        L->inv_dx[k] = 1.0 / (g[k + 1] - g[k]);
     size_t i = 0;
     for (size_t b = 0; b < L->nbins; b++) {
         double v = g[0] + (double)b / L->inv_width;
@@ -308,10 +312,11 @@ void ms_fields_free(ms_fields *f)
         return;
     ms_export_clear(&f->data);
     free(f->w_derived);
-    free(f->loc_vx.start);
-    free(f->loc_fx.start);
-    free(f->loc_fill.start);
-    free(f->loc_zeta.start);
+    struct locator *L[] = {&f->loc_vx, &f->loc_fx, &f->loc_fill, &f->loc_zeta};
+    for (size_t i = 0; i < sizeof L / sizeof L[0]; i++) {
+        free(L[i]->start);
+        free(L[i]->inv_dx);
+    }
     free(f);
 }
 
@@ -572,7 +577,7 @@ int ms_fields_fill_time(const ms_fields *f, double x, double *t)
     if (!(x >= s->x_m[0] && x <= s->x_m[s->n - 1]))
         return domain_error("fill time", NAN, x, NAN);
     size_t i = locate(&f->loc_fill, s->x_m, s->n, x);
-    double a = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
+    double a = (x - s->x_m[i]) * f->loc_fill.inv_dx[i];
     *t = (1.0 - a) * s->value[i] + a * s->value[i + 1];
     return MS_OK;
 }
@@ -604,6 +609,33 @@ double ms_fields_front_x(const ms_fields *f, double t)
  * starts growing when the front passes (s ~ sqrt(t - t_fill)): a point the
  * front has just reached has s = 0, and s follows the physics between
  * frames rather than the frame spacing. */
+/* The frozen fraction at (t, x) from the frames in use (nk, k, wt, their
+ * values fa), x between stations i and i + 1 at weight ax. */
+static double frozen_blend(const ms_fields *f, int nk, const size_t k[2], const double wt[2],
+                           const double *const fa[2], size_t i, double ax, double t, double x)
+{
+    const struct ms_frames *fr = &f->data.frozen;
+    double v0 = frozen_value(fr, fa[0], k[0], i, ax);
+    if (nk == 1)
+        return v0;
+    double v1 = frozen_value(fr, fa[1], k[1], i, ax), t_fill;
+    if (ms_fields_fill_time(f, x, &t_fill))
+        return wt[0] * v0 + wt[1] * v1; /* outside the fill-time stations */
+    if (f->frozen_linear_in_t)
+        return wt[0] * v0 + wt[1] * v1;
+    /* (plain comparisons, not fmax: this is on every bead's path) */
+    double d = t - t_fill, d0 = fr->t_s[k[0]] - t_fill, d1 = fr->t_s[k[1]] - t_fill;
+    double tau = d > 0.0 ? sqrt(d) : 0.0, tau0 = d0 > 0.0 ? sqrt(d0) : 0.0;
+    double tau1 = d1 > 0.0 ? sqrt(d1) : 0.0;
+    if (!(tau1 > tau0))
+        return wt[0] * v0 + wt[1] * v1; /* not filled at either frame */
+    if (tau0 == 0.0)
+        v0 = 0.0; /* the frame precedes the front at x: no layer there yet */
+    double a = (tau - tau0) / (tau1 - tau0);
+    a = a < 0.0 ? 0.0 : (a > 1.0 ? 1.0 : a);
+    return v0 + a * (v1 - v0);
+}
+
 int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double x, double *fraction)
 {
     *fraction = 0.0;
@@ -618,32 +650,12 @@ int ms_fields_frozen(const ms_fields *f, ms_fields_accel *acc, double t, double 
     if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
         return domain_error("frozen fraction", t, x, NAN);
     size_t i = locate(&f->loc_fx, fr->x_m, fr->n_stations, x);
-    double ax = (x - fr->x_m[i]) / (fr->x_m[i + 1] - fr->x_m[i]);
+    double ax = (x - fr->x_m[i]) * f->loc_fx.inv_dx[i];
     const double *fa[2], *fb[2];
     int rc = frames_in_use(f, acc, MS_Q_FROZEN, nk, k, fa, fb);
     if (rc)
         return rc;
-    double v0 = frozen_value(fr, fa[0], k[0], i, ax);
-    if (nk == 1) {
-        *fraction = v0;
-        return MS_OK;
-    }
-    double v1 = frozen_value(fr, fa[1], k[1], i, ax), t_fill;
-    if (ms_fields_fill_time(f, x, &t_fill)) {
-        *fraction = wt[0] * v0 + wt[1] * v1; /* outside the fill-time stations */
-        return MS_OK;
-    }
-    double tau = sqrt(fmax(0.0, t - t_fill));
-    double tau0 = sqrt(fmax(0.0, fr->t_s[k[0]] - t_fill));
-    double tau1 = sqrt(fmax(0.0, fr->t_s[k[1]] - t_fill));
-    if (f->frozen_linear_in_t || !(tau1 > tau0)) {
-        *fraction = wt[0] * v0 + wt[1] * v1; /* or not filled at either frame */
-        return MS_OK;
-    }
-    if (tau0 == 0.0)
-        v0 = 0.0; /* the frame precedes the front at x: no layer there yet */
-    double a = (tau - tau0) / (tau1 - tau0);
-    *fraction = v0 + fmin(1.0, fmax(0.0, a)) * (v1 - v0);
+    *fraction = frozen_blend(f, nk, k, wt, fa, i, ax, t, x);
     return MS_OK;
 }
 
@@ -837,4 +849,175 @@ int ms_fields_flow_deviation(const ms_fields *f, double q_expected, double *wors
     }
     ms_fields_accel_free(acc);
     return rc;
+}
+
+/* ---- slices: what every sample at one time shares ------------------------ */
+
+/* The frames in use at the slice's time with their weights, and the
+ * velocity blended in time per station: nu = sum over the frames in use
+ * where the station has a value of wt u (nw likewise for w), den = sum of
+ * those wt. A sample divides the x-weighted sums of two stations, which is
+ * interp_tx's renormalisation over the (t, x) corners. Frame pointers stay
+ * valid while the accelerator reads no other frames (a sample needs at most
+ * four of its six slots). */
+struct ms_fields_slice {
+    const ms_fields *f;
+    double t, front_x;
+    int has_w;
+    int nk, nkf;                  /* velocity and frozen frames in use (nkf 0: no frozen) */
+    size_t k[2], kf[2];
+    double wt[2], wtf[2];
+    const double *fa[2], *fb[2], *fz[2];
+    double *nu, *nw, *den;        /* [ns * nl], [ns * nl], [ns]; owned */
+    /* interp_tx's fallback for a bracket (i - 1, i) without any value: the
+     * last valid profile at or before station i, of frame in use fq[i]
+     * (-1: none) at station fj[i] */
+    signed char *fq;
+    size_t *fj;
+};
+
+void ms_fields_slice_free(ms_fields_slice *s)
+{
+    if (!s)
+        return;
+    free(s->nu);
+    free(s->nw);
+    free(s->den);
+    free(s->fq);
+    free(s->fj);
+    free(s);
+}
+
+ms_fields_slice *ms_fields_slice_create(const ms_fields *f)
+{
+    ms_fields_slice *s = calloc(1, sizeof *s);
+    if (!s)
+        return NULL;
+    const struct ms_frames *v = &f->data.velocity;
+    size_t ns = v->n_stations, n = ns * v->n_layers;
+    s->f = f;
+    s->t = NAN;
+    s->has_w = v->has_b || f->derive_w;
+    s->nu = malloc(n * sizeof *s->nu);
+    s->nw = calloc(n, sizeof *s->nw);
+    s->den = malloc(ns * sizeof *s->den);
+    s->fq = malloc(ns);
+    s->fj = malloc(ns * sizeof *s->fj);
+    if (!s->nu || !s->nw || !s->den || !s->fq || !s->fj) {
+        ms_fields_slice_free(s);
+        return NULL;
+    }
+    return s;
+}
+
+static void slice_blend(ms_fields_slice *s)
+{
+    const struct ms_frames *v = &s->f->data.velocity;
+    size_t ns = v->n_stations, nl = v->n_layers, last[2] = {SIZE_MAX, SIZE_MAX};
+    for (size_t i = 0; i < ns; i++) {
+        double *nu = s->nu + i * nl, *nw = s->nw + i * nl, d = 0.0;
+        int first = 1;
+        for (int q = 0; q < s->nk; q++) {
+            if (s->wt[q] == 0.0 || !v->valid[s->k[q] * ns + i])
+                continue;
+            const double *pu = s->fa[q] + i * nl, *pw = s->has_w ? s->fb[q] + i * nl : NULL;
+            double w = s->wt[q];
+            for (size_t l = 0; l < nl; l++)
+                nu[l] = first ? w * pu[l] : nu[l] + w * pu[l];
+            for (size_t l = 0; pw && l < nl; l++)
+                nw[l] = first ? w * pw[l] : nw[l] + w * pw[l];
+            first = 0;
+            d += w;
+        }
+        s->den[i] = d;
+        if (first) {
+            memset(nu, 0, nl * sizeof *nu);
+            if (s->has_w)
+                memset(nw, 0, nl * sizeof *nw);
+        }
+        s->fq[i] = -1;
+        for (int q = 0; q < s->nk; q++) {
+            if (v->valid[s->k[q] * ns + i])
+                last[q] = i;
+            if (s->fq[i] < 0 && s->wt[q] > 0.0 && last[q] != SIZE_MAX) {
+                s->fq[i] = (signed char)q;
+                s->fj[i] = last[q];
+            }
+        }
+    }
+}
+
+int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *acc, double t)
+{
+    const ms_fields *f = s->f;
+    s->t = NAN;
+    s->nk = time_weights(&f->data.velocity, f->interp, t, &acc->tv, s->k, s->wt);
+    if (s->nk == 0)
+        return domain_error("time", t, NAN, NAN);
+    int rc = frames_in_use(f, acc, MS_Q_VELOCITY, s->nk, s->k, s->fa, s->fb);
+    if (rc)
+        return rc;
+    s->nkf = 0;
+    if (f->data.have & MS_Q_FROZEN) {
+        const double *unused[2];
+        s->nkf = time_weights(&f->data.frozen, f->interp, t, &acc->tf, s->kf, s->wtf);
+        if (s->nkf == 0)
+            return domain_error("time of the frozen fraction", t, NAN, NAN);
+        if ((rc = frames_in_use(f, acc, MS_Q_FROZEN, s->nkf, s->kf, s->fz, unused)))
+            return rc;
+    }
+    slice_blend(s);
+    s->t = t;
+    s->front_x = ms_fields_front_x(f, t);
+    return MS_OK;
+}
+
+double ms_fields_slice_front_x(const ms_fields_slice *s) { return s->front_x; }
+
+int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
+                           struct ms_field_sample *out)
+{
+    const ms_fields *f = s->f;
+    const struct ms_frames *v = &f->data.velocity, *fr = &f->data.frozen;
+    size_t ns = v->n_stations, nl = v->n_layers;
+    double t = s->t, zeta = 2.0 * z / f->thickness_m;
+    memset(out, 0, sizeof *out);
+    if (!(x >= v->x_m[0] && x <= v->x_m[ns - 1]))
+        return domain_error("position x", t, x, z);
+    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[nl - 1]))
+        return domain_error("position z", t, x, z);
+    const struct ms_station_series *fill = &f->data.fill;
+    if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
+        return domain_error("fill time", t, x, z);
+    if (s->nkf) {
+        if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
+            return domain_error("frozen fraction", t, x, NAN);
+        size_t j = locate(&f->loc_fx, fr->x_m, fr->n_stations, x);
+        double aj = (x - fr->x_m[j]) * f->loc_fx.inv_dx[j];
+        out->frozen_fraction = frozen_blend(f, s->nkf, s->kf, s->wtf, s->fz, j, aj, t, x);
+    }
+    out->filled = x <= s->front_x;
+    if (!out->filled)
+        return MS_OK;
+    size_t i = locate(&f->loc_vx, v->x_m, ns, x), l = locate(&f->loc_zeta, v->zeta, nl, zeta);
+    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
+    double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
+    double wsum = (1.0 - ax) * s->den[i] + ax * s->den[i + 1];
+    if (wsum > 0.0) {
+        const double *u0 = s->nu + i * nl + l, *u1 = u0 + nl;
+        double iw = 1.0 / wsum, a0 = (1.0 - ax) * iw, a1 = ax * iw;
+        out->u_m_s = a0 * ((1.0 - az) * u0[0] + az * u0[1]) + a1 * ((1.0 - az) * u1[0] + az * u1[1]);
+        if (s->has_w) {
+            const double *w0 = s->nw + i * nl + l, *w1 = w0 + nl;
+            out->w_m_s =
+                a0 * ((1.0 - az) * w0[0] + az * w0[1]) + a1 * ((1.0 - az) * w1[0] + az * w1[1]);
+        }
+    } else if (s->fq[i + 1] >= 0) {
+        int q = s->fq[i + 1];
+        size_t off = s->fj[i + 1] * nl + l;
+        out->u_m_s = (1.0 - az) * s->fa[q][off] + az * s->fa[q][off + 1];
+        if (s->has_w)
+            out->w_m_s = (1.0 - az) * s->fb[q][off] + az * s->fb[q][off + 1];
+    }
+    return MS_OK;
 }

@@ -80,6 +80,21 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     fprintf(out, "k = %.5g N/m, dt = %.5g s, v_c = %.5g m/s, %lu steps, t_end = %.5g s\n",
             r->plan.stiffness_N_m, r->plan.time_step_s, r->plan.characteristic_speed_m_s,
             r->counts.steps, r->time_s);
+    unsigned long long all = r->counts.bead_steps + r->counts.captured_skipped;
+    fprintf(out, "work: %llu bead-steps, %llu of captured beads skipped (%.1f %%)\n",
+            r->counts.bead_steps, r->counts.captured_skipped,
+            all ? 100.0 * (double)r->counts.captured_skipped / (double)all : 0.0);
+    if (r->timings) {
+        double total = 0.0;
+        for (int s = 0; s < MS_SIM_STAGES; s++)
+            total += r->counts.stage_s[s];
+        fprintf(out, "time: %.3g s in the steps (summed over seeds), %.1f ns per bead-step;",
+                total, r->counts.bead_steps ? 1e9 * total / (double)r->counts.bead_steps : 0.0);
+        for (int s = 0; s < MS_SIM_STAGES; s++)
+            fprintf(out, " %s %.0f %%", ms_sim_stage_name(s),
+                    total > 0 ? 100.0 * r->counts.stage_s[s] / total : 0.0);
+        fputc('\n', out);
+    }
     if (r->has_comparison)
         ms_comparison_print(&r->comparison, out);
 }
@@ -191,6 +206,25 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(pa, "contacts_per_particle",
                            json_object_new_double(r->counts.contacts_per_particle));
     json_object_object_add(root, "particles", pa);
+    json_object *pf = json_object_new_object();
+    json_object_object_add(pf, "bead_steps", json_object_new_int64((int64_t)r->counts.bead_steps));
+    json_object_object_add(pf, "captured_bead_steps_skipped",
+                           json_object_new_int64((int64_t)r->counts.captured_skipped));
+    if (r->timings) {
+        double total = 0.0;
+        json_object *st = json_object_new_object();
+        for (int s = 0; s < MS_SIM_STAGES; s++) {
+            total += r->counts.stage_s[s];
+            json_object_object_add(st, ms_sim_stage_name(s),
+                                   json_object_new_double(r->counts.stage_s[s]));
+        }
+        json_object_object_add(pf, "stage_seconds", st);
+        json_object_object_add(pf, "ns_per_bead_step",
+                               json_object_new_double(r->counts.bead_steps
+                                                          ? 1e9 * total / (double)r->counts.bead_steps
+                                                          : 0.0));
+    }
+    json_object_object_add(root, "performance", pf);
     if (r->has_comparison) {
         const struct ms_comparison *c = &r->comparison;
         json_object_object_add(root, "rmse_wt_percent", json_object_new_double(c->rmse_percent));

@@ -175,6 +175,23 @@ static void deterministic_and_seeded(void **state)
     assert_true(strcmp(ta, tc) != 0);
 }
 
+/* A bead that leaves the gate past a front still inside the first radius
+ * and finds no free spot on its fountain layer waits at its gate exit, in
+ * the cavity: it used to go back to its gate position (x < 0) while
+ * counted in the melt, and the next field sample failed (found by the
+ * validation campaign: 75 um, 40 wt%, 20 cm3/s, seed 11, at t = 0.2 ms). */
+static void early_fountain_deferral(void **state)
+{
+    (void)state;
+    use_dir("early_fountain_deferral");
+    const char *args[] = {"run", fixture("scenes/plaque_20cm3s.ini"), "--quiet",
+                          "--set", "filler.weight_percent=40", "--set", "filler.diameter_um=75",
+                          "--set", "geometry.strip_width_mm=0.2", "--set", "numerics.seed=11",
+                          "--set", "numerics.end_time_s=0.001", NULL};
+    if (run(args) != 0)
+        fail_msg("stderr: %s", err_text);
+}
+
 static void dry_run_burnoff_compare(void **state)
 {
     (void)state;
@@ -406,6 +423,7 @@ int main(int argc, char **argv)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(demo_runs),
         cmocka_unit_test(deterministic_and_seeded),
+        cmocka_unit_test(early_fountain_deferral),
         cmocka_unit_test(dry_run_burnoff_compare),
         cmocka_unit_test(formats_give_identical_reports),
         cmocka_unit_test(bad_input),

@@ -434,19 +434,28 @@ static ms_fields *steady_case(const struct tu_field *f, struct ms_scene *sc)
 /* A bead leaving the gate goes to the cavity layer that carries the same
  * share of the flow: z_c = z_g (H/2 - s_0) / (H_g / 2); here, without a
  * frozen layer and with H = 2 H_g, z_c = 2 z_g. */
+/* One bead and no insertion in the steady case, contacts off. */
+static ms_sim *one_gate_bead(struct tu_field *f, struct ms_scene *sc, ms_fields **fields,
+                             double x, double z)
+{
+    *fields = steady_case(f, sc);
+    sc->contacts = 0;
+    sc->end_time_s = 0.05;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(sc, *fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    assert_int_equal(ms_sim_add_particle(sim, x, 0.25e-3, z), MS_OK);
+    return sim;
+}
+
 static void gate_exit_layer(void **state)
 {
     (void)state;
     struct tu_field f = steady_filled;
     struct ms_scene sc;
-    ms_fields *fields = steady_case(&f, &sc);
-    sc.contacts = 0;
-    sc.end_time_s = 0.05;
-    ms_sim *sim;
-    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-    ms_sim_set_insertion(sim, 0);
+    ms_fields *fields;
     double zg = 0.1837e-3;
-    assert_int_equal(ms_sim_add_particle(sim, -0.2e-3, 0.25e-3, zg), MS_OK);
+    ms_sim *sim = one_gate_bead(&f, &sc, &fields, -0.2e-3, zg);
     struct ms_particle p;
     ms_sim_particle(sim, 0, &p);
     while (p.state == MS_P_GATE && !ms_sim_done(sim)) {
@@ -490,15 +499,11 @@ static void gate_exit_clears_the_shoulder(void **state)
     (void)state;
     struct tu_field f = steady_filled;
     struct ms_scene sc;
-    ms_fields *fields = steady_case(&f, &sc);
-    sc.contacts = 0;
-    sc.end_time_s = 0.05;
-    ms_sim *sim;
-    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-    ms_sim_set_insertion(sim, 0);
-    double zg = 0.4e-3, r = 0.5 * sc.diameter_m;
+    ms_fields *fields;
+    double zg = 0.4e-3;
+    ms_sim *sim = one_gate_bead(&f, &sc, &fields, -1e-6, zg);
+    double r = 0.5 * sc.diameter_m;
     assert_true(2.0 * zg > 0.5 * sc.gate_thickness_m); /* outside the opening */
-    assert_int_equal(ms_sim_add_particle(sim, -1e-6, 0.25e-3, zg), MS_OK);
     struct ms_particle p;
     ms_sim_particle(sim, 0, &p);
     for (int k = 0; k < 1000 && p.state == MS_P_GATE; k++) {

@@ -97,7 +97,8 @@ static void without_continuity_tracers_drift(void **state)
 /* A slice (what the DEM sets once per step) gives the samples of
  * ms_fields_sample within rounding, on the generated exports with their
  * moving fronts and unfilled stations: linear and hold, w derived or not,
- * frozen fraction in sqrt(t - t_fill) or in t; also the same domain errors. */
+ * frozen fraction in sqrt(t - t_fill) or in t, and the shear rate; also
+ * the same domain errors. */
 static void slice_equals_sample(void **state)
 {
     (void)state;
@@ -147,6 +148,10 @@ static void slice_equals_sample(void **state)
                     assert_true(fabs(p.u_m_s - q.u_m_s) <= tol);
                     assert_true(fabs(p.w_m_s - q.w_m_s) <= 1e-12 * (1.0 + fabs(p.w_m_s)));
                     assert_true(fabs(p.frozen_fraction - q.frozen_fraction) <= 1e-12);
+                    double g0, g1;
+                    assert_int_equal(ms_fields_shear_rate(f, b, t, x, z, &g0), MS_OK);
+                    assert_int_equal(ms_fields_slice_shear_rate(sl, x, z, &g1), MS_OK);
+                    assert_true(fabs(g0 - g1) <= 1e-9 * (1.0 + g0));
                     compared++;
                 }
             }

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write docs/validation.md from the result JSONs of tools/validate.
 
-usage: tools/validate_report.py OUT_DIR SEEDS > docs/validation.md
+usage: tools/validate_report.py OUT_DIR SEEDS [JOBS] > docs/validation.md
 
 Every number comes from the JSONs in OUT_DIR; nothing here is tuned. A
 trend is PASS when it holds by more than two combined standard errors
@@ -13,6 +13,7 @@ import os
 import sys
 
 out, seeds = sys.argv[1], sys.argv[2]
+jobs = sys.argv[3] if len(sys.argv) > 3 else "1"
 RATES, SIZES, CONTENTS = [5, 20, 80], [75, 125, 250], [10, 25, 40]
 
 
@@ -36,11 +37,13 @@ for rate in RATES:
             if r:
                 cases[(rate, d, wt)] = r
 
-log = {}
+log, wall = {}, None
 if os.path.exists(os.path.join(out, "campaign.log")):
     for line in open(os.path.join(out, "campaign.log")):
         parts = line.split()
-        if len(parts) >= 2:
+        if parts[:1] == ["campaign:"]:
+            wall = int(parts[1])
+        elif len(parts) >= 2:
             log[parts[0]] = int(parts[1])
 
 p = print
@@ -53,13 +56,31 @@ p("make a trend appear. Defaults of this version: rate capture (c = 0.5, θ = 1)
 p("w from continuity, frozen fraction in √(t − t_fill), melt density 738 kg/m³.")
 p()
 total = sum(v for k, v in log.items())
+
+
+def per_quarter(d, wt):
+    """Beads per quarter and seed, over the rates."""
+    v = [sum(q["particles"] for q in r["quarters"]) / 4 / r.get("seeds", 1)
+         for (rate, dd, w), r in cases.items() if dd == d and w == wt]
+    return (min(v), max(v)) if v else None
+
+
 p(f"Seeds per case: {seeds} (mean ± standard error over seeds). Strips 0.2 / 0.5 /")
-p("0.75 mm for 75 / 125 / 250 µm: about 1,500–2,000 beads a quarter at 25 wt%,")
-p("below the 5,000 the issue asks for — wider strips did not fit the session's")
-p("time. 75 µm was run at 25 wt% only (the trend checks need no more; the other")
-p("two contents cost about as much as all 125 and 250 µm cases together;")
-p("`FULL=1 tools/validate` runs them).")
-p(f"Cost: {total} s wall on the 2-core machine ({len(log)} runs, seeds in parallel).")
+p("0.75 mm for 75 / 125 / 250 µm. Beads a quarter (one seed) at 25 wt%:")
+for d in SIZES:
+    b = per_quarter(d, 25)
+    if b:
+        p(f"{d} µm {b[0]:,.0f}–{b[1]:,.0f};")
+p("below the 5,000 the issue asks for where the strip is narrow: a wider strip")
+p("costs in proportion, and the campaign had to fit the session (next: the")
+p("faster DEM of issue 9). A quarter's Poisson spread is about")
+p("wt·(1 − wt)/√N in weight fraction, so ~0.5 wt% at 1,500 beads and 25 wt%.")
+run_sum = f"{total} s summed over {len(log)} runs"
+if wall:
+    p(f"Cost: {wall} s wall on the 2-core machine, {jobs} runs at once, each on one")
+    p(f"thread with its seeds one after the other ({run_sum}).")
+else:
+    p(f"Cost: {run_sum} on the 2-core machine.")
 p()
 p("## Cases (wt% per quarter, end − begin = quarter 4 − quarter 1, positive: end richer)")
 p()

@@ -84,6 +84,9 @@ MS_API int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *a, double t_
 MS_API int ms_fields_slice_sample(const ms_fields_slice *s, double x_m, double z_m,
                                   struct ms_field_sample *out);
 MS_API double ms_fields_slice_front_x(const ms_fields_slice *s);
+/* ms_fields_shear_rate at the slice's time (equal within rounding). */
+MS_API int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x_m, double z_m,
+                                      double *rate_1_s);
 
 /* Velocity u at every layer of the export at (t, x); `u` has
  * ms_fields_n_layers() entries. Zero where the point has no value. */

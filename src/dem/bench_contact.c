@@ -18,6 +18,7 @@
  */
 #include "moldseg/dem.h"
 
+#include "common/clock.h"
 #include "moldseg/error.h"
 
 #include <math.h>
@@ -25,7 +26,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 void ms_bench_contact_default(struct ms_bench_contact_scene *s)
 {
@@ -177,21 +177,28 @@ static size_t cell_axis(double v, double inv_cs, size_t nc)
     return i >= nc ? nc - 1 : i;
 }
 
+/* Pair arrays of at least `cap` entries. */
+static int grow_pairs(uint32_t **pj, uint8_t **ps, size_t *have, size_t cap)
+{
+    if (*have >= cap)
+        return MS_OK;
+    uint32_t *nj = realloc(*pj, cap * sizeof *nj);
+    if (nj)
+        *pj = nj;
+    uint8_t *ns = realloc(*ps, cap);
+    if (ns)
+        *ps = ns;
+    if (!nj || !ns)
+        return MS_ERR_NOMEM;
+    *have = cap;
+    return MS_OK;
+}
+
 static int grow_segment(struct segment *g, size_t need)
 {
     if (g->cap - g->np >= need)
         return MS_OK;
-    size_t cap = 2 * g->cap + need;
-    uint32_t *nj = realloc(g->pj, cap * sizeof *nj);
-    if (nj)
-        g->pj = nj;
-    uint8_t *ns = realloc(g->ps, cap);
-    if (ns)
-        g->ps = ns;
-    if (!nj || !ns)
-        return MS_ERR_NOMEM;
-    g->cap = cap;
-    return MS_OK;
+    return grow_pairs(&g->pj, &g->ps, &g->cap, 2 * g->cap + need);
 }
 
 struct search_arg {
@@ -326,17 +333,8 @@ static int rebuild(struct kernel *K)
             return ms_error(MS_ERR_NOMEM, "bench: out of memory for pairs");
         total += K->seg[t].np;
     }
-    if (total > K->cap_pairs) {
-        uint32_t *nj = realloc(K->pj, total * sizeof *nj);
-        if (nj)
-            K->pj = nj;
-        uint8_t *ns = realloc(K->ps, total);
-        if (ns)
-            K->ps = ns;
-        if (!nj || !ns)
-            return ms_error(MS_ERR_NOMEM, "bench: out of memory for pairs");
-        K->cap_pairs = total;
-    }
+    if (grow_pairs(&K->pj, &K->ps, &K->cap_pairs, total))
+        return ms_error(MS_ERR_NOMEM, "bench: out of memory for pairs");
     size_t base = 0;
     for (unsigned t = 0; t < K->threads; t++) {
         struct segment *g = &K->seg[t];
@@ -427,13 +425,6 @@ static double kinetic(const struct kernel *K, double m)
     for (size_t i = 0; i < K->n; i++)
         s += K->vx[i] * K->vx[i] + K->vy[i] * K->vy[i] + K->vz[i] * K->vz[i];
     return 0.5 * m * s;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 struct move_arg {
@@ -569,14 +560,14 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
         }
         if (step == s->steps)
             break;
-        double t0 = now_s();
+        double t0 = ms_now_s();
         double moved2 = move(&K, synced ? hdm : 2.0 * hdm, dt);
         if (moved2 > K.half_skin2)
             rc = rebuild(&K);
         if (!rc)
             touching = forces(&K);
         synced = 0;
-        r->seconds += now_s() - t0;
+        r->seconds += ms_now_s() - t0;
     }
     r->n = n;
     r->steps = s->steps;

@@ -11,6 +11,7 @@
  */
 #include "dem/sim_private.h"
 
+#include "common/clock.h"
 #include "moldseg/error.h"
 
 #include <gsl/gsl_errno.h>
@@ -20,7 +21,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 /* Attempts to find a free spot for one new bead before it is deferred to
  * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
@@ -364,17 +364,10 @@ const char *ms_sim_stage_name(int stage)
     return stage >= 0 && stage < MS_SIM_STAGES ? names[stage] : "?";
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* Time since *mark goes to stage `st`; *mark moves on. */
 static void lap(ms_sim *sim, int st, double *mark)
 {
-    double t = now_s();
+    double t = ms_now_s();
     sim->stage_s[st] += t - *mark;
     *mark = t;
 }
@@ -434,7 +427,7 @@ static int sample_and_freeze(ms_sim *sim)
                  * surface on a layer node would otherwise read the
                  * frozen interval beyond it (u = 0, no shear) */
                 double zs = copysign(ms_frozen_surface_m(H, sim->s[i]) - MELT_SIDE_M, sim->z[i]);
-                if ((rc = ms_fields_shear_rate(sim->fields, sim->acc, sim->t, sim->x[i], zs, &gw)))
+                if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zs, &gw)))
                     return rc;
             }
             struct ms_capture_input in = {
@@ -579,6 +572,9 @@ static int integrate(ms_sim *sim, double dt)
             sim->state[i] = MS_P_MELT;
             sim->s[i] = NAN;
             sim->gate_exits++;
+            /* a fountain move put off below goes back here, not into the gate */
+            x_old = sim->x[i];
+            z_old = sim->z[i];
         }
         else if (sim->x[i] < 0.0) {
             /* pushed back through the gate exit by a contact: back into
@@ -657,7 +653,7 @@ int ms_sim_step(ms_sim *sim)
     double t1 = sim->plan.start_time_s + (double)(sim->step + 1) * sim->plan.time_step_s;
     if (sim->step + 1 == sim->plan.steps || t1 > sim->plan.end_time_s)
         t1 = sim->plan.end_time_s;
-    double dt = t1 - sim->t, mark = now_s();
+    double dt = t1 - sim->t, mark = ms_now_s();
     int rc;
 
     if (sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))

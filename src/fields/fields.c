@@ -1021,3 +1021,34 @@ int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
     }
     return MS_OK;
 }
+
+/* Velocity of layer l at x from the slice's per-station blend (interp_tx
+ * at az = 0); 0 where the point has no value. */
+static double slice_layer_u(const ms_fields_slice *s, size_t i, double ax, size_t l)
+{
+    size_t nl = s->f->data.velocity.n_layers;
+    double wsum = (1.0 - ax) * s->den[i] + ax * s->den[i + 1];
+    if (wsum > 0.0)
+        return ((1.0 - ax) * s->nu[i * nl + l] + ax * s->nu[(i + 1) * nl + l]) / wsum;
+    if (s->fq[i + 1] >= 0)
+        return s->fa[s->fq[i + 1]][s->fj[i + 1] * nl + l];
+    return 0.0;
+}
+
+int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x, double z, double *rate)
+{
+    const ms_fields *f = s->f;
+    const struct ms_frames *v = &f->data.velocity;
+    size_t ns = v->n_stations, nl = v->n_layers;
+    double zeta = 2.0 * z / f->thickness_m;
+    *rate = 0.0;
+    if (!(x >= v->x_m[0] && x <= v->x_m[ns - 1]))
+        return domain_error("position x", s->t, x, z);
+    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[nl - 1]))
+        return domain_error("position z", s->t, x, z);
+    size_t i = locate(&f->loc_vx, v->x_m, ns, x), l = locate(&f->loc_zeta, v->zeta, nl, zeta);
+    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
+    double du = slice_layer_u(s, i, ax, l + 1) - slice_layer_u(s, i, ax, l);
+    *rate = fabs(du) * f->loc_zeta.inv_dx[l] * 2.0 / f->thickness_m;
+    return MS_OK;
+}

@@ -3,6 +3,7 @@ libmoldseg_sources = files(
   'common/atomic.c',
   'common/fileio.c',
   'common/table.c',
+  'common/pool.c',
   'io/csv_import.c',
   'io/export.c',
   'io/h5_format.c',

@@ -83,7 +83,7 @@ static void fountain_many_layers(void **state)
 }
 
 /* A particle released at z0 in a steady Poiseuille field with contacts off
- * and no frozen layer reaches x after x / u(z0). */
+ * and no frozen layer reaches x after x / u(z0), without a pair list. */
 static void poiseuille_travel_time(void **state)
 {
     (void)state;
@@ -114,6 +114,11 @@ static void poiseuille_travel_time(void **state)
     double t = t_prev + (X - prev.x_m) / (p.x_m - prev.x_m) * (ms_sim_time_s(sim) - t_prev);
     double expect = (X - x0) / u0;
     assert_true(fabs(t - expect) / expect < 1e-6);
+    /* contacts off: no pair list is ever built (the bead moved 29 mm, the
+     * list's trigger is skin / 2 = 19 um) */
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_int_equal(c.pair_rebuilds, 0);
     ms_sim_free(sim);
     ms_fields_free(fields);
 }
@@ -363,6 +368,42 @@ static void same_seed_same_json(void **state)
     ms_report_clear(&rep);
     assert_true(files_equal(a, b));
     assert_false(files_equal(a, c));
+}
+
+/* Two threads inside a run give the same beads, bit for bit, as one: the
+ * samples of a step are split, nothing else changes. The strip is wide
+ * enough for more beads than the split's threshold. */
+static void same_bytes_on_two_threads(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.15, .ns = 11,
+                         .nl = 21, .nf = 2, .with_frozen = 1};
+    f.t_end = f.L / (f.q / f.H);
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.strip_width_m = 3e-3;
+    struct ms_particle *p[2] = {NULL, NULL};
+    size_t n[2];
+    for (int k = 0; k < 2; k++) {
+        ms_sim *sim;
+        assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+        assert_int_equal(ms_sim_set_workers(sim, 0), MS_ERR_INPUT);
+        assert_message_has("threads in a run");
+        assert_int_equal(ms_sim_set_workers(sim, k ? 2 : 1), MS_OK);
+        assert_int_equal(ms_sim_run(sim), MS_OK);
+        n[k] = ms_sim_count(sim);
+        p[k] = calloc(n[k], sizeof *p[k]);
+        for (size_t i = 0; i < n[k]; i++)
+            ms_sim_particle(sim, i, &p[k][i]);
+        ms_sim_free(sim);
+    }
+    assert_true(n[0] > 4000); /* split from 2048 beads on */
+    assert_int_equal(n[0], n[1]);
+    assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
+    free(p[0]);
+    free(p[1]);
+    ms_fields_free(fields);
 }
 
 static void unstable_step_is_a_run_error(void **state)
@@ -741,6 +782,7 @@ int main(void)
         cmocka_unit_test(tracer_at_the_end_wall),
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
+        cmocka_unit_test(same_bytes_on_two_threads),
         cmocka_unit_test(unstable_step_is_a_run_error),
         cmocka_unit_test(plan_checks_the_export),
     };

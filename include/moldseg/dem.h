@@ -209,6 +209,12 @@ typedef struct ms_sim ms_sim;
 MS_API int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim **out);
 MS_API void ms_sim_free(ms_sim *sim);
 
+/* Threads inside one run (1 to MS_SIM_MAX_WORKERS; 1 by default): the
+ * field samples and capture tests of a step are split over them. The
+ * result is the same bytes for any number. */
+#define MS_SIM_MAX_WORKERS 16
+MS_API int ms_sim_set_workers(ms_sim *sim, unsigned n);
+
 /* Advance one step; run until the end time. */
 MS_API int ms_sim_step(ms_sim *sim);
 MS_API int ms_sim_run(ms_sim *sim);

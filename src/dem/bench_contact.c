@@ -3,11 +3,13 @@
  * liggghts-contact.in, run by moldseg's own periodic contact kernel.
  *
  * The kernel: beads reordered by cell (counting sort) at every rebuild, so
- * that neighbours are near in memory; a half stencil of 13 cells plus the
- * own cell, with the periodic image of each neighbour cell as a shift code
- * stored with the pair (no minimum image in the force loop, no division
- * anywhere in the step); a Verlet list with skin, rebuilt when a bead has
- * moved half the skin since the last build (the peers' `check yes`).
+ * that neighbours are near in memory and the three cells of a row along x
+ * are one range of beads; a half stencil (the own cell and 13 neighbours,
+ * as 5 such ranges) with the periodic image of each neighbour cell as a
+ * shift code stored with the pair (no minimum image in the force loop, no
+ * division in binning and search, a branch-free candidate test); a Verlet
+ * list with skin, rebuilt when a bead has moved half the skin since the
+ * last build (the peers' `check yes`).
  * Velocity Verlet, F = k delta along the normal, no damping, no friction.
  *
  * Threads (1 or 2) give the same bytes: the pair search splits the cells

@@ -139,6 +139,8 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->moved[i] = 0;
     sim->gen[i] = 0;
     ms_dem_set_reference(sim, i);
+    if (!sim->contacts)
+        return MS_OK; /* no cells, no pairs: nothing looks for neighbours */
     ms_dem_cell_insert(sim, i);
     return ms_dem_pairs_add_around(sim, i);
 }
@@ -332,6 +334,7 @@ void ms_sim_free(ms_sim *sim)
     ms_fields_accel_free(sim->acc_gate);
     ms_fields_accel_free(sim->acc_front);
     ms_fields_slice_free(sim->slice);
+    ms_pool_free(sim->pool);
     if (sim->rng)
         gsl_rng_free(sim->rng);
     if (sim->scheme->free)
@@ -342,6 +345,15 @@ void ms_sim_free(ms_sim *sim)
 }
 
 void ms_sim_set_insertion(ms_sim *sim, int on) { sim->inserting = on; }
+
+int ms_sim_set_workers(ms_sim *sim, unsigned n)
+{
+    if (n < 1 || n > MS_SIM_MAX_WORKERS)
+        return ms_error(MS_ERR_INPUT, "DEM: %u threads in a run (1 to %d)", n, MS_SIM_MAX_WORKERS);
+    ms_pool_free(sim->pool);
+    sim->pool = NULL;
+    return n > 1 ? ms_pool_create(n, &sim->pool) : MS_OK;
+}
 
 int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
 {
@@ -385,19 +397,26 @@ static int lost(const ms_sim *sim, size_t i, const char *why)
                     sim->plan.stiffness_N_m);
 }
 
-static int sample_and_freeze(ms_sim *sim)
+/* One thread's share of the samples: beads lo .. hi - 1. Each bead's sample
+ * and capture test reads the shared slice and writes only that bead, so the
+ * shares can run at once and the result does not depend on the split. */
+struct sample_share {
+    size_t lo, hi;
+    unsigned long long bead_steps, skipped;
+    int rc;
+    char msg[1024];               /* the message of rc, from the thread that ran it */
+};
+
+static int sample_range(ms_sim *sim, struct sample_share *sh)
 {
     double H = sim->plan.thickness_m;
-    /* what every bead's sample shares, once per step */
-    int rc = ms_fields_slice_set(sim->slice, sim->acc, sim->t);
-    if (rc)
-        return rc;
-    for (size_t i = 0; i < sim->n; i++) {
+    int rc;
+    for (size_t i = sh->lo; i < sh->hi; i++) {
         if (sim->state[i] == MS_P_FROZEN) {
-            sim->captured_skipped++;
+            sh->skipped++;
             continue;
         }
-        sim->bead_steps++;
+        sh->bead_steps++;
         if (sim->state[i] == MS_P_GATE) {
             sim->ux[i] = gate_velocity(sim, sim->z[i]);
             sim->uz[i] = 0.0;
@@ -448,6 +467,54 @@ static int sample_and_freeze(ms_sim *sim)
             }
         }
     }
+    return MS_OK;
+}
+
+/* Samples below this many beads run on one thread (a wake-up costs more). */
+#define SPLIT_MIN_BEADS 2048
+
+struct sample_job {
+    ms_sim *sim;
+    struct sample_share share[MS_SIM_MAX_WORKERS];
+};
+
+static void sample_thread(void *ctx, unsigned t, unsigned n)
+{
+    struct sample_job *job = ctx;
+    (void)n;
+    struct sample_share *sh = &job->share[t];
+    sh->rc = sample_range(job->sim, sh);
+    if (sh->rc)
+        snprintf(sh->msg, sizeof sh->msg, "%s", ms_error_message());
+}
+
+static int sample_and_freeze(ms_sim *sim)
+{
+    /* what every bead's sample shares, once per step */
+    int rc = ms_fields_slice_set(sim->slice, sim->acc, sim->t);
+    if (rc)
+        return rc;
+    struct sample_job job;
+    job.sim = sim;
+    unsigned n = (sim->pool && sim->n >= SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+    for (unsigned t = 0; t < n; t++) {
+        struct sample_share *sh = &job.share[t];
+        sh->lo = sim->n * t / n;
+        sh->hi = sim->n * (t + 1) / n;
+        sh->bead_steps = sh->skipped = 0;
+        sh->rc = MS_OK;
+    }
+    if (n > 1)
+        ms_pool_run(sim->pool, sample_thread, &job);
+    else
+        sample_thread(&job, 0, 1);
+    for (unsigned t = 0; t < n; t++) {
+        sim->bead_steps += job.share[t].bead_steps;
+        sim->captured_skipped += job.share[t].skipped;
+    }
+    for (unsigned t = 0; t < n; t++) /* the first bead's error, whatever the split */
+        if (job.share[t].rc)
+            return ms_error(job.share[t].rc, "%s", job.share[t].msg);
     return MS_OK;
 }
 
@@ -630,7 +697,7 @@ static int integrate(ms_sim *sim, double dt)
             return lost(sim, i, "went through a mold wall");
         if (sim->x[i] > p->length_m)
             return lost(sim, i, "went through the end wall");
-        if (!sim->moved[i]) {
+        if (sim->contacts && !sim->moved[i]) {
             double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], ws),
                    ez = sim->z[i] - sim->z0[i];
             if (ex * ex + ey * ey + ez * ez > 0.25 * skin * skin)
@@ -656,7 +723,7 @@ int ms_sim_step(ms_sim *sim)
     double dt = t1 - sim->t, mark = ms_now_s();
     int rc;
 
-    if (sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
+    if (sim->contacts && sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
         return rc;
     lap(sim, MS_STAGE_PAIRS, &mark);
     if ((rc = gate_prepare(sim)))
@@ -684,8 +751,12 @@ int ms_sim_step(ms_sim *sim)
     if ((rc = integrate(sim, dt)))
         return rc;
     lap(sim, MS_STAGE_INTEGRATE, &mark);
-    if (!sim->rebuild && (rc = ms_dem_pairs_refresh_moved(sim)))
+    if (!sim->contacts) {
+        for (size_t k = 0; k < sim->njumped; k++)
+            sim->moved[sim->jumped[k]] = 0;
+    } else if (!sim->rebuild && (rc = ms_dem_pairs_refresh_moved(sim))) {
         return rc;
+    }
     lap(sim, MS_STAGE_PAIRS, &mark);
     sim->t = t1;
     sim->step++;

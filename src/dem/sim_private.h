@@ -5,6 +5,8 @@
 
 #include "moldseg/dem.h"
 
+#include "common/pool.h"
+
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -29,6 +31,7 @@ struct ms_sim {
     gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
     ms_fields_accel *acc, *acc_gate, *acc_front;
     ms_fields_slice *slice;           /* the field at t, set once per step for every bead */
+    ms_pool *pool;                    /* threads for the samples inside a step; NULL: one */
 
     double t;                         /* s */
     unsigned long step;

@@ -134,6 +134,10 @@ int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, u
         long cpus = sysconf(_SC_NPROCESSORS_ONLN);
         threads = cpus > 0 ? (unsigned)cpus : 1;
     }
+    /* threads beyond one per seed go inside the runs */
+    unsigned inner = threads > n ? threads / (unsigned)n : 1;
+    if (inner > MS_SIM_MAX_WORKERS)
+        inner = MS_SIM_MAX_WORKERS;
     if (threads > n)
         threads = (unsigned)n;
     struct ms_scene *scenes = calloc(n, sizeof *scenes);
@@ -146,6 +150,8 @@ int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, u
         scenes[k] = *scene;
         scenes[k].seed = scene->seed + k;
         rc = ms_sim_create(&scenes[k], fields, &jobs[k].sim);
+        if (!rc && inner > 1)
+            rc = ms_sim_set_workers(jobs[k].sim, inner);
     }
     struct pool pool = {.jobs = jobs, .n = n, .next = 0};
     size_t started = 0;

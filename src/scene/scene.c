@@ -69,7 +69,7 @@ static const struct key keys[] = {
     {"numerics", "seeds", K_UINT, OFF(seeds), 0, 1, 1, 1000, 0,
      "runs with seeds seed, seed + 1, ...: mean and standard error over them (1)"},
     {"numerics", "threads", K_UINT, OFF(threads), 0, 1, 0, 1024, 0,
-     "threads for the seeds; 0 = every core (0)"},
+     "threads: one per seed at once, more split each run's field samples (same bytes); 0 = every core (0)"},
     {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
      "time-step scheme: method"},
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,

@@ -559,6 +559,45 @@ static void gate_exit_clears_the_shoulder(void **state)
     ms_fields_free(fields);
 }
 
+/* A gate exit whose mapped layer is full (four cavity beads a diameter
+ * apart across the 0.5 mm strip leave no free spot on it) goes to the
+ * nearest free layer within a diameter, without an overlap, instead of
+ * waiting at x = 0 (where the beads behind it ran into it: 16-20 % of d at
+ * 40 wt% in the validation campaign). */
+static void gate_exit_beside_a_full_layer(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    sc.end_time_s = 0.05;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    double zg = 0.1e-3, zc = 2.0 * zg, d = sc.diameter_m;
+    assert_int_equal(ms_sim_add_particle(sim, -1e-7, 0.2e-3, zg), MS_OK);
+    for (int b = 0; b < 4; b++)
+        assert_int_equal(ms_sim_add_particle(sim, 1e-7, b * d, zc), MS_OK);
+    assert_int_equal(ms_sim_step(sim), MS_OK);
+    struct ms_particle p, q;
+    ms_sim_particle(sim, 0, &p);
+    assert_int_equal(p.state, MS_P_MELT);
+    assert_true(fabs(p.z_m - zc) > 0.5 * d && fabs(p.z_m - zc) <= d + 1e-12);
+    for (size_t b = 1; b < 5; b++) {
+        ms_sim_particle(sim, b, &q);
+        double dy = fabs(p.y_m - q.y_m);
+        dy = fmin(dy, sc.strip_width_m - dy);
+        double r2 = pow(p.x_m - q.x_m, 2) + dy * dy + pow(p.z_m - q.z_m, 2);
+        assert_true(r2 >= d * d * (1.0 - 1e-9));
+    }
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_int_equal(c.exits_off_layer, 1);
+    assert_int_equal(c.deferred_moves, 0);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* The skin is the DEM's own: 0.3 d however narrow the strip, so a 250 um
  * bead in a 0.75 mm (3 d) strip does not rebuild its pair list every step;
  * a strip below 2 (d + skin) is refused by the plan. */
@@ -770,6 +809,7 @@ int main(void)
         cmocka_unit_test(fountain_many_layers),
         cmocka_unit_test(gate_exit_layer),
         cmocka_unit_test(gate_exit_clears_the_shoulder),
+        cmocka_unit_test(gate_exit_beside_a_full_layer),
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(rate_capture_race),

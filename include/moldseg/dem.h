@@ -194,6 +194,7 @@ struct ms_sim_counts {
     size_t gate_exits;         /* beads that left the gate */
     size_t deferred;           /* insertions postponed (no free spot found) */
     size_t deferred_moves;     /* gate exits and fountain moves put off (no free spot) */
+    size_t exits_off_layer;    /* gate exits placed up to d beside the mapped layer (it was full) */
     double max_overlap_ratio;  /* largest bead-bead overlap over the run / d */
     unsigned long steps;
     unsigned long pair_rebuilds;  /* Verlet list rebuilds */

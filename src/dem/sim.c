@@ -582,6 +582,11 @@ static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
     return 0;
 }
 
+/* Layers tried on either side of a gate exit's mapped layer, in steps of
+ * r/2: 4, up to a diameter off (our choice: the exit's layer is the bead's
+ * stream function within its own size). */
+#define EXIT_LAYER_STEPS 4
+
 /* A gate exit put off stays just inside the gate and tries again next step. */
 #define DEFER_X_M (-1e-9)
 
@@ -630,8 +635,21 @@ static int integrate(ms_sim *sim, double dt)
             double zc = fmax(-lim, fmin(lim, sim->z[i] * sim->gate_ratio));
             /* a layer outside the gate opening lands in front of the
              * shoulder (the cavity wall at x = 0), a radius off it */
-            double xc = fabs(zc) > halfG ? fmax(sim->x[i], margin(sim, i)) : sim->x[i];
-            if (!place_jump(sim, i, xc, zc, 0)) {
+            int placed = 0;
+            /* the mapped layer first, then layers up to a diameter off it
+             * (steps of r/2, alternately up and down) before the exit is
+             * put off: a held bead is run into by the gate beads behind */
+            for (int k = 0; k <= 2 * EXIT_LAYER_STEPS && !placed; k++) {
+                double dz = (k % 2 ? 1.0 : -1.0) * (double)((k + 1) / 2) * 0.5 * sim->rad[i];
+                double zk = zc + dz;
+                if (k > 0 && fabs(zk) > lim)
+                    continue;
+                double xc = fabs(zk) > halfG ? fmax(sim->x[i], margin(sim, i)) : sim->x[i];
+                placed = place_jump(sim, i, xc, zk, 0);
+                if (placed && k > 0)
+                    sim->exits_off_layer++;
+            }
+            if (!placed) {
                 sim->x[i] = DEFER_X_M;
                 sim->deferred_moves++;
                 continue;
@@ -811,6 +829,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->gate_exits = sim->gate_exits;
     c->deferred = sim->deferred;
     c->deferred_moves = sim->deferred_moves;
+    c->exits_off_layer = sim->exits_off_layer;
     c->max_overlap_ratio = sim->max_overlap;
     c->steps = sim->step;
     c->pair_rebuilds = sim->rebuilds;

@@ -88,6 +88,7 @@ struct ms_sim {
     size_t fountain_moves, gate_exits, deferred, ncontacts;
     size_t deferred_moves;            /* gate exits and fountain moves put off: no free spot */
     unsigned long long bead_steps, captured_skipped; /* see ms_sim_counts */
+    size_t exits_off_layer;           /* gate exits placed on a layer beside the mapped one */
     double stage_s[MS_SIM_STAGES];
     double max_overlap;               /* largest bead-bead overlap / contact distance so far */
 };

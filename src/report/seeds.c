@@ -112,6 +112,7 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->counts.gate_exits += c->gate_exits;
         out->counts.deferred += c->deferred;
         out->counts.deferred_moves += c->deferred_moves;
+        out->counts.exits_off_layer += c->exits_off_layer;
         out->counts.steps = c->steps;
         out->counts.pair_rebuilds += c->pair_rebuilds;
         out->counts.contacts_per_particle += c->contacts_per_particle / (double)n;

@@ -534,7 +534,8 @@ static void gate_exit_layer(void **state)
 /* A gate layer that maps outside the gate opening (|z_c| > H_g / 2) lands
  * a radius in front of the shoulder, the cavity wall at x = 0 around the
  * gate: before, it landed at x ~ 0, a full radius into that wall, and the
- * wall's kick gave the demo its largest overlap (12.8 % of d; now 9.1 %). */
+ * wall's kick gave the demo its largest overlap (12.8 % of d; 9.1 % with
+ * this rule). */
 static void gate_exit_clears_the_shoulder(void **state)
 {
     (void)state;

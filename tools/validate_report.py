@@ -66,15 +66,16 @@ def per_quarter(d, wt):
 
 
 p(f"Seeds per case: {seeds} (mean ± standard error over seeds). Strips 0.2 / 0.5 /")
-p("0.75 mm for 75 / 125 / 250 µm. Beads a quarter (one seed) at 25 wt%:")
+counts = []
 for d in SIZES:
     b = per_quarter(d, 25)
     if b:
-        p(f"{d} µm {b[0]:,.0f}–{b[1]:,.0f};")
-p("below the 5,000 the issue asks for where the strip is narrow: a wider strip")
-p("costs in proportion, and the campaign had to fit the session (next: the")
-p("faster DEM of issue 9). A quarter's Poisson spread is about")
-p("wt·(1 − wt)/√N in weight fraction, so ~0.5 wt% at 1,500 beads and 25 wt%.")
+        counts.append(f"{d} µm {b[0]:,.0f}" + (f"–{b[1]:,.0f}" if round(b[1]) != round(b[0]) else ""))
+p("0.75 mm for 75 / 125 / 250 µm. Beads a quarter (one seed) at 25 wt%: " + "; ".join(counts) + ":")
+p("below the 5,000 the issue asks for. A wider strip costs in proportion, and the")
+p("campaign had to fit the session (next: the faster DEM of issue 9). A quarter's")
+p("Poisson spread is about wt·(1 − wt)/√N in weight fraction: ~0.5 wt% at 1,700")
+p("beads, ~1 wt% at 320 beads (250 µm) and 25 wt%, per seed.")
 run_sum = f"{total} s summed over {len(log)} runs"
 if wall:
     p(f"Cost: {wall} s wall on the 2-core machine, {jobs} runs at once, each on one")

@@ -633,12 +633,12 @@ static int integrate(ms_sim *sim, double dt)
              * wall or frozen surface */
             double lim = ms_frozen_surface_m(H, sim->s0) - margin(sim, i);
             double zc = fmax(-lim, fmin(lim, sim->z[i] * sim->gate_ratio));
-            /* a layer outside the gate opening lands in front of the
-             * shoulder (the cavity wall at x = 0), a radius off it */
             int placed = 0;
             /* the mapped layer first, then layers up to a diameter off it
              * (steps of r/2, alternately up and down) before the exit is
-             * put off: a held bead is run into by the gate beads behind */
+             * put off: a held bead is run into by the gate beads behind.
+             * A layer outside the gate opening lands in front of the
+             * shoulder (the cavity wall at x = 0), a radius off it. */
             for (int k = 0; k <= 2 * EXIT_LAYER_STEPS && !placed; k++) {
                 double dz = (k % 2 ? 1.0 : -1.0) * (double)((k + 1) / 2) * 0.5 * sim->rad[i];
                 double zk = zc + dz;

@@ -571,6 +571,25 @@ static int domain_error(const char *what, double t, double x, double z)
                     what, t, x * 1e3, z * 1e3);
 }
 
+/* The velocity frames' checks of a point: x within the stations, z within
+ * the layers (zeta = 2 z / H into *zeta). */
+static int check_x(const ms_fields *f, double t, double x, double z)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
+        return domain_error("position x", t, x, z);
+    return MS_OK;
+}
+
+static int check_zeta(const ms_fields *f, double t, double x, double z, double *zeta)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    *zeta = 2.0 * z / f->thickness_m;
+    if (!(*zeta >= v->zeta[0] && *zeta <= v->zeta[v->n_layers - 1]))
+        return domain_error("position z", t, x, z);
+    return MS_OK;
+}
+
 int ms_fields_fill_time(const ms_fields *f, double x, double *t)
 {
     const struct ms_station_series *s = &f->data.fill;
@@ -676,8 +695,9 @@ static int velocity_point(const ms_fields *f, ms_fields_accel *acc, double t, do
     p->nk = time_weights(v, f->interp, t, &acc->tv, p->k, p->wt);
     if (p->nk == 0)
         return domain_error("time", t, x, z);
-    if (!(x >= v->x_m[0] && x <= v->x_m[v->n_stations - 1]))
-        return domain_error("position x", t, x, z);
+    int rc = check_x(f, t, x, z);
+    if (rc)
+        return rc;
     p->i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
     p->ax = (x - v->x_m[p->i]) / (v->x_m[p->i + 1] - v->x_m[p->i]);
     return MS_OK;
@@ -692,9 +712,9 @@ int ms_fields_shear_rate(const ms_fields *f, ms_fields_accel *acc, double t, dou
     int rc = velocity_point(f, acc, t, x, z, &p);
     if (rc)
         return rc;
-    double zeta = 2.0 * z / f->thickness_m;
-    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
-        return domain_error("position z", t, x, z);
+    double zeta;
+    if ((rc = check_zeta(f, t, x, z, &zeta)))
+        return rc;
     size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
     const double *fa[2], *fb[2];
     if ((rc = frames_in_use(f, acc, MS_Q_VELOCITY, p.nk, p.k, fa, fb)))
@@ -715,9 +735,9 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     int rc = velocity_point(f, acc, t, x, z, &p);
     if (rc)
         return rc;
-    double zeta = 2.0 * z / f->thickness_m;
-    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[v->n_layers - 1]))
-        return domain_error("position z", t, x, z);
+    double zeta;
+    if ((rc = check_zeta(f, t, x, z, &zeta)))
+        return rc;
     const struct ms_station_series *fill = &f->data.fill;
     if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
         return domain_error("fill time", t, x, z);
@@ -980,12 +1000,11 @@ int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
     const ms_fields *f = s->f;
     const struct ms_frames *v = &f->data.velocity, *fr = &f->data.frozen;
     size_t ns = v->n_stations, nl = v->n_layers;
-    double t = s->t, zeta = 2.0 * z / f->thickness_m;
+    double t = s->t, zeta;
     memset(out, 0, sizeof *out);
-    if (!(x >= v->x_m[0] && x <= v->x_m[ns - 1]))
-        return domain_error("position x", t, x, z);
-    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[nl - 1]))
-        return domain_error("position z", t, x, z);
+    int rc = check_x(f, t, x, z);
+    if (rc || (rc = check_zeta(f, t, x, z, &zeta)))
+        return rc;
     const struct ms_station_series *fill = &f->data.fill;
     if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
         return domain_error("fill time", t, x, z);
@@ -1040,12 +1059,11 @@ int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x, double z, dou
     const ms_fields *f = s->f;
     const struct ms_frames *v = &f->data.velocity;
     size_t ns = v->n_stations, nl = v->n_layers;
-    double zeta = 2.0 * z / f->thickness_m;
+    double zeta;
     *rate = 0.0;
-    if (!(x >= v->x_m[0] && x <= v->x_m[ns - 1]))
-        return domain_error("position x", s->t, x, z);
-    if (!(zeta >= v->zeta[0] && zeta <= v->zeta[nl - 1]))
-        return domain_error("position z", s->t, x, z);
+    int rc = check_x(f, s->t, x, z);
+    if (rc || (rc = check_zeta(f, s->t, x, z, &zeta)))
+        return rc;
     size_t i = locate(&f->loc_vx, v->x_m, ns, x), l = locate(&f->loc_zeta, v->zeta, nl, zeta);
     double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
     double du = slice_layer_u(s, i, ax, l + 1) - slice_layer_u(s, i, ax, l);

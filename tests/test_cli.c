@@ -334,6 +334,17 @@ static void bad_input(void **state)
     assert_err_has("bad_map.ini:11: [export] map = Skin: expected NAME=fill_time, NAME=velocity "
                    "or NAME=frozen");
 
+    /* bench: its options and benchmarks */
+    const char *b1[] = {"bench", "contact", "--threads", "3", NULL};
+    assert_int_equal(run(b1), 2);
+    assert_err_has("moldseg bench: --threads needs 1 or 2");
+    const char *b2[] = {"bench", "contact", "--steps", "0", NULL};
+    assert_int_equal(run(b2), 2);
+    assert_err_has("moldseg bench: --steps needs a positive whole number");
+    const char *b3[] = {"bench", "everything", NULL};
+    assert_int_equal(run(b3), 2);
+    assert_err_has("moldseg bench: expected a benchmark: contact");
+
     /* options: one parser each for --rate (run, compare) and --map */
     const char *r1[] = {"run", fixture("scenes/demo.ini"), "--rate", "fast", NULL};
     assert_int_equal(run(r1), 2);

@@ -190,6 +190,27 @@ static void early_fountain_deferral(void **state)
                           "--set", "numerics.end_time_s=0.001", NULL};
     if (run(args) != 0)
         fail_msg("stderr: %s", err_text);
+    /* Fountain moves before the front is a radius past the shoulder (the
+     * cavity wall at x = 0 outside the gate opening) stay out of it: a
+     * layer outside the opening used to be put a few um into the cavity,
+     * inside the shoulder, or held there by a deferral (up to 47 % of d
+     * at 250 um, 40 wt%, seed 13, within the first 0.4 ms). */
+    const char *json = tmp("early.json");
+    const char *big[] = {"run", fixture("scenes/plaque_20cm3s.ini"), "--quiet",
+                         "--set", "filler.weight_percent=40", "--set", "filler.diameter_um=250",
+                         "--set", "geometry.strip_width_mm=0.75", "--set", "numerics.seed=13",
+                         "--set", "numerics.end_time_s=0.002", "--json", json, NULL};
+    if (run(big) != 0)
+        fail_msg("stderr: %s", err_text);
+    json_object *root = json_object_from_file(json), *pa, *v;
+    assert_non_null(root);
+    assert_true(json_object_object_get_ex(root, "particles", &pa));
+    assert_true(json_object_object_get_ex(pa, "max_wall_overlap_ratio", &v));
+    if (json_object_get_double(v) > 0.01)
+        fail_msg("wall overlap %.3f of d", json_object_get_double(v));
+    assert_true(json_object_object_get_ex(pa, "fountain_moves", &v));
+    assert_true(json_object_get_int64(v) > 100); /* the early fountain was exercised */
+    json_object_put(root);
 }
 
 static void dry_run_burnoff_compare(void **state)

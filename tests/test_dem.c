@@ -560,6 +560,42 @@ static void gate_exit_clears_the_shoulder(void **state)
     ms_fields_free(fields);
 }
 
+/* A bead carried against the end wall of a full cavity stops a radius off
+ * it (the front it meets is the wall, and the fountain moves it there):
+ * before, the flow pressed it into the wall spring, and a bead behind it
+ * could sink up to 17 % of d into the wall at the end of fill (250 um,
+ * 40 wt%, 20 cm3/s). Two beads, one behind the other on the mid-plane. */
+static void bead_stops_a_radius_off_the_end_wall(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    sc.end_time_s = 0.02;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    double r = 0.5 * sc.diameter_m;
+    assert_int_equal(ms_sim_add_particle(sim, f.L - r - 1e-6, 0.25e-3, 0.0), MS_OK);
+    assert_int_equal(ms_sim_add_particle(sim, f.L - 3.0 * r - 1e-6, 0.25e-3, 0.0), MS_OK);
+    while (!ms_sim_done(sim)) {
+        if (ms_sim_step(sim))
+            fail_msg("%s", ms_error_message());
+        for (size_t b = 0; b < 2; b++) {
+            struct ms_particle p;
+            ms_sim_particle(sim, b, &p);
+            if (p.x_m > f.L - r + 1e-12)
+                fail_msg("bead %zu at x = L - %g r", b, (f.L - p.x_m) / r);
+        }
+    }
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_true(c.max_wall_overlap_ratio == 0.0);
+    assert_true(c.max_overlap_ratio < 0.05);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* A gate exit whose mapped layer is full (four cavity beads a diameter
  * apart across the 0.5 mm strip leave no free spot on it) goes to the
  * nearest free layer within a diameter, without an overlap, instead of
@@ -811,6 +847,7 @@ int main(void)
         cmocka_unit_test(gate_exit_layer),
         cmocka_unit_test(gate_exit_clears_the_shoulder),
         cmocka_unit_test(gate_exit_beside_a_full_layer),
+        cmocka_unit_test(bead_stops_a_radius_off_the_end_wall),
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(rate_capture_race),

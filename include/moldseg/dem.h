@@ -196,6 +196,9 @@ struct ms_sim_counts {
     size_t deferred_moves;     /* gate exits and fountain moves put off (no free spot) */
     size_t exits_off_layer;    /* gate exits placed up to d beside the mapped layer (it was full) */
     double max_overlap_ratio;  /* largest bead-bead overlap over the run / d */
+    double max_wall_overlap_ratio; /* largest overlap with the gate walls, inlet, shoulder and
+                                    * end wall (and the mold walls with freezing off) / d; the
+                                    * frozen surface is the capture rule's, not counted */
     unsigned long steps;
     unsigned long pair_rebuilds;  /* Verlet list rebuilds */
     double contacts_per_particle; /* mean over the last step */

@@ -524,30 +524,46 @@ static void contacts_walls(ms_sim *sim)
 {
     const struct ms_plan *p = &sim->plan;
     double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m, k = p->stiffness_N_m;
+    double worst = 0.0; /* largest wall overlap / d this step */
     for (size_t i = 0; i < sim->n; i++) {
-        double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0, r = sim->rad[i];
+        double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0, r = sim->rad[i], d = 2.0 * r;
         if (sim->state[i] == MS_P_FROZEN)
             continue;
         if (sim->state[i] == MS_P_GATE) {
             double dz = fabs(z) + r - halfG;
-            if (dz > 0)
+            if (dz > 0) {
                 sim->fz[i] -= sgn * k * dz;
+                worst = fmax(worst, dz / d);
+            }
             double dx = -p->gate_length_m - (sim->x[i] - r);
-            if (dx > 0)
+            if (dx > 0) {
                 sim->fx[i] += k * dx;
+                worst = fmax(worst, dx / d);
+            }
             continue;
         }
         /* a bead not captured and touching the frozen surface (or the mold
          * wall where there is none) is pushed back into the melt */
         double e = ms_embedding_depth_m(z, r, H, sim->s[i]);
-        if (e > 0)
+        if (e > 0) {
             sim->fz[i] -= sgn * k * e;
-        if (sim->x[i] < r && fabs(z) > halfG)
+            if (!sim->freezing) /* else the capture rule's embedding */
+                worst = fmax(worst, e / d);
+        }
+        if (sim->x[i] < r && fabs(z) > halfG) {
             sim->fx[i] += k * (r - sim->x[i]);
+            worst = fmax(worst, (r - sim->x[i]) / d);
+            if (getenv("MS_DBG") && (r - sim->x[i]) / d > 0.1) fprintf(stderr, "shoulder i=%zu x=%g z=%g ux=%g\n", i, sim->x[i]*1e3, z*1e3, sim->ux[i]);
+        }
         double de = sim->x[i] + r - p->length_m;
-        if (de > 0)
+        if (de > 0) {
             sim->fx[i] -= k * de;
+            worst = fmax(worst, de / d);
+        }
     }
+    if (worst > sim->max_wall_overlap && worst > 0.1 && getenv("MS_DBG"))
+        fprintf(stderr, "WALL %.3f t=%.5f\n", worst, sim->t);
+    sim->max_wall_overlap = fmax(sim->max_wall_overlap, worst);
 }
 
 /* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
@@ -674,7 +690,12 @@ static int integrate(ms_sim *sim, double dt)
                 continue;
             }
         }
-        if (sim->x[i] > xf) {
+        /* the front a bead meets: the export's, or the end wall a radius
+         * ahead once the front is within a radius of it (the melt there
+         * turns towards the mold walls, it does not press beads into the
+         * end wall) */
+        double x_meet = fmin(xf, p->length_m - margin(sim, i));
+        if (sim->x[i] > x_meet) {
             if (sim->scene->fountain && !sim->has_w) {
                 if (!front_ready) {
                     double f_front;
@@ -692,19 +713,33 @@ static int integrate(ms_sim *sim, double dt)
                 double zd = ms_dem_fountain_map(&sim->fountain_ws, sim->zeta, sim->front_prof,
                                                 sim->nl, H, sim->z[i]);
                 double lim = front_surface - margin(sim, i);
-                double xn = fmin(xf, p->length_m - margin(sim, i));
+                double xn = x_meet;
+                if (xn < margin(sim, i)) /* a front not yet a radius past the shoulder */
+                    lim = fmin(lim, halfG - margin(sim, i));
                 if (place_jump(sim, i, xn, fmax(-lim, fmin(lim, zd)), 0)) {
                     if (zd != z_old)
                         sim->fountain_moves++;
                     sim->s[i] = NAN;
+                } else if (x_meet < xf) {
+                    /* no free spot, and the front is at the end wall: the
+                     * wall stops the bead a radius off; its neighbours
+                     * still move it along the wall */
+                    sim->x[i] = xn;
+                    sim->deferred_moves++;
                 } else {
-                    /* no free spot on the mapped layer: stay behind the front */
-                    sim->x[i] = fmin(x_old, xn);
+                    /* no free spot on the mapped layer: stay behind the
+                     * front, but not inside the shoulder (a layer outside
+                     * the gate opening keeps a radius off it, a little
+                     * ahead of a front that has not yet passed a radius) */
+                    double x_hold = fmin(x_old, xn);
+                    if (fabs(z_old) > halfG - margin(sim, i))
+                        x_hold = fmax(x_hold, fmin(x_old, margin(sim, i)));
+                    sim->x[i] = x_hold;
                     sim->z[i] = z_old;
                     sim->deferred_moves++;
                 }
             } else {
-                sim->x[i] = fmin(xf, p->length_m - margin(sim, i));
+                sim->x[i] = x_meet;
                 if (!sim->moved[i])
                     sim->jumped[sim->njumped++] = (int32_t)i;
                 sim->moved[i] = 1;
@@ -831,6 +866,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->deferred_moves = sim->deferred_moves;
     c->exits_off_layer = sim->exits_off_layer;
     c->max_overlap_ratio = sim->max_overlap;
+    c->max_wall_overlap_ratio = sim->max_wall_overlap;
     c->steps = sim->step;
     c->pair_rebuilds = sim->rebuilds;
     c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;

@@ -91,6 +91,7 @@ struct ms_sim {
     size_t exits_off_layer;           /* gate exits placed on a layer beside the mapped one */
     double stage_s[MS_SIM_STAGES];
     double max_overlap;               /* largest bead-bead overlap / contact distance so far */
+    double max_wall_overlap;          /* largest wall overlap / d so far (ms_sim_counts) */
 };
 
 /* Fountain mapping at the front (fountain.c, docs/method.md step 5), on a

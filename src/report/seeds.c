@@ -117,6 +117,8 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->counts.pair_rebuilds += c->pair_rebuilds;
         out->counts.contacts_per_particle += c->contacts_per_particle / (double)n;
         out->counts.max_overlap_ratio = fmax(out->counts.max_overlap_ratio, c->max_overlap_ratio);
+        out->counts.max_wall_overlap_ratio =
+            fmax(out->counts.max_wall_overlap_ratio, c->max_wall_overlap_ratio);
         out->counts.bead_steps += c->bead_steps;
         out->counts.captured_skipped += c->captured_skipped;
         for (int s = 0; s < MS_SIM_STAGES; s++)

@@ -355,6 +355,26 @@ static void bad_input(void **state)
     assert_err_has("bad_map.ini:11: [export] map = Skin: expected NAME=fill_time, NAME=velocity "
                    "or NAME=frozen");
 
+    /* outputs are checked before any work: the scene's own export file
+     * named as --json is refused at once and left as it was (a run would
+     * otherwise step the whole demo first), and a directory is not
+     * replaced */
+    char export_csv[4096];
+    snprintf(export_csv, sizeof export_csv, "%s", fixture("plaque_20cm3s/velocity.csv"));
+    struct stat before, after;
+    assert_int_equal(stat(export_csv, &before), 0);
+    const char *o1[] = {"run", fixture("scenes/demo.ini"), "--json", export_csv, NULL};
+    assert_int_equal(run(o1), 2);
+    assert_err_has("it would be overwritten");
+    assert_int_equal(stat(export_csv, &after), 0);
+    assert_true(after.st_size == before.st_size && after.st_mtime == before.st_mtime);
+    const char *o2[] = {"run", fixture("scenes/demo.ini"), "--csv", tmp(""), NULL};
+    assert_int_equal(run(o2), 2);
+    assert_err_has("is a directory");
+    const char *o3[] = {"convert", export_csv, "-o", export_csv, NULL};
+    assert_int_equal(run(o3), 2);
+    assert_err_has("it would be overwritten");
+
     /* bench: its options and benchmarks */
     const char *b1[] = {"bench", "contact", "--threads", "3", NULL};
     assert_int_equal(run(b1), 2);

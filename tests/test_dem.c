@@ -596,6 +596,89 @@ static void bead_stops_a_radius_off_the_end_wall(void **state)
     ms_fields_free(fields);
 }
 
+/* The stokes scheme's advection is second order: in a filled cavity whose
+ * flow speeds up linearly in time (the second frame carries 3x the
+ * first), Heun's step is exact for a velocity linear in t, so a bead on
+ * the mid-plane lands where the integral of u puts it; the method's drag
+ * (Euler) is off by u' T dt / 2. */
+static void stokes_advection_is_second_order(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_export e;
+    tu_make_export(&f, &e);
+    size_t one = f.ns * f.nl;
+    for (size_t c = 0; c < one; c++)
+        e.velocity.a[one + c] = 3.0 * e.velocity.a[c]; /* frame 1 (t = 1 s) */
+    struct ms_fields_options o = {.thickness_m = f.H, .interp = MS_INTERP_LINEAR,
+                                  .frozen_linear_in_t = 1};
+    ms_fields *fields;
+    assert_int_equal(ms_fields_create(&e, &o, &fields), MS_OK);
+    double u0 = tu_power_law(&f, 0.0), T = 0.01, x0 = 1e-3; /* u = u0 (1 + 2 t) */
+    double exact = x0 + u0 * (T + T * T);
+    double err[2];
+    const char *schemes[2] = {"stokes", "method"};
+    for (int s = 0; s < 2; s++) {
+        struct ms_scene sc;
+        tu_scene(&sc, &f);
+        strcpy(sc.scheme, schemes[s]);
+        sc.end_time_s = T;
+        sc.time_step_s = 1e-3; /* ten steps */
+        ms_sim *sim;
+        assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+        ms_sim_set_insertion(sim, 0);
+        assert_int_equal(ms_sim_add_particle(sim, x0, 0.25e-3, 0.0), MS_OK);
+        if (ms_sim_run(sim))
+            fail_msg("%s", ms_error_message());
+        struct ms_particle p;
+        ms_sim_particle(sim, 0, &p);
+        err[s] = fabs(p.x_m - exact);
+        ms_sim_free(sim);
+    }
+    assert_true(err[1] > 0.5 * u0 * T * 1e-3);
+    assert_true(err[0] < 1e-6 * err[1]);
+    ms_fields_free(fields);
+}
+
+/* The stokes scheme resolves overlaps in position: two beads placed 30 %
+ * of d into each other on the mid-plane, and one pressed 40 % of d into the
+ * end wall, are apart (below the 1 % tolerance) after one step, and the
+ * run reports that as its largest overlap. */
+static void stokes_projects_overlaps_out(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    strcpy(sc.scheme, "stokes");
+    sc.end_time_s = 2e-5;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    assert_true(ms_sim_plan(sim)->time_step_s > 2e-5); /* one step */
+    ms_sim_set_insertion(sim, 0);
+    double d = sc.diameter_m, r = 0.5 * d;
+    assert_int_equal(ms_sim_add_particle(sim, 4e-3, 0.25e-3, 0.0), MS_OK);
+    assert_int_equal(ms_sim_add_particle(sim, 4e-3 + 0.7 * d, 0.25e-3, 0.0), MS_OK);
+    assert_int_equal(ms_sim_add_particle(sim, f.L - r + 0.8 * r, 0.25e-3, 0.5e-3), MS_OK);
+    if (ms_sim_run(sim))
+        fail_msg("%s", ms_error_message());
+    assert_int_equal(ms_sim_plan(sim)->steps, 1);
+    struct ms_particle a, b, c;
+    ms_sim_particle(sim, 0, &a);
+    ms_sim_particle(sim, 1, &b);
+    ms_sim_particle(sim, 2, &c);
+    double dist = sqrt(pow(a.x_m - b.x_m, 2) + pow(a.y_m - b.y_m, 2) + pow(a.z_m - b.z_m, 2));
+    assert_true(dist > d * (1.0 - MS_STOKES_OVERLAP_TOL));
+    assert_true(c.x_m <= f.L - r + 1e-15);
+    struct ms_sim_counts n;
+    assert_int_equal(ms_sim_counts(sim, &n), MS_OK);
+    assert_true(n.max_overlap_ratio < MS_STOKES_OVERLAP_TOL);
+    assert_true(n.max_wall_overlap_ratio == 0.0);
+    assert_true(n.sweeps >= 2);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* A gate exit whose mapped layer is full (four cavity beads a diameter
  * apart across the 0.5 mm strip leave no free spot on it) goes to the
  * nearest free layer within a diameter, without an overlap, instead of
@@ -848,6 +931,8 @@ int main(void)
         cmocka_unit_test(gate_exit_clears_the_shoulder),
         cmocka_unit_test(gate_exit_beside_a_full_layer),
         cmocka_unit_test(bead_stops_a_radius_off_the_end_wall),
+        cmocka_unit_test(stokes_advection_is_second_order),
+        cmocka_unit_test(stokes_projects_overlaps_out),
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(rate_capture_race),

@@ -3,6 +3,7 @@
 
 #include <json-c/json.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 static void wt_percent_formula(void **state)
 {
@@ -149,8 +150,55 @@ static void outputs(void **state)
     ms_report_clear(&rep);
 
     /* nothing half-written: a folder that does not exist */
-    assert_int_equal(ms_report_write_json(&rep, "/nonexistent-dir/r.json"), MS_ERR_IO);
-    assert_message_has("/nonexistent-dir/r.json: cannot create");
+    assert_int_equal(ms_report_write_json(&rep, "/nonexistent-dir/r.json"), MS_ERR_INPUT);
+    assert_message_has("/nonexistent-dir/r.json: folder /nonexistent-dir does not exist");
+}
+
+/* Outputs never destroy anything: a device, FIFO or directory is refused
+ * and stays what it was (as root, --json /dev/full used to replace the
+ * device by a regular file), an input is not overwritten, a symlink is
+ * written through to its target and stays a link. */
+static void outputs_never_destroy(void **state)
+{
+    (void)state;
+    char out[4096], path[4096], link[4096], fifo[4096];
+    const char *in = tu_write("input.csv", "x\n1\n");
+    const char *inputs[] = {NULL, in};
+    assert_int_equal(ms_output_check("--json", "/dev/full", NULL, 0, out, sizeof out),
+                     MS_ERR_INPUT);
+    assert_message_has("/dev/full: is a device");
+    struct stat st;
+    assert_int_equal(stat("/dev/full", &st), 0);
+    assert_true(S_ISCHR(st.st_mode));
+    assert_int_equal(ms_output_check("--csv", tu_tmpdir(), NULL, 0, out, sizeof out), MS_ERR_INPUT);
+    assert_message_has("is a directory");
+    snprintf(fifo, sizeof fifo, "%s/fifo", tu_tmpdir());
+    unlink(fifo);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    assert_int_equal(ms_output_check("-o", fifo, NULL, 0, out, sizeof out), MS_ERR_INPUT);
+    assert_message_has("is a FIFO");
+    assert_int_equal(lstat(fifo, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    assert_int_equal(ms_output_check("--json", in, inputs, 2, out, sizeof out), MS_ERR_INPUT);
+    assert_message_has("it would be overwritten");
+    assert_int_equal(ms_output_check("--json", "-", inputs, 2, out, sizeof out), MS_OK);
+    assert_string_equal(out, "-");
+    /* a symlink (dangling at first) is written through */
+    snprintf(path, sizeof path, "%s/target.csv", tu_tmpdir());
+    snprintf(link, sizeof link, "%s/link.csv", tu_tmpdir());
+    unlink(path);
+    unlink(link);
+    assert_int_equal(symlink("target.csv", link), 0);
+    struct ms_report rep;
+    memset(&rep, 0, sizeof rep);
+    assert_int_equal(ms_report_write_csv(&rep, link), MS_OK);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_int_equal(stat(path, &st), 0);
+    assert_true(S_ISREG(st.st_mode) && st.st_size > 0);
+    unlink(link);
+    unlink(path);
+    unlink(fifo);
 }
 
 static void read_bad_result(void **state)
@@ -217,6 +265,7 @@ int main(void)
         cmocka_unit_test(wt_percent_formula),
         cmocka_unit_test(rmse_eq3),
         cmocka_unit_test(outputs),
+        cmocka_unit_test(outputs_never_destroy),
         cmocka_unit_test(seeds_mean_and_error),
         cmocka_unit_test(read_bad_result),
     };

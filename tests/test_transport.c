@@ -148,6 +148,9 @@ static void slice_equals_sample(void **state)
                     assert_true(fabs(p.u_m_s - q.u_m_s) <= tol);
                     assert_true(fabs(p.w_m_s - q.w_m_s) <= 1e-12 * (1.0 + fabs(p.w_m_s)));
                     assert_true(fabs(p.frozen_fraction - q.frozen_fraction) <= 1e-12);
+                    double uv, wv; /* the velocity alone: the same numbers */
+                    assert_int_equal(ms_fields_slice_velocity(sl, x, z, &uv, &wv), MS_OK);
+                    assert_true(uv == q.u_m_s && wv == q.w_m_s);
                     double g0, g1;
                     assert_int_equal(ms_fields_shear_rate(f, b, t, x, z, &g0), MS_OK);
                     assert_int_equal(ms_fields_slice_shear_rate(sl, x, z, &g1), MS_OK);

@@ -54,6 +54,10 @@ p("generated plaque exports (`tools/thermal_fill`, not simulator exports); the")
 p("trends are those the published glass-bead study reports. Nothing was tuned to")
 p("make a trend appear. Defaults of this version: rate capture (c = 0.5, θ = 1),")
 p("w from continuity, frozen fraction in √(t − t_fill), melt density 738 kg/m³.")
+schemes = sorted({r.get("scheme", "method") for r in cases.values()})
+rules = sorted({r.get("time_step_rule", "Eq. 2") for r in cases.values()})
+p(f"Scheme: {', '.join(schemes)} (step: {', '.join(rules)}); docs/accuracy.md compares it")
+p("with the method's scheme on the same cases.")
 p()
 total = sum(v for k, v in log.items())
 
@@ -65,17 +69,27 @@ def per_quarter(d, wt):
     return (min(v), max(v)) if v else None
 
 
-p(f"Seeds per case: {seeds} (mean ± standard error over seeds). Strips 0.2 / 0.5 /")
+p(f"Seeds per case: {seeds} (mean ± standard error over seeds).")
+strips = {}
+for (rate, d, wt), r in cases.items():
+    strips[(d, wt)] = r.get("strip_width_m", 0) * 1e3
+p("Strips (mm) by size and content: " + "; ".join(
+    f"{d} µm: " + " / ".join(f"{strips[(d, w)]:g}" for w in CONTENTS if (d, w) in strips)
+    + " at " + " / ".join(f"{w}" for w in CONTENTS if (d, w) in strips) + " wt%"
+    for d in SIZES if any((d, w) in strips for w in CONTENTS)) + ".")
+fewest = min(((q["particles"] / r.get("seeds", 1), k, q["index"]) for k, r in cases.items()
+              for q in r["quarters"]), default=None)
 counts = []
 for d in SIZES:
     b = per_quarter(d, 25)
     if b:
         counts.append(f"{d} µm {b[0]:,.0f}" + (f"–{b[1]:,.0f}" if round(b[1]) != round(b[0]) else ""))
-p("0.75 mm for 75 / 125 / 250 µm. Beads a quarter (one seed) at 25 wt%: " + "; ".join(counts) + ":")
-p("below the 5,000 the issue asks for. A wider strip costs in proportion, and the")
-p("campaign had to fit the session (next: the faster DEM of issue 9). A quarter's")
-p("Poisson spread is about wt·(1 − wt)/√N in weight fraction: ~0.5 wt% at 1,700")
-p("beads, ~1 wt% at 320 beads (250 µm) and 25 wt%, per seed.")
+p("Beads a quarter (one seed, mean over the quarters) at 25 wt%: " + "; ".join(counts) + ".")
+if fewest:
+    (rate, d, wt), qi = fewest[1], fewest[2]
+    p(f"Fewest beads in any quarter of any case: {fewest[0]:,.0f} (quarter {qi} of {rate} cm³/s,")
+    p(f"{d} µm, {wt} wt%). A quarter's Poisson spread is about wt·(1 − wt)/√N in weight")
+    p("fraction: ~0.27 wt% at 5,000 beads and 25 wt%, per seed.")
 run_sum = f"{total} s summed over {len(log)} runs"
 if wall:
     p(f"Cost: {wall} s wall on the 2-core machine, {jobs} runs at once, each on one")

@@ -40,6 +40,19 @@
  * at least 2 (d + skin) wide (minimum image across the periodic strip). */
 #define MS_DEM_SKIN_FRACTION           0.3
 
+/* The stokes scheme (docs/method.md "The stokes scheme"): the step lets
+ * neighbours move past each other by at most this share of d, at the
+ * export's largest shear rate: dt = f / gamma_max. Our choice, from
+ * tools/bench/accuracy (docs/accuracy.md): at 0.2 every quarter is within
+ * the noise of the scheme's converged reference (0.025) on 125 um, 25 wt%,
+ * 20 cm3/s, with 20x fewer bead-steps than the method. */
+#define MS_DEFAULT_RELATIVE_STEP       0.2
+/* Overlap projection of the stokes scheme: sweeps over the pair list per
+ * step, at most; it stops earlier when every overlap is below the
+ * tolerance (share of the contact distance). Our choice. */
+#define MS_STOKES_SWEEPS               20
+#define MS_STOKES_OVERLAP_TOL          0.01
+
 /* Rate capture (docs/method.md): a bead on the frozen front is rolled out
  * at c gamma_w r. c is of order one from the moment balance on a partly
  * embedded sphere; 0.5 because a sphere almost touching a wall in simple

@@ -53,6 +53,8 @@ struct ms_plan {
     unsigned long steps;
     double expected_particles;       /* cavity + gate at nominal phi_v */
     double flow_rate_m3_s;           /* injection rate the export carries (part width) */
+    double max_shear_rate_1_s;       /* largest |du/dz| of the export, cavity and gate */
+    const char *time_step_rule;      /* how dt was set: "Eq. 2", the scheme's rule, "scene" */
     double flow_deviation;           /* vs the scene's injection rate; -1 when not given */
     int stiffness_auto, time_step_auto, speed_auto;
 };
@@ -127,10 +129,16 @@ struct ms_scheme {
     const char *name, *help;
     int (*create)(const struct ms_plan *plan, const struct ms_scene *scene, void **state);
     void (*free)(void *state);
-    /* A bead moves at v = u_f + mobility * F; the mobility in m/(N s). */
+    /* A bead moves at v = u_f + mobility * F; the mobility in m/(N s).
+     * NULL: the scheme moves beads with the flow alone (second-order in
+     * the field) and resolves overlaps in position (no forces). */
     double (*mobility)(void *state, const struct ms_scheme_input *in);
+    /* The scheme's automatic step (s), and its rule in words; NULL: Eq. (2). */
+    double (*time_step)(const struct ms_plan *plan, const struct ms_scene *scene);
+    const char *time_step_rule;
 };
 MS_API extern const struct ms_scheme ms_scheme_method;
+MS_API extern const struct ms_scheme ms_scheme_stokes;
 
 /* Local inputs of a capture rule at one bead touching the frozen layer
  * (NAN: not known here). */
@@ -204,6 +212,7 @@ struct ms_sim_counts {
     double contacts_per_particle; /* mean over the last step */
     unsigned long long bead_steps;      /* beads sampled and moved, summed over the steps */
     unsigned long long captured_skipped; /* bead-steps of captured beads, skipped */
+    unsigned long long sweeps;       /* overlap projection sweeps (stokes scheme), 0 otherwise */
     double stage_s[MS_SIM_STAGES];      /* seconds per stage (not deterministic) */
 };
 

@@ -84,6 +84,9 @@ MS_API int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *a, double t_
 MS_API int ms_fields_slice_sample(const ms_fields_slice *s, double x_m, double z_m,
                                   struct ms_field_sample *out);
 MS_API double ms_fields_slice_front_x(const ms_fields_slice *s);
+/* u and w of ms_fields_slice_sample alone (the frozen fraction is not read). */
+MS_API int ms_fields_slice_velocity(const ms_fields_slice *s, double x_m, double z_m, double *u_m_s,
+                                    double *w_m_s);
 /* ms_fields_shear_rate at the slice's time (equal within rounding). */
 MS_API int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x_m, double z_m,
                                       double *rate_1_s);

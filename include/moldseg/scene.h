@@ -53,6 +53,7 @@ struct ms_scene {
     double theta;                             /* capture depth in radii */
     double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
     double theta_shear_rate_1_s;              /* theta(gamma_w) reaches theta here; 0: fixed */
+    double relative_step;                     /* stokes scheme: dt = this / gamma_max */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */
     double time_step_s;                       /* 0: automatic */

@@ -50,10 +50,16 @@ int ms_cli_convert(int argc, char **argv)
         return ms_cli_usage("convert", "missing INPUT files");
     const char *const *paths = (const char *const *)(argv + optind);
     size_t n = (size_t)(argc - optind);
+    char target[4096];
+    int rc = ms_output_check("-o", output, paths, n, target, sizeof target);
+    if (!rc && strcmp(target, "-") == 0)
+        rc = ms_error(MS_ERR_INPUT, "-o -: the HDF5 cache cannot go to standard output");
+    if (rc)
+        return ms_cli_fail(rc);
     struct ms_export *ex = ms_export_new();
     if (!ex)
         return ms_cli_fail(MS_ERR_NOMEM);
-    int rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &opt,
+    rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &opt,
                              ex);
     if (rc) {
         ms_export_free(ex);

@@ -112,6 +112,26 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     return rc;
 }
 
+/* The outputs, before any work: writable, not an input, not each other. */
+static int check_outputs(const struct run_opts *o, const struct ms_scene *scene, const char *path)
+{
+    const char *inputs[MS_SCENE_MAX_FILES + 2];
+    size_t n = 0;
+    inputs[n++] = path;
+    inputs[n++] = o->measured;
+    for (size_t i = 0; i < scene->n_files; i++)
+        inputs[n++] = scene->files[i];
+    char a[4096], b[4096];
+    int rc = MS_OK;
+    if (o->json && (rc = ms_output_check("--json", o->json, inputs, n, a, sizeof a)))
+        return rc;
+    if (o->csv && (rc = ms_output_check("--csv", o->csv, inputs, n, b, sizeof b)))
+        return rc;
+    if (o->json && o->csv && strcmp(a, "-") != 0 && strcmp(a, b) == 0)
+        return ms_error(MS_ERR_INPUT, "--json %s and --csv %s: the same file", o->json, o->csv);
+    return MS_OK;
+}
+
 int ms_cli_run(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -165,6 +185,8 @@ int ms_cli_run(int argc, char **argv)
     if (rc)
         return ms_cli_fail(rc);
 
+    if ((rc = check_outputs(&o, &scene, argv[optind])))
+        return ms_cli_fail(rc);
     struct ms_burnoff *sheet = NULL;
     if (o.measured && (rc = ms_burnoff_read(o.measured, o.skip_bad, &sheet)))
         return ms_cli_fail(rc);

@@ -287,6 +287,82 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
     sim->ncontacts++;
 }
 
+/* Pairs within this share of their contact distance in the first sweep of
+ * a step are the ones later sweeps visit (our choice: later sweeps move
+ * beads by a share of the overlaps left, far less than this). */
+#define ACTIVE_GAP 0.1
+
+/* Project pair p (valid, of one region, not both captured) apart; returns
+ * its overlap / contact distance before the move (<= 0: apart). */
+static double project_pair(ms_sim *sim, size_t p, int move)
+{
+    size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+    double ex = sim->x[i] - sim->x[j];
+    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
+    double ez = sim->z[i] - sim->z[j];
+    double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
+    if (r2 >= c * c || r2 == 0.0)
+        return r2 == 0.0 ? 0.0 : (c - sqrt(r2)) / c;
+    double dist = sqrt(r2), ov = c - dist;
+    if (move) {
+        int fi = sim->state[i] == MS_P_FROZEN, fj = sim->state[j] == MS_P_FROZEN;
+        double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi, g = ov / dist;
+        sim->x[i] += wi * g * ex;
+        sim->y[i] += wi * g * ey;
+        sim->z[i] += wi * g * ez;
+        sim->x[j] -= wj * g * ex;
+        sim->y[j] -= wj * g * ey;
+        sim->z[j] -= wj * g * ez;
+    }
+    return ov / c;
+}
+
+static int projectable(const ms_sim *sim, size_t p)
+{
+    size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+    if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
+        return 0;
+    if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
+        return 0;
+    return (sim->state[i] == MS_P_GATE) == (sim->state[j] == MS_P_GATE);
+}
+
+double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
+{
+    double worst = 0.0;
+    *touching = 0;
+    if (pass == MS_PROJECT_ACTIVE) {
+        for (size_t k = 0; k < sim->nactive; k++) {
+            double ov = project_pair(sim, sim->active[k], 1);
+            if (ov > 0.0) {
+                worst = fmax(worst, ov);
+                (*touching)++;
+            }
+        }
+        return worst;
+    }
+    if (pass == MS_PROJECT_FIRST && sim->cap_active < sim->npairs) {
+        uint32_t *a = realloc(sim->active, sim->npairs * sizeof *a);
+        if (!a)
+            return -1.0;
+        sim->active = a;
+        sim->cap_active = sim->npairs;
+    }
+    sim->nactive = 0;
+    for (size_t p = 0; p < sim->npairs; p++) {
+        if (!projectable(sim, p))
+            continue;
+        double ov = project_pair(sim, p, pass == MS_PROJECT_FIRST);
+        if (pass == MS_PROJECT_FIRST && ov > -ACTIVE_GAP)
+            sim->active[sim->nactive++] = (uint32_t)p;
+        if (ov > 0.0) {
+            worst = fmax(worst, ov);
+            (*touching)++;
+        }
+    }
+    return worst;
+}
+
 void ms_dem_contacts_pairs(ms_sim *sim)
 {
     for (size_t p = 0; p < sim->npairs; p++) {

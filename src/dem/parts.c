@@ -34,7 +34,24 @@ const struct ms_capture_rule ms_capture_depth = {
     .captured = depth_captured,
 };
 
-static const struct ms_scheme *const all_schemes[] = {&ms_scheme_method};
+/* Inertialess beads (docs/method.md "The stokes scheme"): Stokes number
+ * ~1e-6, so a bead moves with the melt; contacts and walls are resolved in
+ * position after each step. The step is set by how far neighbours move
+ * past each other: relative_step d at the largest shear rate. */
+static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene *scene)
+{
+    return scene->relative_step / plan->max_shear_rate_1_s;
+}
+
+const struct ms_scheme ms_scheme_stokes = {
+    .name = "stokes",
+    .help = "inertialess beads: second-order advection, overlaps projected out, dt = "
+            "relative_step / gamma_max",
+    .time_step = stokes_time_step,
+    .time_step_rule = "relative_step / gamma_max",
+};
+
+static const struct ms_scheme *const all_schemes[] = {&ms_scheme_method, &ms_scheme_stokes};
 static const struct ms_capture_rule *const all_captures[] = {&ms_capture_rate, &ms_capture_depth};
 
 #define COUNT(a) (sizeof(a) / sizeof((a)[0]))

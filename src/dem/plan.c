@@ -61,6 +61,40 @@ static int gate_max_speed(const ms_fields *f, double H, double Hg, double *out)
     return rc;
 }
 
+/* Largest shear rate |du/dz| (1/s) over every frame and station of the
+ * export, and in the gate (its profile is the inlet's stretched by the
+ * ratio, so its slope is ratio^2 times the inlet's). Slopes between
+ * adjacent layers, as ms_fields_shear_rate reads them. */
+static int max_shear_rate(const ms_fields *f, double H, double Hg, double *out)
+{
+    size_t nl = ms_fields_n_layers(f), ns = ms_fields_n_stations(f);
+    const double *zeta = ms_fields_layers(f);
+    double *u = malloc(nl * sizeof *u);
+    ms_fields_accel *acc = ms_fields_accel_create();
+    int rc = (u && acc) ? MS_OK : ms_error(MS_ERR_NOMEM, "plan: out of memory");
+    *out = 0.0;
+    for (size_t k = 0; !rc && k < ms_fields_n_frames(f); k++) {
+        double t = ms_fields_frame_time_s(f, k);
+        for (size_t i = 0; !rc && i < ns; i++) {
+            double x = ms_fields_station_x_m(f, i), gain = 1.0;
+            if (x < ms_fields_x_min_m(f) || x > ms_fields_x_max_m(f))
+                continue;
+            rc = ms_fields_profile(f, acc, t, x, u);
+            if (!rc && i == 0) {
+                double frac = 0.0;
+                rc = ms_fields_frozen(f, acc, t, x, &frac);
+                double ratio = ms_frozen_surface_m(H, ms_frozen_thickness_m(frac, H)) / (0.5 * Hg);
+                gain = fmax(1.0, ratio * ratio);
+            }
+            for (size_t l = 0; !rc && l + 1 < nl; l++)
+                *out = fmax(*out, gain * fabs(u[l + 1] - u[l]) / ((zeta[l + 1] - zeta[l]) * 0.5 * H));
+        }
+    }
+    ms_fields_accel_free(acc);
+    free(u);
+    return rc;
+}
+
 /* Positions closer than this to the scene's ends count as covering them:
  * 1 um, below any station spacing of an export. */
 #define COVER_TOL_M 1e-6
@@ -117,9 +151,24 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
                                                              p->characteristic_speed_m_s,
                                                              p->diameter_m)
                                          : s->stiffness_N_m;
+    int rc = max_shear_rate(f, p->thickness_m, p->gate_thickness_m, &p->max_shear_rate_1_s);
+    if (rc)
+        return rc;
+    const struct ms_scheme *scheme = ms_scheme_find(s->scheme);
     p->time_step_auto = !(s->time_step_s > 0);
-    p->time_step_s = p->time_step_auto ? ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m)
-                                       : s->time_step_s;
+    p->time_step_rule = "scene";
+    if (!p->time_step_auto)
+        p->time_step_s = s->time_step_s;
+    else if (scheme && scheme->time_step) {
+        p->time_step_rule = scheme->time_step_rule;
+        if (!(p->max_shear_rate_1_s > 0))
+            return ms_error(MS_ERR_INPUT, "%s: the export has no shear (largest du/dz 0 1/s): the %s "
+                            "scheme's step needs one; give [numerics] time_step_s", where, s->scheme);
+        p->time_step_s = scheme->time_step(p, s);
+    } else {
+        p->time_step_rule = "Eq. 2";
+        p->time_step_s = ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m);
+    }
     p->start_time_s = ms_fields_t_min_s(f);
     p->end_time_s = s->end_time_s > 0 ? s->end_time_s : ms_fields_fill_end_s(f);
     if (p->end_time_s > ms_fields_t_max_s(f) + 1e-12)

@@ -12,6 +12,7 @@
 #include "dem/sim_private.h"
 
 #include "common/clock.h"
+#include "moldseg/constants.h"
 #include "moldseg/error.h"
 
 #include <gsl/gsl_errno.h>
@@ -283,12 +284,18 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->acc_gate = ms_fields_accel_create();
     sim->acc_front = ms_fields_accel_create();
     sim->slice = ms_fields_slice_create(fields);
+    sim->positional = scheme->mobility == NULL;
+    if (sim->positional) {
+        sim->slice1 = ms_fields_slice_create(fields);
+        sim->acc1 = ms_fields_accel_create();
+    }
     sim->head = malloc(ncell * sizeof *sim->head);
     sim->stamp = calloc(ncell, sizeof *sim->stamp);
     sim->gate_prof = calloc(sim->nl, sizeof *sim->gate_prof);
     sim->front_prof = calloc(sim->nl, sizeof *sim->front_prof);
     if (!sim->rng || !sim->acc || !sim->acc_gate || !sim->acc_front || !sim->slice || !sim->head ||
-        !sim->stamp || !sim->gate_prof || !sim->front_prof) {
+        !sim->stamp || !sim->gate_prof || !sim->front_prof ||
+        (sim->positional && (!sim->slice1 || !sim->acc1))) {
         ms_sim_free(sim);
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
     }
@@ -325,6 +332,7 @@ void ms_sim_free(ms_sim *sim)
     free(sim->pb);
     free(sim->ga);
     free(sim->gb);
+    free(sim->active);
     free(sim->head);
     free(sim->stamp);
     free(sim->gate_prof);
@@ -334,6 +342,8 @@ void ms_sim_free(ms_sim *sim)
     ms_fields_accel_free(sim->acc_gate);
     ms_fields_accel_free(sim->acc_front);
     ms_fields_slice_free(sim->slice);
+    ms_fields_slice_free(sim->slice1);
+    ms_fields_accel_free(sim->acc1);
     ms_pool_free(sim->pool);
     if (sim->rng)
         gsl_rng_free(sim->rng);
@@ -606,24 +616,59 @@ static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
 /* A gate exit put off stays just inside the gate and tries again next step. */
 #define DEFER_X_M (-1e-9)
 
+/* The stokes scheme's advection of a cavity bead (Heun's second-order
+ * step): v = (u(x, t) + u(x + u dt, t + dt)) / 2, the corrector read on
+ * the slice at t + dt. Where the predicted point is outside the melt at
+ * t + dt (ahead of the front, through a wall) the step stays first order:
+ * the fountain or the projection takes over there. */
+static int heun(const ms_sim *sim, size_t i, double dt, double xf, double v[3])
+{
+    double xp = sim->x[i] + v[0] * dt, zp = sim->z[i] + v[2] * dt;
+    if (!(xp >= 0.0 && xp <= xf && fabs(zp) <= 0.5 * sim->plan.thickness_m))
+        return MS_OK;
+    double u1, w1;
+    int rc = ms_fields_slice_velocity(sim->slice1, xp, zp, &u1, &w1);
+    if (rc) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", ms_error_message());
+        return ms_error(rc, "DEM: particle %zu (corrector): %s", i, msg);
+    }
+    v[0] = 0.5 * (v[0] + u1);
+    v[2] = 0.5 * (v[2] + w1);
+    return MS_OK;
+}
+
 static int integrate(ms_sim *sim, double dt)
 {
     const struct ms_plan *p = &sim->plan;
     double t1 = sim->t + dt, ws = p->strip_width_m, skin = p->skin_m;
     double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
     double xf = ms_fields_front_x(sim->fields, t1);
-    int front_ready = 0;
+    int front_ready = 0, rc;
+    if (sim->positional && (rc = ms_fields_slice_set(sim->slice1, sim->acc1, t1)))
+        return rc;
     double front_surface = halfH;
     sim->njumped = 0;
     for (size_t i = 0; i < sim->n; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
         double x_old = sim->x[i], z_old = sim->z[i];
-        struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i], .radius_m = sim->rad[i],
-                                     .viscosity_Pa_s = NAN, .shear_rate_1_s = NAN};
-        double mob = sim->scheme->mobility(sim->scheme_state, &in);
-        double v[3] = {sim->ux[i] + mob * sim->fx[i], mob * sim->fy[i],
-                       sim->uz[i] + mob * sim->fz[i]};
+        double v[3];
+        if (sim->positional) {
+            v[0] = sim->ux[i];
+            v[1] = 0.0;
+            v[2] = sim->uz[i];
+            if (sim->state[i] == MS_P_MELT && (rc = heun(sim, i, dt, xf, v)))
+                return rc;
+        } else {
+            struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i],
+                                         .radius_m = sim->rad[i], .viscosity_Pa_s = NAN,
+                                         .shear_rate_1_s = NAN};
+            double mob = sim->scheme->mobility(sim->scheme_state, &in);
+            v[0] = sim->ux[i] + mob * sim->fx[i];
+            v[1] = mob * sim->fy[i];
+            v[2] = sim->uz[i] + mob * sim->fz[i];
+        }
         sim->vx[i] = v[0];
         sim->vy[i] = v[1];
         sim->vz[i] = v[2];
@@ -699,7 +744,7 @@ static int integrate(ms_sim *sim, double dt)
             if (sim->scene->fountain && !sim->has_w) {
                 if (!front_ready) {
                     double f_front;
-                    int rc = ms_fields_profile(sim->fields, sim->acc_front, t1, xf, sim->front_prof);
+                    rc = ms_fields_profile(sim->fields, sim->acc_front, t1, xf, sim->front_prof);
                     if (!rc)
                         rc = ms_fields_frozen(sim->fields, sim->acc_front, t1, xf, &f_front);
                     if (rc)
@@ -760,6 +805,87 @@ static int integrate(ms_sim *sim, double dt)
     return MS_OK;
 }
 
+/* The stokes scheme's walls, in position: every free bead a radius (its
+ * margin) inside the gate walls and inlet, the frozen surface (the mold
+ * wall where there is none), the shoulder and the end wall, and a cavity
+ * bead not back through the gate opening; y wrapped into the strip. */
+static void clamp_walls(ms_sim *sim)
+{
+    const struct ms_plan *p = &sim->plan;
+    double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
+    for (size_t i = 0; i < sim->n; i++) {
+        if (sim->state[i] == MS_P_FROZEN)
+            continue;
+        double r = margin(sim, i), z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0;
+        sim->y[i] -= ws * floor(sim->y[i] / ws);
+        if (sim->y[i] >= ws)
+            sim->y[i] = 0.0;
+        if (sim->state[i] == MS_P_GATE) {
+            if (fabs(z) > halfG - r)
+                sim->z[i] = sgn * (halfG - r);
+            sim->x[i] = fmax(sim->x[i], -p->gate_length_m + r);
+            continue;
+        }
+        double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
+        double lim = fmax(0.0, ms_frozen_surface_m(H, s) - r);
+        if (fabs(z) > lim)
+            sim->z[i] = sgn * lim;
+        if (sim->x[i] < r && fabs(sim->z[i]) > halfG)
+            sim->x[i] = r;
+        sim->x[i] = fmin(fmax(sim->x[i], 0.0), p->length_m - r);
+    }
+}
+
+/* The stokes scheme's contacts: the pair list made current for the
+ * advected positions (a step may move beads by more than the skin allows
+ * between rebuilds: the rebuild is done here, before the overlaps are
+ * looked for), then Gauss-Seidel sweeps of pair and wall projections until
+ * every overlap is below MS_STOKES_OVERLAP_TOL of the contact distance or
+ * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
+ * of the list. A bead the sweeps move by skin/2 asks for a rebuild at the
+ * start of the next step. */
+static int project(ms_sim *sim)
+{
+    int rc;
+    if (sim->contacts && sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
+        return rc;
+    if (sim->contacts && (rc = ms_dem_pairs_refresh_moved(sim)))
+        return rc;
+    if (!sim->contacts)
+        for (size_t k = 0; k < sim->njumped; k++)
+            sim->moved[sim->jumped[k]] = 0;
+    if (sim->tracer)
+        return MS_OK; /* no walls, no contacts */
+    size_t touching = 0;
+    for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
+        double worst = 0.0;
+        if (sim->contacts) {
+            worst = ms_dem_project_pairs(sim, k ? MS_PROJECT_ACTIVE : MS_PROJECT_FIRST, &touching);
+            if (worst < 0.0)
+                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                sim->npairs);
+        }
+        if (k == 0)
+            sim->ncontacts = touching;
+        clamp_walls(sim);
+        sim->sweeps++;
+        if (worst < MS_STOKES_OVERLAP_TOL)
+            break;
+    }
+    if (sim->contacts) {
+        sim->max_overlap =
+            fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
+        double skin = sim->plan.skin_m, ws = sim->plan.strip_width_m;
+        for (size_t i = 0; i < sim->n && !sim->rebuild; i++) {
+            double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], ws),
+                   ez = sim->z[i] - sim->z0[i];
+            if (ex * ex + ey * ey + ez * ez > 0.25 * skin * skin)
+                sim->rebuild = 1;
+        }
+    }
+    return MS_OK;
+}
+
 int ms_sim_done(const ms_sim *sim)
 {
     return sim->step >= sim->plan.steps;
@@ -796,15 +922,20 @@ int ms_sim_step(ms_sim *sim)
     memset(sim->fy, 0, sim->n * sizeof *sim->fy);
     memset(sim->fz, 0, sim->n * sizeof *sim->fz);
     sim->ncontacts = 0;
-    if (sim->contacts)
+    if (sim->contacts && !sim->positional)
         ms_dem_contacts_pairs(sim);
-    if (!sim->tracer)
+    if (!sim->tracer && !sim->positional)
         contacts_walls(sim);
     lap(sim, MS_STAGE_CONTACTS, &mark);
     if ((rc = integrate(sim, dt)))
         return rc;
     lap(sim, MS_STAGE_INTEGRATE, &mark);
-    if (!sim->contacts) {
+    if (sim->positional) {
+        rc = project(sim);
+        lap(sim, MS_STAGE_CONTACTS, &mark);
+        if (rc)
+            return rc;
+    } else if (!sim->contacts) {
         for (size_t k = 0; k < sim->njumped; k++)
             sim->moved[sim->jumped[k]] = 0;
     } else if (!sim->rebuild && (rc = ms_dem_pairs_refresh_moved(sim))) {
@@ -872,6 +1003,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->contacts_per_particle = sim->n ? 2.0 * (double)sim->ncontacts / (double)sim->n : 0.0;
     c->bead_steps = sim->bead_steps;
     c->captured_skipped = sim->captured_skipped;
+    c->sweeps = sim->sweeps;
     memcpy(c->stage_s, sim->stage_s, sizeof c->stage_s);
     return MS_OK;
 }

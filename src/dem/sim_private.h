@@ -31,6 +31,12 @@ struct ms_sim {
     gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
     ms_fields_accel *acc, *acc_gate, *acc_front;
     ms_fields_slice *slice;           /* the field at t, set once per step for every bead */
+    ms_fields_slice *slice1;          /* stokes scheme: the field at t + dt (corrector) */
+    ms_fields_accel *acc1;
+    int positional;                   /* the scheme resolves overlaps in position (no forces) */
+    unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
+    uint32_t *active;                 /* pairs near contact this step (stokes scheme) */
+    size_t nactive, cap_active;
     ms_pool *pool;                    /* threads for the samples inside a step; NULL: one */
 
     double t;                         /* s */
@@ -140,5 +146,14 @@ int ms_dem_pairs_rebuild(ms_sim *sim);
 int ms_dem_pairs_refresh_moved(ms_sim *sim);
 /* Bead-bead forces of the valid pairs into fx, fy, fz. */
 void ms_dem_contacts_pairs(ms_sim *sim);
+/* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
+ * moved apart along its normal by its overlap (shared equally, all to the
+ * free bead when the other is captured). MS_PROJECT_FIRST visits every
+ * pair and lists those near contact, MS_PROJECT_ACTIVE visits only those,
+ * MS_PROJECT_MEASURE visits every pair and moves none. Returns the largest
+ * overlap met, as a share of the contact distance (-1: out of memory for
+ * the list); *touching counts the pairs met overlapping. */
+enum { MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
+double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching);
 
 #endif /* MOLDSEG_DEM_SIM_PRIVATE_H */

@@ -994,8 +994,9 @@ int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *acc, double t)
 
 double ms_fields_slice_front_x(const ms_fields_slice *s) { return s->front_x; }
 
-int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
-                           struct ms_field_sample *out)
+/* ms_fields_slice_sample; the frozen fraction only when `frozen`. */
+static int slice_sample(const ms_fields_slice *s, double x, double z, int frozen,
+                        struct ms_field_sample *out)
 {
     const ms_fields *f = s->f;
     const struct ms_frames *v = &f->data.velocity, *fr = &f->data.frozen;
@@ -1008,7 +1009,7 @@ int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
     const struct ms_station_series *fill = &f->data.fill;
     if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
         return domain_error("fill time", t, x, z);
-    if (s->nkf) {
+    if (s->nkf && frozen) {
         if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
             return domain_error("frozen fraction", t, x, NAN);
         size_t j = locate(&f->loc_fx, fr->x_m, fr->n_stations, x);
@@ -1039,6 +1040,21 @@ int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
             out->w_m_s = (1.0 - az) * s->fb[q][off] + az * s->fb[q][off + 1];
     }
     return MS_OK;
+}
+
+int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
+                           struct ms_field_sample *out)
+{
+    return slice_sample(s, x, z, 1, out);
+}
+
+int ms_fields_slice_velocity(const ms_fields_slice *s, double x, double z, double *u, double *w)
+{
+    struct ms_field_sample fs;
+    int rc = slice_sample(s, x, z, 0, &fs);
+    *u = fs.u_m_s;
+    *w = fs.w_m_s;
+    return rc;
 }
 
 /* Velocity of layer l at x from the slice's per-station blend (interp_tx

@@ -7,6 +7,7 @@
 
 #include "io/io_private.h"
 #include "moldseg/error.h"
+#include "moldseg/report.h"
 #include "ms_config.h"
 
 #include <hdf5.h>
@@ -164,6 +165,13 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
 {
     double max_speed = (e->have & MS_Q_VELOCITY) ? export_max_speed(e) : 0;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    char target[4096];
+    int rc0 = ms_output_check("output", path, NULL, 0, target, sizeof target);
+    if (rc0)
+        return rc0;
+    if (strcmp(target, "-") == 0)
+        return ms_error(MS_ERR_INPUT, "the HDF5 cache cannot go to standard output; give a file");
+    path = target;
     size_t n = strlen(path) + 16;
     char *tmp = malloc(n);
     if (!tmp)

@@ -82,6 +82,8 @@ int ms_report_compute(const ms_sim *sim, struct ms_report *r)
     strcpy(r->mixture, s->mixture);
     r->injection_rate_cm3_s = s->injection_rate_m3_s * 1e6;
     strcpy(r->interpolation, s->interp == MS_INTERP_HOLD ? "hold" : "linear");
+    snprintf(r->scheme, sizeof r->scheme, "%s", s->scheme);
+    snprintf(r->capture, sizeof r->capture, "%s", s->capture);
     return MS_OK;
 }
 

@@ -27,9 +27,10 @@ void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
         fprintf(out, " (%.2f %% from the scene's %.5g cm3/s)", 100 * p->flow_deviation,
                 s->injection_rate_m3_s * 1e6);
     fprintf(out, "\n");
-    fprintf(out, "contacts       k = %.5g N/m (%s), dt = %.5g s (%s)\n", p->stiffness_N_m,
-            p->stiffness_auto ? "k = m (v_c/(0.05 d))^2" : "scene", p->time_step_s,
-            p->time_step_auto ? "Eq. 2" : "scene");
+    fprintf(out, "contacts       k = %.5g N/m (%s), dt = %.5g s (%s, scheme %s), largest shear "
+                 "rate %.5g 1/s\n",
+            p->stiffness_N_m, p->stiffness_auto ? "k = m (v_c/(0.05 d))^2" : "scene",
+            p->time_step_s, p->time_step_rule, s->scheme, p->max_shear_rate_1_s);
     fprintf(out, "run            t = %.5g .. %.5g s, %lu steps, %s interpolation, seed %lu\n",
             p->start_time_s, p->end_time_s, p->steps, interp_name(s->interp), s->seed);
     fprintf(out, "strip          w_s = %.4g mm, expected beads %.0f\n", p->strip_width_m * 1e3,
@@ -85,6 +86,9 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     fprintf(out, "work: %llu bead-steps, %llu of captured beads skipped (%.1f %%)\n",
             r->counts.bead_steps, r->counts.captured_skipped,
             all ? 100.0 * (double)r->counts.captured_skipped / (double)all : 0.0);
+    if (r->counts.sweeps)
+        fprintf(out, "projection: %.2f sweeps per step (the stokes scheme's overlaps)\n",
+                (double)r->counts.sweeps / ((double)r->counts.steps * (double)r->seeds));
     if (r->timings) {
         double total = 0.0;
         for (int s = 0; s < MS_SIM_STAGES; s++)
@@ -122,6 +126,8 @@ static void plan_json(json_object *o, const struct ms_plan *p)
                            json_object_new_double(p->characteristic_speed_m_s));
     json_object_object_add(o, "stiffness_N_m", json_object_new_double(p->stiffness_N_m));
     json_object_object_add(o, "time_step_s", json_object_new_double(p->time_step_s));
+    json_object_object_add(o, "time_step_rule", json_object_new_string(p->time_step_rule));
+    json_object_object_add(o, "max_shear_rate_1_s", json_object_new_double(p->max_shear_rate_1_s));
     json_object_object_add(o, "strip_width_m", json_object_new_double(p->strip_width_m));
     json_object_object_add(o, "start_time_s", json_object_new_double(p->start_time_s));
     json_object_object_add(o, "end_time_s", json_object_new_double(p->end_time_s));
@@ -172,6 +178,8 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
                                json_object_new_double(r->injection_rate_cm3_s));
     json_object_object_add(root, "seed", json_object_new_int64((int64_t)r->seed));
     json_object_object_add(root, "interpolation", json_object_new_string(r->interpolation));
+    json_object_object_add(root, "scheme", json_object_new_string(r->scheme));
+    json_object_object_add(root, "capture", json_object_new_string(r->capture));
     json_object_object_add(root, "nominal_wt_percent", json_object_new_double(r->nominal_wt_percent));
     json_object *qs = json_object_new_array();
     for (int q = 0; q < MS_QUARTERS; q++)
@@ -215,6 +223,7 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(pf, "bead_steps", json_object_new_int64((int64_t)r->counts.bead_steps));
     json_object_object_add(pf, "captured_bead_steps_skipped",
                            json_object_new_int64((int64_t)r->counts.captured_skipped));
+    json_object_object_add(pf, "projection_sweeps", json_object_new_int64((int64_t)r->counts.sweeps));
     if (r->timings) {
         double total = 0.0;
         json_object *st = json_object_new_object();

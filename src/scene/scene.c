@@ -71,7 +71,11 @@ static const struct key keys[] = {
     {"numerics", "threads", K_UINT, OFF(threads), 0, 1, 0, 1024, 0,
      "threads: one per seed at once, more split each run's field samples (same bytes); 0 = every core (0)"},
     {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
-     "time-step scheme: method"},
+     "time-step scheme: method (Eq. 2, the reference) or stokes (inertialess beads, overlaps "
+     "resolved in position, step from the shear rate)"},
+    {"numerics", "relative_step", K_DOUBLE, OFF(relative_step), 0, 1, 0, 1, 1,
+     "stokes scheme: largest motion of neighbours past each other per step, in d; dt = this / "
+     "the export's largest shear rate (0.2)"},
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
      "capture rule: rate (race of front and roll-out, default) or depth (e >= theta r, the method)"},
     {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
@@ -139,6 +143,7 @@ void ms_scene_init(struct ms_scene *s)
     s->interp = MS_INTERP_LINEAR;
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;
     s->rollout_c = MS_DEFAULT_ROLLOUT_C;
+    s->relative_step = MS_DEFAULT_RELATIVE_STEP;
     s->bins = 4;
     s->seeds = 1;
 }

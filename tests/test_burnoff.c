@@ -59,6 +59,9 @@ static void bad_rows(void **state)
     expect_bad("x1.csv", "s,1,20,,20.5", "x1.csv:3: column 'm_sample_cup': empty value");
     expect_bad("x2.csv", "s,1,20,22,19.5", "x2.csv:3: m_ash 19.5 g is below m_cup 20 g");
     expect_bad("x3.csv", "s,1,20,20,20", "x3.csv:3: m_sample_cup 20 g is not above m_cup 20 g");
+    /* a negative cup mass used to pass every other check (93.98 wt%) */
+    expect_bad("x3n.csv", "s,1,-22.5,22,20.5", "x3n.csv:3: m_cup -22.5 g is not a positive mass");
+    expect_bad("x3z.csv", "s,1,0,22,20.5", "x3z.csv:3: m_cup 0 g is not a positive mass");
     expect_bad("x4.csv", "s,1,20,22,22.5", "x4.csv:3: filler content 125 % is outside 0-100 %");
     expect_bad("x5.csv", "s,5,20,22,20.5", "x5.csv:3: column 'quarter': '5' is not a quarter 1-4");
     expect_bad("x6.csv", "s,1,20,2x2,20.5", "x6.csv:3: column 'm_sample_cup': '2x2' is not a number");

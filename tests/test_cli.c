@@ -4,11 +4,14 @@
  * usage: test_cli MOLDSEG_BINARY FIXTURES_DIR */
 #include "testutil.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <json-c/json.h>
 #include <limits.h>
 #include <sys/stat.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 static const char *moldseg, *fixtures;
 static char out_text[1 << 16], err_text[1 << 16];
@@ -211,6 +214,41 @@ static void early_fountain_deferral(void **state)
     assert_true(json_object_object_get_ex(pa, "fountain_moves", &v));
     assert_true(json_object_get_int64(v) > 100); /* the early fountain was exercised */
     json_object_put(root);
+}
+
+/* SIGINT during a run: it stops at the next step, says where, writes
+ * nothing (no JSON, no temporary file) and exits 130. The demo runs for
+ * tens of seconds; the signal comes after one. */
+static void interrupted_run(void **state)
+{
+    (void)state;
+    use_dir("interrupted_run");
+    char out[1200], err[1200];
+    snprintf(out, sizeof out, "%s/stdout", test_dir);
+    snprintf(err, sizeof err, "%s/stderr", test_dir);
+    const char *json = tmp("out.json");
+    pid_t pid = fork();
+    if (pid == 0) {
+        if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
+            _exit(127);
+        execl(moldseg, moldseg, "run", fixture("scenes/demo.ini"), "--json", json, (char *)NULL);
+        _exit(127);
+    }
+    sleep(1);
+    kill(pid, SIGINT);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    slurp(err, err_text, sizeof err_text);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), 130);
+    assert_err_has("stopped (signal 2) at t = ");
+    assert_err_has("nothing was written");
+    DIR *dir = opendir(test_dir);
+    for (struct dirent *de; dir && (de = readdir(dir));)
+        if (strncmp(de->d_name, "out.json", 8) == 0)
+            fail_msg("left behind: %s", de->d_name);
+    if (dir)
+        closedir(dir);
 }
 
 static void dry_run_burnoff_compare(void **state)
@@ -476,6 +514,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(demo_runs),
         cmocka_unit_test(deterministic_and_seeded),
         cmocka_unit_test(early_fountain_deferral),
+        cmocka_unit_test(interrupted_run),
         cmocka_unit_test(dry_run_burnoff_compare),
         cmocka_unit_test(formats_give_identical_reports),
         cmocka_unit_test(bad_input),

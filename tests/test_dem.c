@@ -406,7 +406,7 @@ static void same_bytes_on_two_threads(void **state)
     ms_fields_free(fields);
 }
 
-static void unstable_step_is_a_run_error(void **state)
+static void absurd_numerics_are_refused(void **state)
 {
     (void)state;
     struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
@@ -415,15 +415,39 @@ static void unstable_step_is_a_run_error(void **state)
     ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
     struct ms_scene sc;
     tu_scene(&sc, &f);
-    sc.stiffness_N_m = 1e4; /* far too stiff for the automatic step */
+    sc.stiffness_N_m = 1e4; /* far too stiff for the step */
     sc.time_step_s = 1e-4;
     ms_sim *sim;
-    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-    int rc = ms_sim_run(sim);
-    assert_int_equal(rc, MS_ERR_RUN);
-    assert_message_has("DEM: particle");
-    assert_message_has("unstable");
-    ms_sim_free(sim);
+    /* above sqrt(m/k): refused by the plan, before any step (it used to
+     * run until a bead was lost) */
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
+    assert_message_has("is above the stable step sqrt(m/k)");
+    assert_message_has("Eq. 2 gives");
+    /* the stokes scheme's own bound: neighbours at most d/2 past each
+     * other a step */
+    strcpy(sc.scheme, "stokes");
+    sc.time_step_s = 1e-2;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
+    assert_message_has("the stokes scheme's overlap projection holds up to 0.50 d");
+    /* absurd settings that used to give 0 steps and 0 wt% everywhere */
+    strcpy(sc.scheme, "method");
+    sc.time_step_s = 1e-300;
+    sc.stiffness_N_m = 0.0;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
+    assert_message_has("the run would not end");
+    sc.time_step_s = 0.0;
+    sc.stiffness_N_m = 1e-30;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
+    assert_message_has("nothing would be simulated");
+    sc.stiffness_N_m = 0.0;
+    sc.characteristic_speed_m_s = 1e30;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
+    assert_message_has("the run would not end");
+    sc.characteristic_speed_m_s = 0.0;
+    sc.weight_fraction = 0.9;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
+    assert_message_has("above random close packing (0.64)");
+    sc.weight_fraction = 0.25;
     /* unknown scheme */
     strcpy(sc.scheme, "leapfrog");
     assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
@@ -622,6 +646,7 @@ static void stokes_advection_is_second_order(void **state)
         struct ms_scene sc;
         tu_scene(&sc, &f);
         strcpy(sc.scheme, schemes[s]);
+        sc.tracer = 1; /* advection alone (and no spring to keep stable) */
         sc.end_time_s = T;
         sc.time_step_s = 1e-3; /* ten steps */
         ms_sim *sim;
@@ -642,8 +667,8 @@ static void stokes_advection_is_second_order(void **state)
 
 /* The stokes scheme resolves overlaps in position: two beads placed 30 %
  * of d into each other on the mid-plane, and one pressed 40 % of d into the
- * end wall, are apart (below the 1 % tolerance) after one step, and the
- * run reports that as its largest overlap. */
+ * end wall, are apart (below the 1 % tolerance) after the first step, and
+ * the run reports that as its largest overlap. */
 static void stokes_projects_overlaps_out(void **state)
 {
     (void)state;
@@ -651,10 +676,10 @@ static void stokes_projects_overlaps_out(void **state)
     struct ms_scene sc;
     ms_fields *fields = steady_case(&f, &sc);
     strcpy(sc.scheme, "stokes");
+    sc.time_step_s = 1e-5;
     sc.end_time_s = 2e-5;
     ms_sim *sim;
     assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-    assert_true(ms_sim_plan(sim)->time_step_s > 2e-5); /* one step */
     ms_sim_set_insertion(sim, 0);
     double d = sc.diameter_m, r = 0.5 * d;
     assert_int_equal(ms_sim_add_particle(sim, 4e-3, 0.25e-3, 0.0), MS_OK);
@@ -662,7 +687,7 @@ static void stokes_projects_overlaps_out(void **state)
     assert_int_equal(ms_sim_add_particle(sim, f.L - r + 0.8 * r, 0.25e-3, 0.5e-3), MS_OK);
     if (ms_sim_run(sim))
         fail_msg("%s", ms_error_message());
-    assert_int_equal(ms_sim_plan(sim)->steps, 1);
+    assert_int_equal(ms_sim_plan(sim)->steps, 2);
     struct ms_particle a, b, c;
     ms_sim_particle(sim, 0, &a);
     ms_sim_particle(sim, 1, &b);
@@ -782,7 +807,9 @@ static void one_cell_strip_counts_pairs_once(void **state)
 /* Rate capture: a bead touching the frozen surface is captured when the
  * front advances faster than the flow rolls it out (ds/dt > c gamma_w r),
  * after the front has gained theta r on it, and not when it is slower;
- * the capture time converges as the step is halved. */
+ * the capture time converges as the step is halved. Under the stokes
+ * scheme: the steps here (up to 1e-4 s) are far above the method's
+ * stable step for this bead, and the rule is the same under both. */
 static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
 {
     /* melt over the whole gap, a frozen layer growing from 0 to 0.2 */
@@ -794,8 +821,10 @@ static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
     tu_scene(&sc, &f);
     sc.end_time_s = t_ramp;
     sc.time_step_s = dt;
+    strcpy(sc.scheme, "stokes");
     ms_sim *sim;
-    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    if (ms_sim_create(&sc, fields, &sim))
+        fail_msg("%s", ms_error_message());
     ms_sim_set_insertion(sim, 0);
     double r = 62.5e-6;
     assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.25e-3, 1e-3 - r), MS_OK);
@@ -946,7 +975,7 @@ int main(void)
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
         cmocka_unit_test(same_bytes_on_two_threads),
-        cmocka_unit_test(unstable_step_is_a_run_error),
+        cmocka_unit_test(absurd_numerics_are_refused),
         cmocka_unit_test(plan_checks_the_export),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -3,6 +3,8 @@
  * reduction to stations, round trips, and every kind of bad input. */
 #include "testutil.h"
 
+#include <dirent.h>
+
 #include "io/io_private.h"
 #include "io/patran.h"
 
@@ -438,6 +440,19 @@ static void h5_round_trip_and_errors(void **state)
     assert_int_equal(import(csv, 3, &a), MS_OK);
     char path[600];
     snprintf(path, sizeof path, "%s/rt.h5", tu_tmpdir());
+    /* a stop asked for while the cache is written: the unfinished file is
+     * removed, nothing is left (convert used to leave OUT.h5.tmpPID) */
+    ms_stop_request(15);
+    assert_int_equal(ms_export_write_h5(&a, path, "csv", "rt_*.csv", NULL), MS_ERR_STOPPED);
+    assert_message_has("stopped (signal 15) while writing the cache");
+    assert_int_equal(ms_status_exit_code(MS_ERR_STOPPED), 143);
+    ms_stop_clear();
+    DIR *dir = opendir(tu_tmpdir());
+    for (struct dirent *de; dir && (de = readdir(dir));)
+        if (strncmp(de->d_name, "rt.h5", 5) == 0)
+            fail_msg("left behind: %s", de->d_name);
+    if (dir)
+        closedir(dir);
     assert_int_equal(ms_export_write_h5(&a, path, "csv", "rt_*.csv", NULL), MS_OK);
     const char *h5[] = {path};
     assert_int_equal(import(h5, 1, &b), MS_OK);

@@ -92,8 +92,8 @@ static void errors_name_line_and_value(void **state)
     expect_scene_error("e9.ini", buf, "gate_thickness_mm = 2.5 is thicker than thickness_mm = 2");
     snprintf(buf, sizeof buf, "%s[geometry]\nstrip_width_mm = 90\n", base);
     expect_scene_error("e10.ini", buf, "strip_width_mm = 90 is wider than the part");
-    snprintf(buf, sizeof buf, "%s[filler]\ndiameter_um = 1000\n", base);
-    expect_scene_error("e11.ini", buf, "does not fit the gate");
+    expect_scene_error("e11.ini", "[export]\nfile = a.csv\n[filler]\nweight_percent = 25\n"
+                                  "diameter_um = 1000\n", "does not fit the gate");
     expect_scene_error("e12.ini", "[export]\nfile = a.csv\n[filler]\ndiameter_um = 125\n",
                        "[filler] weight_percent is required");
     /* the keys of seeds, rate capture, continuity and the melt density */
@@ -108,7 +108,19 @@ static void errors_name_line_and_value(void **state)
     expect_scene_error("e16.ini", "[numerics]\ncontinuity = sometimes\n", "expected on or off");
     expect_scene_error("e17.ini", "[material]\npolymer_density_kg_m3 = 905\n",
                        "polymer_density_kg_m3");
+    /* a key given twice (the second used to win silently); file and map
+     * repeat */
+    expect_scene_error("e19.ini", "[filler]\nweight_percent = 25\n[numerics]\nseed = 3\n"
+                                  "[filler]\nweight_percent = 40\n",
+                       "e19.ini:6: [filler] weight_percent is given twice");
+    expect_scene_error("e20.ini", "[numerics]\nrelative_step = 0\n",
+                       "e20.ini:2: [numerics] relative_step = 0: out of range, must be > 0 and <= 1");
     struct ms_scene s;
+    ms_scene_init(&s);
+    assert_int_equal(ms_scene_load(&s, tu_write("two_files.ini", "[export]\nfile = a.csv\n"
+                                                                  "file = b.csv\n")),
+                     MS_OK);
+    assert_int_equal(s.n_files, 2);
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);
     assert_message_has("/nonexistent/scene.ini: cannot open the scene file");

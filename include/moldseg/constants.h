@@ -53,6 +53,19 @@
 #define MS_STOKES_SWEEPS               20
 #define MS_STOKES_OVERLAP_TOL          0.01
 
+/* Limits of a plan (src/dem/plan.c), refused before stepping (our choices):
+ * random close packing of equal spheres, 0.64 (Scott and Kilgour 1969,
+ * J. Phys. D 2, 863); a collision at v_c may sink at most half a diameter
+ * into a contact (the method's rule aims at 0.05); the stokes scheme's
+ * projection is meant for relative moves up to half a diameter a step; at
+ * most 1e9 steps; about 400 bytes a bead (24 per-bead arrays and ~8 pairs
+ * of 24 bytes). */
+#define MS_RANDOM_CLOSE_PACKING        0.64
+#define MS_MAX_OVERLAP_AT_VC           0.5
+#define MS_STOKES_MAX_RELATIVE_STEP    0.5
+#define MS_PLAN_MAX_STEPS              1000000000UL
+#define MS_BYTES_PER_BEAD              400.0
+
 /* Rate capture (docs/method.md): a bead on the frozen front is rolled out
  * at c gamma_w r. c is of order one from the moment balance on a partly
  * embedded sphere; 0.5 because a sphere almost touching a wall in simple

@@ -20,6 +20,7 @@ enum ms_status {
     MS_ERR_INPUT = -2,  /* bad input: file, scene, option */
     MS_ERR_NOMEM = -3,  /* out of memory */
     MS_ERR_IO = -4,     /* cannot open, read or write a file */
+    MS_ERR_STOPPED = -5, /* stopped on request (a signal): nothing was written */
 };
 
 /* Record a message (printf-style) and return `code`, so that a caller can
@@ -36,8 +37,19 @@ MS_API const char *ms_error_message(void);
 /* Forget the last message. */
 MS_API void ms_error_clear(void);
 
-/* Map a status to the CLI exit code: 0 ok, 1 failed run, 2 bad input. */
+/* Map a status to the CLI exit code: 0 ok, 1 failed run, 2 bad input,
+ * 128 + the signal for a stop (130 for SIGINT, 143 for SIGTERM). */
 MS_API int ms_status_exit_code(int status);
+
+/* Ask every run of this process to stop at its next step boundary (and a
+ * cache being written to stop between datasets), returning MS_ERR_STOPPED
+ * with where it stopped. Safe to call from a signal handler: it only
+ * stores the signal number. */
+MS_API void ms_stop_request(int signal_number);
+/* The signal a stop was asked for with, 0 when none. */
+MS_API int ms_stop_signal(void);
+/* Forget a stop request (before the next run of a long-lived caller). */
+MS_API void ms_stop_clear(void);
 
 #ifdef __cplusplus
 }

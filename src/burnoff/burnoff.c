@@ -66,6 +66,12 @@ static int read_row(const struct ms_table *t, size_t r, const int col[8], struct
         (rc = ms_table_number(t, r, (size_t)col[3], &row->m_sample_cup_g)) ||
         (rc = ms_table_number(t, r, (size_t)col[4], &row->m_ash_g)))
         return rc;
+    const char *mass_names[3] = {"m_cup", "m_sample_cup", "m_ash"};
+    const double masses[3] = {row->m_cup_g, row->m_sample_cup_g, row->m_ash_g};
+    for (int k = 0; k < 3; k++) /* a mass is positive (a cup weighs something) */
+        if (!(masses[k] > 0))
+            return ms_error(MS_ERR_INPUT, "%s:%zu: %s %g g is not a positive mass", path, row->line,
+                            mass_names[k], masses[k]);
     if (!(row->m_sample_cup_g > row->m_cup_g))
         return ms_error(MS_ERR_INPUT, "%s:%zu: m_sample_cup %g g is not above m_cup %g g", path,
                         row->line, row->m_sample_cup_g, row->m_cup_g);

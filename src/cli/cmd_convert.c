@@ -61,6 +61,9 @@ int ms_cli_convert(int argc, char **argv)
         return ms_cli_fail(MS_ERR_NOMEM);
     rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &opt,
                              ex);
+    if (!rc && ms_stop_signal())
+        rc = ms_error(MS_ERR_STOPPED, "stopped (signal %d) after reading the export; nothing "
+                      "was written", ms_stop_signal());
     if (rc) {
         ms_export_free(ex);
         return ms_cli_fail(rc);

@@ -5,6 +5,7 @@
 #include "ms_config.h"
 
 #include <gsl/gsl_errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -40,9 +41,28 @@ int ms_cli_usage(const char *cmd, const char *what)
     return 2;
 }
 
+/* SIGINT / SIGTERM: the first asks the run (or the cache being written) to
+ * stop at its next step, which removes its temporary files and says where
+ * it stopped; a second one ends the process at once. */
+static void on_signal(int sig)
+{
+    if (ms_stop_signal()) {
+        signal(sig, SIG_DFL);
+        raise(sig);
+        return;
+    }
+    ms_stop_request(sig);
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
     if (argc < 2) {
         usage(stderr);
         return 2;

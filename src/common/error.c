@@ -2,6 +2,7 @@
 #include "moldseg/error.h"
 
 #include <stdarg.h>
+#include <signal.h>
 #include <stdio.h>
 
 static _Thread_local char ms_error_buf[2048];
@@ -25,10 +26,20 @@ void ms_error_clear(void)
     ms_error_buf[0] = '\0';
 }
 
+static volatile sig_atomic_t stop_signal;
+
+void ms_stop_request(int signal_number) { stop_signal = signal_number > 0 ? signal_number : 1; }
+
+int ms_stop_signal(void) { return (int)stop_signal; }
+
+void ms_stop_clear(void) { stop_signal = 0; }
+
 int ms_status_exit_code(int status)
 {
     if (status == MS_OK)
         return 0;
+    if (status == MS_ERR_STOPPED)
+        return 128 + (stop_signal > 0 && stop_signal < 64 ? (int)stop_signal : 2);
     if (status == MS_ERR_RUN || status == MS_ERR_NOMEM)
         return 1;
     return 2;

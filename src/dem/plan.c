@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 double ms_volume_fraction(double w, double rho_g, double rho_p)
 {
@@ -95,6 +96,84 @@ static int max_shear_rate(const ms_fields *f, double H, double Hg, double *out)
     return rc;
 }
 
+/* Settings that would run but give numbers that mean nothing are refused
+ * here, before any stepping, with the numbers and what to change (the dry
+ * run shows the same). */
+static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s, const char *where,
+                              double nsteps)
+{
+    const char *scheme = s->scheme;
+    if (!(nsteps >= 2))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: dt = %.3g s gives %.0f step(s) for t = %.6g .. %.6g s: nothing would be "
+                        "simulated; lower [numerics] time_step_s (0 = automatic) or raise the "
+                        "stiffness",
+                        where, p->time_step_s, nsteps, p->start_time_s, p->end_time_s);
+    if (nsteps > (double)MS_PLAN_MAX_STEPS)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: dt = %.3g s gives %.3g steps (more than %.0e): the run would not end; "
+                        "raise [numerics] time_step_s (0 = automatic) or lower the stiffness or "
+                        "characteristic_speed_m_s",
+                        where, p->time_step_s, nsteps, (double)MS_PLAN_MAX_STEPS);
+    if (p->volume_fraction > MS_RANDOM_CLOSE_PACKING)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: %.4g wt%% gives a bead volume fraction of %.3f in the melt, above "
+                        "random close packing (%.2f): the beads cannot fit; lower [filler] "
+                        "weight_percent",
+                        where, 100 * s->weight_fraction, p->volume_fraction,
+                        MS_RANDOM_CLOSE_PACKING);
+    if (s->tracer) {
+        /* point tracers: no contacts, no walls, nothing to keep stable */
+    } else if (strcmp(scheme, "stokes") == 0) {
+        double f = p->time_step_s * p->max_shear_rate_1_s;
+        if (f > MS_STOKES_MAX_RELATIVE_STEP)
+            return ms_error(MS_ERR_INPUT,
+                            "%s: dt = %.3g s lets neighbours move %.2f d past each other per step "
+                            "at the largest shear rate (%.4g 1/s); the stokes scheme's overlap "
+                            "projection holds up to %.2f d: use dt <= %.3g s",
+                            where, p->time_step_s, f, p->max_shear_rate_1_s,
+                            MS_STOKES_MAX_RELATIVE_STEP,
+                            MS_STOKES_MAX_RELATIVE_STEP / p->max_shear_rate_1_s);
+    } else {
+        /* explicit spring and drag: a contact between two free beads
+         * changes by a factor 1 - 2 k dt^2 / m per step; stable below
+         * sqrt(m / k) */
+        double stable = sqrt(p->particle_mass_kg / p->stiffness_N_m);
+        if (p->time_step_s > stable)
+            return ms_error(MS_ERR_INPUT,
+                            "%s: dt = %.3g s is above the stable step sqrt(m/k) = %.3g s of the "
+                            "%s scheme (k = %.3g N/m, m = %.3g kg); Eq. 2 gives %.3g s: use "
+                            "time_step_s = 0 or below %.3g s",
+                            where, p->time_step_s, stable, scheme, p->stiffness_N_m,
+                            p->particle_mass_kg, MS_TIME_STEP_FACTOR * stable, stable);
+        /* a collision at v_c sinks v_c sqrt(m / k) into a contact */
+        double ov = p->characteristic_speed_m_s * stable / p->diameter_m;
+        if (ov > MS_MAX_OVERLAP_AT_VC)
+            return ms_error(MS_ERR_INPUT,
+                            "%s: k = %.3g N/m lets a collision at v_c = %.3g m/s overlap %.2g d "
+                            "(above %.2f d): beads would pass through each other; use "
+                            "stiffness_N_m = 0 (the rule gives %.3g N/m) or at least %.3g N/m",
+                            where, p->stiffness_N_m, p->characteristic_speed_m_s, ov,
+                            MS_MAX_OVERLAP_AT_VC,
+                            ms_stiffness_rule(p->particle_mass_kg, p->characteristic_speed_m_s,
+                                              p->diameter_m),
+                            p->particle_mass_kg * pow(p->characteristic_speed_m_s /
+                                                          (MS_MAX_OVERLAP_AT_VC * p->diameter_m),
+                                                      2));
+    }
+    /* the per-bead arrays and about 8 pairs a bead (sim.c, neighbours.c) */
+    double need = 1.25 * p->expected_particles * MS_BYTES_PER_BEAD;
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    double have = pages > 0 && page > 0 ? (double)pages * (double)page : INFINITY;
+    if (need > have)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: %.3g expected beads need about %.3g GB, this machine has %.3g GB: "
+                        "narrow [geometry] strip_width_mm (now %.4g mm)",
+                        where, p->expected_particles, need / 1e9, have / 1e9,
+                        p->strip_width_m * 1e3);
+    return MS_OK;
+}
+
 /* Positions closer than this to the scene's ends count as covering them:
  * 1 um, below any station spacing of an export. */
 #define COVER_TOL_M 1e-6
@@ -180,10 +259,14 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     if (!(p->end_time_s > p->start_time_s))
         return ms_error(MS_ERR_INPUT, "%s: end time %.6g s is not after the first frame (%.6g s)",
                         where, p->end_time_s, p->start_time_s);
-    p->steps = (unsigned long)ceil((p->end_time_s - p->start_time_s) / p->time_step_s - 1e-9);
+    double nsteps = fmax(0.0, ceil((p->end_time_s - p->start_time_s) / p->time_step_s - 1e-9));
+    p->steps = nsteps < (double)MS_PLAN_MAX_STEPS ? (unsigned long)nsteps : MS_PLAN_MAX_STEPS;
     double volume = (p->length_m * p->thickness_m + p->gate_length_m * p->gate_thickness_m) *
                     p->strip_width_m;
     p->expected_particles = p->volume_fraction * volume / p->particle_volume_m3;
+    rc = plan_refuse_absurd(p, s, where, nsteps);
+    if (rc)
+        return rc;
 
     /* Flow the export carries through the first station, over the part
      * width, at the first frame where it has a value. */

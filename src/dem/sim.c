@@ -895,6 +895,12 @@ int ms_sim_step(ms_sim *sim)
 {
     if (ms_sim_done(sim))
         return MS_OK;
+    if (ms_stop_signal())
+        return ms_error(MS_ERR_STOPPED,
+                        "stopped (signal %d) at t = %.6g s of %.6g s, after %lu of %lu steps, "
+                        "%zu beads inserted; nothing was written",
+                        ms_stop_signal(), sim->t, sim->plan.end_time_s, sim->step, sim->plan.steps,
+                        sim->n);
     /* the last step ends exactly at the end time */
     double t1 = sim->plan.start_time_s + (double)(sim->step + 1) * sim->plan.time_step_s;
     if (sim->step + 1 == sim->plan.steps || t1 > sim->plan.end_time_s)

@@ -89,6 +89,10 @@ static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *
     hsize_t count[3] = {1, dims[1], rank > 2 ? dims[2] : 1}, start[3] = {0, 0, 0};
     hid_t mem = H5Screate_simple(rank, count, NULL);
     for (hsize_t k = 0; !rc && k < dims[0]; k++) {
+        if (ms_stop_signal()) { /* a stop asked for: between frames */
+            rc = -1;
+            break;
+        }
         if (ms_export_frame(e, q, (size_t)k, second ? other : buf, second ? buf : other)) {
             rc = -1;
             break;
@@ -217,6 +221,12 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     }
     if (H5Fclose(file) < 0)
         rc = 1;
+    if (ms_stop_signal()) {
+        unlink(tmp);
+        free(tmp);
+        return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while writing the cache; the "
+                        "unfinished file was removed, nothing was written", path, ms_stop_signal());
+    }
     if (rc || rename(tmp, path) != 0) {
         unlink(tmp);
         free(tmp);

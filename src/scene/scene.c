@@ -277,6 +277,7 @@ struct ini_ctx {
     struct ms_scene *s;
     char msg[1024];
     int failed;
+    unsigned char seen[N_KEYS]; /* keys set so far in this file */
 };
 
 static int on_ini(void *user, const char *section, const char *name, const char *value)
@@ -286,6 +287,19 @@ static int on_ini(void *user, const char *section, const char *name, const char 
         return 1; /* only the first error is reported */
     if (!name) /* a section header with no keys yet (INI_CALL_HANDLER_ON_NEW_SECTION) */
         return 1;
+    /* a key given twice is an error (the second would silently win), except
+     * the repeatable [export] file and map */
+    const struct key *k = find_key(section, name);
+    if (k && k->type != K_FILE && k->type != K_MAP) {
+        size_t i = (size_t)(k - keys);
+        if (c->seen[i]) {
+            snprintf(c->msg, sizeof c->msg, "[%s] %s is given twice (it is set on an earlier line)",
+                     k->section, k->name);
+            c->failed = 1;
+            return 0;
+        }
+        c->seen[i] = 1;
+    }
     if (assign(c->s, section, name, value, c->msg, sizeof c->msg)) {
         c->failed = 1;
         return 0;

@@ -154,6 +154,47 @@ static void outputs(void **state)
     assert_message_has("/nonexistent-dir/r.json: folder /nonexistent-dir does not exist");
 }
 
+/* A short shot (the run ends before the end of fill): a quarter the melt
+ * has not reached is "not filled" (NAN, JSON null), not 0 wt%; a quarter
+ * partly reached is the content of its filled part; the RMSE uses the
+ * filled quarters only and says so. Before, empty quarters counted as
+ * 0 wt% in the table and in the RMSE. */
+static void short_shot_quarters(void **state)
+{
+    (void)state;
+    struct tu_field f = small_case();
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.end_time_s = 0.45 * f.t_end; /* the front at 0.45 L: quarters 1 and 2 */
+    struct ms_report rep;
+    run_small(&rep, &f, &sc);
+    assert_near(rep.quarters[0].filled, 1.0, 0);
+    assert_true(rep.quarters[1].filled > 0.7 && rep.quarters[1].filled < 0.9);
+    assert_near(rep.quarters[2].filled, 0.0, 0);
+    assert_true(isnan(rep.quarters[2].wt_percent) && isnan(rep.quarters[3].wt_percent));
+    assert_true(isnan(rep.end_minus_begin_wt_percent));
+    /* the partly filled quarter is about as rich as the full one, not
+     * diluted by the empty part (uniform inflow, no segregation to speak
+     * of in 4.5 mm) */
+    assert_true(rep.quarters[1].wt_percent > 0.6 * rep.quarters[0].wt_percent);
+    struct ms_burnoff_group g;
+    memset(&g, 0, sizeof g);
+    for (int q = 0; q < 4; q++) {
+        g.count[q] = 2;
+        g.mean_percent[q] = 25.0;
+        g.sd_percent[q] = 0.5;
+    }
+    assert_int_equal(ms_report_compare(&rep, &g), MS_OK);
+    assert_int_equal(rep.comparison.n_compared, 2);
+    const char *path = tu_write("short.json", "");
+    assert_int_equal(ms_report_write_json(&rep, path), MS_OK);
+    double wt[4];
+    assert_int_equal(ms_report_read_quarters(path, wt), MS_OK);
+    assert_true(isnan(wt[2]) && isnan(wt[3]));
+    assert_near(wt[0], rep.quarters[0].wt_percent, 0);
+    ms_report_clear(&rep);
+}
+
 /* Outputs never destroy anything: a device, FIFO or directory is refused
  * and stays what it was (as root, --json /dev/full used to replace the
  * device by a regular file), an input is not overwritten, a symlink is
@@ -266,6 +307,7 @@ int main(void)
         cmocka_unit_test(rmse_eq3),
         cmocka_unit_test(outputs),
         cmocka_unit_test(outputs_never_destroy),
+        cmocka_unit_test(short_shot_quarters),
         cmocka_unit_test(seeds_mean_and_error),
         cmocka_unit_test(read_bad_result),
     };

@@ -235,6 +235,9 @@ MS_API int ms_sim_run(ms_sim *sim);
 MS_API int ms_sim_done(const ms_sim *sim);
 
 MS_API double ms_sim_time_s(const ms_sim *sim);
+/* The front position x_f at the simulation's time (m): the melt has reached
+ * x <= x_f. */
+MS_API double ms_sim_front_x_m(const ms_sim *sim);
 MS_API const struct ms_plan *ms_sim_plan(const ms_sim *sim);
 MS_API const struct ms_scene *ms_sim_scene(const ms_sim *sim);
 MS_API size_t ms_sim_count(const ms_sim *sim);

@@ -25,8 +25,10 @@ struct ms_bin {
     double x_start_m, x_end_m;
     size_t particles;        /* beads in the bin (melt and frozen) */
     size_t frozen;           /* of which captured by the frozen layer */
-    double glass_volume_m3, volume_m3;
-    double wt_percent;       /* with several seeds: the mean over seeds */
+    double glass_volume_m3, volume_m3; /* volume_m3: the part of the bin the melt filled */
+    double filled;           /* share of the bin's length the melt has reached at the end
+                                time (1: full; 0: not filled, a short shot) */
+    double wt_percent;       /* with several seeds: the mean over seeds; NAN: not filled */
     double wt_se_percent;    /* standard error of the mean over seeds (0: one seed) */
 };
 

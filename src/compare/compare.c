@@ -12,8 +12,8 @@ double ms_compare_rmse(const double *sim, const double *meas, const int *have, s
     double sum = 0.0;
     size_t m = 0;
     for (size_t i = 0; i < n; i++) {
-        if (!have[i])
-            continue;
+        if (!have[i] || !isfinite(sim[i]))
+            continue; /* not measured, or not filled (a short shot) */
         double d = sim[i] - meas[i];
         sum += d * d;
         m++;
@@ -40,6 +40,6 @@ int ms_compare_quarters(const double sim[MS_QUARTERS], const struct ms_burnoff_g
         ms_compare_rmse(out->simulated_percent, out->measured_percent, out->have, MS_QUARTERS,
                         &out->n_compared);
     if (out->n_compared == 0)
-        return ms_error(MS_ERR_INPUT, "compare: the burnoff group has no quarter 1-4");
+        return ms_error(MS_ERR_INPUT, "compare: no quarter is both measured and filled");
     return MS_OK;
 }

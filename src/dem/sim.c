@@ -969,6 +969,7 @@ int ms_sim_run(ms_sim *sim)
 /* ---- read-out ------------------------------------------------------------ */
 
 double ms_sim_time_s(const ms_sim *sim) { return sim->t; }
+double ms_sim_front_x_m(const ms_sim *sim) { return ms_fields_front_x(sim->fields, sim->t); }
 const struct ms_plan *ms_sim_plan(const ms_sim *sim) { return &sim->plan; }
 const struct ms_scene *ms_sim_scene(const ms_sim *sim) { return sim->scene; }
 size_t ms_sim_count(const ms_sim *sim) { return sim->n; }

@@ -19,13 +19,18 @@ static int fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
     if (!plan_size)
         return ms_error(MS_ERR_NOMEM, "report: out of memory");
     const struct ms_plan *p = ms_sim_plan(sim);
-    double len = p->length_m / n;
+    double len = p->length_m / n, xf = ms_sim_front_x_m(sim);
     for (unsigned b = 0; b < n; b++) {
         memset(&bins[b], 0, sizeof bins[b]);
         bins[b].x_start_m = b * len;
         bins[b].x_end_m = b + 1 == n ? p->length_m : (b + 1) * len;
-        bins[b].volume_m3 =
-            (bins[b].x_end_m - bins[b].x_start_m) * p->thickness_m * p->strip_width_m;
+        /* a short shot fills only part of the path: the content of a bin
+         * is of its filled part; a bin the melt has not reached has none */
+        double w = bins[b].x_end_m - bins[b].x_start_m;
+        bins[b].filled = fmin(1.0, fmax(0.0, (xf - bins[b].x_start_m) / w));
+        if (bins[b].filled > 1.0 - 1e-9)
+            bins[b].filled = 1.0;
+        bins[b].volume_m3 = bins[b].filled * w * p->thickness_m * p->strip_width_m;
     }
     for (size_t i = 0; i < ms_sim_count(sim); i++) {
         struct ms_particle q;
@@ -47,9 +52,12 @@ static int fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
     }
     for (unsigned b = 0; b < n; b++) {
         bins[b].glass_volume_m3 += (double)plan_size[b] * p->particle_volume_m3;
-        bins[b].wt_percent = ms_report_bin_wt_percent(bins[b].glass_volume_m3, bins[b].volume_m3,
-                                                      p->glass_density_kg_m3,
-                                                      p->polymer_density_kg_m3);
+        bins[b].wt_percent = bins[b].filled > 0
+                                 ? ms_report_bin_wt_percent(bins[b].glass_volume_m3,
+                                                            bins[b].volume_m3,
+                                                            p->glass_density_kg_m3,
+                                                            p->polymer_density_kg_m3)
+                                 : NAN;
     }
     free(plan_size);
     return MS_OK;
@@ -100,7 +108,7 @@ int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)
 {
     double sim[MS_QUARTERS];
     for (int q = 0; q < MS_QUARTERS; q++)
-        sim[q] = r->quarters[q].wt_percent;
+        sim[q] = r->quarters[q].wt_percent; /* NAN (not filled): left out */
     int rc = ms_compare_quarters(sim, g, &r->comparison);
     r->has_comparison = rc == MS_OK;
     if (rc)
@@ -111,7 +119,7 @@ int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)
     struct ms_comparison *c = &r->comparison;
     double var = 0.0;
     for (int q = 0; q < MS_QUARTERS; q++) {
-        if (!c->have[q])
+        if (!c->have[q] || !isfinite(sim[q]))
             continue;
         double d = sim[q] - c->measured_percent[q], se_s = r->quarters[q].wt_se_percent;
         double se_m = c->samples[q] > 0 ? c->measured_sd_percent[q] / sqrt((double)c->samples[q])

@@ -41,14 +41,46 @@ void ms_comparison_print(const struct ms_comparison *c, FILE *out)
 {
     fprintf(out, "quarter  simulated wt%%  measured wt%%  sd     n\n");
     for (int q = 0; q < MS_QUARTERS; q++) {
-        if (c->have[q])
-            fprintf(out, "%7d  %13.3f  %12.3f  %5.3f  %zu\n", q + 1, c->simulated_percent[q],
-                    c->measured_percent[q], c->measured_sd_percent[q], c->samples[q]);
+        char simulated[32];
+        if (isfinite(c->simulated_percent[q]))
+            snprintf(simulated, sizeof simulated, "%13.3f", c->simulated_percent[q]);
         else
-            fprintf(out, "%7d  %13.3f  %12s\n", q + 1, c->simulated_percent[q], "-");
+            snprintf(simulated, sizeof simulated, "%13s", "not filled");
+        if (c->have[q] && c->samples[q] > 1)
+            fprintf(out, "%7d  %s  %12.3f  %5.3f  %zu\n", q + 1, simulated, c->measured_percent[q],
+                    c->measured_sd_percent[q], c->samples[q]);
+        else if (c->have[q]) /* one specimen: no standard deviation */
+            fprintf(out, "%7d  %s  %12.3f  %5s  %zu\n", q + 1, simulated, c->measured_percent[q],
+                    "-", c->samples[q]);
+        else
+            fprintf(out, "%7d  %s  %12s\n", q + 1, simulated, "-");
     }
-    fprintf(out, "RMSE (Eq. 3) over %zu quarters: %.4f +- %.4f wt%%\n", c->n_compared,
-            c->rmse_percent, c->rmse_se_percent);
+    fprintf(out, "RMSE (Eq. 3) over %zu quarters (", c->n_compared);
+    int first = 1;
+    for (int q = 0; q < MS_QUARTERS; q++)
+        if (c->have[q] && isfinite(c->simulated_percent[q])) {
+            fprintf(out, "%s%d", first ? "" : ", ", q + 1);
+            first = 0;
+        }
+    for (int q = 0; q < MS_QUARTERS; q++)
+        if (c->have[q] && !isfinite(c->simulated_percent[q]))
+            fprintf(out, "; %d not filled", q + 1);
+    fprintf(out, "): %.4f +- %.4f wt%%\n", c->rmse_percent, c->rmse_se_percent);
+}
+
+/* How far the melt reached, from the quarters' filled shares (m from x = 0). */
+static double front_reach_m(const struct ms_report *r)
+{
+    double x = 0.0;
+    for (int q = 0; q < MS_QUARTERS; q++)
+        x += r->quarters[q].filled * (r->quarters[q].x_end_m - r->quarters[q].x_start_m);
+    return x;
+}
+
+/* A number, or null where it is not defined (NAN: a bin not filled). */
+static json_object *number_or_null(double v)
+{
+    return isfinite(v) ? json_object_new_double(v) : NULL;
 }
 
 void ms_report_print(const struct ms_report *r, FILE *out)
@@ -56,22 +88,34 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     fprintf(out, "quarter  x (mm)         wt%%     beads  captured\n");
     for (int q = 0; q < MS_QUARTERS; q++) {
         const struct ms_bin *b = &r->quarters[q];
+        if (!(b->filled > 0)) {
+            fprintf(out, "%7d  %5.1f - %5.1f  not filled (short shot: the melt reached %.1f mm)\n",
+                    q + 1, b->x_start_m * 1e3, b->x_end_m * 1e3,
+                    1e3 * (r->quarters[0].x_start_m + front_reach_m(r)));
+            continue;
+        }
         fprintf(out, "%7d  %5.1f - %5.1f  %7.3f  %8zu  %8zu", q + 1, b->x_start_m * 1e3,
                 b->x_end_m * 1e3, b->wt_percent, b->particles, b->frozen);
         if (r->seeds > 1)
             fprintf(out, "  +- %.3f", b->wt_se_percent);
+        if (b->filled < 1.0)
+            fprintf(out, "  (%.0f %% filled)", 100 * b->filled);
         fputc('\n', out);
     }
     if (r->seeds > 1)
         fprintf(out, "(%zu seeds: mean +- standard error; beads and captured summed over seeds)\n",
                 r->seeds);
-    fprintf(out,
-            "end - begin (quarter 4 - quarter 1, positive: end richer): %.3f wt%% (nominal %.3g "
-            "wt%%)",
-            r->end_minus_begin_wt_percent, r->nominal_wt_percent);
-    if (r->seeds > 1)
-        fprintf(out, " +- %.3f", r->end_minus_begin_se_percent);
-    fputc('\n', out);
+    if (isfinite(r->end_minus_begin_wt_percent)) {
+        fprintf(out,
+                "end - begin (quarter 4 - quarter 1, positive: end richer): %.3f wt%% (nominal "
+                "%.3g wt%%)",
+                r->end_minus_begin_wt_percent, r->nominal_wt_percent);
+        if (r->seeds > 1)
+            fprintf(out, " +- %.3f", r->end_minus_begin_se_percent);
+        fputc('\n', out);
+    } else {
+        fprintf(out, "end - begin: none (quarter 4 not filled)\n");
+    }
     fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
             r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
     fprintf(out, "moves: %zu fountain, %zu gate exits (%zu beside a full layer), %zu put off (no "
@@ -110,9 +154,10 @@ static json_object *bin_json(const struct ms_bin *b, int index, size_t seeds)
     json_object_object_add(o, "index", json_object_new_int(index));
     json_object_object_add(o, "x_start_m", json_object_new_double(b->x_start_m));
     json_object_object_add(o, "x_end_m", json_object_new_double(b->x_end_m));
-    json_object_object_add(o, "wt_percent", json_object_new_double(b->wt_percent));
+    json_object_object_add(o, "wt_percent", number_or_null(b->wt_percent));
+    json_object_object_add(o, "filled", json_object_new_double(b->filled));
     if (seeds > 1)
-        json_object_object_add(o, "wt_se_percent", json_object_new_double(b->wt_se_percent));
+        json_object_object_add(o, "wt_se_percent", number_or_null(b->wt_se_percent));
     json_object_object_add(o, "particles", json_object_new_int64((int64_t)b->particles));
     json_object_object_add(o, "captured", json_object_new_int64((int64_t)b->frozen));
     return o;
@@ -192,11 +237,11 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
         json_object_object_add(root, "profile", pr);
     }
     json_object_object_add(root, "end_minus_begin_wt_percent",
-                           json_object_new_double(r->end_minus_begin_wt_percent));
+                           number_or_null(r->end_minus_begin_wt_percent));
     json_object_object_add(root, "seeds", json_object_new_int64((int64_t)r->seeds));
     if (r->seeds > 1)
         json_object_object_add(root, "end_minus_begin_se_percent",
-                               json_object_new_double(r->end_minus_begin_se_percent));
+                               number_or_null(r->end_minus_begin_se_percent));
     plan_json(root, &r->plan);
     json_object *pa = json_object_new_object();
     json_object_object_add(pa, "inserted", json_object_new_int64((int64_t)r->counts.inserted));
@@ -277,8 +322,10 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
             r->has_comparison ? ",measured_wt_percent,measured_sd_wt_percent,samples" : "");
     for (int q = 0; q < MS_QUARTERS; q++) {
         const struct ms_bin *b = &r->quarters[q];
-        fprintf(fp, "%d,%.6g,%.6g,%.6f,%zu,%zu", q + 1, b->x_start_m * 1e3, b->x_end_m * 1e3,
-                b->wt_percent, b->particles, b->frozen);
+        fprintf(fp, "%d,%.6g,%.6g,", q + 1, b->x_start_m * 1e3, b->x_end_m * 1e3);
+        if (isfinite(b->wt_percent)) /* empty: not filled */
+            fprintf(fp, "%.6f", b->wt_percent);
+        fprintf(fp, ",%zu,%zu", b->particles, b->frozen);
         if (r->has_comparison) {
             const struct ms_comparison *c = &r->comparison;
             if (c->have[q])
@@ -317,10 +364,11 @@ int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixtur
     for (size_t q = 0; rc == MS_OK && q < MS_QUARTERS; q++) {
         json_object *e = json_object_array_get_idx(qs, q), *v;
         if (!json_object_object_get_ex(e, "wt_percent", &v) ||
-            !(json_object_is_type(v, json_type_double) || json_object_is_type(v, json_type_int)))
+            !(json_object_is_type(v, json_type_double) || json_object_is_type(v, json_type_int) ||
+              json_object_is_type(v, json_type_null)))
             rc = ms_error(MS_ERR_INPUT, "%s: quarters[%zu] has no number 'wt_percent'", path, q);
-        else
-            wt[q] = json_object_get_double(v);
+        else /* null: a quarter the melt did not reach */
+            wt[q] = json_object_is_type(v, json_type_null) ? NAN : json_object_get_double(v);
     }
     json_object *m;
     if (mixture && nmixture)

@@ -67,6 +67,8 @@ static void combine_bins(struct ms_bin *out, const struct ms_report *runs, size_
         frozen += bk->frozen;
     }
     mean_se(work, n, &out->wt_percent, &out->wt_se_percent);
+    if (!isfinite(out->wt_percent))
+        out->wt_se_percent = NAN; /* not filled */
     out->particles = particles;
     out->frozen = frozen;
 }

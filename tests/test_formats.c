@@ -427,6 +427,59 @@ static void patran_fields_and_errors(void **state)
     assert_message_has("e.pat:4: element 5 uses node 9, which is not in the mesh");
 }
 
+/* The cache's integrity: a flipped byte in a frame's values is found by its
+ * Fletcher32 checksum when the frame is read (it used to give a run with
+ * other numbers and exit 0), and a cache without the completeness mark
+ * (writing interrupted) is refused when opened. `good`: a cache whose
+ * first velocity frame holds u = 0.2385 m/s. */
+static void h5_damage_is_refused(const char *good)
+{
+    size_t len;
+    FILE *fp = fopen(good, "rb");
+    assert_non_null(fp);
+    fseek(fp, 0, SEEK_END);
+    len = (size_t)ftell(fp);
+    rewind(fp);
+    unsigned char *bytes = malloc(len);
+    assert_true(fread(bytes, 1, len, fp) == len);
+    fclose(fp);
+    double u = 0.2385;
+    unsigned char pat[8];
+    memcpy(pat, &u, 8);
+    size_t at = len;
+    for (size_t i = 0; i + 8 <= len && at == len; i++)
+        if (memcmp(bytes + i, pat, 8) == 0)
+            at = i;
+    assert_true(at < len);
+    bytes[at + 3] ^= 0x10; /* 0.2385 becomes another plausible number */
+    char flip[600], unfinished[600];
+    snprintf(flip, sizeof flip, "%s/flip.h5", tu_tmpdir());
+    fp = fopen(flip, "wb");
+    assert_true(fwrite(bytes, 1, len, fp) == len);
+    fclose(fp);
+    struct ms_export e;
+    const char *p1[] = {flip};
+    assert_int_equal(import(p1, 1, &e), MS_OK); /* the grids are intact */
+    double ua[64], wa[64];
+    assert_int_equal(ms_export_frame(&e, MS_Q_VELOCITY, 0, ua, wa), MS_ERR_INPUT);
+    assert_message_has("flip.h5: cannot read frame 0 of the velocity: the file is damaged");
+    ms_export_clear(&e);
+    /* no completeness mark */
+    snprintf(unfinished, sizeof unfinished, "%s/unfinished.h5", tu_tmpdir());
+    memcpy(bytes + at + 3, pat + 3, 1);
+    fp = fopen(unfinished, "wb");
+    assert_true(fwrite(bytes, 1, len, fp) == len);
+    fclose(fp);
+    free(bytes);
+    hid_t f = H5Fopen(unfinished, H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    assert_true(H5Adelete(f, "complete") >= 0);
+    H5Fclose(f);
+    const char *p2[] = {unfinished};
+    assert_int_equal(import(p2, 1, &e), MS_ERR_INPUT);
+    assert_message_has("unfinished.h5: an unfinished cache (no 'complete' mark");
+}
+
 static void h5_round_trip_and_errors(void **state)
 {
     (void)state;
@@ -477,6 +530,7 @@ static void h5_round_trip_and_errors(void **state)
     assert_memory_equal(a.velocity.valid, b.velocity.valid, a.velocity.n_frames * a.velocity.n_stations);
     assert_memory_equal(a.fill.value, b.fill.value, a.fill.n * sizeof(double));
     assert_near(b.max_speed_m_s, 0.3, 0); /* stored with the cache */
+    h5_damage_is_refused(path);
     ms_export_clear(&a);
     ms_export_clear(&b);
 
@@ -607,8 +661,11 @@ static void h5_reads_only_needed_frames(void **state)
     if (ms_report_run_seeds(&sc, fields, 1, &r1) || ms_report_run_seeds(&sc, fields, 2, &r2))
         fail_msg("%s", ms_error_message());
     assert_true(r1.counts.inserted > 100);
-    for (int q = 0; q < 4; q++)
-        assert_near(r2.quarters[q].wt_percent, r1.quarters[q].wt_percent, 0);
+    for (int q = 0; q < 4; q++) { /* quarters 2-4 are not filled yet (NAN) */
+        double a = r1.quarters[q].wt_percent, b = r2.quarters[q].wt_percent;
+        assert_true(isnan(a) ? isnan(b) : a == b);
+    }
+    assert_true(isnan(r1.quarters[3].wt_percent));
     assert_int_equal(r2.counts.inserted, r1.counts.inserted);
     ms_report_clear(&r1);
     ms_report_clear(&r2);

@@ -98,7 +98,9 @@ static int get_doubles(hid_t file, const char *path, const char *name, int rank,
         !(*out = malloc((count ? count : 1) * sizeof **out)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
     if (!rc && count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
-        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: the file is damaged (checksum "
+                      "or structure); convert the export again",
+                      path, name);
     for (size_t i = 0; !rc && scale != 1 && i < count; i++)
         (*out)[i] *= scale;
     H5Dclose(d);
@@ -121,7 +123,9 @@ static int get_valid(hid_t file, const char *path, const char *name, hsize_t nf,
     if (!(*out = malloc(nf * ns > 0 ? nf * ns : 1)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
     else if (nf * ns > 0 && H5Dread(d, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
-        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s", path, name);
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: the file is damaged (checksum "
+                      "or structure); convert the export again",
+                      path, name);
     H5Dclose(d);
     if (rc) {
         free(*out);
@@ -180,8 +184,9 @@ static int lazy_read(void *state, unsigned q, size_t frame, double *a, double *b
         bad = z->frac < 0 || read_slab(z->frac, frame, z->nsf, 1, 2, 1.0, a);
     }
     if (bad)
-        return ms_error(MS_ERR_RUN, "%s: cannot read frame %zu of the %s", z->path, frame,
-                        q == MS_Q_VELOCITY ? "velocity" : "frozen fraction");
+        return ms_error(MS_ERR_INPUT, "%s: cannot read frame %zu of the %s: the file is damaged "
+                        "(checksum or structure); convert the export again",
+                        z->path, frame, q == MS_Q_VELOCITY ? "velocity" : "frozen fraction");
     return MS_OK;
 }
 
@@ -292,6 +297,20 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
     if (H5Aexists(file, "format") <= 0) {
         rc = ms_error(MS_ERR_INPUT, "%s: no 'format' attribute: not a moldseg cache (see "
                                     "docs/formats.md)",
+                      path);
+        goto out;
+    }
+    int version = 1;
+    if (H5Aexists(file, "format_version") > 0) {
+        hid_t a = H5Aopen(file, "format_version", H5P_DEFAULT);
+        if (a < 0 || H5Aread(a, H5T_NATIVE_INT, &version) < 0)
+            version = 0;
+        if (a >= 0)
+            H5Aclose(a);
+    }
+    if (version >= 2 && H5Aexists(file, "complete") <= 0) {
+        rc = ms_error(MS_ERR_INPUT, "%s: an unfinished cache (no 'complete' mark: its writing was "
+                                    "interrupted); convert the export again",
                       path);
         goto out;
     }

@@ -40,9 +40,13 @@ static int put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_t
     hid_t space = H5Screate_simple(rank, dims, NULL);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_obj_track_times(dcpl, 0); /* no time stamps: the same export, the same bytes */
-    if (per_frame && dims[0] > 0) {
-        hsize_t chunk[3] = {1, dims[1] ? dims[1] : 1, rank > 2 ? (dims[2] ? dims[2] : 1) : 1};
+    hsize_t chunk[3] = {per_frame ? 1 : dims[0], rank > 1 ? dims[1] : 1, rank > 2 ? dims[2] : 1};
+    int empty = 0;
+    for (int k = 0; k < rank; k++)
+        empty |= dims[k] == 0;
+    if (!empty) { /* checksummed (a filter needs chunks): a flipped byte is found on reading */
         H5Pset_chunk(dcpl, rank, chunk);
+        H5Pset_fletcher32(dcpl);
     }
     hid_t d = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     int rc = d < 0 ? -1 : 0;
@@ -82,8 +86,10 @@ static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_obj_track_times(dcpl, 0);
     hsize_t chunk[3] = {1, dims[1] ? dims[1] : 1, rank > 2 ? (dims[2] ? dims[2] : 1) : 1};
-    if (dims[0] > 0)
+    if (dims[0] > 0) {
         H5Pset_chunk(dcpl, rank, chunk);
+        H5Pset_fletcher32(dcpl);
+    }
     hid_t d = H5Dcreate2(g, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     int rc = d < 0 ? -1 : 0;
     hsize_t count[3] = {1, dims[1], rank > 2 ? dims[2] : 1}, start[3] = {0, 0, 0};
@@ -215,6 +221,15 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
         hid_t sp = H5Screate(H5S_SCALAR);
         hid_t a = H5Acreate2(file, "max_speed_m_s", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
         rc = a < 0 || H5Awrite(a, H5T_NATIVE_DOUBLE, &max_speed) < 0;
+        if (a >= 0)
+            H5Aclose(a);
+        H5Sclose(sp);
+    }
+    if (!rc) { /* the completeness mark, last: a cache without it was not finished */
+        hid_t sp = H5Screate(H5S_SCALAR);
+        hid_t a = H5Acreate2(file, "complete", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+        int one = 1;
+        rc = a < 0 || H5Awrite(a, H5T_NATIVE_INT, &one) < 0;
         if (a >= 0)
             H5Aclose(a);
         H5Sclose(sp);

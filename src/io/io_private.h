@@ -31,7 +31,9 @@ void ms_reduction_clear(struct reduction *r);
 
 /* The HDF5 cache (h5_format.c reads, h5_write.c writes). */
 #define MS_H5_FORMAT_NAME "moldseg-fields"
-#define MS_H5_FORMAT_VERSION 1
+/* 2: every dataset carries a Fletcher32 checksum and the file a
+ * 'complete' attribute written last (1: neither; still read). */
+#define MS_H5_FORMAT_VERSION 2
 
 /* Register the windows-1252 decoder with libxml2 (once). */
 void ms_xml_register_cp1252(void);

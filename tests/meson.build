@@ -32,3 +32,11 @@ test('symbols', find_program('check_symbols.sh'),
   depends : [libmoldseg])
 
 subdir('fuzz')
+
+# The fast part of the stress table (tools/stress --fast): absurd settings
+# and damaged exports refused before stepping, each with its message.
+test('stress', find_program('python3'),
+  args : [meson.project_source_root() / 'tools' / 'stress', '--fast',
+          '--build', meson.project_build_root()],
+  depends : [moldseg_exe],
+  timeout : 600)

@@ -267,6 +267,28 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     rc = plan_refuse_absurd(p, s, where, nsteps);
     if (rc)
         return rc;
+    /* melt must be able to enter: the inlet not frozen through during the
+     * run (at a frame time) */
+    if (ms_fields_has_frozen(f)) {
+        ms_fields_accel *acc = ms_fields_accel_create();
+        if (!acc)
+            return ms_error(MS_ERR_NOMEM, "plan: out of memory");
+        for (size_t k = 0; !rc && k < ms_fields_n_frames(f); k++) {
+            double t = ms_fields_frame_time_s(f, k), f0 = 0.0;
+            if (t > p->end_time_s)
+                break;
+            rc = ms_fields_frozen(f, acc, t, 0.0, &f0);
+            if (!rc && !(f0 < 1.0))
+                rc = ms_error(MS_ERR_INPUT,
+                              "%s: the export's frozen fraction at the inlet (x = 0) is %g at "
+                              "t = %.6g s, before the run ends: the whole thickness is frozen and "
+                              "no melt can enter; check the export's frozen-layer result",
+                              where, f0, t);
+        }
+        ms_fields_accel_free(acc);
+        if (rc)
+            return rc;
+    }
 
     /* Flow the export carries through the first station, over the part
      * width, at the first frame where it has a value. */

@@ -704,6 +704,29 @@ static void stokes_projects_overlaps_out(void **state)
     ms_fields_free(fields);
 }
 
+/* The overlap guard stays on in every run: two beads more than half a
+ * diameter into each other stop the run, naming them, the time, the
+ * position, the step and the stable step. */
+static void overlap_guard_stops_the_run(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    sc.end_time_s = 0.001;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    ms_sim_set_insertion(sim, 0);
+    double d = sc.diameter_m;
+    assert_int_equal(ms_sim_add_particle(sim, 4e-3, 0.25e-3, 0.0), MS_OK);
+    assert_int_equal(ms_sim_add_particle(sim, 4e-3 + 0.4 * d, 0.25e-3, 0.0), MS_OK);
+    assert_int_equal(ms_sim_run(sim), MS_ERR_RUN);
+    assert_message_has("overlap 60 % of d (limit 50 %) at t = 0 s");
+    assert_message_has("stable step sqrt(m/k)");
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* A gate exit whose mapped layer is full (four cavity beads a diameter
  * apart across the 0.5 mm strip leave no free spot on it) goes to the
  * nearest free layer within a diameter, without an overlap, instead of
@@ -962,6 +985,7 @@ int main(void)
         cmocka_unit_test(bead_stops_a_radius_off_the_end_wall),
         cmocka_unit_test(stokes_advection_is_second_order),
         cmocka_unit_test(stokes_projects_overlaps_out),
+        cmocka_unit_test(overlap_guard_stops_the_run),
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(rate_capture_race),

@@ -65,6 +65,10 @@
 #define MS_STOKES_MAX_RELATIVE_STEP    0.5
 #define MS_PLAN_MAX_STEPS              1000000000UL
 #define MS_BYTES_PER_BEAD              400.0
+/* A run stops when two beads overlap by more than this share of the contact
+ * distance (our choice: well above the 5-12 % the method's scheme reaches
+ * in the campaign, far below beads passing through each other). */
+#define MS_RUN_MAX_OVERLAP             0.5
 
 /* Rate capture (docs/method.md): a bead on the frozen front is rolled out
  * at c gamma_w r. c is of order one from the moment balance on a partly

@@ -8,6 +8,7 @@
  * its own neighbour through the minimum image). */
 #include "dem/sim_private.h"
 
+#include "moldseg/constants.h"
 #include "moldseg/error.h"
 
 #include <math.h>
@@ -274,8 +275,13 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
     if ((sim->state[i] == MS_P_GATE) != (sim->state[j] == MS_P_GATE))
         return; /* gate and cavity coordinates differ (see same_region) */
     double dist = sqrt(r2);
-    if (c - dist > sim->max_overlap * c)
+    if (c - dist > sim->max_overlap * c) {
         sim->max_overlap = (c - dist) / c;
+        if (sim->max_overlap > MS_RUN_MAX_OVERLAP && sim->bad_a < 0) {
+            sim->bad_a = (int32_t)i; /* the run stops after this step's contacts */
+            sim->bad_b = (int32_t)j;
+        }
+    }
     /* F = k delta along the normal */
     double f = sim->plan.stiffness_N_m * (c - dist) / dist;
     sim->fx[i] += f * ex;

@@ -262,6 +262,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->nl = ms_fields_n_layers(fields);
     sim->zeta = ms_fields_layers(fields);
     sim->rmax = p->radius_m;
+    sim->bad_a = sim->bad_b = -1;
 
     /* Cells of at least 2 r_max + skin: the pair list needs no more than
      * one cell of neighbours. Three cells across the periodic strip never
@@ -886,6 +887,21 @@ static int project(ms_sim *sim)
     return MS_OK;
 }
 
+/* A guard that stays on: two beads more than MS_RUN_MAX_OVERLAP of d into
+ * each other mean the step or the stiffness cannot hold this scene. */
+static int overlap_guard(const ms_sim *sim)
+{
+    size_t i = (size_t)sim->bad_a, j = (size_t)sim->bad_b;
+    const struct ms_plan *p = &sim->plan;
+    return ms_error(MS_ERR_RUN,
+                    "DEM: beads %zu and %zu overlap %.0f %% of d (limit %.0f %%) at t = %.9g s, "
+                    "x = %.6g mm, z = %.6g mm; dt = %.3g s, stable step sqrt(m/k) = %.3g s (k = "
+                    "%.3g N/m): lower [numerics] time_step_s or raise the stiffness (0 = the rule)",
+                    i, j, 100 * sim->max_overlap, 100 * MS_RUN_MAX_OVERLAP, sim->t, sim->x[i] * 1e3,
+                    sim->z[i] * 1e3, p->time_step_s, sqrt(p->particle_mass_kg / p->stiffness_N_m),
+                    p->stiffness_N_m);
+}
+
 int ms_sim_done(const ms_sim *sim)
 {
     return sim->step >= sim->plan.steps;
@@ -933,6 +949,8 @@ int ms_sim_step(ms_sim *sim)
     if (!sim->tracer && !sim->positional)
         contacts_walls(sim);
     lap(sim, MS_STAGE_CONTACTS, &mark);
+    if (sim->bad_a >= 0)
+        return overlap_guard(sim);
     if ((rc = integrate(sim, dt)))
         return rc;
     lap(sim, MS_STAGE_INTEGRATE, &mark);

@@ -98,6 +98,7 @@ struct ms_sim {
     double stage_s[MS_SIM_STAGES];
     double max_overlap;               /* largest bead-bead overlap / contact distance so far */
     double max_wall_overlap;          /* largest wall overlap / d so far (ms_sim_counts) */
+    int32_t bad_a, bad_b;             /* a pair beyond MS_RUN_MAX_OVERLAP (-1: none) */
 };
 
 /* Fountain mapping at the front (fountain.c, docs/method.md step 5), on a

@@ -453,12 +453,13 @@ static void bad_input(void **state)
     assert_int_equal(run(a4), 2);
     assert_err_has("the scene's injection rate is 30 cm3/s");
 
-    /* DEM: an unstable step is a failed run (exit 1), no output written */
+    /* DEM: an unstable step is refused before stepping (it used to run
+     * until a bead was lost, exit 1), no output written */
     const char *a5[] = {"run",   s4, "--set", "process.injection_rate_cm3_s=20", "--set",
                         "numerics.stiffness_N_m=1e4", "--set", "numerics.time_step_s=2e-4",
                         "--json", tmp("never2.json"), NULL};
-    assert_int_equal(run(a5), 1);
-    assert_err_has("unstable");
+    assert_int_equal(run(a5), 2);
+    assert_err_has("is above the stable step sqrt(m/k)");
     assert_false(exists(tmp("never2.json")));
 
     /* burnoff */

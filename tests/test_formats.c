@@ -295,8 +295,14 @@ static void xml_bad_input(void **state)
     static char h[2048];
     snprintf(h, sizeof h, "%s", head("Fill time", 1610, "NDDT(Node data)", "s", 1, ""));
     snprintf(buf, sizeof buf, "%s%s", h, block(1, NULL, NULL, nodes4("0", "1", "2", "3")));
-    /* truncated: libxml2 (2.9) reports it, at the line of the open <Blocks> */
-    expect_xml_error("trunc.xml", buf, "trunc.xml:9: not well-formed XML: ");
+    /* truncated: reported at the line where the text breaks off (the last
+     * one), not at the open <Blocks> far above it */
+    size_t lines = 1;
+    for (const char *q = buf; *q; q++)
+        lines += *q == '\n'; /* the end of the text: after its last newline */
+    char want[64];
+    snprintf(want, sizeof want, "trunc.xml:%zu: not well-formed XML: ", lines);
+    expect_xml_error("trunc.xml", buf, want);
     expect_xml_error("notxml.xml", "<?xml version=\"1.0\"?>\nthis is not xml",
                      "notxml.xml:2: not well-formed XML: ");
     expect_xml_error("root.xml", "<?xml version=\"1.0\"?>\n<Results></Results>\n",

@@ -31,8 +31,12 @@ static void on_xml_error(void *arg, const char *msg, xmlParserSeverities sev,
     for (char *q = m; *q; q++)
         if (*q == '\n')
             *q = ' ';
-    snprintf(rd->errmsg, sizeof rd->errmsg, "%s:%d: not well-formed XML: %s", rd->path,
-             xmlTextReaderLocatorLineNumber(loc), m);
+    /* the parser's line (where the text breaks off), not the line of the
+     * node being read, which can be far above it */
+    int line = rd->r ? xmlTextReaderGetParserLineNumber(rd->r) : 0;
+    if (line <= 0)
+        line = xmlTextReaderLocatorLineNumber(loc);
+    snprintf(rd->errmsg, sizeof rd->errmsg, "%s:%d: not well-formed XML: %s", rd->path, line, m);
 }
 
 /* libxml2's own messages (encoding errors come this way): kept for ours,

@@ -29,7 +29,7 @@ static void sheet_with_decimal_commas(void **state)
     assert_near(g->mean_percent[0], 25.0, 1e-9);
     assert_near(g->sd_percent[0], 1.0, 1e-9); /* 25, 26, 24: sd (n-1) = 1 */
     assert_near(g->mean_percent[3], 23.85, 1e-9);
-    assert_near(g->sd_percent[3], 0.0, 0);
+    assert_true(isnan(g->sd_percent[3])); /* one specimen: no sd (it used to read 0.000) */
     assert_int_equal(b->rows[0].line, 3);
     assert_string_equal(b->rows[0].sample, "A1");
     const struct ms_burnoff_group *sel;
@@ -69,6 +69,32 @@ static void bad_rows(void **state)
     assert_int_equal(ms_burnoff_read(tu_write("x7.csv", "sample,quarter,m_cup,m_ash\n"), 0, &b),
                      MS_ERR_INPUT);
     assert_message_has("x7.csv:1: no column 'm_sample_cup' in the header");
+    /* conflicting spellings of one column */
+    assert_int_equal(ms_burnoff_read(tu_write("x9.csv", "sample,quarter,m_cup,m_cup_g,"
+                                                        "m_sample_cup,m_ash\ns,1,20,21,22,20.5\n"),
+                                     0, &b),
+                     MS_ERR_INPUT);
+    assert_message_has("x9.csv:1: columns 'm_cup' and 'm_cup_g' both give m_cup: keep one");
+    /* what a file is when it is not a CSV table */
+    assert_int_equal(ms_burnoff_read(tu_write("book.csv", "PK\003\004xl/workbook.xml"), 0, &b),
+                     MS_ERR_INPUT);
+    assert_message_has("book.csv: a ZIP file (an Excel .xlsx or .ods workbook?)");
+    {
+        const char *p16 = tu_write("u16.csv", "");
+        FILE *fp = fopen(p16, "wb");
+        const unsigned char bom16[] = {0xFF, 0xFE, 's', 0, ',', 0, 'q', 0, '\n', 0};
+        fwrite(bom16, 1, sizeof bom16, fp);
+        fclose(fp);
+        assert_int_equal(ms_burnoff_read(p16, 0, &b), MS_ERR_INPUT);
+        assert_message_has("u16.csv: UTF-16 text, not UTF-8");
+    }
+    /* a spreadsheet's trailing ";;;;" rows are ignored */
+    assert_int_equal(ms_burnoff_read(tu_write("xl.csv", "sample;quarter;m_cup;m_sample_cup;m_ash\n"
+                                                        "a;1;20;22;20,5\n;;;;\n;;;;\n"),
+                                     0, &b),
+                     MS_OK);
+    assert_int_equal(b->nrows, 1);
+    ms_burnoff_free(b);
     assert_int_equal(ms_burnoff_read(tu_write("x8.csv", "sample,quarter,m_cup,m_sample_cup,m_ash\n"
                                                         "s,1,20,20,20\n"),
                                      1, &b),

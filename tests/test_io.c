@@ -172,6 +172,9 @@ static void import_bad_input(void **state)
     expect_import_error("e2u.csv", "time_s,node,x_mm,zeta,u_m/s\n0,1,0,0,1\n",
                         "e2u.csv:1: column 'u_m/s': unknown speed unit 'm/s' "
                         "(known: m_s, mm_s, cm_s)");
+    /* two columns for one quantity: which one holds is not ours to guess */
+    expect_import_error("e2d.csv", "node,x_m,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,0,0\n",
+                        "e2d.csv:1: columns 'x_m' and 'x_mm' both give x: keep one");
     expect_import_error("e3.csv", "node,x_mm,y_mm,fill_time_s\n1,0,0,0\n",
                         "e3.csv:1: no column 'z_<unit>' (a length) in the header");
     expect_import_error("e4.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,-0.5\n",

@@ -25,14 +25,23 @@ void ms_burnoff_free(struct ms_burnoff *b)
     free(b);
 }
 
-/* Column by name, accepting an optional "_g" unit suffix for masses. */
+/* Column by name, accepting an optional "_g" unit suffix for masses; -2
+ * (with a message) when both spellings are there. */
 static int column(const struct ms_table *t, const char *name, int mass)
 {
     int c = ms_table_find(t, name);
-    if (c < 0 && mass) {
+    if (mass) {
         char buf[64];
         snprintf(buf, sizeof buf, "%s_g", name);
-        c = ms_table_find(t, buf);
+        int g = ms_table_find(t, buf);
+        if (c >= 0 && g >= 0) {
+            ms_error(MS_ERR_INPUT, "%s:%zu: columns '%s' and '%s' both give %s: keep one",
+                     ms_table_path(t), ms_table_header_line(t), ms_table_colname(t, (size_t)c),
+                     ms_table_colname(t, (size_t)g), name);
+            return -2;
+        }
+        if (c < 0)
+            c = g;
     }
     return c;
 }
@@ -125,7 +134,7 @@ static int group_stats(struct ms_burnoff *b)
                     vals[n++] = b->rows[r].phi_percent;
             gr->count[q] = n;
             gr->mean_percent[q] = n ? gsl_stats_mean(vals, 1, n) : NAN;
-            gr->sd_percent[q] = n > 1 ? gsl_stats_sd(vals, 1, n) : 0.0;
+            gr->sd_percent[q] = n > 1 ? gsl_stats_sd(vals, 1, n) : NAN; /* one specimen */
         }
     }
     free(vals);
@@ -142,6 +151,10 @@ int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out)
     int col[8];
     for (int i = 0; i < 5; i++) {
         col[i] = column(t, names[i], i >= 2);
+        if (col[i] == -2) {
+            ms_table_free(t);
+            return MS_ERR_INPUT;
+        }
         if (col[i] < 0) {
             int rc = ms_error(MS_ERR_INPUT, "%s:%zu: no column '%s' in the header (need sample, "
                                             "quarter, m_cup, m_sample_cup, m_ash)",

@@ -45,9 +45,11 @@ int ms_cli_burnoff(int argc, char **argv)
             printf(", %g cm3/s", gr->rate_cm3_s);
         printf("\nquarter  mean wt%%   sd wt%%   n\n");
         for (int q = 0; q < MS_QUARTERS; q++)
-            if (gr->count[q])
+            if (gr->count[q] > 1)
                 printf("%7d  %8.3f  %7.3f  %zu\n", q + 1, gr->mean_percent[q], gr->sd_percent[q],
                        gr->count[q]);
+            else if (gr->count[q]) /* one specimen: no standard deviation */
+                printf("%7d  %8.3f  %7s  %zu\n", q + 1, gr->mean_percent[q], "-", gr->count[q]);
     }
     ms_burnoff_free(b);
     return 0;

@@ -132,8 +132,12 @@ static void on_record(int c, void *data)
     if (!f->in_record)
         return;
     f->in_record = 0;
-    /* A record of one empty field is a blank line inside the data. */
-    if (f->nfields == 1 && f->fields[0][0] == '\0') {
+    /* A record of empty fields is a blank line inside the data (one field),
+     * or the trailing ";;;;" rows a spreadsheet writes below a table. */
+    int blank = 1;
+    for (size_t i = 0; i < f->nfields && blank; i++)
+        blank = f->fields[i][0] == '\0';
+    if (blank && (f->nfields == 1 || f->t->names)) {
         free_fields(f);
         return;
     }
@@ -188,6 +192,29 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
     }
     struct feed f = {.t = t};
     size_t pos = 0;
+    /* say what a file is when it is no text table at all */
+    if (len >= 4 && memcmp(buf, "PK\003\004", 4) == 0) {
+        ms_error(MS_ERR_INPUT, "%s: a ZIP file (an Excel .xlsx or .ods workbook?), not a CSV "
+                 "table: save the sheet as CSV (UTF-8)", name);
+        ms_table_free(t);
+        csv_free(&p);
+        return NULL;
+    }
+    if (len >= 2 && (((unsigned char)buf[0] == 0xFF && (unsigned char)buf[1] == 0xFE) ||
+                     ((unsigned char)buf[0] == 0xFE && (unsigned char)buf[1] == 0xFF) ||
+                     (len >= 4 && (buf[1] == '\0' || buf[0] == '\0') && buf[2] != '\0'))) {
+        ms_error(MS_ERR_INPUT, "%s: UTF-16 text, not UTF-8: save the table as CSV (UTF-8)", name);
+        ms_table_free(t);
+        csv_free(&p);
+        return NULL;
+    }
+    if (len >= 8 && memcmp(buf, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8) == 0) {
+        ms_error(MS_ERR_INPUT, "%s: an old Excel .xls workbook, not a CSV table: save the sheet "
+                 "as CSV (UTF-8)", name);
+        ms_table_free(t);
+        csv_free(&p);
+        return NULL;
+    }
     if (len >= 3 && (unsigned char)buf[0] == 0xEF && (unsigned char)buf[1] == 0xBB &&
         (unsigned char)buf[2] == 0xBF)
         pos = 3;

@@ -74,11 +74,19 @@ static int find_unit_column(const struct ms_table *t, const char *base, enum ms_
         for (const struct ms_unit *u = ms_unit_first(dim); u; u = ms_unit_next(u)) {
             csv_spelling(u, spelled, sizeof spelled);
             if (unit_equals(rest, spelled)) {
+                if (out->index >= 0) /* x_m and x_mm: which one holds? */
+                    return ms_error(MS_ERR_INPUT, "%s:%zu: columns '%s' and '%s' both give %s: "
+                                    "keep one",
+                                    ms_table_path(t), ms_table_header_line(t),
+                                    ms_table_colname(t, (size_t)out->index),
+                                    ms_table_colname(t, c), base);
                 out->index = (int)c;
                 out->to_si = u->to_si;
-                return MS_OK;
+                break;
             }
         }
+        if (out->index == (int)c)
+            continue;
         char known[128] = "";
         for (const struct ms_unit *u = ms_unit_first(dim); u; u = ms_unit_next(u)) {
             size_t len = strlen(known);
@@ -89,6 +97,8 @@ static int find_unit_column(const struct ms_table *t, const char *base, enum ms_
                         ms_table_path(t), ms_table_header_line(t), ms_table_colname(t, c), kind,
                         rest, known);
     }
+    if (out->index >= 0)
+        return MS_OK;
     if (required)
         return ms_error(MS_ERR_INPUT, "%s:%zu: no column '%s_<unit>' (a %s) in the header",
                         ms_table_path(t), ms_table_header_line(t), base, kind);

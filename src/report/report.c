@@ -122,8 +122,9 @@ int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)
         if (!c->have[q] || !isfinite(sim[q]))
             continue;
         double d = sim[q] - c->measured_percent[q], se_s = r->quarters[q].wt_se_percent;
-        double se_m = c->samples[q] > 0 ? c->measured_sd_percent[q] / sqrt((double)c->samples[q])
-                                        : 0.0;
+        /* one specimen has no spread to go by: its error is left out */
+        double sd = c->measured_sd_percent[q];
+        double se_m = c->samples[q] > 0 && isfinite(sd) ? sd / sqrt((double)c->samples[q]) : 0.0;
         var += d * d * (se_s * se_s + se_m * se_m);
     }
     c->rmse_se_percent = c->rmse_percent > 0

@@ -301,7 +301,7 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
             json_object *o = json_object_new_object();
             json_object_object_add(o, "index", json_object_new_int(q + 1));
             json_object_object_add(o, "wt_percent", json_object_new_double(c->measured_percent[q]));
-            json_object_object_add(o, "sd_wt_percent", json_object_new_double(c->measured_sd_percent[q]));
+            json_object_object_add(o, "sd_wt_percent", number_or_null(c->measured_sd_percent[q]));
             json_object_object_add(o, "samples", json_object_new_int64((int64_t)c->samples[q]));
             json_object_array_add(mq, o);
         }
@@ -328,11 +328,14 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
         fprintf(fp, ",%zu,%zu", b->particles, b->frozen);
         if (r->has_comparison) {
             const struct ms_comparison *c = &r->comparison;
-            if (c->have[q])
-                fprintf(fp, ",%.6f,%.6f,%zu", c->measured_percent[q], c->measured_sd_percent[q],
-                        c->samples[q]);
-            else
+            if (c->have[q]) {
+                fprintf(fp, ",%.6f,", c->measured_percent[q]);
+                if (isfinite(c->measured_sd_percent[q])) /* empty: one specimen */
+                    fprintf(fp, "%.6f", c->measured_sd_percent[q]);
+                fprintf(fp, ",%zu", c->samples[q]);
+            } else {
                 fprintf(fp, ",,,0");
+            }
         }
         fprintf(fp, "\n");
     }

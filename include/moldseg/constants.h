@@ -52,6 +52,7 @@
  * tolerance (share of the contact distance). Our choice. */
 #define MS_STOKES_SWEEPS               20
 #define MS_STOKES_OVERLAP_TOL          0.01
+#define MS_STOKES_FULL_EVERY           4
 
 /* Limits of a plan (src/dem/plan.c), refused before stepping (our choices):
  * random close packing of equal spheres, 0.64 (Scott and Kilgour 1969,

@@ -858,10 +858,16 @@ static int project(ms_sim *sim)
     if (sim->tracer)
         return MS_OK; /* no walls, no contacts */
     size_t touching = 0;
+    /* a full sweep (every pair, the near ones listed) first and every
+     * MS_STOKES_FULL_EVERY sweeps, the listed ones in between; done when a
+     * full sweep finds every overlap below the tolerance (a sweep over the
+     * listed pairs alone can miss a pair the sweeps pushed together) */
+    int full = 1;
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
         if (sim->contacts) {
-            worst = ms_dem_project_pairs(sim, k ? MS_PROJECT_ACTIVE : MS_PROJECT_FIRST, &touching);
+            worst = ms_dem_project_pairs(sim, full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
+                                         &touching);
             if (worst < 0.0)
                 return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
                                 sim->npairs);
@@ -870,8 +876,13 @@ static int project(ms_sim *sim)
             sim->ncontacts = touching;
         clamp_walls(sim);
         sim->sweeps++;
-        if (worst < MS_STOKES_OVERLAP_TOL)
-            break;
+        if (worst < MS_STOKES_OVERLAP_TOL) {
+            if (full)
+                break;
+            full = 1;
+        } else {
+            full = (k + 1) % MS_STOKES_FULL_EVERY == 0;
+        }
     }
     if (sim->contacts) {
         sim->max_overlap =

@@ -171,6 +171,21 @@ static char detect_delimiter(const char *s, size_t n)
     return (semis > 0 && semis >= commas) ? ';' : ',';
 }
 
+/* What a file given as a table is when it is no text table at all (by its
+ * first bytes), or NULL. */
+static const char *not_text(const char *buf, size_t len)
+{
+    const unsigned char *b = (const unsigned char *)buf;
+    if (len >= 4 && memcmp(b, "PK\003\004", 4) == 0)
+        return "a ZIP file (an Excel .xlsx or .ods workbook?)";
+    if (len >= 8 && memcmp(b, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8) == 0)
+        return "an old Excel .xls workbook";
+    if (len >= 2 && ((b[0] == 0xFF && b[1] == 0xFE) || (b[0] == 0xFE && b[1] == 0xFF) ||
+                     (len >= 4 && (b[0] == 0 || b[1] == 0) && b[2] != 0)))
+        return "UTF-16 text, not UTF-8";
+    return NULL;
+}
+
 struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t len)
 {
     struct ms_table *t = calloc(1, sizeof *t);
@@ -192,25 +207,9 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
     }
     struct feed f = {.t = t};
     size_t pos = 0;
-    /* say what a file is when it is no text table at all */
-    if (len >= 4 && memcmp(buf, "PK\003\004", 4) == 0) {
-        ms_error(MS_ERR_INPUT, "%s: a ZIP file (an Excel .xlsx or .ods workbook?), not a CSV "
-                 "table: save the sheet as CSV (UTF-8)", name);
-        ms_table_free(t);
-        csv_free(&p);
-        return NULL;
-    }
-    if (len >= 2 && (((unsigned char)buf[0] == 0xFF && (unsigned char)buf[1] == 0xFE) ||
-                     ((unsigned char)buf[0] == 0xFE && (unsigned char)buf[1] == 0xFF) ||
-                     (len >= 4 && (buf[1] == '\0' || buf[0] == '\0') && buf[2] != '\0'))) {
-        ms_error(MS_ERR_INPUT, "%s: UTF-16 text, not UTF-8: save the table as CSV (UTF-8)", name);
-        ms_table_free(t);
-        csv_free(&p);
-        return NULL;
-    }
-    if (len >= 8 && memcmp(buf, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8) == 0) {
-        ms_error(MS_ERR_INPUT, "%s: an old Excel .xls workbook, not a CSV table: save the sheet "
-                 "as CSV (UTF-8)", name);
+    const char *kind = not_text(buf, len);
+    if (kind) {
+        ms_error(MS_ERR_INPUT, "%s: %s, not a CSV table: save it as CSV (UTF-8)", name, kind);
         ms_table_free(t);
         csv_free(&p);
         return NULL;

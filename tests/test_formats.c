@@ -270,6 +270,31 @@ static void xml_name_mapping(void **state)
     ms_export_clear(&e);
     free(a);
     free(b);
+    /* a Moldflow in another language: the result ID decides (a Chinese
+     * name with ID 1491), a known localized name without a known ID too */
+    const char *names[2] = {"冻结层因子", "Anteil erstarrte Schicht"};
+    const long ids[2] = {1491, 99999};
+    for (int k = 0; k < 2; k++) {
+        a = join(head(names[k], ids[k], "NDDT(Node data)", "", 1,
+                      "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n"),
+                 block(1, "0.000000", NULL, nodes4("0.1", "0.1", "0.1", "0.1")));
+        b = join(a, tail);
+        /* as a UTF-8 file (the name is not in windows-1252) */
+        char *enc = strstr(b, "windows-1252"), *deg;
+        assert_non_null(enc);
+        memcpy(enc, "UTF-8", 5);
+        memmove(enc + 5, enc + 12, strlen(enc + 12) + 1);
+        deg = strstr(b, "\xb0");
+        if (deg)
+            *deg = 'o';
+        const char *p2[] = {tu_write("m3.pat", mesh_text), tu_write("local.xml", b)};
+        if (ms_import_files("moldflow", p2, 2, MS_Q_FROZEN, NULL, &e))
+            fail_msg("%s: %s", names[k], ms_error_message());
+        assert_true(e.have & MS_Q_FROZEN);
+        ms_export_clear(&e);
+        free(a);
+        free(b);
+    }
 }
 
 static void expect_xml_error(const char *name, const char *xml, const char *message)

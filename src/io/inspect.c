@@ -62,6 +62,14 @@ void ms_xml_inspect_dataset(const struct xml_ctx *c)
     if (s->vmax >= s->vmin)
         fprintf(out, " in %g .. %g", s->vmin, s->vmax);
     fprintf(out, ", %zu \"no value\" (>= 1e29)\n", s->novalue);
+    const char *why = NULL;
+    unsigned q = ms_xml_target_of(c, d->name, d->id, &why);
+    static const char *const names[] = {"", "fill time", "velocity", "", "frozen fraction"};
+    if (q == MS_Q_FILL_TIME || q == MS_Q_VELOCITY || q == MS_Q_FROZEN)
+        fprintf(out, "    read as the %s (%s)\n", names[q], why);
+    else
+        fprintf(out, "    not read by run (neither its ID nor its name is known; [export] map "
+                     "can name it)\n");
 }
 
 /* Describe every dataset of a Moldflow XML file (no mesh needed). */

@@ -25,17 +25,42 @@
 
 /* ---- dataset life cycle -------------------------------------------------- */
 
-unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name)
+/* Moldflow result IDs (the same in every language of the program, as the
+ * public Moldflow API tooling lists them) and, as a fallback, result names:
+ * English and a few localized spellings. */
+static const struct {
+    long id;
+    unsigned quantity;
+    const char *names[4];
+} known_results[] = {
+    {1610, MS_Q_FILL_TIME, {"Fill time", "充填时间", "Füllzeit", "充填時間"}},
+    {1750, MS_Q_VELOCITY, {"Velocity", "速度", "Geschwindigkeit", NULL}},
+    {1491, MS_Q_FROZEN, {"Frozen layer fraction", "冻结层因子", "Anteil erstarrte Schicht", NULL}},
+};
+
+unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id, const char **why)
 {
+    static const char *const by[] = {"by --map / [export] map", "by its ID", "by its name"};
     for (size_t i = 0; i < c->opt->n_map; i++)
-        if (strcasecmp(c->opt->map_name[i], name) == 0)
+        if (strcasecmp(c->opt->map_name[i], name) == 0) {
+            if (why)
+                *why = by[0];
             return c->opt->map_quantity[i];
-    if (!strcasecmp(name, "Fill time"))
-        return MS_Q_FILL_TIME;
-    if (!strcasecmp(name, "Velocity"))
-        return MS_Q_VELOCITY;
-    if (!strcasecmp(name, "Frozen layer fraction"))
-        return MS_Q_FROZEN;
+        }
+    size_t n = sizeof known_results / sizeof known_results[0];
+    for (size_t k = 0; k < n; k++)
+        if (known_results[k].id == id) {
+            if (why)
+                *why = by[1];
+            return known_results[k].quantity;
+        }
+    for (size_t k = 0; k < n; k++)
+        for (int j = 0; j < 4 && known_results[k].names[j]; j++)
+            if (!strcasecmp(name, known_results[k].names[j])) {
+                if (why)
+                    *why = by[2];
+                return known_results[k].quantity;
+            }
     return 0;
 }
 

@@ -62,7 +62,7 @@ static int start_dataset(struct xml_ctx *c)
     d->line = ms_xml_line(&c->rd);
     d->ncomp = 1;
     c->acc.scale_ready = 0;
-    d->target = c->insp.out ? 0 : ms_xml_target_of(c, d->name) & c->want;
+    d->target = c->insp.out ? 0 : ms_xml_target_of(c, d->name, d->id, NULL) & c->want;
     if (d->target && (c->out->have & d->target))
         return ms_error(MS_ERR_INPUT, "%s:%zu: a second dataset for the quantity of '%s' "
                                       "(ID %ld)",
@@ -231,7 +231,7 @@ static int on_end(void *arg, const char *name)
                             c->rd.path, c->ds.line, c->ds.name, c->ds.id);
         if (c->insp.out)
             ms_xml_inspect_dataset(c);
-        if (!c->insp.out && !c->ds.target && !ms_xml_target_of(c, c->ds.name))
+        if (!c->insp.out && !c->ds.target && !ms_xml_target_of(c, c->ds.name, c->ds.id, NULL))
             ms_xml_note_skipped(c, NULL);
         c->in_dataset = 0;
         int rc = ms_xml_finish_dataset(c);

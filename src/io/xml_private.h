@@ -148,7 +148,10 @@ int ms_xml_parse(struct xml_ctx *c, const char *path);
 /* ---- the accumulation (xml_dataset.c) --------------------------------------- */
 
 /* The quantity a dataset name maps to (the user's map first), or 0. */
-unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name);
+/* The quantity a dataset is read as (0: none): the scene's map by name
+ * first, then the Moldflow result ID, then the name (English or a known
+ * localized one); *why (when not NULL) says which. */
+unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id, const char **why);
 /* Add the current dataset to the skipped list (`why` may be NULL). */
 void ms_xml_note_skipped(struct xml_ctx *c, const char *why);
 /* The per-entity arrays for `mesh`: MS_OK or MS_ERR_NOMEM (message set). */

@@ -198,7 +198,7 @@ static int write_xml(const struct fm_params *p, const struct fm_result *r, const
     xml_block_end(fp);
     bad |= xml_close(fp);
     /* frozen layer fraction: a block per frame */
-    fp = xml_open(dir, "frozen.xml", p, "Frozen layer fraction", 1700, "", 1, 1, 0);
+    fp = xml_open(dir, "frozen.xml", p, "Frozen layer fraction", 1491, "", 1, 1, 0);
     if (!fp)
         return 1;
     xml_blocks_begin(fp, r->nframes);
@@ -220,8 +220,8 @@ static int write_xml(const struct fm_params *p, const struct fm_result *r, const
     /* velocity and temperature: a block per time, one value per layer
      * (NumberOfComponents = layers, uniform from -1 to 1) — the compact one
      * of the two layouts */
-    bad |= write_layered(dir, "velocity.xml", p, r, "Velocity", 1900, "m/s", 0);
-    bad |= write_layered(dir, "temperature.xml", p, r, "Temperature", 1200, "C", 1);
+    bad |= write_layered(dir, "velocity.xml", p, r, "Velocity", 1750, "m/s", 0);
+    bad |= write_layered(dir, "temperature.xml", p, r, "Temperature", 1540, "C", 1);
     return bad;
 }
 

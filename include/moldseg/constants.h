@@ -44,8 +44,9 @@
  * neighbours move past each other by at most this share of d, at the
  * export's largest shear rate: dt = f / gamma_max. Our choice, from
  * tools/bench/accuracy (docs/accuracy.md): at 0.2 every quarter is within
- * the noise of the scheme's converged reference (0.025) on 125 um, 25 wt%,
- * 20 cm3/s, with 20x fewer bead-steps than the method. */
+ * 0.09 +- 0.06 wt% of the scheme's converged reference (0.025) on 125 um,
+ * 25 wt%, 20 cm3/s, less than the method's own step error there (0.15),
+ * with 20x fewer bead-steps than the method. */
 #define MS_DEFAULT_RELATIVE_STEP       0.2
 /* Overlap projection of the stokes scheme: sweeps over the pair list per
  * step, at most; it stops earlier when every overlap is below the

@@ -23,7 +23,6 @@ endif
 m_dep = cc.find_library('m', required : false)
 gsl_dep = dependency('gsl')
 json_dep = dependency('json-c')
-inih_dep = dependency('inih')
 csv_dep = cc.find_library('csv', has_headers : ['csv.h'])
 # Wired now, used by the XML and HDF5 importers.
 xml_dep = dependency('libxml-2.0')

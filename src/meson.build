@@ -32,7 +32,7 @@ libmoldseg_sources = files(
   'compare/compare.c',
 )
 
-libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, inih_dep, csv_dep, xml_dep, hdf5_dep]
+libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep]
 
 # Hidden symbols by default: only what include/moldseg/ marks MS_API is
 # exported (tests/check_symbols.sh checks it).

@@ -121,6 +121,16 @@ static void errors_name_line_and_value(void **state)
                                                                   "file = b.csv\n")),
                      MS_OK);
     assert_int_equal(s.n_files, 2);
+    /* lines of any length: a 600-character path stays one path (the INI
+     * library used before cut lines at 200 characters: "not an INI line") */
+    char longline[1024], dir[700];
+    memset(dir, 'd', 600);
+    dir[600] = '\0';
+    snprintf(longline, sizeof longline, "[export]\nfile = /%s/velocity.csv ; a comment\n", dir);
+    ms_scene_init(&s);
+    assert_int_equal(ms_scene_load(&s, tu_write("long.ini", longline)), MS_OK);
+    assert_int_equal(s.n_files, 1);
+    assert_int_equal(strlen(s.files[0]), 600 + 14);
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);
     assert_message_has("/nonexistent/scene.ini: cannot open the scene file");

@@ -1,11 +1,11 @@
-/* moldseg — INI scene files (inih) and key=value overrides. */
+/* moldseg — INI scene files and key=value overrides. */
 #include "moldseg/scene.h"
 
+#include "common/fileio.h"
 #include "common/table.h"
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
-#include <ini.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -285,8 +285,6 @@ static int on_ini(void *user, const char *section, const char *name, const char 
     struct ini_ctx *c = user;
     if (c->failed)
         return 1; /* only the first error is reported */
-    if (!name) /* a section header with no keys yet (INI_CALL_HANDLER_ON_NEW_SECTION) */
-        return 1;
     /* a key given twice is an error (the second would silently win), except
      * the repeatable [export] file and map */
     const struct key *k = find_key(section, name);
@@ -307,26 +305,85 @@ static int on_ini(void *user, const char *section, const char *name, const char 
     return 1;
 }
 
+/* Trim spaces and tabs at both ends, in place. */
+static char *trim(char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    size_t n = strlen(s);
+    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
+        s[--n] = '\0';
+    return s;
+}
+
+/* The INI dialect of scenes, lines of any length (the inih library this
+ * replaced cut lines at 200 characters, so a long path became two lines):
+ * [section]; name = value or name: value; full-line comments with ';' or
+ * '#'; an inline comment is ';' or '#' after a space; a UTF-8 BOM is
+ * skipped. Returns 0, or the line of the first error (c->failed: the
+ * handler's message; else not an INI line). */
+static size_t parse_ini(char *text, struct ini_ctx *c)
+{
+    char section[64] = "";
+    size_t line = 0;
+    char *p = text;
+    if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF)
+        p += 3;
+    while (*p) {
+        char *nl = strchr(p, '\n'), *next = nl ? nl + 1 : p + strlen(p);
+        if (nl)
+            *nl = '\0';
+        line++;
+        char *l = trim(p);
+        p = next;
+        if (!*l || *l == ';' || *l == '#')
+            continue;
+        for (char *q = l + 1; *q; q++) /* inline comment */
+            if ((*q == ';' || *q == '#') && (q[-1] == ' ' || q[-1] == '\t')) {
+                *q = '\0';
+                l = trim(l);
+                break;
+            }
+        if (*l == '[') {
+            char *end = strchr(l, ']');
+            if (!end || end[1] != '\0' || (size_t)(end - l - 1) >= sizeof section)
+                return line;
+            *end = '\0';
+            snprintf(section, sizeof section, "%s", trim(l + 1));
+            continue;
+        }
+        char *eq = strpbrk(l, "=:");
+        if (!eq)
+            return line;
+        *eq = '\0';
+        char *name = trim(l), *value = trim(eq + 1);
+        if (!*name || !on_ini(c, section, name, value))
+            return line;
+    }
+    return 0;
+}
+
 int ms_scene_load(struct ms_scene *s, const char *path)
 {
     if (strlen(path) >= sizeof s->path)
         return ms_error(MS_ERR_INPUT, "%s: path too long", path);
     strcpy(s->path, path);
-    FILE *fp = fopen(path, "r");
-    if (!fp)
+    size_t len;
+    char *text = ms_file_read_all(path, &len);
+    if (!text)
         return ms_error(MS_ERR_IO, "%s: cannot open the scene file", path);
+    if (memchr(text, '\0', len)) {
+        free(text);
+        return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text scene file", path);
+    }
     struct ini_ctx c = {.s = s};
-    int line = ini_parse_file(fp, on_ini, &c);
-    fclose(fp);
-    if (line == -2)
-        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+    size_t line = parse_ini(text, &c);
+    free(text);
     if (line > 0 && c.failed)
-        return ms_error(MS_ERR_INPUT, "%s:%d: %s", path, line, c.msg);
+        return ms_error(MS_ERR_INPUT, "%s:%zu: %s", path, line, c.msg);
     if (line > 0)
-        return ms_error(MS_ERR_INPUT, "%s:%d: not an INI line (expected [section] or key = value)",
+        return ms_error(MS_ERR_INPUT, "%s:%zu: not an INI line (expected [section] or key = value)",
                         path, line);
-    if (line < 0)
-        return ms_error(MS_ERR_INPUT, "%s: cannot read the scene file", path);
     return MS_OK;
 }
 

@@ -564,7 +564,6 @@ static void contacts_walls(ms_sim *sim)
         if (sim->x[i] < r && fabs(z) > halfG) {
             sim->fx[i] += k * (r - sim->x[i]);
             worst = fmax(worst, (r - sim->x[i]) / d);
-            if (getenv("MS_DBG") && (r - sim->x[i]) / d > 0.1) fprintf(stderr, "shoulder i=%zu x=%g z=%g ux=%g\n", i, sim->x[i]*1e3, z*1e3, sim->ux[i]);
         }
         double de = sim->x[i] + r - p->length_m;
         if (de > 0) {
@@ -572,8 +571,6 @@ static void contacts_walls(ms_sim *sim)
             worst = fmax(worst, de / d);
         }
     }
-    if (worst > sim->max_wall_overlap && worst > 0.1 && getenv("MS_DBG"))
-        fprintf(stderr, "WALL %.3f t=%.5f\n", worst, sim->t);
     sim->max_wall_overlap = fmax(sim->max_wall_overlap, worst);
 }
 

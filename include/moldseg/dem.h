@@ -86,6 +86,15 @@ static inline double ms_frozen_surface_m(double thickness_m, double frozen_m)
 {
     return 0.5 * thickness_m - frozen_m;
 }
+/* The film gate's profile is the cavity inlet's flowing part stretched to
+ * the gate: ratio (H/2 - s0) / (Hg/2), s0 the frozen thickness at x = 0
+ * from its frozen fraction (src/dem/sim.c, gate_velocity). */
+static inline double ms_gate_ratio(double inlet_fraction, double thickness_m,
+                                   double gate_thickness_m)
+{
+    return ms_frozen_surface_m(thickness_m, ms_frozen_thickness_m(inlet_fraction, thickness_m)) /
+           (0.5 * gate_thickness_m);
+}
 /* Embedding depth of a bead of radius r at z: e = |z| + r - (H/2 - s) (m);
  * > 0 when it reaches past the frozen surface. */
 static inline double ms_embedding_depth_m(double z_m, double radius_m, double thickness_m,

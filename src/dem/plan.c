@@ -53,7 +53,7 @@ static int gate_max_speed(const ms_fields *f, double H, double Hg, double *out)
         rc = ms_fields_profile(f, acc, t, 0.0, u);
         if (!rc)
             rc = ms_fields_frozen(f, acc, t, 0.0, &frac);
-        double ratio = ms_frozen_surface_m(H, ms_frozen_thickness_m(frac, H)) / (0.5 * Hg);
+        double ratio = ms_gate_ratio(frac, H, Hg);
         for (size_t l = 0; !rc && l < nl; l++)
             *out = fmax(*out, ratio * u[l]);
     }
@@ -84,7 +84,7 @@ static int max_shear_rate(const ms_fields *f, double H, double Hg, double *out)
             if (!rc && i == 0) {
                 double frac = 0.0;
                 rc = ms_fields_frozen(f, acc, t, x, &frac);
-                double ratio = ms_frozen_surface_m(H, ms_frozen_thickness_m(frac, H)) / (0.5 * Hg);
+                double ratio = ms_gate_ratio(frac, H, Hg);
                 gain = fmax(1.0, ratio * ratio);
             }
             for (size_t l = 0; !rc && l + 1 < nl; l++)

@@ -109,8 +109,7 @@ static int gate_prepare(ms_sim *sim)
     if (rc)
         return rc;
     sim->s0 = ms_frozen_thickness_m(f0, sim->plan.thickness_m);
-    double h0 = ms_frozen_surface_m(sim->plan.thickness_m, sim->s0);
-    sim->gate_ratio = h0 / (0.5 * sim->plan.gate_thickness_m);
+    sim->gate_ratio = ms_gate_ratio(f0, sim->plan.thickness_m, sim->plan.gate_thickness_m);
     double q = 0.0, umax = 0.0;
     for (size_t l = 0; l + 1 < sim->nl; l++)
         q += 0.5 * (sim->gate_prof[l] + sim->gate_prof[l + 1]) * (sim->zeta[l + 1] - sim->zeta[l]);
@@ -639,7 +638,7 @@ static int heun(const ms_sim *sim, size_t i, double dt, double xf, double v[3])
 static int integrate(ms_sim *sim, double dt)
 {
     const struct ms_plan *p = &sim->plan;
-    double t1 = sim->t + dt, ws = p->strip_width_m, skin = p->skin_m;
+    double t1 = sim->t + dt, ws = p->strip_width_m;
     double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
     double xf = ms_fields_front_x(sim->fields, t1);
     int front_ready = 0, rc;
@@ -793,12 +792,8 @@ static int integrate(ms_sim *sim, double dt)
             return lost(sim, i, "went through a mold wall");
         if (sim->x[i] > p->length_m)
             return lost(sim, i, "went through the end wall");
-        if (sim->contacts && !sim->moved[i]) {
-            double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], ws),
-                   ez = sim->z[i] - sim->z0[i];
-            if (ex * ex + ey * ey + ez * ez > 0.25 * skin * skin)
-                sim->rebuild = 1;
-        }
+        if (sim->contacts && !sim->moved[i] && ms_dem_past_half_skin(sim, i))
+            sim->rebuild = 1;
     }
     return MS_OK;
 }
@@ -884,13 +879,8 @@ static int project(ms_sim *sim)
     if (sim->contacts) {
         sim->max_overlap =
             fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
-        double skin = sim->plan.skin_m, ws = sim->plan.strip_width_m;
-        for (size_t i = 0; i < sim->n && !sim->rebuild; i++) {
-            double ex = sim->x[i] - sim->x0[i], ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], ws),
-                   ez = sim->z[i] - sim->z0[i];
-            if (ex * ex + ey * ey + ez * ez > 0.25 * skin * skin)
-                sim->rebuild = 1;
-        }
+        for (size_t i = 0; i < sim->n && !sim->rebuild; i++)
+            sim->rebuild = ms_dem_past_half_skin(sim, i);
     }
     return MS_OK;
 }

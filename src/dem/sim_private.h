@@ -145,6 +145,14 @@ int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, s
 int ms_dem_pairs_add_around(ms_sim *sim, size_t i);
 int ms_dem_pairs_rebuild(ms_sim *sim);
 int ms_dem_pairs_refresh_moved(ms_sim *sim);
+/* The pair list's rebuild rule: 1 when bead i has moved more than half the
+ * skin from its reference position. */
+static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
+{
+    double ex = sim->x[i] - sim->x0[i], ez = sim->z[i] - sim->z0[i], skin = sim->plan.skin_m;
+    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], sim->plan.strip_width_m);
+    return ex * ex + ey * ey + ez * ez > 0.25 * skin * skin;
+}
 /* Bead-bead forces of the valid pairs into fx, fy, fz. */
 void ms_dem_contacts_pairs(ms_sim *sim);
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is

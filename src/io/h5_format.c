@@ -84,6 +84,10 @@ static size_t count_of(const hsize_t *dims, int rank)
 }
 
 /* Read a whole float dataset, converted to SI. */
+/* What a dataset or frame that cannot be read means (format 2 checksums
+ * every dataset). */
+#define DAMAGED "the file is damaged (checksum or structure); convert the export again"
+
 static int get_doubles(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
                        enum ms_dimension dim, double **out)
 {
@@ -98,9 +102,7 @@ static int get_doubles(hid_t file, const char *path, const char *name, int rank,
         !(*out = malloc((count ? count : 1) * sizeof **out)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
     if (!rc && count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
-        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: the file is damaged (checksum "
-                      "or structure); convert the export again",
-                      path, name);
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: " DAMAGED, path, name);
     for (size_t i = 0; !rc && scale != 1 && i < count; i++)
         (*out)[i] *= scale;
     H5Dclose(d);
@@ -123,9 +125,7 @@ static int get_valid(hid_t file, const char *path, const char *name, hsize_t nf,
     if (!(*out = malloc(nf * ns > 0 ? nf * ns : 1)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
     else if (nf * ns > 0 && H5Dread(d, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
-        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: the file is damaged (checksum "
-                      "or structure); convert the export again",
-                      path, name);
+        rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: " DAMAGED, path, name);
     H5Dclose(d);
     if (rc) {
         free(*out);
@@ -184,9 +184,8 @@ static int lazy_read(void *state, unsigned q, size_t frame, double *a, double *b
         bad = z->frac < 0 || read_slab(z->frac, frame, z->nsf, 1, 2, 1.0, a);
     }
     if (bad)
-        return ms_error(MS_ERR_INPUT, "%s: cannot read frame %zu of the %s: the file is damaged "
-                        "(checksum or structure); convert the export again",
-                        z->path, frame, q == MS_Q_VELOCITY ? "velocity" : "frozen fraction");
+        return ms_error(MS_ERR_INPUT, "%s: cannot read frame %zu of the %s: " DAMAGED, z->path,
+                        frame, q == MS_Q_VELOCITY ? "velocity" : "frozen fraction");
     return MS_OK;
 }
 
@@ -268,6 +267,16 @@ static int h5_probe(const char *path)
     return n == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
+/* A scalar attribute into *value (of `mem_type`); -1 when it cannot be read. */
+static int get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *value)
+{
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    int bad = a < 0 || H5Aread(a, mem_type, value) < 0;
+    if (a >= 0)
+        H5Aclose(a);
+    return bad ? -1 : 0;
+}
+
 static int h5_read(const char *const *paths, size_t n, unsigned want,
                    const struct ms_import_options *opt, struct ms_export *out)
 {
@@ -300,28 +309,20 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
                       path);
         goto out;
     }
-    int version = 1;
-    if (H5Aexists(file, "format_version") > 0) {
-        hid_t a = H5Aopen(file, "format_version", H5P_DEFAULT);
-        if (a < 0 || H5Aread(a, H5T_NATIVE_INT, &version) < 0)
-            version = 0;
-        if (a >= 0)
-            H5Aclose(a);
-    }
+    int version = 1; /* caches before the attribute: 1 */
+    if (H5Aexists(file, "format_version") > 0 &&
+        get_scalar_attr(file, "format_version", H5T_NATIVE_INT, &version))
+        version = 0;
     if (version >= 2 && H5Aexists(file, "complete") <= 0) {
         rc = ms_error(MS_ERR_INPUT, "%s: an unfinished cache (no 'complete' mark: its writing was "
                                     "interrupted); convert the export again",
                       path);
         goto out;
     }
-    if (H5Aexists(file, "max_speed_m_s") > 0) {
-        hid_t a = H5Aopen(file, "max_speed_m_s", H5P_DEFAULT);
-        double v = 0;
-        if (a >= 0 && H5Aread(a, H5T_NATIVE_DOUBLE, &v) >= 0 && v > 0 && isfinite(v))
-            out->max_speed_m_s = v;
-        if (a >= 0)
-            H5Aclose(a);
-    }
+    double v = 0;
+    if (H5Aexists(file, "max_speed_m_s") > 0 &&
+        !get_scalar_attr(file, "max_speed_m_s", H5T_NATIVE_DOUBLE, &v) && v > 0 && isfinite(v))
+        out->max_speed_m_s = v;
     if ((want & MS_Q_FILL_TIME) && H5Lexists(file, "/fill_time", H5P_DEFAULT) > 0) {
         hsize_t nn = 0;
         if ((rc = get_doubles(file, path, "/fill_time/x", 1, &nn, MS_DIM_LENGTH, &out->fill.x_m)) ||

@@ -32,6 +32,19 @@ static int put_string_attr(hid_t loc, const char *name, const char *value)
     return st < 0 ? -1 : 0;
 }
 
+/* A scalar attribute of `file_type`, written from *value of `mem_type`. */
+static int put_scalar_attr(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
+                           const void *value)
+{
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = a < 0 || H5Awrite(a, mem_type, value) < 0;
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(space);
+    return rc ? -1 : 0;
+}
+
 /* A dataset of `rank` dims; chunked one frame (first dim) at a time when
  * `per_frame`. */
 static int put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_type, int rank,
@@ -193,12 +206,7 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);
     }
     int version = MS_H5_FORMAT_VERSION;
-    hid_t scalar = H5Screate(H5S_SCALAR);
-    hid_t va = H5Acreate2(file, "format_version", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
-    int rc = va < 0 || H5Awrite(va, H5T_NATIVE_INT, &version) < 0;
-    if (va >= 0)
-        H5Aclose(va);
-    H5Sclose(scalar);
+    int rc = put_scalar_attr(file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
     rc = rc || put_string_attr(file, "format", MS_H5_FORMAT_NAME) ||
          put_string_attr(file, "moldseg_version", MS_VERSION) ||
          put_string_attr(file, "importer", importer ? importer : "") ||
@@ -216,24 +224,11 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
         rc = put_frames(file, "velocity", e, MS_Q_VELOCITY, "u", "m/s");
     if (!rc && (e->have & MS_Q_FROZEN))
         rc = put_frames(file, "frozen", e, MS_Q_FROZEN, "fraction", "1");
-    if (!rc && (e->have & MS_Q_VELOCITY) && max_speed > 0) {
-        /* v_c without reading every frame back */
-        hid_t sp = H5Screate(H5S_SCALAR);
-        hid_t a = H5Acreate2(file, "max_speed_m_s", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
-        rc = a < 0 || H5Awrite(a, H5T_NATIVE_DOUBLE, &max_speed) < 0;
-        if (a >= 0)
-            H5Aclose(a);
-        H5Sclose(sp);
-    }
-    if (!rc) { /* the completeness mark, last: a cache without it was not finished */
-        hid_t sp = H5Screate(H5S_SCALAR);
-        hid_t a = H5Acreate2(file, "complete", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT);
-        int one = 1;
-        rc = a < 0 || H5Awrite(a, H5T_NATIVE_INT, &one) < 0;
-        if (a >= 0)
-            H5Aclose(a);
-        H5Sclose(sp);
-    }
+    if (!rc && (e->have & MS_Q_VELOCITY) && max_speed > 0) /* v_c without reading every frame back */
+        rc = put_scalar_attr(file, "max_speed_m_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &max_speed);
+    int one = 1; /* the completeness mark, last: a cache without it was not finished */
+    if (!rc)
+        rc = put_scalar_attr(file, "complete", H5T_STD_I32LE, H5T_NATIVE_INT, &one);
     if (H5Fclose(file) < 0)
         rc = 1;
     if (ms_stop_signal()) {

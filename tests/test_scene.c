@@ -126,11 +126,14 @@ static void errors_name_line_and_value(void **state)
     char longline[1024], dir[700];
     memset(dir, 'd', 600);
     dir[600] = '\0';
-    snprintf(longline, sizeof longline, "[export]\nfile = /%s/velocity.csv ; a comment\n", dir);
+    snprintf(longline, sizeof longline,
+             "[case]\nname = plaque #2 ; a comment\n[export]\nfile = /%s/velocity.csv ; a comment\n",
+             dir);
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, tu_write("long.ini", longline)), MS_OK);
     assert_int_equal(s.n_files, 1);
     assert_int_equal(strlen(s.files[0]), 600 + 14);
+    assert_string_equal(s.name, "plaque #2"); /* '#' inside a value stays, as with inih */
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);
     assert_message_has("/nonexistent/scene.ini: cannot open the scene file");

@@ -319,8 +319,8 @@ static char *trim(char *s)
 /* The INI dialect of scenes, lines of any length (the inih library this
  * replaced cut lines at 200 characters, so a long path became two lines):
  * [section]; name = value or name: value; full-line comments with ';' or
- * '#'; an inline comment is ';' or '#' after a space; a UTF-8 BOM is
- * skipped. Returns 0, or the line of the first error (c->failed: the
+ * '#'; an inline comment is ';' after a space (as inih had it: a '#' inside
+ * a value, "plaque #2", stays); a UTF-8 BOM is skipped. Returns 0, or the line of the first error (c->failed: the
  * handler's message; else not an INI line). */
 static size_t parse_ini(char *text, struct ini_ctx *c)
 {
@@ -339,7 +339,7 @@ static size_t parse_ini(char *text, struct ini_ctx *c)
         if (!*l || *l == ';' || *l == '#')
             continue;
         for (char *q = l + 1; *q; q++) /* inline comment */
-            if ((*q == ';' || *q == '#') && (q[-1] == ' ' || q[-1] == '\t')) {
+            if (*q == ';' && (q[-1] == ' ' || q[-1] == '\t')) {
                 *q = '\0';
                 l = trim(l);
                 break;

@@ -5,6 +5,7 @@ libmoldseg_sources = files(
   'common/table.c',
   'common/pool.c',
   'io/csv_import.c',
+  'io/csv_foreign.c',
   'io/export.c',
   'io/h5_format.c',
   'io/h5_write.c',

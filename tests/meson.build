@@ -23,8 +23,9 @@ test_cli = executable('test_cli', 'test_cli.c',
   include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep, cmocka_dep])
 test('cli', test_cli,
-  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
-  depends : [moldseg_exe],
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures',
+          thermal_fill.full_path()],
+  depends : [moldseg_exe, thermal_fill],
   timeout : 2400)
 
 test('symbols', find_program('check_symbols.sh'),

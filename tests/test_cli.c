@@ -1,7 +1,7 @@
 /* End-to-end tests of the moldseg program: the demo on the bundled fixture,
  * determinism, and bad input through every stage (exit code, located
  * message, nothing half-written).
- * usage: test_cli MOLDSEG_BINARY FIXTURES_DIR */
+ * usage: test_cli MOLDSEG_BINARY FIXTURES_DIR THERMAL_FILL_BINARY */
 #include "testutil.h"
 
 #include <dirent.h>
@@ -13,7 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-static const char *moldseg, *fixtures;
+static const char *moldseg, *fixtures, *thermal_fill;
 static char out_text[1 << 16], err_text[1 << 16];
 
 /* Each test works in a folder of its own (made by use_dir) and reads no
@@ -59,8 +59,8 @@ static void slurp(const char *path, char *buf, size_t n)
         fclose(fp);
 }
 
-/* Run moldseg with NULL-terminated args; returns the exit code. */
-static int run(const char *const *args)
+/* Run program `prog` with NULL-terminated args; returns the exit code. */
+static int run_prog(const char *prog, const char *const *args)
 {
     char out[1200], err[1200];
     if (!test_dir[0])
@@ -71,10 +71,10 @@ static int run(const char *const *args)
     if (pid == 0) {
         if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
             _exit(127);
-        const char *argv[64] = {moldseg};
+        const char *argv[64] = {prog};
         for (int i = 0; args[i] && i < 62; i++)
             argv[i + 1] = args[i];
-        execv(moldseg, (char *const *)argv);
+        execv(prog, (char *const *)argv);
         _exit(127);
     }
     int st = 0;
@@ -82,9 +82,12 @@ static int run(const char *const *args)
     slurp(out, out_text, sizeof out_text);
     slurp(err, err_text, sizeof err_text);
     if (WIFSIGNALED(st))
-        fail_msg("moldseg died with signal %d; stderr: %s", WTERMSIG(st), err_text);
+        fail_msg("%s died with signal %d; stderr: %s", prog, WTERMSIG(st), err_text);
     return WEXITSTATUS(st);
 }
+
+/* Run moldseg. */
+static int run(const char *const *args) { return run_prog(moldseg, args); }
 
 static const char *fixture(const char *rel)
 {
@@ -367,6 +370,128 @@ static void formats_give_identical_reports(void **state)
     assert_true(tu_contains(out_text, "columns:"));
 }
 
+/* A JSON output's value at key path "a.b" as text ("" when absent). */
+static const char *json_text(const char *path, const char *k1, const char *k2)
+{
+    static char buf[256];
+    buf[0] = '\0';
+    json_object *root = json_object_from_file(path), *a = NULL, *b = NULL;
+    if (root && json_object_object_get_ex(root, k1, &a) &&
+        (!k2 || json_object_object_get_ex(a, k2, &b)))
+        snprintf(buf, sizeof buf, "%s", json_object_get_string(k2 ? b : a));
+    json_object_put(root);
+    return buf;
+}
+
+/* Exports written by the fixture tool (tools/thermal_fill, a coarse plaque
+ * at 20 cm3/s) with shear rate and viscosity: the XML with its result
+ * names in Chinese and German gives the English XML's report byte for
+ * byte, so do the CSV tables and the converted cache (the shear rate and
+ * viscosity round-trip through it); the capture's shear rate is then the
+ * exported one, and without that file it is derived (and said so). */
+static void localized_names_and_extra_quantities(void **state)
+{
+    (void)state;
+    use_dir("localized_names_and_extra_quantities");
+    const char *langs[] = {"en", "zh-de"};
+    char dir[2][1200];
+    for (int k = 0; k < 2; k++) {
+        snprintf(dir[k], sizeof dir[k], "%s", tmp(langs[k]));
+        const char *tf[] = {"--rate", "20", "--out", dir[k], "--extras", "--names", langs[k],
+                            "--nx", "21", "--nz", "6", "--frames", "10", NULL};
+        if (run_prog(thermal_fill, tf) != 0)
+            fail_msg("thermal_fill: %s", err_text);
+    }
+    char text[1 << 13];
+    slurp(tmp("zh-de/velocity.xml"), text, sizeof text);
+    assert_true(tu_contains(text, "<Dataset Name=\"速度\" ID=\"1750\">"));
+    slurp(tmp("zh-de/fill_time.xml"), text, sizeof text);
+    assert_true(tu_contains(text, "<Dataset Name=\"Füllzeit\" ID=\"1610\">"));
+    const char *common = "[filler]\nweight_percent = 25\ndiameter_um = 250\n[geometry]\n"
+                         "strip_width_mm = 0.75\n[process]\ninjection_rate_cm3_s = 20\n"
+                         "[numerics]\nscheme = stokes\nend_time_s = 0.4\n";
+    const char *xml_files = "file = %s/plaque.pat\nfile = %s/fill_time.xml\nfile = %s/velocity.xml\n"
+                            "file = %s/frozen.xml\nfile = %s/shear_rate.xml\n"
+                            "file = %s/viscosity.xml\n";
+    static char files[1 << 13], scene[1 << 14];
+    const char *scenes[4];
+    for (int k = 0; k < 2; k++) {
+        snprintf(files, sizeof files, xml_files, dir[k], dir[k], dir[k], dir[k], dir[k], dir[k]);
+        snprintf(scene, sizeof scene, "[export]\n%s%s", files, common);
+        scenes[k] = write_file(k ? "zh.ini" : "en.ini", scene);
+    }
+    snprintf(scene, sizeof scene,
+             "[export]\nfile = %s/fill_time.csv\nfile = %s/velocity.csv\nfile = %s/frozen.csv\n"
+             "file = %s/shear_rate.csv\nfile = %s/viscosity.csv\n%s",
+             dir[0], dir[0], dir[0], dir[0], dir[0], common);
+    scenes[2] = write_file("csv.ini", scene);
+    /* the cache of the localized XML (convert keeps every quantity) */
+    char cache[1200];
+    snprintf(cache, sizeof cache, "%s", tmp("zh.h5"));
+    static char p[6][1300];
+    const char *names[] = {"plaque.pat", "fill_time.xml", "velocity.xml", "frozen.xml",
+                           "shear_rate.xml", "viscosity.xml"};
+    for (int i = 0; i < 6; i++)
+        snprintf(p[i], sizeof p[i], "%s/%s", dir[1], names[i]);
+    const char *cv[] = {"convert", p[0], p[1], p[2], p[3], p[4], p[5], "-o", cache, NULL};
+    if (run(cv) != 0)
+        fail_msg("convert: %s", err_text);
+    assert_true(tu_contains(out_text, "frozen fraction, shear rate, viscosity"));
+    snprintf(scene, sizeof scene, "[export]\nfile = %s\n%s", cache, common);
+    scenes[3] = write_file("h5.ini", scene);
+    static char first[1 << 15], other[1 << 15];
+    for (int k = 0; k < 4; k++) {
+        const char *json = tmp(k ? "other.json" : "first.json");
+        const char *args[] = {"run", scenes[k], "--json", json, "--quiet", NULL};
+        if (run(args) != 0)
+            fail_msg("%s: %s", scenes[k], err_text);
+        assert_string_equal(json_text(json, "shear_rate_source", NULL), "exported");
+        assert_string_equal(json_text(json, "viscosity_source", NULL), "exported");
+        slurp(json, k ? other : first, sizeof first);
+        if (k && strcmp(first, other) != 0)
+            fail_msg("%s: a report other than the English XML's", scenes[k]);
+    }
+    /* inspect says what each localized dataset was taken as, and why */
+    const char *in[] = {"inspect", p[2], p[4], NULL};
+    assert_int_equal(run(in), 0);
+    assert_true(tu_contains(out_text, "read as the velocity (by its ID)"));
+    assert_true(tu_contains(out_text, "read as the shear rate (by its ID)"));
+    /* without the shear-rate table the rate is derived from the velocity */
+    snprintf(scene, sizeof scene,
+             "[export]\nfile = %s/fill_time.csv\nfile = %s/velocity.csv\nfile = %s/frozen.csv\n%s",
+             dir[0], dir[0], dir[0], common);
+    const char *plain = write_file("plain.ini", scene), *json = tmp("plain.json");
+    const char *dry[] = {"run", plain, "--dry-run", "--json", json, NULL};
+    assert_int_equal(run(dry), 0);
+    assert_true(tu_contains(out_text, "shear rate derived from the velocity profile"));
+}
+
+/* The bundled plaque export rewritten by tools/foreign_csv in two foreign
+ * layouts (long with ';', decimal commas and a title block; wide with a
+ * column per layer, tab separated) gives our own CSV's report byte for
+ * byte. */
+static void foreign_csv_gives_our_result(void **state)
+{
+    (void)state;
+    use_dir("foreign_csv_gives_our_result");
+    const char *scenes[] = {"scenes/plaque_20cm3s.ini", "scenes/foreign_long_semicolon.ini",
+                            "scenes/foreign_wide_tab.ini"};
+    static char first[1 << 15], other[1 << 15];
+    for (int k = 0; k < 3; k++) {
+        const char *json = tmp(k ? "other.json" : "first.json");
+        const char *args[] = {"run", fixture(scenes[k]), "--json", json, "--quiet",
+                              "--set", "case.name=same", "--set", "filler.weight_percent=25",
+                              "--set", "filler.diameter_um=250", "--set",
+                              "geometry.strip_width_mm=0.75", "--set", "numerics.scheme=stokes",
+                              "--set", "numerics.end_time_s=0.3", NULL};
+        if (run(args) != 0)
+            fail_msg("%s: %s", scenes[k], err_text);
+        slurp(json, k ? other : first, sizeof first);
+        if (k && strcmp(first, other) != 0)
+            fail_msg("%s: a report other than our own CSV's", scenes[k]);
+    }
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -390,8 +515,8 @@ static void bad_input(void **state)
     const char *s2 = scene_with("bad_map.ini", "[export]\nmap = Skin\n", NULL);
     const char *a2m[] = {"run", s2, "--dry-run", NULL};
     assert_int_equal(run(a2m), 2);
-    assert_err_has("bad_map.ini:11: [export] map = Skin: expected NAME=fill_time, NAME=velocity "
-                   "or NAME=frozen");
+    assert_err_has("bad_map.ini:11: [export] map = Skin: expected NAME=QUANTITY, QUANTITY one of "
+                   "fill_time, velocity, frozen, shear_rate, viscosity, temperature");
 
     /* outputs are checked before any work: the scene's own export file
      * named as --json is refused at once and left as it was (a run would
@@ -500,17 +625,18 @@ static void bad_input(void **state)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: test_cli MOLDSEG FIXTURES\n");
+    if (argc != 4) {
+        fprintf(stderr, "usage: test_cli MOLDSEG FIXTURES THERMAL_FILL\n");
         return 2;
     }
-    static char bin[4096], fix[4096];
-    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
-        fprintf(stderr, "test_cli: %s or %s not found\n", argv[1], argv[2]);
+    static char bin[4096], fix[4096], tf[4096];
+    if (!realpath(argv[1], bin) || !realpath(argv[2], fix) || !realpath(argv[3], tf)) {
+        fprintf(stderr, "test_cli: %s, %s or %s not found\n", argv[1], argv[2], argv[3]);
         return 2;
     }
     moldseg = bin;
     fixtures = fix;
+    thermal_fill = tf;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(demo_runs),
         cmocka_unit_test(deterministic_and_seeded),
@@ -518,6 +644,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(interrupted_run),
         cmocka_unit_test(dry_run_burnoff_compare),
         cmocka_unit_test(formats_give_identical_reports),
+        cmocka_unit_test(localized_names_and_extra_quantities),
+        cmocka_unit_test(foreign_csv_gives_our_result),
         cmocka_unit_test(bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -384,7 +384,9 @@ static void xml_bad_input(void **state)
                      "is outside [0, 1]");
     snprintf(buf, sizeof buf, "%s%s%s", head("Fill time", 9, "NDDT", "fortnights", 1, ""),
              block(1, NULL, NULL, nodes4("0", "1", "2", "3")), tail);
-    expect_xml_error("unit.xml", buf, "unit.xml:5: dataset 'Fill time': unknown unit 'fortnights'");
+    expect_xml_error("unit.xml", buf,
+                     "unit.xml:7: dataset 'Fill time' (ID 9, taken as Fill time by its name): unit "
+                     "'fortnights' is not a unit of fill time (known: 's', 'ms')");
     snprintf(buf, sizeof buf, "%s%s%s", head("Frozen layer fraction", 9, "NDDT", "", 1, ""),
              block(1, NULL, NULL, nodes4("0", "0", "0", "0")), tail);
     expect_xml_error("notime.xml", buf,
@@ -721,7 +723,9 @@ static void import_map_option(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char want[256];
         snprintf(want, sizeof want,
-                 "map = %s: expected NAME=fill_time, NAME=velocity or NAME=frozen", bad[i]);
+                 "map = %s: expected NAME=QUANTITY, QUANTITY one of fill_time, velocity, frozen, "
+                 "shear_rate, viscosity, temperature",
+                 bad[i]);
         msg[0] = '\0';
         assert_int_equal(ms_import_options_add_map(&o, bad[i], msg, sizeof msg), MS_ERR_INPUT);
         assert_string_equal(msg, want);
@@ -910,13 +914,159 @@ static void units_one_table(void **state)
     expect_xml_error("hours.xml", buf, "hours.xml:11: IndpVar Time: unknown unit 'h'");
     snprintf(data, sizeof data, blk, nodes4("1 0 0", "1 0 0", "1 0 0", "1 0 0"));
     snprintf(buf, sizeof buf, "%s%s%s", head("Velocity", 9, "NDDT", "km/h", 3, ind), data, tail);
-    expect_xml_error("kmh.xml", buf, "kmh.xml:5: dataset 'Velocity': unknown unit 'km/h'");
+    expect_xml_error("kmh.xml", buf,
+                     "kmh.xml:7: dataset 'Velocity' (ID 9, taken as Velocity by its name): unit "
+                     "'km/h' is not a unit of velocity (known: 'm/s', 'mm/s', 'cm/s')");
+}
+
+/* A layered result in the one-value-per-layer encoding: two layers (zeta
+ * -1 and 1), two frames (t = 0 and 0.5 s), the four nodes; value
+ * base + 10 frame + layer at every node. */
+static const char *layered_xml(const char *file, const char *name, long id, const char *unit,
+                               double base)
+{
+    static char buf[16384];
+    const char *ind = "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n"
+                      "<IndpVar Name=\"Time\" Unit=\"s\"/>\r\n";
+    size_t len = (size_t)snprintf(buf, sizeof buf, "%s", head(name, id, "NDDT(Node data)", unit, 2, ind));
+    const char *t[] = {"0.000000", "0.500000"};
+    for (int f = 0; f < 2; f++) {
+        char v[64];
+        snprintf(v, sizeof v, "%g %g", base + 10 * f, base + 10 * f + 1);
+        len += (size_t)snprintf(buf + len, sizeof buf - len, "%s",
+                                block(f + 1, t[f], NULL, nodes4(v, v, v, v)));
+    }
+    snprintf(buf + len, sizeof buf - len, "%s", tail);
+    return tu_write(file, buf);
+}
+
+/* Every listed Moldflow result by its ID, whatever its name: units
+ * converted (percent, C and degree C, Pa-s and Pa·s, 1/s), the optional
+ * layered quantities read, checked and round-tripped through the HDF5
+ * cache and the field cache; a known ID in an impossible unit refused at
+ * its file:line; recognised results no stage uses skipped and listed. */
+static void result_ids_units_and_extras(void **state)
+{
+    (void)state;
+    struct ms_export e;
+    /* 5620 Percentage frozen layer, in %, by its ID under a German name */
+    const char *ind1 = "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n";
+    char *a = join(head("Prozent erstarrt", 5620, "NDDT(Node data)", "%", 1, ind1),
+                   block(1, "0.000000", NULL, nodes4("10", "20", "30", "40")));
+    char *b = join(a, tail);
+    const char *pf[] = {tu_write("x.pat", mesh_text), tu_write("pct.xml", b)};
+    if (ms_import_files("moldflow", pf, 2, MS_Q_FROZEN, NULL, &e))
+        fail_msg("%s", ms_error_message());
+    assert_near(e.frozen.a[0], 0.10, 1e-15);
+    assert_near(e.frozen.a[3], 0.40, 1e-15);
+    ms_export_clear(&e);
+    free(a);
+    free(b);
+    /* a known ID in an impossible unit: the dataset, the unit, file:line */
+    const char *bad[] = {tu_write("x.pat", mesh_text),
+                         layered_xml("p_bad.xml", "Druck", 1180, "m/s", 1)};
+    assert_int_equal(ms_import_files("moldflow", bad, 2, MS_Q_ALL, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("p_bad.xml:7: dataset 'Druck' (ID 1180, taken as Pressure by its ID): "
+                       "unit 'm/s' is not a unit of Pressure (known: 'MPa', 'kPa', 'Pa', 'bar')");
+    bad[1] = layered_xml("g_bad.xml", "Shear rate", 1584, "m/s", 1);
+    assert_int_equal(ms_import_files("moldflow", bad, 2, MS_Q_ALL, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("g_bad.xml:7: dataset 'Shear rate' (ID 1584, taken as Shear rate by its "
+                       "ID): unit 'm/s' is not a unit of shear rate (known: '1/s', 's^-1')");
+    bad[1] = layered_xml("t_bad.xml", "Temperature", 1540, "F", 1);
+    assert_int_equal(ms_import_files("moldflow", bad, 2, MS_Q_ALL, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("t_bad.xml:7: dataset 'Temperature' (ID 1540, taken as Temperature by its "
+                       "ID): unit 'F' is not a unit of temperature");
+    bad[1] = layered_xml("eta_neg.xml", "Viscosity", 1595, "Pa-s", -5);
+    assert_int_equal(ms_import_files("moldflow", bad, 2, MS_Q_ALL, NULL, &e), MS_ERR_INPUT);
+    assert_message_has("eta_neg.xml:18: dataset 'Viscosity', ID 11: viscosity -5 Pa s is "
+                       "impossible");
+    /* velocity, fill time, shear rate, viscosity, temperature; pressure
+     * and wall shear stress recognised and skipped */
+    const char *paths[] = {tu_write("x.pat", mesh_text),
+                           fill_xml("x_fill.xml", nodes4("0", "0.125", "0.25", "0.375")),
+                           velocity_a_xml("x_vel.xml"),
+                           layered_xml("x_gam.xml", "剪切速率", 1584, "1/s", 100),
+                           layered_xml("x_eta.xml", "Viskosität", 1595, "Pa\xc2\xb7s", 200),
+                           layered_xml("x_t.xml", "温度", 1540, "\xc2\xb0" "C", 220),
+                           layered_xml("x_p.xml", "Druck", 1180, "MPa", 30),
+                           layered_xml("x_tau.xml", "Schubspannung", 7050, "MPa", 0.1)};
+    /* as UTF-8 files (the names are not in windows-1252) */
+    for (int i = 3; i < 8; i++) {
+        static char text[16384];
+        FILE *fp = fopen(paths[i], "rb");
+        size_t n = fread(text, 1, sizeof text - 1, fp);
+        fclose(fp);
+        text[n] = '\0';
+        char *enc = strstr(text, "windows-1252"), *deg = strstr(text, "<!-- a comment \xb0");
+        memcpy(enc, "UTF-8", 5);
+        memmove(enc + 5, enc + 12, strlen(enc + 12) + 1);
+        deg = strstr(text, "<!-- a comment \xb0");
+        if (deg)
+            deg[15] = 'o';
+        fp = fopen(paths[i], "wb");
+        fputs(text, fp);
+        fclose(fp);
+    }
+    if (ms_import_files("moldflow", paths, 8, MS_Q_ALL, NULL, &e))
+        fail_msg("%s", ms_error_message());
+    assert_true((e.have & MS_Q_EXTRAS) == MS_Q_EXTRAS);
+    assert_true(tu_contains(e.summary, "'Druck' (ID 1180)"));
+    assert_true(tu_contains(e.summary, "'Schubspannung' (ID 7050)"));
+    const struct ms_frames *g = ms_export_frames(&e, MS_Q_SHEAR_RATE),
+                           *eta = ms_export_frames(&e, MS_Q_VISCOSITY),
+                           *T = ms_export_frames(&e, MS_Q_TEMPERATURE);
+    assert_int_equal(g->n_layers, 2);
+    assert_near(g->a[1], 101.0, 1e-12);                /* frame 0, station 0, layer 1 */
+    assert_near(eta->a[2 * 4 + 0], 210.0, 1e-12);      /* frame 1 */
+    assert_near(T->a[0], 220.0 + 273.15, 1e-9);        /* C -> K */
+    /* round trip through the HDF5 cache */
+    static char h5[600];
+    snprintf(h5, sizeof h5, "%s/x_extras.h5", tu_tmpdir());
+    assert_int_equal(ms_export_write_h5(&e, h5, "moldflow", "x_*.xml", NULL), MS_OK);
+    struct ms_export back;
+    const char *one[] = {h5};
+    if (ms_import_files("hdf5", one, 1, MS_Q_ALL, NULL, &back))
+        fail_msg("%s", ms_error_message());
+    for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE; q <<= 1) {
+        const struct ms_frames *x = ms_export_frames(&e, q), *y = ms_export_frames(&back, q);
+        assert_int_equal(y->n_frames, x->n_frames);
+        assert_int_equal(y->n_stations, x->n_stations);
+        assert_int_equal(y->n_layers, x->n_layers);
+        size_t n = x->n_frames * x->n_stations * x->n_layers;
+        assert_memory_equal(y->a, x->a, n * sizeof *x->a);
+        assert_memory_equal(y->valid, x->valid, x->n_frames * x->n_stations);
+    }
+    /* the field cache samples them like the velocity; the shear rate it
+     * gives is the exported one */
+    struct ms_fields_options fo = {.thickness_m = 2e-3};
+    ms_fields *f;
+    if (ms_fields_create(&back, &fo, &f))
+        fail_msg("%s", ms_error_message());
+    ms_fields_accel *acc = ms_fields_accel_create();
+    double v, rate;
+    assert_true(ms_fields_has(f, MS_Q_VISCOSITY));
+    /* t = 0.5 s, x = 15 mm, z = 0 (mid-layer): 200 + 10 + 0.5 */
+    assert_int_equal(ms_fields_quantity(f, acc, MS_Q_VISCOSITY, 0.5, 15e-3, 0.0, &v), MS_OK);
+    assert_near(v, 210.5, 1e-9);
+    assert_int_equal(ms_fields_shear_rate(f, acc, 0.25, 15e-3, 0.5e-3, &rate), MS_OK);
+    assert_near(rate, 100.0 + 5.0 + 0.75, 1e-9);
+    ms_fields_slice *sl = ms_fields_slice_create(f);
+    assert_int_equal(ms_fields_slice_set(sl, acc, 0.25), MS_OK);
+    assert_int_equal(ms_fields_slice_shear_rate(sl, 15e-3, 0.5e-3, &v), MS_OK);
+    assert_near(v, rate, 1e-12);
+    assert_int_equal(ms_fields_slice_quantity(sl, MS_Q_TEMPERATURE, 15e-3, 0.0, &v), MS_OK);
+    assert_near(v, 220.5 + 5.0 + 273.15, 1e-9);
+    ms_fields_slice_free(sl);
+    ms_fields_accel_free(acc);
+    ms_fields_free(f);
+    ms_export_clear(&e);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(xml_encoding_a_and_reduction),
+        cmocka_unit_test(result_ids_units_and_extras),
         cmocka_unit_test(xml_encoding_b_element_data_and_skips),
         cmocka_unit_test(xml_name_mapping),
         cmocka_unit_test(xml_bad_input),

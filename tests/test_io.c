@@ -205,6 +205,126 @@ static void import_bad_input(void **state)
     assert_message_has("export format 'xlsx' is unknown (known: auto, csv, hdf5, moldflow)");
 }
 
+/* A foreign layout from scene-style lines. */
+static void layout(struct ms_import_options *o, const char *columns, const char *sep,
+                   const char *dec, const char *skip)
+{
+    memset(o, 0, sizeof *o);
+    char msg[512];
+    if (ms_import_options_set_csv(o, "columns", columns, msg, sizeof msg))
+        fail_msg("%s", msg);
+    if (sep && ms_import_options_set_csv(o, "separator", sep, msg, sizeof msg))
+        fail_msg("%s", msg);
+    if (dec && ms_import_options_set_csv(o, "decimal", dec, msg, sizeof msg))
+        fail_msg("%s", msg);
+    if (skip && ms_import_options_set_csv(o, "skip_lines", skip, msg, sizeof msg))
+        fail_msg("%s", msg);
+}
+
+/* Tables of other simulators described by [export] columns: long and
+ * wide (a column per layer, a column per time) layouts, units from the
+ * headers, separators, decimal commas, a title block, empty cells as "no
+ * value", and the refusals, each naming file:line or the key. */
+static void foreign_csv_layouts(void **state)
+{
+    (void)state;
+    struct ms_import_options o;
+    struct ms_export e;
+    /* long, ';' with decimal commas, a title block, mm and cm/s */
+    layout(&o, "time=Time [s], x=X (mm), zeta=Normalized thickness, u=Velocity [cm/s], "
+               "fill_time=Filling time [s], frozen=Frozen layer [%]",
+           "semicolon", "comma", "2");
+    const char *la[] = {
+        tu_write("fa_fill.csv", "Title: a result export\nProject: x\nX (mm);Filling time [s]\n"
+                                "0;0\n10;0,5\n"),
+        tu_write("fa_vel.csv", "Title\n\nTime [s];X (mm);Normalized thickness;Velocity [cm/s]\n"
+                               "0,5;0;-1;0\n0,5;0;1;10\n0,5;10;-1;0\n0,5;10;1;20\n"
+                               "1;0;-1;0\n1;0;1;30\n1;10;-1;\n1;10;1;\n"),
+        tu_write("fa_froz.csv", "a\nb\nTime [s];X (mm);Frozen layer [%]\n0,5;0;10\n0,5;10;20\n")};
+    if (ms_import_files("auto", la, 3, MS_Q_ALL, &o, &e))
+        fail_msg("%s", ms_error_message());
+    assert_true((e.have & (MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN)) ==
+                (MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN));
+    assert_int_equal(e.velocity.n_frames, 2);
+    assert_int_equal(e.velocity.n_stations, 2);
+    assert_near(e.velocity.x_m[1], 0.010, 1e-15);
+    assert_near(e.velocity.a[3], 0.20, 1e-15);   /* frame 0, station 1, layer 1: 20 cm/s */
+    assert_int_equal(e.velocity.valid[3], 0);    /* frame 1, station 1: empty cells */
+    assert_near(e.frozen.a[1], 0.20, 1e-15);     /* percent */
+    assert_near(e.fill.value[1], 0.5, 1e-15);
+    ms_export_clear(&e);
+    /* wide in layers, blank separated; and wide in time, a temperature in C */
+    layout(&o, "time=t (s), x=x (m), u=u(zeta={zeta}) (m/s), temperature=T@{time} [C], "
+               "zeta=zeta, fill_time=tf (s)",
+           "space", NULL, NULL);
+    const char *lb[] = {
+        tu_write("fb_fill.txt", "x(m) tf(s)\n0 0\n0.01 0.5\n"),
+        tu_write("fb_vel.txt", "  t(s)   x(m)  u(zeta=-1)(m/s)  u(zeta=1)(m/s)\n"
+                               "0.5 0 0 0.1\n0.5 0.01 0 0.2\n"),
+        tu_write("fb_t.txt", "x(m) zeta T@0.5[C] T@1[C]\n0 -1 200 190\n0 1 210 200\n"
+                             "0.01 -1 220 180\n0.01 1 230 170\n")};
+    /* blanks in a header name cannot survive a blank separator */
+    assert_int_equal(ms_import_files("auto", lb, 3, MS_Q_ALL, &o, &e), MS_ERR_INPUT);
+    assert_message_has("fb_fill.txt:1: none of the [export] columns' quantities is in the header");
+    layout(&o, "time=t(s), x=x(m), u=u(zeta={zeta})(m/s), temperature=T@{time}[C], "
+               "zeta=zeta, fill_time=tf(s)",
+           "space", NULL, NULL);
+    if (ms_import_files("auto", lb, 3, MS_Q_ALL, &o, &e))
+        fail_msg("%s", ms_error_message());
+    assert_near(e.velocity.a[3], 0.2, 1e-15);
+    assert_near(e.velocity.zeta[0], -1.0, 0);
+    const struct ms_frames *T = ms_export_frames(&e, MS_Q_TEMPERATURE);
+    assert_int_equal(T->n_frames, 2);
+    assert_near(T->t_s[1], 1.0, 0);
+    assert_near(T->a[1 * 4 + 1 * 2 + 1], 170 + 273.15, 1e-9); /* t = 1 s, x = 0.01, zeta = 1 */
+    ms_export_clear(&e);
+
+    /* refusals: the key's own message (for the scene's file:line) */
+    char msg[512];
+    memset(&o, 0, sizeof o);
+    assert_int_equal(ms_import_options_set_csv(&o, "columns", "t=Time [s], x=X [m]", msg,
+                                               sizeof msg), MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "columns = t=Time [s], x=X [m]: unknown role 't'"));
+    assert_int_equal(ms_import_options_set_csv(&o, "columns", "time=Time, x=X [m]", msg,
+                                               sizeof msg), MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "time = Time: no unit '' (known: 's', 'ms'; write it as [unit] "
+                                 "or (unit) at the end of the name)"));
+    assert_int_equal(ms_import_options_set_csv(&o, "columns", "time=T [h], x=X [m]", msg,
+                                               sizeof msg), MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "unknown unit 'h'"));
+    assert_int_equal(ms_import_options_set_csv(&o, "columns", "time=T [s]", msg, sizeof msg),
+                     MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "x is missing"));
+    assert_int_equal(ms_import_options_set_csv(&o, "columns", "x=X [m], x=Y [m]", msg, sizeof msg),
+                     MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "x is given twice"));
+    assert_int_equal(ms_import_options_set_csv(&o, "columns", "x=X{zeta} [m]", msg, sizeof msg),
+                     MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "{zeta} belongs in a layered quantity's name"));
+    assert_int_equal(ms_import_options_set_csv(&o, "separator", "pipe", msg, sizeof msg),
+                     MS_ERR_INPUT);
+    assert_true(tu_contains(msg, "separator = pipe: expected auto, comma, semicolon, tab or space"));
+    assert_int_equal(ms_import_options_set_csv(&o, "skip_lines", "-1", msg, sizeof msg),
+                     MS_ERR_INPUT);
+    /* refusals while reading: file:line */
+    layout(&o, "time=Time [s], x=X [m], zeta=z, u=U [m/s]", NULL, NULL, NULL);
+    const char *d1[] = {tu_write("fd1.csv", "Time [s],X [m],z,U [m/s]\n0,0,-1,1\n0,0,-1,2\n")};
+    assert_int_equal(ms_import_files("auto", d1, 1, MS_Q_VELOCITY, &o, &e), MS_ERR_INPUT);
+    assert_message_has("fd1.csv:3: duplicate row: time 0 s, x = 0 mm and the same zeta given "
+                       "before");
+    const char *d2[] = {tu_write("fd2.csv", "Time [s],X [m],U [m/s]\n0,0,1\n")};
+    assert_int_equal(ms_import_files("auto", d2, 1, MS_Q_VELOCITY, &o, &e), MS_ERR_INPUT);
+    assert_message_has("fd2.csv:1: column 'U [m/s]' has no layer: give a zeta column or {zeta} in "
+                       "its name");
+    const char *d3[] = {tu_write("fd3.csv", "Time [s],X [m],z,U [m/s]\n0,0,-1,abc\n")};
+    assert_int_equal(ms_import_files("auto", d3, 1, MS_Q_VELOCITY, &o, &e), MS_ERR_INPUT);
+    assert_message_has("fd3.csv:2: column 'U [m/s]': 'abc' is not a number");
+    const char *d4[] = {tu_write("fd4.csv", "Zeit,Ort\n0,0\n")};
+    assert_int_equal(ms_import_files("auto", d4, 1, MS_Q_VELOCITY, &o, &e), MS_ERR_INPUT);
+    assert_message_has("fd4.csv:1: none of the [export] columns' quantities is in the header (its "
+                       "first column: 'Zeit')");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -214,6 +334,7 @@ int main(void)
         cmocka_unit_test(parse_number_rules),
         cmocka_unit_test(import_units_and_recognition),
         cmocka_unit_test(import_bad_input),
+        cmocka_unit_test(foreign_csv_layouts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -54,6 +54,10 @@ struct ms_plan {
     double expected_particles;       /* cavity + gate at nominal phi_v */
     double flow_rate_m3_s;           /* injection rate the export carries (part width) */
     double max_shear_rate_1_s;       /* largest |du/dz| of the export, cavity and gate */
+    /* where the capture rule's shear rate and viscosity come from: 1 the
+     * export's own (in the cache), 0 the shear rate derived from the
+     * velocity profile / no viscosity */
+    int shear_rate_exported, viscosity_exported;
     const char *time_step_rule;      /* how dt was set: "Eq. 2", the scheme's rule, "scene" */
     double flow_deviation;           /* vs the scene's injection rate; -1 when not given */
     int stiffness_auto, time_step_auto, speed_auto;

@@ -88,6 +88,12 @@ MS_API double ms_fields_slice_front_x(const ms_fields_slice *s);
 MS_API int ms_fields_slice_velocity(const ms_fields_slice *s, double x_m, double z_m, double *u_m_s,
                                     double *w_m_s);
 /* ms_fields_shear_rate at the slice's time (equal within rounding). */
+/* An exported extra quantity (MS_Q_SHEAR_RATE, MS_Q_VISCOSITY,
+ * MS_Q_TEMPERATURE; SI: 1/s, Pa s, K) at the slice's time, interpolated
+ * like the velocity (masked in (t, x), linear in zeta) over its own
+ * frames; MS_ERR_RUN when the export does not have it. */
+MS_API int ms_fields_slice_quantity(const ms_fields_slice *s, unsigned q, double x_m, double z_m,
+                                    double *value);
 MS_API int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x_m, double z_m,
                                       double *rate_1_s);
 
@@ -102,10 +108,18 @@ MS_API int ms_fields_profile(const ms_fields *f, ms_fields_accel *a, double t_s,
 MS_API int ms_fields_frozen(const ms_fields *f, ms_fields_accel *a, double t_s, double x_m,
                             double *fraction);
 
-/* Shear rate |du/dz| (1/s) at (t, x, z): the slope of the profile between
+/* Shear rate (1/s) at (t, x, z): the exported shear rate where the export
+ * has one (ms_fields_has(f, MS_Q_SHEAR_RATE)), interpolated like the
+ * velocity; otherwise derived from the velocity profile, |du/dz| between
  * the two layers around z. */
 MS_API int ms_fields_shear_rate(const ms_fields *f, ms_fields_accel *a, double t_s, double x_m,
                                 double z_m, double *rate_1_s);
+
+/* ms_fields_slice_quantity at any time t (s). */
+MS_API int ms_fields_quantity(const ms_fields *f, ms_fields_accel *a, unsigned q, double t_s,
+                              double x_m, double z_m, double *value);
+/* 1 when the cache holds quantity q (an ms_quantity bit, or several). */
+MS_API int ms_fields_has(const ms_fields *f, unsigned q);
 
 /* Fill time at x (linear between stations); MS_ERR_RUN outside. */
 MS_API int ms_fields_fill_time(const ms_fields *f, double x_m, double *t_s);

@@ -24,7 +24,15 @@ enum ms_quantity {
     MS_Q_FILL_TIME = 1u << 0,
     MS_Q_VELOCITY = 1u << 1,
     MS_Q_FROZEN = 1u << 2,
+    /* optional, layered like the velocity (on its stations and layers),
+     * used where exported: */
+    MS_Q_SHEAR_RATE = 1u << 3,   /* |du/dz|, 1/s */
+    MS_Q_VISCOSITY = 1u << 4,    /* melt viscosity, Pa s */
+    MS_Q_TEMPERATURE = 1u << 5,  /* melt temperature, K */
 };
+/* Every quantity bit. */
+#define MS_Q_ALL 0x3fu
+#define MS_Q_EXTRAS (MS_Q_SHEAR_RATE | MS_Q_VISCOSITY | MS_Q_TEMPERATURE)
 
 /* An export read into memory (or with frames left on disk): what the
  * importers fill and the field cache takes over. Its layout is private to
@@ -47,18 +55,52 @@ struct ms_export_info {
 };
 MS_API void ms_export_describe(const struct ms_export *e, struct ms_export_info *out);
 
-/* Options of the importers that need them (Moldflow XML). */
+/* A CSV table of another simulator, described instead of our own layout
+ * ([export] columns, separator, decimal, skip_lines; docs/formats.md). */
+#define MS_CSV_MAX_COLUMNS 12
+enum ms_csv_role {
+    MS_CSV_TIME = 1, MS_CSV_X, MS_CSV_ZETA, MS_CSV_U, MS_CSV_W, MS_CSV_FILL_TIME, MS_CSV_FROZEN,
+    MS_CSV_SHEAR_RATE, MS_CSV_VISCOSITY, MS_CSV_TEMPERATURE,
+};
+struct ms_csv_column {
+    enum ms_csv_role role;
+    char header[128];       /* the column's name in the table, unit included */
+    /* a wide table: the header holds "{zeta}" or "{time}" where each
+     * column's layer (normalized thickness) or time (in the header's unit,
+     * for time the unit of the time column) is written; 0: none */
+    char placeholder;       /* 'z', 't' or 0 */
+    double to_si, offset;   /* of the unit in the header ([unit] or (unit) at its end) */
+};
+struct ms_csv_layout {
+    size_t n_columns;       /* 0: our own layout */
+    struct ms_csv_column column[MS_CSV_MAX_COLUMNS];
+    char separator;         /* 0: ',' or ';' from the header; ',', ';', '\t', ' ' (blanks) */
+    int decimal;            /* 0: a comma only with ';'; 1: point; 2: comma */
+    unsigned skip_lines;    /* lines before the header row */
+};
+
+/* Options of the importers that need them (Moldflow XML, foreign CSV). */
 #define MS_IMPORT_MAX_MAP 8
 struct ms_import_options {
-    /* result name -> quantity ("fill_time", "velocity", "frozen"), on top of
-     * the standard names "Fill time", "Velocity", "Frozen layer fraction" */
+    /* result name -> quantity (a name of ms_quantity_from_name), before
+     * the result IDs and the standard names ("Fill time", "Velocity", ...) */
     size_t n_map;
     char map_name[MS_IMPORT_MAX_MAP][128];
     unsigned map_quantity[MS_IMPORT_MAX_MAP];
     /* half width of the mid-width band of nodes used, as a fraction of the
      * part's width (0: 0.05) */
     double band_fraction;
+    struct ms_csv_layout csv;
 };
+
+/* Set one key of a foreign CSV layout: "columns" (ROLE=Header [unit], ...,
+ * ROLE one of time, x, zeta, u, w, fill_time, frozen, shear_rate,
+ * viscosity, temperature), "separator" (auto, comma, semicolon, tab,
+ * space), "decimal" (auto, point, comma), "skip_lines" (a count). MS_OK,
+ * or MS_ERR_INPUT with a message without location in msg (also set as the
+ * error message): "columns = ...: ...". */
+MS_API int ms_import_options_set_csv(struct ms_import_options *o, const char *key,
+                                     const char *value, char *msg, size_t nmsg);
 
 struct ms_importer {
     const char *name;
@@ -88,12 +130,17 @@ MS_API int ms_import_files(const char *format, const char *const *paths, size_t 
  * Patran mesh, HDF5 cache) on `out`. */
 MS_API int ms_inspect(const char *path, FILE *out);
 
-/* "fill_time", "velocity", "frozen" -> ms_quantity bit, or 0. */
+/* "fill_time", "velocity", "frozen", "shear_rate", "viscosity",
+ * "temperature" -> ms_quantity bit, or 0. */
 MS_API unsigned ms_quantity_from_name(const char *name);
+/* The other way ("" for no single bit); and the words for messages
+ * ("shear rate"). */
+MS_API const char *ms_quantity_name(unsigned q);
+MS_API const char *ms_quantity_label(unsigned q);
 
 /* Add one `NAME=quantity` assignment (the --map option, the scene's
  * [export] map key) to o's map: the last '=' separates the result name from
- * the quantity ("fill_time", "velocity", "frozen"). MS_OK, or MS_ERR_INPUT
+ * the quantity (a name of ms_quantity_from_name). MS_OK, or MS_ERR_INPUT
  * with a message without location (also set as the error message) in msg:
  * "map = VALUE: expected ..." or "map: at most ...". */
 MS_API int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,

@@ -59,8 +59,7 @@ int ms_cli_convert(int argc, char **argv)
     struct ms_export *ex = ms_export_new();
     if (!ex)
         return ms_cli_fail(MS_ERR_NOMEM);
-    rc = ms_import_files(format, paths, n, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &opt,
-                             ex);
+    rc = ms_import_files(format, paths, n, MS_Q_ALL, &opt, ex);
     if (!rc && ms_stop_signal())
         rc = ms_error(MS_ERR_STOPPED, "stopped (signal %d) after reading the export; nothing "
                       "was written", ms_stop_signal());
@@ -78,11 +77,15 @@ int ms_cli_convert(int argc, char **argv)
     rc = ms_export_write_h5(ex, output, info.importer, sources, note);
     if (!rc && info.summary[0])
         fprintf(stderr, "moldseg: import: %s\n", info.summary);
-    if (!rc)
+    if (!rc) {
         printf("moldseg convert: %s: %zu velocity frames x %zu stations x %zu layers, %zu fill-time "
-               "stations%s\n",
-               output, info.frames, info.stations, info.layers, info.fill_stations,
-               (info.have & MS_Q_FROZEN) ? ", frozen fraction" : "");
+               "stations",
+               output, info.frames, info.stations, info.layers, info.fill_stations);
+        for (unsigned q = MS_Q_FROZEN; q <= MS_Q_TEMPERATURE; q <<= 1)
+            if (info.have & q)
+                printf(", %s", ms_quantity_label(q));
+        printf("\n");
+    }
     ms_export_free(ex);
     return rc ? ms_cli_fail(rc) : 0;
 }

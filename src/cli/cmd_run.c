@@ -59,7 +59,9 @@ static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fiel
     if (!ex)
         return MS_ERR_NOMEM;
     int rc = ms_import_files(scene->format, paths, scene->n_files,
-                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, &scene->import, ex);
+                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN | MS_Q_SHEAR_RATE |
+                                 MS_Q_VISCOSITY,
+                             &scene->import, ex);
     if (rc) {
         ms_export_free(ex);
         return rc;

@@ -15,6 +15,7 @@
 struct ms_table {
     char *path;           /* owned */
     char delim;
+    int decimal_comma;
     size_t ncols;
     char **names;         /* [ncols], owned */
     size_t header_line;
@@ -186,8 +187,50 @@ static const char *not_text(const char *buf, size_t len)
     return NULL;
 }
 
+/* A line of a blank-separated table with each run of blanks made one
+ * space, leading and trailing blanks dropped (the line end kept); into
+ * *out (grown as needed). */
+static size_t squeeze_blanks(const char *line, size_t n, char **out, size_t *cap)
+{
+    if (*cap < n + 1) {
+        char *p = realloc(*out, n + 1);
+        if (!p)
+            return (size_t)-1;
+        *out = p;
+        *cap = n + 1;
+    }
+    size_t k = 0;
+    int blank = 1; /* at the start: drop leading blanks */
+    for (size_t i = 0; i < n; i++) {
+        char c = line[i];
+        if (c == ' ' || c == '\t') {
+            blank = 1;
+            continue;
+        }
+        if (c == '\r' || c == '\n') {
+            (*out)[k++] = c;
+            blank = 0;
+            continue;
+        }
+        if (blank && k > 0 && (*out)[k - 1] != '\n' && (*out)[k - 1] != '\r')
+            (*out)[k++] = ' ';
+        blank = 0;
+        (*out)[k++] = c;
+    }
+    return k;
+}
+
 struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t len)
 {
+    return ms_table_read_buffer_opts(name, buf, len, NULL);
+}
+
+struct ms_table *ms_table_read_buffer_opts(const char *name, const char *buf, size_t len,
+                                           const struct ms_table_options *opt)
+{
+    static const struct ms_table_options defaults = {0, -1, 0};
+    if (!opt)
+        opt = &defaults;
     struct ms_table *t = calloc(1, sizeof *t);
     if (!t) {
         ms_error(MS_ERR_NOMEM, "%s: out of memory", name);
@@ -218,6 +261,8 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
         (unsigned char)buf[2] == 0xBF)
         pos = 3;
     int delim_set = 0;
+    char *squeezed = NULL;
+    size_t cap_squeezed = 0;
     while (pos < len && !f.status) {
         const char *nl = memchr(buf + pos, '\n', len - pos);
         size_t n = nl ? (size_t)(nl - (buf + pos)) + 1 : len - pos;
@@ -228,11 +273,23 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
             f.status = ms_error(MS_ERR_INPUT, "%s:%zu: NUL byte: not a text table", name, f.line);
             break;
         }
+        if (f.line <= opt->skip_lines)
+            continue;
         if (!f.in_record && is_blank_or_comment(line, n))
             continue;
+        if (opt->delimiter == ' ') {
+            n = squeeze_blanks(line, n, &squeezed, &cap_squeezed);
+            if (n == (size_t)-1) {
+                f.status = ms_error(MS_ERR_NOMEM, "%s: out of memory", name);
+                break;
+            }
+            line = squeezed;
+        }
         if (!delim_set) {
-            csv_set_delim(&p, (unsigned char)detect_delimiter(line, n));
+            csv_set_delim(&p, (unsigned char)(opt->delimiter ? opt->delimiter
+                                                             : detect_delimiter(line, n)));
             t->delim = (char)csv_get_delim(&p);
+            t->decimal_comma = opt->decimal_comma >= 0 ? opt->decimal_comma : t->delim == ';';
             delim_set = 1;
         }
         if (csv_parse(&p, line, n, on_field, on_record, &f) != n && !f.status)
@@ -243,6 +300,7 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
         f.status = ms_error(MS_ERR_INPUT, "%s:%zu: malformed CSV at end of file: %s", name, f.line,
                             csv_strerror(csv_error(&p)));
     csv_free(&p);
+    free(squeezed);
     free_fields(&f);
     free(f.fields);
     if (!f.status && !t->names)
@@ -254,13 +312,15 @@ struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t 
     return t;
 }
 
-struct ms_table *ms_table_read(const char *path)
+struct ms_table *ms_table_read(const char *path) { return ms_table_read_opts(path, NULL); }
+
+struct ms_table *ms_table_read_opts(const char *path, const struct ms_table_options *opt)
 {
     size_t len;
     char *buf = ms_file_read_all(path, &len);
     if (!buf)
         return NULL;
-    struct ms_table *t = ms_table_read_buffer(path, buf, len);
+    struct ms_table *t = ms_table_read_buffer_opts(path, buf, len, opt);
     free(buf);
     return t;
 }
@@ -370,7 +430,7 @@ int ms_parse_number_span(const char *p, const char *q, double *out)
 int ms_table_number(const struct ms_table *t, size_t row, size_t col, double *out)
 {
     const char *text = ms_table_field(t, row, col);
-    int rc = ms_parse_number(text, t->delim == ';', out);
+    int rc = ms_parse_number(text, t->decimal_comma, out);
     if (rc == 0)
         return MS_OK;
     if (ms_table_is_empty(t, row, col))

@@ -13,10 +13,23 @@
 
 struct ms_table;
 
+/* How to read a table that is not in our own dialect (a foreign
+ * simulator's export); zeroed options with decimal_comma = -1 are the
+ * defaults above. */
+struct ms_table_options {
+    char delimiter;      /* 0: detect ',' or ';' from the header; ',', ';', '\t'; ' ': runs
+                          * of blanks (leading and trailing blanks ignored) */
+    int decimal_comma;   /* -1: with ';' only (the default); 0: point; 1: comma */
+    size_t skip_lines;   /* lines skipped unread before the header (a title block) */
+};
+
 /* Read and parse `path`. NULL on failure (message set). */
 struct ms_table *ms_table_read(const char *path);
+struct ms_table *ms_table_read_opts(const char *path, const struct ms_table_options *opt);
 /* Same from a memory buffer; `name` is used in messages. */
 struct ms_table *ms_table_read_buffer(const char *name, const char *buf, size_t len);
+struct ms_table *ms_table_read_buffer_opts(const char *name, const char *buf, size_t len,
+                                           const struct ms_table_options *opt);
 void ms_table_free(struct ms_table *t);
 
 const char *ms_table_path(const struct ms_table *t);

@@ -64,8 +64,9 @@ static int gate_max_speed(const ms_fields *f, double H, double Hg, double *out)
 
 /* Largest shear rate |du/dz| (1/s) over every frame and station of the
  * export, and in the gate (its profile is the inlet's stretched by the
- * ratio, so its slope is ratio^2 times the inlet's). Slopes between
- * adjacent layers, as ms_fields_shear_rate reads them. */
+ * ratio, so its slope is ratio^2 times the inlet's). Slopes of the
+ * velocity profile between adjacent layers -- what moves the beads apart,
+ * also where the export has a shear rate of its own. */
 static int max_shear_rate(const ms_fields *f, double H, double Hg, double *out)
 {
     size_t nl = ms_fields_n_layers(f), ns = ms_fields_n_stations(f);
@@ -233,6 +234,8 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     int rc = max_shear_rate(f, p->thickness_m, p->gate_thickness_m, &p->max_shear_rate_1_s);
     if (rc)
         return rc;
+    p->shear_rate_exported = ms_fields_has(f, MS_Q_SHEAR_RATE);
+    p->viscosity_exported = ms_fields_has(f, MS_Q_VISCOSITY);
     const struct ms_scheme *scheme = ms_scheme_find(s->scheme);
     p->time_step_auto = !(s->time_step_s > 0);
     p->time_step_rule = "scene";

@@ -450,13 +450,16 @@ static int sample_range(ms_sim *sim, struct sample_share *sh)
             /* the frozen surface motion this bead has seen over the last
              * step (none right after a jump or insertion) */
             double ds = isnan(s_old) ? 0.0 : sim->s[i] - s_old;
-            double gw = NAN;
+            double gw = NAN, eta = NAN;
             if (e > 0.0) {
                 /* the slope on the melt side of the frozen surface: a
                  * surface on a layer node would otherwise read the
                  * frozen interval beyond it (u = 0, no shear) */
                 double zs = copysign(ms_frozen_surface_m(H, sim->s[i]) - MELT_SIDE_M, sim->z[i]);
                 if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zs, &gw)))
+                    return rc;
+                if (ms_fields_has(sim->fields, MS_Q_VISCOSITY) &&
+                    (rc = ms_fields_slice_quantity(sim->slice, MS_Q_VISCOSITY, sim->x[i], zs, &eta)))
                     return rc;
             }
             struct ms_capture_input in = {
@@ -465,7 +468,7 @@ static int sample_range(ms_sim *sim, struct sample_share *sh)
                 .frozen_m = sim->s[i],
                 .frozen_speed_m_s = ds / sim->plan.time_step_s,
                 .shear_rate_1_s = gw,
-                .viscosity_Pa_s = NAN,
+                .viscosity_Pa_s = eta,
                 .theta = ms_theta_of_shear(sim->scene->theta, gw,
                                            sim->scene->theta_shear_rate_1_s),
                 .dt_s = sim->plan.time_step_s,

@@ -46,7 +46,7 @@ struct lru_slot {
 };
 
 struct ms_fields_accel {
-    size_t tv, tf;
+    size_t tv, tf, tx[3];             /* time-bracket hints: velocity, frozen, extras */
     double front_t, front_x;      /* last front position and its time */
     struct lru_slot lru[LRU_SLOTS];
     size_t slot_size;             /* doubles per slot array */
@@ -167,13 +167,19 @@ static int check_frames(const struct ms_export *e, const struct ms_frames *fr, c
 static int check_values(const struct ms_export *e, unsigned q, size_t k, const double *a,
                         const double *b)
 {
-    const struct ms_frames *fr = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
+    const struct ms_frames *fr = ms_export_frames(e, q);
     size_t ns = fr->n_stations, nl = fr->n_layers;
     for (size_t i = 0; i < ns; i++) {
         if (!fr->valid[k * ns + i])
             continue;
         for (size_t l = 0; l < nl; l++) {
             double v = a[i * nl + l], w = b ? b[i * nl + l] : 0.0;
+            if ((q & MS_Q_EXTRAS) && !ms_extra_value_ok(q, v))
+                return ms_error(MS_ERR_INPUT,
+                                "%s: %s at t = %.6g s, x = %.6g mm, zeta = %g: %g (SI) is not "
+                                "possible",
+                                source_of(e), ms_quantity_label(q), fr->t_s[k], fr->x_m[i] * 1e3,
+                                fr->zeta[l], v);
             if (q == MS_Q_FROZEN && !(v >= 0.0 && v <= 1.0))
                 return ms_error(MS_ERR_INPUT,
                                 "%s: frozen fraction at t = %.6g s, x = %.6g mm: %g is not a "
@@ -188,6 +194,31 @@ static int check_values(const struct ms_export *e, unsigned q, size_t k, const d
         }
     }
     return MS_OK;
+}
+
+/* An optional layered quantity: the velocity's stations and layers (it is
+ * sampled through the velocity's look-up tables), its own frame times, and
+ * its values (always in memory). */
+static int check_extra(const struct ms_export *d, unsigned q)
+{
+    const struct ms_frames *x = ms_export_frames(d, q), *v = &d->velocity;
+    const char *what = ms_quantity_label(q);
+    int rc = check_frames(d, x, what, 1);
+    if (rc)
+        return rc;
+    int same = x->n_stations == v->n_stations && x->n_layers == v->n_layers;
+    for (size_t i = 0; same && i < v->n_stations; i++)
+        same = fabs(x->x_m[i] - v->x_m[i]) <= 1e-9 * (1.0 + fabs(v->x_m[i]));
+    for (size_t l = 0; same && l < v->n_layers; l++)
+        same = fabs(x->zeta[l] - v->zeta[l]) <= 1e-9;
+    if (!same)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: %s: %zu stations x %zu layers that are not the velocity's (%zu x %zu); "
+                        "export it on the same nodes and layers",
+                        source_of(d), what, x->n_stations, x->n_layers, v->n_stations, v->n_layers);
+    for (size_t k = 0; k < x->n_frames && !rc; k++)
+        rc = check_values(d, q, k, x->a + k * x->n_stations * x->n_layers, NULL);
+    return rc;
 }
 
 /* Everything the cache is given, whatever the importer. */
@@ -232,6 +263,9 @@ static int check_export(const struct ms_export *d, const struct ms_fields_option
     }
     for (size_t k = 0; !d->lazy.read && (d->have & MS_Q_FROZEN) && k < fz->n_frames && !rc; k++)
         rc = check_values(d, MS_Q_FROZEN, k, fz->a + k * fz->n_stations, NULL);
+    for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE && !rc; q <<= 1)
+        if (d->have & q)
+            rc = check_extra(d, q);
     return rc;
 }
 
@@ -407,7 +441,7 @@ static void derive_w(const struct ms_frames *fr, size_t k, const double *a, doub
 static int frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size_t k,
                       const double **a, const double **b)
 {
-    const struct ms_frames *fr = q == MS_Q_VELOCITY ? &f->data.velocity : &f->data.frozen;
+    const struct ms_frames *fr = ms_export_frames(&f->data, q);
     size_t n = fr->n_stations * fr->n_layers;
     if (fr->a) {
         *a = fr->a + k * n;
@@ -703,11 +737,51 @@ static int velocity_point(const ms_fields *f, ms_fields_accel *acc, double t, do
     return MS_OK;
 }
 
+/* An extra quantity q at (t, x, z), masked (t, x) and linear in zeta
+ * over its own frames. */
+static int extra_sample(const ms_fields *f, ms_fields_accel *acc, unsigned q, double t, double x,
+                        double z, double *value)
+{
+    const struct ms_frames *fr = ms_export_frames(&f->data, q), *v = &f->data.velocity;
+    *value = NAN;
+    if (!(f->data.have & q))
+        return ms_error(MS_ERR_RUN, "field cache: the export has no %s", ms_quantity_label(q));
+    size_t k[2];
+    double wt[2], zeta;
+    int nk = time_weights(fr, f->interp, t, &acc->tx[ms_extra_index(q)], k, wt);
+    if (nk == 0)
+        return domain_error(ms_quantity_label(q), t, x, z);
+    int rc = check_x(f, t, x, z);
+    if (rc || (rc = check_zeta(f, t, x, z, &zeta)))
+        return rc;
+    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
+    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
+    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
+    double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
+    const double *fa[2] = {fr->a + k[0] * v->n_stations * v->n_layers,
+                           fr->a + k[nk - 1] * v->n_stations * v->n_layers};
+    interp_tx(fr, fa, nk, k, wt, i, ax, l, az, value);
+    return MS_OK;
+}
+
+int ms_fields_quantity(const ms_fields *f, ms_fields_accel *acc, unsigned q, double t, double x,
+                       double z, double *value)
+{
+    if (!(q & MS_Q_EXTRAS))
+        return ms_error(MS_ERR_RUN, "field cache: ms_fields_quantity reads the shear rate, "
+                                    "viscosity or temperature");
+    return extra_sample(f, acc, q, t, x, z, value);
+}
+
+int ms_fields_has(const ms_fields *f, unsigned q) { return q && (f->data.have & q) == q; }
+
 int ms_fields_shear_rate(const ms_fields *f, ms_fields_accel *acc, double t, double x, double z,
                          double *rate)
 {
     const struct ms_frames *v = &f->data.velocity;
     *rate = 0.0;
+    if (f->data.have & MS_Q_SHEAR_RATE)
+        return extra_sample(f, acc, MS_Q_SHEAR_RATE, t, x, z, rate);
     struct tx_point p;
     int rc = velocity_point(f, acc, t, x, z, &p);
     if (rc)
@@ -888,6 +962,10 @@ struct ms_fields_slice {
     size_t k[2], kf[2];
     double wt[2], wtf[2];
     const double *fa[2], *fb[2], *fz[2];
+    int nkx[3];                   /* frames in use of each extra quantity (0: not exported) */
+    size_t kx[3][2];
+    double wtx[3][2];
+    const double *fx[3][2];
     double *nu, *nw, *den;        /* [ns * nl], [ns * nl], [ns]; owned */
     /* interp_tx's fallback for a bracket (i - 1, i) without any value: the
      * last valid profile at or before station i, of frame in use fq[i]
@@ -986,9 +1064,44 @@ int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *acc, double t)
         if ((rc = frames_in_use(f, acc, MS_Q_FROZEN, s->nkf, s->kf, s->fz, unused)))
             return rc;
     }
+    for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE; q <<= 1) {
+        int j = ms_extra_index(q);
+        s->nkx[j] = 0;
+        if (!(f->data.have & q))
+            continue;
+        const struct ms_frames *fr = ms_export_frames(&f->data, q);
+        s->nkx[j] = time_weights(fr, f->interp, t, &acc->tx[j], s->kx[j], s->wtx[j]);
+        if (s->nkx[j] == 0)
+            return domain_error(ms_quantity_label(q), t, NAN, NAN);
+        for (int m = 0; m < s->nkx[j]; m++)
+            s->fx[j][m] = fr->a + s->kx[j][m] * fr->n_stations * fr->n_layers;
+    }
     slice_blend(s);
     s->t = t;
     s->front_x = ms_fields_front_x(f, t);
+    return MS_OK;
+}
+
+int ms_fields_slice_quantity(const ms_fields_slice *s, unsigned q, double x, double z,
+                             double *value)
+{
+    const ms_fields *f = s->f;
+    const struct ms_frames *v = &f->data.velocity;
+    int j = ms_extra_index(q);
+    *value = NAN;
+    if (j < 0 || !(f->data.have & q))
+        return ms_error(MS_ERR_RUN, "field cache: the export has no %s",
+                        j < 0 ? "such quantity" : ms_quantity_label(q));
+    double zeta;
+    int rc = check_x(f, s->t, x, z);
+    if (rc || (rc = check_zeta(f, s->t, x, z, &zeta)))
+        return rc;
+    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
+    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
+    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
+    double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
+    interp_tx(ms_export_frames(&f->data, q), s->fx[j], s->nkx[j], s->kx[j], s->wtx[j], i, ax, l,
+              az, value);
     return MS_OK;
 }
 
@@ -1077,6 +1190,8 @@ int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x, double z, dou
     size_t ns = v->n_stations, nl = v->n_layers;
     double zeta;
     *rate = 0.0;
+    if (f->data.have & MS_Q_SHEAR_RATE)
+        return ms_fields_slice_quantity(s, MS_Q_SHEAR_RATE, x, z, rate);
     int rc = check_x(f, s->t, x, z);
     if (rc || (rc = check_zeta(f, s->t, x, z, &zeta)))
         return rc;

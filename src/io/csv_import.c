@@ -3,6 +3,8 @@
  *   fill time: node,x_mm,y_mm,z_mm,fill_time_s
  *   velocity:  time_s,node,x_mm,zeta,u_m_s[,w_m_s]
  *   frozen:    time_s,node,x_mm,frozen_fraction
+ *   optional:  time_s,node,x_mm,zeta,shear_rate_1_s | viscosity_Pa_s |
+ *              temperature_C (or _K)
  *
  * A table's quantity is recognised from its header, never from its file
  * name. Units come from the column-name suffix and are converted to SI.
@@ -11,6 +13,7 @@
 #include "io/export_data.h"
 
 #include "common/table.h"
+#include "io/csv_private.h"
 #include "io/frames_build.h"
 #include "io/units.h"
 #include "moldseg/constants.h"
@@ -25,7 +28,7 @@
 
 struct column {
     int index;      /* -1: absent */
-    double to_si;
+    double to_si, offset;
 };
 
 /* Trimmed, case-insensitive: does `name` begin with `base` + '_'? Then
@@ -50,12 +53,13 @@ static int unit_equals(const char *have, const char *want)
     return n == strlen(want) && strncasecmp(have, want, n) == 0;
 }
 
-/* A unit as a column suffix spells '/' as '_': "mm/s" is "mm_s". */
+/* A unit as a column suffix spells '/' and ' ' as '_': "mm/s" is "mm_s",
+ * "Pa s" is "Pa_s". */
 static void csv_spelling(const struct ms_unit *u, char *buf, size_t n)
 {
     snprintf(buf, n, "%s", u->name);
     for (char *p = buf; *p; p++)
-        if (*p == '/')
+        if (*p == '/' || *p == ' ')
             *p = '_';
 }
 
@@ -82,6 +86,7 @@ static int find_unit_column(const struct ms_table *t, const char *base, enum ms_
                                     ms_table_colname(t, c), base);
                 out->index = (int)c;
                 out->to_si = u->to_si;
+                out->offset = u->offset;
                 break;
             }
         }
@@ -109,6 +114,7 @@ static int find_plain_column(const struct ms_table *t, const char *name, struct 
 {
     out->index = ms_table_find(t, name);
     out->to_si = 1.0;
+    out->offset = 0.0;
     if (out->index < 0)
         return ms_error(MS_ERR_INPUT, "%s:%zu: no column '%s' in the header", ms_table_path(t),
                         ms_table_header_line(t), name);
@@ -119,7 +125,7 @@ static int get(const struct ms_table *t, size_t row, const struct column *c, dou
 {
     int rc = ms_table_number(t, row, (size_t)c->index, v);
     if (rc == MS_OK && *v < MS_NO_VALUE_THRESHOLD)
-        *v *= c->to_si;
+        *v = *v * c->to_si + c->offset;
     return rc;
 }
 
@@ -138,39 +144,71 @@ static int get_node(const struct ms_table *t, size_t row, const struct column *c
     return MS_OK;
 }
 
-enum table_kind { KIND_UNKNOWN, KIND_FILL, KIND_VELOCITY, KIND_FROZEN, KIND_TEMPERATURE };
+/* The tables: their quantity, the value column's base name and dimension
+ * (layered tables have a zeta column). */
+static const struct table_kind {
+    unsigned q;
+    const char *base;
+    enum ms_dimension dim;
+    const char *kind;
+} kinds[] = {
+    {MS_Q_FROZEN, "frozen_fraction", MS_DIM_ONE, "fraction"},
+    {MS_Q_SHEAR_RATE, "shear_rate", MS_DIM_RATE, "shear rate"},
+    {MS_Q_VISCOSITY, "viscosity", MS_DIM_VISCOSITY, "viscosity"},
+    {MS_Q_TEMPERATURE, "temperature", MS_DIM_TEMPERATURE, "temperature"},
+    {MS_Q_VELOCITY, "u", MS_DIM_SPEED, "speed"},
+    {MS_Q_FILL_TIME, "fill_time", MS_DIM_TIME, "time"},
+};
+#define N_KINDS (sizeof kinds / sizeof kinds[0])
 
-static enum table_kind classify(const struct ms_table *t)
+/* The kind of a table from its header (NULL: none), in the order above. */
+static const struct table_kind *classify(const struct ms_table *t)
 {
     const char *rest;
-    int fill = 0, u = 0, temp = 0;
-    for (size_t c = 0; c < ms_table_ncols(t); c++) {
-        if (has_base(ms_table_colname(t, c), "fill_time", &rest))
-            fill = 1;
-        if (has_base(ms_table_colname(t, c), "u", &rest))
-            u = 1;
-        if (has_base(ms_table_colname(t, c), "temperature", &rest))
-            temp = 1;
-    }
+    int layered = ms_table_find(t, "zeta") >= 0;
     if (ms_table_find(t, "frozen_fraction") >= 0)
-        return KIND_FROZEN;
-    if (temp && ms_table_find(t, "zeta") >= 0)
-        return KIND_TEMPERATURE;
-    if (u && ms_table_find(t, "zeta") >= 0)
-        return KIND_VELOCITY;
-    if (fill)
-        return KIND_FILL;
-    return KIND_UNKNOWN;
+        return &kinds[0];
+    for (size_t k = 1; k < N_KINDS; k++) {
+        if (kinds[k].q != MS_Q_FILL_TIME && !layered)
+            continue;
+        for (size_t c = 0; c < ms_table_ncols(t); c++)
+            if (has_base(ms_table_colname(t, c), kinds[k].base, &rest))
+                return &kinds[k];
+    }
+    return NULL;
 }
 
-struct fill_node {
-    double x, t;
-};
-
-static int cmp_fill_node(const void *a, const void *b)
+static int cmp_fill_point(const void *a, const void *b)
 {
-    const struct fill_node *p = a, *q = b;
+    const struct ms_fill_point *p = a, *q = b;
     return (p->x > q->x) - (p->x < q->x);
+}
+
+int ms_fill_from_points(struct ms_fill_point *nodes, size_t m, struct ms_station_series *out)
+{
+    qsort(nodes, m, sizeof *nodes, cmp_fill_point);
+    out->x_m = malloc(m * sizeof *out->x_m);
+    out->value = malloc(m * sizeof *out->value);
+    if (!out->x_m || !out->value) {
+        free(out->x_m);
+        free(out->value);
+        memset(out, 0, sizeof *out);
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    }
+    /* Nodes at the same x (across the width or thickness) are averaged. */
+    size_t k = 0;
+    for (size_t i = 0; i < m;) {
+        size_t j = i;
+        double sum = 0;
+        while (j < m && nodes[j].x - nodes[i].x <= 1e-9)
+            sum += nodes[j++].t;
+        out->x_m[k] = nodes[i].x;
+        out->value[k] = sum / (double)(j - i);
+        k++;
+        i = j;
+    }
+    out->n = k;
+    return MS_OK;
 }
 
 static int read_fill(const struct ms_table *t, struct ms_station_series *out)
@@ -186,7 +224,7 @@ static int read_fill(const struct ms_table *t, struct ms_station_series *out)
     size_t n = ms_table_nrows(t);
     if (n == 0)
         return ms_error(MS_ERR_INPUT, "%s: no data rows", ms_table_path(t));
-    struct fill_node *nodes = malloc(n * sizeof *nodes);
+    struct ms_fill_point *nodes = malloc(n * sizeof *nodes);
     if (!nodes)
         return ms_error(MS_ERR_NOMEM, "out of memory");
     size_t m = 0;
@@ -213,27 +251,7 @@ static int read_fill(const struct ms_table *t, struct ms_station_series *out)
         rc = ms_error(MS_ERR_INPUT, "%s: no node has a fill time", ms_table_path(t));
         goto out;
     }
-    qsort(nodes, m, sizeof *nodes, cmp_fill_node);
-    out->x_m = malloc(m * sizeof *out->x_m);
-    out->value = malloc(m * sizeof *out->value);
-    if (!out->x_m || !out->value) {
-        rc = ms_error(MS_ERR_NOMEM, "out of memory");
-        goto out;
-    }
-    /* Nodes at the same x (across the width or thickness) are averaged. */
-    size_t k = 0;
-    for (size_t i = 0; i < m;) {
-        size_t j = i;
-        double sum = 0;
-        while (j < m && nodes[j].x - nodes[i].x <= 1e-9)
-            sum += nodes[j++].t;
-        out->x_m[k] = nodes[i].x;
-        out->value[k] = sum / (double)(j - i);
-        k++;
-        i = j;
-    }
-    out->n = k;
-    rc = MS_OK;
+    rc = ms_fill_from_points(nodes, m, out);
 out:
     free(nodes);
     if (rc) {
@@ -244,20 +262,22 @@ out:
     return rc;
 }
 
-static int read_frames(const struct ms_table *t, int velocity, struct ms_frames *out)
+static int read_frames(const struct ms_table *t, const struct table_kind *kind,
+                       struct ms_frames *out)
 {
-    struct column tc, node, x, zeta = {-1, 1.0}, a, b = {-1, 1.0};
-    int rc;
+    struct column tc, node, x, zeta = {-1, 1.0, 0.0}, a, b = {-1, 1.0, 0.0};
+    int rc, layered = kind->q != MS_Q_FROZEN;
     if ((rc = find_unit_column(t, "time", MS_DIM_TIME, "time", 1, &tc)) ||
         (rc = find_plain_column(t, "node", &node)) ||
         (rc = find_unit_column(t, "x", MS_DIM_LENGTH, "length", 1, &x)))
         return rc;
-    if (velocity) {
-        if ((rc = find_plain_column(t, "zeta", &zeta)) ||
-            (rc = find_unit_column(t, "u", MS_DIM_SPEED, "speed", 1, &a)) ||
-            (rc = find_unit_column(t, "w", MS_DIM_SPEED, "speed", 0, &b)))
+    if (!layered) {
+        if ((rc = find_plain_column(t, "frozen_fraction", &a)))
             return rc;
-    } else if ((rc = find_plain_column(t, "frozen_fraction", &a))) {
+    } else if ((rc = find_plain_column(t, "zeta", &zeta)) ||
+               (rc = find_unit_column(t, kind->base, kind->dim, kind->kind, 1, &a)) ||
+               (kind->q == MS_Q_VELOCITY &&
+                (rc = find_unit_column(t, "w", MS_DIM_SPEED, "speed", 0, &b)))) {
         return rc;
     }
     size_t n = ms_table_nrows(t);
@@ -275,14 +295,21 @@ static int read_frames(const struct ms_table *t, int velocity, struct ms_frames 
             goto out;
         if (b.index >= 0 && (rc = get(t, r, &b, &row->b)))
             goto out;
-        if (!velocity && row->a < MS_NO_VALUE_THRESHOLD && !(row->a >= 0.0 && row->a <= 1.0)) {
+        if (!layered && row->a < MS_NO_VALUE_THRESHOLD && !(row->a >= 0.0 && row->a <= 1.0)) {
             rc = ms_error(MS_ERR_INPUT,
                           "%s:%zu: column 'frozen_fraction': %s is outside [0, 1]",
                           ms_table_path(t), row->line, ms_table_field(t, r, (size_t)a.index));
             goto out;
         }
+        if ((kind->q & MS_Q_EXTRAS) && row->a < MS_NO_VALUE_THRESHOLD &&
+            !ms_extra_value_ok(kind->q, row->a)) {
+            rc = ms_error(MS_ERR_INPUT, "%s:%zu: column '%s': %s is not a possible %s",
+                          ms_table_path(t), row->line, ms_table_colname(t, (size_t)a.index),
+                          ms_table_field(t, r, (size_t)a.index), ms_quantity_label(kind->q));
+            goto out;
+        }
     }
-    rc = ms_frames_build(ms_table_path(t), rows, n, velocity, b.index >= 0, out);
+    rc = ms_frames_build(ms_table_path(t), rows, n, layered, b.index >= 0, out);
 out:
     free(rows);
     return rc;
@@ -297,13 +324,9 @@ static int csv_probe(const char *path)
 static int csv_read(const char *const *paths, size_t n, unsigned want,
                     const struct ms_import_options *opt, struct ms_export *out)
 {
-    (void)opt;
-    /* temperature profiles are recognised, and not stored (no stage uses
-     * them yet) */
-    static const char *const kind_name[] = {"", "fill time", "velocity", "frozen fraction",
-                                            "temperature"};
-    static const unsigned kind_bit[] = {0, MS_Q_FILL_TIME, MS_Q_VELOCITY, MS_Q_FROZEN, 0};
-    const char *seen[5] = {NULL};
+    if (opt && opt->csv.n_columns)
+        return ms_csv_foreign_read(paths, n, want, &opt->csv, out);
+    const char *seen[N_KINDS] = {NULL};
     int rc = MS_OK;
     memset(out, 0, sizeof *out);
     for (size_t i = 0; i < n && rc == MS_OK; i++) {
@@ -312,25 +335,26 @@ static int csv_read(const char *const *paths, size_t n, unsigned want,
             rc = MS_ERR_INPUT;
             break;
         }
-        enum table_kind k = classify(t);
-        if (k == KIND_UNKNOWN) {
+        const struct table_kind *k = classify(t);
+        size_t ki = k ? (size_t)(k - kinds) : 0;
+        if (!k) {
             rc = ms_error(MS_ERR_INPUT,
                           "%s:%zu: the header names no known quantity (expected fill_time_s; "
-                          "zeta with u_m_s; frozen_fraction; or zeta with temperature_C)",
+                          "zeta with u_m_s; frozen_fraction; or zeta with shear_rate_1_s, "
+                          "viscosity_Pa_s or temperature_C)",
                           paths[i], ms_table_header_line(t));
-        } else if (seen[k]) {
+        } else if (seen[ki]) {
             rc = ms_error(MS_ERR_INPUT, "%s: a second %s table (the first is %s)", paths[i],
-                          kind_name[k], seen[k]);
+                          ms_quantity_label(k->q), seen[ki]);
         } else {
-            seen[k] = paths[i];
-            if (want & kind_bit[k]) {
-                if (k == KIND_FILL)
+            seen[ki] = paths[i];
+            if (want & k->q) {
+                if (k->q == MS_Q_FILL_TIME)
                     rc = read_fill(t, &out->fill);
                 else
-                    rc = read_frames(t, k == KIND_VELOCITY,
-                                     k == KIND_VELOCITY ? &out->velocity : &out->frozen);
+                    rc = read_frames(t, k, ms_export_frames_rw(out, k->q));
                 if (rc == MS_OK)
-                    out->have |= kind_bit[k];
+                    out->have |= k->q;
             }
         }
         ms_table_free(t);

@@ -5,6 +5,7 @@
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,7 +32,9 @@ void ms_frames_clear(struct ms_frames *f)
 
 int ms_export_frame(const struct ms_export *e, unsigned q, size_t k, double *a, double *b)
 {
-    const struct ms_frames *f = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
+    const struct ms_frames *f = ms_export_frames(e, q);
+    if (!f)
+        return ms_error(MS_ERR_RUN, "export: quantity %#x has no frames", q);
     size_t n = f->n_stations * f->n_layers;
     if (k >= f->n_frames)
         return ms_error(MS_ERR_RUN, "export: frame %zu of %zu", k, f->n_frames);
@@ -83,6 +86,8 @@ void ms_export_clear(struct ms_export *e)
     free(e->fill.value);
     ms_frames_clear(&e->velocity);
     ms_frames_clear(&e->frozen);
+    for (int i = 0; i < 3; i++)
+        ms_frames_clear(&e->extra[i]);
     memset(e, 0, sizeof *e);
 }
 
@@ -195,6 +200,14 @@ int ms_frames_build(const char *file, const struct ms_frame_row *rows, size_t n,
             first_line[fs] = rows[i].line;
         if (rows[i].a >= MS_NO_VALUE_THRESHOLD)
             continue;
+        if (count[c] > 0 && first_node[c] == rows[i].node && rows[i].node == LONG_MIN) {
+            /* a table without node IDs: one row per time, x (and layer) */
+            rc = ms_error(MS_ERR_INPUT, "%s:%zu: duplicate row: time %.9g s, x = %.9g mm%s given "
+                                        "before",
+                          file, rows[i].line, rows[i].t_s, rows[i].x_m * 1e3,
+                          layered ? " and the same zeta" : "");
+            goto fail;
+        }
         if (count[c] > 0 && first_node[c] == rows[i].node) {
             rc = ms_error(MS_ERR_INPUT, "%s:%zu: duplicate row: node %ld at time %.9g s%s", file,
                           rows[i].line, rows[i].node, rows[i].t_s,
@@ -250,15 +263,38 @@ done:
 static const struct ms_importer *const importers[] = {&ms_importer_h5, &ms_importer_moldflow,
                                                       &ms_importer_csv};
 
+static const struct {
+    unsigned q;
+    const char *name, *label;
+} quantities[] = {
+    {MS_Q_FILL_TIME, "fill_time", "fill time"},       {MS_Q_VELOCITY, "velocity", "velocity"},
+    {MS_Q_FROZEN, "frozen", "frozen fraction"},        {MS_Q_SHEAR_RATE, "shear_rate", "shear rate"},
+    {MS_Q_VISCOSITY, "viscosity", "viscosity"},       {MS_Q_TEMPERATURE, "temperature", "temperature"},
+};
+#define N_QUANTITIES (sizeof quantities / sizeof quantities[0])
+
 unsigned ms_quantity_from_name(const char *name)
 {
-    if (!strcasecmp(name, "fill_time"))
-        return MS_Q_FILL_TIME;
-    if (!strcasecmp(name, "velocity"))
-        return MS_Q_VELOCITY;
-    if (!strcasecmp(name, "frozen"))
-        return MS_Q_FROZEN;
+    for (size_t i = 0; i < N_QUANTITIES; i++)
+        if (!strcasecmp(name, quantities[i].name))
+            return quantities[i].q;
     return 0;
+}
+
+const char *ms_quantity_name(unsigned q)
+{
+    for (size_t i = 0; i < N_QUANTITIES; i++)
+        if (quantities[i].q == q)
+            return quantities[i].name;
+    return "";
+}
+
+const char *ms_quantity_label(unsigned q)
+{
+    for (size_t i = 0; i < N_QUANTITIES; i++)
+        if (quantities[i].q == q)
+            return quantities[i].label;
+    return "";
 }
 
 int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,
@@ -269,7 +305,8 @@ int ms_import_options_add_map(struct ms_import_options *o, const char *assignmen
     unsigned q = eq ? ms_quantity_from_name(eq + 1) : 0;
     size_t len = eq ? (size_t)(eq - assignment) : 0;
     if (!eq || eq == assignment || !q)
-        snprintf(m, sizeof m, "map = %s: expected NAME=fill_time, NAME=velocity or NAME=frozen",
+        snprintf(m, sizeof m, "map = %s: expected NAME=QUANTITY, QUANTITY one of fill_time, "
+                              "velocity, frozen, shear_rate, viscosity, temperature",
                  assignment);
     else if (o->n_map == MS_IMPORT_MAX_MAP || len >= sizeof o->map_name[0])
         snprintf(m, sizeof m, "map: at most %d names of up to %zu characters", MS_IMPORT_MAX_MAP,
@@ -300,7 +337,9 @@ int ms_import_files(const char *format, const char *const *paths, size_t n, unsi
     if (n == 0)
         return ms_error(MS_ERR_INPUT, "export: no files given");
     const struct ms_importer *imp = NULL;
-    if (strcasecmp(format, "auto") == 0) {
+    if (strcasecmp(format, "auto") == 0 && opt && opt->csv.n_columns) {
+        imp = &ms_importer_csv; /* a described foreign table, whatever its name */
+    } else if (strcasecmp(format, "auto") == 0) {
         for (size_t i = 0; i < sizeof importers / sizeof importers[0] && !imp; i++)
             if (importers[i]->probe(paths[0]))
                 imp = importers[i];

@@ -46,11 +46,46 @@ struct ms_export {
     struct ms_station_series fill;   /* fill time, s */
     struct ms_frames velocity;       /* u (and w), m/s; layered */
     struct ms_frames frozen;         /* frozen-layer fraction 0..1; n_layers = 1 */
+    /* shear rate (1/s), viscosity (Pa s), temperature (K): optional, on the
+     * velocity's stations and layers (frame times of their own), always in
+     * memory (a lazy source reads them whole); index ms_extra_index */
+    struct ms_frames extra[3];
     struct ms_frame_source lazy;     /* read != NULL: frames come from here */
     double max_speed_m_s;            /* > 0 when known without reading the frames */
 };
 
-/* Frame k of a quantity (MS_Q_VELOCITY or MS_Q_FROZEN) into a (and b, when
+/* Index into ms_export.extra of MS_Q_SHEAR_RATE, _VISCOSITY or
+ * _TEMPERATURE; -1 for any other bit. */
+static inline int ms_extra_index(unsigned q)
+{
+    return q == MS_Q_SHEAR_RATE ? 0 : q == MS_Q_VISCOSITY ? 1 : q == MS_Q_TEMPERATURE ? 2 : -1;
+}
+
+/* A value (SI) an extra quantity can take: shear rate >= 0, viscosity and
+ * absolute temperature > 0; finite. */
+static inline int ms_extra_value_ok(unsigned q, double v)
+{
+    if (!(v - v == 0.0))
+        return 0; /* not finite */
+    return q == MS_Q_SHEAR_RATE ? v >= 0.0 : v > 0.0;
+}
+
+/* The frames of a time-dependent quantity (velocity, frozen or an extra);
+ * NULL for the fill time or an unknown bit. */
+static inline const struct ms_frames *ms_export_frames(const struct ms_export *e, unsigned q)
+{
+    int x = ms_extra_index(q);
+    return q == MS_Q_VELOCITY ? &e->velocity
+           : q == MS_Q_FROZEN ? &e->frozen
+           : x >= 0          ? &e->extra[x]
+                             : NULL;
+}
+static inline struct ms_frames *ms_export_frames_rw(struct ms_export *e, unsigned q)
+{
+    return (struct ms_frames *)ms_export_frames(e, q);
+}
+
+/* Frame k of a quantity (MS_Q_VELOCITY, MS_Q_FROZEN or an extra) into a (and b, when
  * not NULL and w is exported): n_stations * n_layers values; in-memory and
  * lazy exports alike. */
 int ms_export_frame(const struct ms_export *e, unsigned quantity, size_t k, double *a, double *b);

@@ -61,7 +61,7 @@ static int open_checked(hid_t file, const char *path, const char *name, int rank
 /* SI factor of a dataset's `units` attribute, a unit of `dim` (absent:
  * dimensionless). */
 static int units_of(hid_t d, const char *path, const char *name, enum ms_dimension dim,
-                    double *scale)
+                    double *scale, double *offset)
 {
     char u[64] = "";
     if (H5Aexists(d, "units") > 0)
@@ -72,6 +72,10 @@ static int units_of(hid_t d, const char *path, const char *name, enum ms_dimensi
     if (!c)
         return ms_error(MS_ERR_INPUT, "%s: dataset %s: unknown unit '%s'", path, name, u);
     *scale = c->to_si;
+    if (offset)
+        *offset = c->offset;
+    else if (c->offset != 0)
+        return ms_error(MS_ERR_INPUT, "%s: dataset %s: unit '%s' is not read here", path, name, u);
     return MS_OK;
 }
 
@@ -93,18 +97,18 @@ static int get_doubles(hid_t file, const char *path, const char *name, int rank,
 {
     *out = NULL;
     hid_t d;
-    double scale = 1;
+    double scale = 1, offset = 0;
     int rc = open_checked(file, path, name, rank, dims, H5T_FLOAT, &d);
     if (rc)
         return rc;
     size_t count = count_of(dims, rank);
-    if (!(rc = units_of(d, path, name, dim, &scale)) &&
+    if (!(rc = units_of(d, path, name, dim, &scale, &offset)) &&
         !(*out = malloc((count ? count : 1) * sizeof **out)))
         rc = ms_error(MS_ERR_NOMEM, "%s: out of memory for %s", path, name);
     if (!rc && count && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, *out) < 0)
         rc = ms_error(MS_ERR_INPUT, "%s: cannot read dataset %s: " DAMAGED, path, name);
-    for (size_t i = 0; !rc && scale != 1 && i < count; i++)
-        (*out)[i] *= scale;
+    for (size_t i = 0; !rc && (scale != 1 || offset != 0) && i < count; i++)
+        (*out)[i] = (*out)[i] * scale + offset;
     H5Dclose(d);
     if (rc) {
         free(*out);
@@ -149,7 +153,7 @@ static int open_frame_dataset(hid_t file, const char *path, const char *name, in
 {
     hsize_t want[3] = {dims[0], dims[1], rank > 2 ? dims[2] : 0};
     int rc = open_checked(file, path, name, rank, want, H5T_FLOAT, out);
-    if (!rc && (rc = units_of(*out, path, name, dim, scale))) {
+    if (!rc && (rc = units_of(*out, path, name, dim, scale, NULL))) {
         H5Dclose(*out);
         *out = -1;
     }
@@ -256,6 +260,34 @@ static int get_frames(hid_t file, const char *path, const char *group, int layer
     return get_valid(file, path, name, nf, ns, &f->valid);
 }
 
+/* An optional layered quantity (docs/formats.md), read whole into memory. */
+static int get_extra(hid_t file, const char *path, unsigned q, enum ms_dimension dim,
+                     struct ms_frames *f)
+{
+    const char *group = ms_quantity_name(q);
+    char name[128];
+    hsize_t nf = 0, ns = 0, nl = 0;
+    int rc;
+    snprintf(name, sizeof name, "/%s/time", group);
+    if ((rc = get_doubles(file, path, name, 1, &nf, MS_DIM_TIME, &f->t_s)))
+        return rc;
+    snprintf(name, sizeof name, "/%s/x", group);
+    if ((rc = get_doubles(file, path, name, 1, &ns, MS_DIM_LENGTH, &f->x_m)))
+        return rc;
+    snprintf(name, sizeof name, "/%s/zeta", group);
+    if ((rc = get_doubles(file, path, name, 1, &nl, MS_DIM_ONE, &f->zeta)))
+        return rc;
+    f->n_frames = nf;
+    f->n_stations = ns;
+    f->n_layers = nl;
+    hsize_t d3[3] = {nf, ns, nl};
+    snprintf(name, sizeof name, "/%s/value", group);
+    if ((rc = get_doubles(file, path, name, 3, d3, dim, &f->a)))
+        return rc;
+    snprintf(name, sizeof name, "/%s/valid", group);
+    return get_valid(file, path, name, nf, ns, &f->valid);
+}
+
 static int h5_probe(const char *path)
 {
     FILE *fp = fopen(path, "rb");
@@ -342,6 +374,22 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
             goto out;
         out->have |= MS_Q_FROZEN;
     }
+    static const struct {
+        unsigned q;
+        enum ms_dimension dim;
+    } extras[] = {{MS_Q_SHEAR_RATE, MS_DIM_RATE},
+                  {MS_Q_VISCOSITY, MS_DIM_VISCOSITY},
+                  {MS_Q_TEMPERATURE, MS_DIM_TEMPERATURE}};
+    for (size_t i = 0; i < sizeof extras / sizeof extras[0]; i++) {
+        char group[64];
+        snprintf(group, sizeof group, "/%s", ms_quantity_name(extras[i].q));
+        if (!(want & extras[i].q) || H5Lexists(file, group, H5P_DEFAULT) <= 0)
+            continue;
+        if ((rc = get_extra(file, path, extras[i].q, extras[i].dim,
+                            ms_export_frames_rw(out, extras[i].q))))
+            goto out;
+        out->have |= extras[i].q;
+    }
 out:
     if (rc)
         ms_export_clear(out); /* closes the file */
@@ -397,12 +445,13 @@ int ms_h5_inspect(const char *path, FILE *out)
     static const char *const names[] = {
         "/fill_time/x", "/fill_time/time", "/velocity/time", "/velocity/x", "/velocity/zeta",
         "/velocity/u", "/velocity/w", "/velocity/valid", "/frozen/time", "/frozen/x",
-        "/frozen/fraction", "/frozen/valid"};
+        "/frozen/fraction", "/frozen/valid", "/shear_rate/value", "/viscosity/value",
+        "/temperature/value"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (H5Lexists(file, "/fill_time", H5P_DEFAULT) <= 0 && i < 2)
-            continue;
-        if (H5Lexists(file, i < 2 ? "/fill_time" : i < 8 ? "/velocity" : "/frozen", H5P_DEFAULT) <= 0 ||
-            H5Lexists(file, names[i], H5P_DEFAULT) <= 0)
+        char group[64];
+        snprintf(group, sizeof group, "%s", names[i]);
+        *strchr(group + 1, '/') = '\0';
+        if (H5Lexists(file, group, H5P_DEFAULT) <= 0 || H5Lexists(file, names[i], H5P_DEFAULT) <= 0)
             continue;
         hid_t d = H5Dopen2(file, names[i], H5P_DEFAULT);
         if (d < 0)

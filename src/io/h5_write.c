@@ -134,8 +134,8 @@ static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *
 static int put_frames(hid_t file, const char *group, const struct ms_export *e, unsigned q,
                       const char *a_name, const char *a_units)
 {
-    const struct ms_frames *f = q == MS_Q_VELOCITY ? &e->velocity : &e->frozen;
-    int layered = q == MS_Q_VELOCITY;
+    const struct ms_frames *f = ms_export_frames(e, q);
+    int layered = q != MS_Q_FROZEN;
     hid_t g = new_group(file, group);
     if (g < 0)
         return -1;
@@ -224,6 +224,15 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
         rc = put_frames(file, "velocity", e, MS_Q_VELOCITY, "u", "m/s");
     if (!rc && (e->have & MS_Q_FROZEN))
         rc = put_frames(file, "frozen", e, MS_Q_FROZEN, "fraction", "1");
+    /* the optional layered quantities, in SI (docs/formats.md) */
+    static const struct {
+        unsigned q;
+        const char *units;
+    } extras[] = {{MS_Q_SHEAR_RATE, "1/s"}, {MS_Q_VISCOSITY, "Pa s"}, {MS_Q_TEMPERATURE, "K"}};
+    for (size_t i = 0; i < sizeof extras / sizeof extras[0]; i++)
+        if (!rc && (e->have & extras[i].q))
+            rc = put_frames(file, ms_quantity_name(extras[i].q), e, extras[i].q, "value",
+                            extras[i].units);
     if (!rc && (e->have & MS_Q_VELOCITY) && max_speed > 0) /* v_c without reading every frame back */
         rc = put_scalar_attr(file, "max_speed_m_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &max_speed);
     int one = 1; /* the completeness mark, last: a cache without it was not finished */

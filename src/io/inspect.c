@@ -62,11 +62,15 @@ void ms_xml_inspect_dataset(const struct xml_ctx *c)
     if (s->vmax >= s->vmin)
         fprintf(out, " in %g .. %g", s->vmin, s->vmax);
     fprintf(out, ", %zu \"no value\" (>= 1e29)\n", s->novalue);
-    const char *why = NULL;
-    unsigned q = ms_xml_target_of(c, d->name, d->id, &why);
-    static const char *const names[] = {"", "fill time", "velocity", "", "frozen fraction"};
-    if (q == MS_Q_FILL_TIME || q == MS_Q_VELOCITY || q == MS_Q_FROZEN)
-        fprintf(out, "    read as the %s (%s)\n", names[q], why);
+    struct xml_target t;
+    ms_xml_target(c, d->name, d->id, &t);
+    if (t.quantity == MS_Q_TEMPERATURE)
+        fprintf(out, "    read as the %s (%s): kept in the cache by convert, not used by run\n",
+                ms_quantity_label(t.quantity), t.why);
+    else if (t.quantity)
+        fprintf(out, "    read as the %s (%s)\n", ms_quantity_label(t.quantity), t.why);
+    else if (t.known)
+        fprintf(out, "    recognised as '%s' (%s): no stage uses it\n", t.label, t.why);
     else
         fprintf(out, "    not read by run (neither its ID nor its name is known; [export] map "
                      "can name it)\n");

@@ -11,14 +11,28 @@ enum ms_dimension {
     MS_DIM_LENGTH,   /* m */
     MS_DIM_TIME,     /* s */
     MS_DIM_SPEED,    /* m/s */
-    MS_DIM_ONE,      /* dimensionless (fractions, normalized thickness) */
+    MS_DIM_ONE,      /* dimensionless (fractions, normalized thickness); "%" is 0.01 */
+    MS_DIM_RATE,     /* 1/s (shear rate) */
+    MS_DIM_VISCOSITY,/* Pa s */
+    MS_DIM_PRESSURE, /* Pa (pressure, shear stress) */
+    MS_DIM_TEMPERATURE, /* K; the only unit with an offset (C) */
 };
 
 struct ms_unit {
     enum ms_dimension dim;
     const char *name;   /* canonical spelling: "mm", "mm/s", "" */
     double to_si;
+    double offset;      /* SI = value * to_si + offset (K from C: 273.15; else 0) */
 };
+
+/* A value in unit u, in SI. */
+static inline double ms_unit_si(const struct ms_unit *u, double v) { return v * u->to_si + u->offset; }
+
+/* The dimension's SI unit, for messages ("1/s"). */
+const char *ms_dimension_si(enum ms_dimension dim);
+
+/* The spellings of `dim`'s units, comma-separated, into buf (messages). */
+void ms_unit_list(enum ms_dimension dim, char *buf, size_t n);
 
 /* The units of `dim` in table order: for (u = ms_unit_first(d); u; u =
  * ms_unit_next(u)). */

@@ -26,42 +26,109 @@
 /* ---- dataset life cycle -------------------------------------------------- */
 
 /* Moldflow result IDs (the same in every language of the program, as the
- * public Moldflow API tooling lists them) and, as a fallback, result names:
- * English and a few localized spellings. */
+ * public Moldflow API tooling lists them) with their dimensions and, as a
+ * fallback, result names: English and a few localized spellings (Chinese,
+ * German, Japanese). quantity 0: recognised (its unit is checked) but not
+ * used by any stage. */
 static const struct {
     long id;
     unsigned quantity;
+    enum ms_dimension dim;
+    const char *default_unit;
     const char *names[4];
 } known_results[] = {
-    {1610, MS_Q_FILL_TIME, {"Fill time", "充填时间", "Füllzeit", "充填時間"}},
-    {1750, MS_Q_VELOCITY, {"Velocity", "速度", "Geschwindigkeit", NULL}},
-    {1491, MS_Q_FROZEN, {"Frozen layer fraction", "冻结层因子", "Anteil erstarrte Schicht", NULL}},
+    {1610, MS_Q_FILL_TIME, MS_DIM_TIME, "s", {"Fill time", "充填时间", "Füllzeit", "充填時間"}},
+    {1750, MS_Q_VELOCITY, MS_DIM_SPEED, "cm/s", {"Velocity", "速度", "Geschwindigkeit", NULL}},
+    {1491, MS_Q_FROZEN, MS_DIM_ONE, "", {"Frozen layer fraction", "冻结层因子",
+                                          "Anteil erstarrte Schicht", NULL}},
+    {5620, MS_Q_FROZEN, MS_DIM_ONE, "%", {"Percentage frozen layer", "冻结层百分比",
+                                           "Prozentsatz erstarrte Schicht", NULL}},
+    {1233, 0, MS_DIM_ONE, "", {"Frozen layer fraction at end of fill", "充填结束时的冻结层因子",
+                                "Anteil erstarrte Schicht am Ende der Füllung", NULL}},
+    {1540, MS_Q_TEMPERATURE, MS_DIM_TEMPERATURE, "C", {"Temperature", "温度", "Temperatur", NULL}},
+    {1584, MS_Q_SHEAR_RATE, MS_DIM_RATE, "1/s", {"Shear rate", "剪切速率", "Schergeschwindigkeit",
+                                                 NULL}},
+    {1597, 0, MS_DIM_RATE, "1/s", {"Shear rate, maximum", "剪切速率，最大值",
+                                   "Schergeschwindigkeit, maximal", NULL}},
+    {1595, MS_Q_VISCOSITY, MS_DIM_VISCOSITY, "Pa-s", {"Viscosity", "粘度", "Viskosität", NULL}},
+    {7050, 0, MS_DIM_PRESSURE, "MPa", {"Shear stress at wall", "壁上剪切应力",
+                                       "Schubspannung an der Wand", NULL}},
+    {1180, 0, MS_DIM_PRESSURE, "MPa", {"Pressure", "压力", "Druck", NULL}},
 };
+#define N_KNOWN (sizeof known_results / sizeof known_results[0])
 
-unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id, const char **why)
+/* The dimension of a quantity's values. */
+static enum ms_dimension dimension_of(unsigned q)
 {
-    static const char *const by[] = {"by --map / [export] map", "by its ID", "by its name"};
+    switch (q) {
+    case MS_Q_FILL_TIME: return MS_DIM_TIME;
+    case MS_Q_VELOCITY: return MS_DIM_SPEED;
+    case MS_Q_SHEAR_RATE: return MS_DIM_RATE;
+    case MS_Q_VISCOSITY: return MS_DIM_VISCOSITY;
+    case MS_Q_TEMPERATURE: return MS_DIM_TEMPERATURE;
+    default: return MS_DIM_ONE;
+    }
+}
+
+void ms_xml_target(const struct xml_ctx *c, const char *name, long id, struct xml_target *out)
+{
+    memset(out, 0, sizeof *out);
     for (size_t i = 0; i < c->opt->n_map; i++)
         if (strcasecmp(c->opt->map_name[i], name) == 0) {
-            if (why)
-                *why = by[0];
-            return c->opt->map_quantity[i];
+            out->quantity = c->opt->map_quantity[i];
+            out->known = 1;
+            out->dim = dimension_of(out->quantity);
+            out->label = ms_quantity_label(out->quantity);
+            out->why = "by --map / [export] map";
+            return;
         }
-    size_t n = sizeof known_results / sizeof known_results[0];
-    for (size_t k = 0; k < n; k++)
+    size_t hit = N_KNOWN;
+    for (size_t k = 0; k < N_KNOWN && hit == N_KNOWN; k++)
         if (known_results[k].id == id) {
-            if (why)
-                *why = by[1];
-            return known_results[k].quantity;
+            hit = k;
+            out->why = "by its ID";
         }
-    for (size_t k = 0; k < n; k++)
-        for (int j = 0; j < 4 && known_results[k].names[j]; j++)
+    for (size_t k = 0; k < N_KNOWN && hit == N_KNOWN; k++)
+        for (int j = 0; j < 4 && known_results[k].names[j] && hit == N_KNOWN; j++)
             if (!strcasecmp(name, known_results[k].names[j])) {
-                if (why)
-                    *why = by[2];
-                return known_results[k].quantity;
+                hit = k;
+                out->why = "by its name";
             }
-    return 0;
+    if (hit == N_KNOWN)
+        return;
+    out->quantity = known_results[hit].quantity;
+    out->known = 1;
+    out->dim = known_results[hit].dim;
+    out->label = known_results[hit].names[0];
+    out->default_unit = known_results[hit].default_unit;
+}
+
+unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id)
+{
+    struct xml_target t;
+    ms_xml_target(c, name, id, &t);
+    return t.quantity;
+}
+
+/* The dataset's unit: its own, or the result's default when empty. */
+static const char *unit_of(const struct xml_dataset *d, const struct xml_target *t)
+{
+    return d->unit[0] || !t->default_unit ? d->unit : t->default_unit;
+}
+
+int ms_xml_check_unit(struct xml_ctx *c)
+{
+    const struct xml_dataset *d = &c->ds;
+    struct xml_target t;
+    ms_xml_target(c, d->name, d->id, &t);
+    if (!t.known || ms_unit_find(t.dim, unit_of(d, &t)))
+        return MS_OK;
+    char known[256];
+    ms_unit_list(t.dim, known, sizeof known);
+    return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s' (ID %ld, taken as %s %s): unit '%s' is not "
+                                  "a unit of %s (known: %s)",
+                    c->rd.path, ms_xml_line(&c->rd), d->name, d->id, t.label, t.why, d->unit,
+                    t.quantity ? ms_quantity_label(t.quantity) : t.label, known);
 }
 
 int ms_xml_accum_init(struct xml_accum *a, const struct ms_mesh *mesh)
@@ -106,15 +173,7 @@ void ms_xml_note_skipped(struct xml_ctx *c, const char *why)
              c->ds.name, c->ds.id, why ? ": " : "", why ? why : "");
 }
 
-static int layered_target(unsigned t) { return t == MS_Q_VELOCITY; }
-
-/* The dimension of a quantity's values. */
-static enum ms_dimension dimension_of(unsigned target)
-{
-    return target == MS_Q_FILL_TIME ? MS_DIM_TIME
-           : target == MS_Q_VELOCITY ? MS_DIM_SPEED
-                                     : MS_DIM_ONE;
-}
+static int layered_target(unsigned t) { return t == MS_Q_VELOCITY || (t & MS_Q_EXTRAS); }
 
 int ms_xml_finish_dataset(struct xml_ctx *c)
 {
@@ -146,6 +205,7 @@ int ms_xml_finish_dataset(struct xml_ctx *c)
         }
         f->n = k;
         c->out->have |= MS_Q_FILL_TIME;
+        c->read_id[ms_quantity_slot(MS_Q_FILL_TIME)] = d->id;
         return MS_OK;
     }
     /* frames: rows of (t, x, zeta, value) from the slices */
@@ -178,11 +238,13 @@ int ms_xml_finish_dataset(struct xml_ctx *c)
             row->line = s->line;
         }
     }
-    struct ms_frames *fr = d->target == MS_Q_VELOCITY ? &c->out->velocity : &c->out->frozen;
+    struct ms_frames *fr = ms_export_frames_rw(c->out, d->target);
     int rc = ms_frames_build(c->rd.path, rows, nrows, layered_target(d->target), 0, fr);
     free(rows);
-    if (rc == MS_OK)
+    if (rc == MS_OK) {
         c->out->have |= d->target;
+        c->read_id[ms_quantity_slot(d->target)] = d->id;
+    }
     return rc;
 }
 
@@ -347,11 +409,14 @@ int ms_xml_take_values(struct xml_ctx *c, const char *text)
     if ((rc = block_time(c, &t, &has_t, &zeta, &has_zeta)))
         return rc;
     if (!a->scale_ready) {
-        const struct ms_unit *u = ms_unit_find(dimension_of(d->target), d->unit);
+        struct xml_target tg;
+        ms_xml_target(c, d->name, d->id, &tg);
+        const struct ms_unit *u = ms_unit_find(dimension_of(d->target), unit_of(d, &tg));
         if (!u)
             return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': unknown unit '%s'", path,
                             d->line, d->name, d->unit);
         a->scale = u->to_si;
+        a->offset = u->offset;
         a->scale_ready = 1;
     }
     scale = a->scale;
@@ -381,7 +446,7 @@ int ms_xml_take_values(struct xml_ctx *c, const char *text)
             a->novalue++;
             continue;
         }
-        x *= scale;
+        x = x * scale + a->offset;
         if (d->target == MS_Q_FILL_TIME && x < 0)
             return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: fill time %g is negative",
                             path, ms_xml_line(&c->rd), d->name, entity, x);
@@ -389,6 +454,10 @@ int ms_xml_take_values(struct xml_ctx *c, const char *text)
             return ms_error(MS_ERR_INPUT,
                             "%s:%zu: dataset '%s', ID %ld: frozen fraction %g is outside [0, 1]",
                             path, ms_xml_line(&c->rd), d->name, entity, x);
+        if ((d->target & MS_Q_EXTRAS) && !ms_extra_value_ok(d->target, x))
+            return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: %s %g %s is impossible",
+                            path, ms_xml_line(&c->rd), d->name, entity,
+                            ms_quantity_label(d->target), x, ms_dimension_si(dimension_of(d->target)));
         if (d->type == DT_ELEM) {
             for (size_t e = c->mesh->eoff[idx]; e < c->mesh->eoff[idx + 1]; e++) {
                 a->nsum[c->mesh->enode[e]] += x;

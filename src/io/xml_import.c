@@ -62,11 +62,17 @@ static int start_dataset(struct xml_ctx *c)
     d->line = ms_xml_line(&c->rd);
     d->ncomp = 1;
     c->acc.scale_ready = 0;
-    d->target = c->insp.out ? 0 : ms_xml_target_of(c, d->name, d->id, NULL) & c->want;
-    if (d->target && (c->out->have & d->target))
-        return ms_error(MS_ERR_INPUT, "%s:%zu: a second dataset for the quantity of '%s' "
-                                      "(ID %ld)",
-                        path, d->line, d->name, d->id);
+    d->target = c->insp.out ? 0 : ms_xml_target_of(c, d->name, d->id) & c->want;
+    if (d->target && (c->out->have & d->target)) {
+        if (d->id == c->read_id[ms_quantity_slot(d->target)] || d->id < 0)
+            return ms_error(MS_ERR_INPUT, "%s:%zu: a second dataset for the quantity of '%s' "
+                                          "(ID %ld)",
+                            path, d->line, d->name, d->id);
+        /* another result for the same quantity (5620 after 1491): the first
+         * one read is kept */
+        ms_xml_note_skipped(c, "the quantity was read from an earlier dataset");
+        d->target = 0;
+    }
     c->insp.vmin = c->insp.tmin = HUGE_VAL;
     c->insp.vmax = c->insp.tmax = -HUGE_VAL;
     c->insp.values = c->insp.novalue = c->insp.entities = 0;
@@ -111,7 +117,7 @@ static int on_start(void *arg, const char *name)
         return start_dataset(c);
     if (!strcmp(name, "DeptVar")) {
         ms_xml_attr(&c->rd, "Unit", c->ds.unit, sizeof c->ds.unit);
-        return MS_OK;
+        return c->in_dataset ? ms_xml_check_unit(c) : MS_OK;
     }
     if (!strcmp(name, "IndpVar"))
         return on_indpvar(c);
@@ -231,7 +237,7 @@ static int on_end(void *arg, const char *name)
                             c->rd.path, c->ds.line, c->ds.name, c->ds.id);
         if (c->insp.out)
             ms_xml_inspect_dataset(c);
-        if (!c->insp.out && !c->ds.target && !ms_xml_target_of(c, c->ds.name, c->ds.id, NULL))
+        if (!c->insp.out && !c->ds.target && !ms_xml_target_of(c, c->ds.name, c->ds.id))
             ms_xml_note_skipped(c, NULL);
         c->in_dataset = 0;
         int rc = ms_xml_finish_dataset(c);

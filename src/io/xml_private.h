@@ -13,6 +13,7 @@
 
 #include "io/io_private.h"
 #include "io/export_data.h"
+#include "io/units.h"
 
 #include <libxml/xmlreader.h>
 #include <stddef.h>
@@ -112,7 +113,7 @@ struct xml_accum {
     double *nsum;          /* [nnodes] element data averaged to nodes */
     unsigned *ncnt;
     int scale_ready;       /* dataset unit, decoded once */
-    double scale;
+    double scale, offset;  /* SI = value * scale + offset */
     size_t values;         /* numbers read */
     size_t novalue;
     char skipped[512];     /* datasets not stored, for the summary */
@@ -137,7 +138,11 @@ struct xml_ctx {
     struct xml_block blk;
     struct xml_accum acc;
     struct xml_inspect insp;
+    long read_id[8];       /* result ID each quantity was read from, by bit */
 };
+
+/* The bit number of a single quantity bit (an index into read_id). */
+static inline int ms_quantity_slot(unsigned q) { return q ? __builtin_ctz(q) & 7 : 0; }
 
 /* ---- the importer (xml_import.c) -------------------------------------------- */
 
@@ -147,11 +152,22 @@ int ms_xml_parse(struct xml_ctx *c, const char *path);
 
 /* ---- the accumulation (xml_dataset.c) --------------------------------------- */
 
-/* The quantity a dataset name maps to (the user's map first), or 0. */
-/* The quantity a dataset is read as (0: none): the scene's map by name
- * first, then the Moldflow result ID, then the name (English or a known
- * localized one); *why (when not NULL) says which. */
-unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id, const char **why);
+/* What a dataset is taken as: the scene's map by name first, then the
+ * Moldflow result ID, then the name (English or a known localized one). */
+struct xml_target {
+    unsigned quantity;         /* ms_quantity read into, 0: not used */
+    int known;                 /* a known result (or mapped): its unit is checked */
+    enum ms_dimension dim;     /* of its values */
+    const char *label;         /* the result's English name, or the quantity's */
+    const char *why;           /* "by its ID", "by its name", "by --map / [export] map" */
+    const char *default_unit;  /* for an empty Unit attribute ("" = dimensionless) */
+};
+void ms_xml_target(const struct xml_ctx *c, const char *name, long id, struct xml_target *out);
+/* The quantity alone (0: not used). */
+unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id);
+/* Check the dataset's unit (its DeptVar Unit) against what it is taken as:
+ * a known result in an impossible unit is an error naming file:line. */
+int ms_xml_check_unit(struct xml_ctx *c);
 /* Add the current dataset to the skipped list (`why` may be NULL). */
 void ms_xml_note_skipped(struct xml_ctx *c, const char *why);
 /* The per-entity arrays for `mesh`: MS_OK or MS_ERR_NOMEM (message set). */

@@ -32,6 +32,9 @@ void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
             p->stiffness_N_m, p->stiffness_auto ? "k = m (v_c/(0.05 d))^2" : "scene",
             p->time_step_s, p->time_step_rule ? p->time_step_rule : "?", s->scheme,
             p->max_shear_rate_1_s);
+    fprintf(out, "capture        shear rate %s, viscosity %s\n",
+            p->shear_rate_exported ? "exported" : "derived from the velocity profile",
+            p->viscosity_exported ? "exported" : "not exported");
     fprintf(out, "run            t = %.5g .. %.5g s, %lu steps, %s interpolation, seed %lu\n",
             p->start_time_s, p->end_time_s, p->steps, interp_name(s->interp), s->seed);
     fprintf(out, "strip          w_s = %.4g mm, expected beads %.0f\n", p->strip_width_m * 1e3,
@@ -175,6 +178,10 @@ static void plan_json(json_object *o, const struct ms_plan *p)
     json_object_object_add(o, "time_step_rule",
                            json_object_new_string(p->time_step_rule ? p->time_step_rule : ""));
     json_object_object_add(o, "max_shear_rate_1_s", json_object_new_double(p->max_shear_rate_1_s));
+    json_object_object_add(o, "shear_rate_source",
+                           json_object_new_string(p->shear_rate_exported ? "exported" : "derived"));
+    json_object_object_add(o, "viscosity_source",
+                           json_object_new_string(p->viscosity_exported ? "exported" : "none"));
     json_object_object_add(o, "strip_width_m", json_object_new_double(p->strip_width_m));
     json_object_object_add(o, "start_time_s", json_object_new_double(p->start_time_s));
     json_object_object_add(o, "end_time_s", json_object_new_double(p->end_time_s));

@@ -13,7 +13,7 @@
 #include <string.h>
 #include <strings.h>
 
-enum key_type { K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE, K_MAP };
+enum key_type { K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE, K_MAP, K_CSV };
 
 struct key {
     const char *section, *name;
@@ -38,8 +38,18 @@ static const struct key keys[] = {
     {"export", "file", K_FILE, 0, 0, 0, 0, 0, 0,
      "an export file, relative to the scene; repeat the key for each table"},
     {"export", "map", K_MAP, 0, 0, 0, 0, 0, 0,
-     "NAME=fill_time|velocity|frozen: read a result of another name as that quantity (Moldflow "
-     "XML; repeatable)"},
+     "NAME=QUANTITY (fill_time, velocity, frozen, shear_rate, viscosity, temperature): read a "
+     "result of another name as that quantity (Moldflow XML; repeatable)"},
+    {"export", "columns", K_CSV, 0, 0, 0, 0, 0, 0,
+     "CSV of another simulator: ROLE=Header [unit], ... (ROLE time, x, zeta, u, w, fill_time, "
+     "frozen, shear_rate, viscosity, temperature; {zeta} or {time} in a header for a column per "
+     "layer or time); none: our own layout"},
+    {"export", "separator", K_CSV, 0, 0, 0, 0, 0, 0,
+     "with columns: auto (',' or ';'), comma, semicolon, tab or space (auto)"},
+    {"export", "decimal", K_CSV, 0, 0, 0, 0, 0, 0,
+     "with columns: auto (a comma with ';'), point or comma (auto)"},
+    {"export", "skip_lines", K_CSV, 0, 0, 0, 0, 0, 0,
+     "with columns: lines before the header row (0)"},
     {"export", "band_percent", K_DOUBLE, OFF(import.band_fraction), 0, 1e-2, 0, 50, 1,
      "half width of the mid-width band of mesh nodes used, % of the width (5)"},
     {"geometry", "length_mm", K_DOUBLE, OFF(length_m), 0, 1e-3, 0, INF, 1, "flow length L (80)"},
@@ -217,6 +227,13 @@ static int assign(struct ms_scene *s, const char *section, const char *name, con
         int at = snprintf(msg, nmsg, "[export] ");
         size_t off = at > 0 && (size_t)at < nmsg ? (size_t)at : 0;
         if (ms_import_options_add_map(&s->import, value, msg + off, nmsg - off))
+            return MS_ERR_INPUT;
+        return MS_OK;
+    }
+    case K_CSV: {
+        int at = snprintf(msg, nmsg, "[export] ");
+        size_t off = at > 0 && (size_t)at < nmsg ? (size_t)at : 0;
+        if (ms_import_options_set_csv(&s->import, name, value, msg + off, nmsg - off))
             return MS_ERR_INPUT;
         return MS_OK;
     }

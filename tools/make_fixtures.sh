@@ -20,6 +20,11 @@ for rate in 5 20 80; do
         --note "GENERATED fixture: tools/thermal_fill --rate $rate (2.5-D thermal filling model, see the CSV headers for every parameter), converted by moldseg convert; not a simulator export, not measured" \
         -o "$dir/plaque.h5" > /dev/null
 done
+# the 20 cm3/s export in two foreign simulators' layouts ([export] columns)
+for layout in long-semicolon wide-tab; do
+    "$top/tools/foreign_csv" --layout "$layout" "$fix/plaque_20cm3s" \
+        "$fix/foreign/plaque_20cm3s_$(echo "$layout" | tr - _)" > /dev/null
+done
 
 sheet_for_rate() {
     rate=$1

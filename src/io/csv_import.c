@@ -1,4 +1,4 @@
-/* moldseg — CSV importer for the long-format tables of FORMATS.md §3.
+/* moldseg — CSV importer for our own long-format tables (docs/formats.md).
  *
  *   fill time: node,x_mm,y_mm,z_mm,fill_time_s
  *   velocity:  time_s,node,x_mm,zeta,u_m_s[,w_m_s]

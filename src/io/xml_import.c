@@ -1,5 +1,5 @@
 /* moldseg — Moldflow XML results ("Export result as XML") with the Patran
- * mesh for node coordinates (FORMATS.md §1, §2): the importer.
+ * mesh for node coordinates (docs/formats.md): the importer.
  *
  * The files are streamed (xml_reader.c); this file gives the meaning of
  * the document's elements (Dataset, DataType, IndpVar, Block, the entities'

@@ -492,6 +492,50 @@ static void foreign_csv_gives_our_result(void **state)
     }
 }
 
+/* inspect checks each file as run would: every problem listed with
+ * file:line after the description, the later files still inspected, exit
+ * 2; the bundled exports have none (formats_give_identical_reports). */
+static void inspect_lists_every_problem(void **state)
+{
+    (void)state;
+    use_dir("inspect_lists_every_problem");
+    const char *csv = write_file("bad_u.csv", "time_s,node,x_mm,zeta,u_m_s\n0,1,0,-1,abc\n"
+                                              "0,1,0,1,2\n0.5,1,0,-1,1\n0.5,1,0,-1,1\n"
+                                              "0.2,1,0,1,1\n0.5,2,10,1.5,1\n");
+    const char *frz = write_file("bad_f.csv", "time_s,node,x_km,frozen_fraction\n0,1,0,2\n");
+    /* a cache with damaged frames: bytes flipped inside the velocity values */
+    char cache[1300];
+    snprintf(cache, sizeof cache, "%s", tmp("flipped.h5"));
+    static char buf[1 << 20];
+    FILE *fp = fopen(fixture("plaque_20cm3s/plaque.h5"), "rb");
+    size_t n = fread(buf, 1, sizeof buf, fp);
+    fclose(fp);
+    assert_true(n > 600001);
+    buf[400000] ^= 0x5a;
+    buf[600000] ^= 0x5a;
+    fp = fopen(cache, "wb");
+    fwrite(buf, 1, n, fp);
+    fclose(fp);
+    const char *args[] = {"inspect", csv, frz, fixture("plaque_20cm3s/fill_time.csv"), cache,
+                          NULL};
+    assert_int_equal(run(args), 2);
+    const char *want[] = {
+        "u_m_s                  1 .. 2",                           /* the description stays */
+        "PROBLEM: ", "bad_u.csv:2: column 'u_m_s': 'abc' is not a number",
+        "bad_u.csv:5: duplicate row: node 1 at the same time and zeta (line 4)",
+        "bad_u.csv:6: time 0.2 s comes after 0.5 s (line 4)",
+        "bad_u.csv:7: column 'zeta': 1.5 is outside [-1, 1]",
+        "bad_f.csv:1: column 'x_km': unknown length unit 'km'",
+        "fill_time.csv: CSV table",                                 /* the next files too */
+        "flipped.h5: cannot read frame"};
+    for (size_t i = 0; i < sizeof want / sizeof want[0]; i++)
+        if (!tu_contains(out_text, want[i]))
+            fail_msg("inspect output lacks '%s':\n%s", want[i], out_text);
+    assert_err_has("bad_u.csv: 4 problems that run would refuse (listed above)");
+    assert_err_has("flipped.h5: ");
+    assert_true(!tu_contains(err_text, "fill_time.csv"));
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -646,6 +690,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(formats_give_identical_reports),
         cmocka_unit_test(localized_names_and_extra_quantities),
         cmocka_unit_test(foreign_csv_gives_our_result),
+        cmocka_unit_test(inspect_lists_every_problem),
         cmocka_unit_test(bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1062,11 +1062,58 @@ static void result_ids_units_and_extras(void **state)
     ms_export_clear(&e);
 }
 
+/* inspect lists every problem of an XML file that run would refuse, with
+ * file:line, goes on reading, and fails at the end; the description stays. */
+static void inspect_lists_xml_problems(void **state)
+{
+    (void)state;
+    const char *ind = "<NumberOfIndpVariables>   1</NumberOfIndpVariables>\r\n";
+    char *a = join(head("Frozen layer fraction", 1491, "NDDT", "", 1, ind),
+                   block(1, "0.5", NULL, nodes4("0.1", "abc", "1.5", "0.2")));
+    char *b = join(a, block(2, "0.25", NULL,
+                            "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>\r\n"
+                            "<NodeData ID=\"11\"><DeptValues>0</DeptValues></NodeData>\r\n"));
+    char *c = join(b, tail);
+    char *d = join(head("Druck", 1180, "NDDT", "m/s", 1, ind), block(1, "0.5", NULL,
+                                                                   nodes4("1", "1", "1", "1")));
+    char *e = join(d, tail);
+    const char *path = tu_write("probs.xml", c), *p2 = tu_write("probs2.xml", e);
+    static char out_path[600], text[16384];
+    snprintf(out_path, sizeof out_path, "%s/inspect.txt", tu_tmpdir());
+    FILE *fp = fopen(out_path, "w");
+    assert_int_equal(ms_inspect(path, fp), MS_ERR_INPUT);
+    assert_message_has("probs.xml: 4 problems that run would refuse (listed above)");
+    assert_int_equal(ms_inspect(p2, fp), MS_ERR_INPUT);
+    fclose(fp);
+    fp = fopen(out_path, "r");
+    size_t n = fread(text, 1, sizeof text - 1, fp);
+    text[n] = '\0';
+    fclose(fp);
+    assert_true(tu_contains(text, "dataset 'Frozen layer fraction' ID 1491")); /* described */
+    assert_true(tu_contains(text, "PROBLEM: ") && tu_contains(text, "probs.xml:18: dataset 'Frozen "
+                                                                     "layer fraction', ID 22: value "
+                                                                     "'abc' is not a number"));
+    assert_true(tu_contains(text, "probs.xml:19: dataset 'Frozen layer fraction', ID 33: frozen "
+                                  "fraction 1.5 is out of range"));
+    assert_true(tu_contains(text, "probs.xml:23: dataset 'Frozen layer fraction': time 0.25 s "
+                                  "comes after 0.5 s (line 12)"));
+    assert_true(tu_contains(text, "probs.xml:29: dataset 'Frozen layer fraction': ID 11 appears "
+                                  "twice in the block (line 28)"));
+    assert_true(tu_contains(text, "probs2.xml:7: dataset 'Druck' (ID 1180, taken as Pressure by its "
+                                  "ID): unit 'm/s' is not a unit of Pressure"));
+    free(a);
+    free(b);
+    free(c);
+    free(d);
+    free(e);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(xml_encoding_a_and_reduction),
         cmocka_unit_test(result_ids_units_and_extras),
+        cmocka_unit_test(inspect_lists_xml_problems),
         cmocka_unit_test(xml_encoding_b_element_data_and_skips),
         cmocka_unit_test(xml_name_mapping),
         cmocka_unit_test(xml_bad_input),

@@ -127,7 +127,12 @@ MS_API int ms_import_files(const char *format, const char *const *paths, size_t 
                            const struct ms_import_options *opt, struct ms_export *out);
 
 /* Describe what a file holds (any format: CSV, Moldflow XML of any result,
- * Patran mesh, HDF5 cache) on `out`. */
+ * Patran mesh, HDF5 cache) on `out`, then check it as run would: every
+ * problem run would refuse (non-numbers, out-of-range values, unknown
+ * units, duplicate IDs or rows, times that go back, damaged frames) is
+ * listed as a "  PROBLEM: FILE:LINE: ..." line, and MS_ERR_INPUT is
+ * returned when there is one. A file whose structure cannot be read at all
+ * is an error at once. */
 MS_API int ms_inspect(const char *path, FILE *out);
 
 /* "fill_time", "velocity", "frozen", "shear_rate", "viscosity",

@@ -14,6 +14,7 @@
 
 #include "common/table.h"
 #include "io/csv_private.h"
+#include "io/io_private.h"
 #include "io/frames_build.h"
 #include "io/units.h"
 #include "moldseg/constants.h"
@@ -370,3 +371,130 @@ const struct ms_importer ms_importer_csv = {
     .read = csv_read,
 };
 
+
+/* ---- inspect: every problem the importer would refuse ----------------------- */
+
+struct row_key {
+    double t, zeta;
+    long node;
+    size_t line;
+};
+
+static int cmp_row_key(const void *a, const void *b)
+{
+    const struct row_key *p = a, *q = b;
+    if (p->t != q->t)
+        return (p->t > q->t) - (p->t < q->t);
+    if (p->node != q->node)
+        return (p->node > q->node) - (p->node < q->node);
+    if (p->zeta != q->zeta)
+        return (p->zeta > q->zeta) - (p->zeta < q->zeta);
+    return (p->line > q->line) - (p->line < q->line);
+}
+
+/* A column of the check: found (or its problem listed). */
+static int check_column(const struct ms_table *t, const char *base, enum ms_dimension dim,
+                        const char *kind, int plain, struct column *c, struct ms_problems *P)
+{
+    int rc = plain ? find_plain_column(t, base, c) : find_unit_column(t, base, dim, kind, 1, c);
+    if (rc)
+        ms_problem_from_error(P);
+    return rc == MS_OK;
+}
+
+void ms_csv_check(const char *path, struct ms_problems *P)
+{
+    struct ms_table *t = ms_table_read(path);
+    if (!t) {
+        ms_problem_from_error(P);
+        return;
+    }
+    const struct table_kind *k = classify(t);
+    if (!k) {
+        if (P->out)
+            fprintf(P->out, "  not one of our export tables (no known quantity in the header; a "
+                            "foreign table is read through [export] columns)\n");
+        ms_table_free(t);
+        return;
+    }
+    size_t before = P->n;
+    int fill = k->q == MS_Q_FILL_TIME, layered = !fill && k->q != MS_Q_FROZEN;
+    struct column tc = {-1, 1, 0}, node = {-1, 1, 0}, x = {-1, 1, 0}, z = {-1, 1, 0},
+                  a = {-1, 1, 0}, w = {-1, 1, 0}, y = {-1, 1, 0}, zz = {-1, 1, 0};
+    int ok = check_column(t, "node", MS_DIM_ONE, "", 1, &node, P);
+    ok &= check_column(t, "x", MS_DIM_LENGTH, "length", 0, &x, P);
+    if (fill) {
+        ok &= check_column(t, "y", MS_DIM_LENGTH, "length", 0, &y, P);
+        ok &= check_column(t, "z", MS_DIM_LENGTH, "length", 0, &zz, P);
+        ok &= check_column(t, "fill_time", MS_DIM_TIME, "time", 0, &a, P);
+    } else {
+        ok &= check_column(t, "time", MS_DIM_TIME, "time", 0, &tc, P);
+        if (layered)
+            ok &= check_column(t, "zeta", MS_DIM_ONE, "", 1, &z, P);
+        ok &= check_column(t, k->base, k->dim, k->kind, k->q == MS_Q_FROZEN, &a, P);
+        if (k->q == MS_Q_VELOCITY && find_unit_column(t, "w", MS_DIM_SPEED, "speed", 0, &w))
+            ms_problem_from_error(P);
+    }
+    size_t n = ms_table_nrows(t), nk = 0;
+    struct row_key *keys = malloc((n ? n : 1) * sizeof *keys);
+    double prev_t = -HUGE_VAL;
+    size_t prev_line = 0;
+    for (size_t r = 0; ok && keys && r < n; r++) {
+        double tv = 0, xv, zv = 0, av, v;
+        long id;
+        const struct column *cols[] = {&x, &y, &zz, &w};
+        int rc = get_node(t, r, &node, &id);
+        for (size_t i = 0; !rc && i < 4; i++)
+            if (cols[i]->index >= 0)
+                rc = get(t, r, cols[i], i == 0 ? &xv : &v);
+        if (!rc && tc.index >= 0)
+            rc = get(t, r, &tc, &tv);
+        if (!rc && z.index >= 0)
+            rc = get(t, r, &z, &zv);
+        if (!rc)
+            rc = get(t, r, &a, &av);
+        if (rc) {
+            ms_problem_from_error(P);
+            continue;
+        }
+        size_t line = ms_table_row_line(t, r);
+        const char *col = ms_table_colname(t, (size_t)a.index);
+        const char *text = ms_table_field(t, r, (size_t)a.index);
+        if (av < MS_NO_VALUE_THRESHOLD &&
+            ((fill && av < 0) || (k->q == MS_Q_FROZEN && !(av >= 0 && av <= 1)) ||
+             ((k->q & MS_Q_EXTRAS) && !ms_extra_value_ok(k->q, av))))
+            ms_problem(P, "%s:%zu: column '%s': %s is out of range for the %s", path, line, col,
+                       text, ms_quantity_label(k->q));
+        if (layered && !(zv >= -1.0 && zv <= 1.0))
+            ms_problem(P, "%s:%zu: column 'zeta': %s is outside [-1, 1]", path, line,
+                       ms_table_field(t, r, (size_t)z.index));
+        if (!fill && tv < prev_t)
+            ms_problem(P, "%s:%zu: time %.9g s comes after %.9g s (line %zu): rows must be in "
+                          "increasing time, frame after frame",
+                       path, line, tv, prev_t, prev_line);
+        if (!fill && tv > prev_t) {
+            prev_t = tv;
+            prev_line = line;
+        }
+        keys[nk++] = (struct row_key){fill ? 0 : tv, zv, id, line};
+    }
+    if (keys && nk > 1) {
+        qsort(keys, nk, sizeof *keys, cmp_row_key);
+        for (size_t i = 1; i < nk; i++)
+            if (keys[i].t == keys[i - 1].t && keys[i].node == keys[i - 1].node &&
+                keys[i].zeta == keys[i - 1].zeta)
+                ms_problem(P, "%s:%zu: duplicate row: node %ld%s (line %zu)", path, keys[i].line,
+                           keys[i].node, fill ? "" : " at the same time and zeta",
+                           keys[i - 1].line);
+    }
+    free(keys);
+    if (P->n == before) { /* nothing found row by row: the importer's own reading */
+        struct ms_export e;
+        memset(&e, 0, sizeof e);
+        int rc = fill ? read_fill(t, &e.fill) : read_frames(t, k, ms_export_frames_rw(&e, k->q));
+        if (rc)
+            ms_problem_from_error(P);
+        ms_export_clear(&e);
+    }
+    ms_table_free(t);
+}

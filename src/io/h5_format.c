@@ -430,7 +430,52 @@ static void print_string_attr(hid_t loc, const char *name, FILE *out)
         fprintf(out, "  %s: %s\n", name, buf);
 }
 
-int ms_h5_inspect(const char *path, FILE *out)
+/* Read every frame back as a run would (checksums, values). */
+static void h5_check(const char *path, struct ms_problems *P)
+{
+    struct ms_export e;
+    const char *one[] = {path};
+    if (ms_import_files("hdf5", one, 1, MS_Q_ALL, NULL, &e)) {
+        ms_problem_from_error(P);
+        return;
+    }
+    for (unsigned q = MS_Q_VELOCITY; q <= MS_Q_TEMPERATURE; q <<= 1) {
+        const struct ms_frames *f = ms_export_frames(&e, q);
+        if (!(e.have & q))
+            continue;
+        size_t ns = f->n_stations, n = ns * f->n_layers;
+        double *a = malloc((n ? n : 1) * sizeof *a), *b = malloc((n ? n : 1) * sizeof *b);
+        for (size_t k = 0; a && b && k < f->n_frames; k++) {
+            if (ms_export_frame(&e, q, k, a, f->has_b ? b : NULL)) {
+                ms_problem_from_error(P);
+                continue;
+            }
+            for (size_t i = 0; i < ns; i++) {
+                if (!f->valid[k * ns + i])
+                    continue;
+                size_t l, bad = n;
+                for (l = 0; l < f->n_layers && bad == n; l++) {
+                    double v = a[i * f->n_layers + l], w = f->has_b ? b[i * f->n_layers + l] : 0;
+                    if (!isfinite(v) || !isfinite(w) || (q == MS_Q_FROZEN && !(v >= 0 && v <= 1)) ||
+                        ((q & MS_Q_EXTRAS) && !ms_extra_value_ok(q, v)))
+                        bad = l;
+                }
+                if (bad < n) {
+                    ms_problem(P, "%s: %s frame %zu (t = %g s), x = %g mm, layer %zu: %g is not "
+                                  "possible",
+                               path, ms_quantity_label(q), k, f->t_s[k], f->x_m[i] * 1e3, bad,
+                               a[i * f->n_layers + bad]);
+                    break; /* one per frame */
+                }
+            }
+        }
+        free(a);
+        free(b);
+    }
+    ms_export_clear(&e);
+}
+
+int ms_h5_inspect(const char *path, FILE *out, struct ms_problems *P)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -484,5 +529,6 @@ int ms_h5_inspect(const char *path, FILE *out)
         H5Dclose(d);
     }
     H5Fclose(file);
+    h5_check(path, P);
     return MS_OK;
 }

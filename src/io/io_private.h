@@ -6,10 +6,25 @@
 
 #include "io/patran.h"
 
+/* What `inspect` found that `run` would refuse: every problem is counted,
+ * the first MS_PROBLEMS_LISTED are printed on `out` as they are found. */
+#define MS_PROBLEMS_LISTED 100
+struct ms_problems {
+    FILE *out;
+    size_t n;
+};
+/* A problem, its message already located ("FILE:LINE: ..."). */
+void ms_problem(struct ms_problems *P, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* The message of the last failed call (ms_error_message()). */
+void ms_problem_from_error(struct ms_problems *P);
+
 /* 1 when the file starts like XML. */
 int ms_xml_probe(const char *path);
-/* Describe an HDF5 cache. */
-int ms_h5_inspect(const char *path, FILE *out);
+/* Describe an HDF5 cache; then read every frame back (checksums, values). */
+int ms_h5_inspect(const char *path, FILE *out, struct ms_problems *P);
+/* Check one of our own CSV tables as the importer would, every row. */
+void ms_csv_check(const char *path, struct ms_problems *P);
 
 /* Node -> station/layer map of the 2.5-D reduction. */
 struct reduction {

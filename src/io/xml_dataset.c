@@ -382,19 +382,28 @@ int ms_xml_take_values(struct xml_ctx *c, const char *text)
             size_t len = (size_t)(q - p) < sizeof tok - 1 ? (size_t)(q - p) : sizeof tok - 1;
             memcpy(tok, p, len);
             tok[len] = '\0';
-            return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: value '%s' is %s", path,
-                            ms_xml_line(&c->rd), d->name, c->blk.entity, tok,
-                            rc == -2 ? "not finite" : "not a number");
+            rc = ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: value '%s' is %s", path,
+                          ms_xml_line(&c->rd), d->name, c->blk.entity, tok,
+                          rc == -2 ? "not finite" : "not a number");
+            if (!c->insp.out)
+                return rc;
+            ms_problem_from_error(c->insp.problems); /* inspect: listed, the entity left out */
+            return MS_OK;
         }
         if (n < (long)(sizeof v / sizeof v[0]))
             v[n] = x;
         n++;
         p = q;
     }
-    if (n < d->ncomp)
-        return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: %ld values, NumberOfComponents "
-                                      "is %ld",
-                        path, ms_xml_line(&c->rd), d->name, c->blk.entity, n, d->ncomp);
+    if (n < d->ncomp) {
+        int rc = ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: %ld values, "
+                                        "NumberOfComponents is %ld",
+                          path, ms_xml_line(&c->rd), d->name, c->blk.entity, n, d->ncomp);
+        if (!c->insp.out)
+            return rc;
+        ms_problem_from_error(c->insp.problems);
+        return MS_OK;
+    }
     a->values += (size_t)n;
     if (c->insp.out) {
         ms_xml_inspect_values(c, v, n, (long)(sizeof v / sizeof v[0]));

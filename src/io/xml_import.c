@@ -76,6 +76,7 @@ static int start_dataset(struct xml_ctx *c)
     c->insp.vmin = c->insp.tmin = HUGE_VAL;
     c->insp.vmax = c->insp.tmax = -HUGE_VAL;
     c->insp.values = c->insp.novalue = c->insp.entities = 0;
+    c->insp.last_t = NAN;
     ms_xml_slices_clear(&c->acc);
     return MS_OK;
 }
@@ -117,7 +118,12 @@ static int on_start(void *arg, const char *name)
         return start_dataset(c);
     if (!strcmp(name, "DeptVar")) {
         ms_xml_attr(&c->rd, "Unit", c->ds.unit, sizeof c->ds.unit);
-        return c->in_dataset ? ms_xml_check_unit(c) : MS_OK;
+        int rc = c->in_dataset ? ms_xml_check_unit(c) : MS_OK;
+        if (rc && c->insp.out) { /* listed; inspect goes on */
+            ms_problem_from_error(c->insp.problems);
+            rc = MS_OK;
+        }
+        return rc;
     }
     if (!strcmp(name, "IndpVar"))
         return on_indpvar(c);

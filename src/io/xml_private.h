@@ -119,11 +119,18 @@ struct xml_accum {
     char skipped[512];     /* datasets not stored, for the summary */
 };
 
-/* inspect mode: every dataset described, none stored (inspect.c). */
+/* inspect mode: every dataset described, none stored (inspect.c); what
+ * run would refuse is listed and the reading goes on. */
 struct xml_inspect {
     FILE *out;             /* NULL: importing */
+    struct ms_problems *problems;
     double vmin, vmax, tmin, tmax;
     size_t values, novalue, entities;
+    double last_t;         /* the dataset's last block time (NAN: none) */
+    size_t last_t_line;
+    long *ids;             /* entity IDs of the block, for duplicates */
+    size_t *id_lines;
+    size_t nids, capids;
 };
 
 struct xml_ctx {

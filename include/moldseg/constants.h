@@ -48,6 +48,12 @@
  * 25 wt%, 20 cm3/s, less than the method's own step error there (0.15),
  * with 20x fewer bead-steps than the method. */
 #define MS_DEFAULT_RELATIVE_STEP       0.2
+/* Method scheme: bead-bead overlaps above this share of the contact
+ * distance are moved back to it after each step. 0.05 is the overlap the
+ * stiffness rule is designed for (k = m (v_c / (0.05 d))^2, at v_c); beads
+ * held against the flow (a jam at the end wall) would otherwise settle at
+ * delta/d = (1/6) u/v_c per bead of the chain (docs/method.md). 0: off. */
+#define MS_DEFAULT_OVERLAP_CAP         0.05
 /* Overlap projection of the stokes scheme: sweeps over the pair list per
  * step, at most; it stops earlier when every overlap is below the
  * tolerance (share of the contact distance). Our choice. */

@@ -217,6 +217,8 @@ struct ms_sim_counts {
     size_t deferred_moves;     /* gate exits and fountain moves put off (no free spot) */
     size_t exits_off_layer;    /* gate exits placed up to d beside the mapped layer (it was full) */
     double max_overlap_ratio;  /* largest bead-bead overlap over the run / d */
+    double max_overlap_t_s, max_overlap_x_m; /* where and when it was seen (x of one bead) */
+    unsigned long long overlap_caps; /* pairs moved back to the overlap cap (method scheme) */
     double max_wall_overlap_ratio; /* largest overlap with the gate walls, inlet, shoulder and
                                     * end wall (and the mold walls with freezing off) / d; the
                                     * frozen surface is the capture rule's, not counted */

@@ -54,6 +54,7 @@ struct ms_scene {
     double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
     double theta_shear_rate_1_s;              /* theta(gamma_w) reaches theta here; 0: fixed */
     double relative_step;                     /* stokes scheme: dt = this / gamma_max */
+    double overlap_cap;                       /* method scheme: overlaps held below this / d; 0 off */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */
     double time_step_s;                       /* 0: automatic */

@@ -275,8 +275,12 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
     if ((sim->state[i] == MS_P_GATE) != (sim->state[j] == MS_P_GATE))
         return; /* gate and cavity coordinates differ (see same_region) */
     double dist = sqrt(r2);
+    if (c - dist > 0.5 * sim->scene->overlap_cap * c)
+        sim->cap_due = 1; /* the cap may be needed after this step's moves */
     if (c - dist > sim->max_overlap * c) {
         sim->max_overlap = (c - dist) / c;
+        sim->max_overlap_t = sim->t;
+        sim->max_overlap_x = sim->x[i];
         if (sim->max_overlap > MS_RUN_MAX_OVERLAP && sim->bad_a < 0) {
             sim->bad_a = (int32_t)i; /* the run stops after this step's contacts */
             sim->bad_b = (int32_t)j;
@@ -321,6 +325,44 @@ static double project_pair(ms_sim *sim, size_t p, int move)
         sim->z[j] -= wj * g * ez;
     }
     return ov / c;
+}
+
+static int projectable(const ms_sim *sim, size_t p);
+
+/* Sweeps of the cap: a chain of beads held against the flow needs a few
+ * (our choice; what is left over shows in the next step's overlap). */
+#define CAP_SWEEPS 4
+
+void ms_dem_cap_overlaps(ms_sim *sim, double cap)
+{
+    for (int k = 0; k < CAP_SWEEPS; k++) {
+        unsigned long long moved = 0;
+        for (size_t p = 0; p < sim->npairs; p++) {
+            if (!projectable(sim, p))
+                continue;
+            size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+            double ex = sim->x[i] - sim->x[j];
+            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
+            double ez = sim->z[i] - sim->z[j];
+            double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
+            double lim = (1.0 - cap) * c; /* the closest the centres may come */
+            if (r2 >= lim * lim || r2 == 0.0)
+                continue;
+            double dist = sqrt(r2), g = (lim - dist) / dist;
+            int fi = sim->state[i] == MS_P_FROZEN, fj = sim->state[j] == MS_P_FROZEN;
+            double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi;
+            sim->x[i] += wi * g * ex;
+            sim->y[i] += wi * g * ey;
+            sim->z[i] += wi * g * ez;
+            sim->x[j] -= wj * g * ex;
+            sim->y[j] -= wj * g * ey;
+            sim->z[j] -= wj * g * ez;
+            moved++;
+        }
+        sim->overlap_caps += moved;
+        if (!moved)
+            break;
+    }
 }
 
 static int projectable(const ms_sim *sim, size_t p)

@@ -967,6 +967,16 @@ int ms_sim_step(ms_sim *sim)
         return rc;
     }
     lap(sim, MS_STAGE_PAIRS, &mark);
+    if (!sim->positional && sim->contacts && sim->cap_due && sim->scene->overlap_cap > 0) {
+        /* the method's springs let beads held against the flow sink into
+         * each other (docs/method.md): overlaps beyond the cap go back to it */
+        unsigned long long before = sim->overlap_caps;
+        ms_dem_cap_overlaps(sim, sim->scene->overlap_cap);
+        for (size_t i = 0; i < sim->n && sim->overlap_caps > before && !sim->rebuild; i++)
+            sim->rebuild = ms_dem_past_half_skin(sim, i);
+        lap(sim, MS_STAGE_CONTACTS, &mark);
+    }
+    sim->cap_due = 0;
     sim->t = t1;
     sim->step++;
     /* the final state obeys the capture rule too */
@@ -1023,6 +1033,9 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->deferred_moves = sim->deferred_moves;
     c->exits_off_layer = sim->exits_off_layer;
     c->max_overlap_ratio = sim->max_overlap;
+    c->max_overlap_t_s = sim->max_overlap_t;
+    c->max_overlap_x_m = sim->max_overlap_x;
+    c->overlap_caps = sim->overlap_caps;
     c->max_wall_overlap_ratio = sim->max_wall_overlap;
     c->steps = sim->step;
     c->pair_rebuilds = sim->rebuilds;

@@ -97,6 +97,9 @@ struct ms_sim {
     size_t exits_off_layer;           /* gate exits placed on a layer beside the mapped one */
     double stage_s[MS_SIM_STAGES];
     double max_overlap;               /* largest bead-bead overlap / contact distance so far */
+    double max_overlap_t, max_overlap_x; /* when and where (s, m) */
+    int cap_due;                      /* a contact this step came near the overlap cap */
+    unsigned long long overlap_caps;  /* pairs moved back to the cap (method scheme) */
     double max_wall_overlap;          /* largest wall overlap / d so far (ms_sim_counts) */
     int32_t bad_a, bad_b;             /* a pair beyond MS_RUN_MAX_OVERLAP (-1: none) */
 };
@@ -163,6 +166,11 @@ void ms_dem_contacts_pairs(ms_sim *sim);
  * overlap met, as a share of the contact distance (-1: out of memory for
  * the list); *touching counts the pairs met overlapping. */
 enum { MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
+
+/* Method scheme: move every pair that overlaps more than cap (a share of
+ * its contact distance) back to the cap, Gauss-Seidel over the pair list,
+ * a few sweeps; the number of pair moves is added to sim->overlap_caps. */
+void ms_dem_cap_overlaps(ms_sim *sim, double cap);
 double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching);
 
 #endif /* MOLDSEG_DEM_SIM_PRIVATE_H */

@@ -123,10 +123,15 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
             r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
     fprintf(out, "moves: %zu fountain, %zu gate exits (%zu beside a full layer), %zu put off (no "
-                 "free spot); largest overlap %.1f %% of d (walls %.1f %%)\n",
+                 "free spot); largest overlap %.1f %% of d at t = %.4g s, x = %.4g mm (walls "
+                 "%.1f %%)",
             r->counts.fountain_moves, r->counts.gate_exits, r->counts.exits_off_layer,
             r->counts.deferred_moves, 100 * r->counts.max_overlap_ratio,
+            r->counts.max_overlap_t_s, 1e3 * r->counts.max_overlap_x_m,
             100 * r->counts.max_wall_overlap_ratio);
+    if (r->counts.overlap_caps)
+        fprintf(out, "; %llu pair moves back to the overlap cap", r->counts.overlap_caps);
+    fputc('\n', out);
     fprintf(out, "k = %.5g N/m, dt = %.5g s, v_c = %.5g m/s, %lu steps, t_end = %.5g s\n",
             r->plan.stiffness_N_m, r->plan.time_step_s, r->plan.characteristic_speed_m_s,
             r->counts.steps, r->time_s);
@@ -268,6 +273,9 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
                            json_object_new_int64((int64_t)r->counts.exits_off_layer));
     json_object_object_add(pa, "max_overlap_ratio",
                            json_object_new_double(r->counts.max_overlap_ratio));
+    json_object_object_add(pa, "max_overlap_t_s", json_object_new_double(r->counts.max_overlap_t_s));
+    json_object_object_add(pa, "max_overlap_x_m", json_object_new_double(r->counts.max_overlap_x_m));
+    json_object_object_add(pa, "overlap_caps", json_object_new_int64((int64_t)r->counts.overlap_caps));
     json_object_object_add(pa, "max_wall_overlap_ratio",
                            json_object_new_double(r->counts.max_wall_overlap_ratio));
     json_object_object_add(pa, "contacts_per_particle",

@@ -118,7 +118,12 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->counts.steps = c->steps;
         out->counts.pair_rebuilds += c->pair_rebuilds;
         out->counts.contacts_per_particle += c->contacts_per_particle / (double)n;
+        if (k == 0 || c->max_overlap_ratio > out->counts.max_overlap_ratio) {
+            out->counts.max_overlap_t_s = c->max_overlap_t_s;
+            out->counts.max_overlap_x_m = c->max_overlap_x_m;
+        }
         out->counts.max_overlap_ratio = fmax(out->counts.max_overlap_ratio, c->max_overlap_ratio);
+        out->counts.overlap_caps += c->overlap_caps;
         out->counts.max_wall_overlap_ratio =
             fmax(out->counts.max_wall_overlap_ratio, c->max_wall_overlap_ratio);
         out->counts.bead_steps += c->bead_steps;

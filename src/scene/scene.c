@@ -86,6 +86,9 @@ static const struct key keys[] = {
     {"numerics", "relative_step", K_DOUBLE, OFF(relative_step), 0, 1, 0, 1, 1,
      "stokes scheme: largest motion of neighbours past each other per step, in d; dt = this / "
      "the export's largest shear rate (0.2)"},
+    {"numerics", "overlap_cap_percent", K_DOUBLE, OFF(overlap_cap), 0, 1e-2, 0, 50, 0,
+     "method scheme: bead-bead overlaps above this % of d are moved back to it after each step "
+     "(the stiffness rule's design overlap); 0 = the springs alone (5)"},
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
      "capture rule: rate (race of front and roll-out, default) or depth (e >= theta r, the method)"},
     {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
@@ -154,6 +157,7 @@ void ms_scene_init(struct ms_scene *s)
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;
     s->rollout_c = MS_DEFAULT_ROLLOUT_C;
     s->relative_step = MS_DEFAULT_RELATIVE_STEP;
+    s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;
     s->bins = 4;
     s->seeds = 1;
 }

@@ -22,6 +22,7 @@ libmoldseg_sources = files(
   'dem/fountain.c',
   'dem/sim.c',
   'dem/neighbours.c',
+  'dem/checkpoint.c',
   'dem/parts.c',
   'dem/capture_rate.c',
   'dem/bench_contact.c',

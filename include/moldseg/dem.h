@@ -240,6 +240,10 @@ MS_API int ms_sim_set_workers(ms_sim *sim, unsigned n);
 /* Advance one step; run until the end time. */
 MS_API int ms_sim_step(ms_sim *sim);
 MS_API int ms_sim_run(ms_sim *sim);
+/* Step while the simulation's time is below t_s (simulated seconds) and
+ * the end time is not reached: the same steps as ms_sim_run, so a run
+ * advanced in pieces gives the same bytes. */
+MS_API int ms_sim_run_until(ms_sim *sim, double t_s);
 /* 1 once the end time is reached. */
 MS_API int ms_sim_done(const ms_sim *sim);
 
@@ -253,6 +257,42 @@ MS_API size_t ms_sim_count(const ms_sim *sim);
 MS_API void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *out);
 /* Counts of the beads by state and of the events of the run. */
 MS_API int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);
+
+/* Checkpoints (src/dem/checkpoint.c; docs/reliability.md "Checkpoints"):
+ * the whole state of the n simulations of one run (the seeds, in order),
+ * each at a step boundary, in one HDF5 file: every bead array (positions,
+ * the pair list's reference positions, velocities, sampled flow, radius,
+ * mass, frozen thickness seen, capture memory, state, generation, cell),
+ * the cell and Verlet pair lists in their order, the random stream's state
+ * (gsl_rng_state bytes, generator name checked), time, step, insertion
+ * carry and every counter of ms_sim_counts. Loaded into simulations made
+ * by ms_sim_create from the same scene and export, the run continues to
+ * the same bytes as one never stopped. */
+
+/* What a run's checkpoint must match to be resumed; texts, compared line by
+ * line (the first differing line is named). */
+struct ms_run_identity {
+    const char *scene;         /* ms_scene_describe: the effective scene */
+    const char *export_files;  /* ms_export_files_identity: the export's content */
+};
+/* Write the checkpoint (after ms_output_check of `path`) whole or not at
+ * all: a temporary file in the same folder, flushed to disk, renamed over
+ * `path`; a `complete` mark is written last and every dataset carries a
+ * Fletcher32 checksum. MS_ERR_IO when it cannot be written. */
+MS_API int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t n,
+                                   const struct ms_run_identity *id);
+/* Check that `path` is a complete checkpoint of n simulations written by
+ * this moldseg version for this identity, without reading the state:
+ * MS_ERR_INPUT naming what differs (version, the first scene or export
+ * line, the seed count) or that the file is not a checkpoint, is
+ * incomplete or damaged; MS_ERR_IO when it cannot be opened. */
+MS_API int ms_sim_checkpoint_check(const char *path, size_t n, const struct ms_run_identity *id);
+/* ms_sim_checkpoint_check, then the state of simulation k into sims[k]
+ * (each fresh from ms_sim_create with this run's scene, seed + k, and
+ * fields; its plan must match the checkpoint's). On failure the
+ * simulations are left unusable (free them). */
+MS_API int ms_sim_checkpoint_read(const char *path, ms_sim *const *sims, size_t n,
+                                  const struct ms_run_identity *id);
 
 /* The contact-throughput scene of the peer benchmark (tools/bench/: the
  * same scene as LAMMPS and LIGGGHTS inputs there): beads on a simple cubic

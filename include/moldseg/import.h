@@ -99,6 +99,14 @@ MS_API unsigned ms_quantity_from_name(const char *name);
 MS_API int ms_import_options_add_map(struct ms_import_options *o, const char *assignment, char *msg,
                                      size_t nmsg);
 
+/* The identity of an export's files, for checkpoints: one line per file in
+ * the given order, "export file K: NAME, SIZE bytes, fnv1a64 HASH" (NAME
+ * without its folder, HASH the 64-bit FNV-1a of the whole content, in
+ * hex), so that the same content under another folder is the same export
+ * and a file changed in place is not. MS_ERR_IO naming a file that cannot
+ * be read, MS_ERR_INPUT when the text does not fit in n bytes. */
+MS_API int ms_export_files_identity(const char *const *paths, size_t n_files, char *buf, size_t n);
+
 /* Write an export as the HDF5 cache (whole or not at all). `importer`,
  * `sources` and `note` (may be NULL) are kept as provenance attributes. */
 MS_API int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,

@@ -55,6 +55,13 @@ struct ms_report {
     int timings;                       /* 1: print and JSON carry the stage times (they
                                           differ run to run; off: the JSON is the same bytes
                                           for the same scene and seed) */
+    /* Checkpoints (not in the outputs: a resumed run's report is the same
+     * bytes as an uninterrupted one's): the simulated time a resumed run
+     * continued from (s; -1: not resumed), the bead-steps done before it
+     * (summed over seeds), and the checkpoints this process wrote. */
+    double resumed_at_s;
+    unsigned long long resumed_bead_steps;
+    size_t checkpoints;
 };
 
 /* Bin contents of the beads of a finished (or any) simulation. */
@@ -65,6 +72,24 @@ MS_API void ms_report_clear(struct ms_report *r);
  * over seeds, end - begin likewise. */
 MS_API int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields,
                                unsigned threads, struct ms_report *out);
+/* Checkpoints of a run of several seeds (ms_sim_checkpoint_write: one
+ * file, every seed's state). */
+struct ms_checkpoint_options {
+    const char *path;          /* write checkpoints here; NULL: none */
+    double every_s;            /* simulated seconds between checkpoints, at the first step
+                                  boundary at or after start + k every_s; 0: only when a
+                                  signal stops the run */
+    const char *resume;        /* continue from this checkpoint (NULL: from the start) */
+    struct ms_run_identity id; /* of this run: written, and checked on resume */
+};
+/* ms_report_run_seeds with checkpoints (ck may be NULL: none). With a path,
+ * a run stopped by a signal (MS_ERR_STOPPED) writes every seed's state at
+ * its step boundary there before it returns, and the message says so;
+ * with `resume` the seeds continue from that file, after its identity is
+ * checked (MS_ERR_INPUT naming what differs). */
+MS_API int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fields,
+                                      unsigned threads, const struct ms_checkpoint_options *ck,
+                                      struct ms_report *out);
 /* Combine reports of the same case with different seeds. */
 MS_API int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out);
 /* Attach a comparison (RMSE) to the report. */

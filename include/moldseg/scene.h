@@ -80,6 +80,15 @@ MS_API int ms_scene_set(struct ms_scene *s, const char *assignment);
  * width for the neighbour list) in ms_dem_plan. */
 MS_API int ms_scene_validate(const struct ms_scene *s);
 
+/* The effective scene (after overrides) as text, one "[section] key =
+ * value" line per key in the order of the key table, values in the units
+ * the keys are written in (reading a line back gives the stored value
+ * exactly): what identifies a run (checkpoints). Left out: the export
+ * files (their identity is ms_export_files_identity's, not their paths)
+ * and [numerics] threads (the same bytes for any count). MS_ERR_INPUT when
+ * it does not fit in n bytes. */
+MS_API int ms_scene_describe(const struct ms_scene *s, char *buf, size_t n);
+
 /* Describe every key (section, key, unit, default) to a stream, for --help
  * and the README. */
 struct ms_scene_key_info {

@@ -3,7 +3,9 @@
 
 #include "moldseg/moldseg.h"
 
+#include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,6 +25,16 @@ static void run_help(void)
            "  --rate CM3_S             pick this injection rate from the sheet\n"
            "                           (default: [process] injection_rate_cm3_s)\n"
            "  --skip-bad-rows          skip unusable sheet rows (listed) instead of failing\n"
+           "  --checkpoint FILE        write the run's whole state (every seed) to FILE (HDF5,\n"
+           "                           written whole or not at all) when SIGINT/SIGTERM stops\n"
+           "                           it, and with --checkpoint-every also periodically\n"
+           "  --checkpoint-every SECONDS  a checkpoint every SECONDS of simulated time (not\n"
+           "                           wall time: the first step boundary at or after each\n"
+           "                           multiple of SECONDS)\n"
+           "  --resume FILE            continue the run from checkpoint FILE; the scene, its\n"
+           "                           --set overrides and the export must be those it was\n"
+           "                           written with; the report is the same bytes as the\n"
+           "                           uninterrupted run's (FILE may also be --checkpoint)\n"
            "  --quiet                  no timing line on stderr\n"
            "  --verbose                time per stage and per bead-step in the output and the "
            "JSON\n"
@@ -46,9 +58,27 @@ static void run_help(void)
 
 struct run_opts {
     const char *json, *csv, *measured, *mixture;
-    double rate;
+    const char *checkpoint, *resume;
+    double rate, checkpoint_every_s; /* every: simulated seconds, 0: at a stop only */
     int dry, skip_bad, quiet, verbose;
 };
+
+/* The run's identity for checkpoints: the effective scene and the export. */
+struct run_identity {
+    char scene[32768];
+    char export_files[16384];
+};
+
+static int make_identity(const struct ms_scene *scene, struct run_identity *id)
+{
+    const char *paths[MS_SCENE_MAX_FILES];
+    for (size_t i = 0; i < scene->n_files; i++)
+        paths[i] = scene->files[i];
+    int rc = ms_scene_describe(scene, id->scene, sizeof id->scene);
+    return rc ? rc
+              : ms_export_files_identity(paths, scene->n_files, id->export_files,
+                                         sizeof id->export_files);
+}
 
 static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fields)
 {
@@ -78,7 +108,8 @@ static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fiel
 }
 
 static int simulate(const struct ms_scene *scene, const ms_fields *fields,
-                    const struct run_opts *o, const struct ms_burnoff *sheet)
+                    const struct run_opts *o, const struct ms_burnoff *sheet,
+                    const struct run_identity *id)
 {
     const struct ms_burnoff_group *group = NULL;
     int rc = MS_OK;
@@ -89,7 +120,12 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         return rc;
     struct ms_report rep;
     clock_t c0 = clock();
-    rc = ms_report_run_seeds(scene, fields, scene->threads, &rep);
+    struct ms_checkpoint_options ck = {.path = o->checkpoint,
+                                       .every_s = o->checkpoint_every_s,
+                                       .resume = o->resume,
+                                       .id = {.scene = id->scene,
+                                              .export_files = id->export_files}};
+    rc = ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep);
     double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     rep.timings = o->verbose;
     if (!rc && group)
@@ -97,12 +133,21 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     if (!rc) {
         printf("moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
         ms_report_print(&rep, stdout);
+        /* CPU time of this process, per bead-step of this process */
+        unsigned long long work = rep.counts.bead_steps - rep.resumed_bead_steps;
+        if (!o->quiet && rep.resumed_at_s >= 0)
+            fprintf(stderr, "moldseg: resumed from %s at t = %.6g s\n", o->resume,
+                    rep.resumed_at_s);
+        if (!o->quiet && o->checkpoint)
+            fprintf(stderr, "moldseg: %zu checkpoint(s) written to %s\n", rep.checkpoints,
+                    o->checkpoint);
         if (!o->quiet)
             fprintf(stderr,
                     "moldseg: %zu seed(s), %lu steps each, %zu beads, %lu pair-list rebuilds, "
-                    "%.2f s CPU, %.1f ns CPU per bead-step\n",
+                    "%.2f s CPU, %.1f ns CPU per bead-step%s\n",
                     rep.seeds, rep.counts.steps, rep.counts.inserted, rep.counts.pair_rebuilds,
-                    cpu_s, rep.counts.bead_steps ? 1e9 * cpu_s / (double)rep.counts.bead_steps : 0.0);
+                    cpu_s, work ? 1e9 * cpu_s / (double)work : 0.0,
+                    rep.resumed_at_s >= 0 ? " (since the resume)" : "");
     }
     if (!rc && o->json)
         rc = ms_report_write_json(&rep, o->json);
@@ -115,20 +160,35 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
 /* The outputs, before any work: writable, not an input, not each other. */
 static int check_outputs(const struct run_opts *o, const struct ms_scene *scene, const char *path)
 {
-    const char *inputs[MS_SCENE_MAX_FILES + 2];
+    const char *inputs[MS_SCENE_MAX_FILES + 3];
     size_t n = 0;
     inputs[n++] = path;
     inputs[n++] = o->measured;
     for (size_t i = 0; i < scene->n_files; i++)
         inputs[n++] = scene->files[i];
-    char a[4096], b[4096];
+    char a[4096], b[4096], c[4096];
     int rc = MS_OK;
+    /* the checkpoint may be the file resumed from (read whole before any
+     * checkpoint is written), the report may not */
+    if (o->checkpoint &&
+        (rc = ms_output_check("--checkpoint", o->checkpoint, inputs, n, c, sizeof c)))
+        return rc;
+    if (o->checkpoint && strcmp(c, "-") == 0)
+        return ms_error(MS_ERR_INPUT, "--checkpoint -: a checkpoint cannot go to standard "
+                        "output; give a file");
+    inputs[n++] = o->resume;
     if (o->json && (rc = ms_output_check("--json", o->json, inputs, n, a, sizeof a)))
         return rc;
     if (o->csv && (rc = ms_output_check("--csv", o->csv, inputs, n, b, sizeof b)))
         return rc;
     if (o->json && o->csv && strcmp(a, "-") != 0 && strcmp(a, b) == 0)
         return ms_error(MS_ERR_INPUT, "--json %s and --csv %s: the same file", o->json, o->csv);
+    if (o->checkpoint && o->json && strcmp(a, c) == 0)
+        return ms_error(MS_ERR_INPUT, "--json %s and --checkpoint %s: the same file", o->json,
+                        o->checkpoint);
+    if (o->checkpoint && o->csv && strcmp(b, c) == 0)
+        return ms_error(MS_ERR_INPUT, "--csv %s and --checkpoint %s: the same file", o->csv,
+                        o->checkpoint);
     return MS_OK;
 }
 
@@ -140,7 +200,9 @@ int ms_cli_run(int argc, char **argv)
         {"measured", required_argument, NULL, 'm'}, {"mixture", required_argument, NULL, 'x'},
         {"rate", required_argument, NULL, 'r'},     {"skip-bad-rows", no_argument, NULL, 'k'},
         {"quiet", no_argument, NULL, 'q'},          {"verbose", no_argument, NULL, 'v'},
-                 {"help", no_argument, NULL, 'h'},
+        {"checkpoint", required_argument, NULL, 'C'},
+        {"checkpoint-every", required_argument, NULL, 'E'},
+        {"resume", required_argument, NULL, 'R'},   {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -168,12 +230,28 @@ int ms_cli_run(int argc, char **argv)
         case 'k': o.skip_bad = 1; break;
         case 'q': o.quiet = 1; break;
         case 'v': o.verbose = 1; break;
+        case 'C': o.checkpoint = optarg; break;
+        case 'R': o.resume = optarg; break;
+        case 'E': {
+            char *end;
+            errno = 0;
+            o.checkpoint_every_s = strtod(optarg, &end);
+            if (end == optarg || *end || errno || !(o.checkpoint_every_s > 0) ||
+                !isfinite(o.checkpoint_every_s))
+                return ms_cli_usage("run", "--checkpoint-every needs a positive number of "
+                                           "simulated seconds");
+            break;
+        }
         case 'h': run_help(); return 0;
         default: return ms_cli_usage("run", "unknown option");
         }
     }
     if (optind + 1 != argc)
         return ms_cli_usage("run", optind >= argc ? "missing SCENE.ini" : "one scene at a time");
+    if (o.checkpoint_every_s > 0 && !o.checkpoint)
+        return ms_cli_usage("run", "--checkpoint-every needs --checkpoint FILE");
+    if (o.dry && (o.checkpoint || o.resume))
+        return ms_cli_usage("run", "--dry-run does not step: no --checkpoint or --resume");
 
     struct ms_scene scene;
     ms_scene_init(&scene);
@@ -186,6 +264,16 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_fail(rc);
 
     if ((rc = check_outputs(&o, &scene, argv[optind])))
+        return ms_cli_fail(rc);
+    /* the identity of the run (scene, export) for checkpoints; a resumed
+     * checkpoint is checked against it before the export is read */
+    static struct run_identity id;
+    if ((o.checkpoint || o.resume) && (rc = make_identity(&scene, &id)))
+        return ms_cli_fail(rc);
+    if (o.resume && (rc = ms_sim_checkpoint_check(o.resume, scene.seeds ? scene.seeds : 1,
+                                                  &(struct ms_run_identity){
+                                                      .scene = id.scene,
+                                                      .export_files = id.export_files})))
         return ms_cli_fail(rc);
     struct ms_burnoff *sheet = NULL;
     if (o.measured && (rc = ms_burnoff_read(o.measured, o.skip_bad, &sheet)))
@@ -205,7 +293,7 @@ int ms_cli_run(int argc, char **argv)
         if (!rc && o.json)
             rc = ms_plan_write_json(&plan, &scene, o.json);
     } else if (!rc) {
-        rc = simulate(&scene, fields, &o, sheet);
+        rc = simulate(&scene, fields, &o, sheet, &id);
     }
     ms_fields_free(fields);
     ms_burnoff_free(sheet);

@@ -30,7 +30,7 @@
 
 /* ---- storage ---------------------------------------------------------- */
 
-static int grow(ms_sim *sim, size_t need)
+int ms_dem_grow(ms_sim *sim, size_t need)
 {
     if (need <= sim->cap)
         return MS_OK;
@@ -123,7 +123,7 @@ static int gate_prepare(ms_sim *sim)
 /* A new bead of the plan's size. */
 static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
 {
-    int rc = grow(sim, sim->n + 1);
+    int rc = ms_dem_grow(sim, sim->n + 1);
     if (rc)
         return rc;
     size_t i = sim->n++;
@@ -303,8 +303,10 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
         ms_sim_free(sim);
         return rc;
     }
+    /* the state's bytes go into checkpoints: no uninitialised padding */
+    memset(gsl_rng_state(sim->rng), 0, gsl_rng_size(sim->rng));
     gsl_rng_set(sim->rng, scene->seed);
-    rc = grow(sim, (size_t)(1.25 * p->expected_particles) + 1024);
+    rc = ms_dem_grow(sim, (size_t)(1.25 * p->expected_particles) + 1024);
     if (rc) {
         ms_sim_free(sim);
         return rc;
@@ -975,6 +977,16 @@ int ms_sim_step(ms_sim *sim)
 int ms_sim_run(ms_sim *sim)
 {
     while (!ms_sim_done(sim)) {
+        int rc = ms_sim_step(sim);
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
+}
+
+int ms_sim_run_until(ms_sim *sim, double t_s)
+{
+    while (!ms_sim_done(sim) && sim->t < t_s) {
         int rc = ms_sim_step(sim);
         if (rc)
             return rc;

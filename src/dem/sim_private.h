@@ -125,6 +125,10 @@ void ms_dem_part_names(char *buf, size_t n, int captures);
 void ms_sim_set_insertion(ms_sim *sim, int on);
 int ms_sim_add_particle(ms_sim *sim, double x_m, double y_m, double z_m);
 
+/* Room for `need` beads in every per-bead array (they only grow,
+ * doubling); MS_ERR_NOMEM naming the count. */
+int ms_dem_grow(ms_sim *sim, size_t need);
+
 /* Resize array `ptr` to n elements; on failure keep it and clear `ok`. */
 #define MS_DEM_RESIZE(ptr, n, ok) \
     do { \

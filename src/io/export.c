@@ -5,6 +5,7 @@
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -336,6 +337,50 @@ int ms_import_files(const char *format, const char *const *paths, size_t n, unsi
             return ms_error(MS_ERR_INPUT, "%s%s: no %s table among the %zu export file(s)",
                             paths[0], n > 1 ? " ..." : "", need[i].name, n);
         }
+    }
+    return MS_OK;
+}
+
+/* 64-bit FNV-1a of a file's content and its size. */
+static int file_fnv1a64(const char *path, unsigned long long *size, unsigned long long *hash)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    unsigned long long h = 1469598103934665603ULL, len = 0;
+    unsigned char buf[1 << 16];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, fp)) > 0) {
+        for (size_t i = 0; i < got; i++) {
+            h ^= buf[i];
+            h *= 1099511628211ULL;
+        }
+        len += got;
+    }
+    int err = ferror(fp);
+    fclose(fp);
+    if (err)
+        return ms_error(MS_ERR_IO, "%s: read error", path);
+    *size = len;
+    *hash = h;
+    return MS_OK;
+}
+
+int ms_export_files_identity(const char *const *paths, size_t n_files, char *buf, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t k = 0; k < n_files; k++) {
+        unsigned long long size, hash;
+        int rc = file_fnv1a64(paths[k], &size, &hash);
+        if (rc)
+            return rc;
+        const char *slash = strrchr(paths[k], '/'), *name = slash ? slash + 1 : paths[k];
+        int w = snprintf(buf + used, n - used, "export file %zu: %s, %llu bytes, fnv1a64 %016llx\n",
+                         k + 1, name, size, hash);
+        if (w < 0 || (size_t)w >= n - used)
+            return ms_error(MS_ERR_INPUT, "export: identity longer than %zu bytes", n);
+        used += (size_t)w;
     }
     return MS_OK;
 }

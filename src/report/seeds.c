@@ -23,6 +23,7 @@ struct seed_job {
 struct pool {
     struct seed_job *jobs;
     size_t n, next;
+    double until_s;                  /* this phase runs every seed to this time (s) */
     pthread_mutex_t lock;
 };
 
@@ -36,10 +37,26 @@ static void *worker(void *arg)
         if (k >= p->n)
             return NULL;
         struct seed_job *j = &p->jobs[k];
-        j->rc = ms_sim_run(j->sim);
+        j->rc = ms_sim_run_until(j->sim, p->until_s);
         if (j->rc)
             snprintf(j->msg, sizeof j->msg, "%s", ms_error_message());
     }
+}
+
+/* One phase: every seed to `until_s` (or its end), on `threads` threads. */
+static int run_phase(struct pool *pool, unsigned threads, pthread_t *tid, double until_s)
+{
+    pool->next = 0;
+    pool->until_s = until_s;
+    size_t started = 0;
+    for (; started < threads; started++)
+        if (pthread_create(&tid[started], NULL, worker, pool))
+            break;
+    if (started == 0)
+        worker(pool); /* no thread could start: run here */
+    for (size_t t = 0; t < started; t++)
+        pthread_join(tid[t], NULL);
+    return MS_OK;
 }
 
 /* Mean and standard error of v[0..n) (SE 0 for one value). */
@@ -131,8 +148,47 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
     return MS_OK;
 }
 
+/* The first checkpoint time after t: start + k every, k = 1, 2, ... (s). */
+static double next_checkpoint(double start, double every, double t, double *k)
+{
+    *k = floor((t - start) / every) + 1.0;
+    if (!(*k >= 1.0))
+        *k = 1.0;
+    while (start + *k * every <= t)
+        *k += 1.0;
+    return start + *k * every;
+}
+
+/* The message of a run stopped by a signal whose checkpoint was (rc = 0)
+ * or could not be written. */
+static int stopped(const ms_sim *sim, const char *path, int rc, const char *why)
+{
+    struct ms_sim_counts c;
+    ms_sim_counts(sim, &c);
+    const struct ms_plan *p = ms_sim_plan(sim);
+    if (rc)
+        return ms_error(MS_ERR_STOPPED,
+                        "stopped (signal %d) at t = %.6g s of %.6g s, after %lu of %lu steps, "
+                        "%zu beads inserted; the checkpoint could not be written (%s); no "
+                        "report was written", ms_stop_signal(), ms_sim_time_s(sim),
+                        p->end_time_s, c.steps, p->steps, c.inserted, why);
+    return ms_error(MS_ERR_STOPPED,
+                    "stopped (signal %d) at t = %.6g s of %.6g s, after %lu of %lu steps, %zu "
+                    "beads inserted; checkpoint written to %s (continue with the same scene, "
+                    "--set overrides and --resume %s); no report was written",
+                    ms_stop_signal(), ms_sim_time_s(sim), p->end_time_s, c.steps, p->steps,
+                    c.inserted, path, path);
+}
+
 int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, unsigned threads,
                         struct ms_report *out)
+{
+    return ms_report_run_checkpointed(scene, fields, threads, NULL, out);
+}
+
+int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fields,
+                               unsigned threads, const struct ms_checkpoint_options *ck,
+                               struct ms_report *out)
 {
     memset(out, 0, sizeof *out);
     size_t n = scene->seeds ? scene->seeds : 1;
@@ -146,29 +202,73 @@ int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, u
         inner = MS_SIM_MAX_WORKERS;
     if (threads > n)
         threads = (unsigned)n;
+    const char *ck_path = ck && ck->path ? ck->path : NULL;
+    double every = ck_path && ck->every_s > 0 ? ck->every_s : 0.0;
     struct ms_scene *scenes = calloc(n, sizeof *scenes);
     struct seed_job *jobs = calloc(n, sizeof *jobs);
     struct ms_report *runs = calloc(n, sizeof *runs);
+    ms_sim **sims = calloc(n, sizeof *sims);
     pthread_t *tid = calloc(threads, sizeof *tid);
-    int rc = (scenes && jobs && runs && tid) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
+    int rc = (scenes && jobs && runs && sims && tid) ? MS_OK
+                                                     : ms_error(MS_ERR_NOMEM, "out of memory");
     /* made here, run in the workers: each seed k runs seed + k */
     for (size_t k = 0; !rc && k < n; k++) {
         scenes[k] = *scene;
         scenes[k].seed = scene->seed + k;
         rc = ms_sim_create(&scenes[k], fields, &jobs[k].sim);
+        sims[k] = jobs[k].sim;
         if (!rc && inner > 1)
             rc = ms_sim_set_workers(jobs[k].sim, inner);
     }
+    double resumed_at = -1.0;
+    unsigned long long resumed_bead_steps = 0;
+    if (!rc && ck && ck->resume) {
+        rc = ms_sim_checkpoint_read(ck->resume, sims, n, &ck->id);
+        resumed_at = rc ? -1.0 : ms_sim_time_s(sims[0]);
+        for (size_t k = 0; !rc && k < n; k++) {
+            struct ms_sim_counts c;
+            ms_sim_counts(sims[k], &c);
+            resumed_bead_steps += c.bead_steps;
+        }
+    }
     struct pool pool = {.jobs = jobs, .n = n, .next = 0};
-    size_t started = 0;
+    size_t written = 0;
     if (!rc && pthread_mutex_init(&pool.lock, NULL) == 0) {
-        for (; started < threads; started++)
-            if (pthread_create(&tid[started], NULL, worker, &pool))
+        /* phases between checkpoints (one phase without them); a phase
+         * ends at the same step boundary in every seed (one plan) */
+        double start = ms_sim_plan(sims[0])->start_time_s, k_next = 0.0;
+        double until = every > 0 ? next_checkpoint(start, every, ms_sim_time_s(sims[0]), &k_next)
+                                 : INFINITY;
+        for (;;) {
+            run_phase(&pool, threads, tid, until);
+            int failed = 0, stop = 0, done = 1;
+            for (size_t k = 0; k < n; k++) {
+                failed |= jobs[k].rc && jobs[k].rc != MS_ERR_STOPPED;
+                stop |= jobs[k].rc == MS_ERR_STOPPED;
+                done &= ms_sim_done(sims[k]);
+            }
+            if (failed || (stop && !ck_path))
+                break; /* the seed's message below */
+            if (stop) {
+                /* every seed is at a step boundary of its own: keep them */
+                int wrc = ms_sim_checkpoint_write(ck_path, (const ms_sim *const *)sims, n, &ck->id);
+                char why[1024];
+                snprintf(why, sizeof why, "%s", ms_error_message());
+                rc = stopped(sims[0], ck_path, wrc, why);
                 break;
-        if (started == 0)
-            worker(&pool); /* no thread could start: run here */
-        for (size_t t = 0; t < started; t++)
-            pthread_join(tid[t], NULL);
+            }
+            if (done)
+                break;
+            if ((rc = ms_sim_checkpoint_write(ck_path, (const ms_sim *const *)sims, n, &ck->id)))
+                break;
+            written++;
+            if (ms_stop_signal()) { /* asked while the checkpoint was written */
+                rc = stopped(sims[0], ck_path, MS_OK, "");
+                break;
+            }
+            k_next += 1.0;
+            until = start + k_next * every;
+        }
         pthread_mutex_destroy(&pool.lock);
     } else if (!rc) {
         rc = ms_error(MS_ERR_RUN, "seeds: cannot make a lock");
@@ -181,6 +281,11 @@ int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, u
     }
     if (!rc)
         rc = ms_report_combine(runs, n, out);
+    if (!rc) {
+        out->resumed_at_s = resumed_at;
+        out->resumed_bead_steps = resumed_bead_steps;
+        out->checkpoints = written;
+    }
     for (size_t k = 0; k < n; k++) {
         if (runs)
             ms_report_clear(&runs[k]);
@@ -190,6 +295,7 @@ int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields, u
     free(scenes);
     free(jobs);
     free(runs);
+    free(sims);
     free(tid);
     return rc;
 }

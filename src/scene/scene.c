@@ -431,3 +431,67 @@ int ms_scene_validate(const struct ms_scene *s)
                         where, s->strip_width_m * 1e3);
     return MS_OK;
 }
+
+/* A value as written in a scene: the shortest of %.15g / %.17g that reads
+ * back (times the key's scale) to the stored SI value exactly. */
+static void format_value(double si, double scale, char *out, size_t n)
+{
+    double v = si / scale;
+    snprintf(out, n, "%.15g", v);
+    if (strtod(out, NULL) * scale != si)
+        snprintf(out, n, "%.17g", v);
+}
+
+static const char *quantity_name(unsigned q)
+{
+    return q == MS_Q_FILL_TIME ? "fill_time" : q == MS_Q_VELOCITY ? "velocity" : "frozen";
+}
+
+int ms_scene_describe(const struct ms_scene *s, char *buf, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+#define PUT(...) \
+    do { \
+        int w_ = snprintf(buf + used, n - used, __VA_ARGS__); \
+        if (w_ < 0 || (size_t)w_ >= n - used) \
+            return ms_error(MS_ERR_INPUT, "scene: description longer than %zu bytes", n); \
+        used += (size_t)w_; \
+    } while (0)
+    for (size_t i = 0; i < N_KEYS; i++) {
+        const struct key *k = &keys[i];
+        const char *base = (const char *)s + k->offset;
+        char v[64];
+        switch (k->type) {
+        case K_FILE:
+            break; /* the export's identity, not its paths (ms_export_files_identity) */
+        case K_MAP:
+            for (size_t m = 0; m < s->import.n_map; m++)
+                PUT("[export] map = %s=%s\n", s->import.map_name[m],
+                    quantity_name(s->import.map_quantity[m]));
+            break;
+        case K_STRING: PUT("[%s] %s = %s\n", k->section, k->name, base); break;
+        case K_BOOL:
+            PUT("[%s] %s = %s\n", k->section, k->name, *(const int *)base ? "on" : "off");
+            break;
+        case K_INTERP:
+            PUT("[%s] %s = %s\n", k->section, k->name,
+                *(const enum ms_interp *)base == MS_INTERP_HOLD ? "hold" : "linear");
+            break;
+        case K_ULONG:
+            PUT("[%s] %s = %lu\n", k->section, k->name, *(const unsigned long *)base);
+            break;
+        case K_UINT:
+            if (strcmp(k->name, "threads") == 0)
+                break; /* the same bytes for any count */
+            PUT("[%s] %s = %u\n", k->section, k->name, *(const unsigned *)base);
+            break;
+        case K_DOUBLE:
+            format_value(*(const double *)base, k->scale, v, sizeof v);
+            PUT("[%s] %s = %s\n", k->section, k->name, v);
+            break;
+        }
+    }
+#undef PUT
+    return MS_OK;
+}

@@ -27,6 +27,16 @@ test('cli', test_cli,
   depends : [moldseg_exe],
   timeout : 2400)
 
+# Checkpoints end to end: resumed runs give the uninterrupted bytes (both
+# schemes, two seeds, after SIGINT), refusals by name.
+test_checkpoint = executable('test_checkpoint', 'test_checkpoint.c',
+  include_directories : [inc, src_inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep, hdf5_dep])
+test('checkpoint', test_checkpoint,
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  depends : [moldseg_exe],
+  timeout : 2400)
+
 test('symbols', find_program('check_symbols.sh'),
   args : [libmoldseg.full_path(), meson.project_source_root() / 'include'],
   depends : [libmoldseg])

@@ -58,10 +58,12 @@ struct ms_report {
     /* Checkpoints (not in the outputs: a resumed run's report is the same
      * bytes as an uninterrupted one's): the simulated time a resumed run
      * continued from (s; -1: not resumed), the bead-steps done before it
-     * (summed over seeds), and the checkpoints this process wrote. */
+     * (summed over seeds), the periodic checkpoints this process wrote and
+     * the wall seconds their writing took. */
     double resumed_at_s;
     unsigned long long resumed_bead_steps;
     size_t checkpoints;
+    double checkpoint_write_s;
 };
 
 /* Bin contents of the beads of a finished (or any) simulation. */

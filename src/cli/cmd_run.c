@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 static void run_help(void)
@@ -138,9 +139,14 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         if (!o->quiet && rep.resumed_at_s >= 0)
             fprintf(stderr, "moldseg: resumed from %s at t = %.6g s\n", o->resume,
                     rep.resumed_at_s);
-        if (!o->quiet && o->checkpoint)
-            fprintf(stderr, "moldseg: %zu checkpoint(s) written to %s\n", rep.checkpoints,
-                    o->checkpoint);
+        struct stat ck_st;
+        if (!o->quiet && o->checkpoint && rep.checkpoints && stat(o->checkpoint, &ck_st) == 0)
+            fprintf(stderr, "moldseg: %zu checkpoint(s) written to %s (%.2f MB, %.3f s each)\n",
+                    rep.checkpoints, o->checkpoint, (double)ck_st.st_size / 1e6,
+                    rep.checkpoint_write_s / (double)rep.checkpoints);
+        else if (!o->quiet && o->checkpoint)
+            fprintf(stderr, "moldseg: no checkpoint written to %s (no checkpoint time before the "
+                    "end)\n", o->checkpoint);
         if (!o->quiet)
             fprintf(stderr,
                     "moldseg: %zu seed(s), %lu steps each, %zu beads, %lu pair-list rebuilds, "

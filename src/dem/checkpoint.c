@@ -329,12 +329,18 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
     bad = bad || put_int_attr(file, "complete", 1);
     if (H5Fclose(file) < 0)
         bad = 1;
-    if (bad || sync_file(tmp) != 0 || rename(tmp, target) != 0) {
+    if (bad) {
+        unlink(tmp);
+        free(tmp);
+        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint (HDF5 write failed; is the "
+                        "disk full?); the earlier checkpoint, if any, is left as it was", path);
+    }
+    if (sync_file(tmp) != 0 || rename(tmp, target) != 0) {
         int err = errno;
         unlink(tmp);
         free(tmp);
-        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint%s%s", path, err ? ": " : "",
-                        err ? strerror(err) : "");
+        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint: %s; the earlier "
+                        "checkpoint, if any, is left as it was", path, strerror(err));
     }
     free(tmp);
     return MS_OK;

@@ -5,6 +5,7 @@
  * number of threads. */
 #include "moldseg/report.h"
 
+#include "common/clock.h"
 #include "moldseg/error.h"
 
 #include <math.h>
@@ -233,6 +234,7 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
     }
     struct pool pool = {.jobs = jobs, .n = n, .next = 0};
     size_t written = 0;
+    double write_s = 0.0; /* wall seconds in periodic checkpoint writes */
     if (!rc && pthread_mutex_init(&pool.lock, NULL) == 0) {
         /* phases between checkpoints (one phase without them); a phase
          * ends at the same step boundary in every seed (one plan) */
@@ -259,8 +261,10 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
             }
             if (done)
                 break;
+            double w0 = ms_now_s();
             if ((rc = ms_sim_checkpoint_write(ck_path, (const ms_sim *const *)sims, n, &ck->id)))
                 break;
+            write_s += ms_now_s() - w0;
             written++;
             if (ms_stop_signal()) { /* asked while the checkpoint was written */
                 rc = stopped(sims[0], ck_path, MS_OK, "");
@@ -285,6 +289,7 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
         out->resumed_at_s = resumed_at;
         out->resumed_bead_steps = resumed_bead_steps;
         out->checkpoints = written;
+        out->checkpoint_write_s = write_s;
     }
     for (size_t k = 0; k < n; k++) {
         if (runs)

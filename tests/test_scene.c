@@ -149,6 +149,58 @@ static void key_table_is_documented(void **state)
         assert_true(k[i].help && k[i].help[0]);
 }
 
+/* The effective scene as text (the identity of a checkpoint): every key in
+ * its written units, overrides included; every line applied back as an
+ * override gives the same scene; no export paths, no threads. */
+static void describe_round_trips(void **state)
+{
+    (void)state;
+    const char *p = tu_write("d1.ini", "[export]\nfile = a.csv\nmap = Skin=frozen\n"
+                                       "[filler]\nweight_percent = 12.5\ndiameter_um = 75\n"
+                                       "[geometry]\nstrip_width_mm = 0.3\n");
+    struct ms_scene s, t;
+    ms_scene_init(&s);
+    assert_int_equal(ms_scene_load(&s, p), MS_OK);
+    assert_int_equal(ms_scene_set(&s, "numerics.end_time_s=0.1"), MS_OK);
+    assert_int_equal(ms_scene_set(&s, "numerics.threads=3"), MS_OK);
+    static char text[32768], again[32768];
+    assert_int_equal(ms_scene_describe(&s, text, sizeof text), MS_OK);
+    assert_true(tu_contains(text, "[numerics] end_time_s = 0.1\n"));
+    assert_true(tu_contains(text, "[geometry] strip_width_mm = 0.3\n"));
+    assert_true(tu_contains(text, "[filler] weight_percent = 12.5\n"));
+    assert_true(tu_contains(text, "[export] map = Skin=frozen\n"));
+    assert_false(tu_contains(text, "threads"));
+    assert_false(tu_contains(text, "a.csv"));
+    /* the lines that differ from the defaults, read back as overrides of a
+     * fresh scene: the same text (the defaults' own lines can hold values
+     * no scene may give, such as band_percent = 0 for "not given") */
+    ms_scene_init(&t);
+    static char defaults[32768];
+    assert_int_equal(ms_scene_describe(&t, defaults, sizeof defaults), MS_OK);
+    char line[512];
+    for (const char *q = text; *q;) {
+        const char *nl = strchr(q, '\n');
+        size_t n = (size_t)(nl - q);
+        char sec[64], key[64];
+        snprintf(line, sizeof line, "%.*s\n", (int)n, q);
+        q = nl + 1;
+        if (tu_contains(defaults, line))
+            continue;
+        line[n] = '\0';
+        if (sscanf(line, "[%63[^]]] %63s =", sec, key) != 2 || !strstr(line, " = "))
+            fail_msg("line '%s'", line);
+        char a[600];
+        snprintf(a, sizeof a, "%s.%s=%s", sec, key, strstr(line, " = ") + 3);
+        assert_int_equal(ms_scene_set(&t, a), MS_OK);
+    }
+    assert_int_equal(ms_scene_describe(&t, again, sizeof again), MS_OK);
+    assert_string_equal(text, again);
+    assert_near(t.strip_width_m, s.strip_width_m, 0);
+    assert_near(t.weight_fraction, s.weight_fraction, 0);
+    char tiny[16];
+    assert_int_equal(ms_scene_describe(&s, tiny, sizeof tiny), MS_ERR_INPUT);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -156,6 +208,7 @@ int main(void)
         cmocka_unit_test(overrides),
         cmocka_unit_test(errors_name_line_and_value),
         cmocka_unit_test(key_table_is_documented),
+        cmocka_unit_test(describe_round_trips),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -82,8 +82,8 @@ MS_API int ms_scene_validate(const struct ms_scene *s);
 
 /* The effective scene (after overrides) as text, one "[section] key =
  * value" line per key in the order of the key table, values in the units
- * the keys are written in (reading a line back gives the stored value
- * exactly): what identifies a run (checkpoints). Left out: the export
+ * the keys are written in (%.15g, or %.17g where that does not read back
+ * to the stored value exactly): what identifies a run (checkpoints). Left out: the export
  * files (their identity is ms_export_files_identity's, not their paths)
  * and [numerics] threads (the same bytes for any count). MS_ERR_INPUT when
  * it does not fit in n bytes. */

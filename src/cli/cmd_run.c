@@ -145,8 +145,10 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                     rep.checkpoints, o->checkpoint, (double)ck_st.st_size / 1e6,
                     rep.checkpoint_write_s / (double)rep.checkpoints);
         else if (!o->quiet && o->checkpoint)
-            fprintf(stderr, "moldseg: no checkpoint written to %s (no checkpoint time before the "
-                    "end)\n", o->checkpoint);
+            fprintf(stderr, "moldseg: no checkpoint written to %s (%s)\n", o->checkpoint,
+                    o->checkpoint_every_s > 0 ? "no checkpoint time before the end"
+                                              : "one is written when a signal stops the run; "
+                                                "--checkpoint-every adds periodic ones");
         if (!o->quiet)
             fprintf(stderr,
                     "moldseg: %zu seed(s), %lu steps each, %zu beads, %lu pair-list rebuilds, "

@@ -406,6 +406,99 @@ static void same_bytes_on_two_threads(void **state)
     ms_fields_free(fields);
 }
 
+/* A simulation's beads and counts (stage times cleared: wall clock). */
+struct sim_result {
+    size_t n;
+    struct ms_particle *p;
+    struct ms_sim_counts c;
+};
+
+static void sim_result(const ms_sim *sim, struct sim_result *r)
+{
+    r->n = ms_sim_count(sim);
+    r->p = calloc(r->n ? r->n : 1, sizeof *r->p);
+    for (size_t i = 0; i < r->n; i++)
+        ms_sim_particle(sim, i, &r->p[i]);
+    ms_sim_counts(sim, &r->c);
+    memset(r->c.stage_s, 0, sizeof r->c.stage_s);
+}
+
+/* A checkpoint written part way (ms_sim_run_until, ms_sim_checkpoint_write)
+ * and read into a fresh simulation continues to the same beads and counts,
+ * bit for bit, as the run that was never stopped, in both schemes (with
+ * capture and contacts on); a checkpoint of another seed or identity is
+ * refused. */
+static void checkpoint_continues_bit_for_bit(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.15, .ns = 11,
+                         .nl = 21, .nf = 2, .with_frozen = 1};
+    f.t_end = f.L / (f.q / f.H);
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    const char *schemes[] = {"method", "stokes"};
+    struct ms_run_identity id = {.scene = "scene line\n", .export_files = "export line\n"};
+    char path[600];
+    snprintf(path, sizeof path, "%s/dem_ckpt.h5", tu_tmpdir());
+    for (int k = 0; k < 2; k++) {
+        struct ms_scene sc;
+        tu_scene(&sc, &f);
+        sc.seed = 7;
+        strcpy(sc.scheme, schemes[k]);
+        ms_sim *ref, *a, *b;
+        struct sim_result r_ref, r_a, r_b;
+        assert_int_equal(ms_sim_create(&sc, fields, &ref), MS_OK);
+        assert_int_equal(ms_sim_run(ref), MS_OK);
+        sim_result(ref, &r_ref);
+        ms_sim_free(ref);
+
+        assert_int_equal(ms_sim_create(&sc, fields, &a), MS_OK);
+        assert_int_equal(ms_sim_run_until(a, 0.4 * f.t_end), MS_OK);
+        assert_false(ms_sim_done(a));
+        assert_true(ms_sim_time_s(a) >= 0.4 * f.t_end);
+        assert_true(ms_sim_count(a) > 100);
+        assert_int_equal(ms_sim_checkpoint_write(path, (const ms_sim *const *)&a, 1, &id), MS_OK);
+        assert_int_equal(ms_sim_run(a), MS_OK);
+        sim_result(a, &r_a);
+        ms_sim_free(a);
+
+        assert_int_equal(ms_sim_checkpoint_check(path, 1, &id), MS_OK);
+        assert_int_equal(ms_sim_create(&sc, fields, &b), MS_OK);
+        assert_int_equal(ms_sim_checkpoint_read(path, &b, 1, &id), MS_OK);
+        assert_int_equal(ms_sim_run(b), MS_OK);
+        sim_result(b, &r_b);
+        ms_sim_free(b);
+
+        assert_int_equal(r_ref.n, r_a.n);
+        assert_int_equal(r_ref.n, r_b.n);
+        /* the counts first: a pair list rebuilt on loading (instead of
+         * restored) shows there (pair_rebuilds) before it shows in the
+         * beads */
+        assert_memory_equal(&r_ref.c, &r_a.c, sizeof r_ref.c);
+        assert_memory_equal(&r_ref.c, &r_b.c, sizeof r_ref.c);
+        assert_memory_equal(r_ref.p, r_a.p, r_ref.n * sizeof *r_ref.p);
+        assert_memory_equal(r_ref.p, r_b.p, r_ref.n * sizeof *r_ref.p);
+        assert_true(r_ref.c.pair_rebuilds > 1);
+        free(r_ref.p);
+        free(r_a.p);
+        free(r_b.p);
+
+        /* another seed: the plan check; another identity: named */
+        sc.seed = 8;
+        ms_sim *c;
+        assert_int_equal(ms_sim_create(&sc, fields, &c), MS_OK);
+        assert_int_equal(ms_sim_checkpoint_read(path, &c, 1, &id), MS_ERR_INPUT);
+        assert_message_has("its plan (seed 7");
+        ms_sim_free(c);
+        struct ms_run_identity other = {.scene = "scene line\n", .export_files = "other\n"};
+        assert_int_equal(ms_sim_checkpoint_check(path, 1, &other), MS_ERR_INPUT);
+        assert_message_has("written for another export: 'export line' in the checkpoint, "
+                           "'other' now");
+        assert_int_equal(ms_sim_checkpoint_check(path, 2, &id), MS_ERR_INPUT);
+        assert_message_has("holds 1 seed(s), this run has 2");
+    }
+    ms_fields_free(fields);
+}
+
 static void absurd_numerics_are_refused(void **state)
 {
     (void)state;
@@ -999,6 +1092,7 @@ int main(void)
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
         cmocka_unit_test(same_bytes_on_two_threads),
+        cmocka_unit_test(checkpoint_continues_bit_for_bit),
         cmocka_unit_test(absurd_numerics_are_refused),
         cmocka_unit_test(plan_checks_the_export),
     };

@@ -439,11 +439,13 @@ static int first_difference(const char *a, const char *b, char *la, char *lb, si
         const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
         size_t na = ea ? (size_t)(ea - a) : strlen(a), nb = eb ? (size_t)(eb - b) : strlen(b);
         if (na != nb || memcmp(a, b, na) != 0) {
-            snprintf(la, n, "%.*s", (int)na, *a ? a : "(none)");
-            if (!*a)
+            if (*a)
+                snprintf(la, n, "%.*s", (int)na, a);
+            else
                 snprintf(la, n, "(none)");
-            snprintf(lb, n, "%.*s", (int)nb, b);
-            if (!*b)
+            if (*b)
+                snprintf(lb, n, "%.*s", (int)nb, b);
+            else
                 snprintf(lb, n, "(none)");
             return 1;
         }

@@ -242,6 +242,29 @@ int ms_import_options_set_csv(struct ms_import_options *o, const char *key, cons
     return ms_error(MS_ERR_INPUT, "%s", full);
 }
 
+void ms_import_options_get_csv(const struct ms_import_options *o, const char *key, char *buf,
+                               size_t n)
+{
+    const struct ms_csv_layout *L = &o->csv;
+    buf[0] = '\0';
+    if (!strcmp(key, "columns")) {
+        size_t used = 0;
+        for (size_t i = 0; i < L->n_columns && used < n; i++) {
+            int w = snprintf(buf + used, n - used, "%s%s=%s", i ? ", " : "",
+                             roles[role_index(L->column[i].role)].name, L->column[i].header);
+            used += w > 0 ? (size_t)w : 0;
+        }
+    } else if (!strcmp(key, "separator")) {
+        snprintf(buf, n, "%s", L->separator == ',' ? "comma" : L->separator == ';' ? "semicolon"
+                               : L->separator == '\t' ? "tab" : L->separator == ' ' ? "space"
+                                                                                  : "auto");
+    } else if (!strcmp(key, "decimal")) {
+        snprintf(buf, n, "%s", L->decimal == 1 ? "point" : L->decimal == 2 ? "comma" : "auto");
+    } else if (!strcmp(key, "skip_lines")) {
+        snprintf(buf, n, "%u", L->skip_lines);
+    }
+}
+
 /* ---- reading ------------------------------------------------------------------ */
 
 /* Where a layout column is in one table: a column, or (wide) the columns

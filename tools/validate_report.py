@@ -37,14 +37,15 @@ for rate in RATES:
             if r:
                 cases[(rate, d, wt)] = r
 
-log, wall = {}, None
+log, walls = {}, []
 if os.path.exists(os.path.join(out, "campaign.log")):
     for line in open(os.path.join(out, "campaign.log")):
         parts = line.split()
         if parts[:1] == ["campaign:"]:
-            wall = int(parts[1])
+            walls.append(int(parts[1]))  # a resumed campaign: one line per part
         elif len(parts) >= 2:
-            log[parts[0]] = int(parts[1])
+            log[parts[0]] = int(parts[1])  # a rerun case: its last time
+wall = sum(walls) if walls else None
 
 p = print
 p("# Validation against the published trends")
@@ -70,13 +71,22 @@ def per_quarter(d, wt):
 
 
 p(f"Seeds per case: {seeds} (mean ± standard error over seeds).")
-strips = {}
-for (rate, d, wt), r in cases.items():
-    strips[(d, wt)] = r.get("strip_width_m", 0) * 1e3
+strips, widened = {}, []
+for (rate, d, wt), r in sorted(cases.items()):
+    mm = r.get("strip_width_m", 0) * 1e3
+    if (d, wt) not in strips or rate == 80:  # the base strips: those of 80 cm3/s
+        strips[(d, wt)] = mm
+for (rate, d, wt), r in sorted(cases.items()):
+    mm = r.get("strip_width_m", 0) * 1e3
+    if abs(mm - strips[(d, wt)]) > 1e-9:
+        widened.append(f"{rate} cm³/s {d} µm {wt} wt% {mm:g}")
 p("Strips (mm) by size and content: " + "; ".join(
     f"{d} µm: " + " / ".join(f"{strips[(d, w)]:g}" for w in CONTENTS if (d, w) in strips)
     + " at " + " / ".join(f"{w}" for w in CONTENTS if (d, w) in strips) + " wt%"
     for d in SIZES if any((d, w) in strips for w in CONTENTS)) + ".")
+if widened:
+    p("Widened where a quarter held fewer than 5,000 beads a seed at those strips: "
+      + "; ".join(widened) + ".")
 fewest = min(((q["particles"] / r.get("seeds", 1), k, q["index"]) for k, r in cases.items()
               for q in r["quarters"]), default=None)
 counts = []
@@ -92,8 +102,10 @@ if fewest:
     p("fraction: ~0.27 wt% at 5,000 beads and 25 wt%, per seed.")
 run_sum = f"{total} s summed over {len(log)} runs"
 if wall:
-    p(f"Cost: {wall} s wall on the 2-core machine, {jobs} runs at once, each on one")
-    p(f"thread with its seeds one after the other ({run_sum}).")
+    parts = " + ".join(str(w) for w in walls)
+    p(f"Cost: {wall} s wall{f' ({parts}: a campaign and its resumed parts)' if len(walls) > 1 else ''}"
+      f" on the 2-core machine, {jobs} runs at once, each on one")
+    p(f"thread with its seeds one after the other ({run_sum} now in the table).")
 else:
     p(f"Cost: {run_sum} on the 2-core machine.")
 p()

@@ -28,7 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const char *path = fuzz_file(data, size, ".xml");
     const char *paths[] = {mesh_path, path};
     struct ms_export e;
-    if (ms_import_files("moldflow", paths, 2, MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN, NULL,
+    if (ms_import_files("moldflow", paths, 2, MS_Q_ALL, NULL,
                         &e) == MS_OK)
         ms_export_clear(&e);
     FILE *out = fopen("/dev/null", "w");

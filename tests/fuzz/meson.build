@@ -1,6 +1,6 @@
 # Fuzz targets: libFuzzer programs with -Dfuzz=true (clang), otherwise
 # corpus-replay programs run as tests.
-fuzz_targets = ['csv', 'scene', 'burnoff', 'xml', 'patran']
+fuzz_targets = ['csv', 'csv_foreign', 'scene', 'burnoff', 'xml', 'patran']
 foreach t : fuzz_targets
   src = ['fuzz_' + t + '.c']
   if get_option('fuzz')

@@ -6,7 +6,6 @@ project('moldseg', 'c',
     'c_std=c11',
     'warning_level=2',
     'buildtype=release',
-    'default_library=static',
     'b_ndebug=if-release',
   ])
 
@@ -40,6 +39,20 @@ config_inc = include_directories('.')
 
 subdir('src')
 subdir('tools')
+
+# What `meson install` adds to the program and the libraries: the public
+# headers (#include <moldseg/moldseg.h>) and moldseg.pc for pkg-config.
+install_headers(
+  'include/moldseg/api.h', 'include/moldseg/burnoff.h', 'include/moldseg/compare.h',
+  'include/moldseg/constants.h', 'include/moldseg/dem.h', 'include/moldseg/error.h',
+  'include/moldseg/fields.h', 'include/moldseg/import.h', 'include/moldseg/moldseg.h',
+  'include/moldseg/report.h', 'include/moldseg/scene.h',
+  subdir : 'moldseg')
+pkg = import('pkgconfig')
+pkg.generate(libmoldseg_both.get_shared_lib(),
+  name : 'moldseg',
+  description : 'Filler segregation in injection-molded parts: a DEM pass through exported filling results',
+  filebase : 'moldseg')
 if get_option('tests')
   subdir('tests')
 endif

@@ -38,11 +38,16 @@ libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml
 
 # Hidden symbols by default: only what include/moldseg/ marks MS_API is
 # exported (tests/check_symbols.sh checks it).
-libmoldseg = library('moldseg', libmoldseg_sources,
+# Shared and static, both installed; the program and the tests link the
+# static one (one binary that runs from the build tree as installed).
+libmoldseg_both = both_libraries('moldseg', libmoldseg_sources,
   include_directories : [inc, src_inc, config_inc],
   dependencies : libmoldseg_deps,
   gnu_symbol_visibility : 'hidden',
+  version : meson.project_version(),
+  soversion : '0',
   install : true)
+libmoldseg = libmoldseg_both.get_static_lib()
 
 moldseg_dep = declare_dependency(
   link_with : libmoldseg,
@@ -50,7 +55,16 @@ moldseg_dep = declare_dependency(
   dependencies : libmoldseg_deps)
 
 moldseg_exe = executable('moldseg',
-  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_bench.c'),
+  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_bench.c', 'cli/cmd_man.c'),
   include_directories : [inc, src_inc, config_inc],
   dependencies : moldseg_dep,
   install : true)
+
+# The manual page, from the program's own help texts (moldseg man).
+moldseg_man = custom_target('moldseg.1',
+  output : 'moldseg.1',
+  command : [moldseg_exe, 'man'],
+  capture : true,
+  build_by_default : true,
+  install : true,
+  install_dir : get_option('mandir') / 'man1')

@@ -51,3 +51,14 @@ test('stress', find_program('python3'),
           '--build', meson.project_build_root()],
   depends : [moldseg_exe],
   timeout : 600)
+
+# meson install into a DESTDIR, the README's library example built against
+# it with pkg-config and run (tests/install/install_test.sh).
+# (Not in sanitizer builds: a program built without the sanitizers cannot
+# load a library built with them.)
+if get_option('b_sanitize') == 'none'
+  test('install', find_program('install/install_test.sh'),
+    args : [meson.project_build_root(), meson.project_source_root()],
+    depends : [moldseg_exe, libmoldseg_both, moldseg_man],
+    timeout : 600)
+endif

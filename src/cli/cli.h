@@ -3,12 +3,25 @@
 #ifndef MOLDSEG_CLI_H
 #define MOLDSEG_CLI_H
 
+#include <stdio.h>
+
 int ms_cli_run(int argc, char **argv);
 int ms_cli_burnoff(int argc, char **argv);
 int ms_cli_compare(int argc, char **argv);
 int ms_cli_convert(int argc, char **argv);
 int ms_cli_inspect(int argc, char **argv);
 int ms_cli_bench(int argc, char **argv);
+
+/* The help texts (COMMAND --help), one per command, and the program's
+ * usage; `moldseg man` turns them into the manual page moldseg.1. */
+void ms_cli_usage_text(FILE *out);
+void ms_cli_help_run(FILE *out);
+void ms_cli_help_burnoff(FILE *out);
+void ms_cli_help_compare(FILE *out);
+void ms_cli_help_convert(FILE *out);
+void ms_cli_help_inspect(FILE *out);
+void ms_cli_help_bench(FILE *out);
+int ms_cli_man(FILE *out);
 
 /* Print "moldseg: MESSAGE" for a failed status and return its exit code. */
 int ms_cli_fail(int status);

@@ -8,6 +8,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+void ms_cli_help_bench(FILE *out)
+{
+    struct ms_bench_contact_scene sc;
+    ms_bench_contact_default(&sc);
+    fprintf(out, "usage: moldseg bench contact [--steps N] [--threads 1|2]\n"
+                   "\n"
+                   "The contact-throughput scene of tools/bench/lammps-contact.in (and\n"
+                   "liggghts-contact.in): %.0f um beads on a %.0f um simple cubic lattice in a\n"
+                   "periodic %.2f mm cube, velocities uniform in [-1, 1] m/s drawn as LAMMPS draws\n"
+                   "them, k = %g N/m, dt = %g s, skin %.1f um, %lu steps, one thread (or two:\n"
+                   "the same bytes).\n"
+                   "Prints particle-steps per second (steps only, setup not counted), and the\n"
+                   "kinetic energy and contacts per particle at the peers' thermo steps.\n",
+                   sc.diameter_m * 1e6, sc.lattice_m * 1e6, sc.box_m * 1e3, sc.stiffness_N_m,
+                   sc.time_step_s, sc.skin_m * 1e6, sc.steps);
+}
+
 static int bench_contact(int argc, char **argv)
 {
     static const struct option longopts[] = {{"steps", required_argument, NULL, 's'},
@@ -37,17 +54,7 @@ static int bench_contact(int argc, char **argv)
             break;
         }
         case 'h':
-            printf("usage: moldseg bench contact [--steps N] [--threads 1|2]\n"
-                   "\n"
-                   "The contact-throughput scene of tools/bench/lammps-contact.in (and\n"
-                   "liggghts-contact.in): %.0f um beads on a %.0f um simple cubic lattice in a\n"
-                   "periodic %.2f mm cube, velocities uniform in [-1, 1] m/s drawn as LAMMPS draws\n"
-                   "them, k = %g N/m, dt = %g s, skin %.1f um, %lu steps, one thread (or two:\n"
-                   "the same bytes).\n"
-                   "Prints particle-steps per second (steps only, setup not counted), and the\n"
-                   "kinetic energy and contacts per particle at the peers' thermo steps.\n",
-                   sc.diameter_m * 1e6, sc.lattice_m * 1e6, sc.box_m * 1e3, sc.stiffness_N_m,
-                   sc.time_step_s, sc.skin_m * 1e6, sc.steps);
+            ms_cli_help_bench(stdout);
             return 0;
         default: return ms_cli_usage("bench", "unknown option");
         }
@@ -74,8 +81,7 @@ int ms_cli_bench(int argc, char **argv)
     if (argc >= 2 && !strcmp(argv[1], "contact"))
         return bench_contact(argc - 1, argv + 1);
     if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
-        printf("usage: moldseg bench contact [--steps N] [--threads 1|2]\n"
-               "  contact   contact-kernel throughput on the peers' benchmark scene\n");
+        ms_cli_help_bench(stdout);
         return 0;
     }
     return ms_cli_usage("bench", "expected a benchmark: contact");

@@ -6,6 +6,15 @@
 #include <getopt.h>
 #include <stdio.h>
 
+void ms_cli_help_burnoff(FILE *out)
+{
+    fprintf(out, "usage: moldseg burnoff SHEET.csv [--skip-bad-rows]\n"
+                   "\n"
+                   "Columns (any order, case-insensitive, grams): sample, quarter, m_cup,\n"
+                   "m_sample_cup, m_ash; optional mixture, injection_rate_cm3_s, note.\n"
+                   "phi = (m_ash - m_cup) / (m_sample_cup - m_cup) * 100 %% (Eq. 1).\n");
+}
+
 int ms_cli_burnoff(int argc, char **argv)
 {
     static const struct option longopts[] = {{"skip-bad-rows", no_argument, NULL, 'k'},
@@ -17,11 +26,7 @@ int ms_cli_burnoff(int argc, char **argv)
         if (c == 'k')
             skip = 1;
         else if (c == 'h') {
-            printf("usage: moldseg burnoff SHEET.csv [--skip-bad-rows]\n"
-                   "\n"
-                   "Columns (any order, case-insensitive, grams): sample, quarter, m_cup,\n"
-                   "m_sample_cup, m_ash; optional mixture, injection_rate_cm3_s, note.\n"
-                   "phi = (m_ash - m_cup) / (m_sample_cup - m_cup) * 100 %% (Eq. 1).\n");
+            ms_cli_help_burnoff(stdout);
             return 0;
         } else
             return ms_cli_usage("burnoff", "unknown option");

@@ -16,6 +16,16 @@ int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)
     return 0;
 }
 
+void ms_cli_help_compare(FILE *out)
+{
+    fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
+                   "                       [--skip-bad-rows]\n"
+                   "\n"
+                   "The sheet's group is the one of the run's mixture and injection rate (kept\n"
+                   "in the result), unless --mixture / --rate say otherwise.\n"
+                   "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n");
+}
+
 int ms_cli_compare(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -37,12 +47,7 @@ int ms_cli_compare(int argc, char **argv)
         }
         case 'k': skip = 1; break;
         case 'h':
-            printf("usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
-                   "                       [--skip-bad-rows]\n"
-                   "\n"
-                   "The sheet's group is the one of the run's mixture and injection rate (kept\n"
-                   "in the result), unless --mixture / --rate say otherwise.\n"
-                   "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n");
+            ms_cli_help_compare(stdout);
             return 0;
         default: return ms_cli_usage("compare", "unknown option");
         }

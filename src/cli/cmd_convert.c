@@ -7,6 +7,18 @@
 #include <stdio.h>
 #include <string.h>
 
+void ms_cli_help_convert(FILE *out)
+{
+    fprintf(out, "usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|moldflow|hdf5]\n"
+                   "                       [--map NAME=QUANTITY]... [--note TEXT]\n"
+                   "\n"
+                   "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
+                   "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
+                   "as on its source. --map reads a differently named Moldflow result as\n"
+                   "fill_time, velocity or frozen; --note is kept as the cache's 'note'\n"
+                   "attribute (say there that a file is generated, and how).\n");
+}
+
 int ms_cli_convert(int argc, char **argv)
 {
     static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
@@ -32,14 +44,7 @@ int ms_cli_convert(int argc, char **argv)
             break;
         }
         case 'h':
-            printf("usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|moldflow|hdf5]\n"
-                   "                       [--map NAME=QUANTITY]... [--note TEXT]\n"
-                   "\n"
-                   "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
-                   "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
-                   "as on its source. --map reads a differently named Moldflow result as\n"
-                   "fill_time, velocity or frozen; --note is kept as the cache's 'note'\n"
-                   "attribute (say there that a file is generated, and how).\n");
+            ms_cli_help_convert(stdout);
             return 0;
         default: return ms_cli_usage("convert", "unknown option");
         }

@@ -6,10 +6,9 @@
 #include <stdio.h>
 #include <string.h>
 
-int ms_cli_inspect(int argc, char **argv)
+void ms_cli_help_inspect(FILE *out)
 {
-    if (argc >= 2 && !strcmp(argv[1], "--help")) {
-        printf("usage: moldseg inspect FILE...\n"
+    fprintf(out, "usage: moldseg inspect FILE...\n"
                "\n"
                "Lists what each file holds: for Moldflow XML every dataset (name, ID, data type,\n"
                "unit, components, independent variables, blocks, time range, value range,\n"
@@ -19,6 +18,12 @@ int ms_cli_inspect(int argc, char **argv)
                "out-of-range values, unknown units, duplicate IDs or rows, times that go back,\n"
                "damaged cache frames) is listed as a PROBLEM line with FILE:LINE; the exit\n"
                "status is 2 when any file has one.\n");
+}
+
+int ms_cli_inspect(int argc, char **argv)
+{
+    if (argc >= 2 && !strcmp(argv[1], "--help")) {
+        ms_cli_help_inspect(stdout);
         return 0;
     }
     if (argc < 2)

@@ -12,9 +12,9 @@
 #include <sys/stat.h>
 #include <time.h>
 
-static void run_help(void)
+void ms_cli_help_run(FILE *out)
 {
-    printf("usage: moldseg run SCENE.ini [options]\n"
+    fprintf(out, "usage: moldseg run SCENE.ini [options]\n"
            "\n"
            "  --set SECTION.KEY=VALUE  override a scene key (repeatable)\n"
            "  --dry-run                check scene and export, print the derived numbers\n"
@@ -45,16 +45,16 @@ static void run_help(void)
     const struct ms_scene_key_info *k;
     size_t n = ms_scene_keys(&k);
     for (size_t i = 0; i < n; i++)
-        printf("  [%s] %s: %s\n", k[i].section, k[i].key, k[i].help);
+        fprintf(out, "  [%s] %s: %s\n", k[i].section, k[i].key, k[i].help);
     const struct ms_scheme *const *sch;
     const struct ms_capture_rule *const *cap;
     size_t ns = ms_schemes(&sch), nc = ms_capture_rules(&cap);
-    printf("\ntime-step schemes ([numerics] scheme):\n");
+    fprintf(out, "\ntime-step schemes ([numerics] scheme):\n");
     for (size_t i = 0; i < ns; i++)
-        printf("  %s: %s\n", sch[i]->name, sch[i]->help);
-    printf("capture rules ([numerics] capture):\n");
+        fprintf(out, "  %s: %s\n", sch[i]->name, sch[i]->help);
+    fprintf(out, "capture rules ([numerics] capture):\n");
     for (size_t i = 0; i < nc; i++)
-        printf("  %s: %s\n", cap[i]->name, cap[i]->help);
+        fprintf(out, "  %s: %s\n", cap[i]->name, cap[i]->help);
 }
 
 struct run_opts {
@@ -252,7 +252,7 @@ int ms_cli_run(int argc, char **argv)
                                            "simulated seconds");
             break;
         }
-        case 'h': run_help(); return 0;
+        case 'h': ms_cli_help_run(stdout); return 0;
         default: return ms_cli_usage("run", "unknown option");
         }
     }

@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static void usage(FILE *out)
+void ms_cli_usage_text(FILE *out)
 {
     fprintf(out,
             "usage: moldseg COMMAND [options]\n"
@@ -64,12 +64,12 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     if (argc < 2) {
-        usage(stderr);
+        ms_cli_usage_text(stderr);
         return 2;
     }
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
-        usage(stdout);
+        ms_cli_usage_text(stdout);
         return 0;
     }
     if (!strcmp(cmd, "--version")) {
@@ -88,7 +88,9 @@ int main(int argc, char **argv)
         return ms_cli_inspect(argc - 1, argv + 1);
     if (!strcmp(cmd, "bench"))
         return ms_cli_bench(argc - 1, argv + 1);
+    if (!strcmp(cmd, "man")) /* the manual page, from the help texts (the build writes it) */
+        return ms_cli_man(stdout);
     fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);
-    usage(stderr);
+    ms_cli_usage_text(stderr);
     return 2;
 }

@@ -1,0 +1,79 @@
+/* moldseg man — the manual page moldseg.1, made from the same help texts
+ * (and so the same key, scheme and capture-rule tables) as --help; the
+ * build writes it and `meson install` puts it in man1. */
+#include "cli/cli.h"
+
+#include "ms_config.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* One help text into a string (owned by the caller). */
+static char *capture(void (*help)(FILE *))
+{
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *fp = open_memstream(&buf, &n);
+    if (!fp)
+        return NULL;
+    help(fp);
+    fclose(fp);
+    return buf;
+}
+
+/* Text as roff: backslashes escaped, a line starting with '.' or '\''
+ * guarded, hyphens of options kept as minus signs. */
+static void roff_text(FILE *out, const char *s)
+{
+    int bol = 1;
+    for (; *s; s++) {
+        if (bol && (*s == '.' || *s == '\''))
+            fputs("\\&", out);
+        if (*s == '\\')
+            fputs("\\e", out);
+        else if (*s == '-')
+            fputs("\\-", out);
+        else
+            fputc(*s, out);
+        bol = *s == '\n';
+    }
+}
+
+static int section(FILE *out, const char *title, void (*help)(FILE *))
+{
+    char *text = capture(help);
+    if (!text)
+        return 1;
+    fprintf(out, ".SH %s\n.nf\n", title);
+    roff_text(out, text);
+    fprintf(out, ".fi\n");
+    free(text);
+    return 0;
+}
+
+int ms_cli_man(FILE *out)
+{
+    fprintf(out, ".\\\" moldseg.1, written by `moldseg man` from the program's help texts\n");
+    fprintf(out, ".TH MOLDSEG 1 \"\" \"moldseg %s\" \"User Commands\"\n", MS_VERSION);
+    fprintf(out, ".SH NAME\nmoldseg \\- filler segregation in injection\\-molded parts from "
+                 "exported filling results\n");
+    fprintf(out, ".SH SYNOPSIS\n.B moldseg\n.I COMMAND\n[options]\n");
+    static const struct {
+        const char *title;
+        void (*help)(FILE *);
+    } parts[] = {
+        {"DESCRIPTION", ms_cli_usage_text},  {"RUN", ms_cli_help_run},
+        {"BURNOFF", ms_cli_help_burnoff},    {"COMPARE", ms_cli_help_compare},
+        {"CONVERT", ms_cli_help_convert},    {"INSPECT", ms_cli_help_inspect},
+        {"BENCH", ms_cli_help_bench},
+    };
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
+        if (section(out, parts[i].title, parts[i].help))
+            return 1;
+    fprintf(out, ".SH EXIT STATUS\n0 done; 1 a run that failed; 2 bad input or usage (nothing "
+                 "written); 130 or 143 stopped by SIGINT or SIGTERM.\n");
+    fprintf(out, ".SH SEE ALSO\nThe README and docs/ of the moldseg sources: the method, the "
+                 "formats, accuracy, validation, reliability.\n");
+    return 0;
+}

@@ -8,6 +8,7 @@
 #include <errno.h>
 #include <json-c/json.h>
 #include <limits.h>
+#include <pty.h>
 #include <sys/stat.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -536,6 +537,66 @@ static void inspect_lists_every_problem(void **state)
     assert_true(!tu_contains(err_text, "fill_time.csv"));
 }
 
+/* Run moldseg with its stderr on a terminal (a pty); what the terminal
+ * showed goes to out (n bytes), stdout to the test's folder. */
+static int run_on_tty(const char *const *args, char *out, size_t n)
+{
+    int master, slave;
+    if (openpty(&master, &slave, NULL, NULL, NULL) != 0)
+        fail_msg("openpty failed");
+    char path[1200];
+    snprintf(path, sizeof path, "%s/tty_stdout", test_dir);
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(master);
+        if (!freopen(path, "w", stdout) || dup2(slave, 2) < 0)
+            _exit(127);
+        const char *argv[64] = {moldseg};
+        for (int i = 0; args[i] && i < 62; i++)
+            argv[i + 1] = args[i];
+        execv(moldseg, (char *const *)argv);
+        _exit(127);
+    }
+    close(slave);
+    size_t got = 0;
+    for (;;) { /* until the child's side closes (EIO on Linux) */
+        ssize_t r = read(master, out + got, n - 1 - got);
+        if (r <= 0)
+            break;
+        got += (size_t)r;
+        if (got == n - 1)
+            got = 0; /* keep reading; only the end matters */
+    }
+    out[got] = '\0';
+    close(master);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* A progress line (simulated time / end time, beads, bead-steps/s, time
+ * left) on a terminal only: not when stderr is a file, not with --quiet. */
+static void progress_line_on_a_terminal_only(void **state)
+{
+    (void)state;
+    use_dir("progress_line_on_a_terminal_only");
+    const char *args[] = {"run", fixture("scenes/demo.ini"), "--set", "numerics.end_time_s=0.05",
+                          "--set", "numerics.scheme=stokes", NULL};
+    static char tty[1 << 16];
+    assert_int_equal(run_on_tty(args, tty, sizeof tty), 0);
+    if (!tu_contains(tty, "\rmoldseg: t = ") || !tu_contains(tty, " / 0.05 s (") ||
+        !tu_contains(tty, " beads, ") || !tu_contains(tty, " M bead-steps/s, ") ||
+        !tu_contains(tty, " left"))
+        fail_msg("no progress line on the terminal: '%s'", tty);
+    assert_true(tu_contains(tty, "ns CPU per bead-step")); /* the summary after it */
+    const char *quiet[] = {"run", fixture("scenes/demo.ini"), "--set", "numerics.end_time_s=0.05",
+                           "--set", "numerics.scheme=stokes", "--quiet", NULL};
+    assert_int_equal(run_on_tty(quiet, tty, sizeof tty), 0);
+    assert_true(!tu_contains(tty, "moldseg: t = "));
+    assert_int_equal(run(args), 0); /* stderr a file */
+    assert_true(!tu_contains(err_text, "moldseg: t = ") && !tu_contains(err_text, "\r"));
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -691,6 +752,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(localized_names_and_extra_quantities),
         cmocka_unit_test(foreign_csv_gives_our_result),
         cmocka_unit_test(inspect_lists_every_problem),
+        cmocka_unit_test(progress_line_on_a_terminal_only),
         cmocka_unit_test(bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -250,6 +250,11 @@ MS_API int ms_sim_run(ms_sim *sim);
  * the end time is not reached: the same steps as ms_sim_run, so a run
  * advanced in pieces gives the same bytes. */
 MS_API int ms_sim_run_until(ms_sim *sim, double t_s);
+/* Where a simulation another thread is stepping has got to (time in s,
+ * beads, bead-steps so far), as of its last finished step; safe to call
+ * while it runs. */
+MS_API void ms_sim_progress(const ms_sim *sim, double *t_s, size_t *beads,
+                            unsigned long long *bead_steps);
 /* 1 once the end time is reached. */
 MS_API int ms_sim_done(const ms_sim *sim);
 

@@ -83,6 +83,13 @@ struct ms_checkpoint_options {
                                   signal stops the run */
     const char *resume;        /* continue from this checkpoint (NULL: from the start) */
     struct ms_run_identity id; /* of this run: written, and checked on resume */
+    /* Progress while the seeds run (NULL: none): called about four times a
+     * second from the thread that waits for them, with the slowest seed's
+     * time (s), the end time, and beads and bead-steps summed over the
+     * seeds. */
+    void (*progress)(void *arg, double t_s, double end_s, size_t beads,
+                     unsigned long long bead_steps);
+    void *progress_arg;
 };
 /* ms_report_run_seeds with checkpoints (ck may be NULL: none). With a path,
  * a run stopped by a signal (MS_ERR_STOPPED) writes every seed's state at

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 void ms_cli_help_run(FILE *out)
 {
@@ -36,7 +37,8 @@ void ms_cli_help_run(FILE *out)
            "                           --set overrides and the export must be those it was\n"
            "                           written with; the report is the same bytes as the\n"
            "                           uninterrupted run's (FILE may also be --checkpoint)\n"
-           "  --quiet                  no timing line on stderr\n"
+           "  --quiet                  no progress line (shown when stderr is a terminal) and\n"
+           "                           no timing line on stderr\n"
            "  --verbose                time per stage and per bead-step in the output and the "
            "JSON\n"
            "  --help\n"
@@ -110,6 +112,42 @@ static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fiel
     return rc;
 }
 
+/* The progress line on a terminal: simulated time, beads, bead-steps per
+ * second and the time left, rewritten in place (stderr only). */
+struct progress_line {
+    double wall0, t0;          /* wall clock and simulated time at the start */
+    int shown;
+};
+
+static double wall_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void show_progress(void *arg, double t, double end, size_t beads,
+                          unsigned long long bead_steps)
+{
+    struct progress_line *pl = arg;
+    double wall = wall_now_s() - pl->wall0;
+    if (isnan(pl->t0))
+        pl->t0 = t;
+    if (!(wall > 0.0))
+        return;
+    char eta[32] = "-";
+    if (t > pl->t0 && end > t) {
+        double left = wall * (end - t) / (t - pl->t0);
+        snprintf(eta, sizeof eta, "%d:%02d", (int)(left / 60), (int)fmod(left, 60.0));
+    }
+    fprintf(stderr, "\rmoldseg: t = %.4g / %.4g s (%.1f %%), %zu beads, %.3g M bead-steps/s, "
+                    "%s left\033[K",
+            t, end, end > 0 ? 100.0 * t / end : 0.0, beads, 1e-6 * (double)bead_steps / wall,
+            eta);
+    fflush(stderr);
+    pl->shown = 1;
+}
+
 static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                     const struct run_opts *o, const struct ms_burnoff *sheet,
                     const struct run_identity *id)
@@ -128,7 +166,15 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                                        .resume = o->resume,
                                        .id = {.scene = id->scene,
                                               .export_files = id->export_files}};
+    /* a progress line only for a person watching a terminal */
+    struct progress_line pl = {.wall0 = wall_now_s(), .t0 = NAN};
+    if (!o->quiet && isatty(STDERR_FILENO)) {
+        ck.progress = show_progress;
+        ck.progress_arg = &pl;
+    }
     rc = ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep);
+    if (pl.shown)
+        fprintf(stderr, "\r\033[K"); /* the line goes; the summary follows */
     double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     rep.timings = o->verbose;
     if (!rc && group)

@@ -703,6 +703,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
         sim->overlap_caps = c[C_CAPS];
         sim->epoch = (uint32_t)c[C_EPOCH];
         sim->t = r[R_T];
+        atomic_store_explicit(&sim->pub_t, sim->t, memory_order_relaxed);
         sim->carry = r[R_CARRY];
         sim->rmax = r[R_RMAX];
         sim->max_overlap = r[R_MAX_OVERLAP];

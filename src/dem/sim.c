@@ -255,6 +255,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->freezing = scene->freezing && !scene->tracer;
     sim->has_w = ms_fields_has_w(fields);
     sim->t = p->start_time_s;
+    atomic_store_explicit(&sim->pub_t, sim->t, memory_order_relaxed);
     sim->inserting = 1;
     sim->rebuild = 1;
     sim->epoch = 1; /* stamps start at 0: every cell empty */
@@ -984,7 +985,20 @@ int ms_sim_step(ms_sim *sim)
     /* the final state obeys the capture rule too */
     if (ms_sim_done(sim) && (rc = sample_and_freeze(sim)))
         return rc;
+    atomic_store_explicit(&sim->pub_t, sim->t, memory_order_relaxed);
+    atomic_store_explicit(&sim->pub_bead_steps, sim->bead_steps, memory_order_relaxed);
+    atomic_store_explicit(&sim->pub_n, sim->n, memory_order_relaxed);
     return MS_OK;
+}
+
+void ms_sim_progress(const ms_sim *sim, double *t_s, size_t *beads,
+                     unsigned long long *bead_steps)
+{
+    /* (the atomics are only read: a const object is fine) */
+    ms_sim *s = (ms_sim *)sim;
+    *t_s = atomic_load_explicit(&s->pub_t, memory_order_relaxed);
+    *beads = atomic_load_explicit(&s->pub_n, memory_order_relaxed);
+    *bead_steps = atomic_load_explicit(&s->pub_bead_steps, memory_order_relaxed);
 }
 
 int ms_sim_run(ms_sim *sim)

@@ -7,6 +7,7 @@
 
 #include "common/pool.h"
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -102,6 +103,11 @@ struct ms_sim {
     unsigned long long overlap_caps;  /* pairs moved back to the cap (method scheme) */
     double max_wall_overlap;          /* largest wall overlap / d so far (ms_sim_counts) */
     int32_t bad_a, bad_b;             /* a pair beyond MS_RUN_MAX_OVERLAP (-1: none) */
+    /* published after every step for ms_sim_progress (another thread may
+     * read them while this one steps) */
+    _Atomic double pub_t;
+    _Atomic unsigned long long pub_bead_steps;
+    _Atomic size_t pub_n;
 };
 
 /* Fountain mapping at the front (fountain.c, docs/method.md step 5), on a

@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 struct seed_job {
@@ -26,6 +27,9 @@ struct pool {
     size_t n, next;
     double until_s;                  /* this phase runs every seed to this time (s) */
     pthread_mutex_t lock;
+    pthread_cond_t idle;             /* a worker has finished */
+    size_t running;                  /* workers still working (under lock) */
+    const struct ms_checkpoint_options *ck; /* its progress callback, if any */
 };
 
 static void *worker(void *arg)
@@ -34,9 +38,13 @@ static void *worker(void *arg)
     for (;;) {
         pthread_mutex_lock(&p->lock);
         size_t k = p->next++;
-        pthread_mutex_unlock(&p->lock);
-        if (k >= p->n)
+        if (k >= p->n) {
+            p->running--;
+            pthread_cond_signal(&p->idle);
+            pthread_mutex_unlock(&p->lock);
             return NULL;
+        }
+        pthread_mutex_unlock(&p->lock);
         struct seed_job *j = &p->jobs[k];
         j->rc = ms_sim_run_until(j->sim, p->until_s);
         if (j->rc)
@@ -44,19 +52,63 @@ static void *worker(void *arg)
     }
 }
 
-/* One phase: every seed to `until_s` (or its end), on `threads` threads. */
+/* The progress callback with every seed's state now. */
+static void report_progress(const struct pool *pool)
+{
+    double t = INFINITY, end = 0.0;
+    size_t beads = 0;
+    unsigned long long steps = 0;
+    for (size_t k = 0; k < pool->n; k++) {
+        double tk;
+        size_t nk;
+        unsigned long long sk;
+        ms_sim_progress(pool->jobs[k].sim, &tk, &nk, &sk);
+        t = fmin(t, tk);
+        end = fmax(end, ms_sim_plan(pool->jobs[k].sim)->end_time_s);
+        beads += nk;
+        steps += sk;
+    }
+    pool->ck->progress(pool->ck->progress_arg, t, end, beads, steps);
+}
+
+/* One phase: every seed to `until_s` (or its end), on `threads` threads;
+ * with a progress callback this thread reports while they work. */
 static int run_phase(struct pool *pool, unsigned threads, pthread_t *tid, double until_s)
 {
     pool->next = 0;
     pool->until_s = until_s;
+    pool->running = threads;
     size_t started = 0;
     for (; started < threads; started++)
         if (pthread_create(&tid[started], NULL, worker, pool))
             break;
-    if (started == 0)
+    pthread_mutex_lock(&pool->lock);
+    pool->running -= threads - started; /* those that never started */
+    pthread_mutex_unlock(&pool->lock);
+    if (started == 0) {
+        pool->running = 1;
         worker(pool); /* no thread could start: run here */
+    }
+    int watch = pool->ck && pool->ck->progress;
+    pthread_mutex_lock(&pool->lock);
+    while (watch && pool->running > 0) {
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        ts.tv_nsec += 250000000L; /* four reports a second */
+        if (ts.tv_nsec >= 1000000000L) {
+            ts.tv_sec++;
+            ts.tv_nsec -= 1000000000L;
+        }
+        pthread_cond_timedwait(&pool->idle, &pool->lock, &ts);
+        pthread_mutex_unlock(&pool->lock);
+        report_progress(pool);
+        pthread_mutex_lock(&pool->lock);
+    }
+    pthread_mutex_unlock(&pool->lock);
     for (size_t t = 0; t < started; t++)
         pthread_join(tid[t], NULL);
+    if (watch)
+        report_progress(pool); /* where the phase ended, however short it was */
     return MS_OK;
 }
 
@@ -237,10 +289,11 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
             resumed_bead_steps += c.bead_steps;
         }
     }
-    struct pool pool = {.jobs = jobs, .n = n, .next = 0};
+    struct pool pool = {.jobs = jobs, .n = n, .next = 0, .ck = ck};
     size_t written = 0;
     double write_s = 0.0; /* wall seconds in periodic checkpoint writes */
-    if (!rc && pthread_mutex_init(&pool.lock, NULL) == 0) {
+    int cond_ok = pthread_cond_init(&pool.idle, NULL) == 0;
+    if (!rc && cond_ok && pthread_mutex_init(&pool.lock, NULL) == 0) {
         /* phases between checkpoints (one phase without them); a phase
          * ends at the same step boundary in every seed (one plan) */
         double start = ms_sim_plan(sims[0])->start_time_s, k_next = 0.0;
@@ -282,6 +335,8 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
     } else if (!rc) {
         rc = ms_error(MS_ERR_RUN, "seeds: cannot make a lock");
     }
+    if (cond_ok)
+        pthread_cond_destroy(&pool.idle);
     for (size_t k = 0; !rc && k < n; k++) {
         if (jobs[k].rc)
             rc = ms_error(jobs[k].rc, "seed %lu: %s", scenes[k].seed, jobs[k].msg);

@@ -17,8 +17,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 static inline const char *fuzz_file(const uint8_t *data, size_t size, const char *suffix)
 {
     static char path[256];
-    if (!path[0])
-        snprintf(path, sizeof path, "/tmp/moldseg-fuzz-%ld%s", (long)getpid(), suffix);
+    if (!path[0]) { /* in memory where there is a tmpfs: millions of inputs, no disk */
+        const char *dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+        snprintf(path, sizeof path, "%s/moldseg-fuzz-%ld%s", dir, (long)getpid(), suffix);
+    }
     FILE *fp = fopen(path, "wb");
     if (!fp)
         abort();

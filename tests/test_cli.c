@@ -8,6 +8,7 @@
 #include <errno.h>
 #include <json-c/json.h>
 #include <limits.h>
+#include <math.h>
 #include <pty.h>
 #include <sys/stat.h>
 #include <signal.h>
@@ -268,7 +269,10 @@ static void dry_run_burnoff_compare(void **state)
     assert_non_null(root);
     const char *keys[] = {"volume_fraction", "particle_mass_kg", "characteristic_speed_m_s",
                           "stiffness_N_m", "time_step_s", "strip_width_m", "expected_particles",
-                          "steps"};
+                          "steps", "planned_bead_steps"};
+    /* the dry run estimates the run time from the planned bead-steps */
+    assert_true(tu_contains(out_text, "bead-steps planned a seed x "));
+    assert_true(tu_contains(out_text, " s CPU a seed"));
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
         if (!json_object_object_get_ex(root, keys[k], &v))
             fail_msg("plan JSON lacks %s", keys[k]);
@@ -284,6 +288,21 @@ static void dry_run_burnoff_compare(void **state)
                                "filler.diameter_um=250", "--set", "geometry.strip_width_mm=0.75",
                                "--quiet", "--json", res, NULL};
     assert_int_equal(run(short_run), 0);
+    /* the plan's bead-steps are those the run counts, within 2 % */
+    const char *plan250 = tmp("plan250.json");
+    const char *dry250[] = {"run", fixture("scenes/demo.ini"), "--set", "filler.diameter_um=250",
+                            "--set", "geometry.strip_width_mm=0.75", "--dry-run", "--json",
+                            plan250, NULL};
+    assert_int_equal(run(dry250), 0);
+    json_object *pj = json_object_from_file(plan250), *rj = json_object_from_file(res), *pv, *pf;
+    assert_true(pj && rj && json_object_object_get_ex(pj, "planned_bead_steps", &pv));
+    assert_true(json_object_object_get_ex(rj, "performance", &pf) &&
+                json_object_object_get_ex(pf, "bead_steps", &v));
+    double planned = json_object_get_double(pv), counted = (double)json_object_get_int64(v);
+    if (!(fabs(planned - counted) < 0.02 * counted))
+        fail_msg("planned %.4g bead-steps, the run counted %.4g", planned, counted);
+    json_object_put(pj);
+    json_object_put(rj);
     const char *cmp[] = {"compare", res, fixture("burnoff/plaque_20cm3s.csv"), NULL};
     assert_int_equal(run(cmp), 0);
     assert_true(tu_contains(out_text, "RMSE (Eq. 3) over 4 quarters"));

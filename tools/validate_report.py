@@ -71,22 +71,25 @@ def per_quarter(d, wt):
 
 
 p(f"Seeds per case: {seeds} (mean ± standard error over seeds).")
-strips, widened = {}, []
+# strips per size and content; where the rates differ (a strip widened so
+# that the depleted quarter holds >= 5,000 beads) each rate's is listed
+strips = {}
 for (rate, d, wt), r in sorted(cases.items()):
-    mm = r.get("strip_width_m", 0) * 1e3
-    if (d, wt) not in strips or rate == 80:  # the base strips: those of 80 cm3/s
-        strips[(d, wt)] = mm
-for (rate, d, wt), r in sorted(cases.items()):
-    mm = r.get("strip_width_m", 0) * 1e3
-    if abs(mm - strips[(d, wt)]) > 1e-9:
-        widened.append(f"{rate} cm³/s {d} µm {wt} wt% {mm:g}")
-p("Strips (mm) by size and content: " + "; ".join(
-    f"{d} µm: " + " / ".join(f"{strips[(d, w)]:g}" for w in CONTENTS if (d, w) in strips)
+    strips.setdefault((d, wt), {})[rate] = r.get("strip_width_m", 0) * 1e3
+
+
+def strip_text(d, wt):
+    by_rate = strips[(d, wt)]
+    if len({round(v, 9) for v in by_rate.values()}) == 1:
+        return f"{next(iter(by_rate.values())):g}"
+    return "(" + ", ".join(f"{v:g} at {rate}" for rate, v in sorted(by_rate.items())) + " cm³/s)"
+
+
+p("Strips (mm) by size and content, widened at some rates so that the depleted quarter")
+p("holds >= 5,000 beads a seed: " + "; ".join(
+    f"{d} µm: " + " / ".join(strip_text(d, w) for w in CONTENTS if (d, w) in strips)
     + " at " + " / ".join(f"{w}" for w in CONTENTS if (d, w) in strips) + " wt%"
     for d in SIZES if any((d, w) in strips for w in CONTENTS)) + ".")
-if widened:
-    p("Widened where a quarter held fewer than 5,000 beads a seed at those strips: "
-      + "; ".join(widened) + ".")
 fewest = min(((q["particles"] / r.get("seeds", 1), k, q["index"]) for k, r in cases.items()
               for q in r["quarters"]), default=None)
 counts = []

@@ -54,6 +54,9 @@ struct ms_plan {
     double expected_particles;       /* cavity + gate at nominal phi_v */
     double flow_rate_m3_s;           /* injection rate the export carries (part width) */
     double max_shear_rate_1_s;       /* largest |du/dz| of the export, cavity and gate */
+    double planned_bead_steps;       /* sum over the steps of the beads expected by then (the
+                                        gate's from the start, the cavity's as the front fills
+                                        it), for the run-time estimate */
     /* where the capture rule's shear rate and viscosity come from: 1 the
      * export's own (in the cache), 0 the shear rate derived from the
      * velocity profile / no viscosity */
@@ -255,6 +258,14 @@ MS_API int ms_sim_run_until(ms_sim *sim, double t_s);
  * while it runs. */
 MS_API void ms_sim_progress(const ms_sim *sim, double *t_s, size_t *beads,
                             unsigned long long *bead_steps);
+/* The cost of this scene's steps on this machine: a simulation of it from
+ * the start for about `wall_s` seconds (or to its end), its CPU time per
+ * bead-step into *ns (rough for the whole run: the first steps carry fewer
+ * beads and contacts than the later ones), the bead-steps and steps it
+ * took into *bead_steps and *steps. */
+MS_API int ms_sim_measure_cost(const struct ms_scene *scene, const ms_fields *fields,
+                               double wall_s, double *ns, unsigned long long *bead_steps,
+                               unsigned long *steps);
 /* 1 once the end time is reached. */
 MS_API int ms_sim_done(const ms_sim *sim);
 

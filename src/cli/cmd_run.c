@@ -342,9 +342,21 @@ int ms_cli_run(int argc, char **argv)
     if (!rc && o.dry) {
         struct ms_plan plan;
         rc = ms_dem_plan(&scene, fields, &plan);
+        double ns = NAN;
+        unsigned long long calib = 0;
+        unsigned long csteps = 0;
+        /* the run time from the planned bead-steps and their cost here */
+        if (!rc)
+            rc = ms_sim_measure_cost(&scene, fields, 0.3, &ns, &calib, &csteps);
         if (!rc) {
             printf("moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
             ms_plan_print(&plan, &scene, stdout);
+            size_t seeds = scene.seeds ? scene.seeds : 1;
+            printf("estimate       %.3g bead-steps planned a seed x %.0f ns CPU each (measured on "
+                   "the first %lu steps, %llu bead-steps) = %.0f s CPU a seed, %zu seed%s; an "
+                   "upper estimate (the first steps carry fewer beads)\n",
+                   plan.planned_bead_steps, ns, csteps, calib,
+                   1e-9 * ns * plan.planned_bead_steps, seeds, seeds == 1 ? "" : "s");
         }
         if (!rc && o.json)
             rc = ms_plan_write_json(&plan, &scene, o.json);

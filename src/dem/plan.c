@@ -267,6 +267,20 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     double volume = (p->length_m * p->thickness_m + p->gate_length_m * p->gate_thickness_m) *
                     p->strip_width_m;
     p->expected_particles = p->volume_fraction * volume / p->particle_volume_m3;
+    /* bead-steps planned: the gate holds its beads from the start, the
+     * cavity as much of its share as the front has filled (the fill time
+     * gives x_f(t)); sampled at up to 10,000 of the steps */
+    {
+        double gate = p->gate_length_m * p->gate_thickness_m / (volume / p->strip_width_m);
+        double x0 = ms_fields_x_min_m(f), x1 = ms_fields_x_max_m(f), sum = 0.0;
+        unsigned long every = p->steps > 10000 ? p->steps / 10000 : 1, n = 0;
+        for (unsigned long k = 0; k < p->steps; k += every, n++) {
+            double t = p->start_time_s + (double)(k + 1) * p->time_step_s;
+            double filled = (ms_fields_front_x(f, fmin(t, p->end_time_s)) - x0) / (x1 - x0);
+            sum += gate + (1.0 - gate) * fmin(1.0, fmax(0.0, filled));
+        }
+        p->planned_bead_steps = n ? p->expected_particles * sum / (double)n * (double)p->steps : 0;
+    }
     rc = plan_refuse_absurd(p, s, where, nsteps);
     if (rc)
         return rc;

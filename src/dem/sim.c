@@ -22,6 +22,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* Attempts to find a free spot for one new bead before it is deferred to
  * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
@@ -989,6 +990,29 @@ int ms_sim_step(ms_sim *sim)
     atomic_store_explicit(&sim->pub_bead_steps, sim->bead_steps, memory_order_relaxed);
     atomic_store_explicit(&sim->pub_n, sim->n, memory_order_relaxed);
     return MS_OK;
+}
+
+int ms_sim_measure_cost(const struct ms_scene *scene, const ms_fields *fields, double wall_s,
+                        double *ns, unsigned long long *bead_steps, unsigned long *steps)
+{
+    ms_sim *sim;
+    *ns = NAN;
+    *bead_steps = 0;
+    *steps = 0;
+    int rc = ms_sim_create(scene, fields, &sim);
+    if (rc)
+        return rc;
+    clock_t c0 = clock();
+    double w0 = ms_now_s();
+    while (!rc && !ms_sim_done(sim) && (ms_now_s() - w0 < wall_s || sim->bead_steps == 0))
+        rc = ms_sim_step(sim);
+    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    if (!rc && sim->bead_steps > 0)
+        *ns = 1e9 * cpu / (double)sim->bead_steps;
+    *bead_steps = sim->bead_steps;
+    *steps = sim->step;
+    ms_sim_free(sim);
+    return rc;
 }
 
 void ms_sim_progress(const ms_sim *sim, double *t_s, size_t *beads,

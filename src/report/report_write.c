@@ -192,6 +192,7 @@ static void plan_json(json_object *o, const struct ms_plan *p)
     json_object_object_add(o, "end_time_s", json_object_new_double(p->end_time_s));
     json_object_object_add(o, "steps", json_object_new_int64((int64_t)p->steps));
     json_object_object_add(o, "expected_particles", json_object_new_double(p->expected_particles));
+    json_object_object_add(o, "planned_bead_steps", json_object_new_double(p->planned_bead_steps));
     json_object_object_add(o, "export_flow_rate_m3_s", json_object_new_double(p->flow_rate_m3_s));
     if (p->flow_deviation >= 0)
         json_object_object_add(o, "flow_deviation", json_object_new_double(p->flow_deviation));

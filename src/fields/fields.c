@@ -737,29 +737,42 @@ static int velocity_point(const ms_fields *f, ms_fields_accel *acc, double t, do
     return MS_OK;
 }
 
+/* Where (x, z) lies on the velocity's grid (the extras share it): station
+ * bracket i with weight ax, layer bracket l with weight az. */
+static int grid_point(const ms_fields *f, double t, double x, double z, size_t *i, double *ax,
+                      size_t *l, double *az)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    double zeta;
+    int rc = check_x(f, t, x, z);
+    if (rc || (rc = check_zeta(f, t, x, z, &zeta)))
+        return rc;
+    *i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
+    *l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
+    *ax = (x - v->x_m[*i]) * f->loc_vx.inv_dx[*i];
+    *az = (zeta - v->zeta[*l]) * f->loc_zeta.inv_dx[*l];
+    return MS_OK;
+}
+
 /* An extra quantity q at (t, x, z), masked (t, x) and linear in zeta
  * over its own frames. */
 static int extra_sample(const ms_fields *f, ms_fields_accel *acc, unsigned q, double t, double x,
                         double z, double *value)
 {
-    const struct ms_frames *fr = ms_export_frames(&f->data, q), *v = &f->data.velocity;
+    const struct ms_frames *fr = ms_export_frames(&f->data, q);
     *value = NAN;
     if (!(f->data.have & q))
         return ms_error(MS_ERR_RUN, "field cache: the export has no %s", ms_quantity_label(q));
-    size_t k[2];
-    double wt[2], zeta;
+    size_t k[2], i, l;
+    double wt[2], ax, az;
     int nk = time_weights(fr, f->interp, t, &acc->tx[ms_extra_index(q)], k, wt);
     if (nk == 0)
         return domain_error(ms_quantity_label(q), t, x, z);
-    int rc = check_x(f, t, x, z);
-    if (rc || (rc = check_zeta(f, t, x, z, &zeta)))
+    int rc = grid_point(f, t, x, z, &i, &ax, &l, &az);
+    if (rc)
         return rc;
-    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
-    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
-    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
-    double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
-    const double *fa[2] = {fr->a + k[0] * v->n_stations * v->n_layers,
-                           fr->a + k[nk - 1] * v->n_stations * v->n_layers};
+    size_t n = fr->n_stations * fr->n_layers;
+    const double *fa[2] = {fr->a + k[0] * n, fr->a + k[nk - 1] * n};
     interp_tx(fr, fa, nk, k, wt, i, ax, l, az, value);
     return MS_OK;
 }
@@ -1086,20 +1099,16 @@ int ms_fields_slice_quantity(const ms_fields_slice *s, unsigned q, double x, dou
                              double *value)
 {
     const ms_fields *f = s->f;
-    const struct ms_frames *v = &f->data.velocity;
     int j = ms_extra_index(q);
     *value = NAN;
     if (j < 0 || !(f->data.have & q))
         return ms_error(MS_ERR_RUN, "field cache: the export has no %s",
                         j < 0 ? "such quantity" : ms_quantity_label(q));
-    double zeta;
-    int rc = check_x(f, s->t, x, z);
-    if (rc || (rc = check_zeta(f, s->t, x, z, &zeta)))
+    size_t i, l;
+    double ax, az;
+    int rc = grid_point(f, s->t, x, z, &i, &ax, &l, &az);
+    if (rc)
         return rc;
-    size_t i = locate(&f->loc_vx, v->x_m, v->n_stations, x);
-    size_t l = locate(&f->loc_zeta, v->zeta, v->n_layers, zeta);
-    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
-    double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
     interp_tx(ms_export_frames(&f->data, q), s->fx[j], s->nkx[j], s->kx[j], s->wtx[j], i, ax, l,
               az, value);
     return MS_OK;

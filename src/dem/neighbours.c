@@ -302,27 +302,34 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
  * beads by a share of the overlaps left, far less than this). */
 #define ACTIVE_GAP 0.1
 
-/* Project pair p (valid, of one region, not both captured) apart; returns
- * its overlap / contact distance before the move (<= 0: apart). */
-static double project_pair(ms_sim *sim, size_t p, int move)
+/* Project pair p (valid, of one region, not both captured) apart, to a
+ * distance (1 - allowed) of its contact distance (allowed 0: touching);
+ * returns its overlap / contact distance before the move (<= 0: apart),
+ * *moved (may be NULL) whether it moved. */
+static double project_pair(ms_sim *sim, size_t p, int move, double allowed, int *moved)
 {
     size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
     double ex = sim->x[i] - sim->x[j];
     double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
     double ez = sim->z[i] - sim->z[j];
     double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
+    if (moved)
+        *moved = 0;
     if (r2 >= c * c || r2 == 0.0)
         return r2 == 0.0 ? 0.0 : (c - sqrt(r2)) / c;
     double dist = sqrt(r2), ov = c - dist;
-    if (move) {
+    double lim = (1.0 - allowed) * c; /* the closest the centres may come (c when allowed 0) */
+    if (move && dist < lim) {
         int fi = sim->state[i] == MS_P_FROZEN, fj = sim->state[j] == MS_P_FROZEN;
-        double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi, g = ov / dist;
+        double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi, g = (lim - dist) / dist;
         sim->x[i] += wi * g * ex;
         sim->y[i] += wi * g * ey;
         sim->z[i] += wi * g * ez;
         sim->x[j] -= wj * g * ex;
         sim->y[j] -= wj * g * ey;
         sim->z[j] -= wj * g * ez;
+        if (moved)
+            *moved = 1;
     }
     return ov / c;
 }
@@ -338,26 +345,11 @@ void ms_dem_cap_overlaps(ms_sim *sim, double cap)
     for (int k = 0; k < CAP_SWEEPS; k++) {
         unsigned long long moved = 0;
         for (size_t p = 0; p < sim->npairs; p++) {
-            if (!projectable(sim, p))
-                continue;
-            size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
-            double ex = sim->x[i] - sim->x[j];
-            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
-            double ez = sim->z[i] - sim->z[j];
-            double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
-            double lim = (1.0 - cap) * c; /* the closest the centres may come */
-            if (r2 >= lim * lim || r2 == 0.0)
-                continue;
-            double dist = sqrt(r2), g = (lim - dist) / dist;
-            int fi = sim->state[i] == MS_P_FROZEN, fj = sim->state[j] == MS_P_FROZEN;
-            double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi;
-            sim->x[i] += wi * g * ex;
-            sim->y[i] += wi * g * ey;
-            sim->z[i] += wi * g * ez;
-            sim->x[j] -= wj * g * ex;
-            sim->y[j] -= wj * g * ey;
-            sim->z[j] -= wj * g * ez;
-            moved++;
+            int did;
+            if (projectable(sim, p)) {
+                project_pair(sim, p, 1, cap, &did);
+                moved += (unsigned long long)did;
+            }
         }
         sim->overlap_caps += moved;
         if (!moved)
@@ -381,7 +373,7 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
     *touching = 0;
     if (pass == MS_PROJECT_ACTIVE) {
         for (size_t k = 0; k < sim->nactive; k++) {
-            double ov = project_pair(sim, sim->active[k], 1);
+            double ov = project_pair(sim, sim->active[k], 1, 0.0, NULL);
             if (ov > 0.0) {
                 worst = fmax(worst, ov);
                 (*touching)++;
@@ -400,7 +392,7 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
     for (size_t p = 0; p < sim->npairs; p++) {
         if (!projectable(sim, p))
             continue;
-        double ov = project_pair(sim, p, pass == MS_PROJECT_FIRST);
+        double ov = project_pair(sim, p, pass == MS_PROJECT_FIRST, 0.0, NULL);
         if (pass == MS_PROJECT_FIRST && ov > -ACTIVE_GAP)
             sim->active[sim->nactive++] = (uint32_t)p;
         if (ov > 0.0) {

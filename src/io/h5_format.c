@@ -209,10 +209,9 @@ static void lazy_close(void *state)
     free(z);
 }
 
-/* Grids and masks now; values per frame later (lazy). */
-static int get_frames(hid_t file, const char *path, const char *group, int layered,
-                      const char *a_name, enum ms_dimension a_dim, struct ms_frames *f,
-                      struct h5_lazy *z)
+/* The grids of a group: frame times, stations and (layered) layers into f. */
+static int get_grids(hid_t file, const char *path, const char *group, int layered,
+                     struct ms_frames *f)
 {
     char name[128];
     hsize_t nf = 0, ns = 0, nl = 1;
@@ -234,6 +233,19 @@ static int get_frames(hid_t file, const char *path, const char *group, int layer
     f->n_frames = nf;
     f->n_stations = ns;
     f->n_layers = nl;
+    return MS_OK;
+}
+
+/* Grids and masks now; values per frame later (lazy). */
+static int get_frames(hid_t file, const char *path, const char *group, int layered,
+                      const char *a_name, enum ms_dimension a_dim, struct ms_frames *f,
+                      struct h5_lazy *z)
+{
+    char name[128];
+    int rc = get_grids(file, path, group, layered, f);
+    if (rc)
+        return rc;
+    hsize_t nf = f->n_frames, ns = f->n_stations, nl = f->n_layers;
     hsize_t d3[3] = {nf, ns, nl};
     snprintf(name, sizeof name, "/%s/%s", group, a_name);
     double scale = 1;
@@ -266,20 +278,10 @@ static int get_extra(hid_t file, const char *path, unsigned q, enum ms_dimension
 {
     const char *group = ms_quantity_name(q);
     char name[128];
-    hsize_t nf = 0, ns = 0, nl = 0;
-    int rc;
-    snprintf(name, sizeof name, "/%s/time", group);
-    if ((rc = get_doubles(file, path, name, 1, &nf, MS_DIM_TIME, &f->t_s)))
+    int rc = get_grids(file, path, group, 1, f);
+    if (rc)
         return rc;
-    snprintf(name, sizeof name, "/%s/x", group);
-    if ((rc = get_doubles(file, path, name, 1, &ns, MS_DIM_LENGTH, &f->x_m)))
-        return rc;
-    snprintf(name, sizeof name, "/%s/zeta", group);
-    if ((rc = get_doubles(file, path, name, 1, &nl, MS_DIM_ONE, &f->zeta)))
-        return rc;
-    f->n_frames = nf;
-    f->n_stations = ns;
-    f->n_layers = nl;
+    hsize_t nf = f->n_frames, ns = f->n_stations, nl = f->n_layers;
     hsize_t d3[3] = {nf, ns, nl};
     snprintf(name, sizeof name, "/%s/value", group);
     if ((rc = get_doubles(file, path, name, 3, d3, dim, &f->a)))

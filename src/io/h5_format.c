@@ -10,6 +10,7 @@
 
 #include <hdf5.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +19,35 @@
 /* ---- reading ----------------------------------------------------------- */
 
 static void read_string_attr(hid_t loc, const char *name, char *buf, size_t n);
+
+/* What a dataset or frame that cannot be read means (format 2 checksums
+ * every dataset). */
+#define DAMAGED "the file is damaged (checksum or structure); convert the export again"
+
+/* The number of values of `dims` into *n; 0 when it overflows. */
+static int count_checked(const hsize_t *dims, int rank, hsize_t *n)
+{
+    *n = 1;
+    for (int i = 0; i < rank; i++) {
+        if (dims[i] && *n > (hsize_t)SIZE_MAX / 8 / dims[i])
+            return 0;
+        *n *= dims[i];
+    }
+    return 1;
+}
+
+/* 1 when the values the dataset declares are all in the file: the cache
+ * stores them uncompressed (chunks with a checksum), so a dataset whose
+ * shape claims more than its storage (a damaged dataspace) is refused
+ * before anything is allocated for it. */
+static int fits_storage(hid_t d, hid_t type, const hsize_t *dims, int rank)
+{
+    hsize_t n;
+    size_t elem = H5Tget_size(type);
+    if (!count_checked(dims, rank, &n) || elem == 0 || (n && n > (hsize_t)SIZE_MAX / elem))
+        return 0;
+    return n == 0 || H5Dget_storage_size(d) >= n * elem;
+}
 
 /* Open dataset `name`, checking rank, the dims expected (0: any, then
  * set) and the type class. */
@@ -49,6 +79,9 @@ static int open_checked(hid_t file, const char *path, const char *name, int rank
     if (!rc && H5Tget_class(type) != klass)
         rc = ms_error(MS_ERR_INPUT, "%s: dataset %s is not %s", path, name,
                       klass == H5T_FLOAT ? "floating point" : "an integer mask");
+    if (!rc && !fits_storage(d, type, dims, rank))
+        rc = ms_error(MS_ERR_INPUT, "%s: dataset %s declares more values than it stores: " DAMAGED,
+                      path, name);
     H5Tclose(type);
     H5Sclose(space);
     if (rc)
@@ -84,9 +117,6 @@ static size_t count_of(const hsize_t *dims, int rank)
 }
 
 /* Read a whole float dataset, converted to SI. */
-/* What a dataset or frame that cannot be read means (format 2 checksums
- * every dataset). */
-#define DAMAGED "the file is damaged (checksum or structure); convert the export again"
 
 static int get_doubles(hid_t file, const char *path, const char *name, int rank, hsize_t *dims,
                        enum ms_dimension dim, double **out)
@@ -267,11 +297,22 @@ static int h5_probe(const char *path)
     return n == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
+/* 1 when attribute `a` holds one value (scalar, or one element): what
+ * H5Aread may write into one variable. */
+static int one_value(hid_t a)
+{
+    hid_t space = H5Aget_space(a);
+    hssize_t n = space < 0 ? -1 : H5Sget_simple_extent_npoints(space);
+    if (space >= 0)
+        H5Sclose(space);
+    return n == 1;
+}
+
 /* A scalar attribute into *value (of `mem_type`); -1 when it cannot be read. */
 static int get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *value)
 {
     hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    int bad = a < 0 || H5Aread(a, mem_type, value) < 0;
+    int bad = a < 0 || !one_value(a) || H5Aread(a, mem_type, value) < 0;
     if (a >= 0)
         H5Aclose(a);
     return bad ? -1 : 0;
@@ -362,15 +403,20 @@ static void read_string_attr(hid_t loc, const char *name, char *buf, size_t n)
     buf[0] = '\0';
     if (H5Aexists(loc, name) <= 0)
         return;
-    hid_t a = H5Aopen(loc, name, H5P_DEFAULT), t = H5Aget_type(a);
-    if (H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t) && H5Tget_size(t) < n) {
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    if (a < 0)
+        return;
+    hid_t t = H5Aget_type(a);
+    if (t >= 0 && one_value(a) && H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t) &&
+        H5Tget_size(t) < n) {
         hid_t mt = H5Tcopy(H5T_C_S1);
         H5Tset_size(mt, H5Tget_size(t) + 1);
         if (H5Aread(a, mt, buf) < 0)
             buf[0] = '\0';
         H5Tclose(mt);
     }
-    H5Tclose(t);
+    if (t >= 0)
+        H5Tclose(t);
     H5Aclose(a);
 }
 
@@ -407,17 +453,26 @@ int ms_h5_inspect(const char *path, FILE *out)
         hid_t d = H5Dopen2(file, names[i], H5P_DEFAULT);
         if (d < 0)
             continue;
-        hid_t sp = H5Dget_space(d);
-        hsize_t dims[8] = {0};
+        hid_t sp = H5Dget_space(d), type = H5Dget_type(d);
+        hsize_t dims[H5S_MAX_RANK] = {0};
         int rank = H5Sget_simple_extent_ndims(sp);
-        H5Sget_simple_extent_dims(sp, dims, NULL);
-        size_t count = 1;
+        int shaped = rank >= 0 && rank <= H5S_MAX_RANK &&
+                     H5Sget_simple_extent_dims(sp, dims, NULL) >= 0;
+        if (!shaped)
+            rank = 0;
         fprintf(out, "  %-18s [", names[i]);
-        for (int k = 0; k < rank && k < 8; k++) {
+        for (int k = 0; k < rank; k++)
             fprintf(out, "%s%llu", k ? "][" : "", (unsigned long long)dims[k]);
-            count *= (size_t)dims[k];
-        }
         fprintf(out, "]");
+        /* the value range only of what the file stores (a damaged shape
+         * may claim more than memory holds) */
+        hsize_t n = 0;
+        size_t count = shaped && type >= 0 && fits_storage(d, type, dims, rank) &&
+                               count_checked(dims, rank, &n)
+                           ? (size_t)n
+                           : 0;
+        if (type >= 0)
+            H5Tclose(type);
         double *v = count ? malloc(count * sizeof *v) : NULL;
         if (v && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0) {
             double lo = HUGE_VAL, hi = -HUGE_VAL;

@@ -14,6 +14,7 @@
  * signal came is tried again with a longer scene.
  * usage: test_checkpoint MOLDSEG_BINARY FIXTURES_DIR */
 #include "testutil.h"
+#include "cli_testutil.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -24,95 +25,6 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
-
-static const char *moldseg, *fixtures;
-static char out_text[1 << 16], err_text[1 << 16];
-static char test_dir[512];
-
-static void use_dir(const char *name)
-{
-    snprintf(test_dir, sizeof test_dir, "%s/%s", tu_tmpdir(), name);
-    if (mkdir(test_dir, 0700) != 0 && errno != EEXIST)
-        fail_msg("cannot make %s", test_dir);
-}
-
-static const char *tmp(const char *name)
-{
-    static char buf[16][1200];
-    static int k;
-    char *p = buf[k++ % 16];
-    snprintf(p, 1200, "%s/%s", test_dir, name);
-    return p;
-}
-
-static void slurp(const char *path, char *buf, size_t n)
-{
-    FILE *fp = fopen(path, "rb");
-    size_t got = fp ? fread(buf, 1, n - 1, fp) : 0;
-    buf[got] = '\0';
-    if (fp)
-        fclose(fp);
-}
-
-static int exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
-
-static const char *fixture(const char *rel)
-{
-    static char buf[8][1024];
-    static int k;
-    char *p = buf[k++ % 8];
-    snprintf(p, 1024, "%s/%s", fixtures, rel);
-    return p;
-}
-
-/* Start moldseg with NULL-terminated args (stdout and stderr to the test's
- * folder); returns the child's pid. */
-static pid_t start(const char *const *args)
-{
-    char out[1200], err[1200];
-    snprintf(out, sizeof out, "%s/stdout", test_dir);
-    snprintf(err, sizeof err, "%s/stderr", test_dir);
-    pid_t pid = fork();
-    if (pid == 0) {
-        if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
-            _exit(127);
-        const char *argv[64] = {moldseg};
-        for (int i = 0; args[i] && i < 62; i++)
-            argv[i + 1] = args[i];
-        execv(moldseg, (char *const *)argv);
-        _exit(127);
-    }
-    if (pid < 0)
-        fail_msg("fork: %s", strerror(errno));
-    return pid;
-}
-
-/* Wait for the child; its exit code, stdout and stderr into the buffers. */
-static int finish(pid_t pid)
-{
-    char out[1200], err[1200];
-    int st = 0;
-    waitpid(pid, &st, 0);
-    snprintf(out, sizeof out, "%s/stdout", test_dir);
-    snprintf(err, sizeof err, "%s/stderr", test_dir);
-    slurp(out, out_text, sizeof out_text);
-    slurp(err, err_text, sizeof err_text);
-    if (WIFSIGNALED(st))
-        fail_msg("moldseg died with signal %d; stderr: %s", WTERMSIG(st), err_text);
-    return WEXITSTATUS(st);
-}
-
-static int run(const char *const *args) { return finish(start(args)); }
-
-#define assert_err_has(s) \
-    do { \
-        if (!tu_contains(err_text, (s))) \
-            fail_msg("stderr '%s' lacks '%s'", err_text, (s)); \
-    } while (0)
 
 /* A command line: the test scene (the demo's export, 250 um beads at
  * 40 wt% on a 0.75 mm strip: a dense gate and many contacts, a few

@@ -3,6 +3,7 @@
  * message, nothing half-written).
  * usage: test_cli MOLDSEG_BINARY FIXTURES_DIR THERMAL_FILL_BINARY */
 #include "testutil.h"
+#include "cli_testutil.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -15,102 +16,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-static const char *moldseg, *fixtures, *thermal_fill;
-static char out_text[1 << 16], err_text[1 << 16];
+static const char *thermal_fill;
 
-/* Each test works in a folder of its own (made by use_dir) and reads no
- * file another test wrote. */
-static char test_dir[1024];
-
-static void use_dir(const char *name)
-{
-    snprintf(test_dir, sizeof test_dir, "%s/%s", tu_tmpdir(), name);
-    if (mkdir(test_dir, 0700) != 0 && errno != EEXIST)
-        fail_msg("cannot make %s", test_dir);
-}
-
-static const char *tmp(const char *name)
-{
-    static char buf[8][1200];
-    static int k;
-    if (!test_dir[0])
-        fail_msg("tmp(%s) before use_dir", name);
-    char *p = buf[k++ % 8];
-    snprintf(p, 1200, "%s/%s", test_dir, name);
-    return p;
-}
-
-/* Write `text` to the test's folder; returns the path. */
-static const char *write_file(const char *name, const char *text)
-{
-    const char *p = tmp(name);
-    FILE *fp = fopen(p, "wb");
-    if (!fp)
-        fail_msg("cannot write %s", p);
-    fputs(text, fp);
-    fclose(fp);
-    return p;
-}
-
-static void slurp(const char *path, char *buf, size_t n)
-{
-    FILE *fp = fopen(path, "rb");
-    size_t got = fp ? fread(buf, 1, n - 1, fp) : 0;
-    buf[got] = '\0';
-    if (fp)
-        fclose(fp);
-}
-
-/* Run program `prog` with NULL-terminated args; returns the exit code. */
-static int run_prog(const char *prog, const char *const *args)
-{
-    char out[1200], err[1200];
-    if (!test_dir[0])
-        fail_msg("run before use_dir");
-    snprintf(out, sizeof out, "%s/stdout", test_dir);
-    snprintf(err, sizeof err, "%s/stderr", test_dir);
-    pid_t pid = fork();
-    if (pid == 0) {
-        if (!freopen(out, "w", stdout) || !freopen(err, "w", stderr))
-            _exit(127);
-        const char *argv[64] = {prog};
-        for (int i = 0; args[i] && i < 62; i++)
-            argv[i + 1] = args[i];
-        execv(prog, (char *const *)argv);
-        _exit(127);
-    }
-    int st = 0;
-    waitpid(pid, &st, 0);
-    slurp(out, out_text, sizeof out_text);
-    slurp(err, err_text, sizeof err_text);
-    if (WIFSIGNALED(st))
-        fail_msg("%s died with signal %d; stderr: %s", prog, WTERMSIG(st), err_text);
-    return WEXITSTATUS(st);
-}
-
-/* Run moldseg. */
-static int run(const char *const *args) { return run_prog(moldseg, args); }
-
-static const char *fixture(const char *rel)
-{
-    static char buf[8][1024];
-    static int k;
-    char *p = buf[k++ % 8];
-    snprintf(p, 1024, "%s/%s", fixtures, rel);
-    return p;
-}
-
-static int exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
-
-#define assert_err_has(s) \
-    do { \
-        if (!tu_contains(err_text, (s))) \
-            fail_msg("stderr '%s' lacks '%s'", err_text, (s)); \
-    } while (0)
 
 static void demo_runs(void **state)
 {
@@ -433,7 +340,7 @@ static void localized_names_and_extra_quantities(void **state)
     const char *xml_files = "file = %s/plaque.pat\nfile = %s/fill_time.xml\nfile = %s/velocity.xml\n"
                             "file = %s/frozen.xml\nfile = %s/shear_rate.xml\n"
                             "file = %s/viscosity.xml\n";
-    static char files[1 << 13], scene[1 << 14];
+    static char files[1 << 15], scene[1 << 16];
     const char *scenes[4];
     for (int k = 0; k < 2; k++) {
         snprintf(files, sizeof files, xml_files, dir[k], dir[k], dir[k], dir[k], dir[k], dir[k]);

@@ -3,6 +3,7 @@ libmoldseg_sources = files(
   'common/atomic.c',
   'common/fileio.c',
   'common/table.c',
+  'common/h5attr.c',
   'common/pool.c',
   'io/csv_import.c',
   'io/csv_foreign.c',

@@ -39,6 +39,7 @@
  * same kind of machine (64-bit Linux) and the same moldseg version.
  */
 #include "dem/sim_private.h"
+#include "common/h5attr.h"
 
 #include "moldseg/error.h"
 #include "moldseg/report.h"
@@ -98,32 +99,19 @@ static void join_names(const char *const *names, size_t n, char *out, size_t nou
     }
 }
 
-/* ---- writing ------------------------------------------------------------ */
-
-static int put_string_attr(hid_t loc, const char *name, const char *value)
-{
-    hid_t type = H5Tcopy(H5T_C_S1);
-    H5Tset_size(type, strlen(value) + 1);
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = a < 0 ? -1 : H5Awrite(a, type, value);
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(space);
-    H5Tclose(type);
-    return st < 0 ? -1 : 0;
-}
-
+/* Integer attributes (32-bit in the file), through the one attribute
+ * writer and reader of src/common/h5attr.c. */
 static int put_int_attr(hid_t loc, const char *name, int value)
 {
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(loc, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
-    int rc = a < 0 || H5Awrite(a, H5T_NATIVE_INT, &value) < 0;
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(space);
-    return rc ? -1 : 0;
+    return ms_h5_put_scalar_attr(loc, name, H5T_STD_I32LE, H5T_NATIVE_INT, &value);
 }
+
+static int get_int_attr(hid_t loc, const char *name, int *value)
+{
+    return ms_h5_get_scalar_attr(loc, name, H5T_NATIVE_INT, value);
+}
+
+/* ---- writing ------------------------------------------------------------ */
 
 /* A one-dimensional dataset of `count` elements, checksummed (Fletcher32
  * needs chunks; an empty one has neither), with its units when given. */
@@ -142,7 +130,7 @@ static int put_array(hid_t loc, const char *name, hid_t mem_type, hid_t file_typ
     int rc = d < 0 ? -1 : 0;
     if (!rc && count > 0 && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
         rc = -1;
-    if (!rc && units && put_string_attr(d, "units", units))
+    if (!rc && units && ms_h5_put_string_attr(d, "units", units))
         rc = -1;
     if (d >= 0)
         H5Dclose(d);
@@ -236,7 +224,7 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
     int rc = put_array(g, "counters", H5T_NATIVE_UINT64, H5T_STD_U64LE, N_COUNTERS, c, NULL);
     if (!rc) {
         hid_t d = H5Dopen2(g, "counters", H5P_DEFAULT);
-        rc = d < 0 || put_string_attr(d, "names", names);
+        rc = d < 0 || ms_h5_put_string_attr(d, "names", names);
         if (d >= 0)
             H5Dclose(d);
     }
@@ -244,7 +232,7 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
     rc = rc || put_f64(g, "reals", N_REALS, r, NULL);
     if (!rc) {
         hid_t d = H5Dopen2(g, "reals", H5P_DEFAULT);
-        rc = d < 0 || put_string_attr(d, "names", names);
+        rc = d < 0 || ms_h5_put_string_attr(d, "names", names);
         if (d >= 0)
             H5Dclose(d);
     }
@@ -322,12 +310,12 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);
     }
     const char *rng_type = gsl_rng_name(sims[0]->rng);
-    int bad = put_string_attr(file, "format", CKPT_FORMAT) ||
+    int bad = ms_h5_put_string_attr(file, "format", CKPT_FORMAT) ||
               put_int_attr(file, "format_version", CKPT_VERSION) ||
-              put_string_attr(file, "moldseg_version", MS_VERSION) ||
-              put_string_attr(file, "scene", id->scene ? id->scene : "") ||
-              put_string_attr(file, "export", id->export_files ? id->export_files : "") ||
-              put_int_attr(file, "seeds", (int)n) || put_string_attr(file, "rng_type", rng_type);
+              ms_h5_put_string_attr(file, "moldseg_version", MS_VERSION) ||
+              ms_h5_put_string_attr(file, "scene", id->scene ? id->scene : "") ||
+              ms_h5_put_string_attr(file, "export", id->export_files ? id->export_files : "") ||
+              put_int_attr(file, "seeds", (int)n) || ms_h5_put_string_attr(file, "rng_type", rng_type);
     for (size_t k = 0; !bad && k < n; k++)
         bad = put_sim(file, k, sims[k]);
     /* the completeness mark, last: a file without it was not finished */
@@ -355,45 +343,6 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
 
 static const char *DAMAGED = "the checkpoint is damaged (checksum or structure); it cannot be "
                              "resumed";
-
-/* A string attribute into a new buffer (NULL: missing or unreadable). */
-static char *get_string_attr(hid_t loc, const char *name)
-{
-    if (H5Aexists(loc, name) <= 0)
-        return NULL;
-    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    if (a < 0)
-        return NULL;
-    hid_t ft = H5Aget_type(a);
-    char *out = NULL;
-    if (ft >= 0 && H5Tget_class(ft) == H5T_STRING && !H5Tis_variable_str(ft)) {
-        size_t sz = H5Tget_size(ft);
-        hid_t mt = H5Tcopy(H5T_C_S1);
-        H5Tset_size(mt, sz + 1);
-        out = calloc(sz + 2, 1);
-        if (out && H5Aread(a, mt, out) < 0) {
-            free(out);
-            out = NULL;
-        }
-        H5Tclose(mt);
-    }
-    if (ft >= 0)
-        H5Tclose(ft);
-    H5Aclose(a);
-    return out;
-}
-
-static int get_int_attr(hid_t loc, const char *name, int *value)
-{
-    if (H5Aexists(loc, name) <= 0)
-        return -1;
-    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    if (a < 0)
-        return -1;
-    int rc = H5Aread(a, H5T_NATIVE_INT, value) < 0 ? -1 : 0;
-    H5Aclose(a);
-    return rc;
-}
 
 /* Dataset `name` of exactly `count` elements into `out` (mem_type). */
 static int get_array(hid_t g, const char *name, hid_t mem_type, size_t count, void *out)
@@ -485,7 +434,7 @@ static hid_t open_checked(const char *path, size_t n, const struct ms_run_identi
         *rc = ms_error(MS_ERR_INPUT, "--resume %s: %s", path, DAMAGED);
         return -1;
     }
-    char *format = get_string_attr(file, "format");
+    char *format = ms_h5_get_string_attr(file, "format");
     int version = 0, complete = 0, seeds = 0;
     int ok_format = format && strcmp(format, CKPT_FORMAT) == 0;
     free(format);
@@ -507,10 +456,10 @@ static hid_t open_checked(const char *path, size_t n, const struct ms_run_identi
                        "format %d", path, version, CKPT_VERSION);
         return -1;
     }
-    char *ver = get_string_attr(file, "moldseg_version");
-    char *scene = get_string_attr(file, "scene");
-    char *exp = get_string_attr(file, "export");
-    char *rng = get_string_attr(file, "rng_type");
+    char *ver = ms_h5_get_string_attr(file, "moldseg_version");
+    char *scene = ms_h5_get_string_attr(file, "scene");
+    char *exp = ms_h5_get_string_attr(file, "export");
+    char *rng = ms_h5_get_string_attr(file, "rng_type");
     char la[512], lb[512];
     if (!ver || !scene || !exp || !rng || get_int_attr(file, "seeds", &seeds)) {
         *rc = ms_error(MS_ERR_INPUT, "--resume %s: %s", path, DAMAGED);
@@ -596,10 +545,10 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
         H5Gclose(g);
         return ms_error(MS_ERR_INPUT, "--resume %s: %s (%s)", path, DAMAGED, name);
     }
-    cn = get_string_attr(d, "names");
+    cn = ms_h5_get_string_attr(d, "names");
     H5Dclose(d);
     if ((d = H5Dopen2(g, "reals", H5P_DEFAULT)) >= 0) {
-        rn = get_string_attr(d, "names");
+        rn = ms_h5_get_string_attr(d, "names");
         H5Dclose(d);
     }
     join_names(counter_names, N_COUNTERS, names, sizeof names);
@@ -624,7 +573,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
              c[C_NJUMPED] > c[C_N] || c[C_NPAIRS] > (uint64_t)SIZE_MAX / 8)
         rc = ms_error(MS_ERR_INPUT, "--resume %s: %s (%s: counts out of range)", path, DAMAGED,
                       name);
-    char *rng = rc ? NULL : get_string_attr(file, "rng_type");
+    char *rng = rc ? NULL : ms_h5_get_string_attr(file, "rng_type");
     long long rng_len = rc ? -1 : array_length(g, "rng_state");
     if (!rc && (!rng || strcmp(rng, gsl_rng_name(sim->rng)) != 0 || rng_len < 0 ||
                 (size_t)rng_len != gsl_rng_size(sim->rng)))

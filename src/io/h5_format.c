@@ -4,6 +4,7 @@
 #include "moldseg/import.h"
 #include "io/export_data.h"
 
+#include "common/h5attr.h"
 #include "io/io_private.h"
 #include "io/units.h"
 #include "moldseg/error.h"
@@ -331,27 +332,6 @@ static int h5_probe(const char *path)
     return n == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
-/* 1 when attribute `a` holds one value (scalar, or one element): what
- * H5Aread may write into one variable. */
-static int one_value(hid_t a)
-{
-    hid_t space = H5Aget_space(a);
-    hssize_t n = space < 0 ? -1 : H5Sget_simple_extent_npoints(space);
-    if (space >= 0)
-        H5Sclose(space);
-    return n == 1;
-}
-
-/* A scalar attribute into *value (of `mem_type`); -1 when it cannot be read. */
-static int get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *value)
-{
-    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    int bad = a < 0 || !one_value(a) || H5Aread(a, mem_type, value) < 0;
-    if (a >= 0)
-        H5Aclose(a);
-    return bad ? -1 : 0;
-}
-
 static int h5_read(const char *const *paths, size_t n, unsigned want,
                    const struct ms_import_options *opt, struct ms_export *out)
 {
@@ -386,7 +366,7 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
     }
     int version = 1; /* caches before the attribute: 1 */
     if (H5Aexists(file, "format_version") > 0 &&
-        get_scalar_attr(file, "format_version", H5T_NATIVE_INT, &version))
+        ms_h5_get_scalar_attr(file, "format_version", H5T_NATIVE_INT, &version))
         version = 0;
     if (version >= 2 && H5Aexists(file, "complete") <= 0) {
         rc = ms_error(MS_ERR_INPUT, "%s: an unfinished cache (no 'complete' mark: its writing was "
@@ -396,7 +376,7 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
     }
     double v = 0;
     if (H5Aexists(file, "max_speed_m_s") > 0 &&
-        !get_scalar_attr(file, "max_speed_m_s", H5T_NATIVE_DOUBLE, &v) && v > 0 && isfinite(v))
+        !ms_h5_get_scalar_attr(file, "max_speed_m_s", H5T_NATIVE_DOUBLE, &v) && v > 0 && isfinite(v))
         out->max_speed_m_s = v;
     if ((want & MS_Q_FILL_TIME) && H5Lexists(file, "/fill_time", H5P_DEFAULT) > 0) {
         hsize_t nn = 0;
@@ -447,27 +427,15 @@ const struct ms_importer ms_importer_h5 = {
 
 /* ---- inspect --------------------------------------------------------------- */
 
-/* A fixed-length string attribute into buf ("" when absent). */
+/* A fixed-length string attribute into buf ("" when absent, unreadable or
+ * longer than n - 1). */
 static void read_string_attr(hid_t loc, const char *name, char *buf, size_t n)
 {
     buf[0] = '\0';
-    if (H5Aexists(loc, name) <= 0)
-        return;
-    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    if (a < 0)
-        return;
-    hid_t t = H5Aget_type(a);
-    if (t >= 0 && one_value(a) && H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t) &&
-        H5Tget_size(t) < n) {
-        hid_t mt = H5Tcopy(H5T_C_S1);
-        H5Tset_size(mt, H5Tget_size(t) + 1);
-        if (H5Aread(a, mt, buf) < 0)
-            buf[0] = '\0';
-        H5Tclose(mt);
-    }
-    if (t >= 0)
-        H5Tclose(t);
-    H5Aclose(a);
+    char *v = ms_h5_get_string_attr(loc, name);
+    if (v && strlen(v) < n)
+        memcpy(buf, v, strlen(v) + 1);
+    free(v);
 }
 
 static void print_string_attr(hid_t loc, const char *name, FILE *out)

@@ -5,6 +5,7 @@
 #include "moldseg/import.h"
 #include "io/export_data.h"
 
+#include "common/h5attr.h"
 #include "io/io_private.h"
 #include "moldseg/error.h"
 #include "moldseg/report.h"
@@ -17,33 +18,6 @@
 #include <string.h>
 #include <unistd.h>
 
-
-static int put_string_attr(hid_t loc, const char *name, const char *value)
-{
-    hid_t type = H5Tcopy(H5T_C_S1);
-    H5Tset_size(type, strlen(value) + 1);
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = a < 0 ? -1 : H5Awrite(a, type, value);
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(space);
-    H5Tclose(type);
-    return st < 0 ? -1 : 0;
-}
-
-/* A scalar attribute of `file_type`, written from *value of `mem_type`. */
-static int put_scalar_attr(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
-                           const void *value)
-{
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(loc, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
-    int rc = a < 0 || H5Awrite(a, mem_type, value) < 0;
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(space);
-    return rc ? -1 : 0;
-}
 
 /* A dataset of `rank` dims; chunked one frame (first dim) at a time when
  * `per_frame`. */
@@ -65,7 +39,7 @@ static int put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_t
     int rc = d < 0 ? -1 : 0;
     if (!rc && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
         rc = -1;
-    if (!rc && units && put_string_attr(d, "units", units))
+    if (!rc && units && ms_h5_put_string_attr(d, "units", units))
         rc = -1;
     if (d >= 0)
         H5Dclose(d);
@@ -122,7 +96,7 @@ static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *
             rc = -1;
     }
     H5Sclose(mem);
-    if (!rc && units && put_string_attr(d, "units", units))
+    if (!rc && units && ms_h5_put_string_attr(d, "units", units))
         rc = -1;
     if (d >= 0)
         H5Dclose(d);
@@ -206,12 +180,12 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);
     }
     int version = MS_H5_FORMAT_VERSION;
-    int rc = put_scalar_attr(file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
-    rc = rc || put_string_attr(file, "format", MS_H5_FORMAT_NAME) ||
-         put_string_attr(file, "moldseg_version", MS_VERSION) ||
-         put_string_attr(file, "importer", importer ? importer : "") ||
-         put_string_attr(file, "source_files", sources ? sources : "") ||
-         put_string_attr(file, "note", note ? note : "");
+    int rc = ms_h5_put_scalar_attr(file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, &version);
+    rc = rc || ms_h5_put_string_attr(file, "format", MS_H5_FORMAT_NAME) ||
+         ms_h5_put_string_attr(file, "moldseg_version", MS_VERSION) ||
+         ms_h5_put_string_attr(file, "importer", importer ? importer : "") ||
+         ms_h5_put_string_attr(file, "source_files", sources ? sources : "") ||
+         ms_h5_put_string_attr(file, "note", note ? note : "");
     if (!rc && (e->have & MS_Q_FILL_TIME)) {
         hid_t g = new_group(file, "fill_time");
         hsize_t nn = e->fill.n;
@@ -234,10 +208,10 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
             rc = put_frames(file, ms_quantity_name(extras[i].q), e, extras[i].q, "value",
                             extras[i].units);
     if (!rc && (e->have & MS_Q_VELOCITY) && max_speed > 0) /* v_c without reading every frame back */
-        rc = put_scalar_attr(file, "max_speed_m_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &max_speed);
+        rc = ms_h5_put_scalar_attr(file, "max_speed_m_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &max_speed);
     int one = 1; /* the completeness mark, last: a cache without it was not finished */
     if (!rc)
-        rc = put_scalar_attr(file, "complete", H5T_STD_I32LE, H5T_NATIVE_INT, &one);
+        rc = ms_h5_put_scalar_attr(file, "complete", H5T_STD_I32LE, H5T_NATIVE_INT, &one);
     if (H5Fclose(file) < 0)
         rc = 1;
     if (ms_stop_signal()) {

@@ -1,0 +1,79 @@
+/* moldseg — HDF5 attributes (see h5attr.h). */
+#include "common/h5attr.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+int ms_h5_put_string_attr(hid_t loc, const char *name, const char *value)
+{
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, strlen(value) + 1);
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t st = a < 0 ? -1 : H5Awrite(a, type, value);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(space);
+    H5Tclose(type);
+    return st < 0 ? -1 : 0;
+}
+
+int ms_h5_put_scalar_attr(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
+                          const void *value)
+{
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = a < 0 || H5Awrite(a, mem_type, value) < 0;
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(space);
+    return rc ? -1 : 0;
+}
+
+/* 1 when attribute `a` holds one value (scalar, or one element): what
+ * H5Aread may write into one variable. */
+static int one_value(hid_t a)
+{
+    hid_t space = H5Aget_space(a);
+    hssize_t n = space < 0 ? -1 : H5Sget_simple_extent_npoints(space);
+    if (space >= 0)
+        H5Sclose(space);
+    return n == 1;
+}
+
+int ms_h5_get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *value)
+{
+    if (H5Aexists(loc, name) <= 0)
+        return -1;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    int bad = a < 0 || !one_value(a) || H5Aread(a, mem_type, value) < 0;
+    if (a >= 0)
+        H5Aclose(a);
+    return bad ? -1 : 0;
+}
+
+char *ms_h5_get_string_attr(hid_t loc, const char *name)
+{
+    if (H5Aexists(loc, name) <= 0)
+        return NULL;
+    hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+    if (a < 0)
+        return NULL;
+    hid_t ft = H5Aget_type(a);
+    char *out = NULL;
+    if (ft >= 0 && one_value(a) && H5Tget_class(ft) == H5T_STRING && !H5Tis_variable_str(ft)) {
+        size_t sz = H5Tget_size(ft);
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mt, sz + 1);
+        out = calloc(sz + 2, 1);
+        if (out && H5Aread(a, mt, out) < 0) {
+            free(out);
+            out = NULL;
+        }
+        H5Tclose(mt);
+    }
+    if (ft >= 0)
+        H5Tclose(ft);
+    H5Aclose(a);
+    return out;
+}

@@ -1,0 +1,21 @@
+/* moldseg — HDF5 attributes (private): the one writer and reader of the
+ * string and scalar attributes of the field cache and the checkpoints.
+ * Readers refuse what would not fit: an attribute must hold one value (an
+ * array attribute read into one variable would write past it). */
+#ifndef MOLDSEG_COMMON_H5ATTR_H
+#define MOLDSEG_COMMON_H5ATTR_H
+
+#include <hdf5.h>
+
+/* 0, or -1 when it cannot be written. */
+int ms_h5_put_string_attr(hid_t loc, const char *name, const char *value);
+int ms_h5_put_scalar_attr(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
+                          const void *value);
+/* A scalar attribute into *value (of `mem_type`); -1 when it is missing,
+ * holds more than one value or cannot be read. */
+int ms_h5_get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *value);
+/* A fixed-length string attribute in a new buffer (NULL: missing, not one
+ * fixed-length string, or unreadable). */
+char *ms_h5_get_string_attr(hid_t loc, const char *name);
+
+#endif /* MOLDSEG_COMMON_H5ATTR_H */

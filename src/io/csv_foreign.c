@@ -279,9 +279,10 @@ struct found {
 /* Does table header h match pattern p ("u(zeta={zeta}) [m/s]")? Then the
  * number in place of the placeholder into *key. Case-insensitive, blanks
  * around the header ignored. */
-static int match_wide(const char *p, const char *h, int decimal_comma, double *key)
+static int match_wide(const char *p, char placeholder, const char *h, int decimal_comma,
+                      double *key)
 {
-    const char *ph = strchr(p, '{'), *pe = strchr(ph, '}') + 1;
+    const char *ph = strstr(p, placeholder == 'z' ? "{zeta}" : "{time}"), *pe = ph + 6;
     size_t pre = (size_t)(ph - p), post = strlen(pe);
     const char *h0 = h, *h1 = h + strlen(h);
     trim_span(&h0, &h1);
@@ -320,7 +321,7 @@ static int locate(const struct ms_table *t, const struct ms_csv_column *c,
         return ms_error(MS_ERR_NOMEM, "out of memory");
     for (size_t k = 0; k < nc; k++) {
         double v;
-        if (!match_wide(c->header, ms_table_colname(t, k), decimal_comma, &v))
+        if (!match_wide(c->header, c->placeholder, ms_table_colname(t, k), decimal_comma, &v))
             continue;
         if (c->placeholder == 't') /* a time in the time column's unit */
             v = time_col ? v * time_col->to_si + time_col->offset : v;

@@ -501,7 +501,8 @@ static int run_on_tty(const char *const *args, char *out, size_t n)
 }
 
 /* A progress line (simulated time / end time, beads, bead-steps/s, time
- * left) on a terminal only: not when stderr is a file, not with --quiet. */
+ * left; for convert what is read or written) on a terminal only: not when
+ * stderr is a file, not with --quiet. */
 static void progress_line_on_a_terminal_only(void **state)
 {
     (void)state;
@@ -521,6 +522,20 @@ static void progress_line_on_a_terminal_only(void **state)
     assert_true(!tu_contains(tty, "moldseg: t = "));
     assert_int_equal(run(args), 0); /* stderr a file */
     assert_true(!tu_contains(err_text, "moldseg: t = ") && !tu_contains(err_text, "\r"));
+    /* convert: what it reads and writes, on a terminal only */
+    char fx[1100], vx[1100], pat[1100];
+    snprintf(pat, sizeof pat, "%s", fixture("plaque_20cm3s/plaque.pat"));
+    snprintf(fx, sizeof fx, "%s", fixture("plaque_20cm3s/fill_time.xml"));
+    snprintf(vx, sizeof vx, "%s", fixture("plaque_20cm3s/velocity.xml"));
+    const char *cv[] = {"convert", pat, fx, vx, "-o", tmp("p.h5"), NULL};
+    assert_int_equal(run_on_tty(cv, tty, sizeof tty), 0);
+    if (!tu_contains(tty, "\rmoldseg: reading ") || !tu_contains(tty, "fill_time.xml 0 %"))
+        fail_msg("no progress line from convert on the terminal: '%s'", tty);
+    const char *cvq[] = {"convert", pat, fx, vx, "-o", tmp("q.h5"), "--quiet", NULL};
+    assert_int_equal(run_on_tty(cvq, tty, sizeof tty), 0);
+    assert_true(!tu_contains(tty, "moldseg: reading "));
+    assert_int_equal(run(cv), 0);
+    assert_true(!tu_contains(err_text, "moldseg: reading ") && !tu_contains(err_text, "\r"));
 }
 
 static void bad_input(void **state)

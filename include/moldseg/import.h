@@ -163,6 +163,14 @@ MS_API int ms_import_options_add_map(struct ms_import_options *o, const char *as
  * be read, MS_ERR_INPUT when the text does not fit in n bytes. */
 MS_API int ms_export_files_identity(const char *const *paths, size_t n_files, char *buf, size_t n);
 
+/* Progress of long imports and cache writes (`convert` shows it): fn(arg,
+ * what, done, total) is called from the working thread at the start of each
+ * XML file and about every 256 KB read ("reading FILE", bytes), and for
+ * each frame written ("writing GROUP", frames). NULL: none. One setting
+ * for the process, not for threads of their own. */
+typedef void (*ms_import_progress_fn)(void *arg, const char *what, double done, double total);
+MS_API void ms_import_set_progress(ms_import_progress_fn fn, void *arg);
+
 /* Write an export as the HDF5 cache (whole or not at all). `importer`,
  * `sources` and `note` (may be NULL) are kept as provenance attributes. */
 MS_API int ms_export_write_h5(const struct ms_export *e, const char *path, const char *importer,

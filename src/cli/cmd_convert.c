@@ -6,17 +6,49 @@
 #include <getopt.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 void ms_cli_help_convert(FILE *out)
 {
     fprintf(out, "usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|moldflow|hdf5]\n"
-                   "                       [--map NAME=QUANTITY]... [--note TEXT]\n"
+                   "                       [--map NAME=QUANTITY]... [--note TEXT] [--quiet]\n"
                    "\n"
                    "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
                    "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
                    "as on its source. --map reads a differently named Moldflow result as\n"
                    "fill_time, velocity or frozen; --note is kept as the cache's 'note'\n"
-                   "attribute (say there that a file is generated, and how).\n");
+                   "attribute (say there that a file is generated, and how). On a terminal a\n"
+                   "progress line shows what is read or written (none with --quiet).\n");
+}
+
+/* The progress line on a terminal: what is being read or written, how far
+ * (stderr only, at most four updates a second). */
+struct convert_progress {
+    double last;
+    int shown;
+};
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void show_progress(void *arg, const char *what, double done, double total)
+{
+    struct convert_progress *cp = arg;
+    double t = now_s();
+    if (cp->shown && t - cp->last < 0.25 && done < total)
+        return;
+    cp->last = t;
+    cp->shown = 1;
+    if (total > 0)
+        fprintf(stderr, "\rmoldseg: %s %.0f %%\033[K", what, 100.0 * done / total);
+    else
+        fprintf(stderr, "\rmoldseg: %s\033[K", what);
+    fflush(stderr);
 }
 
 int ms_cli_convert(int argc, char **argv)
@@ -25,9 +57,11 @@ int ms_cli_convert(int argc, char **argv)
                                              {"format", required_argument, NULL, 'f'},
                                              {"map", required_argument, NULL, 'm'},
                                              {"note", required_argument, NULL, 'n'},
+                                             {"quiet", no_argument, NULL, 'q'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
     const char *output = NULL, *format = "auto", *note = "";
+    int quiet = 0;
     struct ms_import_options opt;
     memset(&opt, 0, sizeof opt);
     int c;
@@ -37,6 +71,7 @@ int ms_cli_convert(int argc, char **argv)
         case 'o': output = optarg; break;
         case 'f': format = optarg; break;
         case 'n': note = optarg; break;
+        case 'q': quiet = 1; break;
         case 'm': {
             char msg[256];
             if (ms_import_options_add_map(&opt, optarg, msg, sizeof msg))
@@ -64,12 +99,18 @@ int ms_cli_convert(int argc, char **argv)
     struct ms_export *ex = ms_export_new();
     if (!ex)
         return ms_cli_fail(MS_ERR_NOMEM);
+    struct convert_progress cp = {0, 0};
+    if (!quiet && isatty(STDERR_FILENO))
+        ms_import_set_progress(show_progress, &cp);
     rc = ms_import_files(format, paths, n, MS_Q_ALL, &opt, ex);
     if (!rc && ms_stop_signal())
         rc = ms_error(MS_ERR_STOPPED, "stopped (signal %d) after reading the export; nothing "
                       "was written", ms_stop_signal());
     if (rc) {
         ms_export_free(ex);
+        ms_import_set_progress(NULL, NULL);
+        if (cp.shown)
+            fprintf(stderr, "\r\033[K");
         return ms_cli_fail(rc);
     }
     char sources[4096] = "";
@@ -80,6 +121,10 @@ int ms_cli_convert(int argc, char **argv)
     struct ms_export_info info;
     ms_export_describe(ex, &info);
     rc = ms_export_write_h5(ex, output, info.importer, sources, note);
+    ms_import_set_progress(NULL, NULL);
+    if (cp.shown) /* the line goes before anything else is said */
+        fprintf(stderr, "\r\033[K");
+    cp.shown = 0;
     if (!rc && info.summary[0])
         fprintf(stderr, "moldseg: import: %s\n", info.summary);
     if (!rc) {
@@ -92,5 +137,8 @@ int ms_cli_convert(int argc, char **argv)
         printf("\n");
     }
     ms_export_free(ex);
+    ms_import_set_progress(NULL, NULL);
+    if (cp.shown)
+        fprintf(stderr, "\r\033[K");
     return rc ? ms_cli_fail(rc) : 0;
 }

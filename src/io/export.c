@@ -50,6 +50,21 @@ int ms_export_frame(const struct ms_export *e, unsigned q, size_t k, double *a, 
     return e->lazy.read(e->lazy.state, q, k, a, b);
 }
 
+static ms_import_progress_fn progress_fn;
+static void *progress_arg;
+
+void ms_import_set_progress(ms_import_progress_fn fn, void *arg)
+{
+    progress_fn = fn;
+    progress_arg = arg;
+}
+
+void ms_import_progress(const char *what, double done, double total)
+{
+    if (progress_fn)
+        progress_fn(progress_arg, what, done, total);
+}
+
 struct ms_export *ms_export_new(void)
 {
     struct ms_export *e = calloc(1, sizeof *e);

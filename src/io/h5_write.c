@@ -86,6 +86,9 @@ static int put_frame_dataset(hid_t g, const char *name, const struct ms_export *
             rc = -1;
             break;
         }
+        char what[160];
+        snprintf(what, sizeof what, "writing the %s%s", ms_quantity_label(q), second ? " (w)" : "");
+        ms_import_progress(what, (double)k, (double)dims[0]);
         if (ms_export_frame(e, q, (size_t)k, second ? other : buf, second ? buf : other)) {
             rc = -1;
             break;

@@ -19,6 +19,9 @@ void ms_problem(struct ms_problems *P, const char *fmt, ...)
 /* The message of the last failed call (ms_error_message()). */
 void ms_problem_from_error(struct ms_problems *P);
 
+/* Report progress to the callback of ms_import_set_progress, if any. */
+void ms_import_progress(const char *what, double done, double total);
+
 /* 1 when the file starts like XML. */
 int ms_xml_probe(const char *path);
 /* Describe an HDF5 cache; then read every frame back (checksums, values). */

@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static void on_xml_error(void *arg, const char *msg, xmlParserSeverities sev,
                          xmlTextReaderLocatorPtr loc)
@@ -178,8 +179,22 @@ int ms_xml_read(struct xml_reader *rd, const char *path, const struct xml_events
         goto end;
     }
     xmlTextReaderSetErrorHandler(rd->r, on_xml_error, rd);
-    while (rc == MS_OK && (ret = xmlTextReaderRead(rd->r)) == 1)
+    struct stat st;
+    double size = stat(path, &st) == 0 ? (double)st.st_size : 0.0;
+    char what[1100];
+    snprintf(what, sizeof what, "reading %s", path);
+    ms_import_progress(what, 0.0, size);
+    long reported = 0, nodes = 0;
+    while (rc == MS_OK && (ret = xmlTextReaderRead(rd->r)) == 1) {
         rc = on_node(rd, ev, arg, &root_seen);
+        if (++nodes % 4096 == 0) { /* now and then: what the parser has consumed */
+            long done = xmlTextReaderByteConsumed(rd->r);
+            if (done - reported >= 256 * 1024) {
+                ms_import_progress(what, (double)done, size);
+                reported = done;
+            }
+        }
+    }
     if (rc == MS_OK && ret != 0)
         rc = ms_error(MS_ERR_INPUT, "%s", rd->errmsg[0] ? rd->errmsg : "not well-formed XML");
     if (rc == MS_OK && !root_seen)

@@ -449,7 +449,7 @@ static void inspect_lists_every_problem(void **state)
     const char *want[] = {
         "u_m_s                  1 .. 2",                           /* the description stays */
         "PROBLEM: ", "bad_u.csv:2: column 'u_m_s': 'abc' is not a number",
-        "bad_u.csv:5: duplicate row: node 1 at the same time and zeta (line 4)",
+        "bad_u.csv:5: duplicate row: node 1 at the same time, x and zeta (line 4)",
         "bad_u.csv:6: time 0.2 s comes after 0.5 s (line 4)",
         "bad_u.csv:7: column 'zeta': 1.5 is outside [-1, 1]",
         "bad_f.csv:1: column 'x_km': unknown length unit 'km'",

@@ -375,7 +375,7 @@ const struct ms_importer ms_importer_csv = {
 /* ---- inspect: every problem the importer would refuse ----------------------- */
 
 struct row_key {
-    double t, zeta;
+    double t, x, zeta;
     long node;
     size_t line;
 };
@@ -387,6 +387,8 @@ static int cmp_row_key(const void *a, const void *b)
         return (p->t > q->t) - (p->t < q->t);
     if (p->node != q->node)
         return (p->node > q->node) - (p->node < q->node);
+    if (p->x != q->x)
+        return (p->x > q->x) - (p->x < q->x);
     if (p->zeta != q->zeta)
         return (p->zeta > q->zeta) - (p->zeta < q->zeta);
     return (p->line > q->line) - (p->line < q->line);
@@ -476,16 +478,17 @@ void ms_csv_check(const char *path, struct ms_problems *P)
             prev_t = tv;
             prev_line = line;
         }
-        keys[nk++] = (struct row_key){fill ? 0 : tv, zv, id, line};
+        if (!fill) /* (the fill-time reader averages repeated nodes) */
+            keys[nk++] = (struct row_key){tv, xv, zv, id, line};
     }
     if (keys && nk > 1) {
         qsort(keys, nk, sizeof *keys, cmp_row_key);
         for (size_t i = 1; i < nk; i++)
             if (keys[i].t == keys[i - 1].t && keys[i].node == keys[i - 1].node &&
-                keys[i].zeta == keys[i - 1].zeta)
-                ms_problem(P, "%s:%zu: duplicate row: node %ld%s (line %zu)", path, keys[i].line,
-                           keys[i].node, fill ? "" : " at the same time and zeta",
-                           keys[i - 1].line);
+                keys[i].x == keys[i - 1].x && keys[i].zeta == keys[i - 1].zeta)
+                ms_problem(P, "%s:%zu: duplicate row: node %ld at the same time, x and zeta "
+                              "(line %zu)",
+                           path, keys[i].line, keys[i].node, keys[i - 1].line);
     }
     free(keys);
     if (P->n == before) { /* nothing found row by row: the importer's own reading */

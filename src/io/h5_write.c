@@ -177,7 +177,14 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     if (!tmp)
         return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
     snprintf(tmp, n, "%s.tmp%ld", path, (long)getpid());
-    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    /* the HDF5 1.8 file format and later: object headers, B-trees and heaps
+     * carry checksums the library verifies before decoding them, so a
+     * damaged cache is an error, not a crash inside libhdf5 (fuzzing,
+     * docs/reliability.md); Fletcher32 covers the data chunks */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
     if (file < 0) {
         free(tmp);
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);

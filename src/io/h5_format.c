@@ -397,21 +397,14 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
             goto out;
         out->have |= MS_Q_FROZEN;
     }
-    static const struct {
-        unsigned q;
-        enum ms_dimension dim;
-    } extras[] = {{MS_Q_SHEAR_RATE, MS_DIM_RATE},
-                  {MS_Q_VISCOSITY, MS_DIM_VISCOSITY},
-                  {MS_Q_TEMPERATURE, MS_DIM_TEMPERATURE}};
-    for (size_t i = 0; i < sizeof extras / sizeof extras[0]; i++) {
+    for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE; q <<= 1) {
         char group[64];
-        snprintf(group, sizeof group, "/%s", ms_quantity_name(extras[i].q));
-        if (!(want & extras[i].q) || H5Lexists(file, group, H5P_DEFAULT) <= 0)
+        snprintf(group, sizeof group, "/%s", ms_quantity_name(q));
+        if (!(want & q) || H5Lexists(file, group, H5P_DEFAULT) <= 0)
             continue;
-        if ((rc = get_extra(file, path, extras[i].q, extras[i].dim,
-                            ms_export_frames_rw(out, extras[i].q))))
+        if ((rc = get_extra(file, path, q, ms_quantity_dimension(q), ms_export_frames_rw(out, q))))
             goto out;
-        out->have |= extras[i].q;
+        out->have |= q;
     }
 out:
     if (rc)

@@ -7,6 +7,7 @@
 
 #include "common/h5attr.h"
 #include "io/io_private.h"
+#include "io/units.h"
 #include "moldseg/error.h"
 #include "moldseg/report.h"
 #include "ms_config.h"
@@ -209,14 +210,10 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     if (!rc && (e->have & MS_Q_FROZEN))
         rc = put_frames(file, "frozen", e, MS_Q_FROZEN, "fraction", "1");
     /* the optional layered quantities, in SI (docs/formats.md) */
-    static const struct {
-        unsigned q;
-        const char *units;
-    } extras[] = {{MS_Q_SHEAR_RATE, "1/s"}, {MS_Q_VISCOSITY, "Pa s"}, {MS_Q_TEMPERATURE, "K"}};
-    for (size_t i = 0; i < sizeof extras / sizeof extras[0]; i++)
-        if (!rc && (e->have & extras[i].q))
-            rc = put_frames(file, ms_quantity_name(extras[i].q), e, extras[i].q, "value",
-                            extras[i].units);
+    for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE; q <<= 1)
+        if (!rc && (e->have & q))
+            rc = put_frames(file, ms_quantity_name(q), e, q, "value",
+                            ms_dimension_si(ms_quantity_dimension(q)));
     if (!rc && (e->have & MS_Q_VELOCITY) && max_speed > 0) /* v_c without reading every frame back */
         rc = ms_h5_put_scalar_attr(file, "max_speed_m_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &max_speed);
     int one = 1; /* the completeness mark, last: a cache without it was not finished */

@@ -1,6 +1,8 @@
 /* moldseg — the one unit table of the importers (CSV, HDF5, Moldflow XML). */
 #include "io/units.h"
 
+#include "moldseg/import.h"
+
 #include <stdio.h>
 #include <string.h>
 
@@ -53,6 +55,18 @@ const struct ms_unit *ms_unit_find(enum ms_dimension dim, const char *name)
         if (strcmp(u->name, name) == 0)
             return u;
     return NULL;
+}
+
+enum ms_dimension ms_quantity_dimension(unsigned q)
+{
+    switch (q) {
+    case MS_Q_FILL_TIME: return MS_DIM_TIME;
+    case MS_Q_VELOCITY: return MS_DIM_SPEED;
+    case MS_Q_SHEAR_RATE: return MS_DIM_RATE;
+    case MS_Q_VISCOSITY: return MS_DIM_VISCOSITY;
+    case MS_Q_TEMPERATURE: return MS_DIM_TEMPERATURE;
+    default: return MS_DIM_ONE;
+    }
 }
 
 const char *ms_dimension_si(enum ms_dimension dim)

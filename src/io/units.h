@@ -28,7 +28,11 @@ struct ms_unit {
 /* A value in unit u, in SI. */
 static inline double ms_unit_si(const struct ms_unit *u, double v) { return v * u->to_si + u->offset; }
 
-/* The dimension's SI unit, for messages ("1/s"). */
+/* The dimension of a quantity's values (an ms_quantity bit of import.h;
+ * the fill time a time, fractions dimensionless). */
+enum ms_dimension ms_quantity_dimension(unsigned q);
+
+/* The dimension's SI unit, for messages and the cache's `units` ("1/s"). */
 const char *ms_dimension_si(enum ms_dimension dim);
 
 /* The spellings of `dim`'s units, comma-separated, into buf (messages). */

@@ -57,19 +57,6 @@ static const struct {
 };
 #define N_KNOWN (sizeof known_results / sizeof known_results[0])
 
-/* The dimension of a quantity's values. */
-static enum ms_dimension dimension_of(unsigned q)
-{
-    switch (q) {
-    case MS_Q_FILL_TIME: return MS_DIM_TIME;
-    case MS_Q_VELOCITY: return MS_DIM_SPEED;
-    case MS_Q_SHEAR_RATE: return MS_DIM_RATE;
-    case MS_Q_VISCOSITY: return MS_DIM_VISCOSITY;
-    case MS_Q_TEMPERATURE: return MS_DIM_TEMPERATURE;
-    default: return MS_DIM_ONE;
-    }
-}
-
 void ms_xml_target(const struct xml_ctx *c, const char *name, long id, struct xml_target *out)
 {
     memset(out, 0, sizeof *out);
@@ -77,7 +64,7 @@ void ms_xml_target(const struct xml_ctx *c, const char *name, long id, struct xm
         if (strcasecmp(c->opt->map_name[i], name) == 0) {
             out->quantity = c->opt->map_quantity[i];
             out->known = 1;
-            out->dim = dimension_of(out->quantity);
+            out->dim = ms_quantity_dimension(out->quantity);
             out->label = ms_quantity_label(out->quantity);
             out->why = "by --map / [export] map";
             return;
@@ -420,7 +407,7 @@ int ms_xml_take_values(struct xml_ctx *c, const char *text)
     if (!a->scale_ready) {
         struct xml_target tg;
         ms_xml_target(c, d->name, d->id, &tg);
-        const struct ms_unit *u = ms_unit_find(dimension_of(d->target), unit_of(d, &tg));
+        const struct ms_unit *u = ms_unit_find(ms_quantity_dimension(d->target), unit_of(d, &tg));
         if (!u)
             return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s': unknown unit '%s'", path,
                             d->line, d->name, d->unit);
@@ -466,7 +453,7 @@ int ms_xml_take_values(struct xml_ctx *c, const char *text)
         if ((d->target & MS_Q_EXTRAS) && !ms_extra_value_ok(d->target, x))
             return ms_error(MS_ERR_INPUT, "%s:%zu: dataset '%s', ID %ld: %s %g %s is impossible",
                             path, ms_xml_line(&c->rd), d->name, entity,
-                            ms_quantity_label(d->target), x, ms_dimension_si(dimension_of(d->target)));
+                            ms_quantity_label(d->target), x, ms_dimension_si(ms_quantity_dimension(d->target)));
         if (d->type == DT_ELEM) {
             for (size_t e = c->mesh->eoff[idx]; e < c->mesh->eoff[idx + 1]; e++) {
                 a->nsum[c->mesh->enode[e]] += x;

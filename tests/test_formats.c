@@ -1020,9 +1020,24 @@ static void result_ids_units_and_extras(void **state)
     assert_near(eta->a[2 * 4 + 0], 210.0, 1e-12);      /* frame 1 */
     assert_near(T->a[0], 220.0 + 273.15, 1e-9);        /* C -> K */
     /* round trip through the HDF5 cache */
-    static char h5[600];
+    static char h5[600], h5b[600];
     snprintf(h5, sizeof h5, "%s/x_extras.h5", tu_tmpdir());
+    snprintf(h5b, sizeof h5b, "%s/x_extras_again.h5", tu_tmpdir());
     assert_int_equal(ms_export_write_h5(&e, h5, "moldflow", "x_*.xml", NULL), MS_OK);
+    /* the same export, the same bytes: no time stamps anywhere (the 1.8
+     * format's object headers keep them unless told not to; they count
+     * seconds, hence the pause) */
+    sleep(1);
+    assert_int_equal(ms_export_write_h5(&e, h5b, "moldflow", "x_*.xml", NULL), MS_OK);
+    {
+        static char ba[1 << 16], bb[1 << 16];
+        FILE *fa = fopen(h5, "rb"), *fb = fopen(h5b, "rb");
+        size_t na = fread(ba, 1, sizeof ba, fa), nb = fread(bb, 1, sizeof bb, fb);
+        fclose(fa);
+        fclose(fb);
+        assert_int_equal(na, nb);
+        assert_memory_equal(ba, bb, na);
+    }
     struct ms_export back;
     const char *one[] = {h5};
     if (ms_import_files("hdf5", one, 1, MS_Q_ALL, NULL, &back))

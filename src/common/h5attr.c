@@ -30,6 +30,33 @@ int ms_h5_put_scalar_attr(hid_t loc, const char *name, hid_t file_type, hid_t me
     return rc ? -1 : 0;
 }
 
+int ms_h5_put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_type, int rank,
+                      const hsize_t *dims, const hsize_t *chunk, const void *data,
+                      const char *units)
+{
+    hid_t space = H5Screate_simple(rank, dims, NULL);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(dcpl, 0);
+    int empty = 0;
+    for (int k = 0; k < rank; k++)
+        empty |= dims[k] == 0;
+    if (!empty) { /* a filter needs chunks */
+        H5Pset_chunk(dcpl, rank, chunk);
+        H5Pset_fletcher32(dcpl);
+    }
+    hid_t d = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    int rc = d < 0 ? -1 : 0;
+    if (!rc && !empty && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+        rc = -1;
+    if (!rc && units && ms_h5_put_string_attr(d, "units", units))
+        rc = -1;
+    if (d >= 0)
+        H5Dclose(d);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    return rc;
+}
+
 /* 1 when attribute `a` holds one value (scalar, or one element): what
  * H5Aread may write into one variable. */
 static int one_value(hid_t a)

@@ -1,5 +1,6 @@
-/* moldseg — HDF5 attributes (private): the one writer and reader of the
- * string and scalar attributes of the field cache and the checkpoints.
+/* moldseg — HDF5 attributes and datasets (private): the one writer and
+ * reader of the string and scalar attributes, and the one dataset writer,
+ * of the field cache and the checkpoints.
  * Readers refuse what would not fit: an attribute must hold one value (an
  * array attribute read into one variable would write past it). */
 #ifndef MOLDSEG_COMMON_H5ATTR_H
@@ -11,6 +12,15 @@
 int ms_h5_put_string_attr(hid_t loc, const char *name, const char *value);
 int ms_h5_put_scalar_attr(hid_t loc, const char *name, hid_t file_type, hid_t mem_type,
                           const void *value);
+/* A dataset of `rank` dims in chunks of `chunk` (no time stamps, so that
+ * the same data give the same bytes), each chunk checksummed (Fletcher32:
+ * a flipped byte is found on reading; an empty dataset has neither), with
+ * its `units` attribute when given; `data` written whole when not empty.
+ * 0, or -1 when it cannot be written. */
+int ms_h5_put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_type, int rank,
+                      const hsize_t *dims, const hsize_t *chunk, const void *data,
+                      const char *units);
+
 /* A scalar attribute into *value (of `mem_type`); -1 when it is missing,
  * holds more than one value or cannot be read. */
 int ms_h5_get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *value);

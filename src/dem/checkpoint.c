@@ -119,24 +119,7 @@ static int put_array(hid_t loc, const char *name, hid_t mem_type, hid_t file_typ
                      const void *data, const char *units)
 {
     hsize_t dims = count, chunk = count < CHUNK_MAX ? count : CHUNK_MAX;
-    hid_t space = H5Screate_simple(1, &dims, NULL);
-    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    H5Pset_obj_track_times(dcpl, 0); /* no time stamps in the file */
-    if (count > 0) {
-        H5Pset_chunk(dcpl, 1, &chunk);
-        H5Pset_fletcher32(dcpl);
-    }
-    hid_t d = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-    int rc = d < 0 ? -1 : 0;
-    if (!rc && count > 0 && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-        rc = -1;
-    if (!rc && units && ms_h5_put_string_attr(d, "units", units))
-        rc = -1;
-    if (d >= 0)
-        H5Dclose(d);
-    H5Pclose(dcpl);
-    H5Sclose(space);
-    return rc;
+    return ms_h5_put_dataset(loc, name, mem_type, file_type, 1, &dims, &chunk, data, units);
 }
 
 static int put_f64(hid_t g, const char *name, size_t n, const double *v, const char *units)

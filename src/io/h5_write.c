@@ -25,28 +25,8 @@
 static int put_dataset(hid_t loc, const char *name, hid_t mem_type, hid_t file_type, int rank,
                        const hsize_t *dims, const void *data, const char *units, int per_frame)
 {
-    hid_t space = H5Screate_simple(rank, dims, NULL);
-    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    H5Pset_obj_track_times(dcpl, 0); /* no time stamps: the same export, the same bytes */
     hsize_t chunk[3] = {per_frame ? 1 : dims[0], rank > 1 ? dims[1] : 1, rank > 2 ? dims[2] : 1};
-    int empty = 0;
-    for (int k = 0; k < rank; k++)
-        empty |= dims[k] == 0;
-    if (!empty) { /* checksummed (a filter needs chunks): a flipped byte is found on reading */
-        H5Pset_chunk(dcpl, rank, chunk);
-        H5Pset_fletcher32(dcpl);
-    }
-    hid_t d = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-    int rc = d < 0 ? -1 : 0;
-    if (!rc && H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-        rc = -1;
-    if (!rc && units && ms_h5_put_string_attr(d, "units", units))
-        rc = -1;
-    if (d >= 0)
-        H5Dclose(d);
-    H5Pclose(dcpl);
-    H5Sclose(space);
-    return rc;
+    return ms_h5_put_dataset(loc, name, mem_type, file_type, rank, dims, chunk, data, units);
 }
 
 static int put_doubles(hid_t loc, const char *name, int rank, const hsize_t *dims,

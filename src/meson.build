@@ -5,6 +5,7 @@ libmoldseg_sources = files(
   'common/table.c',
   'common/h5attr.c',
   'common/pool.c',
+  'common/ini.c',
   'io/csv_import.c',
   'io/csv_foreign.c',
   'io/export.c',

@@ -2,6 +2,7 @@
 #include "moldseg/scene.h"
 
 #include "common/fileio.h"
+#include "common/ini.h"
 #include "common/table.h"
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
@@ -326,64 +327,6 @@ static int on_ini(void *user, const char *section, const char *name, const char 
     return 1;
 }
 
-/* Trim spaces and tabs at both ends, in place. */
-static char *trim(char *s)
-{
-    while (*s == ' ' || *s == '\t')
-        s++;
-    size_t n = strlen(s);
-    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
-        s[--n] = '\0';
-    return s;
-}
-
-/* The INI dialect of scenes, lines of any length (the inih library this
- * replaced cut lines at 200 characters, so a long path became two lines):
- * [section]; name = value or name: value; full-line comments with ';' or
- * '#'; an inline comment is ';' after a space (as inih had it: a '#' inside
- * a value, "plaque #2", stays); a UTF-8 BOM is skipped. Returns 0, or the line of the first error (c->failed: the
- * handler's message; else not an INI line). */
-static size_t parse_ini(char *text, struct ini_ctx *c)
-{
-    char section[64] = "";
-    size_t line = 0;
-    char *p = text;
-    if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF)
-        p += 3;
-    while (*p) {
-        char *nl = strchr(p, '\n'), *next = nl ? nl + 1 : p + strlen(p);
-        if (nl)
-            *nl = '\0';
-        line++;
-        char *l = trim(p);
-        p = next;
-        if (!*l || *l == ';' || *l == '#')
-            continue;
-        for (char *q = l + 1; *q; q++) /* inline comment */
-            if (*q == ';' && (q[-1] == ' ' || q[-1] == '\t')) {
-                *q = '\0';
-                l = trim(l);
-                break;
-            }
-        if (*l == '[') {
-            char *end = strchr(l, ']');
-            if (!end || end[1] != '\0' || (size_t)(end - l - 1) >= sizeof section)
-                return line;
-            *end = '\0';
-            snprintf(section, sizeof section, "%s", trim(l + 1));
-            continue;
-        }
-        char *eq = strpbrk(l, "=:");
-        if (!eq)
-            return line;
-        *eq = '\0';
-        char *name = trim(l), *value = trim(eq + 1);
-        if (!*name || !on_ini(c, section, name, value))
-            return line;
-    }
-    return 0;
-}
-
 int ms_scene_load(struct ms_scene *s, const char *path)
 {
     if (strlen(path) >= sizeof s->path)
@@ -398,9 +341,10 @@ int ms_scene_load(struct ms_scene *s, const char *path)
         return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text scene file", path);
     }
     struct ini_ctx c = {.s = s};
-    size_t line = parse_ini(text, &c);
+    int handler_failed;
+    size_t line = ms_ini_parse(text, on_ini, &c, &handler_failed);
     free(text);
-    if (line > 0 && c.failed)
+    if (line > 0 && handler_failed)
         return ms_error(MS_ERR_INPUT, "%s:%zu: %s", path, line, c.msg);
     if (line > 0)
         return ms_error(MS_ERR_INPUT, "%s:%zu: not an INI line (expected [section] or key = value)",

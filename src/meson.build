@@ -34,6 +34,8 @@ libmoldseg_sources = files(
   'report/seeds.c',
   'burnoff/burnoff.c',
   'compare/compare.c',
+  'sweep/sweep.c',
+  'sweep/sweep_io.c',
 )
 
 libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep]
@@ -57,7 +59,7 @@ moldseg_dep = declare_dependency(
   dependencies : libmoldseg_deps)
 
 moldseg_exe = executable('moldseg',
-  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_bench.c', 'cli/cmd_man.c'),
+  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_bench.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c'),
   include_directories : [inc, src_inc, config_inc],
   dependencies : moldseg_dep,
   install : true)

@@ -23,5 +23,6 @@
 #include "moldseg/import.h"
 #include "moldseg/report.h"
 #include "moldseg/scene.h"
+#include "moldseg/sweep.h"
 
 #endif /* MOLDSEG_MOLDSEG_H */

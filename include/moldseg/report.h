@@ -99,6 +99,11 @@ struct ms_checkpoint_options {
 MS_API int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fields,
                                       unsigned threads, const struct ms_checkpoint_options *ck,
                                       struct ms_report *out);
+/* The field cache of a scene's run: its export read (the quantities a run
+ * uses; not temperature) and made into fields with the scene's options.
+ * `summary` (n bytes; may be NULL) gets the importer's one-line summary. */
+MS_API int ms_report_load_fields(const struct ms_scene *scene, char *summary, size_t n,
+                                 ms_fields **out);
 /* Combine reports of the same case with different seeds. */
 MS_API int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out);
 /* Attach a comparison (RMSE) to the report. */

@@ -11,6 +11,8 @@ int ms_cli_compare(int argc, char **argv);
 int ms_cli_convert(int argc, char **argv);
 int ms_cli_inspect(int argc, char **argv);
 int ms_cli_bench(int argc, char **argv);
+int ms_cli_sweep(int argc, char **argv);
+int ms_cli_merge(int argc, char **argv);
 
 /* The help texts (COMMAND --help), one per command, and the program's
  * usage; `moldseg man` turns them into the manual page moldseg.1. */
@@ -21,6 +23,8 @@ void ms_cli_help_compare(FILE *out);
 void ms_cli_help_convert(FILE *out);
 void ms_cli_help_inspect(FILE *out);
 void ms_cli_help_bench(FILE *out);
+void ms_cli_help_sweep(FILE *out);
+void ms_cli_help_merge(FILE *out);
 int ms_cli_man(FILE *out);
 
 /* Print "moldseg: MESSAGE" for a failed status and return its exit code. */

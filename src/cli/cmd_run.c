@@ -83,35 +83,6 @@ static int make_identity(const struct ms_scene *scene, struct run_identity *id)
                                          sizeof id->export_files);
 }
 
-static int load_fields(const struct ms_scene *scene, int quiet, ms_fields **fields)
-{
-    const char *paths[MS_SCENE_MAX_FILES];
-    for (size_t i = 0; i < scene->n_files; i++)
-        paths[i] = scene->files[i];
-    struct ms_export *ex = ms_export_new();
-    if (!ex)
-        return MS_ERR_NOMEM;
-    int rc = ms_import_files(scene->format, paths, scene->n_files,
-                             MS_Q_FILL_TIME | MS_Q_VELOCITY | MS_Q_FROZEN | MS_Q_SHEAR_RATE |
-                                 MS_Q_VISCOSITY,
-                             &scene->import, ex);
-    if (rc) {
-        ms_export_free(ex);
-        return rc;
-    }
-    struct ms_export_info info;
-    ms_export_describe(ex, &info);
-    if (!quiet && info.summary[0])
-        fprintf(stderr, "moldseg: import: %s\n", info.summary);
-    struct ms_fields_options fo = {.thickness_m = scene->thickness_m,
-                                   .interp = scene->interp,
-                                   .exported_w_only = !scene->continuity,
-                                   .frozen_linear_in_t = !scene->frozen_sqrt_time};
-    rc = ms_fields_create(ex, &fo, fields);
-    ms_export_free(ex);
-    return rc;
-}
-
 /* The progress line on a terminal: simulated time, beads, bead-steps per
  * second and the time left, rewritten in place (stderr only). */
 struct progress_line {
@@ -338,7 +309,10 @@ int ms_cli_run(int argc, char **argv)
         fprintf(stderr, "moldseg: skipped %s\n", sheet->skipped[i]);
 
     ms_fields *fields = NULL;
-    rc = load_fields(&scene, o.quiet, &fields);
+    char summary[1024];
+    rc = ms_report_load_fields(&scene, summary, sizeof summary, &fields);
+    if (!rc && !o.quiet && summary[0])
+        fprintf(stderr, "moldseg: import: %s\n", summary);
     if (!rc && o.dry) {
         struct ms_plan plan;
         rc = ms_dem_plan(&scene, fields, &plan);

@@ -23,6 +23,8 @@ void ms_cli_usage_text(FILE *out)
             "  compare RESULT.json SHEET.csv  RMSE of a result against a sheet, Eq. (3)\n"
             "  convert INPUT... -o FILE.h5    an export to the HDF5 cache\n"
             "  inspect FILE...    what export files hold (any format)\n"
+            "  sweep CAMPAIGN.ini a campaign of cases x seeds (or one --shard I/N of it)\n"
+            "  merge SHARD.json...  the results table of a campaign's shards\n"
             "  bench contact      contact-kernel throughput on the peers' benchmark scene\n"
             "\n"
             "  moldseg COMMAND --help    options of a command\n"
@@ -86,6 +88,10 @@ int main(int argc, char **argv)
         return ms_cli_convert(argc - 1, argv + 1);
     if (!strcmp(cmd, "inspect"))
         return ms_cli_inspect(argc - 1, argv + 1);
+    if (!strcmp(cmd, "sweep"))
+        return ms_cli_sweep(argc - 1, argv + 1);
+    if (!strcmp(cmd, "merge"))
+        return ms_cli_merge(argc - 1, argv + 1);
     if (!strcmp(cmd, "bench"))
         return ms_cli_bench(argc - 1, argv + 1);
     if (!strcmp(cmd, "man")) /* the manual page, from the help texts (the build writes it) */

@@ -1,0 +1,687 @@
+/* moldseg — campaigns: cases x seeds, on local cores or in shards (sweep.h). */
+#include "moldseg/sweep.h"
+
+#include "common/fileio.h"
+#include "common/ini.h"
+#include "moldseg/error.h"
+#include "moldseg/import.h"
+#include "moldseg/report.h"
+#include "moldseg/scene.h"
+#include "ms_config.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define MAX_SETS 64      /* [campaign] set lines */
+#define MAX_ENTRIES 64   /* entries of one axis */
+#define MAX_CASES 4096
+
+struct entry {
+    char label[MS_SWEEP_LABEL_MAX];
+    char value[4096];    /* the assignments as written */
+    size_t line;
+};
+
+struct axis {
+    char name[64];
+    size_t line;
+    size_t n;
+    struct entry e[MAX_ENTRIES];
+};
+
+/* What the file says, before the cases are made. */
+struct campaign_file {
+    const char *path;
+    char name[MS_SWEEP_LABEL_MAX];
+    char scene[4096], measured[4096];
+    size_t scene_line, measured_line;
+    unsigned long seed;
+    unsigned seeds;
+    size_t nsets;
+    char sets[MAX_SETS][1024];
+    size_t set_lines[MAX_SETS];
+    size_t naxes;
+    struct axis *axes;   /* MS_SWEEP_MAX_AXES */
+    char msg[1024];
+    int seen_name, seen_scene, seen_measured, seen_seed, seen_seeds;
+};
+
+/* Per case: its effective scene (seed fields fixed) for the runs. */
+struct sweep_priv {
+    struct ms_scene *scenes;
+};
+
+static void trim_copy(char *dst, size_t n, const char *s, size_t len)
+{
+    while (len && (*s == ' ' || *s == '\t')) {
+        s++;
+        len--;
+    }
+    while (len && (s[len - 1] == ' ' || s[len - 1] == '\t'))
+        len--;
+    if (len >= n)
+        len = n - 1;
+    memcpy(dst, s, len);
+    dst[len] = '\0';
+}
+
+static int parse_unsigned(const char *v, unsigned long max, unsigned long *out)
+{
+    char *end;
+    if (!*v || *v == '-')
+        return 0;
+    unsigned long x = strtoul(v, &end, 10);
+    if (*end || x > max)
+        return 0;
+    *out = x;
+    return 1;
+}
+
+/* INI handler of a campaign file. */
+static int on_line(void *user, const char *section, const char *name, const char *value)
+{
+    struct campaign_file *f = user;
+    /* the line number comes from the parser's return on failure; the
+     * handler keeps a count of its own for the entries */
+    if (strcmp(section, "campaign") == 0) {
+        int *seen = NULL;
+        if (strcmp(name, "name") == 0) {
+            seen = &f->seen_name;
+            snprintf(f->name, sizeof f->name, "%s", value);
+        } else if (strcmp(name, "scene") == 0) {
+            seen = &f->seen_scene;
+            snprintf(f->scene, sizeof f->scene, "%s", value);
+        } else if (strcmp(name, "measured") == 0) {
+            seen = &f->seen_measured;
+            snprintf(f->measured, sizeof f->measured, "%s", value);
+        } else if (strcmp(name, "seed") == 0) {
+            seen = &f->seen_seed;
+            if (!parse_unsigned(value, 4294967295ul, &f->seed)) {
+                snprintf(f->msg, sizeof f->msg, "[campaign] seed = '%s': not a whole number >= 0",
+                         value);
+                return 0;
+            }
+        } else if (strcmp(name, "seeds") == 0) {
+            seen = &f->seen_seeds;
+            unsigned long v;
+            if (!parse_unsigned(value, 1000, &v) || v == 0) {
+                snprintf(f->msg, sizeof f->msg, "[campaign] seeds = '%s': a whole number 1-1000",
+                         value);
+                return 0;
+            }
+            f->seeds = (unsigned)v;
+        } else if (strcmp(name, "set") == 0) {
+            if (f->nsets == MAX_SETS) {
+                snprintf(f->msg, sizeof f->msg, "[campaign] more than %d 'set' lines", MAX_SETS);
+                return 0;
+            }
+            snprintf(f->sets[f->nsets++], sizeof f->sets[0], "%s", value);
+        } else {
+            snprintf(f->msg, sizeof f->msg,
+                     "[campaign] has no key '%s' (name, scene, measured, seed, seeds, set)", name);
+            return 0;
+        }
+        if (seen && *seen) {
+            snprintf(f->msg, sizeof f->msg, "[campaign] %s is given twice", name);
+            return 0;
+        }
+        if (seen)
+            *seen = 1;
+        return 1;
+    }
+    if (strncmp(section, "axis ", 5) == 0 && section[5]) {
+        const char *an = section + 5;
+        struct axis *a = f->naxes ? &f->axes[f->naxes - 1] : NULL;
+        if (!a || strcmp(a->name, an) != 0) {
+            for (size_t i = 0; i < f->naxes; i++)
+                if (strcmp(f->axes[i].name, an) == 0) {
+                    snprintf(f->msg, sizeof f->msg, "[axis %s] is given twice", an);
+                    return 0;
+                }
+            if (f->naxes == MS_SWEEP_MAX_AXES) {
+                snprintf(f->msg, sizeof f->msg, "more than %d axes", MS_SWEEP_MAX_AXES);
+                return 0;
+            }
+            a = &f->axes[f->naxes++];
+            memset(a, 0, sizeof *a);
+            snprintf(a->name, sizeof a->name, "%s", an);
+        }
+        if (a->n == MAX_ENTRIES) {
+            snprintf(f->msg, sizeof f->msg, "[axis %s] has more than %d entries", an, MAX_ENTRIES);
+            return 0;
+        }
+        if (strchr(name, '/')) {
+            snprintf(f->msg, sizeof f->msg, "[axis %s] label '%s': no '/' in a label", an, name);
+            return 0;
+        }
+        for (size_t i = 0; i < a->n; i++)
+            if (strcmp(a->e[i].label, name) == 0) {
+                snprintf(f->msg, sizeof f->msg, "[axis %s] label '%s' is given twice", an, name);
+                return 0;
+            }
+        struct entry *e = &a->e[a->n++];
+        snprintf(e->label, sizeof e->label, "%s", name);
+        snprintf(e->value, sizeof e->value, "%s", value);
+        return 1;
+    }
+    snprintf(f->msg, sizeof f->msg,
+             "unknown section [%s] (a campaign has [campaign] and [axis NAME] sections)", section);
+    return 0;
+}
+
+/* A path of the campaign file, resolved against its folder. */
+static void resolve(const char *campaign, const char *p, char *out, size_t n)
+{
+    const char *slash = strrchr(campaign, '/');
+    int w = p[0] == '/' || !slash ? snprintf(out, n, "%s", p)
+                                  : snprintf(out, n, "%.*s/%s", (int)(slash - campaign), campaign, p);
+    if (w < 0 || (size_t)w >= n)
+        out[0] = '\0'; /* too long: found by no file, and said so by the reader */
+}
+
+/* Sheets read once each. */
+struct sheets {
+    size_t n;
+    char path[64][4096];
+    struct ms_burnoff *b[64];
+};
+
+static int sheet_get(struct sheets *sh, const char *path, struct ms_burnoff **out)
+{
+    for (size_t i = 0; i < sh->n; i++)
+        if (strcmp(sh->path[i], path) == 0) {
+            *out = sh->b[i];
+            return MS_OK;
+        }
+    if (sh->n == 64)
+        return ms_error(MS_ERR_INPUT, "more than 64 burnoff sheets");
+    int rc = ms_burnoff_read(path, 0, &sh->b[sh->n]);
+    if (rc)
+        return rc;
+    snprintf(sh->path[sh->n], sizeof sh->path[0], "%s", path);
+    *out = sh->b[sh->n++];
+    return MS_OK;
+}
+
+/* One assignment of an entry on a case's scene; `scene`/`measured` are
+ * taken apart. */
+static int apply_entry(const struct campaign_file *f, const struct axis *a, const struct entry *e,
+                       struct ms_scene *sc, char *scene_path, char *measured_path,
+                       char *measured_written, int pass)
+{
+    const char *p = e->value;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char item[4096];
+        trim_copy(item, sizeof item, p, len);
+        p += len + (comma ? 1 : 0);
+        if (!item[0])
+            return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] %s: an empty assignment", f->path,
+                            e->line, a->name, e->label);
+        char *eq = strchr(item, '=');
+        if (!eq)
+            return ms_error(MS_ERR_INPUT,
+                            "%s:%zu: [axis %s] %s: '%s' is not scene=PATH, measured=PATH or "
+                            "SECTION.KEY=VALUE", f->path, e->line, a->name, e->label, item);
+        char key[256];
+        trim_copy(key, sizeof key, item, (size_t)(eq - item));
+        const char *val = eq + 1;
+        while (*val == ' ')
+            val++;
+        if (strcmp(key, "scene") == 0) {
+            if (pass == 0)
+                resolve(f->path, val, scene_path, 4096);
+        } else if (strcmp(key, "measured") == 0) {
+            if (pass == 0) {
+                resolve(f->path, val, measured_path, 4096);
+                snprintf(measured_written, 4096, "%s", val);
+            }
+        } else if (pass == 1) {
+            char set[4096 + 256];
+            snprintf(set, sizeof set, "%s=%s", key, val);
+            if (ms_scene_set(sc, set))
+                return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] %s: %s", f->path, e->line,
+                                a->name, e->label, ms_error_message());
+        }
+    }
+    return MS_OK;
+}
+
+/* The lines of the axis entries: a second pass over the text, since the
+ * INI parser hands values, not lines. */
+static void number_entries(const char *text, struct campaign_file *f)
+{
+    size_t line = 0, ax = (size_t)-1, k = 0;
+    const char *p = text;
+    while (*p) {
+        const char *nl = strchr(p, '\n');
+        size_t len = nl ? (size_t)(nl - p) : strlen(p);
+        line++;
+        char l[256];
+        trim_copy(l, sizeof l, p, len < sizeof l ? len : sizeof l - 1);
+        if (l[0] == '[') {
+            ax = (size_t)-1;
+            k = 0;
+            char head[256];
+            const char *close = strchr(l, ']');
+            trim_copy(head, sizeof head, l + 1, close ? (size_t)(close - l - 1) : 0);
+            for (size_t i = 0; i < f->naxes; i++)
+                if (strncmp(head, "axis ", 5) == 0 && strcmp(head + 5, f->axes[i].name) == 0) {
+                    ax = i;
+                    f->axes[i].line = line;
+                }
+        } else if (ax != (size_t)-1 && l[0] && l[0] != ';' && l[0] != '#' &&
+                   k < f->axes[ax].n) {
+            f->axes[ax].e[k++].line = line;
+        }
+        p += len + (nl ? 1 : 0);
+    }
+}
+
+/* A case's identity: its effective scene and the export files. */
+static int case_identity(const struct ms_scene *sc, char **out)
+{
+    size_t n = 65536;
+    char *buf = malloc(n);
+    if (!buf)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    int rc = ms_scene_describe(sc, buf, n / 2);
+    const char *paths[MS_SCENE_MAX_FILES];
+    for (size_t i = 0; i < sc->n_files; i++)
+        paths[i] = sc->files[i];
+    size_t used = strlen(buf);
+    if (!rc)
+        rc = ms_export_files_identity(paths, sc->n_files, buf + used, n - used);
+    if (rc) {
+        free(buf);
+        return rc;
+    }
+    *out = buf;
+    return MS_OK;
+}
+
+static int make_cases(struct campaign_file *f, struct ms_sweep *s)
+{
+    size_t ncases = 1;
+    for (size_t i = 0; i < f->naxes; i++) {
+        if (f->axes[i].n == 0)
+            return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] has no entries", f->path,
+                            f->axes[i].line, f->axes[i].name);
+        ncases *= f->axes[i].n;
+        if (ncases > MAX_CASES)
+            return ms_error(MS_ERR_INPUT, "%s: more than %d cases", f->path, MAX_CASES);
+    }
+    struct sweep_priv *pv = calloc(1, sizeof *pv);
+    s->priv = pv;
+    s->cases = calloc(ncases, sizeof *s->cases);
+    s->case_axes = calloc(ncases, sizeof *s->case_axes);
+    if (!pv || !s->cases || !s->case_axes || !(pv->scenes = calloc(ncases, sizeof *pv->scenes)))
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    s->ncases = ncases;
+    struct sheets *sh = calloc(1, sizeof *sh);
+    if (!sh)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    int rc = MS_OK;
+    for (size_t c = 0; !rc && c < ncases; c++) {
+        struct ms_sweep_case *cs = &s->cases[c];
+        struct ms_scene *sc = &pv->scenes[c];
+        size_t pick[MS_SWEEP_MAX_AXES], rest = c;
+        for (size_t i = f->naxes; i-- > 0;) { /* the first axis outermost */
+            pick[i] = rest % f->axes[i].n;
+            rest /= f->axes[i].n;
+        }
+        char scene_path[4096] = "", measured_path[4096] = "", measured_written[4096] = "";
+        if (f->seen_scene)
+            resolve(f->path, f->scene, scene_path, sizeof scene_path);
+        if (f->seen_measured) {
+            resolve(f->path, f->measured, measured_path, sizeof measured_path);
+            snprintf(measured_written, sizeof measured_written, "%s", f->measured);
+        }
+        for (size_t i = 0; !rc && i < f->naxes; i++) {
+            const struct entry *e = &f->axes[i].e[pick[i]];
+            snprintf(s->case_axes[c][i], sizeof s->case_axes[c][i], "%s", e->label);
+            size_t used = strlen(cs->label);
+            if (used + 1 + strlen(e->label) >= sizeof cs->label)
+                rc = ms_error(MS_ERR_INPUT, "%s: case label too long", f->path);
+            else
+                snprintf(cs->label + used, sizeof cs->label - used, "%s%s", i ? "/" : "",
+                         e->label);
+            if (!rc)
+                rc = apply_entry(f, &f->axes[i], e, sc, scene_path, measured_path,
+                                 measured_written, 0);
+        }
+        if (!f->naxes)
+            snprintf(cs->label, sizeof cs->label, "%s", "all");
+        if (!rc && !scene_path[0])
+            rc = ms_error(MS_ERR_INPUT,
+                          "%s: case '%s' has no scene ([campaign] scene = FILE, or scene=FILE "
+                          "in an axis entry)", f->path, cs->label);
+        if (rc)
+            break;
+        ms_scene_init(sc);
+        if ((rc = ms_scene_load(sc, scene_path)))
+            break;
+        for (size_t k = 0; !rc && k < f->nsets; k++)
+            if (ms_scene_set(sc, f->sets[k]))
+                rc = ms_error(MS_ERR_INPUT, "%s: [campaign] set = %s: %s", f->path, f->sets[k],
+                              ms_error_message());
+        for (size_t i = 0; !rc && i < f->naxes; i++)
+            rc = apply_entry(f, &f->axes[i], &f->axes[i].e[pick[i]], sc, scene_path,
+                             measured_path, measured_written, 1);
+        /* the runs' own: one seed each, one thread each */
+        if (!rc && (ms_scene_set(sc, "numerics.seeds=1") || ms_scene_set(sc, "numerics.threads=1")))
+            rc = ms_error(MS_ERR_RUN, "cannot set the seeds of a case");
+        sc->seed = s->first_seed;
+        if (!rc && ms_scene_validate(sc))
+            rc = ms_error(MS_ERR_INPUT, "%s: case '%s': %s", f->path, cs->label,
+                          ms_error_message());
+        if (rc)
+            break;
+        snprintf(cs->mixture, sizeof cs->mixture, "%s", sc->mixture);
+        cs->rate_cm3_s = sc->injection_rate_m3_s * 1e6;
+        cs->diameter_um = sc->diameter_m * 1e6;
+        cs->weight_percent = sc->weight_fraction * 100.0;
+        if ((rc = case_identity(sc, &cs->identity)))
+            break;
+        if (measured_path[0]) {
+            struct ms_burnoff *b = NULL;
+            const struct ms_burnoff_group *g;
+            /* as the campaign file writes it (the table's, whatever the folder) */
+            snprintf(cs->measured_path, sizeof cs->measured_path, "%s", measured_written);
+            if ((rc = sheet_get(sh, measured_path, &b)))
+                break;
+            if (ms_burnoff_select(b, measured_path, cs->mixture, cs->rate_cm3_s, &g)) {
+                rc = ms_error(MS_ERR_INPUT, "%s: case '%s' (mixture '%s', %g cm3/s): %s", f->path,
+                              cs->label, cs->mixture, cs->rate_cm3_s, ms_error_message());
+                break;
+            }
+            cs->has_measured = 1;
+            cs->measured = *g;
+        }
+    }
+    for (size_t i = 0; i < sh->n; i++)
+        ms_burnoff_free(sh->b[i]);
+    free(sh);
+    return rc;
+}
+
+static int alloc_jobs(struct ms_sweep *s)
+{
+    s->njobs = s->ncases * s->seeds;
+    s->jobs = calloc(s->njobs ? s->njobs : 1, sizeof *s->jobs);
+    if (!s->jobs)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t j = 0; j < s->njobs; j++) {
+        s->jobs[j].case_index = j / s->seeds;
+        s->jobs[j].seed = s->first_seed + j % s->seeds;
+    }
+    return MS_OK;
+}
+
+int ms_sweep_load(const char *path, struct ms_sweep **out)
+{
+    *out = NULL;
+    size_t len;
+    char *text = ms_file_read_all(path, &len);
+    if (!text)
+        return ms_error(MS_ERR_IO, "%s: cannot open the campaign file", path);
+    if (memchr(text, '\0', len)) {
+        free(text);
+        return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text campaign file", path);
+    }
+    char *copy = strdup(text);
+    struct campaign_file *f = calloc(1, sizeof *f);
+    struct ms_sweep *s = calloc(1, sizeof *s);
+    if (f)
+        f->axes = calloc(MS_SWEEP_MAX_AXES, sizeof *f->axes);
+    int rc = (copy && f && s && f->axes) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
+    if (!rc) {
+        f->path = path;
+        f->seed = 1;
+        f->seeds = 1;
+        int hf;
+        size_t line = ms_ini_parse(text, on_line, f, &hf);
+        if (line)
+            rc = hf ? ms_error(MS_ERR_INPUT, "%s:%zu: %s", path, line, f->msg)
+                    : ms_error(MS_ERR_INPUT, "%s:%zu: not an INI line", path, line);
+    }
+    if (!rc) {
+        number_entries(copy, f);
+        snprintf(s->name, sizeof s->name, "%s", f->name[0] ? f->name : path);
+        snprintf(s->version, sizeof s->version, "%s", MS_VERSION);
+        s->naxes = f->naxes;
+        for (size_t i = 0; i < f->naxes; i++)
+            snprintf(s->axes[i], sizeof s->axes[i], "%s", f->axes[i].name);
+        s->first_seed = f->seed;
+        s->seeds = f->seeds;
+        rc = make_cases(f, s);
+    }
+    if (!rc)
+        rc = alloc_jobs(s);
+    free(text);
+    free(copy);
+    if (f)
+        free(f->axes);
+    free(f);
+    if (rc) {
+        ms_sweep_free(s);
+        return rc;
+    }
+    *out = s;
+    return MS_OK;
+}
+
+void ms_sweep_free(struct ms_sweep *s)
+{
+    if (!s)
+        return;
+    for (size_t c = 0; s->cases && c < s->ncases; c++)
+        free(s->cases[c].identity);
+    free(s->cases);
+    free(s->case_axes);
+    free(s->jobs);
+    struct sweep_priv *pv = s->priv;
+    if (pv)
+        free(pv->scenes);
+    free(pv);
+    free(s);
+}
+
+/* ------------------------------------------------------------------ runs */
+
+/* Fields are shared between the cases whose export and field options are
+ * the same (read-only while the runs go). */
+static int same_fields(const struct ms_scene *a, const struct ms_scene *b)
+{
+    if (strcmp(a->format, b->format) || a->n_files != b->n_files ||
+        a->thickness_m != b->thickness_m || a->interp != b->interp ||
+        a->continuity != b->continuity || a->frozen_sqrt_time != b->frozen_sqrt_time ||
+        memcmp(&a->import, &b->import, sizeof a->import))
+        return 0;
+    for (size_t i = 0; i < a->n_files; i++)
+        if (strcmp(a->files[i], b->files[i]))
+            return 0;
+    return 1;
+}
+
+struct work {
+    struct ms_sweep *s;
+    const struct ms_scene *scenes;
+    ms_fields **fields;        /* per case (shared pointers) */
+    size_t *list, nlist, next, done;
+    pthread_mutex_t lock;
+    int rc;
+    char msg[2048];
+    ms_sweep_progress_fn progress;
+    void *arg;
+};
+
+static int run_job(struct work *w, size_t j)
+{
+    struct ms_sweep_job *job = &w->s->jobs[j];
+    struct ms_scene *sc = malloc(sizeof *sc);
+    if (!sc)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    *sc = w->scenes[job->case_index];
+    sc->seed = job->seed;
+    struct ms_report rep;
+    int rc = ms_report_run_seeds(sc, w->fields[job->case_index], 1, &rep);
+    free(sc);
+    if (rc)
+        return ms_error(rc, "case '%s', seed %lu: %s", w->s->cases[job->case_index].label,
+                        job->seed, ms_error_message());
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        job->wt_percent[q] = rep.quarters[q].wt_percent;
+        job->beads[q] = rep.quarters[q].particles;
+        job->captured[q] = rep.quarters[q].frozen;
+    }
+    job->end_minus_begin_wt_percent = rep.end_minus_begin_wt_percent;
+    job->bead_steps = rep.counts.bead_steps;
+    job->done = 1;
+    ms_report_clear(&rep);
+    return MS_OK;
+}
+
+static void *worker(void *arg)
+{
+    struct work *w = arg;
+    for (;;) {
+        pthread_mutex_lock(&w->lock);
+        if (w->rc || w->next == w->nlist) {
+            pthread_mutex_unlock(&w->lock);
+            return NULL;
+        }
+        size_t j = w->list[w->next++];
+        pthread_mutex_unlock(&w->lock);
+        int rc = run_job(w, j);
+        pthread_mutex_lock(&w->lock);
+        if (rc && !w->rc) {
+            w->rc = rc;
+            snprintf(w->msg, sizeof w->msg, "%s", ms_error_message());
+        }
+        if (!rc) {
+            w->done++;
+            if (w->progress)
+                w->progress(w->arg, w->done, w->nlist, w->s->cases[w->s->jobs[j].case_index].label,
+                            w->s->jobs[j].seed);
+        }
+        pthread_mutex_unlock(&w->lock);
+    }
+}
+
+int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned threads,
+                 ms_sweep_progress_fn progress, void *arg)
+{
+    if (nshards == 0 ? shard != 0 : (shard < 1 || shard > nshards))
+        return ms_error(MS_ERR_INPUT, "shard %u/%u: I/N with 1 <= I <= N", shard, nshards);
+    s->shard = shard;
+    s->nshards = nshards;
+    struct sweep_priv *pv = s->priv;
+    struct work w = {.s = s, .scenes = pv->scenes, .progress = progress, .arg = arg};
+    w.list = calloc(s->njobs ? s->njobs : 1, sizeof *w.list);
+    w.fields = calloc(s->ncases, sizeof *w.fields);
+    ms_fields **owned = calloc(s->ncases, sizeof *owned);
+    int rc = (w.list && w.fields && owned) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t j = 0; !rc && j < s->njobs; j++)
+        if (nshards == 0 || j % nshards == shard - 1)
+            w.list[w.nlist++] = j;
+    /* the field caches this shard needs, each read once */
+    size_t nowned = 0;
+    for (size_t k = 0; !rc && k < w.nlist; k++) {
+        size_t c = s->jobs[w.list[k]].case_index;
+        if (w.fields[c])
+            continue;
+        for (size_t d = 0; d < s->ncases && !w.fields[c]; d++)
+            if (w.fields[d] && same_fields(&pv->scenes[c], &pv->scenes[d]))
+                w.fields[c] = w.fields[d];
+        if (!w.fields[c]) {
+            if ((rc = ms_report_load_fields(&pv->scenes[c], NULL, 0, &owned[nowned])))
+                rc = ms_error(rc, "case '%s': %s", s->cases[c].label, ms_error_message());
+            else
+                w.fields[c] = owned[nowned++];
+        }
+    }
+    if (threads == 0) {
+        long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+        threads = cpus > 0 ? (unsigned)cpus : 1;
+    }
+    if (threads > w.nlist)
+        threads = w.nlist ? (unsigned)w.nlist : 1;
+    pthread_t *tid = calloc(threads, sizeof *tid);
+    if (!rc && !tid)
+        rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    if (!rc && pthread_mutex_init(&w.lock, NULL) != 0)
+        rc = ms_error(MS_ERR_RUN, "sweep: cannot make a lock");
+    if (!rc) {
+        unsigned started = 0;
+        for (unsigned t = 0; t < threads; t++)
+            if (pthread_create(&tid[t], NULL, worker, &w) == 0)
+                started++;
+        if (!started)
+            worker(&w); /* no thread could start: run them here */
+        for (unsigned t = 0; t < started; t++)
+            pthread_join(tid[t], NULL);
+        pthread_mutex_destroy(&w.lock);
+        if (w.rc)
+            rc = ms_error(w.rc, "%s", w.msg);
+    }
+    for (size_t k = 0; k < nowned; k++)
+        ms_fields_free(owned[k]);
+    free(owned);
+    free(w.fields);
+    free(w.list);
+    free(tid);
+    return rc;
+}
+
+/* --------------------------------------------------------------- summary */
+
+int ms_sweep_summarise(const struct ms_sweep *s, size_t c, struct ms_sweep_summary *out)
+{
+    memset(out, 0, sizeof *out);
+    if (c >= s->ncases)
+        return ms_error(MS_ERR_INPUT, "no case %zu", c);
+    const struct ms_sweep_job *jobs = &s->jobs[c * s->seeds];
+    size_t n = s->seeds;
+    for (size_t k = 0; k < n; k++)
+        if (!jobs[k].done)
+            return ms_error(MS_ERR_INPUT, "case '%s', seed %lu: not run", s->cases[c].label,
+                            jobs[k].seed);
+    out->seeds = n;
+    /* mean and sample sd over seeds, summed in seed order (the same bytes
+     * in one process and after a merge) */
+    for (int q = 0; q <= MS_QUARTERS; q++) {
+        double sum = 0.0, ss = 0.0;
+        for (size_t k = 0; k < n; k++)
+            sum += q < MS_QUARTERS ? jobs[k].wt_percent[q] : jobs[k].end_minus_begin_wt_percent;
+        double mean = sum / (double)n;
+        for (size_t k = 0; k < n; k++) {
+            double d = (q < MS_QUARTERS ? jobs[k].wt_percent[q]
+                                        : jobs[k].end_minus_begin_wt_percent) - mean;
+            ss += d * d;
+        }
+        double sd = n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
+        if (q < MS_QUARTERS) {
+            out->wt_mean[q] = mean;
+            out->wt_sd[q] = isfinite(mean) ? sd : NAN;
+            for (size_t k = 0; k < n; k++) {
+                out->beads[q] += jobs[k].beads[q];
+                out->captured[q] += jobs[k].captured[q];
+            }
+        } else {
+            out->diff_mean = mean;
+            out->diff_sd = isfinite(mean) ? sd : NAN;
+        }
+    }
+    if (s->cases[c].has_measured) {
+        if (ms_compare_quarters(out->wt_mean, &s->cases[c].measured, &out->comparison))
+            return ms_error(MS_ERR_INPUT, "case '%s': %s", s->cases[c].label, ms_error_message());
+        out->has_comparison = 1;
+    }
+    return MS_OK;
+}

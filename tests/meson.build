@@ -38,6 +38,15 @@ test('checkpoint', test_checkpoint,
   depends : [moldseg_exe],
   timeout : 2400)
 
+# Campaigns: shards merged give the bytes of one process; refusals by name.
+test_sweep = executable('test_sweep', 'test_sweep.c',
+  include_directories : [inc, src_inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep])
+test('sweep', test_sweep,
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  depends : [moldseg_exe],
+  timeout : 1200)
+
 test('symbols', find_program('check_symbols.sh'),
   args : [libmoldseg.full_path(), meson.project_source_root() / 'include'],
   depends : [libmoldseg])

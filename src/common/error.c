@@ -4,15 +4,20 @@
 #include <stdarg.h>
 #include <signal.h>
 #include <stdio.h>
+#include <string.h>
 
 static _Thread_local char ms_error_buf[2048];
 
+/* Formatted into a buffer of its own first, so that a message may wrap the
+ * last one: ms_error(rc, "case %s: %s", label, ms_error_message()). */
 int ms_error(int code, const char *fmt, ...)
 {
+    char buf[sizeof ms_error_buf];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(ms_error_buf, sizeof ms_error_buf, fmt, ap);
+    vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
+    memcpy(ms_error_buf, buf, sizeof buf);
     return code;
 }
 

@@ -26,6 +26,8 @@ csv_dep = cc.find_library('csv', has_headers : ['csv.h'])
 # Wired now, used by the XML and HDF5 importers.
 xml_dep = dependency('libxml-2.0')
 hdf5_dep = dependency('hdf5', language : 'c')
+# Plots (src/plot): PLplot's C API with its cairo driver (pngcairo, svgcairo).
+plplot_dep = dependency('plplot')
 cmocka_dep = dependency('cmocka', required : get_option('tests'))
 
 # Users see include/ only; src/ is for the library, the CLI, tests and tools.
@@ -46,7 +48,7 @@ install_headers(
   'include/moldseg/api.h', 'include/moldseg/burnoff.h', 'include/moldseg/compare.h',
   'include/moldseg/constants.h', 'include/moldseg/dem.h', 'include/moldseg/error.h',
   'include/moldseg/fields.h', 'include/moldseg/import.h', 'include/moldseg/moldseg.h',
-  'include/moldseg/report.h', 'include/moldseg/scene.h',
+  'include/moldseg/plot.h', 'include/moldseg/report.h', 'include/moldseg/scene.h',
   subdir : 'moldseg')
 pkg = import('pkgconfig')
 pkg.generate(libmoldseg_both.get_shared_lib(),

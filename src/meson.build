@@ -33,9 +33,12 @@ libmoldseg_sources = files(
   'report/seeds.c',
   'burnoff/burnoff.c',
   'compare/compare.c',
+  'report/report_read.c',
+  'plot/plot.c',
 )
 
-libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep]
+libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep,
+                   plplot_dep]
 
 # Hidden symbols by default: only what include/moldseg/ marks MS_API is
 # exported (tests/check_symbols.sh checks it).

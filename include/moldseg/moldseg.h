@@ -8,6 +8,7 @@
  *   report.h   per-quarter filler content, outputs
  *   burnoff.h  lab burnoff sheets, Eq. (1)
  *   compare.h  RMSE, Eq. (3)
+ *   plot.h     plots (PNG, SVG) of a run and of a campaign
  *   error.h    messages and status codes
  *   constants.h defaults and their sources
  */
@@ -21,6 +22,7 @@
 #include "moldseg/error.h"
 #include "moldseg/fields.h"
 #include "moldseg/import.h"
+#include "moldseg/plot.h"
 #include "moldseg/report.h"
 #include "moldseg/scene.h"
 

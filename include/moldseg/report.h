@@ -133,6 +133,12 @@ MS_API int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s,
 MS_API int ms_report_read_quarters(const char *path, double wt_percent[MS_QUARTERS]);
 MS_API int ms_report_read_result(const char *path, double wt_percent[MS_QUARTERS], char *mixture,
                                  size_t nmixture, double *rate_cm3_s);
+/* A result JSON read back into `out` (what a plot needs): name, mixture,
+ * injection rate, nominal content, seeds, the quarters and the profile
+ * (x range, wt%, standard error, filled share) and end - begin; the rest
+ * zero, no comparison. Free with ms_report_clear. MS_ERR_INPUT, naming
+ * the member, when it is not a moldseg result. */
+MS_API int ms_report_read_json(const char *path, struct ms_report *out);
 /* The side-by-side table of a comparison. */
 MS_API void ms_comparison_print(const struct ms_comparison *c, FILE *out);
 

@@ -1,0 +1,73 @@
+/* moldseg — plots (PLplot, cairo driver): PNG or SVG, picked by the file's
+ * extension (.png, .svg; any other is refused by name).
+ *
+ * Every plot is written whole or not at all: PLplot draws into a temporary
+ * file in the destination's folder, renamed over the destination only when
+ * the plot is complete. The destination is checked as ms_output_check
+ * does (a directory, device or missing folder is refused; standard output
+ * "-" too: a plot goes to a file).
+ *
+ * PNG plots are MS_PLOT_WIDTH_PX x MS_PLOT_HEIGHT_PX pixels; SVG plots
+ * have the same size in points.
+ *
+ * NOT THREAD-SAFE: PLplot keeps global state. Each call opens its own
+ * PLplot stream and ends it before it returns (so several plots in one
+ * process work, one after the other), but two threads must not plot at
+ * the same time, nor may the caller use PLplot itself during a call.
+ */
+#ifndef MOLDSEG_PLOT_H
+#define MOLDSEG_PLOT_H
+
+#include "moldseg/api.h"
+
+#include <stddef.h>
+
+#include "moldseg/report.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MS_PLOT_WIDTH_PX 1000
+#define MS_PLOT_HEIGHT_PX 700
+
+/* Filler content along the flow path of one run: x in mm (0: the gate),
+ * wt% vertical. The quarter means (a bar over each quarter, a filled
+ * circle at its middle) with +- their standard error over seeds as error
+ * bars (none with one seed; the legend says which), the finer bins of
+ * [numerics] bins as steps (when r->nprofile > 0), the measured burnoff
+ * mean +- sd per quarter as open squares (when r->has_comparison; no bar
+ * for a single specimen) and the nominal content as a dashed line.
+ * Quarters the melt did not reach (wt% NAN) are left out.
+ * Title: `title` (NULL: "Filler content along the flow path") over the
+ * case's name r->name. MS_ERR_INPUT for a bad path or extension, no
+ * filled quarter, or an infinite value; MS_ERR_IO when PLplot has no
+ * cairo driver or the file cannot be written. */
+MS_API int ms_plot_report(const struct ms_report *r, const char *path, const char *title);
+
+/* One case of a campaign (moldseg sweep). */
+struct ms_plot_case {
+    double diameter_um, content_wt_percent, rate_cm3_s;
+    double diff_mean_wt_percent;   /* simulated end - begin (quarter 4 - 1) */
+    double diff_spread_wt_percent; /* its spread over seeds (sd; 0: one seed) */
+    int has_measured;
+    double measured_diff_wt_percent, measured_diff_sd_wt_percent;
+};
+
+/* Begin-end difference (wt%) against injection rate (cm3/s; a log axis
+ * when the rates span more than a factor 5, else linear): one line with
+ * filled symbols and +- spread error bars per (bead size, content) pair,
+ * in a colour and symbol of its own (legend "125 um, 25 wt%"); measured
+ * differences (has_measured) as open symbols of the pair with +- sd bars
+ * (none for sd 0). Cases come in any order; within a pair they are joined
+ * in order of rate. Title: `title` (NULL: "End - begin difference against
+ * injection rate"). MS_ERR_INPUT for n == 0, a non-finite value (named:
+ * "cases[3].rate_cm3_s"), a rate, diameter or content that is not
+ * positive, a negative spread or sd, or a bad path or extension. */
+MS_API int ms_plot_campaign(const char *path, const char *title,
+                            const struct ms_plot_case *cases, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MOLDSEG_PLOT_H */

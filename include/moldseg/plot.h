@@ -45,6 +45,14 @@ extern "C" {
  * cairo driver or the file cannot be written. */
 MS_API int ms_plot_report(const struct ms_report *r, const char *path, const char *title);
 
+/* Check a plot's destination before any work (what ms_plot_report and
+ * ms_plot_campaign check again when they write): a .png or .svg name,
+ * then as ms_output_check (`what` in the messages, not one of the n
+ * `inputs`, `resolved` gets the path to write), not standard output, and
+ * PLplot has the device. MS_ERR_INPUT (MS_ERR_IO: no device). */
+MS_API int ms_plot_check_path(const char *what, const char *path, const char *const *inputs,
+                              size_t n, char *resolved, size_t nres);
+
 /* One case of a campaign (moldseg sweep). */
 struct ms_plot_case {
     double diameter_um, content_wt_percent, rate_cm3_s;

@@ -19,11 +19,13 @@ int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)
 void ms_cli_help_compare(FILE *out)
 {
     fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
-                   "                       [--skip-bad-rows]\n"
+                   "                       [--skip-bad-rows] [--plot FILE.png|FILE.svg]\n"
                    "\n"
                    "The sheet's group is the one of the run's mixture and injection rate (kept\n"
                    "in the result), unless --mixture / --rate say otherwise.\n"
-                   "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n");
+                   "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n"
+                   "--plot FILE plots the result along the flow path (as run --plot) with the\n"
+                   "sheet's mean +- sd per quarter; the extension (.png, .svg) picks the format.\n");
 }
 
 int ms_cli_compare(int argc, char **argv)
@@ -31,8 +33,8 @@ int ms_cli_compare(int argc, char **argv)
     static const struct option longopts[] = {
         {"mixture", required_argument, NULL, 'x'}, {"rate", required_argument, NULL, 'r'},
         {"skip-bad-rows", no_argument, NULL, 'k'}, {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
-    const char *mixture = NULL;
+        {"plot", required_argument, NULL, 'P'},     {NULL, 0, NULL, 0}};
+    const char *mixture = NULL, *plot = NULL;
     double rate = 0;
     int skip = 0, c;
     optind = 1;
@@ -46,6 +48,7 @@ int ms_cli_compare(int argc, char **argv)
             break;
         }
         case 'k': skip = 1; break;
+        case 'P': plot = optarg; break;
         case 'h':
             ms_cli_help_compare(stdout);
             return 0;
@@ -55,8 +58,11 @@ int ms_cli_compare(int argc, char **argv)
     if (optind + 2 != argc)
         return ms_cli_usage("compare", "expected RESULT.json SHEET.csv");
     double wt[MS_QUARTERS], run_rate = 0;
-    char run_mixture[MS_BURNOFF_LABEL_MAX];
-    int rc = ms_report_read_result(argv[optind], wt, run_mixture, sizeof run_mixture, &run_rate);
+    char run_mixture[MS_BURNOFF_LABEL_MAX], plot_path[4096];
+    const char *inputs[2] = {argv[optind], argv[optind + 1]};
+    int rc = plot ? ms_plot_check_path("--plot", plot, inputs, 2, plot_path, sizeof plot_path) : 0;
+    if (!rc)
+        rc = ms_report_read_result(argv[optind], wt, run_mixture, sizeof run_mixture, &run_rate);
     if (rc)
         return ms_cli_fail(rc);
     /* the run's own mixture and rate pick the group unless told otherwise */
@@ -76,6 +82,16 @@ int ms_cli_compare(int argc, char **argv)
         rc = ms_compare_quarters(wt, g, &cmp);
     if (!rc)
         ms_comparison_print(&cmp, stdout);
+    if (!rc && plot) { /* the result as the run has it, with this comparison */
+        struct ms_report rep;
+        rc = ms_report_read_json(argv[optind], &rep);
+        if (!rc) {
+            rep.has_comparison = 1;
+            rep.comparison = cmp;
+            rc = ms_plot_report(&rep, plot, NULL);
+        }
+        ms_report_clear(&rep);
+    }
     ms_burnoff_free(b);
     return rc ? ms_cli_fail(rc) : 0;
 }

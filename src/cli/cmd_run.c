@@ -22,6 +22,10 @@ void ms_cli_help_run(FILE *out)
            "                           (phi_v, mass, v_c, k, dt, steps, expected beads); no stepping\n"
            "  --json FILE              write the result (or the plan) as JSON\n"
            "  --csv FILE               write the per-quarter table as CSV\n"
+           "  --plot FILE.png|FILE.svg plot the content along the flow path (quarters with\n"
+           "                           +- standard error over seeds, finer bins, measured\n"
+           "                           mean +- sd with --measured, nominal); the extension\n"
+           "                           picks the format\n"
            "  --measured SHEET.csv     compare with a burnoff sheet (RMSE, Eq. 3)\n"
            "  --mixture LABEL          pick this mixture from the sheet (default: [case] mixture)\n"
            "  --rate CM3_S             pick this injection rate from the sheet\n"
@@ -62,6 +66,7 @@ void ms_cli_help_run(FILE *out)
 struct run_opts {
     const char *json, *csv, *measured, *mixture;
     const char *checkpoint, *resume;
+    const char *plot; /* --plot FILE.png|FILE.svg */
     double rate, checkpoint_every_s; /* every: simulated seconds, 0: at a stop only */
     int dry, skip_bad, quiet, verbose;
 };
@@ -209,6 +214,8 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         rc = ms_report_write_json(&rep, o->json);
     if (!rc && o->csv)
         rc = ms_report_write_csv(&rep, o->csv);
+    if (!rc && o->plot)
+        rc = ms_plot_report(&rep, o->plot, NULL);
     ms_report_clear(&rep);
     return rc;
 }
@@ -245,6 +252,13 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     if (o->checkpoint && o->csv && strcmp(b, c) == 0)
         return ms_error(MS_ERR_INPUT, "--csv %s and --checkpoint %s: the same file", o->csv,
                         o->checkpoint);
+    /* --plot: a .png or .svg file, not an input nor another output */
+    char p[4096];
+    if (o->plot && (rc = ms_plot_check_path("--plot", o->plot, inputs, n, p, sizeof p)))
+        return rc;
+    if (o->plot && ((o->json && strcmp(a, p) == 0) || (o->csv && strcmp(b, p) == 0) ||
+                    (o->checkpoint && strcmp(c, p) == 0)))
+        return ms_error(MS_ERR_INPUT, "--plot %s: the same file as another output", o->plot);
     return MS_OK;
 }
 
@@ -259,6 +273,7 @@ int ms_cli_run(int argc, char **argv)
         {"checkpoint", required_argument, NULL, 'C'},
         {"checkpoint-every", required_argument, NULL, 'E'},
         {"resume", required_argument, NULL, 'R'},   {"help", no_argument, NULL, 'h'},
+        {"plot", required_argument, NULL, 'P'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -288,6 +303,7 @@ int ms_cli_run(int argc, char **argv)
         case 'v': o.verbose = 1; break;
         case 'C': o.checkpoint = optarg; break;
         case 'R': o.resume = optarg; break;
+        case 'P': o.plot = optarg; break;
         case 'E': {
             char *end;
             errno = 0;
@@ -308,6 +324,8 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--checkpoint-every needs --checkpoint FILE");
     if (o.dry && (o.checkpoint || o.resume))
         return ms_cli_usage("run", "--dry-run does not step: no --checkpoint or --resume");
+    if (o.dry && o.plot)
+        return ms_cli_usage("run", "--dry-run does not step: nothing to --plot");
 
     struct ms_scene scene;
     ms_scene_init(&scene);

@@ -79,25 +79,36 @@ static int device_available(const char *device)
     return strcmp(device, "pngcairo") == 0 ? have_png : have_svg;
 }
 
+int ms_plot_check_path(const char *what, const char *path, const char *const *inputs, size_t n,
+                       char *resolved, size_t nres)
+{
+    if (!path)
+        return ms_error(MS_ERR_INPUT, "%s: no file name", what);
+    const char *device = device_of(path);
+    if (!device)
+        return ms_error(MS_ERR_INPUT, "%s %s: a plot is a .png or .svg file (the extension picks "
+                        "the format)", what, path);
+    int rc = ms_output_check(what, path, inputs, n, resolved, nres);
+    if (rc)
+        return rc;
+    if (strcmp(resolved, "-") == 0)
+        return ms_error(MS_ERR_INPUT, "%s -: a plot cannot go to standard output; give a file",
+                        what);
+    if (!device_available(device))
+        return ms_error(MS_ERR_IO, "%s %s: PLplot has no %s device (Debian package "
+                        "plplot-driver-cairo)", what, path, device);
+    return MS_OK;
+}
+
 /* Check the destination, create the temporary file, open a PLplot stream
  * on it (white page, the palette, the page size). */
 static int plot_open(struct plot_file *pf, const char *what, const char *path)
 {
-    if (!path)
-        return ms_error(MS_ERR_INPUT, "%s: no file name", what);
-    pf->device = device_of(path);
-    if (!pf->device)
-        return ms_error(MS_ERR_INPUT, "%s %s: a plot is a .png or .svg file (the extension picks "
-                        "the format)", what, path);
-    int rc = ms_output_check(what, path, NULL, 0, pf->path, sizeof pf->path);
+    int rc = ms_plot_check_path(what, path, NULL, 0, pf->path, sizeof pf->path);
     if (rc)
         return rc;
-    if (strcmp(pf->path, "-") == 0)
-        return ms_error(MS_ERR_INPUT, "%s -: a plot cannot go to standard output; give a file",
-                        what);
-    if (!device_available(pf->device))
-        return ms_error(MS_ERR_IO, "%s %s: PLplot has no %s device (Debian package "
-                        "plplot-driver-cairo)", what, path, pf->device);
+    pf->device = device_of(path);
+    pf->title[0] = '\0';
     if ((size_t)snprintf(pf->tmp, sizeof pf->tmp, "%s.tmpXXXXXX", pf->path) >= sizeof pf->tmp)
         return ms_error(MS_ERR_INPUT, "%s %s: path too long", what, path);
     int fd = mkstemp(pf->tmp);
@@ -297,7 +308,9 @@ static int check_bin(const struct ms_bin *b, const char *kind, unsigned i)
 {
     if (!isfinite(b->x_start_m) || !isfinite(b->x_end_m) || !(b->x_end_m > b->x_start_m))
         return ms_error(MS_ERR_INPUT, "plot: %s[%u]: x range is not finite or empty", kind, i);
-    if (isinf(b->wt_percent) || !isfinite(b->wt_se_percent) || b->wt_se_percent < 0)
+    if (isnan(b->wt_percent)) /* not filled: not drawn */
+        return MS_OK;
+    if (!isfinite(b->wt_percent) || !isfinite(b->wt_se_percent) || b->wt_se_percent < 0)
         return ms_error(MS_ERR_INPUT, "plot: %s[%u]: wt%% or its standard error is not finite",
                         kind, i);
     return MS_OK;
@@ -305,7 +318,7 @@ static int check_bin(const struct ms_bin *b, const char *kind, unsigned i)
 
 int ms_plot_report(const struct ms_report *r, const char *path, const char *title)
 {
-    const char *what = "--plot";
+    const char *what = "plot";
     if (!r)
         return ms_error(MS_ERR_INPUT, "plot: no report");
     int nfilled = 0, rc;
@@ -372,9 +385,10 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         double mid = 0.5e3 * (b->x_start_m + b->x_end_m);
         char lab[64];
         snprintf(lab, sizeof lab, "quarter %d%s", q + 1,
-                 q == 0 ? " (gate)" : q == MS_QUARTERS - 1 ? " (end)" : "");
-        if (!isfinite(b->wt_percent))
-            snprintf(lab + strlen(lab), sizeof lab - strlen(lab), ": not filled");
+                 !isfinite(b->wt_percent)    ? ": not filled"
+                 : q == 0                    ? " (gate)"
+                 : q == MS_QUARTERS - 1      ? " (end)"
+                                             : "");
         plmtex("t", 0.9, (mid - (x0 - xpad)) / (x1 - x0 + 2 * xpad), 0.5, lab);
     }
     plschr(0.0, 1.0);

@@ -38,6 +38,19 @@ test('checkpoint', test_checkpoint,
   depends : [moldseg_exe],
   timeout : 2400)
 
+# Plots (PLplot, cairo): PNG and SVG files checked, refusals, run --plot and
+# compare --plot end to end. Under LeakSanitizer, PLplot's own allocations
+# that it keeps until exit (its driver table, fontconfig and pango caches)
+# are suppressed by name (lsan_plplot.supp), nothing of ours.
+test_plot = executable('test_plot', 'test_plot.c',
+  include_directories : [inc, src_inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep, xml_dep])
+test('plot', test_plot,
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  env : ['LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan_plplot.supp'],
+  depends : [moldseg_exe],
+  timeout : 600)
+
 test('symbols', find_program('check_symbols.sh'),
   args : [libmoldseg.full_path(), meson.project_source_root() / 'include'],
   depends : [libmoldseg])

@@ -346,6 +346,49 @@ static void campaign_refusals(void **state)
     assert_no_stray(dir, (const char *const[]){"c.png", NULL});
 }
 
+/* A result JSON read back (what compare --plot draws from): the quarters,
+ * the profile, seeds, nominal and the name as written. */
+static void result_json_read_back(void **state)
+{
+    (void)state;
+    struct ms_report r, back;
+    fake_report(&r, 3, 8, 0);
+    r.quarters[3].wt_percent = NAN; /* not filled: null in the JSON */
+    r.quarters[3].filled = 0;
+    r.quarters[2].filled = 0.5;
+    snprintf(r.mixture, sizeof r.mixture, "GB125-25");
+    r.injection_rate_cm3_s = 20;
+    const char *json = path_in("result.json");
+    assert_int_equal(ms_report_write_json(&r, json), MS_OK);
+    assert_int_equal(ms_report_read_json(json, &back), MS_OK);
+    assert_string_equal(back.name, r.name);
+    assert_string_equal(back.mixture, "GB125-25");
+    assert_near(back.injection_rate_cm3_s, 20, 0);
+    assert_near(back.nominal_wt_percent, 25, 0);
+    assert_int_equal(back.seeds, 3);
+    for (int q = 0; q < 3; q++) {
+        assert_near(back.quarters[q].wt_percent, r.quarters[q].wt_percent, 1e-12);
+        assert_near(back.quarters[q].wt_se_percent, r.quarters[q].wt_se_percent, 1e-12);
+        assert_near(back.quarters[q].x_end_m, r.quarters[q].x_end_m, 1e-15);
+    }
+    assert_true(isnan(back.quarters[3].wt_percent));
+    assert_near(back.quarters[2].filled, 0.5, 0);
+    assert_int_equal(back.nprofile, 8);
+    assert_near(back.profile[7].wt_percent, r.profile[7].wt_percent, 1e-12);
+    assert_false(back.has_comparison);
+    ms_report_clear(&back);
+    ms_report_clear(&r);
+    /* not a result */
+    const char *other = path_in("other.json");
+    FILE *fp = fopen(other, "w");
+    assert_non_null(fp);
+    fputs("{\"quarters\": [1, 2, 3, 4], \"nominal_wt_percent\": 25}\n", fp);
+    fclose(fp);
+    assert_int_equal(ms_report_read_json(other, &back), MS_ERR_INPUT);
+    assert_true(tu_contains(ms_error_message(), "quarters[0]"));
+    assert_null(back.profile);
+}
+
 static size_t slurp_bytes(const char *path, char *buf, size_t n)
 {
     return read_all(path, (unsigned char *)buf, n);
@@ -459,6 +502,7 @@ int main(int argc, char **argv)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(report_png_and_svg), cmocka_unit_test(report_refusals),
         cmocka_unit_test(campaign_plots),     cmocka_unit_test(campaign_refusals),
+        cmocka_unit_test(result_json_read_back),
         cmocka_unit_test(cli_plots),          cmocka_unit_test(cli_plot_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -384,11 +384,14 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         const struct ms_bin *b = &r->quarters[q];
         double mid = 0.5e3 * (b->x_start_m + b->x_end_m);
         char lab[64];
-        snprintf(lab, sizeof lab, "quarter %d%s", q + 1,
-                 !isfinite(b->wt_percent)    ? ": not filled"
-                 : q == 0                    ? " (gate)"
-                 : q == MS_QUARTERS - 1      ? " (end)"
-                                             : "");
+        if (isfinite(b->wt_percent) && b->filled > 0 && b->filled < 1)
+            snprintf(lab, sizeof lab, "quarter %d: %.0f %% filled", q + 1, 100 * b->filled);
+        else
+            snprintf(lab, sizeof lab, "quarter %d%s", q + 1,
+                     !isfinite(b->wt_percent) ? ": not filled"
+                     : q == 0                 ? " (gate)"
+                     : q == MS_QUARTERS - 1   ? " (end)"
+                                              : "");
         plmtex("t", 0.9, (mid - (x0 - xpad)) / (x1 - x0 + 2 * xpad), 0.5, lab);
     }
     plschr(0.0, 1.0);
@@ -438,10 +441,12 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         const struct ms_bin *b = &r->quarters[q];
         if (!isfinite(b->wt_percent))
             continue;
-        double mid = 0.5e3 * (b->x_start_m + b->x_end_m);
+        /* over the part of the quarter the melt filled */
+        double f = b->filled > 0 && b->filled < 1 ? b->filled : 1.0;
+        double xe = b->x_start_m + f * (b->x_end_m - b->x_start_m);
+        double mid = 0.5e3 * (b->x_start_m + xe);
         plwidth(3.0);
-        PLFLT xs[2] = {1e3 * b->x_start_m, 1e3 * b->x_end_m}, ys[2] = {b->wt_percent,
-                                                                      b->wt_percent};
+        PLFLT xs[2] = {1e3 * b->x_start_m, 1e3 * xe}, ys[2] = {b->wt_percent, b->wt_percent};
         plline(2, xs, ys);
         plwidth(1.5);
         if (bars && b->wt_se_percent > 0)
@@ -450,13 +455,13 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         marker(mid, b->wt_percent, 0, 1, 7.0);
     }
 
-    /* measured: open squares beside the middle, +- sd */
+    /* measured (over the whole quarter): open squares beside its middle, +- sd */
     plcol0(C_MEAS);
     for (int q = 0; c && q < MS_QUARTERS; q++) {
         if (!c->have[q])
             continue;
         const struct ms_bin *b = &r->quarters[q];
-        double mid = 0.5e3 * (b->x_start_m + b->x_end_m) + 0.1 * 1e3 * (b->x_end_m - b->x_start_m);
+        double mid = 1e3 * (b->x_start_m + 0.6 * (b->x_end_m - b->x_start_m));
         double m = c->measured_percent[q], sd = c->measured_sd_percent[q];
         plwidth(1.5);
         if (isfinite(sd) && sd > 0)
@@ -475,10 +480,10 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     /* legend under the axis label */
     char l_sim[128], l_prof[128], l_meas[160], l_nom[64];
     if (bars)
-        snprintf(l_sim, sizeof l_sim, "simulated, quarter mean ± standard error over %zu seeds",
+        snprintf(l_sim, sizeof l_sim, "simulated quarter content, mean ± standard error over %zu seeds",
                  r->seeds);
     else
-        snprintf(l_sim, sizeof l_sim, "simulated, quarter (one seed: no error bar)");
+        snprintf(l_sim, sizeof l_sim, "simulated quarter content (one seed: no error bar)");
     snprintf(l_prof, sizeof l_prof, "simulated, %u bins%s", r->nprofile,
              bars ? " (mean over seeds)" : "");
     if (c) {

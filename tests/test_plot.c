@@ -183,6 +183,16 @@ static void report_png_and_svg(void **state)
     assert_png(png, MS_PLOT_WIDTH_PX, MS_PLOT_HEIGHT_PX);
     keep(png);
     keep(svg);
+    /* a folder with "%n" in its name (PLplot reads it in a file name as a
+     * family number: the file is handed over open) */
+    char odd[1100];
+    snprintf(odd, sizeof odd, "%s/with%%n%%d", tu_tmpdir());
+    assert_int_equal(mkdir(odd, 0700), 0);
+    char oddpng[1200];
+    snprintf(oddpng, sizeof oddpng, "%s/plot%%n.png", odd);
+    assert_int_equal(ms_plot_report(&r, oddpng, NULL), MS_OK);
+    assert_png(oddpng, MS_PLOT_WIDTH_PX, MS_PLOT_HEIGHT_PX);
+    assert_no_stray(odd, (const char *const[]){"plot%n.png", NULL});
     ms_report_clear(&r);
     /* one seed, no profile, no comparison, a quarter not filled */
     fake_report(&r, 1, 0, 0);

@@ -3,7 +3,8 @@
  * PLplot calls exit() on its own errors (plexit), so everything that could
  * make it fail is checked here first: the data, the extension, the
  * destination (ms_output_check), the driver (plgDevs), and the temporary
- * file it writes to (created here, in the destination's folder). Each plot
+ * file it writes to (created and opened here, in the destination's
+ * folder, and handed over with plsfile). Each plot
  * gets a stream of its own (plmkstrm ... plend1), the caller's current
  * stream is restored afterwards. */
 #include "moldseg/plot.h"
@@ -118,16 +119,21 @@ static int plot_open(struct plot_file *pf, const char *what, const char *path)
     /* mkstemp makes the file private; give it the usual permissions */
     mode_t mask = umask(0);
     umask(mask);
-    if (fchmod(fd, 0666 & ~mask) != 0 || close(fd) != 0) {
+    FILE *fp = fchmod(fd, 0666 & ~mask) == 0 ? fdopen(fd, "wb") : NULL;
+    if (!fp) {
         rc = ms_error(MS_ERR_IO, "%s %s: cannot create a file there: %s", what, path,
                       strerror(errno));
+        close(fd);
         unlink(pf->tmp);
         return rc;
     }
     plgstrm(&pf->old_stream);
     plmkstrm(&pf->stream);
     plsdev(pf->device);
-    plsfnam(pf->tmp);
+    /* the open file, not its name: PLplot would read "%n" in a name as a
+     * family member number (and exit when it cannot open the result); it
+     * closes the file when the stream ends */
+    plsfile(fp);
     plspage(0.0, 0.0, MS_PLOT_WIDTH_PX, MS_PLOT_HEIGHT_PX, 0, 0);
     plscmap0n((PLINT)(sizeof palette / sizeof palette[0]));
     for (int i = 0; i < (int)(sizeof palette / sizeof palette[0]); i++)
@@ -163,6 +169,19 @@ static int svg_add_title(const char *tmp, const char *title)
     return ok;
 }
 
+/* A PNG that ends with its IEND chunk (cairo writes it last). */
+static int png_complete(const char *tmp)
+{
+    static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+    unsigned char tail[12];
+    FILE *fp = fopen(tmp, "rb");
+    int ok = fp && fseek(fp, -12, SEEK_END) == 0 && fread(tail, 1, 12, fp) == 12 &&
+             memcmp(tail, iend, 12) == 0;
+    if (fp)
+        fclose(fp);
+    return ok;
+}
+
 /* End the stream and put the file in place (or remove it). */
 static int plot_close(struct plot_file *pf, const char *what)
 {
@@ -172,6 +191,11 @@ static int plot_close(struct plot_file *pf, const char *what)
     if (stat(pf->tmp, &st) != 0 || st.st_size == 0) {
         unlink(pf->tmp);
         return ms_error(MS_ERR_IO, "%s %s: PLplot wrote nothing", what, pf->path);
+    }
+    if (strcmp(pf->device, "pngcairo") == 0 && !png_complete(pf->tmp)) {
+        unlink(pf->tmp);
+        return ms_error(MS_ERR_IO, "%s %s: the PNG PLplot wrote is incomplete (disk full?)",
+                        what, pf->path);
     }
     if (strcmp(pf->device, "svgcairo") == 0 && !svg_add_title(pf->tmp, pf->title)) {
         unlink(pf->tmp);

@@ -648,7 +648,8 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
     size_t nleg = nseries + 1 + (size_t)any_measured;
     PLINT ncol = nleg > 1 ? 2 : 1, nrow = (PLINT)((nleg + (size_t)ncol - 1) / (size_t)ncol);
     double vy0 = 0.17 + 0.042 * nrow;
-    plvpor(0.09, 0.97, vy0 < 0.6 ? vy0 : 0.6, 0.88);
+    vy0 = vy0 < 0.6 ? vy0 : 0.6;
+    plvpor(0.09, 0.97, vy0, 0.88);
     plwind(x0, x1, y0, y1);
     /* zero difference (no segregation), dotted */
     plcol0(C_GRID);
@@ -751,8 +752,10 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
     plot_titles(&pf, title ? title : "End - begin difference against injection rate", "");
     PLFLT lw, lh;
     plschr(0.0, 0.8);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_ROW_MAJOR,
-             PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.0, 0.17, 0.05,
+    /* under the axis label: an offset of 0.1 of the page, in viewport units */
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND,
+             PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.0,
+             0.1 / (0.88 - vy0), 0.05,
              C_BG, C_FG, 1, nrow, ncol, (PLINT)k, opt, 0.8, 1.0, 1.8, 0.0, tcol, text, NULL,
              NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, syms);
     plschr(0.0, 1.0);

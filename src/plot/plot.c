@@ -182,6 +182,14 @@ static int png_complete(const char *tmp)
     return ok;
 }
 
+/* End the stream and remove its file (a plot that could not be drawn). */
+static void plot_abort(struct plot_file *pf)
+{
+    plend1();
+    plsstrm(pf->old_stream);
+    unlink(pf->tmp);
+}
+
 /* End the stream and put the file in place (or remove it). */
 static int plot_close(struct plot_file *pf, const char *what)
 {
@@ -438,7 +446,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         if (!xs || !ys) {
             free(xs);
             free(ys);
-            plot_close(&pf, what);
+            plot_abort(&pf);
             return ms_error(MS_ERR_NOMEM, "plot: out of memory");
         }
         PLINT k = 0;
@@ -666,7 +674,7 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
     PLFLT *fbuf = malloc((2 * nleg + 2 * n) * sizeof *fbuf);
     if (!labels || !text || !syms || !ibuf || !fbuf) {
         free(labels); free(text); free(syms); free(ibuf); free(fbuf); free(s); free(start);
-        plot_close(&pf, what);
+        plot_abort(&pf);
         return ms_error(MS_ERR_NOMEM, "plot: out of memory");
     }
     PLINT *opt = ibuf, *lcol = ibuf + nleg, *lsty = ibuf + 2 * nleg, *scol = ibuf + 3 * nleg,

@@ -505,7 +505,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     /* frame, axes, labels */
     plcol0(C_FG);
     plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-    plmtex("b", 2.6, 0.5, 0.5, "x along the flow path (mm; 0: gate)");
+    plmtex("b", 3.2, 0.5, 0.5, "x along the flow path (mm; 0: gate)");
     plmtex("l", 3.6, 0.5, 0.5, "filler content (wt%)");
     plot_titles(&pf, title ? title : "Filler content along the flow path", r->name);
 
@@ -547,7 +547,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     PLFLT lw, lh;
     plschr(0.0, 0.9);
     pllegend(&lw, &lh, PL_LEGEND_BACKGROUND, PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE |
-             PL_POSITION_VIEWPORT, 0.0, 0.16, 0.06, C_BG, C_FG, 1, n, 1, n,
+             PL_POSITION_VIEWPORT, 0.0, 0.1 / (0.86 - 0.33), 0.06, C_BG, C_FG, 1, n, 1, n,
              opt, 1.0, 1.0, 1.8, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid,
              scol, sscale, snum, syms);
     plschr(0.0, 1.0);

@@ -31,14 +31,17 @@ libmoldseg_sources = files(
   'dem/bench_contact.c',
   'report/report.c',
   'report/report_write.c',
+  'report/report_read.c',
   'report/seeds.c',
   'burnoff/burnoff.c',
   'compare/compare.c',
   'sweep/sweep.c',
   'sweep/sweep_io.c',
+  'plot/plot.c',
 )
 
-libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep]
+libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep,
+                   plplot_dep]
 
 # Hidden symbols by default: only what include/moldseg/ marks MS_API is
 # exported (tests/check_symbols.sh checks it).

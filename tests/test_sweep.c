@@ -35,8 +35,16 @@ static void sweep_equals_merged_shards(void **state)
     }
     /* any order of the shards */
     const char *m[] = {"merge", tmp("shard3.json"), tmp("shard1.json"), tmp("shard2.json"),
-                       "--csv", tmp("merged.csv"), "--json", tmp("merged.json"), NULL};
+                       "--csv", tmp("merged.csv"), "--json", tmp("merged.json"), "--plot",
+                       tmp("campaign.png"), NULL};
     assert_int_equal(run(m), 0);
+    /* the summary plot: a PNG (its contents are test_plot's) */
+    static char png[16];
+    FILE *fp = fopen(tmp("campaign.png"), "rb");
+    assert_non_null(fp);
+    assert_int_equal(fread(png, 1, 8, fp), 8);
+    fclose(fp);
+    assert_memory_equal(png, "\x89PNG\r\n\x1a\n", 8);
     assert_true(same_file(tmp("whole.csv"), tmp("merged.csv")));
     assert_true(same_file(tmp("whole.json"), tmp("merged.json")));
     /* the whole campaign's jobs are a set of one shard */
@@ -246,6 +254,9 @@ static void usage(void **state)
                        tmp("t.csv"), NULL};
     assert_int_equal(run(a), 2);
     assert_err_has("a shard has no table of its own");
+    const char *p[] = {"sweep", camp, "--plot", tmp("plot.gif"), NULL};
+    assert_int_equal(run(p), 2);
+    assert_err_has("plot.gif");
     const char *b[] = {"sweep", camp, "--csv", camp, NULL};
     assert_int_equal(run(b), 2);
     assert_false(exists(tmp("s.json")));

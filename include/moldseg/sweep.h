@@ -129,6 +129,12 @@ MS_API int ms_sweep_summarise(const struct ms_sweep *s, size_t case_index,
 MS_API int ms_sweep_write_csv(const struct ms_sweep *s, const char *path);
 MS_API int ms_sweep_write_json(const struct ms_sweep *s, const char *path);
 MS_API void ms_sweep_print(const struct ms_sweep *s, FILE *out);
+/* The summary plot (PNG or SVG by extension; plot.h): end - begin against
+ * the injection rate, one series per (bead size, content), mean +- sd over
+ * seeds, and the sheet's quarter 4 - quarter 1 +- sqrt(sd1^2 + sd4^2) where
+ * there is one. Cases whose runs did not reach both end quarters are left
+ * out. Not thread-safe (PLplot). */
+MS_API int ms_sweep_plot(const struct ms_sweep *s, const char *path);
 
 #ifdef __cplusplus
 }

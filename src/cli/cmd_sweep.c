@@ -34,6 +34,8 @@ void ms_cli_help_sweep(FILE *out)
             "                  the whole campaign's jobs)\n"
             "  --csv FILE      the results table as CSV\n"
             "  --json FILE     the results table as JSON\n"
+            "  --plot FILE.png|FILE.svg  end - begin against the injection rate, one line per\n"
+            "                  bead size and content, mean +- sd over seeds, the sheet's too\n"
             "  --dry-run       check the campaign (every case's scene and sheet) and list\n"
             "                  its cases; no runs\n"
             "  --quiet         no line per finished job on stderr\n"
@@ -43,7 +45,7 @@ void ms_cli_help_sweep(FILE *out)
 void ms_cli_help_merge(FILE *out)
 {
     fprintf(out,
-            "usage: moldseg merge SHARD.json... [--csv FILE] [--json FILE]\n"
+            "usage: moldseg merge SHARD.json... [--csv FILE] [--json FILE] [--plot FILE]\n"
             "\n"
             "Combines the shard files of one campaign (moldseg sweep --shard I/N --out) into\n"
             "the results table, the same bytes as `moldseg sweep` in one process. Refused,\n"
@@ -53,6 +55,7 @@ void ms_cli_help_merge(FILE *out)
             "\n"
             "  --csv FILE      the results table as CSV\n"
             "  --json FILE     the results table as JSON\n"
+            "  --plot FILE.png|FILE.svg  the campaign's summary plot (as sweep --plot)\n"
             "  --help\n");
 }
 
@@ -65,10 +68,12 @@ static void on_job(void *arg, size_t done, size_t total, const char *label, unsi
 
 /* The table outputs: checked before any work, written after. */
 static int check_tables(const char *csv, const char *json, const char *shard_out,
-                        const char *const *inputs, size_t n)
+                        const char *plot, const char *const *inputs, size_t n)
 {
-    char a[4096], b[4096], c[4096];
+    char a[4096], b[4096], c[4096], d[4096];
     int rc = MS_OK;
+    if (plot && (rc = ms_plot_check_path("--plot", plot, inputs, n, d, sizeof d)))
+        return rc;
     if (csv && (rc = ms_output_check("--csv", csv, inputs, n, a, sizeof a)))
         return rc;
     if (json && (rc = ms_output_check("--json", json, inputs, n, b, sizeof b)))
@@ -77,18 +82,23 @@ static int check_tables(const char *csv, const char *json, const char *shard_out
         return rc;
     if ((csv && json && strcmp(a, "-") && !strcmp(a, b)) ||
         (csv && shard_out && strcmp(a, "-") && !strcmp(a, c)) ||
-        (json && shard_out && strcmp(b, "-") && !strcmp(b, c)))
+        (json && shard_out && strcmp(b, "-") && !strcmp(b, c)) ||
+        (plot && csv && !strcmp(a, d)) || (plot && json && !strcmp(b, d)) ||
+        (plot && shard_out && !strcmp(c, d)))
         return ms_error(MS_ERR_INPUT, "two outputs go to the same file");
     return MS_OK;
 }
 
-static int write_tables(const struct ms_sweep *s, const char *csv, const char *json)
+static int write_tables(const struct ms_sweep *s, const char *csv, const char *json,
+                        const char *plot)
 {
     int rc = MS_OK;
     if (csv)
         rc = ms_sweep_write_csv(s, csv);
     if (!rc && json)
         rc = ms_sweep_write_json(s, json);
+    if (!rc && plot)
+        rc = ms_sweep_plot(s, plot);
     return rc;
 }
 
@@ -98,9 +108,10 @@ int ms_cli_sweep(int argc, char **argv)
         {"jobs", required_argument, NULL, 'j'}, {"shard", required_argument, NULL, 's'},
         {"out", required_argument, NULL, 'o'},  {"csv", required_argument, NULL, 'c'},
         {"json", required_argument, NULL, 'J'}, {"dry-run", no_argument, NULL, 'n'},
+        {"plot", required_argument, NULL, 'P'},
         {"quiet", no_argument, NULL, 'q'},      {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
-    const char *out = NULL, *csv = NULL, *json = NULL;
+    const char *out = NULL, *csv = NULL, *json = NULL, *plot = NULL;
     unsigned jobs = 0, shard = 0, nshards = 0;
     int dry = 0, quiet = 0, c;
     optind = 1;
@@ -132,6 +143,7 @@ int ms_cli_sweep(int argc, char **argv)
         case 'o': out = optarg; break;
         case 'c': csv = optarg; break;
         case 'J': json = optarg; break;
+        case 'P': plot = optarg; break;
         case 'n': dry = 1; break;
         case 'q': quiet = 1; break;
         case 'h': ms_cli_help_sweep(stdout); return 0;
@@ -143,11 +155,11 @@ int ms_cli_sweep(int argc, char **argv)
                                                     : "one campaign at a time");
     if (nshards && !out)
         return ms_cli_usage("sweep", "--shard needs --out FILE for the shard's jobs");
-    if (nshards && (csv || json))
+    if (nshards && (csv || json || plot))
         return ms_cli_usage("sweep", "a shard has no table of its own: merge the shards "
-                                     "(moldseg merge) for --csv and --json");
+                                     "(moldseg merge) for --csv, --json and --plot");
     const char *inputs[] = {argv[optind]};
-    int rc = check_tables(csv, json, out, inputs, 1);
+    int rc = check_tables(csv, json, out, plot, inputs, 1);
     if (rc)
         return ms_cli_fail(rc);
     struct ms_sweep *s;
@@ -169,7 +181,7 @@ int ms_cli_sweep(int argc, char **argv)
         rc = ms_sweep_write_shard(s, out);
     if (!rc && !nshards) {
         ms_sweep_print(s, stdout);
-        rc = write_tables(s, csv, json);
+        rc = write_tables(s, csv, json, plot);
     } else if (!rc) {
         printf("moldseg sweep: %s: shard %u/%u done, jobs written to %s\n", s->name, shard,
                nshards, out);
@@ -182,15 +194,17 @@ int ms_cli_merge(int argc, char **argv)
 {
     static const struct option longopts[] = {{"csv", required_argument, NULL, 'c'},
                                              {"json", required_argument, NULL, 'J'},
+                                             {"plot", required_argument, NULL, 'P'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
-    const char *csv = NULL, *json = NULL;
+    const char *csv = NULL, *json = NULL, *plot = NULL;
     int c;
     optind = 1;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         switch (c) {
         case 'c': csv = optarg; break;
         case 'J': json = optarg; break;
+        case 'P': plot = optarg; break;
         case 'h': ms_cli_help_merge(stdout); return 0;
         default: return ms_cli_usage("merge", "unknown option");
         }
@@ -199,14 +213,14 @@ int ms_cli_merge(int argc, char **argv)
         return ms_cli_usage("merge", "missing SHARD.json files");
     const char *const *paths = (const char *const *)argv + optind;
     size_t n = (size_t)(argc - optind);
-    int rc = check_tables(csv, json, NULL, paths, n);
+    int rc = check_tables(csv, json, NULL, plot, paths, n);
     if (rc)
         return ms_cli_fail(rc);
     struct ms_sweep *s;
     if ((rc = ms_sweep_merge(paths, n, &s)))
         return ms_cli_fail(rc);
     ms_sweep_print(s, stdout);
-    rc = write_tables(s, csv, json);
+    rc = write_tables(s, csv, json, plot);
     ms_sweep_free(s);
     return rc ? ms_cli_fail(rc) : 0;
 }

@@ -6,6 +6,7 @@
 
 #include "common/atomic.h"
 #include "moldseg/error.h"
+#include "moldseg/plot.h"
 
 #include <json-c/json.h>
 #include <math.h>
@@ -683,4 +684,39 @@ void ms_sweep_print(const struct ms_sweep *s, FILE *out)
     }
     fprintf(out, "(wt%%: mean over seeds; end-begin: quarter 4 - quarter 1, mean +- sd over "
                  "seeds; RMSE, Eq. 3: of the mean quarters against the sheet)\n");
+}
+
+int ms_sweep_plot(const struct ms_sweep *s, const char *path)
+{
+    struct ms_sweep_summary *sum;
+    int rc = summaries(s, &sum);
+    if (rc)
+        return rc;
+    struct ms_plot_case *pc = calloc(s->ncases ? s->ncases : 1, sizeof *pc);
+    if (!pc) {
+        free(sum);
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    }
+    size_t n = 0;
+    for (size_t c = 0; c < s->ncases; c++) {
+        if (!isfinite(sum[c].diff_mean))
+            continue; /* a short shot: no end - begin to draw */
+        struct ms_plot_case *p = &pc[n++];
+        p->diameter_um = s->cases[c].diameter_um;
+        p->content_wt_percent = s->cases[c].weight_percent;
+        p->rate_cm3_s = s->cases[c].rate_cm3_s;
+        p->diff_mean_wt_percent = sum[c].diff_mean;
+        p->diff_spread_wt_percent = sum[c].diff_sd;
+        p->has_measured = measured_diff(&s->cases[c], &p->measured_diff_wt_percent,
+                                        &p->measured_diff_sd_wt_percent);
+    }
+    char title[MS_SWEEP_LABEL_MAX + 64];
+    snprintf(title, sizeof title, "%s: end - begin, %u seed%s", s->name, s->seeds,
+             s->seeds == 1 ? "" : "s");
+    rc = n ? ms_plot_campaign(path, title, pc, n)
+           : ms_error(MS_ERR_INPUT, "%s: no case has an end - begin to plot (every run a short "
+                                    "shot?)", path);
+    free(pc);
+    free(sum);
+    return rc;
 }

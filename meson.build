@@ -26,6 +26,8 @@ csv_dep = cc.find_library('csv', has_headers : ['csv.h'])
 # Wired now, used by the XML and HDF5 importers.
 xml_dep = dependency('libxml-2.0')
 hdf5_dep = dependency('hdf5', language : 'c')
+# The ZIP container of .xlsx burnoff sheets (their XML parts go through libxml2).
+zip_dep = dependency('libzip')
 cmocka_dep = dependency('cmocka', required : get_option('tests'))
 
 # Users see include/ only; src/ is for the library, the CLI, tests and tools.

@@ -32,10 +32,12 @@ libmoldseg_sources = files(
   'report/report_write.c',
   'report/seeds.c',
   'burnoff/burnoff.c',
+  'burnoff/burnoff_write.c',
+  'burnoff/xlsx.c',
   'compare/compare.c',
 )
 
-libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep]
+libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, zip_dep, hdf5_dep]
 
 # Hidden symbols by default: only what include/moldseg/ marks MS_API is
 # exported (tests/check_symbols.sh checks it).

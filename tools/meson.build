@@ -20,3 +20,15 @@ bench_import = executable('bench_import', 'bench_import.c',
   include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep],
   install : false)
+
+# The .xlsx burnoff fixtures (fixtures/burnoff/*.xlsx, see fixtures/README.md):
+# a CSV burnoff sheet written as an Excel workbook. Skipped without
+# libxlsxwriter (Debian libxlsxwriter-dev); the committed fixtures are read
+# by libzip + libxml2 only.
+xlsxwriter_dep = dependency('xlsxwriter', required : false)
+if xlsxwriter_dep.found()
+  xlsx_sheet = executable('xlsx_sheet', 'xlsx_sheet.c',
+    include_directories : [inc, src_inc, config_inc],
+    dependencies : [moldseg_dep, xlsxwriter_dep],
+    install : false)
+endif

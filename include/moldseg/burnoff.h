@@ -25,7 +25,7 @@ extern "C" {
 MS_API double ms_burnoff_phi(double m_cup_g, double m_sample_cup_g, double m_ash_g);
 
 struct ms_burnoff_row {
-    size_t line;                       /* sheet row (line of the file) */
+    size_t line;                       /* line of a CSV file; sheet row of an .xlsx */
     char sample[MS_BURNOFF_LABEL_MAX];
     int quarter;                       /* 1..4 */
     double m_cup_g, m_sample_cup_g, m_ash_g;
@@ -49,12 +49,29 @@ struct ms_burnoff {
     struct ms_burnoff_group *groups;   /* owned */
     size_t nskipped;
     char (*skipped)[512];              /* one message per skipped row; owned */
+    char sheet[MS_BURNOFF_LABEL_MAX];  /* the workbook's sheet read; "" for CSV */
 };
 
-/* Read a CSV sheet. A row that cannot be used (missing mass, m_ash < m_cup,
- * m_sample_cup <= m_cup, phi outside 0-100 %, quarter not 1-4) is an error
- * naming its row, or — with `skip_bad` — is skipped and listed. */
+/* Read a sheet: a CSV table, or an Excel workbook (.xlsx: by its ZIP magic
+ * "PK\3\4" or its name), of which sheet `sheet` (NULL: the first; Excel's
+ * names, case ignored). In a workbook the header is the first row that
+ * holds all required columns (title rows above it are skipped); text cells
+ * may hold decimal commas. A row that cannot be used (missing mass, m_ash <
+ * m_cup, m_sample_cup <= m_cup, phi outside 0-100 %, quarter not 1-4) is an
+ * error naming its row ("FILE:LINE: ..."; "FILE: Sheet1!C7: ..." in a
+ * workbook), or — with `skip_bad` — is skipped and listed. A sheet name for
+ * a CSV file is refused. */
+MS_API int ms_burnoff_read_sheet(const char *path, const char *sheet, int skip_bad,
+                                 struct ms_burnoff **out);
+/* ms_burnoff_read_sheet of the first sheet. */
 MS_API int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out);
+/* The rows (row, sample, quarter, masses in g, phi, mixture, rate) and the
+ * groups (mixture, rate, per quarter mean, sd, n) as JSON; the per-group,
+ * per-quarter table as CSV (mixture, injection_rate_cm3_s, quarter,
+ * mean_wt_percent, sd_wt_percent, n). Written whole or not at all ("-":
+ * standard output). */
+MS_API int ms_burnoff_write_json(const struct ms_burnoff *b, const char *source, const char *path);
+MS_API int ms_burnoff_write_csv(const struct ms_burnoff *b, const char *path);
 MS_API void ms_burnoff_free(struct ms_burnoff *b);
 
 /* The group to compare with: the only one; else the one whose mixture

@@ -1,6 +1,7 @@
 /* moldseg — burnoff sheets (Eq. 1) and per-quarter statistics. */
 #include "moldseg/burnoff.h"
 
+#include "burnoff/sheet.h"
 #include "common/table.h"
 #include "moldseg/error.h"
 
@@ -9,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 double ms_burnoff_phi(double m_cup, double m_sample_cup, double m_ash)
 {
@@ -25,23 +27,186 @@ void ms_burnoff_free(struct ms_burnoff *b)
     free(b);
 }
 
+/* ---- grids ---------------------------------------------------------------- */
+
+void ms_grid_free(struct ms_grid *g)
+{
+    if (!g)
+        return;
+    for (size_t i = 0; i < g->ncols && g->names; i++)
+        free(g->names[i]);
+    free(g->names);
+    free(g->col);
+    for (size_t i = 0; i < g->nrows * g->ncols; i++)
+        free(g->cells[i]);
+    free(g->cells);
+    free(g->rows);
+    free(g->path);
+    free(g->sheet);
+    free(g);
+}
+
+size_t ms_grid_add_row(struct ms_grid *g, size_t row)
+{
+    if (g->nrows == g->cap_rows) {
+        size_t cap = g->cap_rows ? 2 * g->cap_rows : 64;
+        size_t ncols = g->ncols ? g->ncols : 1;
+        char **cells = realloc(g->cells, cap * ncols * sizeof *cells);
+        if (!cells) {
+            ms_error(MS_ERR_NOMEM, "%s: out of memory", g->path);
+            return (size_t)-1;
+        }
+        g->cells = cells;
+        size_t *rows = realloc(g->rows, cap * sizeof *rows);
+        if (!rows) {
+            ms_error(MS_ERR_NOMEM, "%s: out of memory", g->path);
+            return (size_t)-1;
+        }
+        g->rows = rows;
+        g->cap_rows = cap;
+    }
+    size_t r = g->nrows++;
+    for (size_t c = 0; c < g->ncols; c++)
+        g->cells[r * g->ncols + c] = NULL;
+    g->rows[r] = row;
+    return r;
+}
+
+static char *dup_text(const char *s)
+{
+    size_t n = strlen(s);
+    char *p = malloc(n + 1);
+    if (p)
+        memcpy(p, s, n + 1);
+    return p;
+}
+
+/* A CSV table as a grid (its texts copied). */
+static struct ms_grid *grid_from_table(const struct ms_table *t)
+{
+    struct ms_grid *g = calloc(1, sizeof *g);
+    if (!g || !(g->path = dup_text(ms_table_path(t))))
+        goto nomem;
+    g->decimal_comma = ms_table_delimiter(t) == ';';
+    g->header_row = ms_table_header_line(t);
+    g->ncols = ms_table_ncols(t);
+    if (!(g->names = calloc(g->ncols ? g->ncols : 1, sizeof *g->names)))
+        goto nomem;
+    for (size_t c = 0; c < g->ncols; c++)
+        if (!(g->names[c] = dup_text(ms_table_colname(t, c))))
+            goto nomem;
+    for (size_t r = 0; r < ms_table_nrows(t); r++) {
+        size_t k = ms_grid_add_row(g, ms_table_row_line(t, r));
+        if (k == (size_t)-1)
+            goto nomem;
+        for (size_t c = 0; c < g->ncols; c++)
+            if (!ms_table_is_empty(t, r, c) &&
+                !(g->cells[k * g->ncols + c] = dup_text(ms_table_field(t, r, c))))
+                goto nomem;
+    }
+    return g;
+nomem:
+    ms_grid_free(g);
+    ms_error(MS_ERR_NOMEM, "%s: out of memory", ms_table_path(t));
+    return NULL;
+}
+
+static const char *cell(const struct ms_grid *g, size_t r, int c)
+{
+    const char *s = c >= 0 ? g->cells[r * g->ncols + (size_t)c] : NULL;
+    return s ? s : "";
+}
+
+static int is_blank(const char *s)
+{
+    while (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n')
+        s++;
+    return *s == '\0';
+}
+
+/* Compare ignoring case and surrounding blanks of `have`. */
+static int name_equals(const char *have, const char *want)
+{
+    while (*have == ' ' || *have == '\t')
+        have++;
+    size_t n = strlen(have);
+    while (n > 0 && (have[n - 1] == ' ' || have[n - 1] == '\t' || have[n - 1] == '\r' ||
+                     have[n - 1] == '\n'))
+        n--;
+    return n == strlen(want) && strncasecmp(have, want, n) == 0;
+}
+
+static int grid_find(const struct ms_grid *g, const char *name)
+{
+    for (size_t i = 0; i < g->ncols; i++)
+        if (name_equals(g->names[i], name))
+            return (int)i;
+    return -1;
+}
+
+/* ---- locations: FILE:LINE for CSV; FILE: Sheet1!C7 or FILE: Sheet1 row 7 */
+
+static void loc_row(const struct ms_grid *g, size_t row, char *buf, size_t n)
+{
+    if (!g->sheet) {
+        snprintf(buf, n, "%s:%zu", g->path, row);
+        return;
+    }
+    char ref[300];
+    ms_xlsx_sheet_ref(g->sheet, ref, sizeof ref);
+    snprintf(buf, n, "%s: %s row %zu", g->path, ref, row);
+}
+
+static void loc_cell(const struct ms_grid *g, size_t r, int c, char *buf, size_t n)
+{
+    if (!g->sheet || c < 0) {
+        loc_row(g, g->rows[r], buf, n);
+        return;
+    }
+    char ref[300], letters[8];
+    ms_xlsx_sheet_ref(g->sheet, ref, sizeof ref);
+    ms_xlsx_col_letters(g->col[c], letters);
+    snprintf(buf, n, "%s: %s!%s%zu", g->path, ref, letters, g->rows[r]);
+}
+
+/* The required columns: sample, quarter and the masses, these with an
+ * optional "_g" unit suffix. */
+static const char *const required[] = {"sample", "quarter", "m_cup", "m_sample_cup", "m_ash"};
+#define NREQUIRED 5
+
+static int header_score(const char *const *texts, size_t n)
+{
+    int score = 0;
+    for (int i = 0; i < NREQUIRED; i++) {
+        char g[64];
+        snprintf(g, sizeof g, "%s_g", required[i]);
+        for (size_t k = 0; k < n; k++)
+            if (texts[k] && (name_equals(texts[k], required[i]) || (i >= 2 && name_equals(texts[k], g)))) {
+                score++;
+                break;
+            }
+    }
+    return score;
+}
+
 /* Column by name, accepting an optional "_g" unit suffix for masses; -2
  * (with a message) when both spellings are there. */
-static int column(const struct ms_table *t, const char *name, int mass)
+static int column(const struct ms_grid *g, const char *name, int mass)
 {
-    int c = ms_table_find(t, name);
+    int c = grid_find(g, name);
     if (mass) {
         char buf[64];
         snprintf(buf, sizeof buf, "%s_g", name);
-        int g = ms_table_find(t, buf);
-        if (c >= 0 && g >= 0) {
-            ms_error(MS_ERR_INPUT, "%s:%zu: columns '%s' and '%s' both give %s: keep one",
-                     ms_table_path(t), ms_table_header_line(t), ms_table_colname(t, (size_t)c),
-                     ms_table_colname(t, (size_t)g), name);
+        int k = grid_find(g, buf);
+        if (c >= 0 && k >= 0) {
+            char loc[1400];
+            loc_row(g, g->header_row, loc, sizeof loc);
+            ms_error(MS_ERR_INPUT, "%s: columns '%s' and '%s' both give %s: keep one", loc,
+                     g->names[c], g->names[k], name);
             return -2;
         }
         if (c < 0)
-            c = g;
+            c = k;
     }
     return c;
 }
@@ -56,50 +221,82 @@ static void copy_label(char *dst, const char *src)
         dst[--n] = '\0';
 }
 
-/* Validate one row; MS_OK or MS_ERR_INPUT with the message set. */
-static int read_row(const struct ms_table *t, size_t r, const int col[8], struct ms_burnoff_row *row)
+/* The number in cell (r, c), a `what` (mass, quarter 1-4, rate) of column
+ * `c`, in `unit` (NULL: none). */
+static int number(const struct ms_grid *g, size_t r, int c, const char *what, const char *unit,
+                  double *out)
 {
-    const char *path = ms_table_path(t);
+    const char *text = cell(g, r, c);
+    char loc[1400], u[64] = "";
+    if (unit)
+        snprintf(u, sizeof u, ", %s", unit);
+    int rc = ms_parse_number(text, g->decimal_comma, out);
+    if (rc == 0)
+        return MS_OK;
+    loc_cell(g, r, c, loc, sizeof loc);
+    if (is_blank(text))
+        return ms_error(MS_ERR_INPUT, "%s: empty value, not a %s (column '%s'%s)", loc, what,
+                        g->names[c], u);
+    return ms_error(MS_ERR_INPUT, "%s: '%s' is not a %s%s (column '%s'%s)", loc, text,
+                    rc == -2 ? "finite " : "", what, g->names[c], u);
+}
+
+/* Validate one row; MS_OK or MS_ERR_INPUT with the message set. */
+static int read_row(const struct ms_grid *g, size_t r, const int col[8], struct ms_burnoff_row *row)
+{
+    char loc[1400];
     memset(row, 0, sizeof *row);
-    row->line = ms_table_row_line(t, r);
-    copy_label(row->sample, ms_table_field(t, r, (size_t)col[0]));
+    row->line = g->rows[r];
+    copy_label(row->sample, cell(g, r, col[0]));
     double q;
-    int rc = ms_table_number(t, r, (size_t)col[1], &q);
+    int rc = number(g, r, col[1], "quarter 1-4", NULL, &q);
     if (rc)
         return rc;
-    if (q != floor(q) || q < 1 || q > MS_QUARTERS)
-        return ms_error(MS_ERR_INPUT, "%s:%zu: column 'quarter': '%s' is not a quarter 1-4", path,
-                        row->line, ms_table_field(t, r, (size_t)col[1]));
+    if (q != floor(q) || q < 1 || q > MS_QUARTERS) {
+        loc_cell(g, r, col[1], loc, sizeof loc);
+        return ms_error(MS_ERR_INPUT, "%s: '%s' is not a quarter 1-4 (column '%s')", loc,
+                        cell(g, r, col[1]), g->names[col[1]]);
+    }
     row->quarter = (int)q;
-    if ((rc = ms_table_number(t, r, (size_t)col[2], &row->m_cup_g)) ||
-        (rc = ms_table_number(t, r, (size_t)col[3], &row->m_sample_cup_g)) ||
-        (rc = ms_table_number(t, r, (size_t)col[4], &row->m_ash_g)))
+    if ((rc = number(g, r, col[2], "mass", "grams", &row->m_cup_g)) ||
+        (rc = number(g, r, col[3], "mass", "grams", &row->m_sample_cup_g)) ||
+        (rc = number(g, r, col[4], "mass", "grams", &row->m_ash_g)))
         return rc;
     const char *mass_names[3] = {"m_cup", "m_sample_cup", "m_ash"};
     const double masses[3] = {row->m_cup_g, row->m_sample_cup_g, row->m_ash_g};
     for (int k = 0; k < 3; k++) /* a mass is positive (a cup weighs something) */
-        if (!(masses[k] > 0))
-            return ms_error(MS_ERR_INPUT, "%s:%zu: %s %g g is not a positive mass", path, row->line,
+        if (!(masses[k] > 0)) {
+            loc_cell(g, r, col[2 + k], loc, sizeof loc);
+            return ms_error(MS_ERR_INPUT, "%s: %s %g g is not a positive mass", loc,
                             mass_names[k], masses[k]);
-    if (!(row->m_sample_cup_g > row->m_cup_g))
-        return ms_error(MS_ERR_INPUT, "%s:%zu: m_sample_cup %g g is not above m_cup %g g", path,
-                        row->line, row->m_sample_cup_g, row->m_cup_g);
-    if (row->m_ash_g < row->m_cup_g)
-        return ms_error(MS_ERR_INPUT, "%s:%zu: m_ash %g g is below m_cup %g g", path, row->line,
-                        row->m_ash_g, row->m_cup_g);
+        }
+    if (!(row->m_sample_cup_g > row->m_cup_g)) {
+        loc_cell(g, r, col[3], loc, sizeof loc);
+        return ms_error(MS_ERR_INPUT, "%s: m_sample_cup %g g is not above m_cup %g g", loc,
+                        row->m_sample_cup_g, row->m_cup_g);
+    }
+    if (row->m_ash_g < row->m_cup_g) {
+        loc_cell(g, r, col[4], loc, sizeof loc);
+        return ms_error(MS_ERR_INPUT, "%s: m_ash %g g is below m_cup %g g", loc, row->m_ash_g,
+                        row->m_cup_g);
+    }
     row->phi_percent = ms_burnoff_phi(row->m_cup_g, row->m_sample_cup_g, row->m_ash_g);
-    if (!(row->phi_percent >= 0 && row->phi_percent <= 100))
-        return ms_error(MS_ERR_INPUT, "%s:%zu: filler content %.4g %% is outside 0-100 %%", path,
-                        row->line, row->phi_percent);
+    if (!(row->phi_percent >= 0 && row->phi_percent <= 100)) {
+        loc_row(g, row->line, loc, sizeof loc);
+        return ms_error(MS_ERR_INPUT, "%s: filler content %.4g %% is outside 0-100 %%", loc,
+                        row->phi_percent);
+    }
     if (col[5] >= 0)
-        copy_label(row->mixture, ms_table_field(t, r, (size_t)col[5]));
+        copy_label(row->mixture, cell(g, r, col[5]));
     row->rate_cm3_s = -1;
-    if (col[6] >= 0 && !ms_table_is_empty(t, r, (size_t)col[6])) {
-        if ((rc = ms_table_number(t, r, (size_t)col[6], &row->rate_cm3_s)))
+    if (col[6] >= 0 && !is_blank(cell(g, r, col[6]))) {
+        if ((rc = number(g, r, col[6], "rate", "cm3/s", &row->rate_cm3_s)))
             return rc;
-        if (!(row->rate_cm3_s > 0))
-            return ms_error(MS_ERR_INPUT, "%s:%zu: injection_rate_cm3_s %g is not positive", path,
-                            row->line, row->rate_cm3_s);
+        if (!(row->rate_cm3_s > 0)) {
+            loc_cell(g, r, col[6], loc, sizeof loc);
+            return ms_error(MS_ERR_INPUT, "%s: injection_rate_cm3_s %g is not positive", loc,
+                            row->rate_cm3_s);
+        }
     }
     return MS_OK;
 }
@@ -141,44 +338,40 @@ static int group_stats(struct ms_burnoff *b)
     return MS_OK;
 }
 
-int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out)
+/* The rows of a grid, validated and grouped. */
+static int read_grid(const struct ms_grid *g, int skip_bad, struct ms_burnoff **out)
 {
-    *out = NULL;
-    struct ms_table *t = ms_table_read(path);
-    if (!t)
-        return MS_ERR_INPUT;
-    static const char *const names[] = {"sample", "quarter", "m_cup", "m_sample_cup", "m_ash"};
     int col[8];
-    for (int i = 0; i < 5; i++) {
-        col[i] = column(t, names[i], i >= 2);
-        if (col[i] == -2) {
-            ms_table_free(t);
+    for (int i = 0; i < NREQUIRED; i++) {
+        col[i] = column(g, required[i], i >= 2);
+        if (col[i] == -2)
             return MS_ERR_INPUT;
-        }
         if (col[i] < 0) {
-            int rc = ms_error(MS_ERR_INPUT, "%s:%zu: no column '%s' in the header (need sample, "
-                                            "quarter, m_cup, m_sample_cup, m_ash)",
-                              path, ms_table_header_line(t), names[i]);
-            ms_table_free(t);
-            return rc;
+            char loc[1400];
+            loc_row(g, g->header_row, loc, sizeof loc);
+            return ms_error(MS_ERR_INPUT, "%s: no column '%s' in the header (need sample, "
+                                          "quarter, m_cup, m_sample_cup, m_ash%s)",
+                            loc, required[i],
+                            g->sheet ? "; the header is the first row that has them all" : "");
         }
     }
-    col[5] = column(t, "mixture", 0);
-    col[6] = column(t, "injection_rate_cm3_s", 0);
+    col[5] = column(g, "mixture", 0);
+    col[6] = column(g, "injection_rate_cm3_s", 0);
     struct ms_burnoff *b = calloc(1, sizeof *b);
-    size_t n = ms_table_nrows(t);
+    size_t n = g->nrows;
     if (b) {
         b->rows = malloc((n ? n : 1) * sizeof *b->rows);
         b->skipped = malloc((n ? n : 1) * sizeof *b->skipped);
+        if (g->sheet)
+            snprintf(b->sheet, sizeof b->sheet, "%s", g->sheet);
     }
     if (!b || !b->rows || !b->skipped) {
         ms_burnoff_free(b);
-        ms_table_free(t);
         return ms_error(MS_ERR_NOMEM, "out of memory");
     }
     int rc = MS_OK;
     for (size_t r = 0; r < n && rc == MS_OK; r++) {
-        rc = read_row(t, r, col, &b->rows[b->nrows]);
+        rc = read_row(g, r, col, &b->rows[b->nrows]);
         if (rc == MS_OK)
             b->nrows++;
         else if (rc == MS_ERR_INPUT && skip_bad) {
@@ -186,9 +379,13 @@ int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out)
             rc = MS_OK;
         }
     }
-    ms_table_free(t);
-    if (rc == MS_OK && b->nrows == 0)
-        rc = ms_error(MS_ERR_INPUT, "%s: no usable rows", path);
+    if (rc == MS_OK && b->nrows == 0) {
+        char ref[300];
+        if (g->sheet)
+            ms_xlsx_sheet_ref(g->sheet, ref, sizeof ref);
+        rc = ms_error(MS_ERR_INPUT, "%s%s%s: no usable rows", g->path, g->sheet ? ": sheet " : "",
+                      g->sheet ? ref : "");
+    }
     if (rc == MS_OK)
         rc = group_stats(b);
     if (rc) {
@@ -197,6 +394,38 @@ int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out)
     }
     *out = b;
     return MS_OK;
+}
+
+int ms_burnoff_read_sheet(const char *path, const char *sheet, int skip_bad,
+                          struct ms_burnoff **out)
+{
+    *out = NULL;
+    struct ms_grid *g = NULL;
+    int rc;
+    if (ms_xlsx_is_workbook(path)) {
+        if ((rc = ms_xlsx_read_grid(path, sheet, header_score, NREQUIRED, &g)))
+            return rc;
+    } else {
+        if (sheet)
+            return ms_error(MS_ERR_INPUT, "%s: --sheet %s: a CSV sheet has no sheets (the option "
+                                          "is for .xlsx workbooks)",
+                            path, sheet);
+        struct ms_table *t = ms_table_read(path);
+        if (!t)
+            return MS_ERR_INPUT;
+        g = grid_from_table(t);
+        ms_table_free(t);
+        if (!g)
+            return MS_ERR_NOMEM;
+    }
+    rc = read_grid(g, skip_bad, out);
+    ms_grid_free(g);
+    return rc;
+}
+
+int ms_burnoff_read(const char *path, int skip_bad, struct ms_burnoff **out)
+{
+    return ms_burnoff_read_sheet(path, NULL, skip_bad, out);
 }
 
 int ms_burnoff_select(const struct ms_burnoff *b, const char *path, const char *mixture,

@@ -18,11 +18,12 @@ int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)
 
 void ms_cli_help_compare(FILE *out)
 {
-    fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
-                   "                       [--skip-bad-rows]\n"
+    fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv|SHEET.xlsx [--sheet NAME]\n"
+                   "                       [--mixture LABEL] [--rate CM3_S] [--skip-bad-rows]\n"
                    "\n"
                    "The sheet's group is the one of the run's mixture and injection rate (kept\n"
-                   "in the result), unless --mixture / --rate say otherwise.\n"
+                   "in the result), unless --mixture / --rate say otherwise; --sheet NAME\n"
+                   "picks a workbook's sheet (default: the first).\n"
                    "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n");
 }
 
@@ -31,8 +32,9 @@ int ms_cli_compare(int argc, char **argv)
     static const struct option longopts[] = {
         {"mixture", required_argument, NULL, 'x'}, {"rate", required_argument, NULL, 'r'},
         {"skip-bad-rows", no_argument, NULL, 'k'}, {"help", no_argument, NULL, 'h'},
+        {"sheet", required_argument, NULL, 's'},
         {NULL, 0, NULL, 0}};
-    const char *mixture = NULL;
+    const char *mixture = NULL, *sheet_name = NULL;
     double rate = 0;
     int skip = 0, c;
     optind = 1;
@@ -46,6 +48,7 @@ int ms_cli_compare(int argc, char **argv)
             break;
         }
         case 'k': skip = 1; break;
+        case 's': sheet_name = optarg; break;
         case 'h':
             ms_cli_help_compare(stdout);
             return 0;
@@ -53,7 +56,7 @@ int ms_cli_compare(int argc, char **argv)
         }
     }
     if (optind + 2 != argc)
-        return ms_cli_usage("compare", "expected RESULT.json SHEET.csv");
+        return ms_cli_usage("compare", "expected RESULT.json SHEET.csv|SHEET.xlsx");
     double wt[MS_QUARTERS], run_rate = 0;
     char run_mixture[MS_BURNOFF_LABEL_MAX];
     int rc = ms_report_read_result(argv[optind], wt, run_mixture, sizeof run_mixture, &run_rate);
@@ -65,7 +68,7 @@ int ms_cli_compare(int argc, char **argv)
     if (!(rate > 0))
         rate = run_rate;
     struct ms_burnoff *b;
-    if ((rc = ms_burnoff_read(argv[optind + 1], skip, &b)))
+    if ((rc = ms_burnoff_read_sheet(argv[optind + 1], sheet_name, skip, &b)))
         return ms_cli_fail(rc);
     for (size_t i = 0; i < b->nskipped; i++)
         fprintf(stderr, "moldseg: skipped %s\n", b->skipped[i]);

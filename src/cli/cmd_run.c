@@ -22,7 +22,8 @@ void ms_cli_help_run(FILE *out)
            "                           (phi_v, mass, v_c, k, dt, steps, expected beads); no stepping\n"
            "  --json FILE              write the result (or the plan) as JSON\n"
            "  --csv FILE               write the per-quarter table as CSV\n"
-           "  --measured SHEET.csv     compare with a burnoff sheet (RMSE, Eq. 3)\n"
+           "  --measured SHEET.csv     compare with a burnoff sheet (RMSE, Eq. 3); .csv or .xlsx\n"
+           "  --sheet NAME             the sheet of an .xlsx --measured (default: the first)\n"
            "  --mixture LABEL          pick this mixture from the sheet (default: [case] mixture)\n"
            "  --rate CM3_S             pick this injection rate from the sheet\n"
            "                           (default: [process] injection_rate_cm3_s)\n"
@@ -61,6 +62,7 @@ void ms_cli_help_run(FILE *out)
 
 struct run_opts {
     const char *json, *csv, *measured, *mixture;
+    const char *sheet; /* --sheet: of an .xlsx --measured */
     const char *checkpoint, *resume;
     double rate, checkpoint_every_s; /* every: simulated seconds, 0: at a stop only */
     int dry, skip_bad, quiet, verbose;
@@ -259,6 +261,7 @@ int ms_cli_run(int argc, char **argv)
         {"checkpoint", required_argument, NULL, 'C'},
         {"checkpoint-every", required_argument, NULL, 'E'},
         {"resume", required_argument, NULL, 'R'},   {"help", no_argument, NULL, 'h'},
+        {"sheet", required_argument, NULL, 'S'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -276,6 +279,7 @@ int ms_cli_run(int argc, char **argv)
         case 'j': o.json = optarg; break;
         case 'c': o.csv = optarg; break;
         case 'm': o.measured = optarg; break;
+        case 'S': o.sheet = optarg; break;
         case 'x': o.mixture = optarg; break;
         case 'r': {
             int usage = ms_cli_parse_rate("run", optarg, &o.rate);
@@ -332,7 +336,9 @@ int ms_cli_run(int argc, char **argv)
                                                       .export_files = id.export_files})))
         return ms_cli_fail(rc);
     struct ms_burnoff *sheet = NULL;
-    if (o.measured && (rc = ms_burnoff_read(o.measured, o.skip_bad, &sheet)))
+    if (o.sheet && !o.measured)
+        return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
+    if (o.measured && (rc = ms_burnoff_read_sheet(o.measured, o.sheet, o.skip_bad, &sheet)))
         return ms_cli_fail(rc);
     for (size_t i = 0; sheet && i < sheet->nskipped; i++)
         fprintf(stderr, "moldseg: skipped %s\n", sheet->skipped[i]);

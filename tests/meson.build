@@ -28,6 +28,16 @@ test('cli', test_cli,
   depends : [moldseg_exe, thermal_fill],
   timeout : 2400)
 
+# .xlsx burnoff sheets through the program: burnoff --json/--csv, refusals,
+# run --measured and compare against a workbook (short runs).
+test_burnoff_cli = executable('test_burnoff_cli', 'test_burnoff_cli.c',
+  include_directories : [inc, src_inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep])
+test('burnoff-cli', test_burnoff_cli,
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  depends : [moldseg_exe],
+  timeout : 1200)
+
 # Checkpoints end to end: resumed runs give the uninterrupted bytes (both
 # schemes, two seeds, after SIGINT), refusals by name.
 test_checkpoint = executable('test_checkpoint', 'test_checkpoint.c',

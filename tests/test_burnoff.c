@@ -23,6 +23,8 @@ struct entry {
     size_t len;              /* 0: strlen(data) */
 };
 
+static int zip_store; /* 1: entries stored, not deflated */
+
 /* Write a ZIP of the entries into the test folder; returns its path. */
 static const char *write_zip(const char *name, const struct entry *e, size_t n)
 {
@@ -42,7 +44,8 @@ static const char *write_zip(const char *name, const struct entry *e, size_t n)
         zip_int64_t k = src ? zip_file_add(za, e[i].name, src, ZIP_FL_OVERWRITE) : -1;
         if (k < 0)
             fail_msg("zip_file_add %s: %s", e[i].name, zip_strerror(za));
-        zip_set_file_compression(za, (zip_uint64_t)k, ZIP_CM_DEFLATE, 1);
+        zip_set_file_compression(za, (zip_uint64_t)k, zip_store ? ZIP_CM_STORE : ZIP_CM_DEFLATE,
+                                 zip_store ? 0 : 1);
     }
     if (zip_close(za) != 0)
         fail_msg("zip_close %s: %s", p, zip_strerror(za));
@@ -269,6 +272,27 @@ static void xlsx_refused(void **state)
                                    {"xl/_rels/workbook.xml.rels", rels_one, 0}};
     assert_int_equal(ms_burnoff_read(write_zip("wb.xlsx", wb_bad, 2), 0, &b), MS_ERR_INPUT);
     assert_message_has("wb.xlsx: xl/workbook.xml: damaged XML: line 1: ");
+    /* a byte changed inside a stored entry: its CRC does not match */
+    zip_store = 1;
+    const char *pc = book1("crc.xlsx", WS_HEAD HEADER1 "<row r=\"2\">" IS("A2", "s") NUM("B2", "1")
+                           NUM("C2", "20") NUM("D2", "22") NUM("E2", "20.5") "</row>" WS_TAIL,
+                           NULL);
+    zip_store = 0;
+    {
+        FILE *fp = fopen(pc, "r+b");
+        char buf[4096];
+        size_t n = fread(buf, 1, sizeof buf, fp);
+        long at = -1;
+        for (size_t i = 0; i + 4 <= n && at < 0; i++)
+            if (memcmp(buf + i, "20.5", 4) == 0)
+                at = (long)i;
+        assert_true(at >= 0);
+        fseek(fp, at, SEEK_SET);
+        fputc('3', fp); /* 30.5: still well-formed XML */
+        fclose(fp);
+    }
+    assert_int_equal(ms_burnoff_read(pc, 0, &b), MS_ERR_INPUT);
+    assert_message_has("crc.xlsx: xl/worksheets/data.xml: damaged ZIP entry: CRC error");
     /* a required column missing: the row with most of them is named */
     assert_int_equal(ms_burnoff_read(book1("nocol.xlsx",
                                            WS_HEAD "<row r=\"1\">" IS("A1", "Lab sheet") "</row>"

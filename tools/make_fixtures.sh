@@ -4,7 +4,9 @@
 #      as CSV, Moldflow-style XML + Patran mesh, and the HDF5 cache;
 #   2. a burnoff sheet per rate with the nine mixtures (10/25/40 wt% x
 #      75/125/250 um), three specimens a quarter, from moldseg runs of each
-#      case (seed 101) plus simulated weighing (tools/gen_burnoff).
+#      case (seed 101) plus simulated weighing (tools/gen_burnoff);
+#   3. the .xlsx copies of two sheets (fixtures/README.md): tools/xlsx_sheet
+#      (libxlsxwriter) and LibreOffice's CSV import, each when available.
 # usage: tools/make_fixtures.sh [BUILD_DIR]     (default: build; ~15 min on 2 cores)
 set -eu
 build=${1:-build}
@@ -60,4 +62,23 @@ p80=$!
 wait $p5
 wait $p20
 wait $p80
+
+# 3. the workbooks, from the sheets just written (paths relative to the top:
+#    xlsx_sheet keeps its input's path in the title row)
+build_abs=$(cd "$build" && pwd)
+cd "$top"
+if [ -x "$build_abs/tools/xlsx_sheet" ]; then
+    "$build_abs/tools/xlsx_sheet" fixtures/burnoff/plaque_20cm3s.csv \
+        fixtures/burnoff/plaque_20cm3s_xlsxwriter.xlsx
+else
+    echo "no $build/tools/xlsx_sheet (libxlsxwriter-dev missing): plaque_20cm3s_xlsxwriter.xlsx kept"
+fi
+if command -v soffice > /dev/null; then
+    mkdir -p "$work/lohome" "$work/lo"
+    HOME="$work/lohome" soffice --headless --infilter="CSV:59,34,76,1,,1031" --convert-to xlsx \
+        --outdir "$work/lo" fixtures/burnoff/plaque_5cm3s.csv > /dev/null 2>&1
+    cp "$work/lo/plaque_5cm3s.xlsx" fixtures/burnoff/plaque_5cm3s_libreoffice.xlsx
+else
+    echo "no soffice (LibreOffice): plaque_5cm3s_libreoffice.xlsx kept"
+fi
 echo "fixtures regenerated with $build"

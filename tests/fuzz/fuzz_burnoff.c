@@ -1,6 +1,7 @@
 /* Fuzz target: burnoff sheets as the CLI reads them (`burnoff`, `compare`,
  * `run --measured`): ms_burnoff_read -> ms_table_read (the file's first
- * bytes: xlsx/ods ZIP, old .xls, UTF-16 with or without BOM, UTF-8 BOM;
+ * bytes: old .xls, UTF-16 with or without BOM, UTF-8 BOM — a ZIP goes to
+ * the .xlsx reader, fuzzed by fuzz_xlsx;
  * delimiter and decimal comma; libcsv), strict and with --skip-bad-rows;
  * then the group selection as `compare` and `run` make it (no mixture or
  * rate given, each group's own, one that may match none) and Eq. (3). */

@@ -313,6 +313,34 @@ static void xlsx_refused(void **state)
     assert_int_equal(ms_burnoff_read(write_zip("nopart.xlsx", nopart, 2), 0, &b), MS_ERR_INPUT);
     assert_message_has("nopart.xlsx: sheet Sheet1: its part xl/worksheets/data.xml is not in the "
                        "workbook");
+    /* more data cells than a grid holds: a header of 16,384 columns (A to
+     * XFD) and rows below it */
+    {
+        size_t cap = 16384 * 64 + 1100 * 64 + 4096, len = 0;
+        char *xml = malloc(cap);
+        assert_non_null(xml);
+        len += (size_t)snprintf(xml + len, cap - len, "%s<row r=\"1\">" IS("A1", "sample")
+                                IS("B1", "quarter") IS("C1", "m_cup") IS("D1", "m_sample_cup")
+                                IS("E1", "m_ash"), WS_HEAD);
+        for (unsigned c = 5; c < 16384; c++) {
+            char letters[4] = {0};
+            unsigned k = c + 1;
+            int n = k > 702 ? 3 : k > 26 ? 2 : 1;
+            for (int i = n - 1; i >= 0; i--, k = (k - 1) / 26)
+                letters[i] = (char)('A' + (k - 1) % 26);
+            len += (size_t)snprintf(xml + len, cap - len,
+                                    "<c r=\"%s1\" t=\"inlineStr\"><is><t>c%u</t></is></c>",
+                                    letters, c);
+        }
+        len += (size_t)snprintf(xml + len, cap - len, "</row>");
+        for (int r = 2; r < 1100; r++)
+            len += (size_t)snprintf(xml + len, cap - len,
+                                    "<row r=\"%d\"><c r=\"A%d\"><v>1</v></c></row>", r, r);
+        snprintf(xml + len, cap - len, "%s", WS_TAIL);
+        assert_int_equal(ms_burnoff_read(book1("wide.xlsx", xml, NULL), 0, &b), MS_ERR_INPUT);
+        free(xml);
+        assert_message_has("wide.xlsx: more than 16777216 cells (1025 rows of 16384 columns)");
+    }
     /* a part absurdly large uncompressed (a ZIP bomb): refused by its size */
     size_t big = ((size_t)256 << 20) + 4096;
     char *spaces = malloc(big);

@@ -46,22 +46,25 @@ void ms_grid_free(struct ms_grid *g)
     free(g);
 }
 
-size_t ms_grid_add_row(struct ms_grid *g, size_t row)
+int ms_grid_add_row(struct ms_grid *g, size_t row, size_t *index)
 {
+    size_t ncols1 = g->ncols ? g->ncols : 1;
+    if ((g->nrows + 1) > MS_GRID_MAX_CELLS / ncols1)
+        return ms_error(MS_ERR_INPUT, "%s: more than %u cells (%zu rows of %zu columns): not a "
+                                      "burnoff sheet moldseg reads",
+                        g->path, MS_GRID_MAX_CELLS, g->nrows + 1, g->ncols);
     if (g->nrows == g->cap_rows) {
         size_t cap = g->cap_rows ? 2 * g->cap_rows : 64;
-        size_t ncols = g->ncols ? g->ncols : 1;
+        if (cap > MS_GRID_MAX_CELLS / ncols1)
+            cap = MS_GRID_MAX_CELLS / ncols1; /* > nrows: checked above */
+        size_t ncols = ncols1;
         char **cells = realloc(g->cells, cap * ncols * sizeof *cells);
-        if (!cells) {
-            ms_error(MS_ERR_NOMEM, "%s: out of memory", g->path);
-            return (size_t)-1;
-        }
+        if (!cells)
+            return ms_error(MS_ERR_NOMEM, "%s: out of memory", g->path);
         g->cells = cells;
         size_t *rows = realloc(g->rows, cap * sizeof *rows);
-        if (!rows) {
-            ms_error(MS_ERR_NOMEM, "%s: out of memory", g->path);
-            return (size_t)-1;
-        }
+        if (!rows)
+            return ms_error(MS_ERR_NOMEM, "%s: out of memory", g->path);
         g->rows = rows;
         g->cap_rows = cap;
     }
@@ -69,7 +72,8 @@ size_t ms_grid_add_row(struct ms_grid *g, size_t row)
     for (size_t c = 0; c < g->ncols; c++)
         g->cells[r * g->ncols + c] = NULL;
     g->rows[r] = row;
-    return r;
+    *index = r;
+    return MS_OK;
 }
 
 static char *dup_text(const char *s)
@@ -82,8 +86,10 @@ static char *dup_text(const char *s)
 }
 
 /* A CSV table as a grid (its texts copied). */
-static struct ms_grid *grid_from_table(const struct ms_table *t)
+static int grid_from_table(const struct ms_table *t, struct ms_grid **out)
 {
+    *out = NULL;
+    int rc = MS_OK;
     struct ms_grid *g = calloc(1, sizeof *g);
     if (!g || !(g->path = dup_text(ms_table_path(t))))
         goto nomem;
@@ -96,19 +102,21 @@ static struct ms_grid *grid_from_table(const struct ms_table *t)
         if (!(g->names[c] = dup_text(ms_table_colname(t, c))))
             goto nomem;
     for (size_t r = 0; r < ms_table_nrows(t); r++) {
-        size_t k = ms_grid_add_row(g, ms_table_row_line(t, r));
-        if (k == (size_t)-1)
-            goto nomem;
+        size_t k;
+        if ((rc = ms_grid_add_row(g, ms_table_row_line(t, r), &k))) {
+            ms_grid_free(g);
+            return rc;
+        }
         for (size_t c = 0; c < g->ncols; c++)
             if (!ms_table_is_empty(t, r, c) &&
                 !(g->cells[k * g->ncols + c] = dup_text(ms_table_field(t, r, c))))
                 goto nomem;
     }
-    return g;
+    *out = g;
+    return MS_OK;
 nomem:
     ms_grid_free(g);
-    ms_error(MS_ERR_NOMEM, "%s: out of memory", ms_table_path(t));
-    return NULL;
+    return ms_error(MS_ERR_NOMEM, "%s: out of memory", ms_table_path(t));
 }
 
 static const char *cell(const struct ms_grid *g, size_t r, int c)
@@ -413,10 +421,10 @@ int ms_burnoff_read_sheet(const char *path, const char *sheet, int skip_bad,
         struct ms_table *t = ms_table_read(path);
         if (!t)
             return MS_ERR_INPUT;
-        g = grid_from_table(t);
+        rc = grid_from_table(t, &g);
         ms_table_free(t);
-        if (!g)
-            return MS_ERR_NOMEM;
+        if (rc)
+            return rc;
     }
     rc = read_grid(g, skip_bad, out);
     ms_grid_free(g);

@@ -18,6 +18,10 @@
 #define MS_XLSX_MAX_ENTRY_BYTES (256u << 20)
 #define MS_XLSX_MAX_COLS 16384u
 #define MS_XLSX_MAX_ROWS 1048576u
+/* Caps on what a sheet may make us hold: data cells (rows x the header's
+ * columns) of a grid, and shared strings of a workbook. */
+#define MS_GRID_MAX_CELLS (1u << 24)
+#define MS_XLSX_MAX_SHARED_STRINGS (1u << 24)
 
 struct ms_grid {
     char *path;            /* owned */
@@ -33,9 +37,9 @@ struct ms_grid {
 };
 
 void ms_grid_free(struct ms_grid *g);
-/* Append an empty data row numbered `row`; its index, or (size_t)-1 out of
- * memory (message set). */
-size_t ms_grid_add_row(struct ms_grid *g, size_t row);
+/* Append an empty data row numbered `row`, its index into *index; MS_OK,
+ * MS_ERR_INPUT beyond MS_GRID_MAX_CELLS or MS_ERR_NOMEM (message set). */
+int ms_grid_add_row(struct ms_grid *g, size_t row, size_t *index);
 
 /* How well a row of texts (ntexts of them, NULL = empty cell) serves as the
  * header: the number of required columns it holds; `full` of them make it

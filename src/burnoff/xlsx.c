@@ -259,7 +259,8 @@ struct book {
     struct sheet_entry *sheets;
     char *sst_target;
     size_t nsst, cap_sst;
-    char **sst;
+    size_t *sst;               /* [nsst] offsets into sst_pool */
+    struct strbuf sst_pool;    /* the strings, each ended by '\0' */
 };
 
 static void book_clear(struct book *b)
@@ -270,9 +271,8 @@ static void book_clear(struct book *b)
         free(b->sheets[i].target);
     }
     free(b->sheets);
-    for (size_t i = 0; i < b->nsst; i++)
-        free(b->sst[i]);
     free(b->sst);
+    free(b->sst_pool.s);
     free(b->sst_target);
     if (b->za)
         zip_discard(b->za);
@@ -376,17 +376,25 @@ static int read_rels(struct book *b)
 
 static int add_sst(struct book *b, const char *s)
 {
+    if (b->nsst == MS_XLSX_MAX_SHARED_STRINGS)
+        return ms_error(MS_ERR_INPUT, "%s: more than %u shared strings: not a workbook moldseg "
+                                      "reads",
+                        b->path, MS_XLSX_MAX_SHARED_STRINGS);
     if (b->nsst == b->cap_sst) {
         size_t cap = b->cap_sst ? 2 * b->cap_sst : 64;
-        char **v = realloc(b->sst, cap * sizeof *v);
+        size_t *v = realloc(b->sst, cap * sizeof *v);
         if (!v)
             return ms_error(MS_ERR_NOMEM, "out of memory");
         b->sst = v;
         b->cap_sst = cap;
     }
-    if (!(b->sst[b->nsst] = dup_str(s)))
-        return ms_error(MS_ERR_NOMEM, "out of memory");
-    b->nsst++;
+    /* into one pool: a string costs its bytes, not an allocation */
+    size_t at = b->sst_pool.n;
+    int rc = sb_add(&b->sst_pool, s);
+    if (rc)
+        return rc;
+    b->sst_pool.n++; /* keep the '\0' sb_add wrote */
+    b->sst[b->nsst++] = at;
     return MS_OK;
 }
 
@@ -686,8 +694,8 @@ static int end_row(struct sheet_state *s, size_t row)
         unsigned c = s->cells[i].col;
         if (c >= s->map_len || s->colmap[c] < 0)
             continue;
-        if (r == (size_t)-1 && (r = ms_grid_add_row(s->g, row)) == (size_t)-1)
-            rc = MS_ERR_NOMEM;
+        if (r == (size_t)-1 && (rc = ms_grid_add_row(s->g, row, &r)) != MS_OK)
+            break;
         else {
             s->g->cells[r * s->g->ncols + (size_t)s->colmap[c]] = s->cells[i].text;
             s->cells[i].text = NULL;
@@ -727,7 +735,7 @@ static int cell_value(struct sheet_state *s, const char *type, const char *v, in
             return ms_error(MS_ERR_INPUT,
                             "%s: shared string %lu out of range (the workbook has %zu)", loc, idx,
                             s->b->nsst);
-        val = s->b->sst[idx];
+        val = s->b->sst_pool.s + s->b->sst[idx];
     } else if (type && strcmp(type, "inlineStr") == 0) {
         val = has_is ? is_text : has_v ? v : NULL;
     } else if (type && strcmp(type, "b") == 0) {

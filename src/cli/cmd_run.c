@@ -312,6 +312,8 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--checkpoint-every needs --checkpoint FILE");
     if (o.dry && (o.checkpoint || o.resume))
         return ms_cli_usage("run", "--dry-run does not step: no --checkpoint or --resume");
+    if (o.sheet && !o.measured)
+        return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
 
     struct ms_scene scene;
     ms_scene_init(&scene);
@@ -336,8 +338,6 @@ int ms_cli_run(int argc, char **argv)
                                                       .export_files = id.export_files})))
         return ms_cli_fail(rc);
     struct ms_burnoff *sheet = NULL;
-    if (o.sheet && !o.measured)
-        return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
     if (o.measured && (rc = ms_burnoff_read_sheet(o.measured, o.sheet, o.skip_bad, &sheet)))
         return ms_cli_fail(rc);
     for (size_t i = 0; sheet && i < sheet->nskipped; i++)

@@ -12,6 +12,32 @@
 #include <json-c/json.h>
 #include <limits.h>
 #include <math.h>
+#include <zip.h>
+
+/* A workbook whose sheet's XML breaks off in row 3. */
+static const char *broken_workbook(const char *name)
+{
+    static const char *const parts[][2] = {
+        {"xl/workbook.xml",
+         "<workbook xmlns:r=\"http://schemas.openxmlformats.org/officeDocument/2006/"
+         "relationships\"><sheets><sheet name=\"Sheet1\" r:id=\"rId1\"/></sheets></workbook>"},
+        {"xl/_rels/workbook.xml.rels",
+         "<Relationships><Relationship Id=\"rId1\" Target=\"worksheets/sheet1.xml\"/>"
+         "</Relationships>"},
+        {"xl/worksheets/sheet1.xml",
+         "<worksheet><sheetData>\n<row r=\"1\"><c r=\"A1\" t=\"inlineStr\"><is><t>sample</t>"
+         "</is></c></row>\n<row r=\"3\"><c r=\"A3\"><v>1</"}};
+    const char *p = tmp(name);
+    int err;
+    zip_t *za = zip_open(p, ZIP_CREATE | ZIP_TRUNCATE, &err);
+    assert_non_null(za);
+    for (int i = 0; i < 3; i++) {
+        zip_source_t *src = zip_source_buffer(za, parts[i][1], strlen(parts[i][1]), 0);
+        assert_true(src && zip_file_add(za, parts[i][0], src, 0) >= 0);
+    }
+    assert_int_equal(zip_close(za), 0);
+    return p;
+}
 
 #define XLSX "burnoff/plaque_20cm3s_xlsxwriter.xlsx"
 #define CSV "burnoff/plaque_20cm3s.csv"
@@ -137,6 +163,13 @@ static void refused_without_output(void **state)
     const char *a2[] = {"burnoff", cut, "--json", json, "--csv", csv, NULL};
     assert_int_equal(run(a2), 2);
     assert_err_has("cut.xlsx: not a");
+    /* damaged XML */
+    const char *a2x[] = {"burnoff", broken_workbook("broken.xlsx"), "--json", json, "--csv", csv,
+                         NULL};
+    assert_int_equal(run(a2x), 2);
+    assert_err_has("broken.xlsx: xl/worksheets/sheet1.xml: damaged XML: line 3: ");
+    assert_false(exists(json));
+    assert_false(exists(csv));
     /* no such sheet: the sheets listed */
     const char *a3[] = {"burnoff", fixture(XLSX), "--sheet", "Nope", "--json", json, NULL};
     assert_int_equal(run(a3), 2);

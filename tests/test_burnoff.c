@@ -268,7 +268,8 @@ static void xlsx_refused(void **state)
                                      0, &b),
                      MS_ERR_INPUT);
     assert_message_has("cut.xlsx: xl/worksheets/data.xml: damaged XML: line 2: ");
-    const struct entry wb_bad[] = {{"xl/workbook.xml", "<workbook><sheets><sheet name=\"a\"></wb>", 0},
+    const struct entry wb_bad[] = {{"xl/workbook.xml", "<workbook><sheets><sheet name=\"a\"></wb>",
+                                    0},
                                    {"xl/_rels/workbook.xml.rels", rels_one, 0}};
     assert_int_equal(ms_burnoff_read(write_zip("wb.xlsx", wb_bad, 2), 0, &b), MS_ERR_INPUT);
     assert_message_has("wb.xlsx: xl/workbook.xml: damaged XML: line 1: ");

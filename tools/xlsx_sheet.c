@@ -35,7 +35,8 @@ static int numeric_column(const struct ms_table *t, size_t c, int decimal_comma)
     size_t n = ms_table_nrows(t);
     for (size_t r = 0; r < n; r++) {
         double v;
-        if (!ms_table_is_empty(t, r, c) && ms_parse_number(ms_table_field(t, r, c), decimal_comma, &v) != 0)
+        if (!ms_table_is_empty(t, r, c) &&
+            ms_parse_number(ms_table_field(t, r, c), decimal_comma, &v) != 0)
             return 0;
     }
     return n > 0;

@@ -189,7 +189,8 @@ static int header_score(const char *const *texts, size_t n)
         char g[64];
         snprintf(g, sizeof g, "%s_g", required[i]);
         for (size_t k = 0; k < n; k++)
-            if (texts[k] && (name_equals(texts[k], required[i]) || (i >= 2 && name_equals(texts[k], g)))) {
+            if (texts[k] &&
+                (name_equals(texts[k], required[i]) || (i >= 2 && name_equals(texts[k], g)))) {
                 score++;
                 break;
             }

@@ -25,8 +25,9 @@ int ms_burnoff_write_json(const struct ms_burnoff *b, const char *source, const 
     json_object_object_add(root, "sheet_file", json_object_new_string(source ? source : ""));
     if (b->sheet[0])
         json_object_object_add(root, "sheet", json_object_new_string(b->sheet));
-    json_object_object_add(root, "phi", json_object_new_string(
-                                            "(m_ash - m_cup) / (m_sample_cup - m_cup) * 100 %, Eq. 1"));
+    json_object_object_add(root, "phi",
+                           json_object_new_string("(m_ash - m_cup) / (m_sample_cup - m_cup) * "
+                                                  "100 %, Eq. 1"));
     json_object *rows = json_object_new_array();
     for (size_t i = 0; i < b->nrows; i++) {
         const struct ms_burnoff_row *r = &b->rows[i];

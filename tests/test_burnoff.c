@@ -91,7 +91,7 @@ static void xlsx_cells(void **state)
                       "<si><r><t>m_</t></r><r><rPr><b/></rPr><t>cup</t></r></si>"
                       "<si><t>m_sample_cup</t></si><si><t xml:space=\"preserve\"> m_ash </t></si>"
                       "<si><t>Lab sheet &amp; notes</t><rPh sb=\"0\" eb=\"1\"><t>XX</t></rPh></si>"
-                      "<si/></sst>";
+                      "<si/><si><t>s1</t><rPh sb=\"0\" eb=\"2\"><t>SU</t></rPh></si></sst>";
     const char *sheet =
         WS_HEAD "<row r=\"1\"><c r=\"A1\" t=\"s\"><v>5</v></c></row>"
         "<row r=\"2\">" IS("B2", "quarter m_cup m_ash") "</row>" /* a title, not the header */
@@ -99,7 +99,7 @@ static void xlsx_cells(void **state)
         "<c r=\"C3\" t=\"s\"><v>2</v></c><c r=\"D3\" t=\"s\"><v>3</v></c>"
         "<c r=\"E3\" t=\"s\"><v>4</v></c>" IS("F3", "note") IS("G3", "mixture") "</row>"
         "<row r=\"4\"><c r=\"A4\" t=\"s\"><v>6</v></c></row>" /* an empty shared string */
-        "<row r=\"5\">" IS("A5", "s1") NUM("B5", "1") NUM("C5", "20") NUM("D5", "22")
+        "<row r=\"5\"><c r=\"A5\" t=\"s\"><v>7</v></c>" NUM("B5", "1") NUM("C5", "20") NUM("D5", "22")
         "<c r=\"E5\" t=\"str\"><f>20+0.5</f><v>20.5</v></c>" IS("G5", "mix A") "</row>"
         "<row r=\"9\"><c t=\"inlineStr\"><is><t>s2</t></is></c><c><v>4</v></c>"
         "<c t=\"inlineStr\"><is><t>20,0000</t></is></c><c><v>21</v></c>"
@@ -120,7 +120,7 @@ static void xlsx_cells(void **state)
     assert_int_equal(b->nskipped, 1);
     assert_true(tu_contains(b->skipped[0], "Sheet1!D10: empty value"));
     assert_int_equal(b->rows[0].line, 5);
-    assert_string_equal(b->rows[0].sample, "s1");
+    assert_string_equal(b->rows[0].sample, "s1"); /* its phonetic run left out */
     assert_int_equal(b->rows[0].quarter, 1);
     assert_near(b->rows[0].m_ash_g, 20.5, 0); /* the formula's cached text result */
     assert_near(b->rows[0].phi_percent, 25.0, 1e-12);

@@ -28,6 +28,8 @@ xml_dep = dependency('libxml-2.0')
 hdf5_dep = dependency('hdf5', language : 'c')
 # Plots (src/plot): PLplot's C API with its cairo driver (pngcairo, svgcairo).
 plplot_dep = dependency('plplot')
+# The ZIP container of .xlsx burnoff sheets (their XML parts go through libxml2).
+zip_dep = dependency('libzip')
 cmocka_dep = dependency('cmocka', required : get_option('tests'))
 
 # Users see include/ only; src/ is for the library, the CLI, tests and tools.

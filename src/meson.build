@@ -34,13 +34,15 @@ libmoldseg_sources = files(
   'report/report_read.c',
   'report/seeds.c',
   'burnoff/burnoff.c',
+  'burnoff/burnoff_write.c',
+  'burnoff/xlsx.c',
   'compare/compare.c',
   'sweep/sweep.c',
   'sweep/sweep_io.c',
   'plot/plot.c',
 )
 
-libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep,
+libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, zip_dep, hdf5_dep,
                    plplot_dep]
 
 # Hidden symbols by default: only what include/moldseg/ marks MS_API is

@@ -18,11 +18,13 @@ int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)
 
 void ms_cli_help_compare(FILE *out)
 {
-    fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv [--mixture LABEL] [--rate CM3_S]\n"
-                   "                       [--skip-bad-rows] [--plot FILE.png|FILE.svg]\n"
+    fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv|SHEET.xlsx [--sheet NAME]\n"
+                   "                       [--mixture LABEL] [--rate CM3_S] [--skip-bad-rows]\n"
+                   "                       [--plot FILE.png|FILE.svg]\n"
                    "\n"
                    "The sheet's group is the one of the run's mixture and injection rate (kept\n"
-                   "in the result), unless --mixture / --rate say otherwise.\n"
+                   "in the result), unless --mixture / --rate say otherwise; --sheet NAME\n"
+                   "picks a workbook's sheet (default: the first).\n"
                    "RMSE = sqrt(1/n sum (simulated - measured)^2) over the quarters the sheet has.\n"
                    "--plot FILE plots the result along the flow path (as run --plot) with the\n"
                    "sheet's mean +- sd per quarter; the extension (.png, .svg) picks the format.\n");
@@ -33,8 +35,9 @@ int ms_cli_compare(int argc, char **argv)
     static const struct option longopts[] = {
         {"mixture", required_argument, NULL, 'x'}, {"rate", required_argument, NULL, 'r'},
         {"skip-bad-rows", no_argument, NULL, 'k'}, {"help", no_argument, NULL, 'h'},
-        {"plot", required_argument, NULL, 'P'},     {NULL, 0, NULL, 0}};
-    const char *mixture = NULL, *plot = NULL;
+        {"plot", required_argument, NULL, 'P'},     {"sheet", required_argument, NULL, 's'},
+        {NULL, 0, NULL, 0}};
+    const char *mixture = NULL, *plot = NULL, *sheet_name = NULL;
     double rate = 0;
     int skip = 0, c;
     optind = 1;
@@ -49,6 +52,7 @@ int ms_cli_compare(int argc, char **argv)
         }
         case 'k': skip = 1; break;
         case 'P': plot = optarg; break;
+        case 's': sheet_name = optarg; break;
         case 'h':
             ms_cli_help_compare(stdout);
             return 0;
@@ -56,7 +60,7 @@ int ms_cli_compare(int argc, char **argv)
         }
     }
     if (optind + 2 != argc)
-        return ms_cli_usage("compare", "expected RESULT.json SHEET.csv");
+        return ms_cli_usage("compare", "expected RESULT.json SHEET.csv|SHEET.xlsx");
     double wt[MS_QUARTERS], run_rate = 0;
     char run_mixture[MS_BURNOFF_LABEL_MAX], plot_path[4096];
     const char *inputs[2] = {argv[optind], argv[optind + 1]};
@@ -71,7 +75,7 @@ int ms_cli_compare(int argc, char **argv)
     if (!(rate > 0))
         rate = run_rate;
     struct ms_burnoff *b;
-    if ((rc = ms_burnoff_read(argv[optind + 1], skip, &b)))
+    if ((rc = ms_burnoff_read_sheet(argv[optind + 1], sheet_name, skip, &b)))
         return ms_cli_fail(rc);
     for (size_t i = 0; i < b->nskipped; i++)
         fprintf(stderr, "moldseg: skipped %s\n", b->skipped[i]);

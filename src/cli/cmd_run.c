@@ -26,7 +26,8 @@ void ms_cli_help_run(FILE *out)
            "                           +- standard error over seeds, finer bins, measured\n"
            "                           mean +- sd with --measured, nominal); the extension\n"
            "                           picks the format\n"
-           "  --measured SHEET.csv     compare with a burnoff sheet (RMSE, Eq. 3)\n"
+           "  --measured SHEET.csv     compare with a burnoff sheet (RMSE, Eq. 3); .csv or .xlsx\n"
+           "  --sheet NAME             the sheet of an .xlsx --measured (default: the first)\n"
            "  --mixture LABEL          pick this mixture from the sheet (default: [case] mixture)\n"
            "  --rate CM3_S             pick this injection rate from the sheet\n"
            "                           (default: [process] injection_rate_cm3_s)\n"
@@ -65,6 +66,7 @@ void ms_cli_help_run(FILE *out)
 
 struct run_opts {
     const char *json, *csv, *measured, *mixture;
+    const char *sheet; /* --sheet: of an .xlsx --measured */
     const char *checkpoint, *resume;
     const char *plot; /* --plot FILE.png|FILE.svg */
     double rate, checkpoint_every_s; /* every: simulated seconds, 0: at a stop only */
@@ -245,6 +247,7 @@ int ms_cli_run(int argc, char **argv)
         {"checkpoint-every", required_argument, NULL, 'E'},
         {"resume", required_argument, NULL, 'R'},   {"help", no_argument, NULL, 'h'},
         {"plot", required_argument, NULL, 'P'},
+        {"sheet", required_argument, NULL, 'S'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -262,6 +265,7 @@ int ms_cli_run(int argc, char **argv)
         case 'j': o.json = optarg; break;
         case 'c': o.csv = optarg; break;
         case 'm': o.measured = optarg; break;
+        case 'S': o.sheet = optarg; break;
         case 'x': o.mixture = optarg; break;
         case 'r': {
             int usage = ms_cli_parse_rate("run", optarg, &o.rate);
@@ -297,6 +301,8 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--dry-run does not step: no --checkpoint or --resume");
     if (o.dry && o.plot)
         return ms_cli_usage("run", "--dry-run does not step: nothing to --plot");
+    if (o.sheet && !o.measured)
+        return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
 
     struct ms_scene scene;
     ms_scene_init(&scene);
@@ -321,7 +327,7 @@ int ms_cli_run(int argc, char **argv)
                                                       .export_files = id.export_files})))
         return ms_cli_fail(rc);
     struct ms_burnoff *sheet = NULL;
-    if (o.measured && (rc = ms_burnoff_read(o.measured, o.skip_bad, &sheet)))
+    if (o.measured && (rc = ms_burnoff_read_sheet(o.measured, o.sheet, o.skip_bad, &sheet)))
         return ms_cli_fail(rc);
     for (size_t i = 0; sheet && i < sheet->nskipped; i++)
         fprintf(stderr, "moldseg: skipped %s\n", sheet->skipped[i]);

@@ -6,7 +6,8 @@
  *   [campaign]
  *   name = plaque study
  *   scene = plaque_20cm3s.ini        ; relative to this file
- *   measured = ../burnoff/plaque.csv  ; optional burnoff sheet
+ *   measured = ../burnoff/plaque.csv  ; optional burnoff sheet (.csv or .xlsx)
+ *   sheet = Sheet1                    ; the workbook's sheet (default: the first)
  *   seed = 11                         ; the first seed (default 1)
  *   seeds = 3                         ; runs per case: seed, seed + 1, ...
  *   set = numerics.scheme=stokes      ; an override for every case (repeatable)
@@ -18,7 +19,7 @@
  *   [axis filler]
  *   125um-25wt = filler.diameter_um=125, filler.weight_percent=25, case.mixture=25wt%-125um
  *
- * An assignment is scene=PATH, measured=PATH or SECTION.KEY=VALUE (any scene
+ * An assignment is scene=PATH, measured=PATH, sheet=NAME or SECTION.KEY=VALUE (any scene
  * key, as `run --set`); values hold no commas. The cases are every
  * combination of one entry per axis, the first axis outermost; a case's
  * label is its entries' labels joined by '/'. A job is one case with one
@@ -59,7 +60,8 @@ struct ms_sweep_case {
                                            files' sizes and checksums; owned */
     int has_measured;
     struct ms_burnoff_group measured;   /* the sheet's group of this case */
-    char measured_path[4096];           /* the sheet, as the campaign file names it */
+    char measured_path[4096];           /* the sheet, as the campaign file names it, and
+                                           " (sheet NAME)" of a workbook's named sheet */
 };
 
 struct ms_sweep_job {

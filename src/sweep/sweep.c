@@ -37,7 +37,7 @@ struct axis {
 struct campaign_file {
     const char *path;
     char name[MS_SWEEP_LABEL_MAX];
-    char scene[4096], measured[4096];
+    char scene[4096], measured[4096], sheet[MS_BURNOFF_LABEL_MAX];
     size_t scene_line, measured_line;
     unsigned long seed;
     unsigned seeds;
@@ -47,7 +47,7 @@ struct campaign_file {
     size_t naxes;
     struct axis *axes;   /* MS_SWEEP_MAX_AXES */
     char msg[1024];
-    int seen_name, seen_scene, seen_measured, seen_seed, seen_seeds;
+    int seen_name, seen_scene, seen_measured, seen_sheet, seen_seed, seen_seeds;
 };
 
 /* Per case: its effective scene (seed fields fixed) for the runs. */
@@ -98,6 +98,9 @@ static int on_line(void *user, const char *section, const char *name, const char
         } else if (strcmp(name, "measured") == 0) {
             seen = &f->seen_measured;
             snprintf(f->measured, sizeof f->measured, "%s", value);
+        } else if (strcmp(name, "sheet") == 0) {
+            seen = &f->seen_sheet;
+            snprintf(f->sheet, sizeof f->sheet, "%s", value);
         } else if (strcmp(name, "seed") == 0) {
             seen = &f->seen_seed;
             if (!parse_unsigned(value, 4294967295ul, &f->seed)) {
@@ -122,7 +125,7 @@ static int on_line(void *user, const char *section, const char *name, const char
             snprintf(f->sets[f->nsets++], sizeof f->sets[0], "%s", value);
         } else {
             snprintf(f->msg, sizeof f->msg,
-                     "[campaign] has no key '%s' (name, scene, measured, seed, seeds, set)", name);
+                     "[campaign] has no key '%s' (name, scene, measured, sheet, seed, seeds, set)", name);
             return 0;
         }
         if (seen && *seen) {
@@ -187,22 +190,25 @@ static void resolve(const char *campaign, const char *p, char *out, size_t n)
 struct sheets {
     size_t n;
     char path[64][4096];
+    char sheet[64][MS_BURNOFF_LABEL_MAX]; /* of a workbook; "": the first */
     struct ms_burnoff *b[64];
 };
 
-static int sheet_get(struct sheets *sh, const char *path, struct ms_burnoff **out)
+static int sheet_get(struct sheets *sh, const char *path, const char *sheet,
+                     struct ms_burnoff **out)
 {
     for (size_t i = 0; i < sh->n; i++)
-        if (strcmp(sh->path[i], path) == 0) {
+        if (strcmp(sh->path[i], path) == 0 && strcmp(sh->sheet[i], sheet) == 0) {
             *out = sh->b[i];
             return MS_OK;
         }
     if (sh->n == 64)
         return ms_error(MS_ERR_INPUT, "more than 64 burnoff sheets");
-    int rc = ms_burnoff_read(path, 0, &sh->b[sh->n]);
+    int rc = ms_burnoff_read_sheet(path, sheet[0] ? sheet : NULL, 0, &sh->b[sh->n]);
     if (rc)
         return rc;
     snprintf(sh->path[sh->n], sizeof sh->path[0], "%s", path);
+    snprintf(sh->sheet[sh->n], sizeof sh->sheet[0], "%s", sheet);
     *out = sh->b[sh->n++];
     return MS_OK;
 }
@@ -211,7 +217,7 @@ static int sheet_get(struct sheets *sh, const char *path, struct ms_burnoff **ou
  * taken apart. */
 static int apply_entry(const struct campaign_file *f, const struct axis *a, const struct entry *e,
                        struct ms_scene *sc, char *scene_path, char *measured_path,
-                       char *measured_written, int pass)
+                       char *measured_written, char *sheet, int pass)
 {
     const char *p = e->value;
     while (*p) {
@@ -226,8 +232,8 @@ static int apply_entry(const struct campaign_file *f, const struct axis *a, cons
         char *eq = strchr(item, '=');
         if (!eq)
             return ms_error(MS_ERR_INPUT,
-                            "%s:%zu: [axis %s] %s: '%s' is not scene=PATH, measured=PATH or "
-                            "SECTION.KEY=VALUE", f->path, e->line, a->name, e->label, item);
+                            "%s:%zu: [axis %s] %s: '%s' is not scene=PATH, measured=PATH, "
+                            "sheet=NAME or SECTION.KEY=VALUE", f->path, e->line, a->name, e->label, item);
         char key[256];
         trim_copy(key, sizeof key, item, (size_t)(eq - item));
         const char *val = eq + 1;
@@ -236,6 +242,9 @@ static int apply_entry(const struct campaign_file *f, const struct axis *a, cons
         if (strcmp(key, "scene") == 0) {
             if (pass == 0)
                 resolve(f->path, val, scene_path, 4096);
+        } else if (strcmp(key, "sheet") == 0) {
+            if (pass == 0)
+                snprintf(sheet, MS_BURNOFF_LABEL_MAX, "%s", val);
         } else if (strcmp(key, "measured") == 0) {
             if (pass == 0) {
                 resolve(f->path, val, measured_path, 4096);
@@ -336,6 +345,8 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
             rest /= f->axes[i].n;
         }
         char scene_path[4096] = "", measured_path[4096] = "", measured_written[4096] = "";
+        char sheet[MS_BURNOFF_LABEL_MAX];
+        snprintf(sheet, sizeof sheet, "%s", f->sheet);
         if (f->seen_scene)
             resolve(f->path, f->scene, scene_path, sizeof scene_path);
         if (f->seen_measured) {
@@ -353,7 +364,7 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
                          e->label);
             if (!rc)
                 rc = apply_entry(f, &f->axes[i], e, sc, scene_path, measured_path,
-                                 measured_written, 0);
+                                 measured_written, sheet, 0);
         }
         if (!f->naxes)
             snprintf(cs->label, sizeof cs->label, "%s", "all");
@@ -372,7 +383,7 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
                               ms_error_message());
         for (size_t i = 0; !rc && i < f->naxes; i++)
             rc = apply_entry(f, &f->axes[i], &f->axes[i].e[pick[i]], sc, scene_path,
-                             measured_path, measured_written, 1);
+                             measured_path, measured_written, sheet, 1);
         /* the runs' own: one seed each, one thread each */
         if (!rc && (ms_scene_set(sc, "numerics.seeds=1") || ms_scene_set(sc, "numerics.threads=1")))
             rc = ms_error(MS_ERR_RUN, "cannot set the seeds of a case");
@@ -392,8 +403,9 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
             struct ms_burnoff *b = NULL;
             const struct ms_burnoff_group *g;
             /* as the campaign file writes it (the table's, whatever the folder) */
-            snprintf(cs->measured_path, sizeof cs->measured_path, "%s", measured_written);
-            if ((rc = sheet_get(sh, measured_path, &b)))
+            snprintf(cs->measured_path, sizeof cs->measured_path, "%s%s%s%s", measured_written,
+                     sheet[0] ? " (sheet " : "", sheet, sheet[0] ? ")" : "");
+            if ((rc = sheet_get(sh, measured_path, sheet, &b)))
                 break;
             if (ms_burnoff_select(b, measured_path, cs->mixture, cs->rate_cm3_s, &g)) {
                 rc = ms_error(MS_ERR_INPUT, "%s: case '%s' (mixture '%s', %g cm3/s): %s", f->path,

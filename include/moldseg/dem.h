@@ -196,6 +196,8 @@ struct ms_particle {
     double vx_m_s, vy_m_s, vz_m_s;
     double radius_m;
     enum ms_particle_state state;
+    double capture_time_s;  /* when the frozen layer captured it (s: the start of that step);
+                               NAN while not captured */
 };
 
 /* Stages of a step, timed (wall clock of the thread that runs the
@@ -284,7 +286,8 @@ MS_API int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);
  * the whole state of the n simulations of one run (the seeds, in order),
  * each at a step boundary, in one HDF5 file: every bead array (positions,
  * the pair list's reference positions, velocities, sampled flow, radius,
- * mass, frozen thickness seen, capture memory, state, generation, cell),
+ * mass, frozen thickness seen, capture memory, capture time, state,
+ * generation, cell),
  * the cell and Verlet pair lists in their order, the random stream's state
  * (gsl_rng_state bytes, generator name checked), time, step, insertion
  * carry and every counter of ms_sim_counts. Loaded into simulations made

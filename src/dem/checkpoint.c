@@ -6,7 +6,7 @@
  * the continuation depends on, so that a resumed run gives the same bytes
  * as one that was never stopped. Layout (format 1):
  *
- *   /  attributes  format = "moldseg checkpoint", format_version = 1,
+ *   /  attributes  format = "moldseg checkpoint", format_version = 2,
  *                  moldseg_version, scene (ms_scene_describe), export
  *                  (ms_export_files_identity), seeds, rng_type,
  *                  complete = 1 (written last: a file without it was not
@@ -20,7 +20,8 @@
  *                  velocity), ux, uz (m/s, the flow sampled in the last
  *                  step), radius (m), mass (kg), frozen_m (frozen
  *                  thickness the bead saw last, m; NaN: none yet), held_m
- *                  (the capture rule's memory, m), state, moved (uint8),
+ *                  (the capture rule's memory, m), capture_time (s; NaN: not
+ *                  captured; format 2), state, moved (uint8),
  *                  generation, cell (uint32), cell_next (int32)
  *     jumped       int32 [njumped]: beads teleported in the last step
  *     cell_head    int32 [cells]: the cell list (-1: empty), cell_stamp
@@ -57,7 +58,7 @@
 #include <unistd.h>
 
 #define CKPT_FORMAT "moldseg checkpoint"
-#define CKPT_VERSION 1
+#define CKPT_VERSION 2
 
 /* Chunks of at most this many elements (HDF5 chunks stay below 4 GB). */
 #define CHUNK_MAX ((hsize_t)1 << 20)
@@ -226,7 +227,8 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
          put_f64(g, "vz", n, sim->vz, "m/s") || put_f64(g, "ux", n, sim->ux, "m/s") ||
          put_f64(g, "uz", n, sim->uz, "m/s") || put_f64(g, "radius", n, sim->rad, "m") ||
          put_f64(g, "mass", n, sim->mass, "kg") || put_f64(g, "frozen_m", n, sim->s, "m") ||
-         put_f64(g, "held_m", n, sim->held, "m") || put_u8(g, "state", n, sim->state) ||
+         put_f64(g, "held_m", n, sim->held, "m") ||
+         put_f64(g, "capture_time", n, sim->tcap, "s") || put_u8(g, "state", n, sim->state) ||
          put_u8(g, "moved", n, sim->moved) || put_u32(g, "generation", n, sim->gen) ||
          put_u32(g, "cell", n, sim->cell) || put_i32(g, "cell_next", n, sim->next) ||
          put_i32(g, "jumped", sim->njumped, sim->jumped) ||
@@ -596,6 +598,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
                   get_array(g, "mass", H5T_NATIVE_DOUBLE, n, sim->mass) ||
                   get_array(g, "frozen_m", H5T_NATIVE_DOUBLE, n, sim->s) ||
                   get_array(g, "held_m", H5T_NATIVE_DOUBLE, n, sim->held) ||
+                  get_array(g, "capture_time", H5T_NATIVE_DOUBLE, n, sim->tcap) ||
                   get_array(g, "state", H5T_NATIVE_UCHAR, n, sim->state) ||
                   get_array(g, "moved", H5T_NATIVE_UCHAR, n, sim->moved) ||
                   get_array(g, "generation", H5T_NATIVE_UINT32, n, sim->gen) ||

@@ -54,6 +54,7 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->uz, cap, ok);
     MS_DEM_RESIZE(sim->s, cap, ok);
     MS_DEM_RESIZE(sim->held, cap, ok);
+    MS_DEM_RESIZE(sim->tcap, cap, ok);
     MS_DEM_RESIZE(sim->x0, cap, ok);
     MS_DEM_RESIZE(sim->y0, cap, ok);
     MS_DEM_RESIZE(sim->z0, cap, ok);
@@ -136,6 +137,7 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
     sim->ux[i] = sim->uz[i] = sim->held[i] = 0.0;
     sim->s[i] = NAN; /* no frozen surface seen yet */
+    sim->tcap[i] = NAN; /* not captured */
     sim->state[i] = (unsigned char)st;
     sim->moved[i] = 0;
     sim->gen[i] = 0;
@@ -323,7 +325,7 @@ void ms_sim_free(ms_sim *sim)
         return;
     double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx,  sim->vy,   sim->vz, sim->fx, sim->fy,
                    sim->fz, sim->ux, sim->uz, sim->s,   sim->x0,   sim->y0, sim->z0, sim->rad,
-                   sim->mass, sim->held};
+                   sim->mass, sim->held, sim->tcap};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
@@ -480,6 +482,7 @@ static int sample_range(ms_sim *sim, struct sample_share *sh)
             };
             if (sim->capture->captured(sim->capture_state, &in)) {
                 sim->state[i] = MS_P_FROZEN;
+                sim->tcap[i] = sim->t;
                 sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
             }
         }
@@ -1063,6 +1066,7 @@ void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *p)
     p->vz_m_s = sim->vz[i];
     p->radius_m = sim->rad[i];
     p->state = (enum ms_particle_state)sim->state[i];
+    p->capture_time_s = sim->tcap[i];
 }
 
 int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)

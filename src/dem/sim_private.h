@@ -54,6 +54,8 @@ struct ms_sim {
     double *ux, *uz;                  /* fluid velocity sampled this step */
     double *s;                        /* frozen thickness at the bead this step (NAN: not seen) */
     double *held;                     /* the capture rule's memory per bead (m) */
+    double *tcap;                     /* capture time (s): the start of the step that captured
+                                         the bead; NAN while not captured */
     unsigned char *state;
     unsigned char *moved;             /* teleported this step (gate exit, fountain) */
     int32_t *jumped;                  /* the beads teleported this step, [njumped] */

@@ -76,6 +76,7 @@ MS_API int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fi
                                unsigned threads, struct ms_report *out);
 /* Checkpoints of a run of several seeds (ms_sim_checkpoint_write: one
  * file, every seed's state). */
+#define MS_SNAPSHOT_FRAMES 50 /* snapshots over a run when no interval is given */
 struct ms_checkpoint_options {
     const char *path;          /* write checkpoints here; NULL: none */
     double every_s;            /* simulated seconds between checkpoints, at the first step
@@ -90,6 +91,18 @@ struct ms_checkpoint_options {
     void (*progress)(void *arg, double t_s, double end_s, size_t beads,
                      unsigned long long bead_steps);
     void *progress_arg;
+    /* Snapshots of the beads (NULL: none; e.g. ms_vis_particles_snapshot):
+     * called from the thread that runs the seeds, with every seed's
+     * simulation at the same step boundary: where the run starts (or
+     * resumes), at the first step boundary at or after start + k
+     * snapshot_every_s (k = 1, 2, ...; simulated seconds; <= 0: (end -
+     * start) / MS_SNAPSHOT_FRAMES; at most one a step), and at the end
+     * time. A non-zero return ends the run with that code (its message
+     * is kept). Snapshots split the run into phases like checkpoints do:
+     * the report is the same bytes with them as without. */
+    double snapshot_every_s;
+    int (*snapshot)(void *arg, const ms_sim *const *sims, size_t n);
+    void *snapshot_arg;
 };
 /* ms_report_run_seeds with checkpoints (ck may be NULL: none). With a path,
  * a run stopped by a signal (MS_ERR_STOPPED) writes every seed's state at

@@ -296,11 +296,22 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
     if (!rc && cond_ok && pthread_mutex_init(&pool.lock, NULL) == 0) {
         /* phases between checkpoints (one phase without them); a phase
          * ends at the same step boundary in every seed (one plan) */
-        double start = ms_sim_plan(sims[0])->start_time_s, k_next = 0.0;
+        double start = ms_sim_plan(sims[0])->start_time_s, k_next = 0.0, k_snap = 0.0;
         double until = every > 0 ? next_checkpoint(start, every, ms_sim_time_s(sims[0]), &k_next)
                                  : INFINITY;
-        for (;;) {
-            run_phase(&pool, threads, tid, until);
+        /* snapshots: one now, at their own times, and at the end */
+        double snap_every = 0.0, snap_at = INFINITY;
+        if (ck && ck->snapshot) {
+            const struct ms_plan *pl = ms_sim_plan(sims[0]);
+            snap_every = ck->snapshot_every_s > 0
+                             ? ck->snapshot_every_s
+                             : (pl->end_time_s - pl->start_time_s) / MS_SNAPSHOT_FRAMES;
+            snap_every = fmax(snap_every, pl->time_step_s); /* at most one a step */
+            snap_at = next_checkpoint(start, snap_every, ms_sim_time_s(sims[0]), &k_snap);
+            rc = ck->snapshot(ck->snapshot_arg, (const ms_sim *const *)sims, n);
+        }
+        for (; !rc;) {
+            run_phase(&pool, threads, tid, fmin(until, snap_at));
             int failed = 0, stop = 0, done = 1;
             for (size_t k = 0; k < n; k++) {
                 failed |= jobs[k].rc && jobs[k].rc != MS_ERR_STOPPED;
@@ -317,8 +328,16 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
                 rc = stopped(sims[0], ck_path, wrc, why);
                 break;
             }
+            double t_now = ms_sim_time_s(sims[0]);
+            if (snap_every > 0 && (done || t_now >= snap_at)) {
+                if ((rc = ck->snapshot(ck->snapshot_arg, (const ms_sim *const *)sims, n)))
+                    break;
+                snap_at = next_checkpoint(start, snap_every, t_now, &k_snap);
+            }
             if (done)
                 break;
+            if (!(every > 0 && t_now >= until))
+                continue; /* a snapshot's phase: no checkpoint due */
             double w0 = ms_now_s();
             if ((rc = ms_sim_checkpoint_write(ck_path, (const ms_sim *const *)sims, n, &ck->id)))
                 break;

@@ -33,6 +33,9 @@ libmoldseg_sources = files(
   'report/seeds.c',
   'burnoff/burnoff.c',
   'compare/compare.c',
+  'vis/xdmf.c',
+  'vis/particles.c',
+  'vis/cache_xdmf.c',
 )
 
 libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, hdf5_dep]

@@ -8,6 +8,7 @@
  *   report.h   per-quarter filler content, outputs
  *   burnoff.h  lab burnoff sheets, Eq. (1)
  *   compare.h  RMSE, Eq. (3)
+ *   vis.h      ParaView outputs: particles file, XDMF sidecars
  *   error.h    messages and status codes
  *   constants.h defaults and their sources
  */
@@ -23,5 +24,6 @@
 #include "moldseg/import.h"
 #include "moldseg/report.h"
 #include "moldseg/scene.h"
+#include "moldseg/vis.h"
 
 #endif /* MOLDSEG_MOLDSEG_H */

@@ -37,6 +37,11 @@ void ms_cli_help_run(FILE *out)
            "                           --set overrides and the export must be those it was\n"
            "                           written with; the report is the same bytes as the\n"
            "                           uninterrupted run's (FILE may also be --checkpoint)\n"
+           "  --particles FILE.h5      write the beads over time for ParaView: FILE.h5 and its\n"
+           "                           XDMF sidecar FILE.xmf (open that; the first seed only;\n"
+           "                           written whole or not at all; the report is unchanged)\n"
+           "  --every SECONDS          simulated seconds between --particles frames (default:\n"
+           "                           50 frames over the run; at most one a step)\n"
            "  --quiet                  no progress line (shown when stderr is a terminal) and\n"
            "                           no timing line on stderr\n"
            "  --verbose                time per stage and per bead-step in the output and the "
@@ -64,6 +69,8 @@ struct run_opts {
     const char *checkpoint, *resume;
     double rate, checkpoint_every_s; /* every: simulated seconds, 0: at a stop only */
     int dry, skip_bad, quiet, verbose;
+    const char *particles;           /* --particles FILE.h5 (NULL: none) */
+    double every_s;                  /* --every: simulated seconds, 0: the default */
 };
 
 /* The run's identity for checkpoints: the effective scene and the export. */
@@ -148,6 +155,46 @@ static void show_progress(void *arg, double t, double end, size_t beads,
     pl->shown = 1;
 }
 
+/* --particles FILE.h5 [--every SECONDS]: the beads over time for ParaView
+ * (src/vis); the option's parts, wired into the run below. */
+static int particles_every(const char *arg, double *every_s)
+{
+    char *end;
+    errno = 0;
+    *every_s = strtod(arg, &end);
+    if (end == arg || *end || errno || !(*every_s > 0) || !isfinite(*every_s))
+        return ms_cli_usage("run", "--every needs a positive number of simulated seconds");
+    return 0;
+}
+
+static int particles_begin(const struct run_opts *o, const struct ms_scene *scene,
+                           struct ms_checkpoint_options *ck, ms_vis_particles **vp)
+{
+    int rc = ms_vis_particles_open(o->particles, scene->seed, scene->seeds ? scene->seeds : 1, vp);
+    ck->snapshot = rc ? NULL : ms_vis_particles_snapshot;
+    ck->snapshot_arg = *vp;
+    ck->snapshot_every_s = o->every_s;
+    return rc;
+}
+
+static int particles_end(ms_vis_particles *vp, int rc, const struct run_opts *o)
+{
+    if (!vp)
+        return rc;
+    size_t frames;
+    double write_s, t0 = wall_now_s();
+    ms_vis_particles_stats(vp, &frames, &write_s);
+    rc = ms_vis_particles_close(vp, rc);
+    char xmf[4096];
+    struct stat st;
+    if (!rc && !o->quiet && ms_vis_sidecar_path(o->particles, xmf, sizeof xmf) == 0 &&
+        stat(o->particles, &st) == 0)
+        fprintf(stderr, "moldseg: %zu particle frame(s) written to %s (%.2f MB, %.3f s) and %s; "
+                        "open %s in ParaView\n", frames, o->particles, (double)st.st_size / 1e6,
+                write_s + wall_now_s() - t0, xmf, xmf);
+    return rc;
+}
+
 static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                     const struct run_opts *o, const struct ms_burnoff *sheet,
                     const struct run_identity *id)
@@ -172,7 +219,10 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         ck.progress = show_progress;
         ck.progress_arg = &pl;
     }
-    rc = ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep);
+    ms_vis_particles *vp = NULL;
+    if (o->particles && (rc = particles_begin(o, scene, &ck, &vp)))
+        return rc;
+    rc = particles_end(vp, ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep), o);
     if (pl.shown)
         fprintf(stderr, "\r\033[K"); /* the line goes; the summary follows */
     double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
@@ -229,6 +279,8 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     if (o->checkpoint &&
         (rc = ms_output_check("--checkpoint", o->checkpoint, inputs, n, c, sizeof c)))
         return rc;
+    if (o->particles && (rc = ms_vis_particles_check(o->particles, inputs, n)))
+        return rc;
     if (o->checkpoint && strcmp(c, "-") == 0)
         return ms_error(MS_ERR_INPUT, "--checkpoint -: a checkpoint cannot go to standard "
                         "output; give a file");
@@ -259,6 +311,7 @@ int ms_cli_run(int argc, char **argv)
         {"checkpoint", required_argument, NULL, 'C'},
         {"checkpoint-every", required_argument, NULL, 'E'},
         {"resume", required_argument, NULL, 'R'},   {"help", no_argument, NULL, 'h'},
+        {"particles", required_argument, NULL, 'P'}, {"every", required_argument, NULL, 'V'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -298,6 +351,13 @@ int ms_cli_run(int argc, char **argv)
                                            "simulated seconds");
             break;
         }
+        case 'P': o.particles = optarg; break;
+        case 'V': {
+            int usage = particles_every(optarg, &o.every_s);
+            if (usage)
+                return usage;
+            break;
+        }
         case 'h': ms_cli_help_run(stdout); return 0;
         default: return ms_cli_usage("run", "unknown option");
         }
@@ -308,6 +368,10 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--checkpoint-every needs --checkpoint FILE");
     if (o.dry && (o.checkpoint || o.resume))
         return ms_cli_usage("run", "--dry-run does not step: no --checkpoint or --resume");
+    if (o.every_s > 0 && !o.particles)
+        return ms_cli_usage("run", "--every needs --particles FILE.h5");
+    if (o.dry && o.particles)
+        return ms_cli_usage("run", "--dry-run does not step: no --particles");
 
     struct ms_scene scene;
     ms_scene_init(&scene);

@@ -38,6 +38,16 @@ test('checkpoint', test_checkpoint,
   depends : [moldseg_exe],
   timeout : 2400)
 
+# ParaView outputs (run --particles, convert --xdmf): the XDMF parsed with
+# libxml2, every dataset it names looked up in its HDF5 file.
+test_vis = executable('test_vis', 'test_vis.c',
+  include_directories : [inc, src_inc, config_inc],
+  dependencies : [moldseg_dep, cmocka_dep, hdf5_dep, xml_dep, json_dep])
+test('vis', test_vis,
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  depends : [moldseg_exe],
+  timeout : 600)
+
 test('symbols', find_program('check_symbols.sh'),
   args : [libmoldseg.full_path(), meson.project_source_root() / 'include'],
   depends : [libmoldseg])

@@ -13,13 +13,20 @@ void ms_cli_help_convert(FILE *out)
 {
     fprintf(out, "usage: moldseg convert INPUT... -o FILE.h5 [--format auto|csv|moldflow|hdf5]\n"
                    "                       [--map NAME=QUANTITY]... [--note TEXT] [--quiet]\n"
+                   "                       [--xdmf FILE.xmf]\n"
+                   "       moldseg convert CACHE.h5 --xdmf FILE.xmf\n"
                    "\n"
                    "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
                    "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
                    "as on its source. --map reads a differently named Moldflow result as\n"
                    "fill_time, velocity or frozen; --note is kept as the cache's 'note'\n"
                    "attribute (say there that a file is generated, and how). On a terminal a\n"
-                   "progress line shows what is read or written (none with --quiet).\n");
+                   "progress line shows what is read or written (none with --quiet).\n"
+                   "--xdmf also writes an XDMF sidecar of the cache for ParaView (File > Open\n"
+                   "FILE.xmf): u (and w), frozen fraction, shear rate, viscosity and\n"
+                   "temperature, as the cache holds them, on the (zeta, x) stations over time;\n"
+                   "it references the cache's datasets (keep the two together). Without -o,\n"
+                   "the one INPUT must be a cache: only the sidecar is written.\n");
 }
 
 /* The progress line on a terminal: what is being read or written, how far
@@ -58,9 +65,10 @@ int ms_cli_convert(int argc, char **argv)
                                              {"map", required_argument, NULL, 'm'},
                                              {"note", required_argument, NULL, 'n'},
                                              {"quiet", no_argument, NULL, 'q'},
+                                             {"xdmf", required_argument, NULL, 'X'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
-    const char *output = NULL, *format = "auto", *note = "";
+    const char *output = NULL, *format = "auto", *note = "", *xdmf = NULL;
     int quiet = 0;
     struct ms_import_options opt;
     memset(&opt, 0, sizeof opt);
@@ -72,6 +80,7 @@ int ms_cli_convert(int argc, char **argv)
         case 'f': format = optarg; break;
         case 'n': note = optarg; break;
         case 'q': quiet = 1; break;
+        case 'X': xdmf = optarg; break;
         case 'm': {
             char msg[256];
             if (ms_import_options_add_map(&opt, optarg, msg, sizeof msg))
@@ -84,16 +93,27 @@ int ms_cli_convert(int argc, char **argv)
         default: return ms_cli_usage("convert", "unknown option");
         }
     }
-    if (!output)
-        return ms_cli_usage("convert", "missing -o FILE.h5");
     if (optind >= argc)
         return ms_cli_usage("convert", "missing INPUT files");
+    if (!output && xdmf && optind + 1 == argc) { /* the sidecar of an existing cache */
+        int rc = ms_vis_cache_xdmf(argv[optind], xdmf);
+        if (!rc)
+            printf("moldseg convert: %s: XDMF sidecar of %s\n", xdmf, argv[optind]);
+        return rc ? ms_cli_fail(rc) : 0;
+    }
+    if (!output)
+        return ms_cli_usage("convert", xdmf ? "--xdmf without -o takes one cache (INPUT.h5)"
+                                            : "missing -o FILE.h5");
     const char *const *paths = (const char *const *)(argv + optind);
     size_t n = (size_t)(argc - optind);
     char target[4096];
     int rc = ms_output_check("-o", output, paths, n, target, sizeof target);
     if (!rc && strcmp(target, "-") == 0)
         rc = ms_error(MS_ERR_INPUT, "-o -: the HDF5 cache cannot go to standard output");
+    char side[4096];
+    if (!rc && xdmf && (rc = ms_output_check("--xdmf", xdmf, paths, n, side, sizeof side)) == 0 &&
+        strcmp(side, target) == 0)
+        rc = ms_error(MS_ERR_INPUT, "--xdmf %s: is the cache -o %s", xdmf, output);
     if (rc)
         return ms_cli_fail(rc);
     struct ms_export *ex = ms_export_new();
@@ -136,6 +156,8 @@ int ms_cli_convert(int argc, char **argv)
                 printf(", %s", ms_quantity_label(q));
         printf("\n");
     }
+    if (!rc && xdmf && (rc = ms_vis_cache_xdmf(output, xdmf)) == 0)
+        printf("moldseg convert: %s: XDMF sidecar of %s\n", xdmf, output);
     ms_export_free(ex);
     ms_import_set_progress(NULL, NULL);
     if (cp.shown)

@@ -222,7 +222,7 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     ms_vis_particles *vp = NULL;
     if (o->particles && (rc = particles_begin(o, scene, &ck, &vp)))
         return rc;
-    rc = particles_end(vp, ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep), o);
+    rc = ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep);
     if (pl.shown)
         fprintf(stderr, "\r\033[K"); /* the line goes; the summary follows */
     double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
@@ -259,6 +259,7 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         rc = ms_report_write_json(&rep, o->json);
     if (!rc && o->csv)
         rc = ms_report_write_csv(&rep, o->csv);
+    rc = particles_end(vp, rc, o); /* kept only when every other output was written */
     ms_report_clear(&rep);
     return rc;
 }

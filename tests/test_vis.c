@@ -9,6 +9,8 @@
 #include "testutil.h"
 #include "cli_testutil.h"
 
+#include "moldseg/vis.h"
+
 #include <dirent.h>
 #include <signal.h>
 #include <hdf5.h>
@@ -486,6 +488,21 @@ static void particles_every(void **state)
     }
 }
 
+static void sidecar_names(void **state)
+{
+    (void)state;
+    const char *cases[][2] = {{"beads.h5", "beads.xmf"},     {"a/b.hdf5", "a/b.xmf"},
+                              {"c.hdf", "c.xmf"},            {"beads", "beads.xmf"},
+                              {"d.h5/e", "d.h5/e.xmf"},      {"dir/.h5", "dir/.h5.xmf"},
+                              {"f.H5", "f.H5.xmf"}};
+    char out[64];
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        assert_int_equal(ms_vis_sidecar_path(cases[k][0], out, sizeof out), MS_OK);
+        assert_string_equal(out, cases[k][1]);
+    }
+    assert_int_equal(ms_vis_sidecar_path("a-long-name.h5", out, 8), MS_ERR_INPUT);
+}
+
 static void particles_refused(void **state)
 {
     (void)state;
@@ -584,6 +601,27 @@ static void cache_sidecar(void **state)
     snprintf(abs, sizeof abs, ">%s:/velocity/u<", fixture("plaque_5cm3s/plaque.h5"));
     assert_true(tu_contains(text, abs));
 
+    /* an export with w: both velocity components */
+    write_file("wf.csv", "node,x_mm,y_mm,z_mm,fill_time_s\n1,0,0,0,0\n2,10,0,0,0.5\n"
+                         "3,20,0,0,1.0\n");
+    static char rows[4096];
+    size_t len = (size_t)snprintf(rows, sizeof rows, "time_s,node,x_mm,zeta,u_m_s,w_m_s\n");
+    for (int t = 0; t < 2; t++)
+        for (int n = 1; n <= 3; n++)
+            for (int z = -1; z <= 1; z++)
+                len += (size_t)snprintf(rows + len, sizeof rows - len, "%d,%d,%d,%d,0.1,0.01\n", t,
+                                        n, 10 * (n - 1), z);
+    write_file("wv.csv", rows);
+    const char *with_w[] = {"convert", tmp("wf.csv"), tmp("wv.csv"), "-o", tmp("w.h5"), "--xdmf",
+                            tmp("w.xmf"), "--quiet", NULL};
+    assert_int_equal(run(with_w), 0);
+    check_xdmf(tmp("w.xmf"), &x);
+    assert_int_equal(x.n, 1);
+    v = find_collection(&x, "velocity");
+    assert_int_equal(v->n, 2);
+    assert_int_equal(v->f[1].nodes, 9);
+    assert_string_equal(v->f[1].attrs, "u w");
+
     /* refusals: no -o and not one cache; a sidecar that is a directory (before any
      * work: no cache written); not a cache */
     const char *no_o[] = {"convert", fixture("plaque_5cm3s/velocity.csv"),
@@ -624,6 +662,7 @@ int main(int argc, char **argv)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(particles_match_the_report),
         cmocka_unit_test(particles_every),
+        cmocka_unit_test(sidecar_names),
         cmocka_unit_test(particles_refused),
         cmocka_unit_test(failed_run_leaves_no_file),
         cmocka_unit_test(cache_sidecar),

@@ -93,17 +93,18 @@ int ms_cli_convert(int argc, char **argv)
         default: return ms_cli_usage("convert", "unknown option");
         }
     }
+    if (!output && !xdmf)
+        return ms_cli_usage("convert", "missing -o FILE.h5");
     if (optind >= argc)
         return ms_cli_usage("convert", "missing INPUT files");
-    if (!output && xdmf && optind + 1 == argc) { /* the sidecar of an existing cache */
+    if (!output && optind + 1 == argc) { /* --xdmf alone: the sidecar of an existing cache */
         int rc = ms_vis_cache_xdmf(argv[optind], xdmf);
         if (!rc)
             printf("moldseg convert: %s: XDMF sidecar of %s\n", xdmf, argv[optind]);
         return rc ? ms_cli_fail(rc) : 0;
     }
     if (!output)
-        return ms_cli_usage("convert", xdmf ? "--xdmf without -o takes one cache (INPUT.h5)"
-                                            : "missing -o FILE.h5");
+        return ms_cli_usage("convert", "--xdmf without -o takes one cache (INPUT.h5)");
     const char *const *paths = (const char *const *)(argv + optind);
     size_t n = (size_t)(argc - optind);
     char target[4096];

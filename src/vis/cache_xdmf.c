@@ -1,6 +1,6 @@
 /* moldseg — the XDMF sidecar of an HDF5 field cache (moldseg convert
- * --xdmf; include/moldseg/vis.h, docs/formats.md "XDMF sidecars"). The
- * cache's layout is docs/formats.md "HDF5 cache": per quantity a group
+ * --xdmf; include/moldseg/vis.h, docs/formats.md "XDMF sidecar of the
+ * cache"). The cache's layout is docs/formats.md "HDF5 cache": per quantity a group
  * with `time` [frames], `x` [stations], `zeta` [layers] (layered ones) and
  * per-frame datasets [frames][stations]([layers]); the sidecar references
  * them, one HyperSlab a frame, and copies nothing. */

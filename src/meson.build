@@ -40,6 +40,9 @@ libmoldseg_sources = files(
   'sweep/sweep.c',
   'sweep/sweep_io.c',
   'plot/plot.c',
+  'vis/xdmf.c',
+  'vis/particles.c',
+  'vis/cache_xdmf.c',
 )
 
 libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, zip_dep, hdf5_dep,

@@ -9,6 +9,8 @@
  *   burnoff.h  lab burnoff sheets, Eq. (1)
  *   compare.h  RMSE, Eq. (3)
  *   plot.h     plots (PNG, SVG) of a run and of a campaign
+ *   vis.h      ParaView outputs: particles file, XDMF sidecars
+ *   sweep.h    campaigns: cases x seeds, shards, merge
  *   error.h    messages and status codes
  *   constants.h defaults and their sources
  */
@@ -26,5 +28,6 @@
 #include "moldseg/report.h"
 #include "moldseg/scene.h"
 #include "moldseg/sweep.h"
+#include "moldseg/vis.h"
 
 #endif /* MOLDSEG_MOLDSEG_H */

@@ -42,6 +42,11 @@ void ms_cli_help_run(FILE *out)
            "                           --set overrides and the export must be those it was\n"
            "                           written with; the report is the same bytes as the\n"
            "                           uninterrupted run's (FILE may also be --checkpoint)\n"
+           "  --particles FILE.h5      write the beads over time for ParaView: FILE.h5 and its\n"
+           "                           XDMF sidecar FILE.xmf (open that; the first seed only;\n"
+           "                           written whole or not at all; the report is unchanged)\n"
+           "  --every SECONDS          simulated seconds between --particles frames (default:\n"
+           "                           50 frames over the run; at most one a step)\n"
            "  --quiet                  no progress line (shown when stderr is a terminal) and\n"
            "                           no timing line on stderr\n"
            "  --verbose                time per stage and per bead-step in the output and the "
@@ -71,6 +76,8 @@ struct run_opts {
     const char *plot; /* --plot FILE.png|FILE.svg */
     double rate, checkpoint_every_s; /* every: simulated seconds, 0: at a stop only */
     int dry, skip_bad, quiet, verbose;
+    const char *particles;           /* --particles FILE.h5 (NULL: none) */
+    double every_s;                  /* --every: simulated seconds, 0: the default */
 };
 
 /* The run's identity for checkpoints: the effective scene and the export. */
@@ -126,6 +133,46 @@ static void show_progress(void *arg, double t, double end, size_t beads,
     pl->shown = 1;
 }
 
+/* --particles FILE.h5 [--every SECONDS]: the beads over time for ParaView
+ * (src/vis); the option's parts, wired into the run below. */
+static int particles_every(const char *arg, double *every_s)
+{
+    char *end;
+    errno = 0;
+    *every_s = strtod(arg, &end);
+    if (end == arg || *end || errno || !(*every_s > 0) || !isfinite(*every_s))
+        return ms_cli_usage("run", "--every needs a positive number of simulated seconds");
+    return 0;
+}
+
+static int particles_begin(const struct run_opts *o, const struct ms_scene *scene,
+                           struct ms_checkpoint_options *ck, ms_vis_particles **vp)
+{
+    int rc = ms_vis_particles_open(o->particles, scene->seed, scene->seeds ? scene->seeds : 1, vp);
+    ck->snapshot = rc ? NULL : ms_vis_particles_snapshot;
+    ck->snapshot_arg = *vp;
+    ck->snapshot_every_s = o->every_s;
+    return rc;
+}
+
+static int particles_end(ms_vis_particles *vp, int rc, const struct run_opts *o)
+{
+    if (!vp)
+        return rc;
+    size_t frames;
+    double write_s, t0 = wall_now_s();
+    ms_vis_particles_stats(vp, &frames, &write_s);
+    rc = ms_vis_particles_close(vp, rc);
+    char xmf[4096];
+    struct stat st;
+    if (!rc && !o->quiet && ms_vis_sidecar_path(o->particles, xmf, sizeof xmf) == 0 &&
+        stat(o->particles, &st) == 0)
+        fprintf(stderr, "moldseg: %zu particle frame(s) written to %s (%.2f MB, %.3f s) and %s; "
+                        "open %s in ParaView\n", frames, o->particles, (double)st.st_size / 1e6,
+                write_s + wall_now_s() - t0, xmf, xmf);
+    return rc;
+}
+
 static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                     const struct run_opts *o, const struct ms_burnoff *sheet,
                     const struct run_identity *id)
@@ -150,6 +197,9 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         ck.progress = show_progress;
         ck.progress_arg = &pl;
     }
+    ms_vis_particles *vp = NULL;
+    if (o->particles && (rc = particles_begin(o, scene, &ck, &vp)))
+        return rc;
     rc = ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep);
     if (pl.shown)
         fprintf(stderr, "\r\033[K"); /* the line goes; the summary follows */
@@ -189,6 +239,7 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         rc = ms_report_write_csv(&rep, o->csv);
     if (!rc && o->plot)
         rc = ms_plot_report(&rep, o->plot, NULL);
+    rc = particles_end(vp, rc, o); /* kept only when every other output was written */
     ms_report_clear(&rep);
     return rc;
 }
@@ -202,36 +253,49 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     inputs[n++] = o->measured;
     for (size_t i = 0; i < scene->n_files; i++)
         inputs[n++] = scene->files[i];
-    char a[4096], b[4096], c[4096];
+    static struct {
+        const char *opt, *path;
+        char resolved[4096];
+    } out[5];
+    size_t nout = 0;
     int rc = MS_OK;
     /* the checkpoint may be the file resumed from (read whole before any
      * checkpoint is written), the report may not */
-    if (o->checkpoint &&
-        (rc = ms_output_check("--checkpoint", o->checkpoint, inputs, n, c, sizeof c)))
-        return rc;
-    if (o->checkpoint && strcmp(c, "-") == 0)
-        return ms_error(MS_ERR_INPUT, "--checkpoint -: a checkpoint cannot go to standard "
-                        "output; give a file");
+    if (o->checkpoint) {
+        out[nout].opt = "--checkpoint";
+        out[nout].path = o->checkpoint;
+        if ((rc = ms_output_check("--checkpoint", o->checkpoint, inputs, n, out[nout].resolved,
+                                  sizeof out[nout].resolved)))
+            return rc;
+        if (strcmp(out[nout++].resolved, "-") == 0)
+            return ms_error(MS_ERR_INPUT, "--checkpoint -: a checkpoint cannot go to standard "
+                            "output; give a file");
+    }
     inputs[n++] = o->resume;
-    if (o->json && (rc = ms_output_check("--json", o->json, inputs, n, a, sizeof a)))
-        return rc;
-    if (o->csv && (rc = ms_output_check("--csv", o->csv, inputs, n, b, sizeof b)))
-        return rc;
-    if (o->json && o->csv && strcmp(a, "-") != 0 && strcmp(a, b) == 0)
-        return ms_error(MS_ERR_INPUT, "--json %s and --csv %s: the same file", o->json, o->csv);
-    if (o->checkpoint && o->json && strcmp(a, c) == 0)
-        return ms_error(MS_ERR_INPUT, "--json %s and --checkpoint %s: the same file", o->json,
-                        o->checkpoint);
-    if (o->checkpoint && o->csv && strcmp(b, c) == 0)
-        return ms_error(MS_ERR_INPUT, "--csv %s and --checkpoint %s: the same file", o->csv,
-                        o->checkpoint);
-    /* --plot: a .png or .svg file, not an input nor another output */
-    char p[4096];
-    if (o->plot && (rc = ms_plot_check_path("--plot", o->plot, inputs, n, p, sizeof p)))
-        return rc;
-    if (o->plot && ((o->json && strcmp(a, p) == 0) || (o->csv && strcmp(b, p) == 0) ||
-                    (o->checkpoint && strcmp(c, p) == 0)))
-        return ms_error(MS_ERR_INPUT, "--plot %s: the same file as another output", o->plot);
+    const char *opts[] = {"--particles", "--json", "--csv", "--plot"};
+    const char *paths[] = {o->particles, o->json, o->csv, o->plot};
+    for (size_t k = 0; k < 4; k++) {
+        if (!paths[k])
+            continue;
+        out[nout].opt = opts[k];
+        out[nout].path = paths[k];
+        char *res = out[nout].resolved;
+        size_t nres = sizeof out[nout].resolved;
+        nout++;
+        if (k == 0) /* the particles file and its XDMF sidecar */
+            rc = ms_vis_particles_check(paths[k], inputs, n);
+        if (!rc && k == 3) /* a .png or .svg file */
+            rc = ms_plot_check_path(opts[k], paths[k], inputs, n, res, nres);
+        else if (!rc)
+            rc = ms_output_check(opts[k], paths[k], inputs, n, res, nres);
+        if (rc)
+            return rc;
+    }
+    for (size_t i = 0; i < nout; i++)
+        for (size_t j = i + 1; j < nout; j++)
+            if (strcmp(out[i].resolved, "-") != 0 && strcmp(out[i].resolved, out[j].resolved) == 0)
+                return ms_error(MS_ERR_INPUT, "%s %s and %s %s: the same file", out[i].opt,
+                                out[i].path, out[j].opt, out[j].path);
     return MS_OK;
 }
 
@@ -248,6 +312,7 @@ int ms_cli_run(int argc, char **argv)
         {"resume", required_argument, NULL, 'R'},   {"help", no_argument, NULL, 'h'},
         {"plot", required_argument, NULL, 'P'},
         {"sheet", required_argument, NULL, 'S'},
+        {"particles", required_argument, NULL, 'X'}, {"every", required_argument, NULL, 'V'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -289,6 +354,13 @@ int ms_cli_run(int argc, char **argv)
                                            "simulated seconds");
             break;
         }
+        case 'X': o.particles = optarg; break;
+        case 'V': {
+            int usage = particles_every(optarg, &o.every_s);
+            if (usage)
+                return usage;
+            break;
+        }
         case 'h': ms_cli_help_run(stdout); return 0;
         default: return ms_cli_usage("run", "unknown option");
         }
@@ -303,6 +375,10 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--dry-run does not step: nothing to --plot");
     if (o.sheet && !o.measured)
         return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
+    if (o.every_s > 0 && !o.particles)
+        return ms_cli_usage("run", "--every needs --particles FILE.h5");
+    if (o.dry && o.particles)
+        return ms_cli_usage("run", "--dry-run does not step: no --particles");
 
     struct ms_scene scene;
     ms_scene_init(&scene);

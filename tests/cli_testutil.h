@@ -127,4 +127,22 @@ static inline int run(const char *const *args) { return finish(start(args)); }
             fail_msg("stderr '%s' lacks '%s'", err_text, (s)); \
     } while (0)
 
+/* The arguments of a test program run as `NAME MOLDSEG FIXTURES`: sets
+ * `moldseg` and `fixtures` to their real paths; 0, or 2 with a message. */
+static inline int cli_test_args(int argc, char **argv, const char *name)
+{
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s MOLDSEG FIXTURES\n", name);
+        return 2;
+    }
+    static char bin[4096], fix[4096];
+    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
+        fprintf(stderr, "%s: %s or %s not found\n", name, argv[1], argv[2]);
+        return 2;
+    }
+    moldseg = bin;
+    fixtures = fix;
+    return 0;
+}
+
 #endif /* MOLDSEG_CLI_TESTUTIL_H */

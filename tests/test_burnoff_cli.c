@@ -259,17 +259,8 @@ static void run_measured_xlsx(void **state)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: test_burnoff_cli MOLDSEG FIXTURES\n");
+    if (cli_test_args(argc, argv, "test_burnoff_cli"))
         return 2;
-    }
-    static char bin[4096], fix[4096];
-    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
-        fprintf(stderr, "test_burnoff_cli: %s or %s not found\n", argv[1], argv[2]);
-        return 2;
-    }
-    moldseg = bin;
-    fixtures = fix;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(burnoff_outputs),
         cmocka_unit_test(refused_without_output),

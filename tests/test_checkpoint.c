@@ -455,17 +455,8 @@ static void refusals(void **state)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: test_checkpoint MOLDSEG FIXTURES\n");
+    if (cli_test_args(argc, argv, "test_checkpoint"))
         return 2;
-    }
-    static char bin[4096], fix[4096];
-    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
-        fprintf(stderr, "test_checkpoint: %s or %s not found\n", argv[1], argv[2]);
-        return 2;
-    }
-    moldseg = bin;
-    fixtures = fix;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(refusals),
         cmocka_unit_test(periodic_resume_method),

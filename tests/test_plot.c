@@ -498,17 +498,8 @@ static void cli_plot_refusals(void **state)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: test_plot MOLDSEG FIXTURES\n");
+    if (cli_test_args(argc, argv, "test_plot"))
         return 2;
-    }
-    static char bin[4096], fix[4096];
-    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
-        fprintf(stderr, "test_plot: %s or %s not found\n", argv[1], argv[2]);
-        return 2;
-    }
-    moldseg = bin;
-    fixtures = fix;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(report_png_and_svg), cmocka_unit_test(report_refusals),
         cmocka_unit_test(campaign_plots),     cmocka_unit_test(campaign_refusals),

@@ -653,17 +653,8 @@ static void cache_sidecar(void **state)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: test_vis MOLDSEG FIXTURES\n");
+    if (cli_test_args(argc, argv, "test_vis"))
         return 2;
-    }
-    static char bin[4096], fix[4096];
-    if (!realpath(argv[1], bin) || !realpath(argv[2], fix)) {
-        fprintf(stderr, "test_vis: %s or %s not found\n", argv[1], argv[2]);
-        return 2;
-    }
-    moldseg = bin;
-    fixtures = fix;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(particles_match_the_report),

@@ -1,6 +1,7 @@
 /* moldseg — whole-or-nothing file output. */
 #include "common/atomic.h"
 
+#include "common/fileio.h"
 #include "moldseg/error.h"
 #include "moldseg/report.h"
 
@@ -13,17 +14,6 @@
 
 #include <limits.h>
 
-/* The folder of `path` into dir ("." when it has none). */
-static void folder_of(const char *path, char *dir, size_t n)
-{
-    const char *slash = strrchr(path, '/');
-    if (!slash)
-        snprintf(dir, n, ".");
-    else if (slash == path)
-        snprintf(dir, n, "/");
-    else
-        snprintf(dir, n, "%.*s", (int)(slash - path), path);
-}
 
 static const char *kind_of(mode_t m)
 {
@@ -58,7 +48,7 @@ int ms_output_check(const char *what, const char *path, const char *const *input
             target[k] = '\0';
             if (target[0] != '/') { /* relative to the link's folder */
                 char dir[PATH_MAX], rel[PATH_MAX];
-                folder_of(path, dir, sizeof dir);
+                ms_path_folder(path, dir, sizeof dir);
                 snprintf(rel, sizeof rel, "%s", target);
                 if ((size_t)snprintf(target, sizeof target, "%s/%s", dir, rel) >= sizeof target)
                     return ms_error(MS_ERR_INPUT, "%s %s: path too long", what, path);
@@ -70,7 +60,7 @@ int ms_output_check(const char *what, const char *path, const char *const *input
         return ms_error(MS_ERR_INPUT, "%s %s: is %s; an output is written only to a regular file "
                         "(not replaced)", what, path, kind_of(st.st_mode));
     char dir[PATH_MAX];
-    folder_of(target, dir, sizeof dir);
+    ms_path_folder(target, dir, sizeof dir);
     struct stat ds;
     if (stat(dir, &ds) != 0 || !S_ISDIR(ds.st_mode))
         return ms_error(MS_ERR_INPUT, "%s %s: folder %s does not exist", what, path, dir);

@@ -57,3 +57,27 @@ size_t ms_file_head(const char *path, char *buf, size_t n)
     buf[got] = '\0';
     return got;
 }
+
+void ms_path_folder(const char *path, char *dir, size_t n)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(dir, n, ".");
+    else if (slash == path)
+        snprintf(dir, n, "/");
+    else
+        snprintf(dir, n, "%.*s", (int)(slash - path), path);
+}
+
+int ms_path_beside(const char *file, const char *rel, char *out, size_t n)
+{
+    const char *slash = strrchr(file, '/');
+    int w = rel[0] == '/' || !slash ? snprintf(out, n, "%s", rel)
+                                    : snprintf(out, n, "%.*s/%s", (int)(slash - file), file, rel);
+    if (w < 0 || (size_t)w >= n) {
+        if (n)
+            out[0] = '\0';
+        return -1;
+    }
+    return 0;
+}

@@ -12,4 +12,13 @@ char *ms_file_read_all(const char *path, size_t *len);
  * (0 when the file cannot be read). */
 size_t ms_file_head(const char *path, char *buf, size_t n);
 
+/* The folder of `path` into dir: "." when it has none, "/" for a file in
+ * the root. */
+void ms_path_folder(const char *path, char *dir, size_t n);
+
+/* `rel` as seen from the folder of `file` (a scene's export, a campaign's
+ * scene) into out; an absolute `rel`, or a `file` without folder, as it
+ * is. 0, or -1 (out empty) when it does not fit. */
+int ms_path_beside(const char *file, const char *rel, char *out, size_t n);
+
 #endif /* MOLDSEG_FILEIO_H */

@@ -179,15 +179,6 @@ static int section_known(const char *section)
     return 0;
 }
 
-/* Folder of the scene file, for relative export paths. */
-static void resolve_path(const char *scene_path, const char *value, char *out, size_t n)
-{
-    const char *slash = strrchr(scene_path, '/');
-    if (value[0] == '/' || !slash)
-        snprintf(out, n, "%s", value);
-    else
-        snprintf(out, n, "%.*s/%s", (int)(slash - scene_path), scene_path, value);
-}
 
 /* Store one value. On failure writes a message without location into msg
  * and returns MS_ERR_INPUT. */
@@ -223,7 +214,10 @@ static int assign(struct ms_scene *s, const char *section, const char *name, con
             return MS_ERR_INPUT;
         }
         char resolved[sizeof s->files[0]];
-        resolve_path(s->path, value, resolved, sizeof resolved);
+        if (ms_path_beside(s->path, value, resolved, sizeof resolved)) {
+            snprintf(msg, nmsg, "[export] file: path too long");
+            return MS_ERR_INPUT;
+        }
         memcpy(s->files[s->n_files], resolved, sizeof resolved);
         s->n_files++;
         return MS_OK;

@@ -176,14 +176,11 @@ static int on_line(void *user, const char *section, const char *name, const char
     return 0;
 }
 
-/* A path of the campaign file, resolved against its folder. */
+/* A path of the campaign file, resolved against its folder (too long: "",
+ * found by no file, and said so by the reader). */
 static void resolve(const char *campaign, const char *p, char *out, size_t n)
 {
-    const char *slash = strrchr(campaign, '/');
-    int w = p[0] == '/' || !slash ? snprintf(out, n, "%s", p)
-                                  : snprintf(out, n, "%.*s/%s", (int)(slash - campaign), campaign, p);
-    if (w < 0 || (size_t)w >= n)
-        out[0] = '\0'; /* too long: found by no file, and said so by the reader */
+    ms_path_beside(campaign, p, out, n);
 }
 
 /* Sheets read once each. */

@@ -5,28 +5,19 @@
  * stride, count). */
 #include "vis/xdmf.h"
 
+#include "common/fileio.h"
 #include "moldseg/error.h"
 
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
-static void folder_of(const char *path, char *dir, size_t n)
-{
-    const char *slash = strrchr(path, '/');
-    if (!slash)
-        snprintf(dir, n, ".");
-    else if (slash == path)
-        snprintf(dir, n, "/");
-    else
-        snprintf(dir, n, "%.*s", (int)(slash - path), path);
-}
 
 int ms_xdmf_h5_ref(const char *xmf, const char *h5, char *out, size_t n)
 {
     char dx[PATH_MAX], dh[PATH_MAX], rx[PATH_MAX], rh[PATH_MAX];
-    folder_of(xmf, dx, sizeof dx);
-    folder_of(h5, dh, sizeof dh);
+    ms_path_folder(xmf, dx, sizeof dx);
+    ms_path_folder(h5, dh, sizeof dh);
     const char *slash = strrchr(h5, '/');
     const char *base = slash ? slash + 1 : h5;
     if (!realpath(dx, rx) || !realpath(dh, rh))

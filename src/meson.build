@@ -6,6 +6,7 @@ libmoldseg_sources = files(
   'common/h5attr.c',
   'common/pool.c',
   'common/ini.c',
+  'common/jsonout.c',
   'io/csv_import.c',
   'io/csv_foreign.c',
   'io/export.c',

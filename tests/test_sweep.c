@@ -154,9 +154,11 @@ static void merge_refusals(void **state)
     /* another moldseg version, a job missing, not a shard at all */
     static char text[1 << 18];
     slurp(tmp("a2.json"), text, sizeof text);
-    char *v = strstr(text, "\"moldseg_version\": \"");
+    char *v = strstr(text, "\"moldseg_version\":");
     assert_non_null(v);
-    v[20] = '9'; /* "0.1.0" -> "9.1.0" */
+    v = strchr(v + 18, '"');
+    assert_non_null(v);
+    v[1] = '9'; /* "0.1.0" -> "9.1.0" */
     write_file("v2.json", text);
     const char *m6[] = {"merge", tmp("a1.json"), tmp("v2.json"), NULL};
     assert_int_equal(run(m6), 2);
@@ -187,7 +189,16 @@ static void campaign_errors(void **state)
     struct {
         const char *text, *want;
     } bad[] = {
-        {"[campaign]\nscene = x.ini\n[mesh]\na = 1\n", "bad.ini:4: unknown section [mesh]"},
+        {"[campaign]\nscene = x.ini\n[mesh]\na = 1\n", "bad.ini:3: unknown section [mesh]"},
+        {"[axis a]\n; x = filler.diameter_um=250\n[campaign]\nscene = SCENE\n",
+         "bad.ini:1: [axis a] has no entries"},
+        {"[axis a]\nx = filler.diameter_um=250\n[campaign]\n[axis a]\n",
+         "bad.ini:4: [axis a] is given twice (line 1)"},
+        {"[campaign]\r\nscene = SCENE\r\n[axis a]\r\n\r\nx = numerics.seeds=3\r\n",
+         "bad.ini:5: [axis a] x: numerics.seeds is the campaign's own"},
+        {"[campaign]\nset = numerics.seed=4\n", "bad.ini:2: [campaign] set: numerics.seed is "
+                                               "the campaign's own"},
+        {"[campaign]\nseed = 4294967295\nseeds = 2\n", "goes past the largest seed"},
         {"[campaign]\nscenes = x.ini\n", "bad.ini:2: [campaign] has no key 'scenes'"},
         {"[campaign]\nseeds = 0\n", "bad.ini:2: [campaign] seeds = '0': a whole number 1-1000"},
         {"[campaign]\nseed = 1\nseed = 2\n", "bad.ini:3: [campaign] seed is given twice"},

@@ -3,6 +3,7 @@
 #include "moldseg/burnoff.h"
 
 #include "common/atomic.h"
+#include "common/jsonout.h"
 #include "moldseg/error.h"
 
 #include <json-c/json.h>
@@ -10,12 +11,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* A number, or null when it is none (NaN: no specimen, one specimen's sd). */
-static json_object *number_or_null(double v)
-{
-    return isfinite(v) ? json_object_new_double(v) : NULL;
-}
 
 int ms_burnoff_write_json(const struct ms_burnoff *b, const char *source, const char *path)
 {
@@ -56,8 +51,9 @@ int ms_burnoff_write_json(const struct ms_burnoff *b, const char *source, const 
         for (int q = 0; q < MS_QUARTERS; q++) {
             json_object *qo = json_object_new_object();
             json_object_object_add(qo, "quarter", json_object_new_int(q + 1));
-            json_object_object_add(qo, "mean_wt_percent", number_or_null(gr->mean_percent[q]));
-            json_object_object_add(qo, "sd_wt_percent", number_or_null(gr->sd_percent[q]));
+            json_object_object_add(qo, "mean_wt_percent",
+                                   ms_json_number_or_null(gr->mean_percent[q]));
+            json_object_object_add(qo, "sd_wt_percent", ms_json_number_or_null(gr->sd_percent[q]));
             json_object_object_add(qo, "n", json_object_new_int64((int64_t)gr->count[q]));
             json_object_array_add(qs, qo);
         }
@@ -69,20 +65,7 @@ int ms_burnoff_write_json(const struct ms_burnoff *b, const char *source, const 
     for (size_t i = 0; i < b->nskipped; i++)
         json_object_array_add(skipped, json_object_new_string(b->skipped[i]));
     json_object_object_add(root, "skipped", skipped);
-    const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
-                                                                JSON_C_TO_STRING_NOSLASHESCAPE);
-    size_t len = text ? strlen(text) : 0;
-    char *buf = text ? malloc(len + 2) : NULL;
-    if (!buf) {
-        json_object_put(root);
-        return ms_error(MS_ERR_NOMEM, "out of memory");
-    }
-    memcpy(buf, text, len);
-    buf[len] = '\n';
-    json_object_put(root);
-    int rc = ms_file_write_atomic(path, buf, len + 1);
-    free(buf);
-    return rc;
+    return ms_json_write(root, path);
 }
 
 /* A CSV field: quoted when it holds the delimiter, a quote or a line end. */

@@ -19,17 +19,20 @@ void ms_cli_help_sweep(FILE *out)
             "one results table: per case the mean and sd over seeds of each quarter's wt%%\n"
             "and of end - begin (quarter 4 - quarter 1), and the RMSE (Eq. 3) against the\n"
             "matching group of the burnoff sheet. The campaign file:\n"
-            "  [campaign]  name, scene (base scene file), measured (burnoff sheet), seed\n"
-            "              (first seed, 1), seeds (runs per case, 1), set = SECTION.KEY=VALUE\n"
-            "              (for every case; repeatable)\n"
-            "  [axis NAME] LABEL = scene=FILE, measured=SHEET, SECTION.KEY=VALUE, ...\n"
+            "  [campaign]  name, scene (base scene file), measured (burnoff sheet, .csv or\n"
+            "              .xlsx), sheet (a workbook's sheet), seed (first seed, 1), seeds\n"
+            "              (runs per case, 1), set = SECTION.KEY=VALUE (for every case;\n"
+            "              repeatable; not numerics.seed, seeds or threads)\n"
+            "  [axis NAME] LABEL = scene=FILE, measured=SHEET, sheet=NAME, SECTION.KEY=VALUE, ...\n"
+            "              (values hold no commas; a label no '/', '=' or ':')\n"
             "The cases are every combination of one entry per axis; a job is one case with\n"
             "one seed, on one thread.\n"
             "\n"
             "  --jobs N        jobs at once (default: one per core)\n"
             "  --shard I/N     run only jobs I-1, I-1+N, ... (1 <= I <= N) and write them with\n"
             "                  --out; `moldseg merge` makes the table of all shards. For a\n"
-            "                  SLURM job array: --shard $((SLURM_ARRAY_TASK_ID + 1))/N\n"
+            "                  SLURM job array --array=1-N: --shard $SLURM_ARRAY_TASK_ID/N\n"
+            "                  (tools/slurm/campaign.sbatch)\n"
             "  --out FILE      the shard's jobs (JSON), for merge (needs --shard; without it\n"
             "                  the whole campaign's jobs)\n"
             "  --csv FILE      the results table as CSV\n"
@@ -166,8 +169,9 @@ int ms_cli_sweep(int argc, char **argv)
     if ((rc = ms_sweep_load(argv[optind], &s)))
         return ms_cli_fail(rc);
     if (dry) {
-        printf("moldseg sweep --dry-run: %s: %zu cases x %u seeds = %zu jobs\n", s->name,
-               s->ncases, s->seeds, s->njobs);
+        printf("moldseg sweep --dry-run: %s: %zu case%s x %u seed%s = %zu jobs\n", s->name,
+               s->ncases, s->ncases == 1 ? "" : "s", s->seeds, s->seeds == 1 ? "" : "s",
+               s->njobs);
         for (size_t k = 0; k < s->ncases; k++)
             printf("  %-32s mixture '%s', %g cm3/s, %g um, %g wt%%%s%s\n", s->cases[k].label,
                    s->cases[k].mixture, s->cases[k].rate_cm3_s, s->cases[k].diameter_um,

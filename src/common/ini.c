@@ -44,6 +44,10 @@ size_t ms_ini_parse(char *text, ms_ini_handler fn, void *user, int *handler_fail
                 return line;
             *end = '\0';
             snprintf(section, sizeof section, "%s", trim(l + 1));
+            if (!fn(user, line, section, NULL, NULL)) {
+                *handler_failed = 1;
+                return line;
+            }
             continue;
         }
         char *eq = strpbrk(l, "=:");
@@ -53,7 +57,7 @@ size_t ms_ini_parse(char *text, ms_ini_handler fn, void *user, int *handler_fail
         char *name = trim(l), *value = trim(eq + 1);
         if (!*name)
             return line;
-        if (!fn(user, section, name, value)) {
+        if (!fn(user, line, section, name, value)) {
             *handler_failed = 1;
             return line;
         }

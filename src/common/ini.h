@@ -8,8 +8,10 @@
 
 #include <stddef.h>
 
-/* Called for each name = value in order; returns 0 to stop at that line. */
-typedef int (*ms_ini_handler)(void *user, const char *section, const char *name,
+/* Called for each name = value in order, with its line (1-based), and for
+ * each [section] line with name NULL and value NULL; returns 0 to stop at
+ * that line. */
+typedef int (*ms_ini_handler)(void *user, size_t line, const char *section, const char *name,
                               const char *value);
 
 /* Parse `text` (modified in place). Returns 0, or the line of the first

@@ -2,6 +2,7 @@
 #include "moldseg/report.h"
 
 #include "common/atomic.h"
+#include "common/jsonout.h"
 #include "moldseg/error.h"
 #include "ms_config.h"
 
@@ -81,11 +82,6 @@ static double front_reach_m(const struct ms_report *r)
     return x;
 }
 
-/* A number, or null where it is not defined (NAN: a bin not filled). */
-static json_object *number_or_null(double v)
-{
-    return isfinite(v) ? json_object_new_double(v) : NULL;
-}
 
 void ms_report_print(const struct ms_report *r, FILE *out)
 {
@@ -163,10 +159,10 @@ static json_object *bin_json(const struct ms_bin *b, int index, size_t seeds)
     json_object_object_add(o, "index", json_object_new_int(index));
     json_object_object_add(o, "x_start_m", json_object_new_double(b->x_start_m));
     json_object_object_add(o, "x_end_m", json_object_new_double(b->x_end_m));
-    json_object_object_add(o, "wt_percent", number_or_null(b->wt_percent));
+    json_object_object_add(o, "wt_percent", ms_json_number_or_null(b->wt_percent));
     json_object_object_add(o, "filled", json_object_new_double(b->filled));
     if (seeds > 1)
-        json_object_object_add(o, "wt_se_percent", number_or_null(b->wt_se_percent));
+        json_object_object_add(o, "wt_se_percent", ms_json_number_or_null(b->wt_se_percent));
     json_object_object_add(o, "particles", json_object_new_int64((int64_t)b->particles));
     json_object_object_add(o, "captured", json_object_new_int64((int64_t)b->frozen));
     return o;
@@ -198,24 +194,6 @@ static void plan_json(json_object *o, const struct ms_plan *p)
         json_object_object_add(o, "flow_deviation", json_object_new_double(p->flow_deviation));
 }
 
-static int write_json(json_object *root, const char *path)
-{
-    const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
-                                                                JSON_C_TO_STRING_NOSLASHESCAPE);
-    size_t len = strlen(text);
-    char *buf = malloc(len + 2);
-    if (!buf) {
-        json_object_put(root);
-        return ms_error(MS_ERR_NOMEM, "out of memory");
-    }
-    memcpy(buf, text, len);
-    buf[len] = '\n';
-    int rc = ms_file_write_atomic(path, buf, len + 1);
-    free(buf);
-    json_object_put(root);
-    return rc;
-}
-
 int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path)
 {
     json_object *root = json_object_new_object();
@@ -224,7 +202,7 @@ int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const 
     json_object_object_add(root, "name", json_object_new_string(s->name));
     json_object_object_add(root, "seed", json_object_new_int64((int64_t)s->seed));
     plan_json(root, p);
-    return write_json(root, path);
+    return ms_json_write(root, path);
 }
 
 int ms_report_write_json(const struct ms_report *r, const char *path)
@@ -252,11 +230,11 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
         json_object_object_add(root, "profile", pr);
     }
     json_object_object_add(root, "end_minus_begin_wt_percent",
-                           number_or_null(r->end_minus_begin_wt_percent));
+                           ms_json_number_or_null(r->end_minus_begin_wt_percent));
     json_object_object_add(root, "seeds", json_object_new_int64((int64_t)r->seeds));
     if (r->seeds > 1)
         json_object_object_add(root, "end_minus_begin_se_percent",
-                               number_or_null(r->end_minus_begin_se_percent));
+                               ms_json_number_or_null(r->end_minus_begin_se_percent));
     plan_json(root, &r->plan);
     json_object *pa = json_object_new_object();
     json_object_object_add(pa, "inserted", json_object_new_int64((int64_t)r->counts.inserted));
@@ -319,14 +297,14 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
             json_object *o = json_object_new_object();
             json_object_object_add(o, "index", json_object_new_int(q + 1));
             json_object_object_add(o, "wt_percent", json_object_new_double(c->measured_percent[q]));
-            json_object_object_add(o, "sd_wt_percent", number_or_null(c->measured_sd_percent[q]));
+            json_object_object_add(o, "sd_wt_percent", ms_json_number_or_null(c->measured_sd_percent[q]));
             json_object_object_add(o, "samples", json_object_new_int64((int64_t)c->samples[q]));
             json_object_array_add(mq, o);
         }
         json_object_object_add(m, "quarters", mq);
         json_object_object_add(root, "measured", m);
     }
-    return write_json(root, path);
+    return ms_json_write(root, path);
 }
 
 int ms_report_write_csv(const struct ms_report *r, const char *path)

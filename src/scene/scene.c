@@ -296,9 +296,13 @@ struct ini_ctx {
     unsigned char seen[N_KEYS]; /* keys set so far in this file */
 };
 
-static int on_ini(void *user, const char *section, const char *name, const char *value)
+static int on_ini(void *user, size_t line, const char *section, const char *name,
+                  const char *value)
 {
     struct ini_ctx *c = user;
+    (void)line;
+    if (!name)
+        return 1; /* a [section] line: its keys are checked one by one */
     if (c->failed)
         return 1; /* only the first error is reported */
     /* a key given twice is an error (the second would silently win), except

@@ -1,4 +1,5 @@
 /* moldseg — campaigns: cases x seeds, on local cores or in shards (sweep.h). */
+#define _GNU_SOURCE /* sched_getaffinity */
 #include "moldseg/sweep.h"
 
 #include "common/fileio.h"
@@ -11,6 +12,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,7 +20,6 @@
 
 #define MAX_SETS 64      /* [campaign] set lines */
 #define MAX_ENTRIES 64   /* entries of one axis */
-#define MAX_CASES 4096
 
 struct entry {
     char label[MS_SWEEP_LABEL_MAX];
@@ -47,7 +48,7 @@ struct campaign_file {
     size_t naxes;
     struct axis *axes;   /* MS_SWEEP_MAX_AXES */
     char msg[1024];
-    int seen_name, seen_scene, seen_measured, seen_sheet, seen_seed, seen_seeds;
+    int seen_campaign, seen_name, seen_scene, seen_measured, seen_sheet, seen_seed, seen_seeds;
 };
 
 /* Per case: its effective scene (seed fields fixed) for the runs. */
@@ -81,31 +82,96 @@ static int parse_unsigned(const char *v, unsigned long max, unsigned long *out)
     return 1;
 }
 
-/* INI handler of a campaign file. */
-static int on_line(void *user, const char *section, const char *name, const char *value)
+/* Copy a value into a field of n bytes; 0 (and the message) when it does
+ * not fit, which would change its meaning. */
+static int fits(struct campaign_file *f, char *dst, size_t n, const char *v, const char *what)
+{
+    int w = snprintf(dst, n, "%s", v);
+    if (w < 0 || (size_t)w >= n) {
+        snprintf(f->msg, sizeof f->msg, "%s is too long (at most %zu characters)", what, n - 1);
+        return 0;
+    }
+    return 1;
+}
+
+/* The keys a campaign sets itself: each job is one seed on one thread. */
+static int campaign_owns(struct campaign_file *f, const char *assignment, const char *where)
+{
+    static const char *const own[] = {"numerics.seeds", "numerics.seed", "numerics.threads"};
+    for (size_t k = 0; k < sizeof own / sizeof own[0]; k++) {
+        size_t n = strlen(own[k]);
+        const char *p = assignment;
+        while (*p == ' ')
+            p++;
+        if (strncmp(p, own[k], n) == 0 && (p[n] == '=' || p[n] == ' ')) {
+            snprintf(f->msg, sizeof f->msg,
+                     "%s: %s is the campaign's own (each job is one seed on one thread): use "
+                     "[campaign] seed and seeds", where, own[k]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* INI handler of a campaign file: [campaign] keys, [axis NAME] entries. */
+static int on_line(void *user, size_t line, const char *section, const char *name,
+                   const char *value)
 {
     struct campaign_file *f = user;
-    /* the line number comes from the parser's return on failure; the
-     * handler keeps a count of its own for the entries */
+    int is_axis = strncmp(section, "axis ", 5) == 0 && section[5];
+    if (!name) { /* a [section] line */
+        if (strcmp(section, "campaign") == 0) {
+            if (f->seen_campaign++) {
+                snprintf(f->msg, sizeof f->msg, "[campaign] is given twice");
+                return 0;
+            }
+            return 1;
+        }
+        if (!is_axis) {
+            snprintf(f->msg, sizeof f->msg,
+                     "unknown section [%s] (a campaign has [campaign] and [axis NAME] sections)",
+                     section);
+            return 0;
+        }
+        const char *an = section + 5;
+        for (size_t i = 0; i < f->naxes; i++)
+            if (strcmp(f->axes[i].name, an) == 0) {
+                snprintf(f->msg, sizeof f->msg, "[axis %s] is given twice (line %zu)", an,
+                         f->axes[i].line);
+                return 0;
+            }
+        if (f->naxes == MS_SWEEP_MAX_AXES) {
+            snprintf(f->msg, sizeof f->msg, "more than %d axes", MS_SWEEP_MAX_AXES);
+            return 0;
+        }
+        struct axis *a = &f->axes[f->naxes++];
+        memset(a, 0, sizeof *a);
+        a->line = line;
+        return fits(f, a->name, sizeof a->name, an, "an axis name");
+    }
     if (strcmp(section, "campaign") == 0) {
         int *seen = NULL;
         if (strcmp(name, "name") == 0) {
             seen = &f->seen_name;
-            snprintf(f->name, sizeof f->name, "%s", value);
+            if (!fits(f, f->name, sizeof f->name, value, "[campaign] name"))
+                return 0;
         } else if (strcmp(name, "scene") == 0) {
             seen = &f->seen_scene;
-            snprintf(f->scene, sizeof f->scene, "%s", value);
+            if (!fits(f, f->scene, sizeof f->scene, value, "[campaign] scene"))
+                return 0;
         } else if (strcmp(name, "measured") == 0) {
             seen = &f->seen_measured;
-            snprintf(f->measured, sizeof f->measured, "%s", value);
+            if (!fits(f, f->measured, sizeof f->measured, value, "[campaign] measured"))
+                return 0;
         } else if (strcmp(name, "sheet") == 0) {
             seen = &f->seen_sheet;
-            snprintf(f->sheet, sizeof f->sheet, "%s", value);
+            if (!fits(f, f->sheet, sizeof f->sheet, value, "[campaign] sheet"))
+                return 0;
         } else if (strcmp(name, "seed") == 0) {
             seen = &f->seen_seed;
             if (!parse_unsigned(value, 4294967295ul, &f->seed)) {
-                snprintf(f->msg, sizeof f->msg, "[campaign] seed = '%s': not a whole number >= 0",
-                         value);
+                snprintf(f->msg, sizeof f->msg,
+                         "[campaign] seed = '%s': a whole number 0-4294967295", value);
                 return 0;
             }
         } else if (strcmp(name, "seeds") == 0) {
@@ -122,57 +188,50 @@ static int on_line(void *user, const char *section, const char *name, const char
                 snprintf(f->msg, sizeof f->msg, "[campaign] more than %d 'set' lines", MAX_SETS);
                 return 0;
             }
-            snprintf(f->sets[f->nsets++], sizeof f->sets[0], "%s", value);
+            if (campaign_owns(f, value, "[campaign] set") ||
+                !fits(f, f->sets[f->nsets], sizeof f->sets[0], value, "[campaign] set"))
+                return 0;
+            f->nsets++;
         } else {
             snprintf(f->msg, sizeof f->msg,
-                     "[campaign] has no key '%s' (name, scene, measured, sheet, seed, seeds, set)", name);
+                     "[campaign] has no key '%s' (name, scene, measured, sheet, seed, seeds, set)",
+                     name);
             return 0;
         }
-        if (seen && *seen) {
+        if (seen && (*seen)++) {
             snprintf(f->msg, sizeof f->msg, "[campaign] %s is given twice", name);
             return 0;
         }
-        if (seen)
-            *seen = 1;
         return 1;
     }
-    if (strncmp(section, "axis ", 5) == 0 && section[5]) {
-        const char *an = section + 5;
-        struct axis *a = f->naxes ? &f->axes[f->naxes - 1] : NULL;
-        if (!a || strcmp(a->name, an) != 0) {
-            for (size_t i = 0; i < f->naxes; i++)
-                if (strcmp(f->axes[i].name, an) == 0) {
-                    snprintf(f->msg, sizeof f->msg, "[axis %s] is given twice", an);
-                    return 0;
-                }
-            if (f->naxes == MS_SWEEP_MAX_AXES) {
-                snprintf(f->msg, sizeof f->msg, "more than %d axes", MS_SWEEP_MAX_AXES);
-                return 0;
-            }
-            a = &f->axes[f->naxes++];
-            memset(a, 0, sizeof *a);
-            snprintf(a->name, sizeof a->name, "%s", an);
-        }
+    if (is_axis) { /* the axis its [axis NAME] line opened */
+        struct axis *a = &f->axes[f->naxes - 1];
         if (a->n == MAX_ENTRIES) {
-            snprintf(f->msg, sizeof f->msg, "[axis %s] has more than %d entries", an, MAX_ENTRIES);
+            snprintf(f->msg, sizeof f->msg, "[axis %s] has more than %d entries", a->name,
+                     MAX_ENTRIES);
             return 0;
         }
         if (strchr(name, '/')) {
-            snprintf(f->msg, sizeof f->msg, "[axis %s] label '%s': no '/' in a label", an, name);
+            snprintf(f->msg, sizeof f->msg, "[axis %s] label '%s': no '/' in a label", a->name,
+                     name);
             return 0;
         }
+        struct entry *e = &a->e[a->n];
+        if (!fits(f, e->label, sizeof e->label, name, "a label") ||
+            !fits(f, e->value, sizeof e->value, value, "an axis entry"))
+            return 0;
         for (size_t i = 0; i < a->n; i++)
             if (strcmp(a->e[i].label, name) == 0) {
-                snprintf(f->msg, sizeof f->msg, "[axis %s] label '%s' is given twice", an, name);
+                snprintf(f->msg, sizeof f->msg, "[axis %s] label '%s' is given twice (line %zu)",
+                         a->name, name, a->e[i].line);
                 return 0;
             }
-        struct entry *e = &a->e[a->n++];
-        snprintf(e->label, sizeof e->label, "%s", name);
-        snprintf(e->value, sizeof e->value, "%s", value);
+        e->line = line;
+        a->n++;
         return 1;
     }
     snprintf(f->msg, sizeof f->msg,
-             "unknown section [%s] (a campaign has [campaign] and [axis NAME] sections)", section);
+             "a key before any section (a campaign has [campaign] and [axis NAME] sections)");
     return 0;
 }
 
@@ -247,6 +306,11 @@ static int apply_entry(const struct campaign_file *f, const struct axis *a, cons
                 resolve(f->path, val, measured_path, 4096);
                 snprintf(measured_written, 4096, "%s", val);
             }
+        } else if (strcmp(key, "numerics.seed") == 0 || strcmp(key, "numerics.seeds") == 0 ||
+                   strcmp(key, "numerics.threads") == 0) {
+            return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] %s: %s is the campaign's own (each "
+                            "job is one seed on one thread): use [campaign] seed and seeds",
+                            f->path, e->line, a->name, e->label, key);
         } else if (pass == 1) {
             char set[4096 + 256];
             snprintf(set, sizeof set, "%s=%s", key, val);
@@ -256,37 +320,6 @@ static int apply_entry(const struct campaign_file *f, const struct axis *a, cons
         }
     }
     return MS_OK;
-}
-
-/* The lines of the axis entries: a second pass over the text, since the
- * INI parser hands values, not lines. */
-static void number_entries(const char *text, struct campaign_file *f)
-{
-    size_t line = 0, ax = (size_t)-1, k = 0;
-    const char *p = text;
-    while (*p) {
-        const char *nl = strchr(p, '\n');
-        size_t len = nl ? (size_t)(nl - p) : strlen(p);
-        line++;
-        char l[256];
-        trim_copy(l, sizeof l, p, len < sizeof l ? len : sizeof l - 1);
-        if (l[0] == '[') {
-            ax = (size_t)-1;
-            k = 0;
-            char head[256];
-            const char *close = strchr(l, ']');
-            trim_copy(head, sizeof head, l + 1, close ? (size_t)(close - l - 1) : 0);
-            for (size_t i = 0; i < f->naxes; i++)
-                if (strncmp(head, "axis ", 5) == 0 && strcmp(head + 5, f->axes[i].name) == 0) {
-                    ax = i;
-                    f->axes[i].line = line;
-                }
-        } else if (ax != (size_t)-1 && l[0] && l[0] != ';' && l[0] != '#' &&
-                   k < f->axes[ax].n) {
-            f->axes[ax].e[k++].line = line;
-        }
-        p += len + (nl ? 1 : 0);
-    }
 }
 
 /* A case's identity: its effective scene and the export files. */
@@ -307,7 +340,8 @@ static int case_identity(const struct ms_scene *sc, char **out)
         free(buf);
         return rc;
     }
-    *out = buf;
+    char *fit = realloc(buf, strlen(buf) + 1);
+    *out = fit ? fit : buf;
     return MS_OK;
 }
 
@@ -319,8 +353,8 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
             return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] has no entries", f->path,
                             f->axes[i].line, f->axes[i].name);
         ncases *= f->axes[i].n;
-        if (ncases > MAX_CASES)
-            return ms_error(MS_ERR_INPUT, "%s: more than %d cases", f->path, MAX_CASES);
+        if (ncases > MS_SWEEP_MAX_CASES)
+            return ms_error(MS_ERR_INPUT, "%s: more than %d cases", f->path, MS_SWEEP_MAX_CASES);
     }
     struct sweep_priv *pv = calloc(1, sizeof *pv);
     s->priv = pv;
@@ -443,12 +477,11 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
         free(text);
         return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text campaign file", path);
     }
-    char *copy = strdup(text);
     struct campaign_file *f = calloc(1, sizeof *f);
     struct ms_sweep *s = calloc(1, sizeof *s);
     if (f)
         f->axes = calloc(MS_SWEEP_MAX_AXES, sizeof *f->axes);
-    int rc = (copy && f && s && f->axes) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
+    int rc = (f && s && f->axes) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
     if (!rc) {
         f->path = path;
         f->seed = 1;
@@ -460,20 +493,25 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
                     : ms_error(MS_ERR_INPUT, "%s:%zu: not an INI line", path, line);
     }
     if (!rc) {
-        number_entries(copy, f);
-        snprintf(s->name, sizeof s->name, "%s", f->name[0] ? f->name : path);
+        /* without a name, the file's name (not the path as typed, which
+         * may differ between the shards of one campaign) */
+        const char *base = strrchr(path, '/');
+        snprintf(s->name, sizeof s->name, "%s", f->name[0] ? f->name : base ? base + 1 : path);
+        if ((unsigned long long)f->seed + f->seeds - 1 > 4294967295ull)
+            rc = ms_error(MS_ERR_INPUT, "%s: [campaign] seed %lu + seeds %u goes past the "
+                          "largest seed, 4294967295", path, f->seed, f->seeds);
         snprintf(s->version, sizeof s->version, "%s", MS_VERSION);
         s->naxes = f->naxes;
         for (size_t i = 0; i < f->naxes; i++)
             snprintf(s->axes[i], sizeof s->axes[i], "%s", f->axes[i].name);
         s->first_seed = f->seed;
         s->seeds = f->seeds;
-        rc = make_cases(f, s);
+        if (!rc)
+            rc = make_cases(f, s);
     }
     if (!rc)
         rc = alloc_jobs(s);
     free(text);
-    free(copy);
     if (f)
         free(f->axes);
     free(f);
@@ -615,8 +653,10 @@ int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned 
                 w.fields[c] = owned[nowned++];
         }
     }
-    if (threads == 0) {
-        long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    if (threads == 0) { /* the cores this process may use (a SLURM task's, taskset's) */
+        cpu_set_t set;
+        long cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set)
+                                                                 : sysconf(_SC_NPROCESSORS_ONLN);
         threads = cpus > 0 ? (unsigned)cpus : 1;
     }
     if (threads > w.nlist)
@@ -687,10 +727,9 @@ int ms_sweep_summarise(const struct ms_sweep *s, size_t c, struct ms_sweep_summa
             out->diff_sd = isfinite(mean) ? sd : NAN;
         }
     }
-    if (s->cases[c].has_measured) {
-        if (ms_compare_quarters(out->wt_mean, &s->cases[c].measured, &out->comparison))
-            return ms_error(MS_ERR_INPUT, "case '%s': %s", s->cases[c].label, ms_error_message());
-        out->has_comparison = 1;
-    }
+    /* no RMSE where no quarter is both measured and reached */
+    out->has_comparison = s->cases[c].has_measured &&
+                          ms_compare_quarters(out->wt_mean, &s->cases[c].measured,
+                                              &out->comparison) == MS_OK;
     return MS_OK;
 }

@@ -5,6 +5,7 @@
 #include "moldseg/sweep.h"
 
 #include "common/atomic.h"
+#include "common/jsonout.h"
 #include "moldseg/error.h"
 #include "moldseg/plot.h"
 
@@ -17,16 +18,11 @@
 #define SHARD_FORMAT "moldseg sweep shard"
 #define SHARD_FORMAT_VERSION 1
 
-static json_object *num(double v)
-{
-    return isfinite(v) ? json_object_new_double(v) : NULL; /* null: not filled */
-}
-
 static json_object *num_array(const double *v, size_t n)
 {
     json_object *a = json_object_new_array();
     for (size_t i = 0; i < n; i++)
-        json_object_array_add(a, num(v[i]));
+        json_object_array_add(a, ms_json_number_or_null(v[i]));
     return a;
 }
 
@@ -36,26 +32,6 @@ static json_object *count_array(const size_t *v, size_t n)
     for (size_t i = 0; i < n; i++)
         json_object_array_add(a, json_object_new_int64((int64_t)v[i]));
     return a;
-}
-
-static int write_json(json_object *root, const char *path)
-{
-    const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
-                                                                JSON_C_TO_STRING_SPACED |
-                                                                JSON_C_TO_STRING_NOSLASHESCAPE);
-    size_t len = strlen(text);
-    char *buf = malloc(len + 2);
-    int rc;
-    if (!buf) {
-        rc = ms_error(MS_ERR_NOMEM, "out of memory");
-    } else {
-        memcpy(buf, text, len);
-        buf[len] = '\n';
-        rc = ms_file_write_atomic(path, buf, len + 1);
-        free(buf);
-    }
-    json_object_put(root);
-    return rc;
 }
 
 static json_object *group_json(const struct ms_sweep_case *c)
@@ -119,12 +95,12 @@ int ms_sweep_write_shard(const struct ms_sweep *s, const char *path)
         json_object_object_add(o, "beads", count_array(jb->beads, MS_QUARTERS));
         json_object_object_add(o, "captured", count_array(jb->captured, MS_QUARTERS));
         json_object_object_add(o, "end_minus_begin_wt_percent",
-                               num(jb->end_minus_begin_wt_percent));
+                               ms_json_number_or_null(jb->end_minus_begin_wt_percent));
         json_object_object_add(o, "bead_steps", json_object_new_int64((int64_t)jb->bead_steps));
         json_object_array_add(jobs, o);
     }
     json_object_object_add(root, "jobs", jobs);
-    return write_json(root, path);
+    return ms_json_write(root, path);
 }
 
 /* ----------------------------------------------------------------- merge */
@@ -230,6 +206,8 @@ static int read_shard(const char *path, struct ms_sweep **out)
     if (!r.rc && s->shard > s->nshards)
         r.rc = ms_error(MS_ERR_INPUT, "%s: shard %u of %u", path, s->shard, s->nshards);
     json_object *cases = get(&r, root, "cases", json_type_array);
+    if (cases && !r.rc && json_object_array_length(cases) > MS_SWEEP_MAX_CASES)
+        r.rc = ms_error(MS_ERR_INPUT, "%s: more than %d cases", path, MS_SWEEP_MAX_CASES);
     if (cases && !r.rc) {
         s->ncases = json_object_array_length(cases);
         s->cases = calloc(s->ncases ? s->ncases : 1, sizeof *s->cases);
@@ -247,8 +225,10 @@ static int read_shard(const char *path, struct ms_sweep **out)
                             s->naxes);
         for (size_t i = 0; al && !r.rc && i < s->naxes; i++) {
             json_object *v = json_object_array_get_idx(al, i);
-            if (!json_object_is_type(v, json_type_string))
-                r.rc = ms_error(MS_ERR_INPUT, "%s: case %zu: axis label %zu is not text", path, c, i);
+            if (!json_object_is_type(v, json_type_string) ||
+                json_object_get_string_len(v) >= (int)sizeof s->case_axes[c][i])
+                r.rc = ms_error(MS_ERR_INPUT, "%s: case %zu: axis label %zu is not a label", path,
+                                c, i);
             else
                 snprintf(s->case_axes[c][i], sizeof s->case_axes[c][i], "%s",
                          json_object_get_string(v));
@@ -514,28 +494,28 @@ int ms_sweep_write_json(const struct ms_sweep *s, const char *path)
         for (int q = 0; q < MS_QUARTERS; q++) {
             json_object *e = json_object_new_object();
             json_object_object_add(e, "quarter", json_object_new_int(q + 1));
-            json_object_object_add(e, "wt_percent_mean", num(u->wt_mean[q]));
-            json_object_object_add(e, "wt_percent_sd", num(u->wt_sd[q]));
+            json_object_object_add(e, "wt_percent_mean", ms_json_number_or_null(u->wt_mean[q]));
+            json_object_object_add(e, "wt_percent_sd", ms_json_number_or_null(u->wt_sd[q]));
             json_object_object_add(e, "beads", json_object_new_int64((int64_t)u->beads[q]));
             json_object_object_add(e, "captured", json_object_new_int64((int64_t)u->captured[q]));
             if (cs->has_measured && cs->measured.count[q]) {
-                json_object_object_add(e, "measured_wt_percent", num(cs->measured.mean_percent[q]));
-                json_object_object_add(e, "measured_sd_wt_percent", num(cs->measured.sd_percent[q]));
+                json_object_object_add(e, "measured_wt_percent", ms_json_number_or_null(cs->measured.mean_percent[q]));
+                json_object_object_add(e, "measured_sd_wt_percent", ms_json_number_or_null(cs->measured.sd_percent[q]));
                 json_object_object_add(e, "measured_samples",
                                        json_object_new_int64((int64_t)cs->measured.count[q]));
             }
             json_object_array_add(qs, e);
         }
         json_object_object_add(o, "quarters", qs);
-        json_object_object_add(o, "end_minus_begin_wt_percent_mean", num(u->diff_mean));
-        json_object_object_add(o, "end_minus_begin_wt_percent_sd", num(u->diff_sd));
+        json_object_object_add(o, "end_minus_begin_wt_percent_mean", ms_json_number_or_null(u->diff_mean));
+        json_object_object_add(o, "end_minus_begin_wt_percent_sd", ms_json_number_or_null(u->diff_sd));
         double md, msd;
         if (measured_diff(cs, &md, &msd)) {
-            json_object_object_add(o, "measured_end_minus_begin_wt_percent", num(md));
-            json_object_object_add(o, "measured_end_minus_begin_sd_wt_percent", num(msd));
+            json_object_object_add(o, "measured_end_minus_begin_wt_percent", ms_json_number_or_null(md));
+            json_object_object_add(o, "measured_end_minus_begin_sd_wt_percent", ms_json_number_or_null(msd));
         }
         if (u->has_comparison) {
-            json_object_object_add(o, "rmse_wt_percent", num(u->comparison.rmse_percent));
+            json_object_object_add(o, "rmse_wt_percent", ms_json_number_or_null(u->comparison.rmse_percent));
             json_object_object_add(o, "rmse_quarters",
                                    json_object_new_int64((int64_t)u->comparison.n_compared));
             json_object_object_add(o, "sheet", json_object_new_string(cs->measured_path));
@@ -544,7 +524,7 @@ int ms_sweep_write_json(const struct ms_sweep *s, const char *path)
     }
     json_object_object_add(root, "cases", cases);
     free(sum);
-    return write_json(root, path);
+    return ms_json_write(root, path);
 }
 
 /* A number for the CSV table, empty where it is not defined. */
@@ -559,7 +539,7 @@ static void cell(char *buf, size_t n, const char *fmt, double v)
 /* A CSV field, quoted where it holds a separator or a quote. */
 static size_t csv_field(char *out, size_t n, const char *s)
 {
-    if (!strpbrk(s, ",\"\n"))
+    if (!strpbrk(s, ",\"\r\n"))
         return (size_t)snprintf(out, n, "%s", s);
     size_t k = 0;
     if (k < n)
@@ -674,16 +654,23 @@ void ms_sweep_print(const struct ms_sweep *s, FILE *out)
             continue;
         }
         fprintf(out, "%-28s", s->cases[c].label);
-        for (int q = 0; q < MS_QUARTERS; q++)
-            fprintf(out, " %9.3f", u.wt_mean[q]);
-        fprintf(out, " %7.3f+-%5.3f", u.diff_mean, u.diff_sd);
+        for (int q = 0; q < MS_QUARTERS; q++) /* "-": a quarter the melt did not reach */
+            if (isfinite(u.wt_mean[q]))
+                fprintf(out, " %9.3f", u.wt_mean[q]);
+            else
+                fprintf(out, " %9s", "-");
+        if (isfinite(u.diff_mean))
+            fprintf(out, " %7.3f+-%5.3f", u.diff_mean, u.diff_sd);
+        else
+            fprintf(out, " %14s", "-");
         if (u.has_comparison)
             fprintf(out, " %8.4f\n", u.comparison.rmse_percent);
         else
             fprintf(out, " %8s\n", "-");
     }
-    fprintf(out, "(wt%%: mean over seeds; end-begin: quarter 4 - quarter 1, mean +- sd over "
-                 "seeds; RMSE, Eq. 3: of the mean quarters against the sheet)\n");
+    fprintf(out, "(wt%%: mean over seeds, '-' where the melt did not reach; end-begin: quarter "
+                 "4 - quarter 1, mean +- sd over seeds; RMSE, Eq. 3: of the mean quarters "
+                 "against the sheet)\n");
 }
 
 int ms_sweep_plot(const struct ms_sweep *s, const char *path)

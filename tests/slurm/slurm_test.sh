@@ -3,9 +3,11 @@
 # slurmctld and slurmd on 127.0.0.1, private ports, state and spool folders
 # in a temporary folder; stopped at the end), submits the bundled small
 # campaign (fixtures/campaigns/small.ini, 8 jobs) with
-# tools/slurm/campaign.sbatch as a job array of 3 tasks, waits, merges the
-# shards, and checks that the merged table (CSV and JSON) is byte-identical
-# to the same campaign run by `moldseg sweep` in one process.
+# tools/slurm/campaign.sbatch as a job array of 3 tasks (at most 2 at once),
+# waits, merges the shards, and checks that the merged table (CSV and JSON)
+# is byte-identical to the same campaign run by `moldseg sweep` in one
+# process; then runs task 2 again alone, as after a failure, and merges
+# again to the same bytes.
 #
 # usage: tests/slurm/slurm_test.sh BUILD_DIR
 # Needs root (the daemons run as root) and Debian slurm-wlm and munge.
@@ -105,33 +107,47 @@ done
 [ "$up" = 1 ] || fail "the node did not come up (sinfo: $(sinfo 2>&1 | tail -n 2))"
 say "cluster up: slurmctld on port $ctl_port, slurmd on $d_port, $cpus CPUs"
 
-# the campaign as a job array of 3 tasks, with the bundled sbatch script
+# the campaign as a job array of 3 tasks (1-3, at most 2 at once), with the
+# bundled sbatch script
 camp=$top/fixtures/campaigns/small.ini
-jobid=$(cd "$tmp/out" && MOLDSEG=$moldseg sbatch --parsable --array=0-2 \
-    --output="$tmp/out/task_%a.log" --export=ALL "$top/tools/slurm/campaign.sbatch" \
-    "$camp" "$tmp/out") || fail "sbatch refused the job"
-say "submitted job array $jobid"
-t=0
-while squeue -h -j "$jobid" 2>/dev/null | grep -q .; do
-    sleep 1
-    t=$((t + 1))
-    [ "$t" -lt 600 ] || fail "the job array did not finish in 600 s"
-done
-states=$(sacct -n -j "$jobid" -o State 2>/dev/null | sort -u | tr -s ' \n' ' ')
-say "job array finished after ${t} s ${states:+(sacct: $states)}"
+submit() { # array spec; prints the job id
+    (cd "$tmp/out" && MOLDSEG=$moldseg sbatch --parsable --array="$1" \
+        --output="$tmp/out/task_%a.log" --export=ALL "$top/tools/slurm/campaign.sbatch" \
+        "$camp" "$tmp/out" 3)
+}
+wait_for() { # job id
+    t=0
+    while squeue -h -j "$1" 2>/dev/null | grep -q .; do
+        sleep 1
+        t=$((t + 1))
+        [ "$t" -lt 600 ] || fail "job $1 did not finish in 600 s"
+    done
+    say "job $1 finished after ${t} s"
+}
+jobid=$(submit '1-3%2') || fail "sbatch refused the job"
+say "submitted job array $jobid (tasks 1-3, at most 2 at once)"
+wait_for "$jobid"
 for i in 1 2 3; do
-    [ -s "$tmp/out/shard_$i.json" ] || fail "shard $i/3 was not written"
+    [ -s "$tmp/out/shard_${i}_of_3.json" ] || fail "shard $i/3 was not written"
 done
-"$moldseg" merge "$tmp"/out/shard_*.json --csv "$tmp/merged.csv" --json "$tmp/merged.json" \
+"$moldseg" merge "$tmp"/out/shard_*_of_3.json --csv "$tmp/merged.csv" --json "$tmp/merged.json" \
     >/dev/null || fail "merge refused the shards"
 "$moldseg" sweep "$camp" --quiet --csv "$tmp/one.csv" --json "$tmp/one.json" >/dev/null ||
     fail "sweep in one process failed"
 cmp "$tmp/merged.csv" "$tmp/one.csv" || fail "merged CSV differs from one process's"
 cmp "$tmp/merged.json" "$tmp/one.json" || fail "merged JSON differs from one process's"
+# a task run again alone (as after a failure) replaces its shard; the set
+# still merges to the same bytes
+rm "$tmp/out/shard_2_of_3.json"
+jobid=$(submit 2) || fail "sbatch refused the rerun of task 2"
+wait_for "$jobid"
+"$moldseg" merge "$tmp"/out/shard_*_of_3.json --csv "$tmp/again.csv" >/dev/null ||
+    fail "merge refused the set with task 2 run again"
+cmp "$tmp/again.csv" "$tmp/one.csv" || fail "the set with task 2 run again differs"
 # a shard missing is refused by name
-if "$moldseg" merge "$tmp/out/shard_1.json" "$tmp/out/shard_3.json" >/dev/null 2>"$tmp/err"; then
+if "$moldseg" merge "$tmp/out/shard_1_of_3.json" "$tmp/out/shard_3_of_3.json" >/dev/null 2>"$tmp/err"; then
     fail "merge took an incomplete set"
 fi
 grep -q "missing shard 2/3" "$tmp/err" || fail "merge said: $(cat "$tmp/err")"
-say "passed: 3 array tasks merged = one process, byte for byte ($(wc -l < "$tmp/one.csv") lines)"
+say "passed: 3 array tasks merged = one process, byte for byte ($(wc -l < "$tmp/one.csv") lines), also with a task run again"
 exit 0

@@ -1,0 +1,18 @@
+/* moldseg — JSON outputs (private): one layout for every JSON file the
+ * program writes (results, plans, sheets, campaign tables and shards). */
+#ifndef MOLDSEG_JSONOUT_H
+#define MOLDSEG_JSONOUT_H
+
+#include <json-c/json.h>
+
+/* A number, or null where it is not defined (NAN: a bin not filled).
+ * json-c writes doubles with 17 significant digits: they read back to the
+ * same double. */
+json_object *ms_json_number_or_null(double v);
+
+/* `root` pretty-printed with a final newline to `path` (after
+ * ms_output_check; "-": standard output), whole or not at all; `root` is
+ * released in any case. */
+int ms_json_write(json_object *root, const char *path);
+
+#endif /* MOLDSEG_JSONOUT_H */

@@ -890,6 +890,131 @@ static void narrow_strip_keeps_skin(void **state)
 
 /* In a strip too narrow for three cells across (one cell spans it), a pair
  * is found once, not through both periodic neighbours. */
+/* The cell of ms_dem_cell_axis_inv (a multiplication) is ms_dem_cell_axis's
+ * (a division), also a few ulps either side of every cell boundary. */
+static void cell_axis_inv_is_the_division(void **state)
+{
+    (void)state;
+    const double lo = -1.7e-3, cs = 0.2137e-3, inv = 1.0 / cs;
+    const size_t n = 57;
+    for (size_t k = 0; k <= n + 1; k++) {
+        double v = lo + (double)k * cs;
+        for (int u = 0; u < 8; u++) {
+            assert_int_equal(ms_dem_cell_axis_inv(v, lo, cs, inv, n), ms_dem_cell_axis(v, lo, cs, n));
+            double w = -v;
+            for (int s = 0; s < u; s++)
+                w = nextafter(w, -INFINITY);
+            assert_int_equal(ms_dem_cell_axis_inv(-w, lo, cs, inv, n),
+                             ms_dem_cell_axis(-w, lo, cs, n));
+            v = nextafter(v, INFINITY);
+        }
+    }
+    uint64_t r = 88172645463325252u;
+    for (int t = 0; t < 100000; t++) {
+        r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+        double v = lo + ((double)(r >> 11) / 9007199254740992.0 * 1.2 - 0.1) * (double)n * cs;
+        assert_int_equal(ms_dem_cell_axis_inv(v, lo, cs, inv, n), ms_dem_cell_axis(v, lo, cs, n));
+    }
+    assert_int_equal(ms_dem_cell_axis_inv(NAN, lo, cs, inv, n), 0);
+    assert_int_equal(ms_dem_cell_axis_inv(INFINITY, lo, cs, inv, n), n - 1);
+    assert_int_equal(ms_dem_cell_axis_inv(-INFINITY, lo, cs, inv, n), 0);
+}
+
+/* The rebuilt pair list holds exactly the pairs a brute-force O(n^2) search
+ * finds (reference distance below r_i + r_j + skin, minimum image across
+ * the strip, not both captured), each once, bead i's pairs in rising i;
+ * the cell list is the one inserting beads 0 .. n - 1 one by one gives:
+ * every bead in the cell of ms_dem_cell_axis, each cell's chain in
+ * descending index. On a strip of one cell and of several. */
+static void rebuild_finds_the_brute_force_pairs(void **state)
+{
+    (void)state;
+    const double widths[] = {0.35e-3, 1.0e-3, 1.3e-3};
+    for (size_t w = 0; w < sizeof widths / sizeof widths[0]; w++) {
+        struct tu_field f = steady_filled;
+        struct ms_scene sc;
+        ms_fields *fields = steady_case(&f, &sc);
+        sc.strip_width_m = widths[w];
+        sc.end_time_s = 0.01;
+        ms_sim *sim;
+        if (ms_sim_create(&sc, fields, &sim))
+            fail_msg("%s", ms_error_message());
+        ms_sim_set_insertion(sim, 0);
+        assert_true(w == 0 ? sim->ncy == 1 : sim->ncy >= 3);
+        const struct ms_plan *p = ms_sim_plan(sim);
+        uint64_t r = 0x9E3779B97F4A7C15u + w;
+#define NEXT_U01() (r ^= r << 13, r ^= r >> 7, r ^= r << 17, (double)(r >> 11) / 9007199254740992.0)
+        size_t nb = 1500;
+        for (size_t b = 0; b < nb; b++) {
+            /* dense, across the gate exit and both periodic edges */
+            double x = -0.3e-3 + NEXT_U01() * 1.6e-3;
+            double half = 0.5 * (x < 0 ? p->gate_thickness_m : p->thickness_m);
+            double y = NEXT_U01() * sc.strip_width_m;
+            double z = (2.0 * NEXT_U01() - 1.0) * half;
+            assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
+            if (NEXT_U01() < 0.3)
+                sim->state[b] = MS_P_FROZEN;
+        }
+#undef NEXT_U01
+        /* positions off the references, as after a step */
+        for (size_t i = 0; i < nb; i += 7)
+            sim->x[i] += 0.01e-3;
+        assert_int_equal(ms_dem_pairs_rebuild(sim), MS_OK);
+        size_t n = sim->n, found = 0;
+        unsigned char *seen = calloc(n * n, 1);
+        assert_non_null(seen);
+        for (size_t p2 = 0; p2 < sim->npairs; p2++) {
+            size_t i = (size_t)sim->pa[p2], j = (size_t)sim->pb[p2];
+            assert_true(i < n && j < n && i != j);
+            if (p2 > 0)
+                assert_true((size_t)sim->pa[p2 - 1] <= i);
+            assert_int_equal(sim->ga[p2], sim->gen[i]);
+            assert_int_equal(sim->gb[p2], sim->gen[j]);
+            size_t a = i < j ? i : j, b = i < j ? j : i;
+            assert_int_equal(seen[a * n + b], 0); /* once */
+            seen[a * n + b] = 1;
+        }
+        for (size_t i = 0; i < n; i++) {
+            assert_true(sim->x0[i] == sim->x[i] && sim->moved[i] == 0);
+            for (size_t j = i + 1; j < n; j++) {
+                double ex = sim->x0[i] - sim->x0[j], ez = sim->z0[i] - sim->z0[j];
+                double ey = ms_dem_wrap_dy(sim->y0[i] - sim->y0[j], sim->plan.strip_width_m);
+                double lim = sim->rad[i] + sim->rad[j] + sim->plan.skin_m;
+                int want = ex * ex + ey * ey + ez * ez < lim * lim &&
+                           !(sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN);
+                assert_int_equal(seen[i * n + j], want);
+                found += (size_t)want;
+            }
+        }
+        assert_int_equal(found, sim->npairs);
+        assert_true(found > 2 * n); /* a dense test */
+        /* the cell list */
+        double xlo = -p->gate_length_m, zlo = -0.5 * p->thickness_m;
+        size_t ncell = sim->ncx * sim->ncy * sim->ncz, listed = 0;
+        for (size_t i = 0; i < n; i++) {
+            size_t cx = ms_dem_cell_axis(sim->x0[i], xlo, sim->csx, sim->ncx);
+            size_t cy = ms_dem_cell_axis(sim->y0[i], 0.0, sim->csy, sim->ncy);
+            size_t cz = ms_dem_cell_axis(sim->z0[i], zlo, sim->csz, sim->ncz);
+            assert_int_equal(sim->cell[i], (cx * sim->ncy + cy) * sim->ncz + cz);
+        }
+        for (size_t c = 0; c < ncell; c++) {
+            if (sim->stamp[c] != sim->epoch)
+                continue;
+            int32_t prev = INT32_MAX;
+            for (int32_t j = sim->head[c]; j >= 0; j = sim->next[j]) {
+                assert_true(j < prev);
+                assert_int_equal(sim->cell[j], c);
+                prev = j;
+                listed++;
+            }
+        }
+        assert_int_equal(listed, n);
+        free(seen);
+        ms_sim_free(sim);
+        ms_fields_free(fields);
+    }
+}
+
 static void one_cell_strip_counts_pairs_once(void **state)
 {
     (void)state;
@@ -1081,6 +1206,8 @@ int main(void)
         cmocka_unit_test(overlap_guard_stops_the_run),
         cmocka_unit_test(narrow_strip_keeps_skin),
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
+        cmocka_unit_test(cell_axis_inv_is_the_division),
+        cmocka_unit_test(rebuild_finds_the_brute_force_pairs),
         cmocka_unit_test(rate_capture_race),
         cmocka_unit_test(theta_falls_at_low_shear),
         cmocka_unit_test(poiseuille_travel_time),

@@ -27,9 +27,10 @@ size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n)
 
 static size_t cell_of(const ms_sim *sim, double x, double y, double z)
 {
-    size_t cx = ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx);
-    size_t cy = ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy);
-    size_t cz = ms_dem_cell_axis(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->ncz);
+    size_t cx = ms_dem_cell_axis_inv(x, -sim->plan.gate_length_m, sim->csx, sim->icsx, sim->ncx);
+    size_t cy = ms_dem_cell_axis_inv(y, 0.0, sim->csy, sim->icsy, sim->ncy);
+    size_t cz = ms_dem_cell_axis_inv(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->icsz,
+                                     sim->ncz);
     return (cx * sim->ncy + cy) * sim->ncz + cz;
 }
 
@@ -67,16 +68,6 @@ static int32_t cell_head(const ms_sim *sim, size_t c)
     return sim->stamp[c] == sim->epoch ? sim->head[c] : -1;
 }
 
-/* Periodic minimum image across the strip. */
-double ms_dem_wrap_dy(double dy, double ws)
-{
-    if (dy > 0.5 * ws)
-        return dy - ws;
-    if (dy < -0.5 * ws)
-        return dy + ws;
-    return dy;
-}
-
 /* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip
  * (only the own column when the strip has one cell). */
 static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, size_t out[27])
@@ -88,7 +79,9 @@ static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, s
         for (int dy = -1; dy <= 1; dy++) {
             if (sim->ncy == 1 && dy != 0)
                 continue;
-            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
+            size_t yy = dy == 0 ? cy
+                        : dy < 0 ? (cy == 0 ? sim->ncy - 1 : cy - 1)
+                                 : (cy + 1 == sim->ncy ? 0 : cy + 1);
             for (int dz = -1; dz <= 1; dz++) {
                 if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
                     continue;
@@ -126,10 +119,11 @@ int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, s
                     int gate)
 {
     size_t cells[27];
-    size_t n = cells_around(sim, ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx),
-                            ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy),
-                            ms_dem_cell_axis(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->ncz),
-                            cells);
+    size_t n = cells_around(
+        sim, ms_dem_cell_axis_inv(x, -sim->plan.gate_length_m, sim->csx, sim->icsx, sim->ncx),
+        ms_dem_cell_axis_inv(y, 0.0, sim->csy, sim->icsy, sim->ncy),
+        ms_dem_cell_axis_inv(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->icsz, sim->ncz),
+        cells);
     for (size_t k = 0; k < n; k++) {
         for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
             if ((size_t)j == skip || sim->moved[j] || !same_region(sim, (size_t)j, gate))
@@ -202,45 +196,171 @@ int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
     return MS_OK;
 }
 
-/* Rebuild cells and pairs from the current positions. */
+/* Room for `more` pairs beyond npairs (doubling, as pairs are pushed). */
+static int pairs_reserve(ms_sim *sim, size_t more)
+{
+    if (sim->npairs + more <= sim->cap_pairs)
+        return MS_OK;
+    size_t cap = sim->cap_pairs ? sim->cap_pairs : 4096;
+    while (cap < sim->npairs + more)
+        cap *= 2;
+    int ok = 1;
+    MS_DEM_RESIZE(sim->pa, cap, ok);
+    MS_DEM_RESIZE(sim->pb, cap, ok);
+    MS_DEM_RESIZE(sim->ga, cap, ok);
+    MS_DEM_RESIZE(sim->gb, cap, ok);
+    if (!ok)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
+    sim->cap_pairs = cap;
+    return MS_OK;
+}
+
+/* The beads sorted by cell, the cell list and the reference positions
+ * made from the current positions (every bead). A counting sort: the
+ * beads of cell c end up in sorted[cell_start[c] .. cell_start[c + 1] - 1]
+ * in descending index, which is the order of the chain head -> next that
+ * inserting beads 0 .. n - 1 one by one at the head gives (the chain
+ * itself is made from it: the same head, next and stamps as that).
+ * Only the cells of the columns cx_min .. cx_max + 1 get a cell_start
+ * (the half stencil of a bead in column cx reaches columns cx and
+ * cx + 1 only); the counts (cell_count) are zero between rebuilds: the
+ * placing takes each back to zero. */
+static void cells_sort(ms_sim *sim)
+{
+    size_t n = sim->n, ny = sim->ncy, nz = sim->ncz, col = ny * nz;
+    double xlo = -sim->plan.gate_length_m, zlo = -0.5 * sim->plan.thickness_m;
+    uint32_t *start = sim->cell_start, *count = sim->cell_count;
+    size_t cxmin = sim->ncx, cxmax = 0;
+    for (size_t i = 0; i < n; i++) {
+        sim->moved[i] = 0;
+        double x = sim->x0[i] = sim->x[i], y = sim->y0[i] = sim->y[i], z = sim->z0[i] = sim->z[i];
+        size_t cx = ms_dem_cell_axis_inv(x, xlo, sim->csx, sim->icsx, sim->ncx);
+        size_t cy = ms_dem_cell_axis_inv(y, 0.0, sim->csy, sim->icsy, ny);
+        size_t cz = ms_dem_cell_axis_inv(z, zlo, sim->csz, sim->icsz, nz);
+        size_t c = cx * col + cy * nz + cz;
+        cxmin = cx < cxmin ? cx : cxmin;
+        cxmax = cx > cxmax ? cx : cxmax;
+        sim->ccx[i] = (uint32_t)cx;
+        sim->ccy[i] = (uint32_t)cy;
+        sim->ccz[i] = (uint32_t)cz;
+        sim->cell[i] = (uint32_t)c;
+        count[c]++;
+    }
+    if (n == 0)
+        return;
+    size_t c0 = cxmin * col, c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
+    uint32_t sum = 0;
+    for (size_t c = c0; c < c1; c++) {
+        start[c] = sum;
+        sum += count[c];
+    }
+    start[c1] = sum;
+    /* bead i (ascending) at the end of its cell's free slots: the cell's
+     * beads in descending index from its start */
+    for (size_t i = 0; i < n; i++) {
+        size_t c = sim->cell[i];
+        sim->sorted[start[c] + --count[c]] = (int32_t)i;
+    }
+    for (size_t k = 0; k < n; k++) {
+        size_t i = (size_t)sim->sorted[k], c = sim->cell[i];
+        if (k == start[c]) { /* the cell's first: its head */
+            sim->stamp[c] = sim->epoch;
+            sim->head[c] = (int32_t)i;
+        }
+        sim->next[i] = k + 1 < start[c + 1] ? sim->sorted[k + 1] : -1;
+        sim->rank[i] = (uint32_t)k;
+        sim->sx0[k] = sim->x0[i];
+        sim->sy0[k] = sim->y0[i];
+        sim->sz0[k] = sim->z0[i];
+        sim->srad[k] = sim->rad[i];
+        sim->sfrozen[k] = sim->state[i] == MS_P_FROZEN;
+    }
+}
+
+/* Rebuild cells and pairs from the current positions.
+ *
+ * The pairs of bead i (i ascending) are those with the beads after it in
+ * its own cell's range (lower indices) and with the beads of the half
+ * stencil: the rows of cells (cx + 1, cy - 1 .. cy + 1, cz - 1 .. cz + 1),
+ * then (cx, cy + 1, cz - 1 .. cz + 1), then (cx, cy, cz + 1); the cells of
+ * a row are consecutive in the cell order, so each row is one contiguous
+ * range of the sorted beads. The pairs and their order are those of
+ * walking the cell list's chains over the 13 neighbour cells one by one. */
 int ms_dem_pairs_rebuild(ms_sim *sim)
 {
-    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
-                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
-                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
     sim->epoch++;
-    for (size_t i = 0; i < sim->n; i++) {
-        sim->moved[i] = 0;
-        ms_dem_set_reference(sim, i);
-        ms_dem_cell_insert(sim, i);
-    }
+    cells_sort(sim);
     sim->npairs = 0;
     sim->rebuild = 0;
     sim->rebuilds++;
     if (!sim->contacts)
         return MS_OK;
+    const uint32_t *start = sim->cell_start;
+    const double *sx = sim->sx0, *sy = sim->sy0, *sz = sim->sz0, *sr = sim->srad;
+    const unsigned char *sf = sim->sfrozen;
+    const int32_t *sorted = sim->sorted;
+    size_t ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
+    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
     for (size_t i = 0; i < sim->n; i++) {
-        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j]) {
-            if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
-                return MS_ERR_NOMEM;
+        size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
+        size_t zlo = cz == 0 ? 0 : cz - 1, zhi = cz + 1 == nz ? cz : cz + 1;
+        size_t lo[6], hi[6], nr = 0, len = 0;
+        lo[nr] = sim->rank[i] + 1; /* the own cell, the beads after i */
+        hi[nr++] = start[c + 1];
+        if (cx + 1 < ncx) {
+            size_t base = (cx + 1) * ny;
+            if (ny > 1) {
+                size_t row = (base + (cy == 0 ? ny - 1 : cy - 1)) * nz;
+                lo[nr] = start[row + zlo];
+                hi[nr++] = start[row + zhi + 1];
+            }
+            size_t row = (base + cy) * nz;
+            lo[nr] = start[row + zlo];
+            hi[nr++] = start[row + zhi + 1];
+            if (ny > 1) {
+                row = (base + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+                lo[nr] = start[row + zlo];
+                hi[nr++] = start[row + zhi + 1];
+            }
         }
-        size_t c = sim->cell[i];
-        size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
-        for (int o = 0; o < 13; o++) {
-            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
-                continue;
-            if (sim->ncy == 1 && off[o][1] != 0)
-                continue;
-            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
-                continue;
-            size_t xx = cx + (size_t)off[o][0];
-            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
-            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
-            size_t cc = (xx * sim->ncy + yy) * sim->ncz + zz;
-            for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j])
-                if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
-                    return MS_ERR_NOMEM;
+        if (ny > 1) {
+            size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+            lo[nr] = start[row + zlo];
+            hi[nr++] = start[row + zhi + 1];
         }
+        if (cz + 1 < nz) {
+            lo[nr] = start[c + 1];
+            hi[nr++] = start[c + 2];
+        }
+        for (size_t r = 0; r < nr; r++)
+            len += hi[r] - lo[r];
+        /* one spare slot: a candidate is written before it is counted */
+        int rc = pairs_reserve(sim, len + 1);
+        if (rc)
+            return rc;
+        double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
+        unsigned fi = sim->state[i] == MS_P_FROZEN;
+        int32_t *pb = sim->pb;
+        size_t np = sim->npairs, first = np;
+        for (size_t r = 0; r < nr; r++) {
+            for (size_t k = lo[r]; k < hi[r]; k++) {
+                /* pair_candidate's test, without branches */
+                double ex = xi - sx[k];
+                double ey = ms_dem_wrap_dy(yi - sy[k], ws);
+                double ez = zi - sz[k];
+                double lim = ri + sr[k] + skin;
+                unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & sf[k]);
+                pb[np] = sorted[k];
+                np += hit & 1u;
+            }
+        }
+        uint32_t gi = sim->gen[i];
+        for (size_t p = first; p < np; p++) {
+            sim->pa[p] = (int32_t)i;
+            sim->ga[p] = gi;
+            sim->gb[p] = sim->gen[pb[p]];
+        }
+        sim->npairs = np;
     }
     return MS_OK;
 }

@@ -64,6 +64,16 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->next, cap, ok);
     MS_DEM_RESIZE(sim->cell, cap, ok);
     MS_DEM_RESIZE(sim->gen, cap, ok);
+    MS_DEM_RESIZE(sim->sorted, cap, ok);
+    MS_DEM_RESIZE(sim->rank, cap, ok);
+    MS_DEM_RESIZE(sim->ccx, cap, ok);
+    MS_DEM_RESIZE(sim->ccy, cap, ok);
+    MS_DEM_RESIZE(sim->ccz, cap, ok);
+    MS_DEM_RESIZE(sim->sx0, cap, ok);
+    MS_DEM_RESIZE(sim->sy0, cap, ok);
+    MS_DEM_RESIZE(sim->sz0, cap, ok);
+    MS_DEM_RESIZE(sim->srad, cap, ok);
+    MS_DEM_RESIZE(sim->sfrozen, cap, ok);
     if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
@@ -281,6 +291,9 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->csx = span / (double)sim->ncx;
     sim->csy = p->strip_width_m / (double)sim->ncy;
     sim->csz = p->thickness_m / (double)sim->ncz;
+    sim->icsx = 1.0 / sim->csx;
+    sim->icsy = 1.0 / sim->csy;
+    sim->icsz = 1.0 / sim->csz;
     size_t ncell = sim->ncx * sim->ncy * sim->ncz;
 
     sim->rng = gsl_rng_alloc(gsl_rng_mt19937);
@@ -295,10 +308,12 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     }
     sim->head = malloc(ncell * sizeof *sim->head);
     sim->stamp = calloc(ncell, sizeof *sim->stamp);
+    sim->cell_start = calloc(ncell + 1, sizeof *sim->cell_start);
+    sim->cell_count = calloc(ncell, sizeof *sim->cell_count);
     sim->gate_prof = calloc(sim->nl, sizeof *sim->gate_prof);
     sim->front_prof = calloc(sim->nl, sizeof *sim->front_prof);
     if (!sim->rng || !sim->acc || !sim->acc_gate || !sim->acc_front || !sim->slice || !sim->head ||
-        !sim->stamp || !sim->gate_prof || !sim->front_prof ||
+        !sim->stamp || !sim->cell_start || !sim->cell_count || !sim->gate_prof || !sim->front_prof ||
         (sim->positional && (!sim->slice1 || !sim->acc1))) {
         ms_sim_free(sim);
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
@@ -325,7 +340,7 @@ void ms_sim_free(ms_sim *sim)
         return;
     double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx,  sim->vy,   sim->vz, sim->fx, sim->fy,
                    sim->fz, sim->ux, sim->uz, sim->s,   sim->x0,   sim->y0, sim->z0, sim->rad,
-                   sim->mass, sim->held, sim->tcap};
+                   sim->mass, sim->held, sim->tcap, sim->sx0, sim->sy0, sim->sz0, sim->srad};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
@@ -334,6 +349,14 @@ void ms_sim_free(ms_sim *sim)
     free(sim->next);
     free(sim->cell);
     free(sim->gen);
+    free(sim->sorted);
+    free(sim->rank);
+    free(sim->ccx);
+    free(sim->ccy);
+    free(sim->ccz);
+    free(sim->sfrozen);
+    free(sim->cell_start);
+    free(sim->cell_count);
     free(sim->pa);
     free(sim->pb);
     free(sim->ga);

@@ -69,9 +69,25 @@ struct ms_sim {
      * stamps instead of clearing */
     size_t ncx, ncy, ncz;
     double csx, csy, csz;
+    double icsx, icsy, icsz;          /* 1 / cell size, 1/m (ms_dem_cell_axis_inv) */
     int32_t *head;
     uint32_t *stamp;
     uint32_t epoch;
+
+    /* Workspace of a full rebuild (ms_dem_pairs_rebuild; not state: made
+     * anew by each rebuild, never saved): the beads sorted by cell
+     * (counting sort; cells ascending, beads of a cell in descending
+     * index, the order of the cell list's chains), so that the cells of
+     * a stencil row along z are one contiguous range. */
+    uint32_t *cell_start;             /* [cells + 1]: cell c is sorted[cell_start[c] ..
+                                         cell_start[c + 1] - 1] (the cells in reach of
+                                         a bead's half stencil only) */
+    uint32_t *cell_count;             /* [cells] beads per cell while sorting; 0 between */
+    int32_t *sorted;                  /* [cap] bead indices in cell order */
+    uint32_t *rank;                   /* [cap] bead i is sorted[rank[i]] */
+    uint32_t *ccx, *ccy, *ccz;        /* [cap] cell coordinates of bead i */
+    double *sx0, *sy0, *sz0, *srad;   /* [cap] x0, y0, z0 (m), rad (m) in cell order */
+    unsigned char *sfrozen;           /* [cap] frozen (1) in cell order */
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin
@@ -152,9 +168,37 @@ int ms_dem_grow(ms_sim *sim, size_t need);
 
 /* Cell list and Verlet pair list (neighbours.c). */
 size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n);
+/* ms_dem_cell_axis's cell, bit for bit, with a multiplication by the
+ * inverse cell size `inv` (1/m) in place of the division (the division is
+ * only done for a position within rounding of a cell boundary). */
+static inline size_t ms_dem_cell_axis_inv(double v, double lo, double cs, double inv, size_t n)
+{
+    /* v' = (v - lo) * inv is within a few ulps of the quotient (v - lo) /
+     * cs: its integer part is the quotient's unless v' is within rounding
+     * of an integer; there (rare) the division decides. The margin,
+     * 1e-13 (v' + 1), is hundreds of ulps of v'. */
+    double d = v - lo, c = d * inv;
+    if (!(d > 0)) /* cs > 0: the quotient's sign (and NaN) */
+        return 0;
+    if (c >= (double)n + 1.0)
+        return n - 1;
+    size_t i = (size_t)c;
+    double f = c - (double)i, eps = 1e-13 * (c + 1.0);
+    if (f < eps || f > 1.0 - eps)
+        return ms_dem_cell_axis(v, lo, cs, n);
+    return i >= n ? n - 1 : i;
+}
 void ms_dem_cell_insert(ms_sim *sim, size_t i);
 void ms_dem_set_reference(ms_sim *sim, size_t i);
-double ms_dem_wrap_dy(double dy, double ws);
+/* Periodic minimum image across the strip (dy, ws in m). */
+static inline double ms_dem_wrap_dy(double dy, double ws)
+{
+    if (dy > 0.5 * ws)
+        return dy - ws;
+    if (dy < -0.5 * ws)
+        return dy + ws;
+    return dy;
+}
 int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, size_t skip,
                     int gate);
 int ms_dem_pairs_add_around(ms_sim *sim, size_t i);

@@ -269,11 +269,12 @@ static void cells_sort(ms_sim *sim)
         }
         sim->next[i] = k + 1 < start[c + 1] ? sim->sorted[k + 1] : -1;
         sim->rank[i] = (uint32_t)k;
-        sim->sx0[k] = sim->x0[i];
-        sim->sy0[k] = sim->y0[i];
-        sim->sz0[k] = sim->z0[i];
-        sim->srad[k] = sim->rad[i];
-        sim->sfrozen[k] = sim->state[i] == MS_P_FROZEN;
+        sim->slot[k] = (struct ms_dem_slot){.x = sim->x0[i],
+                                            .y = sim->y0[i],
+                                            .z = sim->z0[i],
+                                            .r = sim->rad[i],
+                                            .i = (int32_t)i,
+                                            .frozen = sim->state[i] == MS_P_FROZEN};
     }
 }
 
@@ -296,11 +297,9 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
     if (!sim->contacts)
         return MS_OK;
     const uint32_t *start = sim->cell_start;
-    const double *sx = sim->sx0, *sy = sim->sy0, *sz = sim->sz0, *sr = sim->srad;
-    const unsigned char *sf = sim->sfrozen;
-    const int32_t *sorted = sim->sorted;
+    const struct ms_dem_slot *slot = sim->slot;
     size_t ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
-    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
+    double ws = sim->plan.strip_width_m, hw = 0.5 * ws, skin = sim->plan.skin_m;
     for (size_t i = 0; i < sim->n; i++) {
         size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
         size_t zlo = cz == 0 ? 0 : cz - 1, zhi = cz + 1 == nz ? cz : cz + 1;
@@ -343,14 +342,14 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
         int32_t *pb = sim->pb;
         size_t np = sim->npairs, first = np;
         for (size_t r = 0; r < nr; r++) {
-            for (size_t k = lo[r]; k < hi[r]; k++) {
+            for (const struct ms_dem_slot *b = slot + lo[r], *e = slot + hi[r]; b < e; b++) {
                 /* pair_candidate's test, without branches */
-                double ex = xi - sx[k];
-                double ey = ms_dem_wrap_dy(yi - sy[k], ws);
-                double ez = zi - sz[k];
-                double lim = ri + sr[k] + skin;
-                unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & sf[k]);
-                pb[np] = sorted[k];
+                double ex = xi - b->x, dy = yi - b->y, ez = zi - b->z;
+                double ey = dy > hw ? dy - ws : dy;
+                ey = dy < -hw ? dy + ws : ey; /* ms_dem_wrap_dy */
+                double lim = ri + b->r + skin;
+                unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & b->frozen);
+                pb[np] = b->i;
                 np += hit & 1u;
             }
         }
@@ -421,12 +420,18 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
  * a step are the ones later sweeps visit (our choice: later sweeps move
  * beads by a share of the overlaps left, far less than this). */
 #define ACTIVE_GAP 0.1
+/* (1 + ACTIVE_GAP)^2 (1 + 1e-9): a squared distance beyond NEAR_R2 c^2 is
+ * surely more than ACTIVE_GAP of c apart */
+#define NEAR_R2 (1.21 * (1.0 + 1e-9))
 
 /* Project pair p (valid, of one region, not both captured) apart, to a
  * distance (1 - allowed) of its contact distance (allowed 0: touching);
- * returns its overlap / contact distance before the move (<= 0: apart),
+ * returns its overlap / contact distance before the move (> 0: touching);
+ * for a pair apart that share (<= 0) only with `gap` and when it is above
+ * -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0 (no gap);
  * *moved (may be NULL) whether it moved. */
-static double project_pair(ms_sim *sim, size_t p, int move, double allowed, int *moved)
+static inline double project_pair(ms_sim *sim, size_t p, int move, double allowed, int gap,
+                                  int *moved)
 {
     size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
     double ex = sim->x[i] - sim->x[j];
@@ -435,8 +440,15 @@ static double project_pair(ms_sim *sim, size_t p, int move, double allowed, int 
     double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
     if (moved)
         *moved = 0;
-    if (r2 >= c * c || r2 == 0.0)
-        return r2 == 0.0 ? 0.0 : (c - sqrt(r2)) / c;
+    if (r2 >= c * c || r2 == 0.0) {
+        if (!gap || r2 == 0.0)
+            return 0.0;
+        /* beyond (1 + ACTIVE_GAP) c, with a margin far above rounding: the
+         * share is below -ACTIVE_GAP, no need for the root */
+        if (r2 >= NEAR_R2 * c * c)
+            return -1.0;
+        return (c - sqrt(r2)) / c;
+    }
     double dist = sqrt(r2), ov = c - dist;
     double lim = (1.0 - allowed) * c; /* the closest the centres may come (c when allowed 0) */
     if (move && dist < lim) {
@@ -467,7 +479,7 @@ void ms_dem_cap_overlaps(ms_sim *sim, double cap)
         for (size_t p = 0; p < sim->npairs; p++) {
             int did;
             if (projectable(sim, p)) {
-                project_pair(sim, p, 1, cap, &did);
+                project_pair(sim, p, 1, cap, 0, &did);
                 moved += (unsigned long long)did;
             }
         }
@@ -487,39 +499,73 @@ static int projectable(const ms_sim *sim, size_t p)
     return (sim->state[i] == MS_P_GATE) == (sim->state[j] == MS_P_GATE);
 }
 
+/* The largest of two overlaps (> 0; fmax's result). */
+static inline double larger(double worst, double ov) { return worst > ov ? worst : ov; }
+
+/* Room for n entries in *list (capacity *cap); 0 when out of memory. */
+static int list_room(uint32_t **list, size_t *cap, size_t n)
+{
+    if (*cap >= n)
+        return 1;
+    uint32_t *a = realloc(*list, n * sizeof *a);
+    if (!a)
+        return 0;
+    *list = a;
+    *cap = n;
+    return 1;
+}
+
 double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
 {
     double worst = 0.0;
     *touching = 0;
-    if (pass == MS_PROJECT_ACTIVE) {
-        for (size_t k = 0; k < sim->nactive; k++) {
-            double ov = project_pair(sim, sim->active[k], 1, 0.0, NULL);
+    if (pass == MS_PROJECT_ACTIVE || pass == MS_PROJECT_MEASURE) {
+        const uint32_t *list = pass == MS_PROJECT_ACTIVE ? sim->active : sim->valid;
+        size_t n = pass == MS_PROJECT_ACTIVE ? sim->nactive : sim->nvalid;
+        int move = pass == MS_PROJECT_ACTIVE;
+        for (size_t k = 0; k < n; k++) {
+            double ov = project_pair(sim, list[k], move, 0.0, 0, NULL);
             if (ov > 0.0) {
-                worst = fmax(worst, ov);
+                worst = larger(worst, ov);
                 (*touching)++;
             }
         }
         return worst;
     }
-    if (pass == MS_PROJECT_FIRST && sim->cap_active < sim->npairs) {
-        uint32_t *a = realloc(sim->active, sim->npairs * sizeof *a);
-        if (!a)
-            return -1.0;
-        sim->active = a;
-        sim->cap_active = sim->npairs;
-    }
-    sim->nactive = 0;
-    for (size_t p = 0; p < sim->npairs; p++) {
-        if (!projectable(sim, p))
-            continue;
-        double ov = project_pair(sim, p, pass == MS_PROJECT_FIRST, 0.0, NULL);
-        if (pass == MS_PROJECT_FIRST && ov > -ACTIVE_GAP)
-            sim->active[sim->nactive++] = (uint32_t)p;
-        if (ov > 0.0) {
-            worst = fmax(worst, ov);
-            (*touching)++;
+    if (!list_room(&sim->active, &sim->cap_active, sim->npairs) ||
+        (pass == MS_PROJECT_START && !list_room(&sim->valid, &sim->cap_valid, sim->npairs)))
+        return -1.0;
+    uint32_t *active = sim->active;
+    size_t nactive = 0;
+    if (pass == MS_PROJECT_START) {
+        uint32_t *valid = sim->valid;
+        size_t nvalid = 0;
+        for (size_t p = 0; p < sim->npairs; p++) {
+            if (!projectable(sim, p))
+                continue;
+            valid[nvalid++] = (uint32_t)p;
+            double ov = project_pair(sim, p, 1, 0.0, 1, NULL);
+            if (ov > -ACTIVE_GAP)
+                active[nactive++] = (uint32_t)p;
+            if (ov > 0.0) {
+                worst = larger(worst, ov);
+                (*touching)++;
+            }
+        }
+        sim->nvalid = nvalid;
+    } else {
+        const uint32_t *valid = sim->valid;
+        for (size_t k = 0; k < sim->nvalid; k++) {
+            double ov = project_pair(sim, valid[k], 1, 0.0, 1, NULL);
+            if (ov > -ACTIVE_GAP)
+                active[nactive++] = valid[k];
+            if (ov > 0.0) {
+                worst = larger(worst, ov);
+                (*touching)++;
+            }
         }
     }
+    sim->nactive = nactive;
     return worst;
 }
 

@@ -69,11 +69,7 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->ccx, cap, ok);
     MS_DEM_RESIZE(sim->ccy, cap, ok);
     MS_DEM_RESIZE(sim->ccz, cap, ok);
-    MS_DEM_RESIZE(sim->sx0, cap, ok);
-    MS_DEM_RESIZE(sim->sy0, cap, ok);
-    MS_DEM_RESIZE(sim->sz0, cap, ok);
-    MS_DEM_RESIZE(sim->srad, cap, ok);
-    MS_DEM_RESIZE(sim->sfrozen, cap, ok);
+    MS_DEM_RESIZE(sim->slot, cap, ok);
     if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
@@ -340,7 +336,7 @@ void ms_sim_free(ms_sim *sim)
         return;
     double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx,  sim->vy,   sim->vz, sim->fx, sim->fy,
                    sim->fz, sim->ux, sim->uz, sim->s,   sim->x0,   sim->y0, sim->z0, sim->rad,
-                   sim->mass, sim->held, sim->tcap, sim->sx0, sim->sy0, sim->sz0, sim->srad};
+                   sim->mass, sim->held, sim->tcap};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
@@ -354,7 +350,7 @@ void ms_sim_free(ms_sim *sim)
     free(sim->ccx);
     free(sim->ccy);
     free(sim->ccz);
-    free(sim->sfrozen);
+    free(sim->slot);
     free(sim->cell_start);
     free(sim->cell_count);
     free(sim->pa);
@@ -362,6 +358,7 @@ void ms_sim_free(ms_sim *sim)
     free(sim->ga);
     free(sim->gb);
     free(sim->active);
+    free(sim->valid);
     free(sim->head);
     free(sim->stamp);
     free(sim->gate_prof);
@@ -835,6 +832,12 @@ static int integrate(ms_sim *sim, double dt)
  * margin) inside the gate walls and inlet, the frozen surface (the mold
  * wall where there is none), the shoulder and the end wall, and a cavity
  * bead not back through the gate opening; y wrapped into the strip. */
+/* fmax and fmin, inline, with the C library's results bit for bit (the
+ * larger / smaller; of two equal values, ±0 included, the second; a NaN
+ * argument gives the other argument). */
+static inline double max2(double x, double y) { return x > y ? x : (y == y ? y : x); }
+static inline double min2(double x, double y) { return x < y ? x : (y == y ? y : x); }
+
 static void clamp_walls(ms_sim *sim)
 {
     const struct ms_plan *p = &sim->plan;
@@ -843,22 +846,25 @@ static void clamp_walls(ms_sim *sim)
         if (sim->state[i] == MS_P_FROZEN)
             continue;
         double r = margin(sim, i), z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0;
-        sim->y[i] -= ws * floor(sim->y[i] / ws);
-        if (sim->y[i] >= ws)
-            sim->y[i] = 0.0;
+        /* inside the strip (0 < y < ws: floor(y / ws) = 0) y stays */
+        if (!(sim->y[i] > 0.0 && sim->y[i] < ws)) {
+            sim->y[i] -= ws * floor(sim->y[i] / ws);
+            if (sim->y[i] >= ws)
+                sim->y[i] = 0.0;
+        }
         if (sim->state[i] == MS_P_GATE) {
             if (fabs(z) > halfG - r)
                 sim->z[i] = sgn * (halfG - r);
-            sim->x[i] = fmax(sim->x[i], -p->gate_length_m + r);
+            sim->x[i] = max2(sim->x[i], -p->gate_length_m + r);
             continue;
         }
         double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
-        double lim = fmax(0.0, ms_frozen_surface_m(H, s) - r);
+        double lim = max2(0.0, ms_frozen_surface_m(H, s) - r);
         if (fabs(z) > lim)
             sim->z[i] = sgn * lim;
         if (sim->x[i] < r && fabs(sim->z[i]) > halfG)
             sim->x[i] = r;
-        sim->x[i] = fmin(fmax(sim->x[i], 0.0), p->length_m - r);
+        sim->x[i] = min2(max2(sim->x[i], 0.0), p->length_m - r);
     }
 }
 
@@ -891,8 +897,9 @@ static int project(ms_sim *sim)
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
         if (sim->contacts) {
-            worst = ms_dem_project_pairs(sim, full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
-                                         &touching);
+            worst = ms_dem_project_pairs(
+                sim, k == 0 ? MS_PROJECT_START : full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
+                &touching);
             if (worst < 0.0)
                 return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
                                 sim->npairs);

@@ -21,6 +21,14 @@ struct ms_fountain_ws {
     double *hz, *hu, *psi;            /* owned, [cap] */
 };
 
+/* A bead in the cell order of a rebuild: reference position and radius
+ * (m), its index, 1 when captured (one load per candidate). */
+struct ms_dem_slot {
+    double x, y, z, r;
+    int32_t i;
+    uint32_t frozen;
+};
+
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
     const ms_fields *fields;          /* borrowed */
@@ -38,6 +46,9 @@ struct ms_sim {
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
     uint32_t *active;                 /* pairs near contact this step (stokes scheme) */
     size_t nactive, cap_active;
+    uint32_t *valid;                  /* the pairs the sweeps of this step visit (stokes
+                                         scheme; listed by MS_PROJECT_START) */
+    size_t nvalid, cap_valid;
     ms_pool *pool;                    /* threads for the samples inside a step; NULL: one */
 
     double t;                         /* s */
@@ -86,8 +97,7 @@ struct ms_sim {
     int32_t *sorted;                  /* [cap] bead indices in cell order */
     uint32_t *rank;                   /* [cap] bead i is sorted[rank[i]] */
     uint32_t *ccx, *ccy, *ccz;        /* [cap] cell coordinates of bead i */
-    double *sx0, *sy0, *sz0, *srad;   /* [cap] x0, y0, z0 (m), rad (m) in cell order */
-    unsigned char *sfrozen;           /* [cap] frozen (1) in cell order */
+    struct ms_dem_slot *slot;         /* [cap] what the candidate test reads, in cell order */
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin
@@ -216,12 +226,15 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
 void ms_dem_contacts_pairs(ms_sim *sim);
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
  * moved apart along its normal by its overlap (shared equally, all to the
- * free bead when the other is captured). MS_PROJECT_FIRST visits every
- * pair and lists those near contact, MS_PROJECT_ACTIVE visits only those,
- * MS_PROJECT_MEASURE visits every pair and moves none. Returns the largest
- * overlap met, as a share of the contact distance (-1: out of memory for
- * the list); *touching counts the pairs met overlapping. */
-enum { MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
+ * free bead when the other is captured). MS_PROJECT_START (the first
+ * sweep of a step) visits every pair, lists the valid ones (the pair
+ * list, generations and states do not change during a step's sweeps) and
+ * those near contact; MS_PROJECT_FIRST visits the valid ones listed and
+ * lists those near contact anew, MS_PROJECT_ACTIVE visits only those,
+ * MS_PROJECT_MEASURE visits the valid ones listed and moves none. Returns
+ * the largest overlap met, as a share of the contact distance (-1: out of
+ * memory for the lists); *touching counts the pairs met overlapping. */
+enum { MS_PROJECT_START, MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
 
 /* Method scheme: move every pair that overlaps more than cap (a share of
  * its contact distance) back to the cap, Gauss-Seidel over the pair list,

@@ -7,6 +7,7 @@
 
 #include "common/pool.h"
 
+#include <math.h>
 #include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -183,20 +184,21 @@ size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n);
  * only done for a position within rounding of a cell boundary). */
 static inline size_t ms_dem_cell_axis_inv(double v, double lo, double cs, double inv, size_t n)
 {
-    /* v' = (v - lo) * inv is within a few ulps of the quotient (v - lo) /
-     * cs: its integer part is the quotient's unless v' is within rounding
-     * of an integer; there (rare) the division decides. The margin,
-     * 1e-13 (v' + 1), is hundreds of ulps of v'. */
+    /* v' = (v - lo) * inv is within a few ulps of the quotient q = (v -
+     * lo) / cs: floor(v') is floor(q) unless v' is within rounding of an
+     * integer; there (rare) the division decides. The margin, 1e-13 (n +
+     * 1), is hundreds of ulps of any v' < n. v' >= n: q > n - 1, the last
+     * cell either way. */
     double d = v - lo, c = d * inv;
     if (!(d > 0)) /* cs > 0: the quotient's sign (and NaN) */
         return 0;
-    if (c >= (double)n + 1.0)
+    if (c >= (double)(int64_t)n)
         return n - 1;
-    size_t i = (size_t)c;
-    double f = c - (double)i, eps = 1e-13 * (c + 1.0);
-    if (f < eps || f > 1.0 - eps)
+    int64_t i = (int64_t)c;
+    double f = c - (double)i;
+    if (fabs(f - 0.5) > 0.5 - 1e-13 * (double)(int64_t)(n + 1))
         return ms_dem_cell_axis(v, lo, cs, n);
-    return i >= n ? n - 1 : i;
+    return (size_t)i;
 }
 void ms_dem_cell_insert(ms_sim *sim, size_t i);
 void ms_dem_set_reference(ms_sim *sim, size_t i);

@@ -70,6 +70,7 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->ccy, cap, ok);
     MS_DEM_RESIZE(sim->ccz, cap, ok);
     MS_DEM_RESIZE(sim->slot, cap, ok);
+    MS_DEM_RESIZE(sim->zwall, cap, ok);
     if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
@@ -336,7 +337,7 @@ void ms_sim_free(ms_sim *sim)
         return;
     double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx,  sim->vy,   sim->vz, sim->fx, sim->fy,
                    sim->fz, sim->ux, sim->uz, sim->s,   sim->x0,   sim->y0, sim->z0, sim->rad,
-                   sim->mass, sim->held, sim->tcap};
+                   sim->mass, sim->held, sim->tcap, sim->zwall};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
@@ -838,33 +839,51 @@ static int integrate(ms_sim *sim, double dt)
 static inline double max2(double x, double y) { return x > y ? x : (y == y ? y : x); }
 static inline double min2(double x, double y) { return x < y ? x : (y == y ? y : x); }
 
+/* The z limit of each free bead (m) for this step's sweeps: a radius
+ * inside the gate walls, or inside the frozen surface (the mold wall where
+ * there is none); neither changes during a step's sweeps. */
+static void clamp_walls_prepare(ms_sim *sim)
+{
+    const struct ms_plan *p = &sim->plan;
+    double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m;
+    for (size_t i = 0; i < sim->n; i++) {
+        double r = margin(sim, i);
+        if (sim->state[i] == MS_P_GATE) {
+            sim->zwall[i] = halfG - r;
+        } else {
+            double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
+            sim->zwall[i] = max2(0.0, ms_frozen_surface_m(H, s) - r);
+        }
+    }
+}
+
+/* (after clamp_walls_prepare for this step) */
 static void clamp_walls(ms_sim *sim)
 {
     const struct ms_plan *p = &sim->plan;
-    double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
+    double halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
+    double xg = -p->gate_length_m, L = p->length_m;
+    const unsigned char *state = sim->state;
+    double *x = sim->x, *y = sim->y, *zz = sim->z;
     for (size_t i = 0; i < sim->n; i++) {
-        if (sim->state[i] == MS_P_FROZEN)
+        if (state[i] == MS_P_FROZEN)
             continue;
-        double r = margin(sim, i), z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0;
+        double r = sim->rad[i], z = zz[i], sgn = z < 0 ? -1.0 : 1.0, lim = sim->zwall[i];
         /* inside the strip (0 < y < ws: floor(y / ws) = 0) y stays */
-        if (!(sim->y[i] > 0.0 && sim->y[i] < ws)) {
-            sim->y[i] -= ws * floor(sim->y[i] / ws);
-            if (sim->y[i] >= ws)
-                sim->y[i] = 0.0;
+        if (!(y[i] > 0.0 && y[i] < ws)) {
+            y[i] -= ws * floor(y[i] / ws);
+            if (y[i] >= ws)
+                y[i] = 0.0;
         }
-        if (sim->state[i] == MS_P_GATE) {
-            if (fabs(z) > halfG - r)
-                sim->z[i] = sgn * (halfG - r);
-            sim->x[i] = max2(sim->x[i], -p->gate_length_m + r);
+        if (fabs(z) > lim)
+            zz[i] = sgn * lim;
+        if (state[i] == MS_P_GATE) {
+            x[i] = max2(x[i], xg + r);
             continue;
         }
-        double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
-        double lim = max2(0.0, ms_frozen_surface_m(H, s) - r);
-        if (fabs(z) > lim)
-            sim->z[i] = sgn * lim;
-        if (sim->x[i] < r && fabs(sim->z[i]) > halfG)
-            sim->x[i] = r;
-        sim->x[i] = min2(max2(sim->x[i], 0.0), p->length_m - r);
+        if (x[i] < r && fabs(zz[i]) > halfG)
+            x[i] = r;
+        x[i] = min2(max2(x[i], 0.0), L - r);
     }
 }
 
@@ -894,6 +913,7 @@ static int project(ms_sim *sim)
      * full sweep finds every overlap below the tolerance (a sweep over the
      * listed pairs alone can miss a pair the sweeps pushed together) */
     int full = 1;
+    clamp_walls_prepare(sim);
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
         if (sim->contacts) {

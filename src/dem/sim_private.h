@@ -99,6 +99,8 @@ struct ms_sim {
     uint32_t *rank;                   /* [cap] bead i is sorted[rank[i]] */
     uint32_t *ccx, *ccy, *ccz;        /* [cap] cell coordinates of bead i */
     struct ms_dem_slot *slot;         /* [cap] what the candidate test reads, in cell order */
+    double *zwall;                    /* [cap] stokes scheme: |z| limit of each bead in this
+                                         step's sweeps (m; workspace, not state) */
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin

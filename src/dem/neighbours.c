@@ -287,6 +287,27 @@ static void cells_sort(ms_sim *sim)
  * a row are consecutive in the cell order, so each row is one contiguous
  * range of the sorted beads. The pairs and their order are those of
  * walking the cell list's chains over the 13 neighbour cells one by one. */
+/* The candidates of bead (xi, yi, zi, radius ri, frozen fi) among the
+ * sorted beads b .. e - 1: pair_candidate's test, without branches; each
+ * bead's index goes to pb[np] and np moves on where it passes (pb has room
+ * for e - b more). Returns the new np. */
+static inline size_t scan_range(const struct ms_dem_slot *b, const struct ms_dem_slot *e,
+                                int32_t *pb, size_t np, double xi, double yi, double zi,
+                                double ri, unsigned fi, double ws, double skin)
+{
+    double hw = 0.5 * ws;
+    for (; b < e; b++) {
+        double ex = xi - b->x, dy = yi - b->y, ez = zi - b->z;
+        double ey = dy > hw ? dy - ws : dy;
+        ey = dy < -hw ? dy + ws : ey; /* ms_dem_wrap_dy */
+        double lim = ri + b->r + skin;
+        unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & b->frozen);
+        pb[np] = b->i;
+        np += hit & 1u;
+    }
+    return np;
+}
+
 int ms_dem_pairs_rebuild(ms_sim *sim)
 {
     sim->epoch++;
@@ -298,61 +319,44 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
         return MS_OK;
     const uint32_t *start = sim->cell_start;
     const struct ms_dem_slot *slot = sim->slot;
-    size_t ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
-    double ws = sim->plan.strip_width_m, hw = 0.5 * ws, skin = sim->plan.skin_m;
-    for (size_t i = 0; i < sim->n; i++) {
+    size_t n = sim->n, ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
+    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
+    for (size_t i = 0; i < n; i++) {
+        /* a bead has fewer than n candidates (one spare slot: a candidate
+         * is written before it is counted) */
+        if (sim->npairs + n + 1 > sim->cap_pairs) {
+            int rc = pairs_reserve(sim, n + 1);
+            if (rc)
+                return rc;
+        }
         size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
-        size_t zlo = cz == 0 ? 0 : cz - 1, zhi = cz + 1 == nz ? cz : cz + 1;
-        size_t lo[6], hi[6], nr = 0, len = 0;
-        lo[nr] = sim->rank[i] + 1; /* the own cell, the beads after i */
-        hi[nr++] = start[c + 1];
-        if (cx + 1 < ncx) {
-            size_t base = (cx + 1) * ny;
-            if (ny > 1) {
-                size_t row = (base + (cy == 0 ? ny - 1 : cy - 1)) * nz;
-                lo[nr] = start[row + zlo];
-                hi[nr++] = start[row + zhi + 1];
-            }
-            size_t row = (base + cy) * nz;
-            lo[nr] = start[row + zlo];
-            hi[nr++] = start[row + zhi + 1];
-            if (ny > 1) {
-                row = (base + (cy + 1 == ny ? 0 : cy + 1)) * nz;
-                lo[nr] = start[row + zlo];
-                hi[nr++] = start[row + zhi + 1];
-            }
-        }
-        if (ny > 1) {
-            size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
-            lo[nr] = start[row + zlo];
-            hi[nr++] = start[row + zhi + 1];
-        }
-        if (cz + 1 < nz) {
-            lo[nr] = start[c + 1];
-            hi[nr++] = start[c + 2];
-        }
-        for (size_t r = 0; r < nr; r++)
-            len += hi[r] - lo[r];
-        /* one spare slot: a candidate is written before it is counted */
-        int rc = pairs_reserve(sim, len + 1);
-        if (rc)
-            return rc;
+        size_t zlo = cz == 0 ? 0 : cz - 1, zhi = (cz + 1 == nz ? cz : cz + 1) + 1;
         double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
         unsigned fi = sim->state[i] == MS_P_FROZEN;
         int32_t *pb = sim->pb;
         size_t np = sim->npairs, first = np;
-        for (size_t r = 0; r < nr; r++) {
-            for (const struct ms_dem_slot *b = slot + lo[r], *e = slot + hi[r]; b < e; b++) {
-                /* pair_candidate's test, without branches */
-                double ex = xi - b->x, dy = yi - b->y, ez = zi - b->z;
-                double ey = dy > hw ? dy - ws : dy;
-                ey = dy < -hw ? dy + ws : ey; /* ms_dem_wrap_dy */
-                double lim = ri + b->r + skin;
-                unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & b->frozen);
-                pb[np] = b->i;
-                np += hit & 1u;
+#define SCAN(lo, hi) np = scan_range(slot + (lo), slot + (hi), pb, np, xi, yi, zi, ri, fi, ws, skin)
+        SCAN(sim->rank[i] + 1, start[c + 1]); /* the own cell, the beads after i */
+        if (cx + 1 < ncx) {
+            size_t base = (cx + 1) * ny, row;
+            if (ny > 1) {
+                row = (base + (cy == 0 ? ny - 1 : cy - 1)) * nz;
+                SCAN(start[row + zlo], start[row + zhi]);
+            }
+            row = (base + cy) * nz;
+            SCAN(start[row + zlo], start[row + zhi]);
+            if (ny > 1) {
+                row = (base + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+                SCAN(start[row + zlo], start[row + zhi]);
             }
         }
+        if (ny > 1) {
+            size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+            SCAN(start[row + zlo], start[row + zhi]);
+        }
+        if (cz + 1 < nz)
+            SCAN(start[c + 1], start[c + 2]);
+#undef SCAN
         uint32_t gi = sim->gen[i];
         for (size_t p = first; p < np; p++) {
             sim->pa[p] = (int32_t)i;

@@ -27,9 +27,10 @@ size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n)
 
 static size_t cell_of(const ms_sim *sim, double x, double y, double z)
 {
-    size_t cx = ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx);
-    size_t cy = ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy);
-    size_t cz = ms_dem_cell_axis(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->ncz);
+    size_t cx = ms_dem_cell_axis_inv(x, -sim->plan.gate_length_m, sim->csx, sim->icsx, sim->ncx);
+    size_t cy = ms_dem_cell_axis_inv(y, 0.0, sim->csy, sim->icsy, sim->ncy);
+    size_t cz = ms_dem_cell_axis_inv(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->icsz,
+                                     sim->ncz);
     return (cx * sim->ncy + cy) * sim->ncz + cz;
 }
 
@@ -67,16 +68,6 @@ static int32_t cell_head(const ms_sim *sim, size_t c)
     return sim->stamp[c] == sim->epoch ? sim->head[c] : -1;
 }
 
-/* Periodic minimum image across the strip. */
-double ms_dem_wrap_dy(double dy, double ws)
-{
-    if (dy > 0.5 * ws)
-        return dy - ws;
-    if (dy < -0.5 * ws)
-        return dy + ws;
-    return dy;
-}
-
 /* The (up to 27) cells around cell (cx, cy, cz), periodic across the strip
  * (only the own column when the strip has one cell). */
 static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, size_t out[27])
@@ -88,7 +79,9 @@ static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, s
         for (int dy = -1; dy <= 1; dy++) {
             if (sim->ncy == 1 && dy != 0)
                 continue;
-            size_t yy = (cy + sim->ncy + (size_t)(dy + 1) - 1) % sim->ncy;
+            size_t yy = dy == 0 ? cy
+                        : dy < 0 ? (cy == 0 ? sim->ncy - 1 : cy - 1)
+                                 : (cy + 1 == sim->ncy ? 0 : cy + 1);
             for (int dz = -1; dz <= 1; dz++) {
                 if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 >= sim->ncz))
                     continue;
@@ -126,10 +119,11 @@ int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, s
                     int gate)
 {
     size_t cells[27];
-    size_t n = cells_around(sim, ms_dem_cell_axis(x, -sim->plan.gate_length_m, sim->csx, sim->ncx),
-                            ms_dem_cell_axis(y, 0.0, sim->csy, sim->ncy),
-                            ms_dem_cell_axis(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->ncz),
-                            cells);
+    size_t n = cells_around(
+        sim, ms_dem_cell_axis_inv(x, -sim->plan.gate_length_m, sim->csx, sim->icsx, sim->ncx),
+        ms_dem_cell_axis_inv(y, 0.0, sim->csy, sim->icsy, sim->ncy),
+        ms_dem_cell_axis_inv(z, -0.5 * sim->plan.thickness_m, sim->csz, sim->icsz, sim->ncz),
+        cells);
     for (size_t k = 0; k < n; k++) {
         for (int32_t j = cell_head(sim, cells[k]); j >= 0; j = sim->next[j]) {
             if ((size_t)j == skip || sim->moved[j] || !same_region(sim, (size_t)j, gate))
@@ -202,45 +196,174 @@ int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
     return MS_OK;
 }
 
-/* Rebuild cells and pairs from the current positions. */
+/* Room for `more` pairs beyond npairs (doubling, as pairs are pushed). */
+static int pairs_reserve(ms_sim *sim, size_t more)
+{
+    if (sim->npairs + more <= sim->cap_pairs)
+        return MS_OK;
+    size_t cap = sim->cap_pairs ? sim->cap_pairs : 4096;
+    while (cap < sim->npairs + more)
+        cap *= 2;
+    int ok = 1;
+    MS_DEM_RESIZE(sim->pa, cap, ok);
+    MS_DEM_RESIZE(sim->pb, cap, ok);
+    MS_DEM_RESIZE(sim->ga, cap, ok);
+    MS_DEM_RESIZE(sim->gb, cap, ok);
+    if (!ok)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
+    sim->cap_pairs = cap;
+    return MS_OK;
+}
+
+/* The beads sorted by cell, the cell list and the reference positions
+ * made from the current positions (every bead). A counting sort: the
+ * beads of cell c end up in sorted[cell_start[c] .. cell_start[c + 1] - 1]
+ * in descending index, which is the order of the chain head -> next that
+ * inserting beads 0 .. n - 1 one by one at the head gives (the chain
+ * itself is made from it: the same head, next and stamps as that).
+ * Only the cells of the columns cx_min .. cx_max + 1 get a cell_start
+ * (the half stencil of a bead in column cx reaches columns cx and
+ * cx + 1 only); the counts (cell_count) are zero between rebuilds: the
+ * placing takes each back to zero. */
+static void cells_sort(ms_sim *sim)
+{
+    size_t n = sim->n, ny = sim->ncy, nz = sim->ncz, col = ny * nz;
+    double xlo = -sim->plan.gate_length_m, zlo = -0.5 * sim->plan.thickness_m;
+    uint32_t *start = sim->cell_start, *count = sim->cell_count;
+    size_t cxmin = sim->ncx, cxmax = 0;
+    for (size_t i = 0; i < n; i++) {
+        sim->moved[i] = 0;
+        double x = sim->x0[i] = sim->x[i], y = sim->y0[i] = sim->y[i], z = sim->z0[i] = sim->z[i];
+        size_t cx = ms_dem_cell_axis_inv(x, xlo, sim->csx, sim->icsx, sim->ncx);
+        size_t cy = ms_dem_cell_axis_inv(y, 0.0, sim->csy, sim->icsy, ny);
+        size_t cz = ms_dem_cell_axis_inv(z, zlo, sim->csz, sim->icsz, nz);
+        size_t c = cx * col + cy * nz + cz;
+        cxmin = cx < cxmin ? cx : cxmin;
+        cxmax = cx > cxmax ? cx : cxmax;
+        sim->ccx[i] = (uint32_t)cx;
+        sim->ccy[i] = (uint32_t)cy;
+        sim->ccz[i] = (uint32_t)cz;
+        sim->cell[i] = (uint32_t)c;
+        count[c]++;
+    }
+    if (n == 0)
+        return;
+    size_t c0 = cxmin * col, c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
+    uint32_t sum = 0;
+    for (size_t c = c0; c < c1; c++) {
+        start[c] = sum;
+        sum += count[c];
+    }
+    start[c1] = sum;
+    /* bead i (ascending) at the end of its cell's free slots: the cell's
+     * beads in descending index from its start */
+    for (size_t i = 0; i < n; i++) {
+        size_t c = sim->cell[i];
+        sim->sorted[start[c] + --count[c]] = (int32_t)i;
+    }
+    for (size_t k = 0; k < n; k++) {
+        size_t i = (size_t)sim->sorted[k], c = sim->cell[i];
+        if (k == start[c]) { /* the cell's first: its head */
+            sim->stamp[c] = sim->epoch;
+            sim->head[c] = (int32_t)i;
+        }
+        sim->next[i] = k + 1 < start[c + 1] ? sim->sorted[k + 1] : -1;
+        sim->rank[i] = (uint32_t)k;
+        sim->slot[k] = (struct ms_dem_slot){.x = sim->x0[i],
+                                            .y = sim->y0[i],
+                                            .z = sim->z0[i],
+                                            .r = sim->rad[i],
+                                            .i = (int32_t)i,
+                                            .frozen = sim->state[i] == MS_P_FROZEN};
+    }
+}
+
+/* Rebuild cells and pairs from the current positions.
+ *
+ * The pairs of bead i (i ascending) are those with the beads after it in
+ * its own cell's range (lower indices) and with the beads of the half
+ * stencil: the rows of cells (cx + 1, cy - 1 .. cy + 1, cz - 1 .. cz + 1),
+ * then (cx, cy + 1, cz - 1 .. cz + 1), then (cx, cy, cz + 1); the cells of
+ * a row are consecutive in the cell order, so each row is one contiguous
+ * range of the sorted beads. The pairs and their order are those of
+ * walking the cell list's chains over the 13 neighbour cells one by one. */
+/* The candidates of bead (xi, yi, zi, radius ri, frozen fi) among the
+ * sorted beads b .. e - 1: pair_candidate's test, without branches; each
+ * bead's index goes to pb[np] and np moves on where it passes (pb has room
+ * for e - b more). Returns the new np. */
+static inline size_t scan_range(const struct ms_dem_slot *b, const struct ms_dem_slot *e,
+                                int32_t *pb, size_t np, double xi, double yi, double zi,
+                                double ri, unsigned fi, double ws, double skin)
+{
+    double hw = 0.5 * ws;
+    for (; b < e; b++) {
+        double ex = xi - b->x, dy = yi - b->y, ez = zi - b->z;
+        double ey = dy > hw ? dy - ws : dy;
+        ey = dy < -hw ? dy + ws : ey; /* ms_dem_wrap_dy */
+        double lim = ri + b->r + skin;
+        unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & b->frozen);
+        pb[np] = b->i;
+        np += hit & 1u;
+    }
+    return np;
+}
+
 int ms_dem_pairs_rebuild(ms_sim *sim)
 {
-    static const int off[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
-                                   {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
-                                   {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
     sim->epoch++;
-    for (size_t i = 0; i < sim->n; i++) {
-        sim->moved[i] = 0;
-        ms_dem_set_reference(sim, i);
-        ms_dem_cell_insert(sim, i);
-    }
+    cells_sort(sim);
     sim->npairs = 0;
     sim->rebuild = 0;
     sim->rebuilds++;
     if (!sim->contacts)
         return MS_OK;
-    for (size_t i = 0; i < sim->n; i++) {
-        for (int32_t j = sim->next[i]; j >= 0; j = sim->next[j]) {
-            if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
-                return MS_ERR_NOMEM;
+    const uint32_t *start = sim->cell_start;
+    const struct ms_dem_slot *slot = sim->slot;
+    size_t n = sim->n, ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
+    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
+    for (size_t i = 0; i < n; i++) {
+        /* a bead has fewer than n candidates (one spare slot: a candidate
+         * is written before it is counted) */
+        if (sim->npairs + n + 1 > sim->cap_pairs) {
+            int rc = pairs_reserve(sim, n + 1);
+            if (rc)
+                return rc;
         }
-        size_t c = sim->cell[i];
-        size_t cz = c % sim->ncz, cy = (c / sim->ncz) % sim->ncy, cx = c / (sim->ncz * sim->ncy);
-        for (int o = 0; o < 13; o++) {
-            if (off[o][0] > 0 && cx + 1 >= sim->ncx)
-                continue;
-            if (sim->ncy == 1 && off[o][1] != 0)
-                continue;
-            if ((off[o][2] < 0 && cz == 0) || (off[o][2] > 0 && cz + 1 >= sim->ncz))
-                continue;
-            size_t xx = cx + (size_t)off[o][0];
-            size_t yy = (cy + sim->ncy + (size_t)(off[o][1] + 1) - 1) % sim->ncy;
-            size_t zz = cz + (size_t)(off[o][2] + 1) - 1;
-            size_t cc = (xx * sim->ncy + yy) * sim->ncz + zz;
-            for (int32_t j = cell_head(sim, cc); j >= 0; j = sim->next[j])
-                if (pair_candidate(sim, i, (size_t)j) && pair_push(sim, i, (size_t)j))
-                    return MS_ERR_NOMEM;
+        size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
+        size_t zlo = cz == 0 ? 0 : cz - 1, zhi = (cz + 1 == nz ? cz : cz + 1) + 1;
+        double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
+        unsigned fi = sim->state[i] == MS_P_FROZEN;
+        int32_t *pb = sim->pb;
+        size_t np = sim->npairs, first = np;
+#define SCAN(lo, hi) np = scan_range(slot + (lo), slot + (hi), pb, np, xi, yi, zi, ri, fi, ws, skin)
+        SCAN(sim->rank[i] + 1, start[c + 1]); /* the own cell, the beads after i */
+        if (cx + 1 < ncx) {
+            size_t base = (cx + 1) * ny, row;
+            if (ny > 1) {
+                row = (base + (cy == 0 ? ny - 1 : cy - 1)) * nz;
+                SCAN(start[row + zlo], start[row + zhi]);
+            }
+            row = (base + cy) * nz;
+            SCAN(start[row + zlo], start[row + zhi]);
+            if (ny > 1) {
+                row = (base + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+                SCAN(start[row + zlo], start[row + zhi]);
+            }
         }
+        if (ny > 1) {
+            size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+            SCAN(start[row + zlo], start[row + zhi]);
+        }
+        if (cz + 1 < nz)
+            SCAN(start[c + 1], start[c + 2]);
+#undef SCAN
+        uint32_t gi = sim->gen[i];
+        for (size_t p = first; p < np; p++) {
+            sim->pa[p] = (int32_t)i;
+            sim->ga[p] = gi;
+            sim->gb[p] = sim->gen[pb[p]];
+        }
+        sim->npairs = np;
     }
     return MS_OK;
 }
@@ -301,12 +424,18 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
  * a step are the ones later sweeps visit (our choice: later sweeps move
  * beads by a share of the overlaps left, far less than this). */
 #define ACTIVE_GAP 0.1
+/* (1 + ACTIVE_GAP)^2 (1 + 1e-9): a squared distance beyond NEAR_R2 c^2 is
+ * surely more than ACTIVE_GAP of c apart */
+#define NEAR_R2 (1.21 * (1.0 + 1e-9))
 
 /* Project pair p (valid, of one region, not both captured) apart, to a
  * distance (1 - allowed) of its contact distance (allowed 0: touching);
- * returns its overlap / contact distance before the move (<= 0: apart),
+ * returns its overlap / contact distance before the move (> 0: touching);
+ * for a pair apart that share (<= 0) only with `gap` and when it is above
+ * -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0 (no gap);
  * *moved (may be NULL) whether it moved. */
-static double project_pair(ms_sim *sim, size_t p, int move, double allowed, int *moved)
+static inline double project_pair(ms_sim *sim, size_t p, int move, double allowed, int gap,
+                                  int *moved)
 {
     size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
     double ex = sim->x[i] - sim->x[j];
@@ -315,8 +444,15 @@ static double project_pair(ms_sim *sim, size_t p, int move, double allowed, int 
     double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
     if (moved)
         *moved = 0;
-    if (r2 >= c * c || r2 == 0.0)
-        return r2 == 0.0 ? 0.0 : (c - sqrt(r2)) / c;
+    if (r2 >= c * c || r2 == 0.0) {
+        if (!gap || r2 == 0.0)
+            return 0.0;
+        /* beyond (1 + ACTIVE_GAP) c, with a margin far above rounding: the
+         * share is below -ACTIVE_GAP, no need for the root */
+        if (r2 >= NEAR_R2 * c * c)
+            return -1.0;
+        return (c - sqrt(r2)) / c;
+    }
     double dist = sqrt(r2), ov = c - dist;
     double lim = (1.0 - allowed) * c; /* the closest the centres may come (c when allowed 0) */
     if (move && dist < lim) {
@@ -347,7 +483,7 @@ void ms_dem_cap_overlaps(ms_sim *sim, double cap)
         for (size_t p = 0; p < sim->npairs; p++) {
             int did;
             if (projectable(sim, p)) {
-                project_pair(sim, p, 1, cap, &did);
+                project_pair(sim, p, 1, cap, 0, &did);
                 moved += (unsigned long long)did;
             }
         }
@@ -367,39 +503,73 @@ static int projectable(const ms_sim *sim, size_t p)
     return (sim->state[i] == MS_P_GATE) == (sim->state[j] == MS_P_GATE);
 }
 
+/* The largest of two overlaps (> 0; fmax's result). */
+static inline double larger(double worst, double ov) { return worst > ov ? worst : ov; }
+
+/* Room for n entries in *list (capacity *cap); 0 when out of memory. */
+static int list_room(uint32_t **list, size_t *cap, size_t n)
+{
+    if (*cap >= n)
+        return 1;
+    uint32_t *a = realloc(*list, n * sizeof *a);
+    if (!a)
+        return 0;
+    *list = a;
+    *cap = n;
+    return 1;
+}
+
 double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
 {
     double worst = 0.0;
     *touching = 0;
-    if (pass == MS_PROJECT_ACTIVE) {
-        for (size_t k = 0; k < sim->nactive; k++) {
-            double ov = project_pair(sim, sim->active[k], 1, 0.0, NULL);
+    if (pass == MS_PROJECT_ACTIVE || pass == MS_PROJECT_MEASURE) {
+        const uint32_t *list = pass == MS_PROJECT_ACTIVE ? sim->active : sim->valid;
+        size_t n = pass == MS_PROJECT_ACTIVE ? sim->nactive : sim->nvalid;
+        int move = pass == MS_PROJECT_ACTIVE;
+        for (size_t k = 0; k < n; k++) {
+            double ov = project_pair(sim, list[k], move, 0.0, 0, NULL);
             if (ov > 0.0) {
-                worst = fmax(worst, ov);
+                worst = larger(worst, ov);
                 (*touching)++;
             }
         }
         return worst;
     }
-    if (pass == MS_PROJECT_FIRST && sim->cap_active < sim->npairs) {
-        uint32_t *a = realloc(sim->active, sim->npairs * sizeof *a);
-        if (!a)
-            return -1.0;
-        sim->active = a;
-        sim->cap_active = sim->npairs;
-    }
-    sim->nactive = 0;
-    for (size_t p = 0; p < sim->npairs; p++) {
-        if (!projectable(sim, p))
-            continue;
-        double ov = project_pair(sim, p, pass == MS_PROJECT_FIRST, 0.0, NULL);
-        if (pass == MS_PROJECT_FIRST && ov > -ACTIVE_GAP)
-            sim->active[sim->nactive++] = (uint32_t)p;
-        if (ov > 0.0) {
-            worst = fmax(worst, ov);
-            (*touching)++;
+    if (!list_room(&sim->active, &sim->cap_active, sim->npairs) ||
+        (pass == MS_PROJECT_START && !list_room(&sim->valid, &sim->cap_valid, sim->npairs)))
+        return -1.0;
+    uint32_t *active = sim->active;
+    size_t nactive = 0;
+    if (pass == MS_PROJECT_START) {
+        uint32_t *valid = sim->valid;
+        size_t nvalid = 0;
+        for (size_t p = 0; p < sim->npairs; p++) {
+            if (!projectable(sim, p))
+                continue;
+            valid[nvalid++] = (uint32_t)p;
+            double ov = project_pair(sim, p, 1, 0.0, 1, NULL);
+            if (ov > -ACTIVE_GAP)
+                active[nactive++] = (uint32_t)p;
+            if (ov > 0.0) {
+                worst = larger(worst, ov);
+                (*touching)++;
+            }
+        }
+        sim->nvalid = nvalid;
+    } else {
+        const uint32_t *valid = sim->valid;
+        for (size_t k = 0; k < sim->nvalid; k++) {
+            double ov = project_pair(sim, valid[k], 1, 0.0, 1, NULL);
+            if (ov > -ACTIVE_GAP)
+                active[nactive++] = valid[k];
+            if (ov > 0.0) {
+                worst = larger(worst, ov);
+                (*touching)++;
+            }
         }
     }
+    sim->nactive = nactive;
     return worst;
 }
 

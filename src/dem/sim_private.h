@@ -7,6 +7,7 @@
 
 #include "common/pool.h"
 
+#include <math.h>
 #include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -19,6 +20,14 @@
 struct ms_fountain_ws {
     size_t cap;
     double *hz, *hu, *psi;            /* owned, [cap] */
+};
+
+/* A bead in the cell order of a rebuild: reference position and radius
+ * (m), its index, 1 when captured (one load per candidate). */
+struct ms_dem_slot {
+    double x, y, z, r;
+    int32_t i;
+    uint32_t frozen;
 };
 
 struct ms_sim {
@@ -38,6 +47,9 @@ struct ms_sim {
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
     uint32_t *active;                 /* pairs near contact this step (stokes scheme) */
     size_t nactive, cap_active;
+    uint32_t *valid;                  /* the pairs the sweeps of this step visit (stokes
+                                         scheme; listed by MS_PROJECT_START) */
+    size_t nvalid, cap_valid;
     ms_pool *pool;                    /* threads for the samples inside a step; NULL: one */
 
     double t;                         /* s */
@@ -69,9 +81,26 @@ struct ms_sim {
      * stamps instead of clearing */
     size_t ncx, ncy, ncz;
     double csx, csy, csz;
+    double icsx, icsy, icsz;          /* 1 / cell size, 1/m (ms_dem_cell_axis_inv) */
     int32_t *head;
     uint32_t *stamp;
     uint32_t epoch;
+
+    /* Workspace of a full rebuild (ms_dem_pairs_rebuild; not state: made
+     * anew by each rebuild, never saved): the beads sorted by cell
+     * (counting sort; cells ascending, beads of a cell in descending
+     * index, the order of the cell list's chains), so that the cells of
+     * a stencil row along z are one contiguous range. */
+    uint32_t *cell_start;             /* [cells + 1]: cell c is sorted[cell_start[c] ..
+                                         cell_start[c + 1] - 1] (the cells in reach of
+                                         a bead's half stencil only) */
+    uint32_t *cell_count;             /* [cells] beads per cell while sorting; 0 between */
+    int32_t *sorted;                  /* [cap] bead indices in cell order */
+    uint32_t *rank;                   /* [cap] bead i is sorted[rank[i]] */
+    uint32_t *ccx, *ccy, *ccz;        /* [cap] cell coordinates of bead i */
+    struct ms_dem_slot *slot;         /* [cap] what the candidate test reads, in cell order */
+    double *zwall;                    /* [cap] stokes scheme: |z| limit of each bead in this
+                                         step's sweeps (m; workspace, not state) */
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin
@@ -152,9 +181,38 @@ int ms_dem_grow(ms_sim *sim, size_t need);
 
 /* Cell list and Verlet pair list (neighbours.c). */
 size_t ms_dem_cell_axis(double v, double lo, double cs, size_t n);
+/* ms_dem_cell_axis's cell, bit for bit, with a multiplication by the
+ * inverse cell size `inv` (1/m) in place of the division (the division is
+ * only done for a position within rounding of a cell boundary). */
+static inline size_t ms_dem_cell_axis_inv(double v, double lo, double cs, double inv, size_t n)
+{
+    /* v' = (v - lo) * inv is within a few ulps of the quotient q = (v -
+     * lo) / cs: floor(v') is floor(q) unless v' is within rounding of an
+     * integer; there (rare) the division decides. The margin, 1e-13 (n +
+     * 1), is hundreds of ulps of any v' < n. v' >= n: q > n - 1, the last
+     * cell either way. */
+    double d = v - lo, c = d * inv;
+    if (!(d > 0)) /* cs > 0: the quotient's sign (and NaN) */
+        return 0;
+    if (c >= (double)(int64_t)n)
+        return n - 1;
+    int64_t i = (int64_t)c;
+    double f = c - (double)i;
+    if (fabs(f - 0.5) > 0.5 - 1e-13 * (double)(int64_t)(n + 1))
+        return ms_dem_cell_axis(v, lo, cs, n);
+    return (size_t)i;
+}
 void ms_dem_cell_insert(ms_sim *sim, size_t i);
 void ms_dem_set_reference(ms_sim *sim, size_t i);
-double ms_dem_wrap_dy(double dy, double ws);
+/* Periodic minimum image across the strip (dy, ws in m). */
+static inline double ms_dem_wrap_dy(double dy, double ws)
+{
+    if (dy > 0.5 * ws)
+        return dy - ws;
+    if (dy < -0.5 * ws)
+        return dy + ws;
+    return dy;
+}
 int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, size_t skip,
                     int gate);
 int ms_dem_pairs_add_around(ms_sim *sim, size_t i);
@@ -172,12 +230,15 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
 void ms_dem_contacts_pairs(ms_sim *sim);
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
  * moved apart along its normal by its overlap (shared equally, all to the
- * free bead when the other is captured). MS_PROJECT_FIRST visits every
- * pair and lists those near contact, MS_PROJECT_ACTIVE visits only those,
- * MS_PROJECT_MEASURE visits every pair and moves none. Returns the largest
- * overlap met, as a share of the contact distance (-1: out of memory for
- * the list); *touching counts the pairs met overlapping. */
-enum { MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
+ * free bead when the other is captured). MS_PROJECT_START (the first
+ * sweep of a step) visits every pair, lists the valid ones (the pair
+ * list, generations and states do not change during a step's sweeps) and
+ * those near contact; MS_PROJECT_FIRST visits the valid ones listed and
+ * lists those near contact anew, MS_PROJECT_ACTIVE visits only those,
+ * MS_PROJECT_MEASURE visits the valid ones listed and moves none. Returns
+ * the largest overlap met, as a share of the contact distance (-1: out of
+ * memory for the lists); *touching counts the pairs met overlapping. */
+enum { MS_PROJECT_START, MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
 
 /* Method scheme: move every pair that overlaps more than cap (a share of
  * its contact distance) back to the cap, Gauss-Seidel over the pair list,

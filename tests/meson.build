@@ -49,11 +49,14 @@ test('checkpoint', test_checkpoint,
   timeout : 2400)
 
 # Campaigns: shards merged give the bytes of one process; refusals by name.
+# (merge --plot draws with PLplot: its and fontconfig's exit-time memory
+# suppressed as in the plot test below.)
 test_sweep = executable('test_sweep', 'test_sweep.c',
   include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep, cmocka_dep])
 test('sweep', test_sweep,
   args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  env : ['LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan_plplot.supp'],
   depends : [moldseg_exe],
   timeout : 1200)
 

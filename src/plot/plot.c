@@ -28,13 +28,15 @@
 /* cmap0 indices */
 enum { C_BG = 0, C_FG = 1, C_GRID = 2, C_SIM = 3, C_PROFILE = 4, C_MEAS = 5, C_NOMINAL = 6,
        C_SERIES = 7 };
-#define NSERIES_COLOURS 7
+#define NSERIES_COLOURS 9
 static const int palette[C_SERIES + NSERIES_COLOURS][3] = {
     {255, 255, 255}, {0, 0, 0},     {190, 190, 190}, {0, 90, 170},  {86, 160, 220},
     {213, 94, 0},    {90, 90, 90},
-    /* series (Okabe-Ito, without its yellow) */
+    /* series (Okabe-Ito, without its yellow, then a dark red and a purple:
+     * the nine bead size x content series of the published study each a
+     * colour of its own) */
     {0, 114, 178},   {213, 94, 0},  {0, 158, 115},   {204, 121, 167}, {230, 159, 0},
-    {86, 180, 233},  {0, 0, 0}};
+    {86, 180, 233},  {0, 0, 0},     {150, 30, 45},   {110, 60, 160}};
 
 /* filled / open symbol pairs (UTF-8, drawn as text by cairo) */
 #define NSYMBOLS 5
@@ -238,7 +240,8 @@ static void plot_titles(struct plot_file *pf, const char *title, const char *sub
     snprintf(pf->title, sizeof pf->title, "%s%s%s", title, subtitle && subtitle[0] ? ": " : "",
              subtitle ? subtitle : "");
     plcol0(C_FG);
-    plschr(0.0, 1.25);
+    size_t len = strlen(title); /* a long title in smaller letters, to stay on the page */
+    plschr(0.0, len > 64 ? 0.85 : len > 50 ? 1.05 : 1.25);
     plot_text(buf, sizeof buf, title);
     plmtex("t", subtitle && subtitle[0] ? 3.2 : 1.6, 0.5, 0.5, buf);
     plschr(0.0, 1.0);

@@ -698,8 +698,7 @@ int ms_sweep_plot(const struct ms_sweep *s, const char *path)
                                         &p->measured_diff_sd_wt_percent);
     }
     char title[MS_SWEEP_LABEL_MAX + 64];
-    snprintf(title, sizeof title, "%s: end - begin, %u seed%s", s->name, s->seeds,
-             s->seeds == 1 ? "" : "s");
+    snprintf(title, sizeof title, "%s, %u seed%s", s->name, s->seeds, s->seeds == 1 ? "" : "s");
     rc = n ? ms_plot_campaign(path, title, pc, n)
            : ms_error(MS_ERR_INPUT, "%s: no case has an end - begin to plot (every run a short "
                                     "shot?)", path);

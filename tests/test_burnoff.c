@@ -138,6 +138,20 @@ static void xlsx_cells(void **state)
     ms_burnoff_free(b);
 }
 
+/* A sheet of one good row and one bad: refused with `message`, and with
+ * --skip-bad-rows read with the bad row skipped and listed. */
+static void refused_then_skipped(const char *p, const char *message)
+{
+    struct ms_burnoff *b;
+    assert_int_equal(ms_burnoff_read(p, 0, &b), MS_ERR_INPUT);
+    assert_message_has(message);
+    assert_int_equal(ms_burnoff_read(p, 1, &b), MS_OK);
+    assert_int_equal(b->nrows, 1);
+    assert_int_equal(b->nskipped, 1);
+    assert_true(tu_contains(b->skipped[0], message));
+    ms_burnoff_free(b);
+}
+
 /* One bad data row 7 below the header: the message names sheet and cell. */
 static void expect_bad_xlsx(const char *name, const char *row7, const char *sst,
                             const char *message)
@@ -147,15 +161,7 @@ static void expect_bad_xlsx(const char *name, const char *row7, const char *sst,
              "%s" HEADER1 "<row r=\"2\">" IS("A2", "ok") NUM("B2", "2") NUM("C2", "20")
              NUM("D2", "22") NUM("E2", "20.5") "</row><row r=\"7\">%s</row>%s",
              WS_HEAD, row7, WS_TAIL);
-    const char *p = book1(name, sheet, sst);
-    struct ms_burnoff *b;
-    assert_int_equal(ms_burnoff_read(p, 0, &b), MS_ERR_INPUT);
-    assert_message_has(message);
-    assert_int_equal(ms_burnoff_read(p, 1, &b), MS_OK);
-    assert_int_equal(b->nrows, 1);
-    assert_int_equal(b->nskipped, 1);
-    assert_true(tu_contains(b->skipped[0], message));
-    ms_burnoff_free(b);
+    refused_then_skipped(book1(name, sheet, sst), message);
 }
 
 static void xlsx_bad_cells(void **state)
@@ -467,16 +473,7 @@ static void expect_bad(const char *name, const char *row, const char *message)
 {
     char text[1024];
     snprintf(text, sizeof text, "sample,quarter,m_cup,m_sample_cup,m_ash\nok,2,20,22,20.5\n%s\n", row);
-    const char *p = tu_write(name, text);
-    struct ms_burnoff *b;
-    assert_int_equal(ms_burnoff_read(p, 0, &b), MS_ERR_INPUT);
-    assert_message_has(message);
-    /* skipped on request, and listed */
-    assert_int_equal(ms_burnoff_read(p, 1, &b), MS_OK);
-    assert_int_equal(b->nrows, 1);
-    assert_int_equal(b->nskipped, 1);
-    assert_true(tu_contains(b->skipped[0], message));
-    ms_burnoff_free(b);
+    refused_then_skipped(tu_write(name, text), message);
 }
 
 static void bad_rows(void **state)

@@ -142,19 +142,30 @@ int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, s
 
 /* ---- Verlet pair list ---------------------------------------------------- */
 
+/* Room for `more` pairs beyond npairs (doubling, as pairs are pushed). */
+static int pairs_reserve(ms_sim *sim, size_t more)
+{
+    if (sim->npairs + more <= sim->cap_pairs)
+        return MS_OK;
+    size_t cap = sim->cap_pairs ? sim->cap_pairs : 4096;
+    while (cap < sim->npairs + more)
+        cap *= 2;
+    int ok = 1;
+    MS_DEM_RESIZE(sim->pa, cap, ok);
+    MS_DEM_RESIZE(sim->pb, cap, ok);
+    MS_DEM_RESIZE(sim->ga, cap, ok);
+    MS_DEM_RESIZE(sim->gb, cap, ok);
+    if (!ok)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
+    sim->cap_pairs = cap;
+    return MS_OK;
+}
+
 static int pair_push(ms_sim *sim, size_t i, size_t j)
 {
-    if (sim->npairs == sim->cap_pairs) {
-        size_t cap = sim->cap_pairs ? 2 * sim->cap_pairs : 4096;
-        int ok = 1;
-        MS_DEM_RESIZE(sim->pa, cap, ok);
-        MS_DEM_RESIZE(sim->pb, cap, ok);
-        MS_DEM_RESIZE(sim->ga, cap, ok);
-        MS_DEM_RESIZE(sim->gb, cap, ok);
-        if (!ok)
-            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
-        sim->cap_pairs = cap;
-    }
+    int rc = pairs_reserve(sim, 1);
+    if (rc)
+        return rc;
     size_t p = sim->npairs++;
     sim->pa[p] = (int32_t)i;
     sim->pb[p] = (int32_t)j;
@@ -196,24 +207,6 @@ int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
     return MS_OK;
 }
 
-/* Room for `more` pairs beyond npairs (doubling, as pairs are pushed). */
-static int pairs_reserve(ms_sim *sim, size_t more)
-{
-    if (sim->npairs + more <= sim->cap_pairs)
-        return MS_OK;
-    size_t cap = sim->cap_pairs ? sim->cap_pairs : 4096;
-    while (cap < sim->npairs + more)
-        cap *= 2;
-    int ok = 1;
-    MS_DEM_RESIZE(sim->pa, cap, ok);
-    MS_DEM_RESIZE(sim->pb, cap, ok);
-    MS_DEM_RESIZE(sim->ga, cap, ok);
-    MS_DEM_RESIZE(sim->gb, cap, ok);
-    if (!ok)
-        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
-    sim->cap_pairs = cap;
-    return MS_OK;
-}
 
 /* The beads sorted by cell, the cell list and the reference positions
  * made from the current positions (every bead). A counting sort: the

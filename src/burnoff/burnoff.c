@@ -76,22 +76,13 @@ int ms_grid_add_row(struct ms_grid *g, size_t row, size_t *index)
     return MS_OK;
 }
 
-static char *dup_text(const char *s)
-{
-    size_t n = strlen(s);
-    char *p = malloc(n + 1);
-    if (p)
-        memcpy(p, s, n + 1);
-    return p;
-}
-
 /* A CSV table as a grid (its texts copied). */
 static int grid_from_table(const struct ms_table *t, struct ms_grid **out)
 {
     *out = NULL;
     int rc = MS_OK;
     struct ms_grid *g = calloc(1, sizeof *g);
-    if (!g || !(g->path = dup_text(ms_table_path(t))))
+    if (!g || !(g->path = strdup(ms_table_path(t))))
         goto nomem;
     g->decimal_comma = ms_table_delimiter(t) == ';';
     g->header_row = ms_table_header_line(t);
@@ -99,7 +90,7 @@ static int grid_from_table(const struct ms_table *t, struct ms_grid **out)
     if (!(g->names = calloc(g->ncols ? g->ncols : 1, sizeof *g->names)))
         goto nomem;
     for (size_t c = 0; c < g->ncols; c++)
-        if (!(g->names[c] = dup_text(ms_table_colname(t, c))))
+        if (!(g->names[c] = strdup(ms_table_colname(t, c))))
             goto nomem;
     for (size_t r = 0; r < ms_table_nrows(t); r++) {
         size_t k;
@@ -109,7 +100,7 @@ static int grid_from_table(const struct ms_table *t, struct ms_grid **out)
         }
         for (size_t c = 0; c < g->ncols; c++)
             if (!ms_table_is_empty(t, r, c) &&
-                !(g->cells[k * g->ncols + c] = dup_text(ms_table_field(t, r, c))))
+                !(g->cells[k * g->ncols + c] = strdup(ms_table_field(t, r, c))))
                 goto nomem;
     }
     *out = g;

@@ -21,6 +21,7 @@
  */
 #include "burnoff/sheet.h"
 
+#include "common/fileio.h"
 #include "moldseg/error.h"
 
 #include <libxml/xmlerror.h>
@@ -60,15 +61,6 @@ static int sb_add(struct strbuf *b, const char *v)
 }
 
 static const char *sb_text(const struct strbuf *b) { return b->s ? b->s : ""; }
-
-static char *dup_str(const char *s)
-{
-    size_t n = strlen(s);
-    char *p = malloc(n + 1);
-    if (p)
-        memcpy(p, s, n + 1);
-    return p;
-}
 
 static int blank(const char *s)
 {
@@ -231,7 +223,7 @@ static char *attr(const struct part *p, const char *name)
     xmlChar *v = xmlTextReaderGetAttribute(p->r, (const xmlChar *)name);
     if (!v)
         return NULL;
-    char *s = dup_str((const char *)v);
+    char *s = strdup((const char *)v);
     xmlFree(v);
     return s;
 }
@@ -241,7 +233,7 @@ static char *attr_ns(const struct part *p, const char *name, const char *ns)
     xmlChar *v = xmlTextReaderGetAttributeNs(p->r, (const xmlChar *)name, (const xmlChar *)ns);
     if (!v)
         return NULL;
-    char *s = dup_str((const char *)v);
+    char *s = strdup((const char *)v);
     xmlFree(v);
     return s;
 }
@@ -310,7 +302,7 @@ static int read_workbook(struct book *b)
             e->rid = attr_ns(&p, "id", REL_NS_STRICT);
         e->target = NULL;
         if (!e->name)
-            e->name = dup_str("");
+            e->name = strdup("");
         if (!e->name)
             rc = ms_error(MS_ERR_NOMEM, "out of memory");
     }
@@ -324,7 +316,7 @@ static int read_workbook(struct book *b)
 static char *resolve_target(const char *target)
 {
     if (target[0] == '/')
-        return dup_str(target + 1);
+        return strdup(target + 1);
     while (strncmp(target, "./", 2) == 0)
         target += 2;
     size_t n = strlen(target);
@@ -747,7 +739,7 @@ static int cell_value(struct sheet_state *s, const char *type, const char *v, in
     }
     if (!val)
         return MS_OK;
-    if (!(*out = dup_str(val)))
+    if (!(*out = strdup(val)))
         return ms_error(MS_ERR_NOMEM, "out of memory");
     return MS_OK;
 }
@@ -869,13 +861,8 @@ int ms_xlsx_is_workbook(const char *path)
     size_t n = strlen(path);
     if (n >= 5 && strcasecmp(path + n - 5, ".xlsx") == 0)
         return 1;
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return 0;
-    unsigned char m[4] = {0};
-    size_t got = fread(m, 1, 4, fp);
-    fclose(fp);
-    return got == 4 && memcmp(m, "PK\003\004", 4) == 0;
+    char m[5];
+    return ms_file_head(path, m, sizeof m) == 4 && memcmp(m, "PK\003\004", 4) == 0;
 }
 
 static int open_zip(struct book *b)
@@ -949,8 +936,8 @@ int ms_xlsx_read_grid(const char *path, const char *sheet, ms_grid_header_score 
     if (!rc) {
         g = calloc(1, sizeof *g);
         if (g) {
-            g->path = dup_str(path);
-            g->sheet = dup_str(b.sheets[k].name);
+            g->path = strdup(path);
+            g->sheet = strdup(b.sheets[k].name);
         }
         if (!g || !g->path || !g->sheet)
             rc = ms_error(MS_ERR_NOMEM, "out of memory");

@@ -7,6 +7,7 @@
 #include "common/h5attr.h"
 #include "io/io_private.h"
 #include "io/units.h"
+#include "common/fileio.h"
 #include "moldseg/error.h"
 
 #include <hdf5.h>
@@ -323,13 +324,8 @@ static int get_extra(hid_t file, const char *path, unsigned q, enum ms_dimension
 
 static int h5_probe(const char *path)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return 0;
-    unsigned char sig[8] = {0};
-    size_t n = fread(sig, 1, 8, fp);
-    fclose(fp);
-    return n == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
+    char sig[9];
+    return ms_file_head(path, sig, sizeof sig) == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
 static int h5_read(const char *const *paths, size_t n, unsigned want,

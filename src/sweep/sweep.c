@@ -94,23 +94,31 @@ static int fits(struct campaign_file *f, char *dst, size_t n, const char *v, con
     return 1;
 }
 
-/* The keys a campaign sets itself: each job is one seed on one thread. */
-static int campaign_owns(struct campaign_file *f, const char *assignment, const char *where)
+/* The keys a campaign sets itself (each job is one seed on one thread):
+ * the one `assignment` (KEY or KEY=VALUE) sets, or NULL. */
+static const char *campaign_key(const char *assignment)
 {
     static const char *const own[] = {"numerics.seeds", "numerics.seed", "numerics.threads"};
+    const char *p = assignment;
+    while (*p == ' ')
+        p++;
     for (size_t k = 0; k < sizeof own / sizeof own[0]; k++) {
         size_t n = strlen(own[k]);
-        const char *p = assignment;
-        while (*p == ' ')
-            p++;
-        if (strncmp(p, own[k], n) == 0 && (p[n] == '=' || p[n] == ' ')) {
-            snprintf(f->msg, sizeof f->msg,
-                     "%s: %s is the campaign's own (each job is one seed on one thread): use "
-                     "[campaign] seed and seeds", where, own[k]);
-            return 1;
-        }
+        if (strncmp(p, own[k], n) == 0 && (p[n] == '=' || p[n] == ' ' || p[n] == '\0'))
+            return own[k];
     }
-    return 0;
+    return NULL;
+}
+
+#define CAMPAIGN_KEY_MSG "%s is the campaign's own (each job is one seed on one thread): use " \
+                         "[campaign] seed and seeds"
+
+static int campaign_owns(struct campaign_file *f, const char *assignment, const char *where)
+{
+    const char *key = campaign_key(assignment);
+    if (key)
+        snprintf(f->msg, sizeof f->msg, "%s: " CAMPAIGN_KEY_MSG, where, key);
+    return key != NULL;
 }
 
 /* INI handler of a campaign file: [campaign] keys, [axis NAME] entries. */
@@ -271,9 +279,17 @@ static int sheet_get(struct sheets *sh, const char *path, const char *sheet,
 
 /* One assignment of an entry on a case's scene; `scene`/`measured` are
  * taken apart. */
+/* What a case reads besides its scene's export: the scene file, the sheet
+ * (resolved, and as the campaign writes it) and the workbook's sheet. */
+struct case_files {
+    char scene[4096], measured[4096], measured_written[4096];
+    char sheet[MS_BURNOFF_LABEL_MAX];
+};
+
+/* An axis entry on a case: pass 0 takes its scene=, measured= and sheet=
+ * into cf; pass 1 (once the scene is loaded) sets its scene keys on sc. */
 static int apply_entry(const struct campaign_file *f, const struct axis *a, const struct entry *e,
-                       struct ms_scene *sc, char *scene_path, char *measured_path,
-                       char *measured_written, char *sheet, int pass)
+                       struct ms_scene *sc, struct case_files *cf, int pass)
 {
     const char *p = e->value;
     while (*p) {
@@ -297,20 +313,18 @@ static int apply_entry(const struct campaign_file *f, const struct axis *a, cons
             val++;
         if (strcmp(key, "scene") == 0) {
             if (pass == 0)
-                resolve(f->path, val, scene_path, 4096);
+                resolve(f->path, val, cf->scene, sizeof cf->scene);
         } else if (strcmp(key, "sheet") == 0) {
             if (pass == 0)
-                snprintf(sheet, MS_BURNOFF_LABEL_MAX, "%s", val);
+                snprintf(cf->sheet, sizeof cf->sheet, "%s", val);
         } else if (strcmp(key, "measured") == 0) {
             if (pass == 0) {
-                resolve(f->path, val, measured_path, 4096);
-                snprintf(measured_written, 4096, "%s", val);
+                resolve(f->path, val, cf->measured, sizeof cf->measured);
+                snprintf(cf->measured_written, sizeof cf->measured_written, "%s", val);
             }
-        } else if (strcmp(key, "numerics.seed") == 0 || strcmp(key, "numerics.seeds") == 0 ||
-                   strcmp(key, "numerics.threads") == 0) {
-            return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] %s: %s is the campaign's own (each "
-                            "job is one seed on one thread): use [campaign] seed and seeds",
-                            f->path, e->line, a->name, e->label, key);
+        } else if (campaign_key(key)) {
+            return ms_error(MS_ERR_INPUT, "%s:%zu: [axis %s] %s: " CAMPAIGN_KEY_MSG, f->path,
+                            e->line, a->name, e->label, campaign_key(key));
         } else if (pass == 1) {
             char set[4096 + 256];
             snprintf(set, sizeof set, "%s=%s", key, val);
@@ -375,14 +389,13 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
             pick[i] = rest % f->axes[i].n;
             rest /= f->axes[i].n;
         }
-        char scene_path[4096] = "", measured_path[4096] = "", measured_written[4096] = "";
-        char sheet[MS_BURNOFF_LABEL_MAX];
-        snprintf(sheet, sizeof sheet, "%s", f->sheet);
+        struct case_files cf = {.scene = ""};
+        snprintf(cf.sheet, sizeof cf.sheet, "%s", f->sheet);
         if (f->seen_scene)
-            resolve(f->path, f->scene, scene_path, sizeof scene_path);
+            resolve(f->path, f->scene, cf.scene, sizeof cf.scene);
         if (f->seen_measured) {
-            resolve(f->path, f->measured, measured_path, sizeof measured_path);
-            snprintf(measured_written, sizeof measured_written, "%s", f->measured);
+            resolve(f->path, f->measured, cf.measured, sizeof cf.measured);
+            snprintf(cf.measured_written, sizeof cf.measured_written, "%s", f->measured);
         }
         for (size_t i = 0; !rc && i < f->naxes; i++) {
             const struct entry *e = &f->axes[i].e[pick[i]];
@@ -394,27 +407,25 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
                 snprintf(cs->label + used, sizeof cs->label - used, "%s%s", i ? "/" : "",
                          e->label);
             if (!rc)
-                rc = apply_entry(f, &f->axes[i], e, sc, scene_path, measured_path,
-                                 measured_written, sheet, 0);
+                rc = apply_entry(f, &f->axes[i], e, sc, &cf, 0);
         }
         if (!f->naxes)
             snprintf(cs->label, sizeof cs->label, "%s", "all");
-        if (!rc && !scene_path[0])
+        if (!rc && !cf.scene[0])
             rc = ms_error(MS_ERR_INPUT,
                           "%s: case '%s' has no scene ([campaign] scene = FILE, or scene=FILE "
                           "in an axis entry)", f->path, cs->label);
         if (rc)
             break;
         ms_scene_init(sc);
-        if ((rc = ms_scene_load(sc, scene_path)))
+        if ((rc = ms_scene_load(sc, cf.scene)))
             break;
         for (size_t k = 0; !rc && k < f->nsets; k++)
             if (ms_scene_set(sc, f->sets[k]))
                 rc = ms_error(MS_ERR_INPUT, "%s: [campaign] set = %s: %s", f->path, f->sets[k],
                               ms_error_message());
         for (size_t i = 0; !rc && i < f->naxes; i++)
-            rc = apply_entry(f, &f->axes[i], &f->axes[i].e[pick[i]], sc, scene_path,
-                             measured_path, measured_written, sheet, 1);
+            rc = apply_entry(f, &f->axes[i], &f->axes[i].e[pick[i]], sc, &cf, 1);
         /* the runs' own: one seed each, one thread each */
         if (!rc && (ms_scene_set(sc, "numerics.seeds=1") || ms_scene_set(sc, "numerics.threads=1")))
             rc = ms_error(MS_ERR_RUN, "cannot set the seeds of a case");
@@ -430,15 +441,21 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
         cs->weight_percent = sc->weight_fraction * 100.0;
         if ((rc = case_identity(sc, &cs->identity)))
             break;
-        if (measured_path[0]) {
+        if (cf.measured[0]) {
             struct ms_burnoff *b = NULL;
             const struct ms_burnoff_group *g;
             /* as the campaign file writes it (the table's, whatever the folder) */
-            snprintf(cs->measured_path, sizeof cs->measured_path, "%s%s%s%s", measured_written,
-                     sheet[0] ? " (sheet " : "", sheet, sheet[0] ? ")" : "");
-            if ((rc = sheet_get(sh, measured_path, sheet, &b)))
+            int w = snprintf(cs->measured_path, sizeof cs->measured_path, "%s%s%s%s",
+                             cf.measured_written, cf.sheet[0] ? " (sheet " : "", cf.sheet,
+                             cf.sheet[0] ? ")" : "");
+            if (w < 0 || (size_t)w >= sizeof cs->measured_path) {
+                rc = ms_error(MS_ERR_INPUT, "%s: case '%s': the sheet's path and name are too "
+                              "long", f->path, cs->label);
                 break;
-            if (ms_burnoff_select(b, measured_path, cs->mixture, cs->rate_cm3_s, &g)) {
+            }
+            if ((rc = sheet_get(sh, cf.measured, cf.sheet, &b)))
+                break;
+            if (ms_burnoff_select(b, cf.measured, cs->mixture, cs->rate_cm3_s, &g)) {
                 rc = ms_error(MS_ERR_INPUT, "%s: case '%s' (mixture '%s', %g cm3/s): %s", f->path,
                               cs->label, cs->mixture, cs->rate_cm3_s, ms_error_message());
                 break;

@@ -2,6 +2,8 @@
 #define _GNU_SOURCE /* sched_getaffinity */
 #include "moldseg/sweep.h"
 
+#include "sweep/sweep_private.h"
+
 #include "common/fileio.h"
 #include "common/ini.h"
 #include "moldseg/error.h"
@@ -470,7 +472,7 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
     return rc;
 }
 
-static int alloc_jobs(struct ms_sweep *s)
+int ms_sweep_alloc_jobs(struct ms_sweep *s)
 {
     s->njobs = s->ncases * s->seeds;
     s->jobs = calloc(s->njobs ? s->njobs : 1, sizeof *s->jobs);
@@ -527,7 +529,7 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
             rc = make_cases(f, s);
     }
     if (!rc)
-        rc = alloc_jobs(s);
+        rc = ms_sweep_alloc_jobs(s);
     free(text);
     if (f)
         free(f->axes);

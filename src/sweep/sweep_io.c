@@ -4,6 +4,8 @@
  * campaign's table is the same bytes as one run in one process. */
 #include "moldseg/sweep.h"
 
+#include "sweep/sweep_private.h"
+
 #include "common/atomic.h"
 #include "common/jsonout.h"
 #include "moldseg/error.h"
@@ -255,15 +257,8 @@ static int read_shard(const char *path, struct ms_sweep **out)
             get_quarters(&r, m, "sd_wt_percent", cs->measured.sd_percent, NULL);
         }
     }
-    if (!r.rc) {
-        s->njobs = s->ncases * s->seeds;
-        if (!(s->jobs = calloc(s->njobs ? s->njobs : 1, sizeof *s->jobs)))
-            r.rc = ms_error(MS_ERR_NOMEM, "out of memory");
-        for (size_t j = 0; !r.rc && j < s->njobs; j++) {
-            s->jobs[j].case_index = j / s->seeds;
-            s->jobs[j].seed = s->first_seed + j % s->seeds;
-        }
-    }
+    if (!r.rc)
+        r.rc = ms_sweep_alloc_jobs(s);
     json_object *jobs = get(&r, root, "jobs", json_type_array);
     for (size_t k = 0; jobs && !r.rc && k < json_object_array_length(jobs); k++) {
         json_object *o = json_object_array_get_idx(jobs, k);

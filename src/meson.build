@@ -7,6 +7,7 @@ libmoldseg_sources = files(
   'common/pool.c',
   'common/ini.c',
   'common/jsonout.c',
+  'common/stats.c',
   'io/csv_import.c',
   'io/csv_foreign.c',
   'io/export.c',

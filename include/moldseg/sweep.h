@@ -51,6 +51,7 @@ extern "C" {
 #define MS_SWEEP_MAX_AXES 8
 #define MS_SWEEP_LABEL_MAX 256
 #define MS_SWEEP_MAX_CASES 4096
+#define MS_SWEEP_MAX_SEEDS 1000
 
 struct ms_sweep_case {
     char label[MS_SWEEP_LABEL_MAX];     /* axis labels joined by '/' */

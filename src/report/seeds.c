@@ -6,6 +6,7 @@
 #include "moldseg/report.h"
 
 #include "common/clock.h"
+#include "common/stats.h"
 #include "moldseg/error.h"
 #include "moldseg/import.h"
 
@@ -116,13 +117,8 @@ static int run_phase(struct pool *pool, unsigned threads, pthread_t *tid, double
 /* Mean and standard error of v[0..n) (SE 0 for one value). */
 static void mean_se(const double *v, size_t n, double *mean, double *se)
 {
-    double m = 0.0, ss = 0.0;
-    for (size_t i = 0; i < n; i++)
-        m += v[i];
-    m /= (double)n;
-    for (size_t i = 0; i < n; i++)
-        ss += (v[i] - m) * (v[i] - m);
-    *mean = m;
+    double ss;
+    *mean = ms_mean_ss(v, n, &ss);
     *se = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : 0.0;
 }
 

@@ -6,6 +6,7 @@
 
 #include "common/fileio.h"
 #include "common/ini.h"
+#include "common/stats.h"
 #include "moldseg/error.h"
 #include "moldseg/import.h"
 #include "moldseg/report.h"
@@ -187,7 +188,7 @@ static int on_line(void *user, size_t line, const char *section, const char *nam
         } else if (strcmp(name, "seeds") == 0) {
             seen = &f->seen_seeds;
             unsigned long v;
-            if (!parse_unsigned(value, 1000, &v) || v == 0) {
+            if (!parse_unsigned(value, MS_SWEEP_MAX_SEEDS, &v) || v == 0) {
                 snprintf(f->msg, sizeof f->msg, "[campaign] seeds = '%s': a whole number 1-1000",
                          value);
                 return 0;
@@ -723,27 +724,22 @@ int ms_sweep_summarise(const struct ms_sweep *s, size_t c, struct ms_sweep_summa
     out->seeds = n;
     /* mean and sample sd over seeds, summed in seed order (the same bytes
      * in one process and after a merge) */
+    double v[MS_SWEEP_MAX_SEEDS];
     for (int q = 0; q <= MS_QUARTERS; q++) {
-        double sum = 0.0, ss = 0.0;
         for (size_t k = 0; k < n; k++)
-            sum += q < MS_QUARTERS ? jobs[k].wt_percent[q] : jobs[k].end_minus_begin_wt_percent;
-        double mean = sum / (double)n;
-        for (size_t k = 0; k < n; k++) {
-            double d = (q < MS_QUARTERS ? jobs[k].wt_percent[q]
-                                        : jobs[k].end_minus_begin_wt_percent) - mean;
-            ss += d * d;
-        }
-        double sd = n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
+            v[k] = q < MS_QUARTERS ? jobs[k].wt_percent[q] : jobs[k].end_minus_begin_wt_percent;
+        double ss, mean = ms_mean_ss(v, n, &ss);
+        double sd = !isfinite(mean) ? NAN : n > 1 ? sqrt(ss / (double)(n - 1)) : 0.0;
         if (q < MS_QUARTERS) {
             out->wt_mean[q] = mean;
-            out->wt_sd[q] = isfinite(mean) ? sd : NAN;
+            out->wt_sd[q] = sd;
             for (size_t k = 0; k < n; k++) {
                 out->beads[q] += jobs[k].beads[q];
                 out->captured[q] += jobs[k].captured[q];
             }
         } else {
             out->diff_mean = mean;
-            out->diff_sd = isfinite(mean) ? sd : NAN;
+            out->diff_sd = sd;
         }
     }
     /* no RMSE where no quarter is both measured and reached */

@@ -201,7 +201,7 @@ static int read_shard(const char *path, struct ms_sweep **out)
     }
     if (!r.rc) {
         s->first_seed = (unsigned long)get_int(&r, root, "first_seed", 0, 4294967295ll);
-        s->seeds = (unsigned)get_int(&r, root, "seeds", 1, 1000);
+        s->seeds = (unsigned)get_int(&r, root, "seeds", 1, MS_SWEEP_MAX_SEEDS);
         s->shard = (unsigned)get_int(&r, root, "shard", 1, 1000000);
         s->nshards = (unsigned)get_int(&r, root, "shards", 1, 1000000);
     }

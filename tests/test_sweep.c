@@ -268,6 +268,12 @@ static void usage(void **state)
     const char *p[] = {"sweep", camp, "--plot", tmp("plot.gif"), NULL};
     assert_int_equal(run(p), 2);
     assert_err_has("plot.gif");
+    const char *same[] = {"sweep", camp, "--csv", tmp("t.out"), "--plot", tmp("t.png"), "--json",
+                          tmp("t.out"), NULL};
+    assert_int_equal(run(same), 2);
+    assert_err_has("--csv");
+    assert_err_has("the same file");
+    assert_false(exists(tmp("t.out")));
     const char *b[] = {"sweep", camp, "--csv", camp, NULL};
     assert_int_equal(run(b), 2);
     assert_false(exists(tmp("s.json")));

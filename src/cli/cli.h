@@ -35,4 +35,15 @@ int ms_cli_usage(const char *cmd, const char *what);
  * into *rate, 0; else the usage error printed and its exit code. */
 int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate);
 
+/* An output of a command (--json FILE, ...), checked before any work. */
+struct ms_cli_output {
+    const char *opt, *path; /* path NULL: not asked for */
+    char resolved[4096];    /* the path to write (ms_output_check) */
+};
+/* One output as ms_output_check (--plot: ms_plot_check_path) against the
+ * n inputs; nothing to do when its path is NULL. */
+int ms_cli_output_check(struct ms_cli_output *o, const char *const *inputs, size_t n);
+/* No two of the n outputs (checked) write the same file ("-" aside). */
+int ms_cli_outputs_distinct(const struct ms_cli_output *out, size_t n);
+
 #endif /* MOLDSEG_CLI_H */

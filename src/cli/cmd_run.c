@@ -253,50 +253,28 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     inputs[n++] = o->measured;
     for (size_t i = 0; i < scene->n_files; i++)
         inputs[n++] = scene->files[i];
-    static struct {
-        const char *opt, *path;
-        char resolved[4096];
-    } out[5];
-    size_t nout = 0;
-    int rc = MS_OK;
+    static struct ms_cli_output out[5];
+    out[0] = (struct ms_cli_output){.opt = "--checkpoint", .path = o->checkpoint};
     /* the checkpoint may be the file resumed from (read whole before any
      * checkpoint is written), the report may not */
-    if (o->checkpoint) {
-        out[nout].opt = "--checkpoint";
-        out[nout].path = o->checkpoint;
-        if ((rc = ms_output_check("--checkpoint", o->checkpoint, inputs, n, out[nout].resolved,
-                                  sizeof out[nout].resolved)))
-            return rc;
-        if (strcmp(out[nout++].resolved, "-") == 0)
-            return ms_error(MS_ERR_INPUT, "--checkpoint -: a checkpoint cannot go to standard "
-                            "output; give a file");
-    }
+    int rc = ms_cli_output_check(&out[0], inputs, n);
+    if (rc)
+        return rc;
+    if (o->checkpoint && strcmp(out[0].resolved, "-") == 0)
+        return ms_error(MS_ERR_INPUT, "--checkpoint -: a checkpoint cannot go to standard "
+                        "output; give a file");
     inputs[n++] = o->resume;
-    const char *opts[] = {"--particles", "--json", "--csv", "--plot"};
-    const char *paths[] = {o->particles, o->json, o->csv, o->plot};
-    for (size_t k = 0; k < 4; k++) {
-        if (!paths[k])
-            continue;
-        out[nout].opt = opts[k];
-        out[nout].path = paths[k];
-        char *res = out[nout].resolved;
-        size_t nres = sizeof out[nout].resolved;
-        nout++;
-        if (k == 0) /* the particles file and its XDMF sidecar */
-            rc = ms_vis_particles_check(paths[k], inputs, n);
-        if (!rc && k == 3) /* a .png or .svg file */
-            rc = ms_plot_check_path(opts[k], paths[k], inputs, n, res, nres);
-        else if (!rc)
-            rc = ms_output_check(opts[k], paths[k], inputs, n, res, nres);
-        if (rc)
+    /* the particles file and its XDMF sidecar */
+    if (o->particles && (rc = ms_vis_particles_check(o->particles, inputs, n)))
+        return rc;
+    out[1] = (struct ms_cli_output){.opt = "--particles", .path = o->particles};
+    out[2] = (struct ms_cli_output){.opt = "--json", .path = o->json};
+    out[3] = (struct ms_cli_output){.opt = "--csv", .path = o->csv};
+    out[4] = (struct ms_cli_output){.opt = "--plot", .path = o->plot};
+    for (size_t k = 1; k < 5; k++)
+        if ((rc = ms_cli_output_check(&out[k], inputs, n)))
             return rc;
-    }
-    for (size_t i = 0; i < nout; i++)
-        for (size_t j = i + 1; j < nout; j++)
-            if (strcmp(out[i].resolved, "-") != 0 && strcmp(out[i].resolved, out[j].resolved) == 0)
-                return ms_error(MS_ERR_INPUT, "%s %s and %s %s: the same file", out[i].opt,
-                                out[i].path, out[j].opt, out[j].path);
-    return MS_OK;
+    return ms_cli_outputs_distinct(out, 5);
 }
 
 int ms_cli_run(int argc, char **argv)

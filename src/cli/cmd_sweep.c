@@ -73,23 +73,17 @@ static void on_job(void *arg, size_t done, size_t total, const char *label, unsi
 static int check_tables(const char *csv, const char *json, const char *shard_out,
                         const char *plot, const char *const *inputs, size_t n)
 {
-    char a[4096], b[4096], c[4096], d[4096];
-    int rc = MS_OK;
-    if (plot && (rc = ms_plot_check_path("--plot", plot, inputs, n, d, sizeof d)))
-        return rc;
-    if (csv && (rc = ms_output_check("--csv", csv, inputs, n, a, sizeof a)))
-        return rc;
-    if (json && (rc = ms_output_check("--json", json, inputs, n, b, sizeof b)))
-        return rc;
-    if (shard_out && (rc = ms_output_check("--out", shard_out, inputs, n, c, sizeof c)))
-        return rc;
-    if ((csv && json && strcmp(a, "-") && !strcmp(a, b)) ||
-        (csv && shard_out && strcmp(a, "-") && !strcmp(a, c)) ||
-        (json && shard_out && strcmp(b, "-") && !strcmp(b, c)) ||
-        (plot && csv && !strcmp(a, d)) || (plot && json && !strcmp(b, d)) ||
-        (plot && shard_out && !strcmp(c, d)))
-        return ms_error(MS_ERR_INPUT, "two outputs go to the same file");
-    return MS_OK;
+    static struct ms_cli_output out[4];
+    out[0] = (struct ms_cli_output){.opt = "--plot", .path = plot};
+    out[1] = (struct ms_cli_output){.opt = "--csv", .path = csv};
+    out[2] = (struct ms_cli_output){.opt = "--json", .path = json};
+    out[3] = (struct ms_cli_output){.opt = "--out", .path = shard_out};
+    for (size_t k = 0; k < 4; k++) {
+        int rc = ms_cli_output_check(&out[k], inputs, n);
+        if (rc)
+            return rc;
+    }
+    return ms_cli_outputs_distinct(out, 4);
 }
 
 static int write_tables(const struct ms_sweep *s, const char *csv, const char *json,

@@ -2,6 +2,8 @@
 #include "cli/cli.h"
 
 #include "moldseg/error.h"
+#include "moldseg/plot.h"
+#include "moldseg/report.h"
 #include "ms_config.h"
 
 #include <gsl/gsl_errno.h>
@@ -41,6 +43,26 @@ int ms_cli_usage(const char *cmd, const char *what)
 {
     fprintf(stderr, "moldseg %s: %s (see moldseg %s --help)\n", cmd, what, cmd);
     return 2;
+}
+
+int ms_cli_output_check(struct ms_cli_output *o, const char *const *inputs, size_t n)
+{
+    if (!o->path)
+        return MS_OK;
+    return strcmp(o->opt, "--plot") == 0
+               ? ms_plot_check_path(o->opt, o->path, inputs, n, o->resolved, sizeof o->resolved)
+               : ms_output_check(o->opt, o->path, inputs, n, o->resolved, sizeof o->resolved);
+}
+
+int ms_cli_outputs_distinct(const struct ms_cli_output *out, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; out[i].path && j < n; j++)
+            if (out[j].path && strcmp(out[i].resolved, "-") != 0 &&
+                strcmp(out[i].resolved, out[j].resolved) == 0)
+                return ms_error(MS_ERR_INPUT, "%s %s and %s %s: the same file", out[i].opt,
+                                out[i].path, out[j].opt, out[j].path);
+    return MS_OK;
 }
 
 /* SIGINT / SIGTERM: the first asks the run (or the cache being written) to

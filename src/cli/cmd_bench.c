@@ -12,23 +12,25 @@ void ms_cli_help_bench(FILE *out)
 {
     struct ms_bench_contact_scene sc;
     ms_bench_contact_default(&sc);
-    fprintf(out, "usage: moldseg bench contact [--steps N] [--threads 1|2]\n"
+    fprintf(out, "usage: moldseg bench contact [--steps N] [--threads 1|2] [--skin-um S]\n"
                    "\n"
                    "The contact-throughput scene of tools/bench/lammps-contact.in (and\n"
                    "liggghts-contact.in): %.0f um beads on a %.0f um simple cubic lattice in a\n"
                    "periodic %.2f mm cube, velocities uniform in [-1, 1] m/s drawn as LAMMPS draws\n"
                    "them, k = %g N/m, dt = %g s, skin %.1f um, %lu steps, one thread (or two:\n"
                    "the same bytes).\n"
+                   "--skin-um sets the pair list's skin (um); the peers' inputs use %.1f.\n"
                    "Prints particle-steps per second (steps only, setup not counted), and the\n"
                    "kinetic energy and contacts per particle at the peers' thermo steps.\n",
                    sc.diameter_m * 1e6, sc.lattice_m * 1e6, sc.box_m * 1e3, sc.stiffness_N_m,
-                   sc.time_step_s, sc.skin_m * 1e6, sc.steps);
+                   sc.time_step_s, sc.skin_m * 1e6, sc.steps, sc.skin_m * 1e6);
 }
 
 static int bench_contact(int argc, char **argv)
 {
     static const struct option longopts[] = {{"steps", required_argument, NULL, 's'},
                                              {"threads", required_argument, NULL, 't'},
+                                             {"skin-um", required_argument, NULL, 'k'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
     struct ms_bench_contact_scene sc;
@@ -53,6 +55,14 @@ static int bench_contact(int argc, char **argv)
             sc.threads = (unsigned)v;
             break;
         }
+        case 'k': {
+            char *end;
+            double v = strtod(optarg, &end);
+            if (*end || !(v > 0.0 && v < 1e4))
+                return ms_cli_usage("bench", "--skin-um needs a length in um, above 0");
+            sc.skin_m = v * 1e-6;
+            break;
+        }
         case 'h':
             ms_cli_help_bench(stdout);
             return 0;
@@ -65,8 +75,8 @@ static int bench_contact(int argc, char **argv)
     int rc = ms_bench_contact_run(&sc, &r);
     if (rc)
         return ms_cli_fail(rc);
-    printf("moldseg bench contact: %zu beads, %lu steps, %u thread(s), %lu pair-list builds\n", r.n,
-           r.steps, r.threads, r.rebuilds);
+    printf("moldseg bench contact: %zu beads, %lu steps, %u thread(s), skin %.1f um, %lu pair-list builds\n", r.n,
+           r.steps, r.threads, sc.skin_m * 1e6, r.rebuilds);
     printf("%8s %14s %12s\n", "step", "ke_J", "contacts");
     for (size_t i = 0; i < r.n_thermo; i++)
         printf("%8lu %14.6e %12.6f\n", r.thermo_step[i], r.thermo_ke_J[i], r.thermo_contacts[i]);

@@ -2,29 +2,41 @@
  * ms_bench_contact_run): the scene of tools/bench/lammps-contact.in and
  * liggghts-contact.in, run by moldseg's own periodic contact kernel.
  *
- * The kernel: beads reordered by cell (counting sort) at every rebuild, so
- * that neighbours are near in memory and the three cells of a row along x
- * are one range of beads; a half stencil (the own cell and 13 neighbours,
- * as 5 such ranges) with the periodic image of each neighbour cell as a
- * shift code stored with the pair (no minimum image in the force loop, no
- * division in binning and search, a branch-free candidate test); a Verlet
- * list with skin, rebuilt when a bead has moved half the skin since the
- * last build (the peers' `check yes`).
+ * The kernel:
+ * - positions, velocities and forces as {x, y, z} records (one cache line
+ *   for a bead's three components);
+ * - beads reordered by cell (counting sort) at every build, so that
+ *   neighbours are near in memory and the three cells of a row along x are
+ *   one range of beads;
+ * - a half stencil (the own cell and 13 neighbours, as 5 such ranges)
+ *   copied per cell side by side with each neighbour cell's periodic image
+ *   applied, so that a bead's candidates are one loop; the image is a
+ *   shift code stored in the high bits of the pair entry (no minimum image
+ *   in the force loop, no division in binning and search, a branch-free
+ *   candidate test);
+ * - forces in chunks of pairs: the pairs in contact are listed without
+ *   branches, then only those get a root and a division;
+ * - a Verlet list with skin, rebuilt when the two largest displacements
+ *   since the last build add up to more than the skin (no pair's distance
+ *   can have changed by more than that; the peers' `check yes` rebuilds
+ *   at half the skin for one bead).
  * Velocity Verlet, F = k delta along the normal, no damping, no friction.
  *
- * Threads (1 or 2) give the same bytes: the pair search splits the cells
- * into one range per thread and joins the segments in cell order (the
- * list is the serial one), and the forces are always summed in two fixed
- * blocks of beads, each into its own buffer, added in block order -- one
- * thread computes both blocks one after the other.
+ * Threads (1 or 2) give the same bytes: the beads are in two fixed blocks
+ * of whole cells; each block has its own pair list, found and summed in
+ * pair order, its forces on its own beads go straight to them and those
+ * on the other block's beads into the block's halo buffer, added after
+ * both blocks in block order. One thread does both blocks one after the
+ * other, two do one each; the binning, the reordering and the moves are
+ * split by bead and write only their own beads.
  */
 #include "moldseg/dem.h"
 
 #include "common/clock.h"
+#include "common/pool.h"
 #include "moldseg/error.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -99,77 +111,126 @@ static void ranmars_init(struct ranmars *r, int seed)
     ranmars_uniform(r);
 }
 
-/* Force blocks: fixed, whatever the thread count (same bytes). */
+/* Blocks of beads: fixed, whatever the thread count (same bytes). The
+ * pair search and the forces are done per block: block b holds the beads
+ * of a range of whole cells (split near n b / NBLOCK) and its pairs; one
+ * thread does both blocks one after the other, two do one each. */
 #define NBLOCK 2
 #define MAX_THREADS NBLOCK
 
-struct segment {                  /* pairs found by one thread */
-    uint32_t *pj;
-    uint8_t *ps;
+/* A pair entry: the other bead's index in the low bits, the periodic image
+ * of its cell (shift code 0..26) above them. */
+#define CODE_SHIFT 27
+#define INDEX_MASK ((UINT32_C(1) << CODE_SHIFT) - 1)
+
+struct vec3 {
+    double x, y, z;
+};
+
+/* The candidates of a cell: the beads of its half stencil, shifted to
+ * their periodic image, copied side by side (a bead's scan is then one
+ * loop, not one per range of cells). */
+struct stencil {
+    double *x, *y, *z;
+    uint32_t *w;                  /* pair entry: index and shift code */
+    size_t cap;
+};
+
+/* A range of beads of the stencil (cells next to each other along x) and
+ * its periodic image. */
+struct range {
+    size_t lo, hi;
+    uint32_t code;                /* shift code, in the entry's high bits */
+    const struct vec3 *sh;
+};
+
+struct block {
+    uint32_t *pi, *pj;            /* the pairs of the block's beads: bead, other entry */
     size_t np, cap;
-    size_t c_lo, c_hi, i_lo;      /* its cells, and its first bead */
+    struct stencil st;
+    size_t c_lo, c_hi, i_lo, i_hi; /* its cells, and its beads */
+    /* forces on beads outside the block: beads h_lo .. h_hi - 1, added to
+     * the forces after both blocks are done (block order) */
+    struct vec3 *h;
+    size_t h_lo, h_hi, h_cap;
+    size_t touching;
     int rc;
 };
 
 struct kernel {
     size_t n, nc;                 /* beads; cells per side */
     unsigned threads;
-    double box, inv_cs, cut2, c2, k, half_skin2;
-    double *x, *y, *z, *vx, *vy, *vz, *x0, *y0, *z0, *tmp;
-    double *f[NBLOCK][3];         /* force of each block of beads' pairs */
-    size_t touching[NBLOCK];
+    ms_pool *pool;                /* NULL: one thread */
+    double box, inv_cs, cut2, c2, k, skin;
+    struct vec3 *p, *v, *p0;      /* positions, velocities, positions at the build */
+    struct vec3 *tmp;             /* the next p, sorted at a build */
+    struct vec3 *f;               /* forces; zero between a kick and the next forces */
     uint32_t *cell, *start, *count, *order;
-    uint32_t *first;              /* [n + 1]: pairs of bead i are first[i] .. first[i + 1] */
-    uint32_t *pj;                 /* the other bead */
-    uint8_t *ps;                  /* its periodic image: shift code 0..26 */
-    size_t npairs, cap_pairs;
-    struct segment seg[MAX_THREADS];
-    double shift[27][3];
+    struct block blk[NBLOCK];
+    struct vec3 shift[27];
     unsigned long rebuilds;
 };
 
-/* Run fn(K, t) for t = 0 .. threads - 1, on that many threads. */
+struct parallel_call {
+    void *(*fn)(void *);
+    void **arg;
+};
+
+static void parallel_one(void *ctx, unsigned t, unsigned n)
+{
+    struct parallel_call *pc = ctx;
+    (void)n;
+    pc->fn(pc->arg[t]);
+}
+
+/* Run fn(arg[t]) for t = 0 .. threads - 1, on the kernel's threads. */
 static void parallel(struct kernel *K, void *(*fn)(void *), void *arg[MAX_THREADS])
 {
-    pthread_t th[MAX_THREADS];
-    int started[MAX_THREADS] = {0};
-    for (unsigned t = 1; t < K->threads; t++)
-        started[t] = pthread_create(&th[t], NULL, fn, arg[t]) == 0;
-    fn(arg[0]);
-    for (unsigned t = 1; t < K->threads; t++) {
-        if (started[t])
-            pthread_join(th[t], NULL);
-        else
-            fn(arg[t]); /* no thread: do its share here */
+    struct parallel_call pc = {fn, arg};
+    if (K->pool)
+        ms_pool_run(K->pool, parallel_one, &pc);
+    else
+        for (unsigned t = 0; t < K->threads; t++)
+            fn(arg[t]);
+}
+
+/* fn(args[b]) for every block: one after the other on one thread, one
+ * block a thread on NBLOCK threads. */
+static void run_blocks(struct kernel *K, void *(*fn)(void *), void *args[NBLOCK][2])
+{
+    if (K->threads == 1) {
+        for (int b = 0; b < NBLOCK; b++)
+            fn(args[b]);
+        return;
     }
+    void *pa[MAX_THREADS];
+    for (int b = 0; b < NBLOCK; b++)
+        pa[b] = args[b];
+    parallel(K, fn, pa);
 }
 
 static void kernel_free(struct kernel *K)
 {
-    double *d[] = {K->x, K->y, K->z, K->vx, K->vy, K->vz, K->x0, K->y0, K->z0, K->tmp};
-    for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
-        free(d[i]);
-    for (int b = 0; b < NBLOCK; b++)
-        for (int a = 0; a < 3; a++)
-            free(K->f[b][a]);
-    for (int t = 0; t < MAX_THREADS; t++) {
-        free(K->seg[t].pj);
-        free(K->seg[t].ps);
+    if (K->pool)
+        ms_pool_free(K->pool);
+    free(K->p);
+    free(K->v);
+    free(K->p0);
+    free(K->tmp);
+    free(K->f);
+    for (int b = 0; b < NBLOCK; b++) {
+        free(K->blk[b].pi);
+        free(K->blk[b].pj);
+        free(K->blk[b].h);
+        free(K->blk[b].st.x);
+        free(K->blk[b].st.y);
+        free(K->blk[b].st.z);
+        free(K->blk[b].st.w);
     }
     free(K->cell);
     free(K->start);
     free(K->count);
     free(K->order);
-    free(K->first);
-    free(K->pj);
-    free(K->ps);
-}
-
-static void permute(double *v, double *tmp, const uint32_t *order, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        tmp[i] = v[order[i]];
-    memcpy(v, tmp, n * sizeof *v);
 }
 
 static size_t cell_axis(double v, double inv_cs, size_t nc)
@@ -179,53 +240,62 @@ static size_t cell_axis(double v, double inv_cs, size_t nc)
     return i >= nc ? nc - 1 : i;
 }
 
-/* Pair arrays of at least `cap` entries. */
-static int grow_pairs(uint32_t **pj, uint8_t **ps, size_t *have, size_t cap)
-{
-    if (*have >= cap)
-        return MS_OK;
-    uint32_t *nj = realloc(*pj, cap * sizeof *nj);
-    if (nj)
-        *pj = nj;
-    uint8_t *ns = realloc(*ps, cap);
-    if (ns)
-        *ps = ns;
-    if (!nj || !ns)
-        return MS_ERR_NOMEM;
-    *have = cap;
-    return MS_OK;
-}
-
-static int grow_segment(struct segment *g, size_t need)
+/* Room for `need` more pairs in block g. */
+static int grow_block(struct block *g, size_t need)
 {
     if (g->cap - g->np >= need)
         return MS_OK;
-    return grow_pairs(&g->pj, &g->ps, &g->cap, 2 * g->cap + need);
+    size_t cap = 2 * g->cap + need;
+    uint32_t *ni = realloc(g->pi, cap * sizeof *ni);
+    if (ni)
+        g->pi = ni;
+    uint32_t *nj = realloc(g->pj, cap * sizeof *nj);
+    if (nj)
+        g->pj = nj;
+    if (!ni || !nj)
+        return MS_ERR_NOMEM;
+    g->cap = cap;
+    return MS_OK;
 }
 
-struct search_arg {
-    struct kernel *K;
-    struct segment *g;
-};
-
-/* Pairs of the beads of cells c_lo .. c_hi - 1 into segment g. Beads are in
- * cell order, so the three cells of a row along x are one range of beads
- * (two where the row wraps around the box). Per cell, the half stencil is:
- * the own cell after bead i and the next cell along x; the row at dy = +1;
- * the three rows at dz = +1. first[i] is relative to the segment here. */
-static void *search_cells(void *arg)
+static int grow_stencil(struct stencil *t, size_t need)
 {
-    struct kernel *K = ((struct search_arg *)arg)->K;
-    struct segment *g = ((struct search_arg *)arg)->g;
+    if (t->cap >= need)
+        return MS_OK;
+    size_t cap = 2 * t->cap + need;
+    double **d[] = {&t->x, &t->y, &t->z};
+    for (int a = 0; a < 3; a++) {
+        double *nd = realloc(*d[a], cap * sizeof *nd);
+        if (!nd)
+            return MS_ERR_NOMEM;
+        *d[a] = nd;
+    }
+    uint32_t *nw = realloc(t->w, cap * sizeof *nw);
+    if (!nw)
+        return MS_ERR_NOMEM;
+    t->w = nw;
+    t->cap = cap;
+    return MS_OK;
+}
+
+/* Pairs of the beads of block g's cells. Beads are in cell order, so the
+ * three cells of a row along x are one range of beads (two where the row
+ * wraps around the box). Per cell, the half stencil is: the own cell
+ * after bead i and the next cell along x; the row at dy = +1; the three
+ * rows at dz = +1. The cell coordinates are carried along (no division). */
+static void *search_block(void *arg)
+{
+    struct block *g = ((void **)arg)[1];
+    struct kernel *K = ((void **)arg)[0];
     size_t nc = K->nc;
-    const double *restrict X = K->x, *restrict Y = K->y, *restrict Z = K->z;
+    const struct vec3 *restrict P = K->p;
     double cut2 = K->cut2;
     g->np = 0;
     g->rc = MS_OK;
+    size_t cx = g->c_lo % nc, cy = (g->c_lo / nc) % nc, cz = g->c_lo / (nc * nc);
     for (size_t c = g->c_lo; c < g->c_hi; c++) {
-        size_t cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
-        size_t lo[10], hi[10], nr = 0, span = 0;
-        int code[10];
+        struct range rg[10];
+        size_t nr = 0, span = 0;
         for (int row = 0; row < 5; row++) {
             long dy = row == 0 ? 0 : (row == 1 ? 1 : row - 3), dz = row < 2 ? 0 : 1;
             long iy = (long)cy + dy, iz = (long)cz + dz;
@@ -239,62 +309,150 @@ static void *search_cells(void *arg)
                 long jx = ix - sx * (long)nc, kx = ix;
                 while (kx + 1 <= x1 && (kx + 1 >= (long)nc ? 1 : (kx + 1 < 0 ? -1 : 0)) == sx)
                     kx++;
-                lo[nr] = K->start[base + (size_t)jx];
-                hi[nr] = K->start[base + (size_t)(jx + (kx - ix)) + 1];
-                code[nr] = (sx + 1) * 9 + (sy + 1) * 3 + (sz + 1);
-                span += hi[nr] - lo[nr];
+                int code = (sx + 1) * 9 + (sy + 1) * 3 + (sz + 1);
+                rg[nr].lo = K->start[base + (size_t)jx];
+                rg[nr].hi = K->start[base + (size_t)(jx + (kx - ix)) + 1];
+                rg[nr].code = (uint32_t)code << CODE_SHIFT;
+                rg[nr].sh = &K->shift[code];
+                span += rg[nr].hi - rg[nr].lo;
                 nr++;
                 ix = kx + 1;
             }
         }
-        for (size_t i = K->start[c]; i < K->start[c + 1]; i++) {
-            if (grow_segment(g, span)) {
-                g->rc = MS_ERR_NOMEM;
-                return NULL;
-            }
-            uint32_t *restrict pj = g->pj;
-            uint8_t *restrict ps = g->ps;
-            size_t np = g->np;
-            K->first[i] = (uint32_t)np;
-            for (size_t q = 0; q < nr; q++) {
-                const double *sh = K->shift[code[q]];
-                size_t j0 = (q == 0) ? i + 1 : lo[q]; /* the own cell: after bead i */
-                double sx = X[i] - sh[0], sy = Y[i] - sh[1], sz = Z[i] - sh[2];
-                uint8_t cq = (uint8_t)code[q];
-                for (size_t j = j0; j < hi[q]; j++) {
-                    double dx = sx - X[j], dy = sy - Y[j], dz = sz - Z[j];
-                    /* written always, kept when within the cut-off */
-                    pj[np] = (uint32_t)j;
-                    ps[np] = cq;
-                    np += dx * dx + dy * dy + dz * dz < cut2;
-                }
-            }
-            g->np = np;
+        size_t i0 = K->start[c], i1 = K->start[c + 1];
+        if (i0 == i1)
+            goto next; /* an empty cell */
+        if (grow_block(g, span * (i1 - i0)) || grow_stencil(&g->st, span)) {
+            g->rc = MS_ERR_NOMEM;
+            return NULL;
         }
+        /* the stencil's beads: row 0 starts with the own cell's */
+        double *restrict tx = g->st.x, *restrict ty = g->st.y, *restrict tz = g->st.z;
+        uint32_t *restrict tw = g->st.w;
+        size_t nt = 0;
+        for (size_t q = 0; q < nr; q++) {
+            const struct vec3 *sh = rg[q].sh;
+            for (size_t j = rg[q].lo; j < rg[q].hi; j++, nt++) {
+                tx[nt] = P[j].x + sh->x;
+                ty[nt] = P[j].y + sh->y;
+                tz[nt] = P[j].z + sh->z;
+                tw[nt] = (uint32_t)j | rg[q].code;
+            }
+        }
+        uint32_t *restrict pi = g->pi, *restrict pj = g->pj;
+        size_t np = g->np;
+        for (size_t i = i0; i < i1; i++) {
+            double xi = P[i].x, yi = P[i].y, zi = P[i].z;
+            for (size_t q = i - i0 + 1; q < nt; q++) { /* the own cell: after bead i */
+                double dx = xi - tx[q], dy = yi - ty[q], dz = zi - tz[q];
+                pi[np] = (uint32_t)i; /* written always, kept when within the cut-off */
+                pj[np] = tw[q];
+                np += dx * dx + dy * dy + dz * dz < cut2;
+            }
+        }
+        g->np = np;
+    next:
+        if (++cx == nc) {
+            cx = 0;
+            if (++cy == nc) {
+                cy = 0;
+                cz++;
+            }
+        }
+    }
+    /* the beads outside the block that its pairs reach */
+    size_t lo = SIZE_MAX, hi = 0;
+    for (size_t q = 0; q < g->np; q++) {
+        size_t j = g->pj[q] & INDEX_MASK;
+        if (j < g->i_lo || j >= g->i_hi) {
+            lo = j < lo ? j : lo;
+            hi = j + 1 > hi ? j + 1 : hi;
+        }
+    }
+    g->h_lo = lo == SIZE_MAX ? 0 : lo;
+    g->h_hi = lo == SIZE_MAX ? 0 : hi;
+    if (g->h_hi - g->h_lo > g->h_cap) {
+        struct vec3 *h = realloc(g->h, (g->h_hi - g->h_lo) * sizeof *h);
+        if (!h) {
+            g->rc = MS_ERR_NOMEM;
+            return NULL;
+        }
+        g->h = h;
+        g->h_cap = g->h_hi - g->h_lo;
     }
     return NULL;
 }
 
-/* Wrap into the box, sort by cell, build the half list. */
+struct bead_share {
+    struct kernel *K;
+    size_t lo, hi;
+};
+
+/* Beads lo .. hi - 1 wrapped into the box, and their cells. */
+static void *bin_share(void *arg)
+{
+    struct bead_share *a = arg;
+    struct kernel *K = a->K;
+    size_t nc = K->nc;
+    double L = K->box;
+    for (size_t i = a->lo; i < a->hi; i++) {
+        double *p[3] = {&K->p[i].x, &K->p[i].y, &K->p[i].z};
+        for (int q = 0; q < 3; q++) {
+            if (*p[q] >= L)
+                *p[q] -= L;
+            else if (*p[q] < 0.0)
+                *p[q] += L;
+        }
+        K->cell[i] = (uint32_t)((cell_axis(K->p[i].z, K->inv_cs, nc) * nc +
+                                 cell_axis(K->p[i].y, K->inv_cs, nc)) * nc +
+                                cell_axis(K->p[i].x, K->inv_cs, nc));
+    }
+    return NULL;
+}
+
+/* Sorted beads lo .. hi - 1: positions into tmp, velocities into p0 (the
+ * positions of the last build are not needed any more). */
+static void *permute_share(void *arg)
+{
+    struct bead_share *a = arg;
+    struct kernel *K = a->K;
+    const uint32_t *order = K->order;
+    for (size_t k = a->lo; k < a->hi; k++) {
+        K->tmp[k] = K->p[order[k]];
+        K->p0[k] = K->v[order[k]];
+    }
+    return NULL;
+}
+
+/* The positions of this build, for beads lo .. hi - 1. */
+static void *reference_share(void *arg)
+{
+    struct bead_share *a = arg;
+    struct kernel *K = a->K;
+    memcpy(K->p0 + a->lo, K->p + a->lo, (a->hi - a->lo) * sizeof *K->p);
+    return NULL;
+}
+
+/* fn over the beads, split evenly over the threads. */
+static void over_beads(struct kernel *K, void *(*fn)(void *))
+{
+    struct bead_share sh[MAX_THREADS];
+    void *args[MAX_THREADS];
+    for (unsigned t = 0; t < K->threads; t++) {
+        sh[t] = (struct bead_share){K, K->n * t / K->threads, K->n * (t + 1) / K->threads};
+        args[t] = &sh[t];
+    }
+    parallel(K, fn, args);
+}
+
+/* Wrap into the box, sort by cell, build the half list of each block. */
 static int rebuild(struct kernel *K)
 {
-    size_t n = K->n, nc = K->nc, ncell = nc * nc * nc;
-    double L = K->box;
+    size_t n = K->n, ncell = K->nc * K->nc * K->nc;
+    over_beads(K, bin_share);
     memset(K->count, 0, ncell * sizeof *K->count);
-    for (size_t i = 0; i < n; i++) {
-        double *p[3] = {&K->x[i], &K->y[i], &K->z[i]};
-        for (int a = 0; a < 3; a++) {
-            if (*p[a] >= L)
-                *p[a] -= L;
-            else if (*p[a] < 0.0)
-                *p[a] += L;
-        }
-        uint32_t c = (uint32_t)((cell_axis(K->z[i], K->inv_cs, nc) * nc +
-                                 cell_axis(K->y[i], K->inv_cs, nc)) * nc +
-                                cell_axis(K->x[i], K->inv_cs, nc));
-        K->cell[i] = c;
-        K->count[c]++;
-    }
+    for (size_t i = 0; i < n; i++)
+        K->count[K->cell[i]]++;
     uint32_t acc = 0;
     for (size_t c = 0; c < ncell; c++) {
         K->start[c] = acc;
@@ -305,119 +463,107 @@ static int rebuild(struct kernel *K)
         K->count[c] = K->start[c];
     for (size_t i = 0; i < n; i++)
         K->order[K->count[K->cell[i]]++] = (uint32_t)i;
-    double *fields[] = {K->x, K->y, K->z, K->vx, K->vy, K->vz};
-    for (size_t f = 0; f < 6; f++)
-        permute(fields[f], K->tmp, K->order, n);
-    memcpy(K->x0, K->x, n * sizeof *K->x);
-    memcpy(K->y0, K->y, n * sizeof *K->y);
-    memcpy(K->z0, K->z, n * sizeof *K->z);
+    over_beads(K, permute_share);
+    struct vec3 *t = K->p; /* p <- tmp <- (old p), v <- p0 <- (old v) */
+    K->p = K->tmp;
+    K->tmp = t;
+    t = K->v;
+    K->v = K->p0;
+    K->p0 = t;
+    over_beads(K, reference_share);
+    /* the forces are zero here (moved by the kick): no need to permute */
 
-    /* cells split by bead count, one range per thread */
-    struct search_arg sa[MAX_THREADS];
-    void *args[MAX_THREADS] = {0};
+    /* blocks of whole cells, split by bead count */
+    void *args[NBLOCK][2];
     size_t c = 0;
-    for (unsigned t = 0; t < K->threads; t++) {
-        struct segment *g = &K->seg[t];
+    for (int b = 0; b < NBLOCK; b++) {
+        struct block *g = &K->blk[b];
         g->c_lo = c;
-        size_t target = n * (t + 1) / K->threads;
-        while (c < ncell && (t + 1 == K->threads || K->start[c] < target))
+        size_t target = n * (size_t)(b + 1) / NBLOCK;
+        while (c < ncell && (b + 1 == NBLOCK || K->start[c] < target))
             c++;
-        g->c_hi = t + 1 == K->threads ? ncell : c;
+        g->c_hi = b + 1 == NBLOCK ? ncell : c;
         g->i_lo = K->start[g->c_lo];
-        sa[t].K = K;
-        sa[t].g = g;
-        args[t] = &sa[t];
+        g->i_hi = K->start[g->c_hi];
+        args[b][0] = K;
+        args[b][1] = g;
     }
-    parallel(K, search_cells, args);
-    size_t total = 0;
-    for (unsigned t = 0; t < K->threads; t++) {
-        if (K->seg[t].rc)
+    run_blocks(K, search_block, args);
+    for (int b = 0; b < NBLOCK; b++)
+        if (K->blk[b].rc)
             return ms_error(MS_ERR_NOMEM, "bench: out of memory for pairs");
-        total += K->seg[t].np;
-    }
-    if (grow_pairs(&K->pj, &K->ps, &K->cap_pairs, total))
-        return ms_error(MS_ERR_NOMEM, "bench: out of memory for pairs");
-    size_t base = 0;
-    for (unsigned t = 0; t < K->threads; t++) {
-        struct segment *g = &K->seg[t];
-        memcpy(K->pj + base, g->pj, g->np * sizeof *g->pj);
-        memcpy(K->ps + base, g->ps, g->np);
-        size_t i_hi = K->start[g->c_hi];
-        for (size_t i = g->i_lo; i < i_hi; i++)
-            K->first[i] += (uint32_t)base;
-        base += g->np;
-    }
-    K->first[n] = (uint32_t)base;
-    K->npairs = base;
     K->rebuilds++;
     return MS_OK;
 }
 
-struct block_arg {
-    struct kernel *K;
-    int b0, b1;                   /* blocks this thread computes */
-};
+/* Pairs looked at together: those in contact among them are listed
+ * (without branches), then their forces are added (our choice: 4 KiB of
+ * stack). */
+#define CHUNK 1024
 
-/* Forces of the pairs of the beads of block b into the block's buffer. */
-static void block_forces(struct kernel *K, int b)
+/* Forces of the pairs of block g, in pair order: on its own beads into f,
+ * on the others into its h. */
+static void *block_forces(void *arg)
 {
-    size_t n = K->n, lo = n * (size_t)b / NBLOCK, hi = n * (size_t)(b + 1) / NBLOCK, touching = 0;
+    struct block *g = ((void **)arg)[1];
+    struct kernel *K = ((void **)arg)[0];
+    size_t lo = g->i_lo, own = g->i_hi - g->i_lo, hlo = g->h_lo, touching = 0;
     double c2 = K->c2, c = sqrt(c2), k = K->k;
-    const double *restrict X = K->x, *restrict Y = K->y, *restrict Z = K->z;
-    double *restrict FX = K->f[b][0], *restrict FY = K->f[b][1], *restrict FZ = K->f[b][2];
-    const uint32_t *restrict first = K->first, *restrict pj = K->pj;
-    const uint8_t *restrict ps = K->ps;
-    memset(FX, 0, n * sizeof *FX);
-    memset(FY, 0, n * sizeof *FY);
-    memset(FZ, 0, n * sizeof *FZ);
-    for (size_t i = lo; i < hi; i++) {
-        double xi = X[i], yi = Y[i], zi = Z[i], fxi = 0.0, fyi = 0.0, fzi = 0.0;
-        for (uint32_t p = first[i]; p < first[i + 1]; p++) {
-            uint32_t j = pj[p];
-            const double *sh = K->shift[ps[p]];
-            double dx = xi - (X[j] + sh[0]), dy = yi - (Y[j] + sh[1]), dz = zi - (Z[j] + sh[2]);
-            double r2 = dx * dx + dy * dy + dz * dz;
-            if (r2 >= c2)
-                continue;
-            double r = sqrt(r2), f = k * (c - r) / r;
-            fxi += f * dx;
-            fyi += f * dy;
-            fzi += f * dz;
-            FX[j] -= f * dx;
-            FY[j] -= f * dy;
-            FZ[j] -= f * dz;
-            touching++;
+    const struct vec3 *restrict P = K->p, *restrict S = K->shift;
+    struct vec3 *restrict F = K->f, *restrict H = g->h;
+    const uint32_t *restrict pi = g->pi, *restrict pj = g->pj;
+    if (g->h_hi > hlo)
+        memset(H, 0, (g->h_hi - hlo) * sizeof *H);
+    uint32_t hit[CHUNK];
+    for (size_t q0 = 0; q0 < g->np; q0 += CHUNK) {
+        size_t q1 = q0 + CHUNK < g->np ? q0 + CHUNK : g->np, nh = 0;
+        for (size_t q = q0; q < q1; q++) {
+            size_t i = pi[q], j = pj[q] & INDEX_MASK;
+            const struct vec3 *sh = &S[pj[q] >> CODE_SHIFT];
+            double dx = P[i].x - (P[j].x + sh->x), dy = P[i].y - (P[j].y + sh->y),
+                   dz = P[i].z - (P[j].z + sh->z);
+            hit[nh] = (uint32_t)q;
+            nh += dx * dx + dy * dy + dz * dz < c2;
         }
-        FX[i] += fxi;
-        FY[i] += fyi;
-        FZ[i] += fzi;
+        for (size_t h = 0; h < nh; h++) {
+            size_t q = hit[h], i = pi[q], j = pj[q] & INDEX_MASK;
+            const struct vec3 *sh = &S[pj[q] >> CODE_SHIFT];
+            double dx = P[i].x - (P[j].x + sh->x), dy = P[i].y - (P[j].y + sh->y),
+                   dz = P[i].z - (P[j].z + sh->z);
+            double r = sqrt(dx * dx + dy * dy + dz * dz), f = k * (c - r) / r;
+            F[i].x += f * dx;
+            F[i].y += f * dy;
+            F[i].z += f * dz;
+            struct vec3 *fj = j - lo < own ? &F[j] : &H[j - hlo];
+            fj->x -= f * dx;
+            fj->y -= f * dy;
+            fj->z -= f * dz;
+        }
+        touching += nh;
     }
-    K->touching[b] = touching;
-}
-
-static void *forces_thread(void *arg)
-{
-    struct block_arg *a = arg;
-    for (int b = a->b0; b < a->b1; b++)
-        block_forces(a->K, b);
+    g->touching = touching;
     return NULL;
 }
 
 /* Forces of the pair list; returns the pairs in contact. */
 static size_t forces(struct kernel *K)
 {
-    struct block_arg ba[MAX_THREADS];
-    void *args[MAX_THREADS] = {0};
-    for (unsigned t = 0; t < K->threads; t++) {
-        ba[t].K = K;
-        ba[t].b0 = (int)(NBLOCK * t / K->threads);
-        ba[t].b1 = (int)(NBLOCK * (t + 1) / K->threads);
-        args[t] = &ba[t];
+    void *args[NBLOCK][2];
+    for (int b = 0; b < NBLOCK; b++) {
+        args[b][0] = K;
+        args[b][1] = &K->blk[b];
     }
-    parallel(K, forces_thread, args);
+    run_blocks(K, block_forces, args);
     size_t touching = 0;
-    for (int b = 0; b < NBLOCK; b++)
-        touching += K->touching[b];
+    for (int b = 0; b < NBLOCK; b++) { /* block order */
+        struct block *g = &K->blk[b];
+        for (size_t j = g->h_lo; j < g->h_hi; j++) {
+            K->f[j].x += g->h[j - g->h_lo].x;
+            K->f[j].y += g->h[j - g->h_lo].y;
+            K->f[j].z += g->h[j - g->h_lo].z;
+        }
+        touching += g->touching;
+    }
     return touching;
 }
 
@@ -425,47 +571,58 @@ static double kinetic(const struct kernel *K, double m)
 {
     double s = 0.0;
     for (size_t i = 0; i < K->n; i++)
-        s += K->vx[i] * K->vx[i] + K->vy[i] * K->vy[i] + K->vz[i] * K->vz[i];
+        s += K->v[i].x * K->v[i].x + K->v[i].y * K->v[i].y + K->v[i].z * K->v[i].z;
     return 0.5 * m * s;
 }
 
 struct move_arg {
     struct kernel *K;
     size_t lo, hi;
-    double kick, dt, moved2;
+    double kick, dt;
+    double m1, m2;                /* the two largest squared displacements */
 };
 
-/* Kick (both blocks' forces, in block order) and drift; the largest
- * displacement since the last build. */
+/* Kick; with dt > 0 also drift, zero the forces for the next step and find
+ * the two largest displacements since the last build. */
 static void *move_thread(void *arg)
 {
     struct move_arg *a = arg;
     struct kernel *K = a->K;
-    double kick = a->kick, dt = a->dt, moved2 = 0.0;
-    double *restrict X = K->x, *restrict Y = K->y, *restrict Z = K->z;
-    double *restrict VX = K->vx, *restrict VY = K->vy, *restrict VZ = K->vz;
-    const double *restrict F0 = K->f[0][0], *restrict F1 = K->f[0][1], *restrict F2 = K->f[0][2];
-    const double *restrict G0 = K->f[1][0], *restrict G1 = K->f[1][1], *restrict G2 = K->f[1][2];
-    const double *restrict X0 = K->x0, *restrict Y0 = K->y0, *restrict Z0 = K->z0;
-    for (size_t i = a->lo; i < a->hi; i++) {
-        VX[i] += kick * (F0[i] + G0[i]);
-        VY[i] += kick * (F1[i] + G1[i]);
-        VZ[i] += kick * (F2[i] + G2[i]);
-        if (dt > 0.0) {
-            X[i] += dt * VX[i];
-            Y[i] += dt * VY[i];
-            Z[i] += dt * VZ[i];
-            double ex = X[i] - X0[i], ey = Y[i] - Y0[i], ez = Z[i] - Z0[i];
+    double kick = a->kick, dt = a->dt, m1 = 0.0, m2 = 0.0;
+    struct vec3 *restrict P = K->p, *restrict V = K->v, *restrict F = K->f;
+    const struct vec3 *restrict P0 = K->p0;
+    if (dt == 0.0) {
+        for (size_t i = a->lo; i < a->hi; i++) {
+            V[i].x += kick * F[i].x;
+            V[i].y += kick * F[i].y;
+            V[i].z += kick * F[i].z;
+        }
+    } else {
+        for (size_t i = a->lo; i < a->hi; i++) {
+            V[i].x += kick * F[i].x;
+            V[i].y += kick * F[i].y;
+            V[i].z += kick * F[i].z;
+            F[i].x = F[i].y = F[i].z = 0.0;
+            P[i].x += dt * V[i].x;
+            P[i].y += dt * V[i].y;
+            P[i].z += dt * V[i].z;
+            double ex = P[i].x - P0[i].x, ey = P[i].y - P0[i].y, ez = P[i].z - P0[i].z;
             double e2 = ex * ex + ey * ey + ez * ez;
-            moved2 = e2 > moved2 ? e2 : moved2;
+            if (e2 > m2) {
+                m2 = e2 > m1 ? m1 : e2;
+                m1 = e2 > m1 ? e2 : m1;
+            }
         }
     }
-    a->moved2 = moved2;
+    a->m1 = m1;
+    a->m2 = m2;
     return NULL;
 }
 
-/* Kick by `kick` and drift by dt (0: kick only); the largest displacement^2. */
-static double move(struct kernel *K, double kick, double dt)
+/* Kick by `kick` and drift by dt (0: kick only); 1 when two beads may have
+ * come closer by the skin since the last build: the sum of the two largest
+ * displacements above it (any pair's distance changed by at most that). */
+static int move(struct kernel *K, double kick, double dt)
 {
     struct move_arg ma[MAX_THREADS];
     void *args[MAX_THREADS] = {0};
@@ -475,10 +632,17 @@ static double move(struct kernel *K, double kick, double dt)
         args[t] = &ma[t];
     }
     parallel(K, move_thread, args);
-    double m2 = 0.0;
-    for (unsigned t = 0; t < K->threads; t++)
-        m2 = ma[t].moved2 > m2 ? ma[t].moved2 : m2;
-    return m2;
+    double m1 = 0.0, m2 = 0.0;
+    for (unsigned t = 0; t < K->threads; t++) {
+        double e[2] = {ma[t].m1, ma[t].m2};
+        for (int q = 0; q < 2; q++) {
+            if (e[q] > m2) {
+                m2 = e[q] > m1 ? m1 : e[q];
+                m1 = e[q] > m1 ? e[q] : m1;
+            }
+        }
+    }
+    return sqrt(m1) + sqrt(m2) > K->skin;
 }
 
 int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench_contact_result *r)
@@ -489,11 +653,13 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
     size_t side = (size_t)floor(s->box_m / s->lattice_m + 1e-9);
     size_t n = side * side * side;
     double cut = s->diameter_m + s->skin_m;
-    if (n == 0 || s->box_m < 3.0 * cut || !(s->time_step_s > 0) || !(s->stiffness_N_m > 0) ||
-        s->threads < 1 || s->threads > MAX_THREADS)
-        return ms_error(MS_ERR_INPUT, "bench: the scene needs beads, a box of at least three "
-                                      "cut-offs, a step, a stiffness and 1 to %d threads",
-                        MAX_THREADS);
+    if (n == 0 || n > INDEX_MASK || s->box_m < 3.0 * cut || !(s->time_step_s > 0) ||
+        !(s->stiffness_N_m > 0) || !(s->skin_m > 0) || s->threads < 1 ||
+        s->threads > MAX_THREADS)
+        return ms_error(MS_ERR_INPUT, "bench: the scene needs beads (at most %lu), a box of at "
+                                      "least three cut-offs, a step, a stiffness, a skin and 1 "
+                                      "to %d threads",
+                        (unsigned long)INDEX_MASK, MAX_THREADS);
     K.n = n;
     K.threads = s->threads;
     K.nc = (size_t)floor(s->box_m / cut);
@@ -502,43 +668,49 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
     K.cut2 = cut * cut;
     K.c2 = s->diameter_m * s->diameter_m;
     K.k = s->stiffness_N_m;
-    K.half_skin2 = 0.25 * s->skin_m * s->skin_m;
+    K.skin = s->skin_m;
     for (int c = 0; c < 27; c++) {
-        K.shift[c][0] = (double)(c / 9 - 1) * s->box_m;
-        K.shift[c][1] = (double)((c / 3) % 3 - 1) * s->box_m;
-        K.shift[c][2] = (double)(c % 3 - 1) * s->box_m;
+        K.shift[c].x = (double)(c / 9 - 1) * s->box_m;
+        K.shift[c].y = (double)((c / 3) % 3 - 1) * s->box_m;
+        K.shift[c].z = (double)(c % 3 - 1) * s->box_m;
     }
     size_t ncell = K.nc * K.nc * K.nc;
     int ok = 1;
-    double **d[] = {&K.x, &K.y, &K.z, &K.vx, &K.vy, &K.vz, &K.x0, &K.y0, &K.z0, &K.tmp};
+    struct vec3 **d[] = {&K.p, &K.v, &K.p0, &K.tmp};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         ok &= (*d[i] = malloc(n * sizeof **d[i])) != NULL;
-    for (int b = 0; b < NBLOCK; b++)
-        for (int a = 0; a < 3; a++)
-            ok &= (K.f[b][a] = malloc(n * sizeof(double))) != NULL;
+    ok &= (K.f = calloc(n, sizeof *K.f)) != NULL;
     ok &= (K.cell = malloc(n * sizeof *K.cell)) != NULL;
     ok &= (K.order = malloc(n * sizeof *K.order)) != NULL;
-    ok &= (K.first = malloc((n + 1) * sizeof *K.first)) != NULL;
     ok &= (K.start = malloc((ncell + 1) * sizeof *K.start)) != NULL;
     ok &= (K.count = malloc(ncell * sizeof *K.count)) != NULL;
     if (!ok) {
         kernel_free(&K);
         return ms_error(MS_ERR_NOMEM, "bench: out of memory for %zu beads", n);
     }
+    if (K.threads > 1) {
+        int prc = ms_pool_create(K.threads, &K.pool);
+        if (prc) {
+            kernel_free(&K);
+            return prc;
+        }
+    }
     /* create_atoms order: x fastest, then y, then z */
     for (size_t iz = 0, i = 0; iz < side; iz++)
         for (size_t iy = 0; iy < side; iy++)
             for (size_t ix = 0; ix < side; ix++, i++) {
-                K.x[i] = (double)ix * s->lattice_m;
-                K.y[i] = (double)iy * s->lattice_m;
-                K.z[i] = (double)iz * s->lattice_m;
+                K.p[i].x = (double)ix * s->lattice_m;
+                K.p[i].y = (double)iy * s->lattice_m;
+                K.p[i].z = (double)iz * s->lattice_m;
             }
     struct ranmars rm;
     ranmars_init(&rm, s->seed);
-    double *v[3] = {K.vx, K.vy, K.vz};
-    for (int a = 0; a < 3; a++)
-        for (size_t i = 0; i < n; i++)
-            v[a][i] = -1.0 + 2.0 * ranmars_uniform(&rm);
+    for (size_t i = 0; i < n; i++)
+        K.v[i].x = -1.0 + 2.0 * ranmars_uniform(&rm);
+    for (size_t i = 0; i < n; i++)
+        K.v[i].y = -1.0 + 2.0 * ranmars_uniform(&rm);
+    for (size_t i = 0; i < n; i++)
+        K.v[i].z = -1.0 + 2.0 * ranmars_uniform(&rm);
 
     double m = s->density_kg_m3 * ms_sphere_volume_m3(0.5 * s->diameter_m);
     double dt = s->time_step_s, hdm = 0.5 * dt / m;
@@ -563,8 +735,7 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
         if (step == s->steps)
             break;
         double t0 = ms_now_s();
-        double moved2 = move(&K, synced ? hdm : 2.0 * hdm, dt);
-        if (moved2 > K.half_skin2)
+        if (move(&K, synced ? hdm : 2.0 * hdm, dt))
             rc = rebuild(&K);
         if (!rc)
             touching = forces(&K);
@@ -576,15 +747,14 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
     r->threads = s->threads;
     r->rebuilds = K.rebuilds;
     r->particle_steps_per_s = r->seconds > 0 ? (double)n * (double)s->steps / r->seconds : 0.0;
-    /* what the kernel holds per bead: 16 double arrays, 4 of uint32_t, the
-     * pair list and the segments it was joined from */
-    size_t seg = 0;
-    for (int t = 0; t < MAX_THREADS; t++)
-        seg += K.seg[t].cap * (sizeof(uint32_t) + 1);
-    r->bytes_per_bead = (double)((10 + 3 * NBLOCK) * sizeof(double) + 4 * sizeof(uint32_t)) +
-                        (double)(K.cap_pairs * (sizeof(uint32_t) + 1) + seg +
-                                 (2 * ncell + 1) * sizeof(uint32_t)) /
-                            (double)n;
+    /* what the kernel holds per bead: 5 vector arrays, 2 of uint32_t, the
+     * blocks' pairs, stencils and halos, and two uint32_t per cell */
+    size_t blocks = 0;
+    for (int b = 0; b < NBLOCK; b++)
+        blocks += K.blk[b].cap * 2 * sizeof(uint32_t) + K.blk[b].h_cap * sizeof(struct vec3) +
+                  K.blk[b].st.cap * (3 * sizeof(double) + sizeof(uint32_t));
+    r->bytes_per_bead = (double)(5 * sizeof(struct vec3) + 2 * sizeof(uint32_t)) +
+                        (double)(blocks + (2 * ncell + 1) * sizeof(uint32_t)) / (double)n;
     kernel_free(&K);
     return rc;
 }

@@ -512,6 +512,27 @@ static int list_room(uint32_t **list, size_t *cap, size_t n)
     return 1;
 }
 
+/* Bead i moved by a sweep after the first: listed once for clamp_pushed. */
+static inline void push(ms_sim *sim, size_t i)
+{
+    if (!sim->push_mark[i]) {
+        sim->push_mark[i] = 1;
+        sim->pushed[sim->npushed++] = (int32_t)i;
+    }
+}
+
+/* project_pair of a sweep after the first: the beads it moves are listed. */
+static inline double project_listed(ms_sim *sim, size_t p, int gap)
+{
+    int did;
+    double ov = project_pair(sim, p, 1, 0.0, gap, &did);
+    if (did) {
+        push(sim, (size_t)sim->pa[p]);
+        push(sim, (size_t)sim->pb[p]);
+    }
+    return ov;
+}
+
 double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
 {
     double worst = 0.0;
@@ -521,7 +542,8 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
         size_t n = pass == MS_PROJECT_ACTIVE ? sim->nactive : sim->nvalid;
         int move = pass == MS_PROJECT_ACTIVE;
         for (size_t k = 0; k < n; k++) {
-            double ov = project_pair(sim, list[k], move, 0.0, 0, NULL);
+            double ov = move ? project_listed(sim, list[k], 0)
+                             : project_pair(sim, list[k], 0, 0.0, 0, NULL);
             if (ov > 0.0) {
                 worst = larger(worst, ov);
                 (*touching)++;
@@ -553,7 +575,7 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
     } else {
         const uint32_t *valid = sim->valid;
         for (size_t k = 0; k < sim->nvalid; k++) {
-            double ov = project_pair(sim, valid[k], 1, 0.0, 1, NULL);
+            double ov = project_listed(sim, valid[k], 1);
             if (ov > -ACTIVE_GAP)
                 active[nactive++] = valid[k];
             if (ov > 0.0) {

@@ -71,6 +71,8 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->ccz, cap, ok);
     MS_DEM_RESIZE(sim->slot, cap, ok);
     MS_DEM_RESIZE(sim->zwall, cap, ok);
+    MS_DEM_RESIZE(sim->pushed, cap, ok);
+    MS_DEM_RESIZE(sim->push_mark, cap, ok);
     if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
@@ -341,6 +343,8 @@ void ms_sim_free(ms_sim *sim)
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
+    free(sim->pushed);
+    free(sim->push_mark);
     free(sim->moved);
     free(sim->jumped);
     free(sim->next);
@@ -857,34 +861,51 @@ static void clamp_walls_prepare(ms_sim *sim)
     }
 }
 
-/* (after clamp_walls_prepare for this step) */
-static void clamp_walls(ms_sim *sim)
+/* Bead i within the walls (after clamp_walls_prepare for this step); a
+ * bead already within them stays as it is, bit for bit. */
+static inline void clamp_bead(ms_sim *sim, size_t i)
 {
     const struct ms_plan *p = &sim->plan;
     double halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
-    double xg = -p->gate_length_m, L = p->length_m;
-    const unsigned char *state = sim->state;
     double *x = sim->x, *y = sim->y, *zz = sim->z;
-    for (size_t i = 0; i < sim->n; i++) {
-        if (state[i] == MS_P_FROZEN)
-            continue;
-        double r = sim->rad[i], z = zz[i], sgn = z < 0 ? -1.0 : 1.0, lim = sim->zwall[i];
-        /* inside the strip (0 < y < ws: floor(y / ws) = 0) y stays */
-        if (!(y[i] > 0.0 && y[i] < ws)) {
-            y[i] -= ws * floor(y[i] / ws);
-            if (y[i] >= ws)
-                y[i] = 0.0;
-        }
-        if (fabs(z) > lim)
-            zz[i] = sgn * lim;
-        if (state[i] == MS_P_GATE) {
-            x[i] = max2(x[i], xg + r);
-            continue;
-        }
-        if (x[i] < r && fabs(zz[i]) > halfG)
-            x[i] = r;
-        x[i] = min2(max2(x[i], 0.0), L - r);
+    if (sim->state[i] == MS_P_FROZEN)
+        return;
+    double r = sim->rad[i], z = zz[i], sgn = z < 0 ? -1.0 : 1.0, lim = sim->zwall[i];
+    /* inside the strip (0 < y < ws: floor(y / ws) = 0) y stays */
+    if (!(y[i] > 0.0 && y[i] < ws)) {
+        y[i] -= ws * floor(y[i] / ws);
+        if (y[i] >= ws)
+            y[i] = 0.0;
     }
+    if (fabs(z) > lim)
+        zz[i] = sgn * lim;
+    if (sim->state[i] == MS_P_GATE) {
+        x[i] = max2(x[i], -p->gate_length_m + r);
+        return;
+    }
+    if (x[i] < r && fabs(zz[i]) > halfG)
+        x[i] = r;
+    x[i] = min2(max2(x[i], 0.0), p->length_m - r);
+}
+
+/* Every bead within the walls (the first sweep of a step: the advection
+ * moved them all). */
+static void clamp_walls(ms_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++)
+        clamp_bead(sim, i);
+}
+
+/* The beads the last sweep moved within the walls: the others are within
+ * them since the sweep before (clamp_bead leaves them as they are). */
+static void clamp_pushed(ms_sim *sim)
+{
+    for (size_t k = 0; k < sim->npushed; k++) {
+        size_t i = (size_t)sim->pushed[k];
+        sim->push_mark[i] = 0;
+        clamp_bead(sim, i);
+    }
+    sim->npushed = 0;
 }
 
 /* The stokes scheme's contacts: the pair list made current for the
@@ -914,6 +935,8 @@ static int project(ms_sim *sim)
      * listed pairs alone can miss a pair the sweeps pushed together) */
     int full = 1;
     clamp_walls_prepare(sim);
+    sim->npushed = 0;
+    memset(sim->push_mark, 0, sim->n);
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
         if (sim->contacts) {
@@ -924,9 +947,12 @@ static int project(ms_sim *sim)
                 return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
                                 sim->npairs);
         }
-        if (k == 0)
+        if (k == 0) {
             sim->ncontacts = touching;
-        clamp_walls(sim);
+            clamp_walls(sim);
+        } else {
+            clamp_pushed(sim);
+        }
         sim->sweeps++;
         if (worst < MS_STOKES_OVERLAP_TOL) {
             if (full)

@@ -101,6 +101,10 @@ struct ms_sim {
     struct ms_dem_slot *slot;         /* [cap] what the candidate test reads, in cell order */
     double *zwall;                    /* [cap] stokes scheme: |z| limit of each bead in this
                                          step's sweeps (m; workspace, not state) */
+    int32_t *pushed;                  /* [cap] stokes scheme: beads a sweep after the first
+                                         moved (each once; workspace, not state) */
+    unsigned char *push_mark;         /* [cap] 1 while listed in pushed */
+    size_t npushed;
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin

@@ -71,6 +71,9 @@
 #define MS_RANDOM_CLOSE_PACKING        0.64
 #define MS_MAX_OVERLAP_AT_VC           0.5
 #define MS_STOKES_MAX_RELATIVE_STEP    0.5
+/* Most substeps a stokes step gives the gate beads (our bound: a gate
+ * shear 64 times the cavity's is an export to look at, not to run). */
+#define MS_STOKES_MAX_GATE_SUBSTEPS    64
 #define MS_PLAN_MAX_STEPS              1000000000UL
 #define MS_BYTES_PER_BEAD              400.0
 /* A run stops when two beads overlap by more than this share of the contact

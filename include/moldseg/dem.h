@@ -54,6 +54,10 @@ struct ms_plan {
     double expected_particles;       /* cavity + gate at nominal phi_v */
     double flow_rate_m3_s;           /* injection rate the export carries (part width) */
     double max_shear_rate_1_s;       /* largest |du/dz| of the export, cavity and gate */
+    double cavity_shear_rate_1_s;    /* largest |du/dz| in the cavity alone */
+    double gate_shear_rate_1_s;      /* largest |du/dz| in the gate (the inlet's, stretched) */
+    unsigned gate_substeps;          /* stokes scheme: steps of dt / this for the gate beads,
+                                        whose shear is the larger (1: none) */
     double planned_bead_steps;       /* sum over the steps of the beads expected by then (the
                                         gate's from the start, the cavity's as the front fills
                                         it), for the run-time estimate */

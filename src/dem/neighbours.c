@@ -142,23 +142,31 @@ int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, s
 
 /* ---- Verlet pair list ---------------------------------------------------- */
 
-/* Room for `more` pairs beyond npairs (doubling, as pairs are pushed). */
-static int pairs_reserve(ms_sim *sim, size_t more)
+/* Room for `more` pairs beyond *np in the four arrays of capacity *cap
+ * (doubling). */
+static int pairs_room(int32_t **pa, int32_t **pb, uint32_t **ga, uint32_t **gb, size_t np,
+                      size_t *cap_io, size_t more)
 {
-    if (sim->npairs + more <= sim->cap_pairs)
+    if (np + more <= *cap_io)
         return MS_OK;
-    size_t cap = sim->cap_pairs ? sim->cap_pairs : 4096;
-    while (cap < sim->npairs + more)
+    size_t cap = *cap_io ? *cap_io : 4096;
+    while (cap < np + more)
         cap *= 2;
     int ok = 1;
-    MS_DEM_RESIZE(sim->pa, cap, ok);
-    MS_DEM_RESIZE(sim->pb, cap, ok);
-    MS_DEM_RESIZE(sim->ga, cap, ok);
-    MS_DEM_RESIZE(sim->gb, cap, ok);
+    MS_DEM_RESIZE(*pa, cap, ok);
+    MS_DEM_RESIZE(*pb, cap, ok);
+    MS_DEM_RESIZE(*ga, cap, ok);
+    MS_DEM_RESIZE(*gb, cap, ok);
     if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", cap);
-    sim->cap_pairs = cap;
+    *cap_io = cap;
     return MS_OK;
+}
+
+/* Room for `more` pairs beyond npairs. */
+static int pairs_reserve(ms_sim *sim, size_t more)
+{
+    return pairs_room(&sim->pa, &sim->pb, &sim->ga, &sim->gb, sim->npairs, &sim->cap_pairs, more);
 }
 
 static int pair_push(ms_sim *sim, size_t i, size_t j)
@@ -301,6 +309,76 @@ static inline size_t scan_range(const struct ms_dem_slot *b, const struct ms_dem
     return np;
 }
 
+/* The pairs of bead i (after cells_sort) into pb[np ..] (room for n + 1
+ * more), and their pa, ga, gb; the new np. */
+static size_t bead_pairs(const ms_sim *sim, size_t i, int32_t *restrict pa, int32_t *restrict pb,
+                         uint32_t *restrict ga, uint32_t *restrict gb, size_t np)
+{
+    const uint32_t *start = sim->cell_start;
+    const struct ms_dem_slot *slot = sim->slot;
+    size_t ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
+    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
+    size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
+    size_t zlo = cz == 0 ? 0 : cz - 1, zhi = (cz + 1 == nz ? cz : cz + 1) + 1;
+    double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
+    unsigned fi = sim->state[i] == MS_P_FROZEN;
+    size_t first = np;
+#define SCAN(lo, hi) np = scan_range(slot + (lo), slot + (hi), pb, np, xi, yi, zi, ri, fi, ws, skin)
+    SCAN(sim->rank[i] + 1, start[c + 1]); /* the own cell, the beads after i */
+    if (cx + 1 < ncx) {
+        size_t base = (cx + 1) * ny, row;
+        if (ny > 1) {
+            row = (base + (cy == 0 ? ny - 1 : cy - 1)) * nz;
+            SCAN(start[row + zlo], start[row + zhi]);
+        }
+        row = (base + cy) * nz;
+        SCAN(start[row + zlo], start[row + zhi]);
+        if (ny > 1) {
+            row = (base + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+            SCAN(start[row + zlo], start[row + zhi]);
+        }
+    }
+    if (ny > 1) {
+        size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
+        SCAN(start[row + zlo], start[row + zhi]);
+    }
+    if (cz + 1 < nz)
+        SCAN(start[c + 1], start[c + 2]);
+#undef SCAN
+    uint32_t gi = sim->gen[i];
+    for (size_t p = first; p < np; p++) {
+        pa[p] = (int32_t)i;
+        ga[p] = gi;
+        gb[p] = sim->gen[pb[p]];
+    }
+    return np;
+}
+
+struct rebuild_job {
+    ms_sim *sim;
+    int rc[MS_SIM_MAX_WORKERS];
+};
+
+/* Share t of n: the pairs of beads n_beads t / n .. into pshare[t]. */
+static void rebuild_share(void *ctx, unsigned t, unsigned n)
+{
+    struct rebuild_job *job = ctx;
+    ms_sim *sim = job->sim;
+    struct ms_dem_pair_share *sh = &sim->pshare[t];
+    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
+    sh->np = 0;
+    job->rc[t] = MS_OK;
+    for (size_t i = lo; i < hi; i++) {
+        /* a bead has fewer than n candidates (one spare slot: a candidate
+         * is written before it is counted) */
+        if (sh->np + sim->n + 1 > sh->cap &&
+            (job->rc[t] = pairs_room(&sh->pa, &sh->pb, &sh->ga, &sh->gb, sh->np, &sh->cap,
+                                     sim->n + 1)))
+            return;
+        sh->np = bead_pairs(sim, i, sh->pa, sh->pb, sh->ga, sh->gb, sh->np);
+    }
+}
+
 int ms_dem_pairs_rebuild(ms_sim *sim)
 {
     sim->epoch++;
@@ -310,53 +388,40 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
     sim->rebuilds++;
     if (!sim->contacts)
         return MS_OK;
-    const uint32_t *start = sim->cell_start;
-    const struct ms_dem_slot *slot = sim->slot;
-    size_t n = sim->n, ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
-    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
-    for (size_t i = 0; i < n; i++) {
-        /* a bead has fewer than n candidates (one spare slot: a candidate
-         * is written before it is counted) */
-        if (sim->npairs + n + 1 > sim->cap_pairs) {
-            int rc = pairs_reserve(sim, n + 1);
-            if (rc)
-                return rc;
-        }
-        size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
-        size_t zlo = cz == 0 ? 0 : cz - 1, zhi = (cz + 1 == nz ? cz : cz + 1) + 1;
-        double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
-        unsigned fi = sim->state[i] == MS_P_FROZEN;
-        int32_t *pb = sim->pb;
-        size_t np = sim->npairs, first = np;
-#define SCAN(lo, hi) np = scan_range(slot + (lo), slot + (hi), pb, np, xi, yi, zi, ri, fi, ws, skin)
-        SCAN(sim->rank[i] + 1, start[c + 1]); /* the own cell, the beads after i */
-        if (cx + 1 < ncx) {
-            size_t base = (cx + 1) * ny, row;
-            if (ny > 1) {
-                row = (base + (cy == 0 ? ny - 1 : cy - 1)) * nz;
-                SCAN(start[row + zlo], start[row + zhi]);
+    size_t n = sim->n;
+    unsigned nt = (sim->pool && n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+    if (nt == 1) {
+        for (size_t i = 0; i < n; i++) {
+            /* room for every candidate of a bead, as in rebuild_share */
+            if (sim->npairs + n + 1 > sim->cap_pairs) {
+                int rc = pairs_reserve(sim, n + 1);
+                if (rc)
+                    return rc;
             }
-            row = (base + cy) * nz;
-            SCAN(start[row + zlo], start[row + zhi]);
-            if (ny > 1) {
-                row = (base + (cy + 1 == ny ? 0 : cy + 1)) * nz;
-                SCAN(start[row + zlo], start[row + zhi]);
-            }
+            sim->npairs = bead_pairs(sim, i, sim->pa, sim->pb, sim->ga, sim->gb, sim->npairs);
         }
-        if (ny > 1) {
-            size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
-            SCAN(start[row + zlo], start[row + zhi]);
-        }
-        if (cz + 1 < nz)
-            SCAN(start[c + 1], start[c + 2]);
-#undef SCAN
-        uint32_t gi = sim->gen[i];
-        for (size_t p = first; p < np; p++) {
-            sim->pa[p] = (int32_t)i;
-            sim->ga[p] = gi;
-            sim->gb[p] = sim->gen[pb[p]];
-        }
-        sim->npairs = np;
+        return MS_OK;
+    }
+    /* the shares' pairs joined in bead order: the list of one thread */
+    struct rebuild_job job = {.sim = sim};
+    ms_pool_run(sim->pool, rebuild_share, &job);
+    size_t total = 0;
+    for (unsigned t = 0; t < nt; t++) {
+        if (job.rc[t]) /* (the message was made on the share's thread) */
+            return ms_error(job.rc[t], "DEM: out of memory for the contact pairs of %zu beads",
+                            n);
+        total += sim->pshare[t].np;
+    }
+    int rc = pairs_reserve(sim, total);
+    if (rc)
+        return rc;
+    for (unsigned t = 0; t < nt; t++) {
+        const struct ms_dem_pair_share *sh = &sim->pshare[t];
+        memcpy(sim->pa + sim->npairs, sh->pa, sh->np * sizeof *sh->pa);
+        memcpy(sim->pb + sim->npairs, sh->pb, sh->np * sizeof *sh->pb);
+        memcpy(sim->ga + sim->npairs, sh->ga, sh->np * sizeof *sh->ga);
+        memcpy(sim->gb + sim->npairs, sh->gb, sh->np * sizeof *sh->gb);
+        sim->npairs += sh->np;
     }
     return MS_OK;
 }
@@ -586,6 +651,82 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
     }
     sim->nactive = nactive;
     return worst;
+}
+
+/* Gate pairs are listed within this many contact distances at the start
+ * of a substep (our choice: the sweeps move a bead by a share of its
+ * overlaps, which a substep keeps below MS_STOKES_MAX_RELATIVE_STEP d). */
+#define GATE_PAIR_REACH 1.5
+
+static _Thread_local const ms_sim *gate_sort_sim; /* (qsort has no context argument; runs
+                                                     of a campaign share the process) */
+
+/* Gate beads by x, then by index. */
+static int gate_by_x(const void *a, const void *b)
+{
+    int32_t i = *(const int32_t *)a, j = *(const int32_t *)b;
+    double xi = gate_sort_sim->x[i], xj = gate_sort_sim->x[j];
+    return xi < xj ? -1 : xi > xj ? 1 : (i > j) - (i < j);
+}
+
+int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
+{
+    /* the pairs: beads sorted by x, each against those after it within
+     * the reach along x */
+    int32_t *order = sim->gate_beads;
+    if (order != beads)
+        memcpy(order, beads, ng * sizeof *order);
+    gate_sort_sim = sim;
+    qsort(order, ng, sizeof *order, gate_by_x);
+    double ws = sim->plan.strip_width_m, reach = GATE_PAIR_REACH * 2.0 * sim->rmax;
+    size_t np = 0;
+    for (size_t a = 0; a < ng; a++) {
+        size_t i = (size_t)order[a];
+        for (size_t b = a + 1; b < ng && sim->x[order[b]] - sim->x[i] < reach; b++) {
+            size_t j = (size_t)order[b];
+            double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
+            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], ws);
+            double lim = GATE_PAIR_REACH * (sim->rad[i] + sim->rad[j]);
+            if (ex * ex + ey * ey + ez * ez >= lim * lim)
+                continue;
+            if (np + 1 > sim->cap_gate_pairs) {
+                size_t cap = sim->cap_gate_pairs ? 2 * sim->cap_gate_pairs : 1024;
+                int32_t *g = realloc(sim->gate_pairs, 2 * cap * sizeof *g);
+                if (!g)
+                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu gate pairs", cap);
+                sim->gate_pairs = g;
+                sim->cap_gate_pairs = cap;
+            }
+            sim->gate_pairs[2 * np] = (int32_t)i;
+            sim->gate_pairs[2 * np + 1] = (int32_t)j;
+            np++;
+        }
+    }
+    /* Gauss-Seidel sweeps, as the step's (both beads free: half each) */
+    for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
+        double worst = 0.0;
+        for (size_t p = 0; p < np; p++) {
+            size_t i = (size_t)sim->gate_pairs[2 * p], j = (size_t)sim->gate_pairs[2 * p + 1];
+            double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
+            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], ws);
+            double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
+            if (r2 >= c * c || r2 == 0.0)
+                continue;
+            double dist = sqrt(r2), g = 0.5 * (c - dist) / dist;
+            worst = larger(worst, (c - dist) / c);
+            sim->x[i] += g * ex;
+            sim->y[i] += g * ey;
+            sim->z[i] += g * ez;
+            sim->x[j] -= g * ex;
+            sim->y[j] -= g * ey;
+            sim->z[j] -= g * ez;
+        }
+        for (size_t a = 0; a < ng; a++)
+            ms_dem_clamp_bead(sim, (size_t)order[a]);
+        if (worst < MS_STOKES_OVERLAP_TOL)
+            break;
+    }
+    return MS_OK;
 }
 
 void ms_dem_contacts_pairs(ms_sim *sim)

@@ -37,18 +37,21 @@ const struct ms_capture_rule ms_capture_depth = {
 /* Inertialess beads (docs/method.md "The stokes scheme"): Stokes number
  * ~1e-6, so a bead moves with the melt; contacts and walls are resolved in
  * position after each step. The step is set by how far neighbours move
- * past each other: relative_step d at the largest shear rate. */
+ * past each other: relative_step d at the cavity's largest shear rate (the
+ * gate beads take substeps, plan.gate_substeps, to keep to it there). */
 static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene *scene)
 {
-    return scene->relative_step / plan->max_shear_rate_1_s;
+    double g = plan->cavity_shear_rate_1_s > 0 ? plan->cavity_shear_rate_1_s
+                                               : plan->max_shear_rate_1_s;
+    return scene->relative_step / g;
 }
 
 const struct ms_scheme ms_scheme_stokes = {
     .name = "stokes",
     .help = "inertialess beads: second-order advection, overlaps projected out, dt = "
-            "relative_step / gamma_max",
+            "relative_step / gamma_max of the cavity (gate beads in substeps)",
     .time_step = stokes_time_step,
-    .time_step_rule = "relative_step / gamma_max",
+    .time_step_rule = "relative_step / gamma_max (cavity)",
 };
 
 static const struct ms_scheme *const all_schemes[] = {&ms_scheme_method, &ms_scheme_stokes};

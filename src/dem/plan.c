@@ -63,18 +63,19 @@ static int gate_max_speed(const ms_fields *f, double H, double Hg, double *out)
 }
 
 /* Largest shear rate |du/dz| (1/s) over every frame and station of the
- * export, and in the gate (its profile is the inlet's stretched by the
- * ratio, so its slope is ratio^2 times the inlet's). Slopes of the
- * velocity profile between adjacent layers -- what moves the beads apart,
- * also where the export has a shear rate of its own. */
-static int max_shear_rate(const ms_fields *f, double H, double Hg, double *out)
+ * export in the cavity (*cavity), and in the gate (*gate: its profile is
+ * the inlet's stretched by the ratio, so its slope is ratio^2 times the
+ * inlet's). Slopes of the velocity profile between adjacent layers -- what
+ * moves the beads apart, also where the export has a shear rate of its
+ * own. */
+static int max_shear_rate(const ms_fields *f, double H, double Hg, double *cavity, double *gate)
 {
     size_t nl = ms_fields_n_layers(f), ns = ms_fields_n_stations(f);
     const double *zeta = ms_fields_layers(f);
     double *u = malloc(nl * sizeof *u);
     ms_fields_accel *acc = ms_fields_accel_create();
     int rc = (u && acc) ? MS_OK : ms_error(MS_ERR_NOMEM, "plan: out of memory");
-    *out = 0.0;
+    *cavity = *gate = 0.0;
     for (size_t k = 0; !rc && k < ms_fields_n_frames(f); k++) {
         double t = ms_fields_frame_time_s(f, k);
         for (size_t i = 0; !rc && i < ns; i++) {
@@ -88,8 +89,12 @@ static int max_shear_rate(const ms_fields *f, double H, double Hg, double *out)
                 double ratio = ms_gate_ratio(frac, H, Hg);
                 gain = fmax(1.0, ratio * ratio);
             }
-            for (size_t l = 0; !rc && l + 1 < nl; l++)
-                *out = fmax(*out, gain * fabs(u[l + 1] - u[l]) / ((zeta[l + 1] - zeta[l]) * 0.5 * H));
+            for (size_t l = 0; !rc && l + 1 < nl; l++) {
+                double g = fabs(u[l + 1] - u[l]) / ((zeta[l + 1] - zeta[l]) * 0.5 * H);
+                *cavity = fmax(*cavity, g);
+                if (i == 0)
+                    *gate = fmax(*gate, gain * g);
+            }
         }
     }
     ms_fields_accel_free(acc);
@@ -126,15 +131,25 @@ static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s,
     if (s->tracer) {
         /* point tracers: no contacts, no walls, nothing to keep stable */
     } else if (strcmp(scheme, "stokes") == 0) {
-        double f = p->time_step_s * p->max_shear_rate_1_s;
+        /* the gate's substeps take its share below the cavity's */
+        double f = p->time_step_s * p->cavity_shear_rate_1_s;
         if (f > MS_STOKES_MAX_RELATIVE_STEP)
             return ms_error(MS_ERR_INPUT,
                             "%s: dt = %.3g s lets neighbours move %.2f d past each other per step "
-                            "at the largest shear rate (%.4g 1/s); the stokes scheme's overlap "
-                            "projection holds up to %.2f d: use dt <= %.3g s",
-                            where, p->time_step_s, f, p->max_shear_rate_1_s,
+                            "at the cavity's largest shear rate (%.4g 1/s); the stokes scheme's "
+                            "overlap projection holds up to %.2f d: use dt <= %.3g s",
+                            where, p->time_step_s, f, p->cavity_shear_rate_1_s,
                             MS_STOKES_MAX_RELATIVE_STEP,
-                            MS_STOKES_MAX_RELATIVE_STEP / p->max_shear_rate_1_s);
+                            MS_STOKES_MAX_RELATIVE_STEP / p->cavity_shear_rate_1_s);
+        double fg = p->time_step_s * p->gate_shear_rate_1_s / p->gate_substeps;
+        if (fg > MS_STOKES_MAX_RELATIVE_STEP)
+            return ms_error(MS_ERR_INPUT,
+                            "%s: dt = %.3g s lets neighbours in the gate move %.2f d past each "
+                            "other per substep even in %u substeps (gate shear rate %.4g 1/s, "
+                            "%.0f times the cavity's); the projection holds up to %.2f d",
+                            where, p->time_step_s, fg, p->gate_substeps, p->gate_shear_rate_1_s,
+                            p->gate_shear_rate_1_s / p->cavity_shear_rate_1_s,
+                            MS_STOKES_MAX_RELATIVE_STEP);
     } else {
         /* explicit spring and drag: a contact between two free beads
          * changes by a factor 1 - 2 k dt^2 / m per step; stable below
@@ -231,9 +246,11 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
                                                              p->characteristic_speed_m_s,
                                                              p->diameter_m)
                                          : s->stiffness_N_m;
-    int rc = max_shear_rate(f, p->thickness_m, p->gate_thickness_m, &p->max_shear_rate_1_s);
+    int rc = max_shear_rate(f, p->thickness_m, p->gate_thickness_m, &p->cavity_shear_rate_1_s,
+                            &p->gate_shear_rate_1_s);
     if (rc)
         return rc;
+    p->max_shear_rate_1_s = fmax(p->cavity_shear_rate_1_s, p->gate_shear_rate_1_s);
     p->shear_rate_exported = ms_fields_has(f, MS_Q_SHEAR_RATE);
     p->viscosity_exported = ms_fields_has(f, MS_Q_VISCOSITY);
     const struct ms_scheme *scheme = ms_scheme_find(s->scheme);
@@ -250,6 +267,16 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     } else {
         p->time_step_rule = "Eq. 2";
         p->time_step_s = ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m);
+    }
+    /* the stokes scheme's gate beads step dt / m so that neighbours there
+     * move past each other no farther a step than in the cavity (the
+     * gate's shear is the inlet's times ratio^2) */
+    p->gate_substeps = 1;
+    if (!s->tracer && strcmp(s->scheme, "stokes") == 0 && p->cavity_shear_rate_1_s > 0) {
+        double m = ceil(p->gate_shear_rate_1_s / p->cavity_shear_rate_1_s - 1e-9);
+        p->gate_substeps = m > 1 ? (m < MS_STOKES_MAX_GATE_SUBSTEPS ? (unsigned)m
+                                                                      : MS_STOKES_MAX_GATE_SUBSTEPS)
+                                 : 1;
     }
     p->start_time_s = ms_fields_t_min_s(f);
     p->end_time_s = s->end_time_s > 0 ? s->end_time_s : ms_fields_fill_end_s(f);

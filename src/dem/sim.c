@@ -73,6 +73,7 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->zwall, cap, ok);
     MS_DEM_RESIZE(sim->pushed, cap, ok);
     MS_DEM_RESIZE(sim->push_mark, cap, ok);
+    MS_DEM_RESIZE(sim->gate_beads, cap, ok);
     if (!ok)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
     sim->cap = cap;
@@ -344,6 +345,8 @@ void ms_sim_free(ms_sim *sim)
         free(d[i]);
     free(sim->state);
     free(sim->pushed);
+    free(sim->gate_beads);
+    free(sim->gate_pairs);
     free(sim->push_mark);
     free(sim->moved);
     free(sim->jumped);
@@ -362,6 +365,12 @@ void ms_sim_free(ms_sim *sim)
     free(sim->pb);
     free(sim->ga);
     free(sim->gb);
+    for (int t = 0; t < MS_SIM_MAX_WORKERS; t++) {
+        free(sim->pshare[t].pa);
+        free(sim->pshare[t].pb);
+        free(sim->pshare[t].ga);
+        free(sim->pshare[t].gb);
+    }
     free(sim->active);
     free(sim->valid);
     free(sim->head);
@@ -515,9 +524,6 @@ static int sample_range(ms_sim *sim, struct sample_share *sh)
     return MS_OK;
 }
 
-/* Samples below this many beads run on one thread (a wake-up costs more). */
-#define SPLIT_MIN_BEADS 2048
-
 struct sample_job {
     ms_sim *sim;
     struct sample_share share[MS_SIM_MAX_WORKERS];
@@ -541,7 +547,7 @@ static int sample_and_freeze(ms_sim *sim)
         return rc;
     struct sample_job job;
     job.sim = sim;
-    unsigned n = (sim->pool && sim->n >= SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+    unsigned n = (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
     for (unsigned t = 0; t < n; t++) {
         struct sample_share *sh = &job.share[t];
         sh->lo = sim->n * t / n;
@@ -670,6 +676,41 @@ static int heun(const ms_sim *sim, size_t i, double dt, double xf, double v[3])
     return MS_OK;
 }
 
+/* The stokes scheme's gate beads, whose shear is the inlet's times ratio^2:
+ * the first m - 1 of their plan.gate_substeps steps of dt / m (advection
+ * on the gate profile at the bead's layer, then overlaps and walls
+ * projected out among the gate beads); the last is integrate's and
+ * project's, with every bead. A bead that reaches the gate exit waits
+ * there for integrate's exit. */
+static int gate_substeps(ms_sim *sim, double dt)
+{
+    unsigned m = sim->plan.gate_substeps;
+    if (m < 2 || sim->tracer)
+        return MS_OK;
+    size_t ng = 0;
+    for (size_t i = 0; i < sim->n; i++)
+        if (sim->state[i] == MS_P_GATE)
+            sim->gate_beads[ng++] = (int32_t)i;
+    if (ng == 0)
+        return MS_OK;
+    double h = dt / (double)m, halfG = 0.5 * sim->plan.gate_thickness_m;
+    for (size_t k = 0; k < ng; k++) {
+        size_t i = (size_t)sim->gate_beads[k];
+        sim->zwall[i] = halfG - margin(sim, i);
+    }
+    for (unsigned q = 1; q < m; q++) {
+        for (size_t k = 0; k < ng; k++) {
+            size_t i = (size_t)sim->gate_beads[k];
+            if (sim->x[i] < 0.0)
+                sim->x[i] += gate_velocity(sim, sim->z[i]) * h;
+        }
+        int rc = sim->contacts ? ms_dem_project_gate(sim, sim->gate_beads, ng) : MS_OK;
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
+}
+
 static int integrate(ms_sim *sim, double dt)
 {
     const struct ms_plan *p = &sim->plan;
@@ -686,12 +727,18 @@ static int integrate(ms_sim *sim, double dt)
             continue;
         double x_old = sim->x[i], z_old = sim->z[i];
         double v[3];
+        double h = dt; /* this bead's step */
         if (sim->positional) {
             v[0] = sim->ux[i];
             v[1] = 0.0;
             v[2] = sim->uz[i];
             if (sim->state[i] == MS_P_MELT && (rc = heun(sim, i, dt, xf, v)))
                 return rc;
+            if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1) {
+                /* the last substep, on the layer the substeps left it at */
+                h = dt / (double)sim->plan.gate_substeps;
+                v[0] = gate_velocity(sim, sim->z[i]);
+            }
         } else {
             struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i],
                                          .radius_m = sim->rad[i], .viscosity_Pa_s = NAN,
@@ -704,14 +751,14 @@ static int integrate(ms_sim *sim, double dt)
         sim->vx[i] = v[0];
         sim->vy[i] = v[1];
         sim->vz[i] = v[2];
-        sim->x[i] += v[0] * dt;
-        double y = sim->y[i] + v[1] * dt;
+        sim->x[i] += v[0] * h;
+        double y = sim->y[i] + v[1] * h;
         if (y >= ws)
             y -= ws;
         else if (y < 0.0)
             y += ws;
         sim->y[i] = y;
-        sim->z[i] += v[2] * dt;
+        sim->z[i] += v[2] * h;
         if (!isfinite(sim->x[i]) || !isfinite(sim->y[i]) || !isfinite(sim->z[i]))
             return lost(sim, i, "reached a non-finite position");
 
@@ -861,9 +908,8 @@ static void clamp_walls_prepare(ms_sim *sim)
     }
 }
 
-/* Bead i within the walls (after clamp_walls_prepare for this step); a
- * bead already within them stays as it is, bit for bit. */
-static inline void clamp_bead(ms_sim *sim, size_t i)
+/* (sim_private.h; after clamp_walls_prepare for this step) */
+void ms_dem_clamp_bead(ms_sim *sim, size_t i)
 {
     const struct ms_plan *p = &sim->plan;
     double halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
@@ -893,17 +939,17 @@ static inline void clamp_bead(ms_sim *sim, size_t i)
 static void clamp_walls(ms_sim *sim)
 {
     for (size_t i = 0; i < sim->n; i++)
-        clamp_bead(sim, i);
+        ms_dem_clamp_bead(sim, i);
 }
 
 /* The beads the last sweep moved within the walls: the others are within
- * them since the sweep before (clamp_bead leaves them as they are). */
+ * them since the sweep before (ms_dem_clamp_bead leaves them as they are). */
 static void clamp_pushed(ms_sim *sim)
 {
     for (size_t k = 0; k < sim->npushed; k++) {
         size_t i = (size_t)sim->pushed[k];
         sim->push_mark[i] = 0;
-        clamp_bead(sim, i);
+        ms_dem_clamp_bead(sim, i);
     }
     sim->npushed = 0;
 }
@@ -1035,6 +1081,8 @@ int ms_sim_step(ms_sim *sim)
     lap(sim, MS_STAGE_CONTACTS, &mark);
     if (sim->bad_a >= 0)
         return overlap_guard(sim);
+    if (sim->positional && (rc = gate_substeps(sim, dt)))
+        return rc;
     if ((rc = integrate(sim, dt)))
         return rc;
     lap(sim, MS_STAGE_INTEGRATE, &mark);

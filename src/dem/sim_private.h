@@ -30,6 +30,18 @@ struct ms_dem_slot {
     uint32_t frozen;
 };
 
+/* A thread's share of a pair-list rebuild (workspace): the pairs of its
+ * beads, joined into the list in bead order. */
+struct ms_dem_pair_share {
+    int32_t *pa, *pb;
+    uint32_t *ga, *gb;
+    size_t np, cap;
+};
+
+/* Samples, rebuilds and moves below this many beads run on one thread (a
+ * wake-up costs more). */
+#define MS_DEM_SPLIT_MIN_BEADS 2048
+
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
     const ms_fields *fields;          /* borrowed */
@@ -105,6 +117,9 @@ struct ms_sim {
                                          moved (each once; workspace, not state) */
     unsigned char *push_mark;         /* [cap] 1 while listed in pushed */
     size_t npushed;
+    int32_t *gate_beads;              /* [cap] stokes scheme: the gate beads of a substep */
+    int32_t *gate_pairs;              /* [2 cap_gate_pairs] their pairs near contact */
+    size_t cap_gate_pairs;
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin
@@ -113,6 +128,7 @@ struct ms_sim {
     size_t npairs, cap_pairs;
     int32_t *pa, *pb;
     uint32_t *ga, *gb;
+    struct ms_dem_pair_share pshare[MS_SIM_MAX_WORKERS];
     int rebuild;
     unsigned long rebuilds;
 
@@ -230,6 +246,15 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
     double ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], sim->plan.strip_width_m);
     return ex * ex + ey * ey + ez * ez > 0.25 * skin * skin;
 }
+/* The stokes scheme's substep of the gate beads beads[0 .. ng - 1]
+ * (already advected): Gauss-Seidel sweeps over their pairs near contact,
+ * found anew among them (they move past each other too fast for the
+ * step's pair list), and the gate walls, until every overlap is below the
+ * tolerance. */
+int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng);
+/* Bead i within the walls of the stokes scheme (its zwall set for this
+ * step); a bead already within them stays as it is, bit for bit. */
+void ms_dem_clamp_bead(ms_sim *sim, size_t i);
 /* Bead-bead forces of the valid pairs into fx, fy, fz. */
 void ms_dem_contacts_pairs(ms_sim *sim);
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is

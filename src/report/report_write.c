@@ -29,10 +29,13 @@ void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
                 s->injection_rate_m3_s * 1e6);
     fprintf(out, "\n");
     fprintf(out, "contacts       k = %.5g N/m (%s), dt = %.5g s (%s, scheme %s), largest shear "
-                 "rate %.5g 1/s\n",
+                 "rate %.5g 1/s (cavity %.5g, gate %.5g)",
             p->stiffness_N_m, p->stiffness_auto ? "k = m (v_c/(0.05 d))^2" : "scene",
             p->time_step_s, p->time_step_rule ? p->time_step_rule : "?", s->scheme,
-            p->max_shear_rate_1_s);
+            p->max_shear_rate_1_s, p->cavity_shear_rate_1_s, p->gate_shear_rate_1_s);
+    if (p->gate_substeps > 1)
+        fprintf(out, ", gate beads in %u substeps", p->gate_substeps);
+    fprintf(out, "\n");
     fprintf(out, "capture        shear rate %s, viscosity %s\n",
             p->shear_rate_exported ? "exported" : "derived from the velocity profile",
             p->viscosity_exported ? "exported" : "not exported");
@@ -179,6 +182,10 @@ static void plan_json(json_object *o, const struct ms_plan *p)
     json_object_object_add(o, "time_step_rule",
                            json_object_new_string(p->time_step_rule ? p->time_step_rule : ""));
     json_object_object_add(o, "max_shear_rate_1_s", json_object_new_double(p->max_shear_rate_1_s));
+    json_object_object_add(o, "cavity_shear_rate_1_s",
+                           json_object_new_double(p->cavity_shear_rate_1_s));
+    json_object_object_add(o, "gate_shear_rate_1_s", json_object_new_double(p->gate_shear_rate_1_s));
+    json_object_object_add(o, "gate_substeps", json_object_new_int64((int64_t)p->gate_substeps));
     json_object_object_add(o, "shear_rate_source",
                            json_object_new_string(p->shear_rate_exported ? "exported" : "derived"));
     json_object_object_add(o, "viscosity_source",

@@ -371,8 +371,9 @@ static void same_seed_same_json(void **state)
 }
 
 /* Two threads inside a run give the same beads, bit for bit, as one: the
- * samples of a step are split, nothing else changes. The strip is wide
- * enough for more beads than the split's threshold. */
+ * samples and capture tests of a step and the pair search of a rebuild are
+ * split, each share into its own buffers joined in bead order. The strip
+ * is wide enough for more beads than the split's threshold. */
 static void same_bytes_on_two_threads(void **state)
 {
     (void)state;
@@ -383,26 +384,41 @@ static void same_bytes_on_two_threads(void **state)
     struct ms_scene sc;
     tu_scene(&sc, &f);
     sc.strip_width_m = 3e-3;
-    struct ms_particle *p[2] = {NULL, NULL};
-    size_t n[2];
-    for (int k = 0; k < 2; k++) {
-        ms_sim *sim;
-        assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-        assert_int_equal(ms_sim_set_workers(sim, 0), MS_ERR_INPUT);
-        assert_message_has("threads in a run");
-        assert_int_equal(ms_sim_set_workers(sim, k ? 2 : 1), MS_OK);
-        assert_int_equal(ms_sim_run(sim), MS_OK);
-        n[k] = ms_sim_count(sim);
-        p[k] = calloc(n[k], sizeof *p[k]);
-        for (size_t i = 0; i < n[k]; i++)
-            ms_sim_particle(sim, i, &p[k][i]);
-        ms_sim_free(sim);
+    /* both schemes: samples, capture tests and pair searches split; the
+     * stokes scheme also with its gate substeps */
+    const char *schemes[] = {"method", "stokes"};
+    for (int s = 0; s < 2; s++) {
+        strcpy(sc.scheme, schemes[s]);
+        struct ms_plan plan;
+        assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_OK);
+        assert_true(s == 0 ? plan.gate_substeps == 1 : plan.gate_substeps >= 2);
+        struct ms_particle *p[2] = {NULL, NULL};
+        size_t n[2];
+        unsigned long rebuilds[2];
+        for (int k = 0; k < 2; k++) {
+            ms_sim *sim;
+            assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+            assert_int_equal(ms_sim_set_workers(sim, 0), MS_ERR_INPUT);
+            assert_message_has("threads in a run");
+            assert_int_equal(ms_sim_set_workers(sim, k ? 2 : 1), MS_OK);
+            assert_int_equal(ms_sim_run(sim), MS_OK);
+            n[k] = ms_sim_count(sim);
+            p[k] = calloc(n[k], sizeof *p[k]);
+            for (size_t i = 0; i < n[k]; i++)
+                ms_sim_particle(sim, i, &p[k][i]);
+            struct ms_sim_counts c;
+            assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+            rebuilds[k] = c.pair_rebuilds;
+            ms_sim_free(sim);
+        }
+        assert_true(n[0] > 4000); /* split from 2048 beads on */
+        assert_true(rebuilds[0] > 10);
+        assert_int_equal(rebuilds[0], rebuilds[1]);
+        assert_int_equal(n[0], n[1]);
+        assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
+        free(p[0]);
+        free(p[1]);
     }
-    assert_true(n[0] > 4000); /* split from 2048 beads on */
-    assert_int_equal(n[0], n[1]);
-    assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
-    free(p[0]);
-    free(p[1]);
     ms_fields_free(fields);
 }
 
@@ -1190,6 +1206,89 @@ static void bench_contact_matches_the_peers(void **state)
     assert_memory_equal(r2.thermo_contacts, r.thermo_contacts, r.n_thermo * sizeof(double));
 }
 
+/* The stokes scheme's step comes from the cavity's largest shear rate; the
+ * gate, whose profile is the inlet's stretched by the gate ratio (slope
+ * ratio^2 times the inlet's), takes ceil(gate / cavity) substeps, so that
+ * its beads too move past each other by at most relative_step d per
+ * substep. After steps with a full gate, no two gate beads overlap by more
+ * than the sweeps leave, and a bead that no other touches has moved by its
+ * layer's velocity times the whole step. */
+static void stokes_gate_takes_substeps(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
+                         .nf = 2};
+    f.t_end = f.L / (f.q / f.H);
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    strcpy(sc.scheme, "stokes");
+    struct ms_plan p;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    assert_true(p.gate_shear_rate_1_s > 1.5 * p.cavity_shear_rate_1_s);
+    assert_true(p.max_shear_rate_1_s == p.gate_shear_rate_1_s);
+    assert_true(fabs(p.time_step_s - sc.relative_step / p.cavity_shear_rate_1_s) <
+                1e-12 * p.time_step_s);
+    unsigned m = p.gate_substeps;
+    assert_int_equal(m, (unsigned)ceil(p.gate_shear_rate_1_s / p.cavity_shear_rate_1_s - 1e-9));
+    assert_true(m >= 2);
+    assert_true(p.time_step_s * p.gate_shear_rate_1_s / m <= sc.relative_step * (1 + 1e-12));
+    /* the method's scheme has none */
+    strcpy(sc.scheme, "method");
+    struct ms_plan pm;
+    assert_int_equal(ms_dem_plan(&sc, fields, &pm), MS_OK);
+    assert_int_equal(pm.gate_substeps, 1);
+
+    strcpy(sc.scheme, "stokes");
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    for (int k = 0; k < 20; k++)
+        assert_int_equal(ms_sim_step(sim), MS_OK);
+    /* m - 1 substeps before each step's own (the gate is full from the
+     * start) */
+    struct ms_sim_counts c;
+    assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
+    assert_true(c.gate_substeps == 20ULL * (m - 1));
+    size_t n = ms_sim_count(sim), ng = 0, free_movers = 0;
+    struct ms_particle *before = malloc(n * sizeof *before);
+    for (size_t i = 0; i < n; i++)
+        ms_sim_particle(sim, i, &before[i]);
+    assert_int_equal(ms_sim_step(sim), MS_OK);
+    double worst = 0.0, dt = p.time_step_s;
+    for (size_t i = 0; i < n; i++) {
+        struct ms_particle a;
+        ms_sim_particle(sim, i, &a);
+        if (a.state != MS_P_GATE || before[i].state != MS_P_GATE)
+            continue;
+        ng++;
+        int touched = 0;
+        for (size_t j = 0; j < n; j++) {
+            struct ms_particle b;
+            ms_sim_particle(sim, j, &b);
+            if (j == i || b.state != MS_P_GATE)
+                continue;
+            double dy = fabs(a.y_m - b.y_m);
+            dy = fmin(dy, sc.strip_width_m - dy);
+            double r = sqrt(pow(a.x_m - b.x_m, 2) + dy * dy + pow(a.z_m - b.z_m, 2));
+            double c = a.radius_m + b.radius_m;
+            worst = fmax(worst, (c - r) / c);
+            touched |= r < 1.5 * c; /* near enough to have been pushed */
+        }
+        /* a bead alone on its layer: x by u(z) dt (its stored velocity is
+         * the last substep's, on the same layer), z unchanged */
+        if (!touched && a.x_m < -2 * a.radius_m && fabs(a.z_m - before[i].z_m) == 0.0) {
+            free_movers++;
+            assert_true(fabs((a.x_m - before[i].x_m) - a.vx_m_s * dt) < 1e-9 * a.radius_m);
+        }
+    }
+    assert_true(ng > 10);
+    assert_true(free_movers > 0);
+    assert_true(worst < 0.05); /* the sweeps' tolerance is 1 %; 5 %: far from a missed pair */
+    free(before);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1202,6 +1301,7 @@ int main(void)
         cmocka_unit_test(gate_exit_beside_a_full_layer),
         cmocka_unit_test(bead_stops_a_radius_off_the_end_wall),
         cmocka_unit_test(stokes_advection_is_second_order),
+        cmocka_unit_test(stokes_gate_takes_substeps),
         cmocka_unit_test(stokes_projects_overlaps_out),
         cmocka_unit_test(overlap_guard_stops_the_run),
         cmocka_unit_test(narrow_strip_keeps_skin),

@@ -237,6 +237,7 @@ struct ms_sim_counts {
     unsigned long long bead_steps;      /* beads sampled and moved, summed over the steps */
     unsigned long long captured_skipped; /* bead-steps of captured beads, skipped */
     unsigned long long sweeps;       /* overlap projection sweeps (stokes scheme), 0 otherwise */
+    unsigned long long gate_substeps; /* gate substeps run before a step's own (stokes) */
     double stage_s[MS_SIM_STAGES];      /* seconds per stage (not deterministic) */
 };
 
@@ -247,8 +248,9 @@ MS_API int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, 
 MS_API void ms_sim_free(ms_sim *sim);
 
 /* Threads inside one run (1 to MS_SIM_MAX_WORKERS; 1 by default): the
- * field samples and capture tests of a step are split over them. The
- * result is the same bytes for any number. */
+ * field samples and capture tests of a step, and the pair search of a
+ * pair-list rebuild, are split over them. The result is the same bytes for
+ * any number. */
 #define MS_SIM_MAX_WORKERS 16
 MS_API int ms_sim_set_workers(ms_sim *sim, unsigned n);
 

@@ -58,7 +58,7 @@
 #include <unistd.h>
 
 #define CKPT_FORMAT "moldseg checkpoint"
-#define CKPT_VERSION 2
+#define CKPT_VERSION 3
 
 /* Chunks of at most this many elements (HDF5 chunks stay below 4 GB). */
 #define CHUNK_MAX ((hsize_t)1 << 20)
@@ -69,12 +69,12 @@ static const char *const counter_names[] = {
     "n", "step", "plan_steps", "started", "inserting", "rebuild", "rebuilds",
     "fountain_moves", "gate_exits", "deferred", "deferred_moves", "exits_off_layer",
     "ncontacts", "bead_steps", "captured_skipped", "sweeps", "epoch", "cells", "npairs",
-    "njumped", "layers", "seed", "overlap_caps"};
+    "njumped", "layers", "seed", "overlap_caps", "plan_gate_substeps", "gate_substeps"};
 enum {
     C_N, C_STEP, C_PLAN_STEPS, C_STARTED, C_INSERTING, C_REBUILD, C_REBUILDS, C_FOUNTAIN,
     C_GATE_EXITS, C_DEFERRED, C_DEFERRED_MOVES, C_OFF_LAYER, C_NCONTACTS, C_BEAD_STEPS,
     C_SKIPPED, C_SWEEPS, C_EPOCH, C_CELLS, C_NPAIRS, C_NJUMPED, C_LAYERS, C_SEED, C_CAPS,
-    N_COUNTERS
+    C_PLAN_GATE_SUBSTEPS, C_GATE_SUBSTEPS, N_COUNTERS
 };
 static const char *const real_names[] = {
     "t_s", "carry", "rmax_m", "max_overlap", "max_wall_overlap", "gate_ratio", "gate_umax_m_s",
@@ -177,6 +177,8 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
     c[C_NJUMPED] = sim->njumped;
     c[C_LAYERS] = sim->nl;
     c[C_SEED] = sim->scene->seed;
+    c[C_PLAN_GATE_SUBSTEPS] = sim->plan.gate_substeps;
+    c[C_GATE_SUBSTEPS] = sim->gate_substeps;
     double r[N_REALS];
     r[R_T] = sim->t;
     r[R_CARRY] = sim->carry;
@@ -546,6 +548,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
     if (!names_ok)
         rc = ms_error(MS_ERR_INPUT, "--resume %s: %s (%s: unknown counters)", path, DAMAGED, name);
     else if (c[C_SEED] != sim->scene->seed || c[C_PLAN_STEPS] != sim->plan.steps ||
+             c[C_PLAN_GATE_SUBSTEPS] != sim->plan.gate_substeps ||
              memcmp(&r[R_DT], &sim->plan.time_step_s, sizeof(double)) != 0 ||
              memcmp(&r[R_END], &sim->plan.end_time_s, sizeof(double)) != 0 ||
              c[C_CELLS] != ncell || c[C_LAYERS] != sim->nl)
@@ -635,6 +638,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
         sim->bead_steps = c[C_BEAD_STEPS];
         sim->captured_skipped = c[C_SKIPPED];
         sim->sweeps = c[C_SWEEPS];
+        sim->gate_substeps = c[C_GATE_SUBSTEPS];
         sim->overlap_caps = c[C_CAPS];
         sim->epoch = (uint32_t)c[C_EPOCH];
         sim->t = r[R_T];

@@ -141,15 +141,15 @@ static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s,
                             where, p->time_step_s, f, p->cavity_shear_rate_1_s,
                             MS_STOKES_MAX_RELATIVE_STEP,
                             MS_STOKES_MAX_RELATIVE_STEP / p->cavity_shear_rate_1_s);
-        double fg = p->time_step_s * p->gate_shear_rate_1_s / p->gate_substeps;
-        if (fg > MS_STOKES_MAX_RELATIVE_STEP)
+        double ratio = p->gate_shear_rate_1_s / p->cavity_shear_rate_1_s;
+        if (ratio > MS_STOKES_MAX_GATE_SUBSTEPS)
             return ms_error(MS_ERR_INPUT,
-                            "%s: dt = %.3g s lets neighbours in the gate move %.2f d past each "
-                            "other per substep even in %u substeps (gate shear rate %.4g 1/s, "
-                            "%.0f times the cavity's); the projection holds up to %.2f d",
-                            where, p->time_step_s, fg, p->gate_substeps, p->gate_shear_rate_1_s,
-                            p->gate_shear_rate_1_s / p->cavity_shear_rate_1_s,
-                            MS_STOKES_MAX_RELATIVE_STEP);
+                            "%s: the gate's largest shear rate (%.4g 1/s) is %.0f times the "
+                            "cavity's (%.4g 1/s), more than the stokes scheme's %d gate substeps "
+                            "cover: check the export's gate and inlet (or [geometry] "
+                            "gate_thickness_mm), or use scheme = method",
+                            where, p->gate_shear_rate_1_s, ratio, p->cavity_shear_rate_1_s,
+                            MS_STOKES_MAX_GATE_SUBSTEPS);
     } else {
         /* explicit spring and drag: a contact between two free beads
          * changes by a factor 1 - 2 k dt^2 / m per step; stable below

@@ -679,9 +679,11 @@ static int heun(const ms_sim *sim, size_t i, double dt, double xf, double v[3])
 /* The stokes scheme's gate beads, whose shear is the inlet's times ratio^2:
  * the first m - 1 of their plan.gate_substeps steps of dt / m (advection
  * on the gate profile at the bead's layer, then overlaps and walls
- * projected out among the gate beads); the last is integrate's and
- * project's, with every bead. A bead that reaches the gate exit waits
- * there for integrate's exit. */
+ * projected out among the gate beads still in the gate); the last is
+ * integrate's and project's, with every bead. A bead past the gate exit
+ * (x >= 0) goes on on its layer and leaves the gate in integrate, as a
+ * bead that crossed within one step always did. A gate bead moved by
+ * skin/2 asks for a rebuild, as integrate's beads do. */
 static int gate_substeps(ms_sim *sim, double dt)
 {
     unsigned m = sim->plan.gate_substeps;
@@ -699,15 +701,22 @@ static int gate_substeps(ms_sim *sim, double dt)
         sim->zwall[i] = halfG - margin(sim, i);
     }
     for (unsigned q = 1; q < m; q++) {
+        size_t in = 0; /* the beads still in the gate, first */
         for (size_t k = 0; k < ng; k++) {
-            size_t i = (size_t)sim->gate_beads[k];
-            if (sim->x[i] < 0.0)
-                sim->x[i] += gate_velocity(sim, sim->z[i]) * h;
+            int32_t i = sim->gate_beads[k];
+            sim->x[i] += gate_velocity(sim, sim->z[i]) * h;
+            if (sim->x[i] < 0.0) {
+                sim->gate_beads[k] = sim->gate_beads[in];
+                sim->gate_beads[in++] = i;
+            }
         }
-        int rc = sim->contacts ? ms_dem_project_gate(sim, sim->gate_beads, ng) : MS_OK;
+        int rc = sim->contacts ? ms_dem_project_gate(sim, sim->gate_beads, in) : MS_OK;
         if (rc)
             return rc;
+        sim->gate_substeps++;
     }
+    for (size_t k = 0; k < ng && sim->contacts && !sim->rebuild; k++)
+        sim->rebuild = ms_dem_past_half_skin(sim, (size_t)sim->gate_beads[k]);
     return MS_OK;
 }
 
@@ -1221,6 +1230,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->bead_steps = sim->bead_steps;
     c->captured_skipped = sim->captured_skipped;
     c->sweeps = sim->sweeps;
+    c->gate_substeps = sim->gate_substeps;
     memcpy(c->stage_s, sim->stage_s, sizeof c->stage_s);
     return MS_OK;
 }

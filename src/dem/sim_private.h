@@ -57,6 +57,8 @@ struct ms_sim {
     ms_fields_accel *acc1;
     int positional;                   /* the scheme resolves overlaps in position (no forces) */
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
+    unsigned long long gate_substeps; /* gate substeps run (stokes scheme: plan.gate_substeps
+                                         - 1 a step with gate beads) */
     uint32_t *active;                 /* pairs near contact this step (stokes scheme) */
     size_t nactive, cap_active;
     uint32_t *valid;                  /* the pairs the sweeps of this step visit (stokes
@@ -247,7 +249,8 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
     return ex * ex + ey * ey + ez * ez > 0.25 * skin * skin;
 }
 /* The stokes scheme's substep of the gate beads beads[0 .. ng - 1]
- * (already advected): Gauss-Seidel sweeps over their pairs near contact,
+ * (already advected; sorted in place by x, as sim->gate_beads when beads
+ * is that list): Gauss-Seidel sweeps over their pairs near contact,
  * found anew among them (they move past each other too fast for the
  * step's pair list), and the gate walls, until every overlap is below the
  * tolerance. */

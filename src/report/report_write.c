@@ -272,6 +272,8 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(pf, "captured_bead_steps_skipped",
                            json_object_new_int64((int64_t)r->counts.captured_skipped));
     json_object_object_add(pf, "projection_sweeps", json_object_new_int64((int64_t)r->counts.sweeps));
+    json_object_object_add(pf, "gate_substeps",
+                           json_object_new_int64((int64_t)r->counts.gate_substeps));
     if (r->timings) {
         double total = 0.0;
         json_object *st = json_object_new_object();

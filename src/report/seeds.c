@@ -196,6 +196,7 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->counts.bead_steps += c->bead_steps;
         out->counts.captured_skipped += c->captured_skipped;
         out->counts.sweeps += c->sweeps;
+        out->counts.gate_substeps += c->gate_substeps;
         for (int s = 0; s < MS_SIM_STAGES; s++)
             out->counts.stage_s[s] += c->stage_s[s];
     }

@@ -80,13 +80,13 @@ static const struct key keys[] = {
     {"numerics", "seeds", K_UINT, OFF(seeds), 0, 1, 1, 1000, 0,
      "runs with seeds seed, seed + 1, ...: mean and standard error over them (1)"},
     {"numerics", "threads", K_UINT, OFF(threads), 0, 1, 0, 1024, 0,
-     "threads: one per seed at once, more split each run's field samples (same bytes); 0 = every core (0)"},
+     "threads: one per seed at once, more split each run's field samples and pair search (same bytes); 0 = every core (0)"},
     {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
      "time-step scheme: method (Eq. 2, the reference) or stokes (inertialess beads, overlaps "
      "resolved in position, step from the shear rate)"},
     {"numerics", "relative_step", K_DOUBLE, OFF(relative_step), 0, 1, 0, 1, 1,
      "stokes scheme: largest motion of neighbours past each other per step, in d; dt = this / "
-     "the export's largest shear rate (0.2)"},
+     "the cavity's largest shear rate, the gate beads in substeps (0.2)"},
     {"numerics", "overlap_cap_percent", K_DOUBLE, OFF(overlap_cap), 0, 1e-2, 0, 50, 0,
      "method scheme: bead-bead overlaps above this % of d are moved back to it after each step "
      "(the stiffness rule's design overlap); 0 = the springs alone (5)"},

@@ -1238,6 +1238,14 @@ static void stokes_gate_takes_substeps(void **state)
     struct ms_plan pm;
     assert_int_equal(ms_dem_plan(&sc, fields, &pm), MS_OK);
     assert_int_equal(pm.gate_substeps, 1);
+    /* a gate so thin that its shear is beyond the substeps' bound: refused
+     * by the plan, with the numbers */
+    strcpy(sc.scheme, "stokes");
+    double hg = sc.gate_thickness_m;
+    sc.gate_thickness_m = 0.1 * f.H;
+    assert_int_equal(ms_dem_plan(&sc, fields, &pm), MS_ERR_INPUT);
+    assert_message_has("more than the stokes scheme's 64 gate substeps cover");
+    sc.gate_thickness_m = hg;
 
     strcpy(sc.scheme, "stokes");
     ms_sim *sim;

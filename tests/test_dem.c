@@ -1291,6 +1291,17 @@ static void stokes_gate_takes_substeps(void **state)
     }
     assert_true(ng > 10);
     assert_true(free_movers > 0);
+    /* the sweeps after the first clamp only the beads they moved: after
+     * the step every bead is within the walls already, so clamping them all
+     * again changes no bit */
+    size_t changed = 0;
+    for (size_t i = 0; i < n; i++) {
+        double x = sim->x[i], y = sim->y[i], z = sim->z[i];
+        ms_dem_clamp_bead(sim, i);
+        changed += memcmp(&x, &sim->x[i], sizeof x) || memcmp(&y, &sim->y[i], sizeof y) ||
+                   memcmp(&z, &sim->z[i], sizeof z);
+    }
+    assert_int_equal(changed, 0);
     assert_true(worst < 0.05); /* the sweeps' tolerance is 1 %; 5 %: far from a missed pair */
     free(before);
     ms_sim_free(sim);

@@ -354,6 +354,24 @@ static size_t bead_pairs(const ms_sim *sim, size_t i, int32_t *restrict pa, int3
     return np;
 }
 
+/* The pairs of beads lo .. hi - 1 appended to the four arrays (*np pairs
+ * in them now, capacity *cap). */
+static int range_pairs(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
+                       uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
+{
+    for (size_t i = lo; i < hi; i++) {
+        /* a bead has fewer than n candidates (one spare slot: a candidate
+         * is written before it is counted) */
+        if (*np + sim->n + 1 > *cap) {
+            int rc = pairs_room(pa, pb, ga, gb, *np, cap, sim->n + 1);
+            if (rc)
+                return rc;
+        }
+        *np = bead_pairs(sim, i, *pa, *pb, *ga, *gb, *np);
+    }
+    return MS_OK;
+}
+
 struct rebuild_job {
     ms_sim *sim;
     int rc[MS_SIM_MAX_WORKERS];
@@ -365,18 +383,9 @@ static void rebuild_share(void *ctx, unsigned t, unsigned n)
     struct rebuild_job *job = ctx;
     ms_sim *sim = job->sim;
     struct ms_dem_pair_share *sh = &sim->pshare[t];
-    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
     sh->np = 0;
-    job->rc[t] = MS_OK;
-    for (size_t i = lo; i < hi; i++) {
-        /* a bead has fewer than n candidates (one spare slot: a candidate
-         * is written before it is counted) */
-        if (sh->np + sim->n + 1 > sh->cap &&
-            (job->rc[t] = pairs_room(&sh->pa, &sh->pb, &sh->ga, &sh->gb, sh->np, &sh->cap,
-                                     sim->n + 1)))
-            return;
-        sh->np = bead_pairs(sim, i, sh->pa, sh->pb, sh->ga, sh->gb, sh->np);
-    }
+    job->rc[t] = range_pairs(sim, sim->n * t / n, sim->n * (t + 1) / n, &sh->pa, &sh->pb,
+                             &sh->ga, &sh->gb, &sh->np, &sh->cap);
 }
 
 int ms_dem_pairs_rebuild(ms_sim *sim)
@@ -390,18 +399,9 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
         return MS_OK;
     size_t n = sim->n;
     unsigned nt = (sim->pool && n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
-    if (nt == 1) {
-        for (size_t i = 0; i < n; i++) {
-            /* room for every candidate of a bead, as in rebuild_share */
-            if (sim->npairs + n + 1 > sim->cap_pairs) {
-                int rc = pairs_reserve(sim, n + 1);
-                if (rc)
-                    return rc;
-            }
-            sim->npairs = bead_pairs(sim, i, sim->pa, sim->pb, sim->ga, sim->gb, sim->npairs);
-        }
-        return MS_OK;
-    }
+    if (nt == 1)
+        return range_pairs(sim, 0, n, &sim->pa, &sim->pb, &sim->ga, &sim->gb, &sim->npairs,
+                           &sim->cap_pairs);
     /* the shares' pairs joined in bead order: the list of one thread */
     struct rebuild_job job = {.sim = sim};
     ms_pool_run(sim->pool, rebuild_share, &job);
@@ -492,10 +492,9 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
  * for a pair apart that share (<= 0) only with `gap` and when it is above
  * -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0 (no gap);
  * *moved (may be NULL) whether it moved. */
-static inline double project_pair(ms_sim *sim, size_t p, int move, double allowed, int gap,
-                                  int *moved)
+static inline double project_beads(ms_sim *sim, size_t i, size_t j, int move, double allowed,
+                                   int gap, int *moved)
 {
-    size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
     double ex = sim->x[i] - sim->x[j];
     double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
     double ez = sim->z[i] - sim->z[j];
@@ -526,6 +525,13 @@ static inline double project_pair(ms_sim *sim, size_t p, int move, double allowe
             *moved = 1;
     }
     return ov / c;
+}
+
+/* project_beads for pair p of the list. */
+static inline double project_pair(ms_sim *sim, size_t p, int move, double allowed, int gap,
+                                  int *moved)
+{
+    return project_beads(sim, (size_t)sim->pa[p], (size_t)sim->pb[p], move, allowed, gap, moved);
 }
 
 static int projectable(const ms_sim *sim, size_t p);
@@ -702,24 +708,14 @@ int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
             np++;
         }
     }
-    /* Gauss-Seidel sweeps, as the step's (both beads free: half each) */
+    /* Gauss-Seidel sweeps, as the step's (gate beads are free: half each) */
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
         for (size_t p = 0; p < np; p++) {
-            size_t i = (size_t)sim->gate_pairs[2 * p], j = (size_t)sim->gate_pairs[2 * p + 1];
-            double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
-            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], ws);
-            double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
-            if (r2 >= c * c || r2 == 0.0)
-                continue;
-            double dist = sqrt(r2), g = 0.5 * (c - dist) / dist;
-            worst = larger(worst, (c - dist) / c);
-            sim->x[i] += g * ex;
-            sim->y[i] += g * ey;
-            sim->z[i] += g * ez;
-            sim->x[j] -= g * ex;
-            sim->y[j] -= g * ey;
-            sim->z[j] -= g * ez;
+            double ov = project_beads(sim, (size_t)sim->gate_pairs[2 * p],
+                                      (size_t)sim->gate_pairs[2 * p + 1], 1, 0.0, 0, NULL);
+            if (ov > 0.0)
+                worst = larger(worst, ov);
         }
         for (size_t a = 0; a < ng; a++)
             ms_dem_clamp_bead(sim, (size_t)order[a]);

@@ -676,6 +676,8 @@ static int heun(const ms_sim *sim, size_t i, double dt, double xf, double v[3])
     return MS_OK;
 }
 
+static double zwall_of(const ms_sim *sim, size_t i);
+
 /* The stokes scheme's gate beads, whose shear is the inlet's times ratio^2:
  * the first m - 1 of their plan.gate_substeps steps of dt / m (advection
  * on the gate profile at the bead's layer, then overlaps and walls
@@ -695,11 +697,9 @@ static int gate_substeps(ms_sim *sim, double dt)
             sim->gate_beads[ng++] = (int32_t)i;
     if (ng == 0)
         return MS_OK;
-    double h = dt / (double)m, halfG = 0.5 * sim->plan.gate_thickness_m;
-    for (size_t k = 0; k < ng; k++) {
-        size_t i = (size_t)sim->gate_beads[k];
-        sim->zwall[i] = halfG - margin(sim, i);
-    }
+    double h = dt / (double)m;
+    for (size_t k = 0; k < ng; k++)
+        sim->zwall[sim->gate_beads[k]] = zwall_of(sim, (size_t)sim->gate_beads[k]);
     for (unsigned q = 1; q < m; q++) {
         size_t in = 0; /* the beads still in the gate, first */
         for (size_t k = 0; k < ng; k++) {
@@ -899,22 +899,24 @@ static int integrate(ms_sim *sim, double dt)
 static inline double max2(double x, double y) { return x > y ? x : (y == y ? y : x); }
 static inline double min2(double x, double y) { return x < y ? x : (y == y ? y : x); }
 
-/* The z limit of each free bead (m) for this step's sweeps: a radius
- * inside the gate walls, or inside the frozen surface (the mold wall where
- * there is none); neither changes during a step's sweeps. */
-static void clamp_walls_prepare(ms_sim *sim)
+/* The z limit of bead i (m) for this step's sweeps: a radius inside the
+ * gate walls, or inside the frozen surface (the mold wall where there is
+ * none); neither changes during a step's sweeps. */
+static double zwall_of(const ms_sim *sim, size_t i)
 {
     const struct ms_plan *p = &sim->plan;
-    double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m;
-    for (size_t i = 0; i < sim->n; i++) {
-        double r = margin(sim, i);
-        if (sim->state[i] == MS_P_GATE) {
-            sim->zwall[i] = halfG - r;
-        } else {
-            double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
-            sim->zwall[i] = max2(0.0, ms_frozen_surface_m(H, s) - r);
-        }
-    }
+    double r = margin(sim, i);
+    if (sim->state[i] == MS_P_GATE)
+        return 0.5 * p->gate_thickness_m - r;
+    double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
+    return max2(0.0, ms_frozen_surface_m(p->thickness_m, s) - r);
+}
+
+/* zwall_of of every bead, once a step. */
+static void clamp_walls_prepare(ms_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++)
+        sim->zwall[i] = zwall_of(sim, i);
 }
 
 /* (sim_private.h; after clamp_walls_prepare for this step) */

@@ -591,6 +591,12 @@ static void bad_input(void **state)
     const char *b2[] = {"bench", "contact", "--steps", "0", NULL};
     assert_int_equal(run(b2), 2);
     assert_err_has("moldseg bench: --steps needs a positive whole number");
+    const char *b4[] = {"bench", "contact", "--skin-um", "wide", NULL};
+    assert_int_equal(run(b4), 2);
+    assert_err_has("moldseg bench: --skin-um needs a length in um, above 0");
+    const char *b5[] = {"bench", "contact", "--skin-um", "0", NULL};
+    assert_int_equal(run(b5), 2);
+    assert_err_has("moldseg bench: --skin-um needs a length in um, above 0");
     const char *b3[] = {"bench", "everything", NULL};
     assert_int_equal(run(b3), 2);
     assert_err_has("moldseg bench: expected a benchmark: contact");

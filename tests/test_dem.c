@@ -384,8 +384,9 @@ static void same_bytes_on_two_threads(void **state)
     struct ms_scene sc;
     tu_scene(&sc, &f);
     sc.strip_width_m = 3e-3;
-    /* both schemes: samples, capture tests and pair searches split; the
-     * stokes scheme also with its gate substeps */
+    /* both schemes: samples, capture tests, walls, velocities and pair
+     * searches split by bead, the pair visits by block; the stokes scheme
+     * also with its gate substeps */
     const char *schemes[] = {"method", "stokes"};
     for (int s = 0; s < 2; s++) {
         strcpy(sc.scheme, schemes[s]);
@@ -409,6 +410,15 @@ static void same_bytes_on_two_threads(void **state)
             struct ms_sim_counts c;
             assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
             rebuilds[k] = c.pair_rebuilds;
+            /* the last step's pair visits were shared by both blocks, with
+             * few pairs across: the split is at work (the stokes scheme's
+             * lists; the method lists the pairs across only) */
+            size_t across = sim->blk[MS_DEM_ACROSS].nvalid;
+            assert_true(across > 0 && across < sim->npairs / 10);
+            if (s == 1) {
+                size_t b0 = sim->blk[0].nvalid, b1 = sim->blk[1].nvalid;
+                assert_true(b0 > (b0 + b1) / 4 && b1 > (b0 + b1) / 4);
+            }
             ms_sim_free(sim);
         }
         assert_true(n[0] > 4000); /* split from 2048 beads on */
@@ -1206,6 +1216,55 @@ static void bench_contact_matches_the_peers(void **state)
     assert_memory_equal(r2.thermo_contacts, r.thermo_contacts, r.n_thermo * sizeof(double));
 }
 
+/* The stokes scheme's step is the smaller of its two bounds at the
+ * cavity's largest shear rate: neighbours move relative_step d past each
+ * other, and a bead meets collisions_per_step new neighbours at
+ * Smoluchowski's rate (8/pi) phi_v gamma. Dilute, the first sets it; at
+ * 40 wt% the second; with the second off (0), the first alone. The plan
+ * reports both numbers of the step it took. */
+static void stokes_step_bounds_new_neighbours(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
+                         .nf = 2};
+    f.t_end = f.L / (f.q / f.H);
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    strcpy(sc.scheme, "stokes");
+    assert_true(sc.relative_step == 0.2 && sc.collisions_per_step == 0.025);
+    struct ms_plan p;
+    /* 5 wt%: phi_v ~ 0.015, (8/pi) phi 0.2 ~ 0.008 new neighbours */
+    sc.weight_fraction = 0.05;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    double g = p.cavity_shear_rate_1_s;
+    assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
+    assert_true(fabs(p.step_relative_motion - 0.2) < 1e-12);
+    assert_true(fabs(p.step_collisions - 8.0 / M_PI * p.volume_fraction * 0.2) < 1e-12);
+    assert_true(p.step_collisions < 0.025);
+    /* 40 wt%: the collision bound, f = 0.025 pi / (8 phi_v) */
+    sc.weight_fraction = 0.40;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    double fc = 0.025 * M_PI / (8.0 * p.volume_fraction);
+    assert_true(fc < 0.1);
+    assert_true(fabs(p.time_step_s - fc / g) < 1e-12 * p.time_step_s);
+    assert_true(fabs(p.step_collisions - 0.025) < 1e-12);
+    unsigned long steps_bound = p.steps;
+    /* ... off: relative_step alone, about 3x fewer steps */
+    sc.collisions_per_step = 0.0;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
+    assert_true(steps_bound > 2 * p.steps);
+    /* the method's step is its own (Eq. 2); the plan still says what it is */
+    strcpy(sc.scheme, "method");
+    sc.collisions_per_step = 0.025;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    assert_true(fabs(p.time_step_s - ms_time_step_rule(p.particle_mass_kg, p.stiffness_N_m)) <
+                1e-12 * p.time_step_s);
+    assert_true(fabs(p.step_relative_motion - p.time_step_s * g) < 1e-12);
+    ms_fields_free(fields);
+}
+
 /* The stokes scheme's step comes from the cavity's largest shear rate; the
  * gate, whose profile is the inlet's stretched by the gate ratio (slope
  * ratio^2 times the inlet's), takes ceil(gate / cavity) substeps, so that
@@ -1227,8 +1286,9 @@ static void stokes_gate_takes_substeps(void **state)
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(p.gate_shear_rate_1_s > 1.5 * p.cavity_shear_rate_1_s);
     assert_true(p.max_shear_rate_1_s == p.gate_shear_rate_1_s);
-    assert_true(fabs(p.time_step_s - sc.relative_step / p.cavity_shear_rate_1_s) <
+    assert_true(fabs(p.time_step_s - p.step_relative_motion / p.cavity_shear_rate_1_s) <
                 1e-12 * p.time_step_s);
+    assert_true(p.step_relative_motion <= sc.relative_step * (1 + 1e-12));
     unsigned m = p.gate_substeps;
     assert_int_equal(m, (unsigned)ceil(p.gate_shear_rate_1_s / p.cavity_shear_rate_1_s - 1e-9));
     assert_true(m >= 2);
@@ -1338,9 +1398,14 @@ int main(void)
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
         cmocka_unit_test(same_bytes_on_two_threads),
+        cmocka_unit_test(stokes_step_bounds_new_neighbours),
         cmocka_unit_test(checkpoint_continues_bit_for_bit),
         cmocka_unit_test(absurd_numerics_are_refused),
         cmocka_unit_test(plan_checks_the_export),
     };
+    /* MS_TEST_FILTER=NAME runs the tests matching NAME alone (e.g. one test
+     * in a ThreadSanitizer build) */
+    if (getenv("MS_TEST_FILTER"))
+        cmocka_set_test_filter(getenv("MS_TEST_FILTER"));
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -115,6 +115,9 @@ static void errors_name_line_and_value(void **state)
                        "e19.ini:6: [filler] weight_percent is given twice");
     expect_scene_error("e20.ini", "[numerics]\nrelative_step = 0\n",
                        "e20.ini:2: [numerics] relative_step = 0: out of range, must be > 0 and <= 1");
+    expect_scene_error("e21.ini", "[numerics]\ncollisions_per_step = -0.01\n",
+                       "e21.ini:2: [numerics] collisions_per_step = -0.01: out of range, must be "
+                       ">= 0 and <= 1");
     struct ms_scene s;
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, tu_write("two_files.ini", "[export]\nfile = a.csv\n"

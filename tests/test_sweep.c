@@ -29,8 +29,9 @@ static void sweep_equals_merged_shards(void **state)
         char shard[16], out[32];
         snprintf(shard, sizeof shard, "%d/3", i);
         snprintf(out, sizeof out, "shard%d.json", i);
+        /* shard 2 with two threads in each job: the same bytes */
         const char *a[] = {"sweep", camp, "--shard", shard, "--jobs", "1", "--out", tmp(out),
-                           "--quiet", NULL};
+                           "--quiet", "--job-threads", i == 2 ? "2" : "1", NULL};
         assert_int_equal(run(a), 0);
     }
     /* any order of the shards */
@@ -255,6 +256,7 @@ static void usage(void **state)
         {"--shard", "0/3", "1 <= I <= N"},   {"--shard", "4/3", "1 <= I <= N"},
         {"--shard", "a/b", "--shard needs I/N"}, {"--shard", "2", "--shard needs I/N"},
         {"--jobs", "0", "--jobs needs"},     {"--shard", "1/2", "--shard needs --out"},
+        {"--job-threads", "0", "--job-threads needs"}, {"--job-threads", "17", "1-16"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         const char *a[] = {"sweep", camp, bad[i].opt, bad[i].val, NULL};

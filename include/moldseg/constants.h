@@ -48,6 +48,19 @@
  * 25 wt%, 20 cm3/s, less than the method's own step error there (0.15),
  * with 20x fewer bead-steps than the method. */
 #define MS_DEFAULT_RELATIVE_STEP       0.2
+/* The stokes scheme's second bound on the step: a bead meets at most this
+ * many new neighbours a step, on average, at the cavity's largest shear
+ * rate. In simple shear a sphere meets others of its size at
+ * Smoluchowski's rate (8/pi) phi_v gamma (the flux n gamma |z| into its
+ * collision sphere of radius d, (4/3) n gamma d^3, with n = 6 phi_v /
+ * (pi d^3)), so dt <= c pi / (8 phi_v gamma_max). Our choice, from the
+ * 27-case campaign against its reference at a six times finer step
+ * (docs/accuracy.md): at relative_step 0.2 alone (0.064 new neighbours
+ * per step at 40 wt%) quarter 1 came out up to 0.29 wt% too rich and
+ * quarter 4 up to 0.19 too poor at 25 and 40 wt%, the error growing with
+ * phi_v f; at 0.025 every quarter is within 0.2 wt% of the reference.
+ * The bound is the smaller step from about 14 wt% of glass on. */
+#define MS_DEFAULT_COLLISIONS_PER_STEP 0.025
 /* Method scheme: bead-bead overlaps above this share of the contact
  * distance are moved back to it after each step. 0.05 is the overlap the
  * stiffness rule is designed for (k = m (v_c / (0.05 d))^2, at v_c); beads

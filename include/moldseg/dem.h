@@ -56,6 +56,11 @@ struct ms_plan {
     double max_shear_rate_1_s;       /* largest |du/dz| of the export, cavity and gate */
     double cavity_shear_rate_1_s;    /* largest |du/dz| in the cavity alone */
     double gate_shear_rate_1_s;      /* largest |du/dz| in the gate (the inlet's, stretched) */
+    double step_relative_motion;     /* how far neighbours a diameter apart across the flow
+                                        move past each other a step at the cavity's largest
+                                        shear rate, in d: dt gamma_max (any scheme) */
+    double step_collisions;          /* new neighbours a bead meets a step there,
+                                        Smoluchowski's (8/pi) phi_v dt gamma_max */
     unsigned gate_substeps;          /* stokes scheme: steps of dt / this for the gate beads,
                                         whose shear is the larger (1: none) */
     double planned_bead_steps;       /* sum over the steps of the beads expected by then (the
@@ -151,7 +156,8 @@ struct ms_scheme {
     void (*free)(void *state);
     /* A bead moves at v = u_f + mobility * F; the mobility in m/(N s).
      * NULL: the scheme moves beads with the flow alone (second-order in
-     * the field) and resolves overlaps in position (no forces). */
+     * the field) and resolves overlaps in position (no forces). Called
+     * from the run's threads at once: it must not write the state. */
     double (*mobility)(void *state, const struct ms_scheme_input *in);
     /* The scheme's automatic step (s), and its rule in words; NULL: Eq. (2). */
     double (*time_step)(const struct ms_plan *plan, const struct ms_scene *scene);
@@ -248,9 +254,11 @@ MS_API int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, 
 MS_API void ms_sim_free(ms_sim *sim);
 
 /* Threads inside one run (1 to MS_SIM_MAX_WORKERS; 1 by default): the
- * field samples and capture tests of a step, and the pair search of a
- * pair-list rebuild, are split over them. The result is the same bytes for
- * any number. */
+ * field samples and capture tests, the walls and the velocities of a
+ * step, and the pair search of a pair-list rebuild are split over them by
+ * bead; the pair visits (the stokes scheme's sweeps, the method's forces)
+ * over two blocks of cell columns, then the pairs across. The result is
+ * the same bytes for any number (two or more use two for the pairs). */
 #define MS_SIM_MAX_WORKERS 16
 MS_API int ms_sim_set_workers(ms_sim *sim, unsigned n);
 

@@ -53,7 +53,9 @@ struct ms_scene {
     double theta;                             /* capture depth in radii */
     double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
     double theta_shear_rate_1_s;              /* theta(gamma_w) reaches theta here; 0: fixed */
-    double relative_step;                     /* stokes scheme: dt = this / gamma_max */
+    double relative_step;                     /* stokes scheme: dt <= this / gamma_max */
+    double collisions_per_step;               /* stokes scheme: dt <= this pi / (8 phi_v
+                                                 gamma_max); 0: no such bound */
     double overlap_cap;                       /* method scheme: overlaps held below this / d; 0 off */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */

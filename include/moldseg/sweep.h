@@ -90,6 +90,8 @@ struct ms_sweep {
     size_t njobs;                       /* ncases x seeds */
     struct ms_sweep_job *jobs;          /* owned; job j: case j / seeds, seed first + j % seeds */
     unsigned shard, nshards;            /* 1..N of N; 0 of 0: the whole campaign */
+    unsigned job_threads;               /* threads inside each job (1 after load; the results
+                                           are the same bytes for any count) */
     /* private to the module */
     void *priv;
 };
@@ -104,8 +106,8 @@ MS_API void ms_sweep_free(struct ms_sweep *s);
 typedef void (*ms_sweep_progress_fn)(void *arg, size_t jobs_done, size_t jobs_total,
                                      const char *case_label, unsigned long seed);
 
-/* Run the jobs of shard `shard` of `nshards` (0 of 0: all) on `threads`
- * threads (0: every core), one job per thread at a time. */
+/* Run the jobs of shard `shard` of `nshards` (0 of 0: all), `threads` jobs
+ * at once (0: the cores / s->job_threads), each on s->job_threads threads. */
 MS_API int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned threads,
                         ms_sweep_progress_fn progress, void *arg);
 

@@ -28,7 +28,10 @@ void ms_cli_help_sweep(FILE *out)
             "The cases are every combination of one entry per axis; a job is one case with\n"
             "one seed, on one thread.\n"
             "\n"
-            "  --jobs N        jobs at once (default: one per core)\n"
+            "  --jobs N        jobs at once (default: the cores / --job-threads)\n"
+            "  --job-threads N threads inside each job (1-16, default 1: on two cores two\n"
+            "                  jobs of one thread each run a campaign faster than one of\n"
+            "                  two, docs/campaigns.md); the results are the same bytes\n"
             "  --shard I/N     run only jobs I-1, I-1+N, ... (1 <= I <= N) and write them with\n"
             "                  --out; `moldseg merge` makes the table of all shards. For a\n"
             "                  SLURM job array --array=1-N: --shard $SLURM_ARRAY_TASK_ID/N\n"
@@ -105,11 +108,11 @@ int ms_cli_sweep(int argc, char **argv)
         {"jobs", required_argument, NULL, 'j'}, {"shard", required_argument, NULL, 's'},
         {"out", required_argument, NULL, 'o'},  {"csv", required_argument, NULL, 'c'},
         {"json", required_argument, NULL, 'J'}, {"dry-run", no_argument, NULL, 'n'},
-        {"plot", required_argument, NULL, 'P'},
+        {"plot", required_argument, NULL, 'P'}, {"job-threads", required_argument, NULL, 't'},
         {"quiet", no_argument, NULL, 'q'},      {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
     const char *out = NULL, *csv = NULL, *json = NULL, *plot = NULL;
-    unsigned jobs = 0, shard = 0, nshards = 0;
+    unsigned jobs = 0, shard = 0, nshards = 0, job_threads = 1;
     int dry = 0, quiet = 0, c;
     optind = 1;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
@@ -121,6 +124,16 @@ int ms_cli_sweep(int argc, char **argv)
             if (end == optarg || *end || errno || v < 1 || v > 1024 || optarg[0] == '-')
                 return ms_cli_usage("sweep", "--jobs needs a whole number 1-1024");
             jobs = (unsigned)v;
+            break;
+        }
+        case 't': {
+            char *end;
+            errno = 0;
+            unsigned long v = strtoul(optarg, &end, 10);
+            if (end == optarg || *end || errno || v < 1 || v > MS_SIM_MAX_WORKERS ||
+                optarg[0] == '-')
+                return ms_cli_usage("sweep", "--job-threads needs a whole number 1-16");
+            job_threads = (unsigned)v;
             break;
         }
         case 's': {
@@ -174,6 +187,7 @@ int ms_cli_sweep(int argc, char **argv)
         ms_sweep_free(s);
         return 0;
     }
+    s->job_threads = job_threads;
     rc = ms_sweep_run(s, shard, nshards, jobs, quiet ? NULL : on_job, NULL);
     if (!rc && out)
         rc = ms_sweep_write_shard(s, out);
@@ -192,7 +206,7 @@ int ms_cli_merge(int argc, char **argv)
 {
     static const struct option longopts[] = {{"csv", required_argument, NULL, 'c'},
                                              {"json", required_argument, NULL, 'J'},
-                                             {"plot", required_argument, NULL, 'P'},
+                                             {"plot", required_argument, NULL, 'P'}, {"job-threads", required_argument, NULL, 't'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
     const char *csv = NULL, *json = NULL, *plot = NULL;

@@ -1,22 +1,37 @@
-/* moldseg — persistent thread pool (see pool.h): helpers wait on a
- * condition variable for the next generation of work, so that a step's
- * split costs a wake-up, not a thread start. */
+/* moldseg — persistent thread pool (see pool.h). Between two pieces of
+ * work a helper spins a while on the work generation, then sleeps on a
+ * condition variable; the caller waits for the helpers the same way. A
+ * step splits its work many times (a stokes step: two or three times per
+ * projection sweep), and a wake-up from sleep costs tens of microseconds
+ * on a virtual machine: the spin keeps that off a step that splits again
+ * soon. */
 #include "common/pool.h"
 
 #include "moldseg/error.h"
 
 #include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
 #include <stdlib.h>
+
+/* Polls of the generation before a helper sleeps, and of the helpers'
+ * count before the caller sleeps (our choice: with the pause between
+ * polls, a few hundred microseconds on a current x86 core; a yield every
+ * SPIN_YIELD polls lets another thread have a core that is shared). */
+#define SPIN_POLLS 20000
+#define SPIN_YIELD 1000
 
 struct ms_pool {
     unsigned n, started;
     pthread_t *tid;
     pthread_mutex_t lock;
     pthread_cond_t go, done;
-    unsigned long gen;            /* work generation; helpers run each once */
-    unsigned pending;             /* helpers still busy with this generation */
-    int quit;
-    void (*fn)(void *ctx, unsigned t, unsigned n);
+    _Atomic unsigned long gen;    /* work generation; helpers run each once */
+    _Atomic unsigned pending;     /* helpers still busy with this generation */
+    unsigned sleepers;            /* helpers asleep on go (under lock) */
+    int caller_asleep;            /* the caller asleep on done (under lock) */
+    _Atomic int quit;
+    void (*fn)(void *ctx, unsigned t, unsigned n); /* written before gen moves on */
     void *ctx;
 };
 
@@ -25,28 +40,47 @@ struct helper {
     unsigned t;
 };
 
+static inline void relax(unsigned k)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+    if (k % SPIN_YIELD == SPIN_YIELD - 1)
+        sched_yield();
+}
+
 static void *helper_main(void *arg)
 {
     struct helper h = *(struct helper *)arg;
     free(arg);
     ms_pool *p = h.p;
     unsigned long seen = 0;
-    pthread_mutex_lock(&p->lock);
     for (;;) {
-        while (!p->quit && p->gen == seen)
-            pthread_cond_wait(&p->go, &p->lock);
-        if (p->quit)
+        unsigned long g = atomic_load_explicit(&p->gen, memory_order_acquire);
+        for (unsigned k = 0; g == seen && k < SPIN_POLLS && !atomic_load(&p->quit); k++) {
+            relax(k);
+            g = atomic_load_explicit(&p->gen, memory_order_acquire);
+        }
+        if (g == seen) {
+            pthread_mutex_lock(&p->lock);
+            p->sleepers++;
+            while (!atomic_load(&p->quit) &&
+                   (g = atomic_load_explicit(&p->gen, memory_order_acquire)) == seen)
+                pthread_cond_wait(&p->go, &p->lock);
+            p->sleepers--;
+            pthread_mutex_unlock(&p->lock);
+        }
+        if (atomic_load(&p->quit))
             break;
-        seen = p->gen;
-        void (*fn)(void *, unsigned, unsigned) = p->fn;
-        void *ctx = p->ctx;
-        pthread_mutex_unlock(&p->lock);
-        fn(ctx, h.t, p->n);
-        pthread_mutex_lock(&p->lock);
-        if (--p->pending == 0)
-            pthread_cond_signal(&p->done);
+        seen = g;
+        p->fn(p->ctx, h.t, p->n);
+        if (atomic_fetch_sub_explicit(&p->pending, 1, memory_order_acq_rel) == 1) {
+            pthread_mutex_lock(&p->lock);
+            if (p->caller_asleep)
+                pthread_cond_signal(&p->done);
+            pthread_mutex_unlock(&p->lock);
+        }
     }
-    pthread_mutex_unlock(&p->lock);
     return NULL;
 }
 
@@ -88,22 +122,31 @@ unsigned ms_pool_size(const ms_pool *p) { return p->n; }
 void ms_pool_run(ms_pool *p, void (*fn)(void *ctx, unsigned t, unsigned n), void *ctx)
 {
     if (p->started > 0) {
-        pthread_mutex_lock(&p->lock);
         p->fn = fn;
         p->ctx = ctx;
-        p->pending = p->started;
-        p->gen++;
-        pthread_cond_broadcast(&p->go);
+        atomic_store_explicit(&p->pending, p->started, memory_order_relaxed);
+        pthread_mutex_lock(&p->lock);
+        atomic_fetch_add_explicit(&p->gen, 1, memory_order_release);
+        if (p->sleepers)
+            pthread_cond_broadcast(&p->go);
         pthread_mutex_unlock(&p->lock);
     }
     fn(ctx, 0, p->n);
     for (unsigned t = p->started + 1; t < p->n; t++)
         fn(ctx, t, p->n); /* helpers that could not start */
     if (p->started > 0) {
-        pthread_mutex_lock(&p->lock);
-        while (p->pending > 0)
-            pthread_cond_wait(&p->done, &p->lock);
-        pthread_mutex_unlock(&p->lock);
+        for (unsigned k = 0; k < SPIN_POLLS &&
+                             atomic_load_explicit(&p->pending, memory_order_acquire) > 0;
+             k++)
+            relax(k);
+        if (atomic_load_explicit(&p->pending, memory_order_acquire) > 0) {
+            pthread_mutex_lock(&p->lock);
+            p->caller_asleep = 1;
+            while (atomic_load_explicit(&p->pending, memory_order_acquire) > 0)
+                pthread_cond_wait(&p->done, &p->lock);
+            p->caller_asleep = 0;
+            pthread_mutex_unlock(&p->lock);
+        }
     }
 }
 
@@ -112,7 +155,7 @@ void ms_pool_free(ms_pool *p)
     if (!p)
         return;
     pthread_mutex_lock(&p->lock);
-    p->quit = 1;
+    atomic_store(&p->quit, 1);
     pthread_cond_broadcast(&p->go);
     pthread_mutex_unlock(&p->lock);
     for (unsigned t = 0; t < p->started; t++)

@@ -445,7 +445,8 @@ int ms_dem_pairs_refresh_moved(ms_sim *sim)
     return MS_OK;
 }
 
-static void pair_force(ms_sim *sim, size_t i, size_t j)
+/* The force of pair (i, j) on both beads; what it meets goes to *f. */
+static void pair_force(ms_sim *sim, struct ms_dem_found *f, size_t i, size_t j)
 {
     double ex = sim->x[i] - sim->x[j];
     double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
@@ -457,25 +458,25 @@ static void pair_force(ms_sim *sim, size_t i, size_t j)
         return; /* gate and cavity coordinates differ (see same_region) */
     double dist = sqrt(r2);
     if (c - dist > 0.5 * sim->scene->overlap_cap * c)
-        sim->cap_due = 1; /* the cap may be needed after this step's moves */
-    if (c - dist > sim->max_overlap * c) {
-        sim->max_overlap = (c - dist) / c;
-        sim->max_overlap_t = sim->t;
-        sim->max_overlap_x = sim->x[i];
-        if (sim->max_overlap > MS_RUN_MAX_OVERLAP && sim->bad_a < 0) {
-            sim->bad_a = (int32_t)i; /* the run stops after this step's contacts */
-            sim->bad_b = (int32_t)j;
+        f->cap_due = 1; /* the cap may be needed after this step's moves */
+    if (c - dist > f->max_overlap * c) {
+        f->max_overlap = (c - dist) / c;
+        f->max_overlap_t = sim->t;
+        f->max_overlap_x = sim->x[i];
+        if (f->max_overlap > MS_RUN_MAX_OVERLAP && f->bad_a < 0) {
+            f->bad_a = (int32_t)i; /* the run stops after this step's contacts */
+            f->bad_b = (int32_t)j;
         }
     }
     /* F = k delta along the normal */
-    double f = sim->plan.stiffness_N_m * (c - dist) / dist;
-    sim->fx[i] += f * ex;
-    sim->fy[i] += f * ey;
-    sim->fz[i] += f * ez;
-    sim->fx[j] -= f * ex;
-    sim->fy[j] -= f * ey;
-    sim->fz[j] -= f * ez;
-    sim->ncontacts++;
+    double fo = sim->plan.stiffness_N_m * (c - dist) / dist;
+    sim->fx[i] += fo * ex;
+    sim->fy[i] += fo * ey;
+    sim->fz[i] += fo * ez;
+    sim->fx[j] -= fo * ex;
+    sim->fy[j] -= fo * ey;
+    sim->fz[j] -= fo * ez;
+    f->ncontacts++;
 }
 
 /* Pairs within this share of their contact distance in the first sweep of
@@ -570,25 +571,30 @@ static int projectable(const ms_sim *sim, size_t p)
 /* The largest of two overlaps (> 0; fmax's result). */
 static inline double larger(double worst, double ov) { return worst > ov ? worst : ov; }
 
-/* Room for n entries in *list (capacity *cap); 0 when out of memory. */
-static int list_room(uint32_t **list, size_t *cap, size_t n)
+/* Pair index p appended to *list (n entries, capacity *cap, doubling);
+ * 0 when out of memory. */
+static inline int list_add(uint32_t **list, size_t *n, size_t *cap, size_t p)
 {
-    if (*cap >= n)
-        return 1;
-    uint32_t *a = realloc(*list, n * sizeof *a);
-    if (!a)
-        return 0;
-    *list = a;
-    *cap = n;
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 1024;
+        uint32_t *a = realloc(*list, c * sizeof *a);
+        if (!a)
+            return 0;
+        *list = a;
+        *cap = c;
+    }
+    (*list)[(*n)++] = (uint32_t)p;
     return 1;
 }
 
-/* Bead i moved by a sweep after the first: listed once for clamp_pushed. */
+/* Bead i moved by a sweep after the first: listed once, in its block, for
+ * the clamp (the block's own thread, or the pairs across after both). */
 static inline void push(ms_sim *sim, size_t i)
 {
     if (!sim->push_mark[i]) {
+        struct ms_dem_block *B = &sim->blk[ms_dem_bead_block(sim, i)];
         sim->push_mark[i] = 1;
-        sim->pushed[sim->npushed++] = (int32_t)i;
+        B->pushed[B->npushed++] = (int32_t)i;
     }
 }
 
@@ -604,58 +610,128 @@ static inline double project_listed(ms_sim *sim, size_t p, int gap)
     return ov;
 }
 
-double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
+/* The block of pair p this step: its beads' (MS_DEM_ACROSS when they
+ * differ). */
+static inline int pair_block(const ms_sim *sim, size_t p)
 {
+    int a = ms_dem_bead_block(sim, (size_t)sim->pa[p]), b = ms_dem_bead_block(sim, (size_t)sim->pb[p]);
+    return a == b ? a : MS_DEM_ACROSS;
+}
+
+void ms_dem_blocks_split(ms_sim *sim)
+{
+    const struct ms_plan *p = &sim->plan;
+    double lo = -p->gate_length_m, hi = fmin(ms_fields_front_x(sim->fields, sim->t), p->length_m);
+    double xs = 0.5 * (lo + fmax(hi, lo));
+    size_t cx = ms_dem_cell_axis_inv(xs, lo, sim->csx, sim->icsx, sim->ncx);
+    sim->split_cell = (uint32_t)(cx * sim->ncy * sim->ncz);
+}
+
+struct blocks_job {
+    ms_sim *sim;
+    void (*fn)(ms_sim *sim, int b, void *ctx);
+    void *ctx;
+};
+
+static void blocks_thread(void *ctx, unsigned t, unsigned n)
+{
+    struct blocks_job *job = ctx;
+    for (unsigned b = t; b < MS_DEM_BLOCKS; b += n)
+        job->fn(job->sim, (int)b, job->ctx);
+}
+
+void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), void *ctx)
+{
+    struct blocks_job job = {.sim = sim, .fn = fn, .ctx = ctx};
+    if (sim->pool && ms_pool_size(sim->pool) > 1 && sim->n >= MS_DEM_SPLIT_MIN_BEADS)
+        ms_pool_run(sim->pool, blocks_thread, &job);
+    else
+        blocks_thread(&job, 0, 1);
+}
+
+/* A sweep's pass over block b's pairs (MS_DEM_ACROSS: the pairs across,
+ * which block 0 listed in a MS_PROJECT_START); see ms_dem_project_pairs. */
+static void sweep_block(ms_sim *sim, int b, void *ctx)
+{
+    int pass = *(const int *)ctx;
+    struct ms_dem_block *B = &sim->blk[b];
+    struct ms_dem_found *f = &B->found;
     double worst = 0.0;
-    *touching = 0;
+    size_t touching = 0;
     if (pass == MS_PROJECT_ACTIVE || pass == MS_PROJECT_MEASURE) {
-        const uint32_t *list = pass == MS_PROJECT_ACTIVE ? sim->active : sim->valid;
-        size_t n = pass == MS_PROJECT_ACTIVE ? sim->nactive : sim->nvalid;
+        const uint32_t *list = pass == MS_PROJECT_ACTIVE ? B->active : B->valid;
+        size_t n = pass == MS_PROJECT_ACTIVE ? B->nactive : B->nvalid;
         int move = pass == MS_PROJECT_ACTIVE;
         for (size_t k = 0; k < n; k++) {
             double ov = move ? project_listed(sim, list[k], 0)
                              : project_pair(sim, list[k], 0, 0.0, 0, NULL);
             if (ov > 0.0) {
                 worst = larger(worst, ov);
-                (*touching)++;
+                touching++;
             }
         }
-        return worst;
-    }
-    if (!list_room(&sim->active, &sim->cap_active, sim->npairs) ||
-        (pass == MS_PROJECT_START && !list_room(&sim->valid, &sim->cap_valid, sim->npairs)))
-        return -1.0;
-    uint32_t *active = sim->active;
-    size_t nactive = 0;
-    if (pass == MS_PROJECT_START) {
-        uint32_t *valid = sim->valid;
-        size_t nvalid = 0;
+    } else if (pass == MS_PROJECT_START && b < MS_DEM_ACROSS) {
+        /* every pair of the list: the block's own, the pairs across listed
+         * by block 0 for their pass after both blocks */
+        struct ms_dem_block *X = &sim->blk[MS_DEM_ACROSS];
+        B->nactive = 0;
         for (size_t p = 0; p < sim->npairs; p++) {
-            if (!projectable(sim, p))
+            int pb = pair_block(sim, p);
+            if ((pb != b && !(b == 0 && pb == MS_DEM_ACROSS)) || !projectable(sim, p))
                 continue;
-            valid[nvalid++] = (uint32_t)p;
+            if (pb != b) {
+                if (!list_add(&X->valid, &X->nvalid, &X->cap_valid, p))
+                    B->nomem = 1;
+                continue;
+            }
+            if (!list_add(&B->valid, &B->nvalid, &B->cap_valid, p))
+                B->nomem = 1;
             double ov = project_pair(sim, p, 1, 0.0, 1, NULL);
-            if (ov > -ACTIVE_GAP)
-                active[nactive++] = (uint32_t)p;
+            if (ov > -ACTIVE_GAP && !list_add(&B->active, &B->nactive, &B->cap_active, p))
+                B->nomem = 1;
             if (ov > 0.0) {
                 worst = larger(worst, ov);
-                (*touching)++;
+                touching++;
             }
         }
-        sim->nvalid = nvalid;
     } else {
-        const uint32_t *valid = sim->valid;
-        for (size_t k = 0; k < sim->nvalid; k++) {
-            double ov = project_listed(sim, valid[k], 1);
-            if (ov > -ACTIVE_GAP)
-                active[nactive++] = valid[k];
+        /* the valid ones listed (MS_PROJECT_START of the pairs across:
+         * without listing the moved beads, as the blocks' own) */
+        B->nactive = 0;
+        for (size_t k = 0; k < B->nvalid; k++) {
+            double ov = pass == MS_PROJECT_START ? project_pair(sim, B->valid[k], 1, 0.0, 1, NULL)
+                                                 : project_listed(sim, B->valid[k], 1);
+            if (ov > -ACTIVE_GAP && !list_add(&B->active, &B->nactive, &B->cap_active, B->valid[k]))
+                B->nomem = 1;
             if (ov > 0.0) {
                 worst = larger(worst, ov);
-                (*touching)++;
+                touching++;
             }
         }
     }
-    sim->nactive = nactive;
+    f->worst = worst;
+    f->ncontacts = touching;
+}
+
+double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
+{
+    if (pass == MS_PROJECT_START) {
+        ms_dem_blocks_split(sim);
+        for (int b = 0; b <= MS_DEM_ACROSS; b++)
+            sim->blk[b].nvalid = 0;
+    }
+    for (int b = 0; b <= MS_DEM_ACROSS; b++)
+        sim->blk[b].nomem = 0;
+    ms_dem_run_blocks(sim, sweep_block, &pass);
+    sweep_block(sim, MS_DEM_ACROSS, &pass);
+    double worst = 0.0;
+    *touching = 0;
+    for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+        if (sim->blk[b].nomem)
+            return -1.0;
+        worst = larger(worst, sim->blk[b].found.worst);
+        *touching += sim->blk[b].found.ncontacts;
+    }
     return worst;
 }
 
@@ -725,15 +801,54 @@ int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
     return MS_OK;
 }
 
-void ms_dem_contacts_pairs(ms_sim *sim)
+/* Block b's forces (MS_DEM_ACROSS: the pairs across, which block 0 lists). */
+static void force_block(ms_sim *sim, int b, void *ctx)
 {
+    (void)ctx;
+    struct ms_dem_block *B = &sim->blk[b], *X = &sim->blk[MS_DEM_ACROSS];
+    B->found = (struct ms_dem_found){.max_overlap = sim->max_overlap, .bad_a = -1, .bad_b = -1};
+    if (b == MS_DEM_ACROSS) {
+        for (size_t k = 0; k < B->nvalid; k++)
+            pair_force(sim, &B->found, (size_t)sim->pa[B->valid[k]], (size_t)sim->pb[B->valid[k]]);
+        return;
+    }
+    B->nomem = 0;
     for (size_t p = 0; p < sim->npairs; p++) {
         size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
         if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
             continue; /* a bead of this pair has teleported since */
         if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
             continue;
-        pair_force(sim, i, j);
+        int pb = pair_block(sim, p);
+        if (pb == b)
+            pair_force(sim, &B->found, i, j);
+        else if (b == 0 && pb == MS_DEM_ACROSS && !list_add(&X->valid, &X->nvalid, &X->cap_valid, p))
+            B->nomem = 1;
     }
 }
 
+int ms_dem_contacts_pairs(ms_sim *sim)
+{
+    ms_dem_blocks_split(sim);
+    sim->blk[MS_DEM_ACROSS].nvalid = 0;
+    ms_dem_run_blocks(sim, force_block, NULL);
+    if (sim->blk[0].nomem)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the contact pairs across blocks");
+    force_block(sim, MS_DEM_ACROSS, NULL);
+    /* merged in block order: the one-thread result */
+    for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+        const struct ms_dem_found *f = &sim->blk[b].found;
+        if (f->max_overlap > sim->max_overlap) {
+            sim->max_overlap = f->max_overlap;
+            sim->max_overlap_t = f->max_overlap_t;
+            sim->max_overlap_x = f->max_overlap_x;
+        }
+        if (sim->bad_a < 0 && f->bad_a >= 0) {
+            sim->bad_a = f->bad_a;
+            sim->bad_b = f->bad_b;
+        }
+        sim->cap_due |= f->cap_due;
+        sim->ncontacts += f->ncontacts;
+    }
+    return MS_OK;
+}

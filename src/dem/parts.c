@@ -37,21 +37,27 @@ const struct ms_capture_rule ms_capture_depth = {
 /* Inertialess beads (docs/method.md "The stokes scheme"): Stokes number
  * ~1e-6, so a bead moves with the melt; contacts and walls are resolved in
  * position after each step. The step is set by how far neighbours move
- * past each other: relative_step d at the cavity's largest shear rate (the
- * gate beads take substeps, plan.gate_substeps, to keep to it there). */
+ * past each other, relative_step d, and by how many new neighbours a bead
+ * meets, collisions_per_step (Smoluchowski's (8/pi) phi_v gamma dt), at
+ * the cavity's largest shear rate (the gate beads take substeps,
+ * plan.gate_substeps, to keep to both there). */
 static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene *scene)
 {
     double g = plan->cavity_shear_rate_1_s > 0 ? plan->cavity_shear_rate_1_s
                                                : plan->max_shear_rate_1_s;
-    return scene->relative_step / g;
+    double f = scene->relative_step, phi = plan->volume_fraction;
+    if (scene->collisions_per_step > 0 && phi > 0)
+        f = fmin(f, scene->collisions_per_step * M_PI / (8.0 * phi));
+    return f / g;
 }
 
 const struct ms_scheme ms_scheme_stokes = {
     .name = "stokes",
     .help = "inertialess beads: second-order advection, overlaps projected out, dt = "
-            "relative_step / gamma_max of the cavity (gate beads in substeps)",
+            "min(relative_step, collisions_per_step pi / (8 phi_v)) / gamma_max of the cavity "
+            "(gate beads in substeps)",
     .time_step = stokes_time_step,
-    .time_step_rule = "relative_step / gamma_max (cavity)",
+    .time_step_rule = "min(relative_step, collisions_per_step pi / (8 phi_v)) / gamma_max (cavity)",
 };
 
 static const struct ms_scheme *const all_schemes[] = {&ms_scheme_method, &ms_scheme_stokes};

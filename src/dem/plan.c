@@ -132,7 +132,7 @@ static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s,
         /* point tracers: no contacts, no walls, nothing to keep stable */
     } else if (strcmp(scheme, "stokes") == 0) {
         /* the gate's substeps take its share below the cavity's */
-        double f = p->time_step_s * p->cavity_shear_rate_1_s;
+        double f = p->step_relative_motion;
         if (f > MS_STOKES_MAX_RELATIVE_STEP)
             return ms_error(MS_ERR_INPUT,
                             "%s: dt = %.3g s lets neighbours move %.2f d past each other per step "
@@ -268,6 +268,8 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
         p->time_step_rule = "Eq. 2";
         p->time_step_s = ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m);
     }
+    p->step_relative_motion = p->time_step_s * p->cavity_shear_rate_1_s;
+    p->step_collisions = 8.0 / M_PI * p->volume_fraction * p->step_relative_motion;
     /* the stokes scheme's gate beads step dt / m so that neighbours there
      * move past each other no farther a step than in the cavity (the
      * gate's shear is the inlet's times ratio^2) */

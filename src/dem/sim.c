@@ -71,7 +71,8 @@ int ms_dem_grow(ms_sim *sim, size_t need)
     MS_DEM_RESIZE(sim->ccz, cap, ok);
     MS_DEM_RESIZE(sim->slot, cap, ok);
     MS_DEM_RESIZE(sim->zwall, cap, ok);
-    MS_DEM_RESIZE(sim->pushed, cap, ok);
+    for (int b = 0; b < MS_DEM_BLOCKS; b++)
+        MS_DEM_RESIZE(sim->blk[b].pushed, cap, ok);
     MS_DEM_RESIZE(sim->push_mark, cap, ok);
     MS_DEM_RESIZE(sim->gate_beads, cap, ok);
     if (!ok)
@@ -344,7 +345,11 @@ void ms_sim_free(ms_sim *sim)
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         free(d[i]);
     free(sim->state);
-    free(sim->pushed);
+    for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+        free(sim->blk[b].pushed);
+        free(sim->blk[b].valid);
+        free(sim->blk[b].active);
+    }
     free(sim->gate_beads);
     free(sim->gate_pairs);
     free(sim->push_mark);
@@ -371,8 +376,6 @@ void ms_sim_free(ms_sim *sim)
         free(sim->pshare[t].ga);
         free(sim->pshare[t].gb);
     }
-    free(sim->active);
-    free(sim->valid);
     free(sim->head);
     free(sim->stamp);
     free(sim->gate_prof);
@@ -447,18 +450,69 @@ static int lost(const ms_sim *sim, size_t i, const char *why)
                     sim->plan.stiffness_N_m);
 }
 
-/* One thread's share of the samples: beads lo .. hi - 1. Each bead's sample
- * and capture test reads the shared slice and writes only that bead, so the
- * shares can run at once and the result does not depend on the split. */
-struct sample_share {
+/* A thread's share of a pass over the beads: beads lo .. hi - 1. Each
+ * bead's work reads what the beads share (the step's slices, the plan)
+ * and writes only that bead, so the shares can run at once and the
+ * result does not depend on the split. */
+struct bead_share {
     size_t lo, hi;
     unsigned long long bead_steps, skipped;
+    double worst;                 /* largest wall overlap / d (contacts_walls) */
     int rc;
     char msg[1024];               /* the message of rc, from the thread that ran it */
 };
 
-static int sample_range(ms_sim *sim, struct sample_share *sh)
+struct bead_job {
+    ms_sim *sim;
+    int (*fn)(ms_sim *sim, struct bead_share *sh, const void *arg);
+    const void *arg;
+    unsigned n;
+    struct bead_share share[MS_SIM_MAX_WORKERS];
+};
+
+static void bead_thread(void *ctx, unsigned t, unsigned n)
 {
+    struct bead_job *job = ctx;
+    (void)n;
+    struct bead_share *sh = &job->share[t];
+    sh->rc = job->fn(job->sim, sh, job->arg);
+    if (sh->rc)
+        snprintf(sh->msg, sizeof sh->msg, "%s", ms_error_message());
+}
+
+/* fn(sim, share, arg) over every bead, split over the run's threads (one below
+ * MS_DEM_SPLIT_MIN_BEADS beads); job->share[0 .. job->n - 1] hold the
+ * shares' counts after. Returns the first bead's error, whatever the
+ * split. */
+static int over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct bead_share *sh, const void *arg),
+                      const void *arg, struct bead_job *job)
+{
+    job->sim = sim;
+    job->fn = fn;
+    job->arg = arg;
+    unsigned n = (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+    job->n = n;
+    for (unsigned t = 0; t < n; t++) {
+        struct bead_share *sh = &job->share[t];
+        sh->lo = sim->n * t / n;
+        sh->hi = sim->n * (t + 1) / n;
+        sh->bead_steps = sh->skipped = 0;
+        sh->worst = 0.0;
+        sh->rc = MS_OK;
+    }
+    if (n > 1)
+        ms_pool_run(sim->pool, bead_thread, job);
+    else
+        bead_thread(job, 0, 1);
+    for (unsigned t = 0; t < n; t++)
+        if (job->share[t].rc)
+            return ms_error(job->share[t].rc, "%s", job->share[t].msg);
+    return MS_OK;
+}
+
+static int sample_range(ms_sim *sim, struct bead_share *sh, const void *arg)
+{
+    (void)arg;
     double H = sim->plan.thickness_m;
     int rc;
     for (size_t i = sh->lo; i < sh->hi; i++) {
@@ -524,59 +578,30 @@ static int sample_range(ms_sim *sim, struct sample_share *sh)
     return MS_OK;
 }
 
-struct sample_job {
-    ms_sim *sim;
-    struct sample_share share[MS_SIM_MAX_WORKERS];
-};
-
-static void sample_thread(void *ctx, unsigned t, unsigned n)
-{
-    struct sample_job *job = ctx;
-    (void)n;
-    struct sample_share *sh = &job->share[t];
-    sh->rc = sample_range(job->sim, sh);
-    if (sh->rc)
-        snprintf(sh->msg, sizeof sh->msg, "%s", ms_error_message());
-}
-
 static int sample_and_freeze(ms_sim *sim)
 {
     /* what every bead's sample shares, once per step */
     int rc = ms_fields_slice_set(sim->slice, sim->acc, sim->t);
     if (rc)
         return rc;
-    struct sample_job job;
-    job.sim = sim;
-    unsigned n = (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
-    for (unsigned t = 0; t < n; t++) {
-        struct sample_share *sh = &job.share[t];
-        sh->lo = sim->n * t / n;
-        sh->hi = sim->n * (t + 1) / n;
-        sh->bead_steps = sh->skipped = 0;
-        sh->rc = MS_OK;
-    }
-    if (n > 1)
-        ms_pool_run(sim->pool, sample_thread, &job);
-    else
-        sample_thread(&job, 0, 1);
-    for (unsigned t = 0; t < n; t++) {
+    struct bead_job job;
+    rc = over_beads(sim, sample_range, NULL, &job);
+    for (unsigned t = 0; t < job.n; t++) {
         sim->bead_steps += job.share[t].bead_steps;
         sim->captured_skipped += job.share[t].skipped;
     }
-    for (unsigned t = 0; t < n; t++) /* the first bead's error, whatever the split */
-        if (job.share[t].rc)
-            return ms_error(job.share[t].rc, "%s", job.share[t].msg);
-    return MS_OK;
+    return rc;
 }
 
 /* Walls: gate walls and inlet, mold walls or frozen surfaces (tear-out),
  * the shoulder at the gate exit, the end wall. F = k delta. */
-static void contacts_walls(ms_sim *sim)
+static int walls_range(ms_sim *sim, struct bead_share *sh, const void *arg)
 {
+    (void)arg;
     const struct ms_plan *p = &sim->plan;
     double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m, k = p->stiffness_N_m;
     double worst = 0.0; /* largest wall overlap / d this step */
-    for (size_t i = 0; i < sim->n; i++) {
+    for (size_t i = sh->lo; i < sh->hi; i++) {
         double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0, r = sim->rad[i], d = 2.0 * r;
         if (sim->state[i] == MS_P_FROZEN)
             continue;
@@ -611,7 +636,16 @@ static void contacts_walls(ms_sim *sim)
             worst = fmax(worst, de / d);
         }
     }
-    sim->max_wall_overlap = fmax(sim->max_wall_overlap, worst);
+    sh->worst = worst;
+    return MS_OK;
+}
+
+static void contacts_walls(ms_sim *sim)
+{
+    struct bead_job job;
+    over_beads(sim, walls_range, NULL, &job);
+    for (unsigned t = 0; t < job.n; t++)
+        sim->max_wall_overlap = fmax(sim->max_wall_overlap, job.share[t].worst);
 }
 
 /* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
@@ -720,36 +754,34 @@ static int gate_substeps(ms_sim *sim, double dt)
     return MS_OK;
 }
 
-static int integrate(ms_sim *sim, double dt)
+/* What the velocities of a step read besides the beads. */
+struct velocity_arg {
+    double dt, xf;                /* s; the front at t + dt, m */
+};
+
+/* The step's velocity of beads lo .. hi - 1 into vx, vy, vz: the stokes
+ * scheme's sampled flow (Heun's in the cavity, the gate profile at the
+ * layer for a gate bead's last substep), the method's flow plus mobility
+ * times force. Each reads only its own bead, so they are computed before
+ * the moves, at once. */
+static int velocity_range(ms_sim *sim, struct bead_share *sh, const void *arg)
 {
-    const struct ms_plan *p = &sim->plan;
-    double t1 = sim->t + dt, ws = p->strip_width_m;
-    double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
-    double xf = ms_fields_front_x(sim->fields, t1);
-    int front_ready = 0, rc;
-    if (sim->positional && (rc = ms_fields_slice_set(sim->slice1, sim->acc1, t1)))
-        return rc;
-    double front_surface = halfH;
-    sim->njumped = 0;
-    for (size_t i = 0; i < sim->n; i++) {
+    const struct velocity_arg *a = arg;
+    int rc;
+    for (size_t i = sh->lo; i < sh->hi; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
-        double x_old = sim->x[i], z_old = sim->z[i];
         double v[3];
-        double h = dt; /* this bead's step */
         if (sim->positional) {
             v[0] = sim->ux[i];
             v[1] = 0.0;
             v[2] = sim->uz[i];
-            if (sim->state[i] == MS_P_MELT && (rc = heun(sim, i, dt, xf, v)))
+            if (sim->state[i] == MS_P_MELT && (rc = heun(sim, i, a->dt, a->xf, v)))
                 return rc;
-            if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1) {
-                /* the last substep, on the layer the substeps left it at */
-                h = dt / (double)sim->plan.gate_substeps;
-                v[0] = gate_velocity(sim, sim->z[i]);
-            }
+            if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
+                v[0] = gate_velocity(sim, sim->z[i]); /* on the layer the substeps left it at */
         } else {
-            struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i],
+            struct ms_scheme_input in = {.dt_s = a->dt, .mass_kg = sim->mass[i],
                                          .radius_m = sim->rad[i], .viscosity_Pa_s = NAN,
                                          .shear_rate_1_s = NAN};
             double mob = sim->scheme->mobility(sim->scheme_state, &in);
@@ -760,6 +792,35 @@ static int integrate(ms_sim *sim, double dt)
         sim->vx[i] = v[0];
         sim->vy[i] = v[1];
         sim->vz[i] = v[2];
+    }
+    return MS_OK;
+}
+
+static int integrate(ms_sim *sim, double dt)
+{
+    const struct ms_plan *p = &sim->plan;
+    double t1 = sim->t + dt, ws = p->strip_width_m;
+    double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
+    double xf = ms_fields_front_x(sim->fields, t1);
+    int front_ready = 0, rc;
+    if (sim->positional && (rc = ms_fields_slice_set(sim->slice1, sim->acc1, t1)))
+        return rc;
+    double front_surface = halfH;
+    struct velocity_arg va = {.dt = dt, .xf = xf};
+    struct bead_job job;
+    if ((rc = over_beads(sim, velocity_range, &va, &job)))
+        return rc;
+    /* the moves, in bead order: a jump looks for a free spot among the
+     * beads moved before it */
+    sim->njumped = 0;
+    for (size_t i = 0; i < sim->n; i++) {
+        if (sim->state[i] == MS_P_FROZEN)
+            continue;
+        double x_old = sim->x[i], z_old = sim->z[i];
+        double v[3] = {sim->vx[i], sim->vy[i], sim->vz[i]};
+        double h = dt; /* this bead's step: a gate bead's last substep in the stokes scheme */
+        if (sim->positional && sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
+            h = dt / (double)sim->plan.gate_substeps;
         sim->x[i] += v[0] * h;
         double y = sim->y[i] + v[1] * h;
         if (y >= ws)
@@ -912,11 +973,20 @@ static double zwall_of(const ms_sim *sim, size_t i)
     return max2(0.0, ms_frozen_surface_m(p->thickness_m, s) - r);
 }
 
+/* zwall_of of beads lo .. hi - 1. */
+static int zwall_range(ms_sim *sim, struct bead_share *sh, const void *arg)
+{
+    (void)arg;
+    for (size_t i = sh->lo; i < sh->hi; i++)
+        sim->zwall[i] = zwall_of(sim, i);
+    return MS_OK;
+}
+
 /* zwall_of of every bead, once a step. */
 static void clamp_walls_prepare(ms_sim *sim)
 {
-    for (size_t i = 0; i < sim->n; i++)
-        sim->zwall[i] = zwall_of(sim, i);
+    struct bead_job job;
+    over_beads(sim, zwall_range, NULL, &job);
 }
 
 /* (sim_private.h; after clamp_walls_prepare for this step) */
@@ -945,24 +1015,41 @@ void ms_dem_clamp_bead(ms_sim *sim, size_t i)
     x[i] = min2(max2(x[i], 0.0), p->length_m - r);
 }
 
+/* Beads lo .. hi - 1 within the walls. */
+static int clamp_range(ms_sim *sim, struct bead_share *sh, const void *arg)
+{
+    (void)arg;
+    for (size_t i = sh->lo; i < sh->hi; i++)
+        ms_dem_clamp_bead(sim, i);
+    return MS_OK;
+}
+
 /* Every bead within the walls (the first sweep of a step: the advection
  * moved them all). */
 static void clamp_walls(ms_sim *sim)
 {
-    for (size_t i = 0; i < sim->n; i++)
-        ms_dem_clamp_bead(sim, i);
+    struct bead_job job;
+    over_beads(sim, clamp_range, NULL, &job);
 }
 
-/* The beads the last sweep moved within the walls: the others are within
- * them since the sweep before (ms_dem_clamp_bead leaves them as they are). */
-static void clamp_pushed(ms_sim *sim)
+/* The beads of block b the last sweep moved within the walls: the others
+ * are within them since the sweep before (ms_dem_clamp_bead leaves them as
+ * they are). */
+static void clamp_block(ms_sim *sim, int b, void *ctx)
 {
-    for (size_t k = 0; k < sim->npushed; k++) {
-        size_t i = (size_t)sim->pushed[k];
+    (void)ctx;
+    struct ms_dem_block *B = &sim->blk[b];
+    for (size_t k = 0; k < B->npushed; k++) {
+        size_t i = (size_t)B->pushed[k];
         sim->push_mark[i] = 0;
         ms_dem_clamp_bead(sim, i);
     }
-    sim->npushed = 0;
+    B->npushed = 0;
+}
+
+static void clamp_pushed(ms_sim *sim)
+{
+    ms_dem_run_blocks(sim, clamp_block, NULL);
 }
 
 /* The stokes scheme's contacts: the pair list made current for the
@@ -992,7 +1079,8 @@ static int project(ms_sim *sim)
      * listed pairs alone can miss a pair the sweeps pushed together) */
     int full = 1;
     clamp_walls_prepare(sim);
-    sim->npushed = 0;
+    for (int b = 0; b < MS_DEM_BLOCKS; b++)
+        sim->blk[b].npushed = 0;
     memset(sim->push_mark, 0, sim->n);
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
@@ -1085,8 +1173,8 @@ int ms_sim_step(ms_sim *sim)
     memset(sim->fy, 0, sim->n * sizeof *sim->fy);
     memset(sim->fz, 0, sim->n * sizeof *sim->fz);
     sim->ncontacts = 0;
-    if (sim->contacts && !sim->positional)
-        ms_dem_contacts_pairs(sim);
+    if (sim->contacts && !sim->positional && (rc = ms_dem_contacts_pairs(sim)))
+        return rc;
     if (!sim->tracer && !sim->positional)
         contacts_walls(sim);
     lap(sim, MS_STAGE_CONTACTS, &mark);

@@ -42,6 +42,40 @@ struct ms_dem_pair_share {
  * wake-up costs more). */
 #define MS_DEM_SPLIT_MIN_BEADS 2048
 
+/* Blocks of a step's pair visits (the stokes scheme's sweeps, the method's
+ * forces): the beads of the cell columns below the middle of the melt's
+ * extent (sim->split_cell) are block 0, the others block 1. A pair of one
+ * block moves no bead of the other, so the two blocks' pairs are visited
+ * at once, and the pairs across them (MS_DEM_ACROSS) after both. The
+ * order of the visits, and so the result, is the same on any number of
+ * threads. */
+#define MS_DEM_BLOCKS 2
+#define MS_DEM_ACROSS MS_DEM_BLOCKS
+
+/* What one block's visits found (merged in block order). */
+struct ms_dem_found {
+    double max_overlap, max_overlap_t, max_overlap_x; /* as ms_sim's, this step */
+    int32_t bad_a, bad_b;
+    int cap_due;
+    size_t ncontacts;                 /* pairs met touching */
+    double worst;                     /* largest overlap / contact distance of a sweep */
+};
+
+/* A block's lists (workspace, not state; grown as needed). */
+struct ms_dem_block {
+    uint32_t *valid;                  /* the block's pairs the sweeps of this step visit
+                                         (listed by MS_PROJECT_START; the method's forces:
+                                         the pairs across, listed by block 0) */
+    size_t nvalid, cap_valid;
+    uint32_t *active;                 /* of those, the ones near contact */
+    size_t nactive, cap_active;
+    int32_t *pushed;                  /* [cap] beads of the block a sweep after the first
+                                         moved (each once; blocks 0 and 1) */
+    size_t npushed;
+    int nomem;                        /* a list could not grow */
+    struct ms_dem_found found;
+};
+
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
     const ms_fields *fields;          /* borrowed */
@@ -59,11 +93,9 @@ struct ms_sim {
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
     unsigned long long gate_substeps; /* gate substeps run (stokes scheme: plan.gate_substeps
                                          - 1 a step with gate beads) */
-    uint32_t *active;                 /* pairs near contact this step (stokes scheme) */
-    size_t nactive, cap_active;
-    uint32_t *valid;                  /* the pairs the sweeps of this step visit (stokes
-                                         scheme; listed by MS_PROJECT_START) */
-    size_t nvalid, cap_valid;
+    struct ms_dem_block blk[MS_DEM_BLOCKS + 1]; /* the two blocks and the pairs across
+                                         (MS_DEM_ACROSS) of this step's sweeps or forces */
+    uint32_t split_cell;              /* cells from this one on are block 1 (this step) */
     ms_pool *pool;                    /* threads for the samples inside a step; NULL: one */
 
     double t;                         /* s */
@@ -115,10 +147,8 @@ struct ms_sim {
     struct ms_dem_slot *slot;         /* [cap] what the candidate test reads, in cell order */
     double *zwall;                    /* [cap] stokes scheme: |z| limit of each bead in this
                                          step's sweeps (m; workspace, not state) */
-    int32_t *pushed;                  /* [cap] stokes scheme: beads a sweep after the first
-                                         moved (each once; workspace, not state) */
-    unsigned char *push_mark;         /* [cap] 1 while listed in pushed */
-    size_t npushed;
+    unsigned char *push_mark;         /* [cap] stokes scheme: 1 while listed in its block's
+                                         pushed (workspace, not state) */
     int32_t *gate_beads;              /* [cap] stokes scheme: the gate beads of a substep */
     int32_t *gate_pairs;              /* [2 cap_gate_pairs] their pairs near contact */
     size_t cap_gate_pairs;
@@ -258,8 +288,21 @@ int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng);
 /* Bead i within the walls of the stokes scheme (its zwall set for this
  * step); a bead already within them stays as it is, bit for bit. */
 void ms_dem_clamp_bead(ms_sim *sim, size_t i);
-/* Bead-bead forces of the valid pairs into fx, fy, fz. */
-void ms_dem_contacts_pairs(ms_sim *sim);
+/* Bead-bead forces of the valid pairs into fx, fy, fz (the blocks at once
+ * on the run's threads, then the pairs across). */
+int ms_dem_contacts_pairs(ms_sim *sim);
+/* The block of bead i this step (0 or 1; ms_dem_blocks_split first). */
+static inline int ms_dem_bead_block(const ms_sim *sim, size_t i)
+{
+    return sim->cell[i] >= sim->split_cell;
+}
+/* Set this step's blocks: the split at the middle of the melt's extent
+ * along x, from the gate inlet to the front at sim->t (the end wall once
+ * filled); the beads in between are about evenly shared. */
+void ms_dem_blocks_split(ms_sim *sim);
+/* fn(ctx, b) for the blocks 0 .. MS_DEM_BLOCKS - 1, at once on the run's
+ * threads (in order on one). */
+void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), void *ctx);
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
  * moved apart along its normal by its overlap (shared equally, all to the
  * free bead when the other is captured). MS_PROJECT_START (the first

@@ -87,6 +87,10 @@ static const struct key keys[] = {
     {"numerics", "relative_step", K_DOUBLE, OFF(relative_step), 0, 1, 0, 1, 1,
      "stokes scheme: largest motion of neighbours past each other per step, in d; dt = this / "
      "the cavity's largest shear rate, the gate beads in substeps (0.2)"},
+    {"numerics", "collisions_per_step", K_DOUBLE, OFF(collisions_per_step), 0, 1, 0, 1, 0,
+     "stokes scheme: new neighbours a bead meets per step at the cavity's largest shear rate "
+     "(Smoluchowski's (8/pi) phi_v gamma dt); dt is the smaller of the two bounds; 0 = this "
+     "bound off (0.025)"},
     {"numerics", "overlap_cap_percent", K_DOUBLE, OFF(overlap_cap), 0, 1e-2, 0, 50, 0,
      "method scheme: bead-bead overlaps above this % of d are moved back to it after each step "
      "(the stiffness rule's design overlap); 0 = the springs alone (5)"},
@@ -158,6 +162,7 @@ void ms_scene_init(struct ms_scene *s)
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;
     s->rollout_c = MS_DEFAULT_ROLLOUT_C;
     s->relative_step = MS_DEFAULT_RELATIVE_STEP;
+    s->collisions_per_step = MS_DEFAULT_COLLISIONS_PER_STEP;
     s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;
     s->bins = 4;
     s->seeds = 1;

@@ -526,6 +526,7 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
             snprintf(s->axes[i], sizeof s->axes[i], "%s", f->axes[i].name);
         s->first_seed = f->seed;
         s->seeds = f->seeds;
+        s->job_threads = 1;
         if (!rc)
             rc = make_cases(f, s);
     }
@@ -596,6 +597,7 @@ static int run_job(struct work *w, size_t j)
         return ms_error(MS_ERR_NOMEM, "out of memory");
     *sc = w->scenes[job->case_index];
     sc->seed = job->seed;
+    sc->threads = w->s->job_threads ? w->s->job_threads : 1;
     struct ms_report rep;
     int rc = ms_report_run_seeds(sc, w->fields[job->case_index], 1, &rep);
     free(sc);
@@ -677,7 +679,8 @@ int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned 
         cpu_set_t set;
         long cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set)
                                                                  : sysconf(_SC_NPROCESSORS_ONLN);
-        threads = cpus > 0 ? (unsigned)cpus : 1;
+        unsigned per = s->job_threads ? s->job_threads : 1;
+        threads = cpus > (long)per ? (unsigned)(cpus / per) : 1;
     }
     if (threads > w.nlist)
         threads = w.nlist ? (unsigned)w.nlist : 1;

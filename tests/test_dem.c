@@ -432,6 +432,59 @@ static void same_bytes_on_two_threads(void **state)
     ms_fields_free(fields);
 }
 
+/* The stokes scheme's pair list, with its skin of MS_STOKES_SKIN_FRACTION
+ * d, holds every overlap: after each step of a dense fill (40 wt%, gate
+ * substeps, the front, the end wall) the largest overlap over every pair
+ * of beads (brute force: same region, not both captured) is the one the
+ * list's measuring pass finds. */
+static void stokes_list_holds_every_overlap(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.15, .ns = 11,
+                         .nl = 21, .nf = 2, .with_frozen = 1};
+    f.t_end = f.L / (f.q / f.H);
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    strcpy(sc.scheme, "stokes");
+    sc.weight_fraction = 0.4;
+    sc.strip_width_m = 0.6e-3;
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    assert_near(sim->plan.skin_m, MS_STOKES_SKIN_FRACTION * sc.diameter_m, 1e-18);
+    double worst = 0.0;
+    size_t steps = 0, touching_steps = 0;
+    while (!ms_sim_done(sim)) {
+        if (ms_sim_step(sim))
+            fail_msg("%s", ms_error_message());
+        steps++;
+        double all = 0.0;
+        for (size_t i = 0; i < sim->n; i++)
+            for (size_t j = i + 1; j < sim->n; j++) {
+                if ((sim->state[i] == MS_P_GATE) != (sim->state[j] == MS_P_GATE) ||
+                    (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN))
+                    continue;
+                double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
+                double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
+                double c = sim->rad[i] + sim->rad[j], ov = (c - sqrt(ex * ex + ey * ey + ez * ez)) / c;
+                all = ov > all ? ov : all;
+            }
+        size_t touching;
+        double listed = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
+        if (all > 0.0)
+            touching_steps++;
+        if (all > listed)
+            fail_msg("step %zu: an overlap of %.4f d the pair list does not hold (its largest %.4f)",
+                     steps, all, listed);
+        worst = all > worst ? all : worst;
+    }
+    assert_true(steps > 100 && sim->n > 1000);
+    assert_true(touching_steps * 2 > steps); /* beads in contact in most steps */
+    assert_true(worst > 0.0 && worst < 2.0 * MS_STOKES_OVERLAP_TOL);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* A simulation's beads and counts (stage times cleared: wall clock). */
 struct sim_result {
     size_t n;
@@ -1398,6 +1451,7 @@ int main(void)
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
         cmocka_unit_test(same_bytes_on_two_threads),
+        cmocka_unit_test(stokes_list_holds_every_overlap),
         cmocka_unit_test(stokes_step_bounds_new_neighbours),
         cmocka_unit_test(checkpoint_continues_bit_for_bit),
         cmocka_unit_test(absurd_numerics_are_refused),

@@ -39,6 +39,16 @@
  * lasts ~10 steps or more; a larger skin only adds pairs. The strip must be
  * at least 2 (d + skin) wide (minimum image across the periodic strip). */
 #define MS_DEM_SKIN_FRACTION           0.3
+/* The stokes scheme's skin (our choice): a step moves the fastest beads by
+ * more than half of any skin worth having (u dt ~ relative_step H / 4 at
+ * the cavity's largest shear rate), so the list is rebuilt after the
+ * advection of most steps and only has to hold the sweeps' moves of one
+ * step, a share of the overlaps the step made. Measured against 0.3 on
+ * 20 cm3/s, 75 um, 40 wt% (0.25 s of the fill, one thread, alternated
+ * twice): 0.15 d 12 % and 0.1 d 17 % less CPU, 0.05 d 9 % less (more
+ * rebuilds); at 10 wt% no change. Test stokes_list_holds_every_overlap:
+ * no overlap outside the list after any step of a dense fill. */
+#define MS_STOKES_SKIN_FRACTION        0.1
 
 /* The stokes scheme (docs/method.md "The stokes scheme"): the step lets
  * neighbours move past each other by at most this share of d, at the

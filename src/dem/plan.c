@@ -220,16 +220,18 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     p->gate_thickness_m = s->gate_thickness_m;
     p->strip_width_m = s->strip_width_m;
     p->wall_margin_m = s->tracer ? 0.0 : p->radius_m;
-    /* The neighbour list's own rule: the skin is a fixed share of d, and
-     * the pair cut-off d + skin must stay below half the periodic strip
-     * (minimum image). */
-    p->skin_m = MS_DEM_SKIN_FRACTION * p->diameter_m;
+    /* The neighbour list's own rule: the skin is a fixed share of d (the
+     * stokes scheme's smaller: its list is rebuilt after most steps'
+     * advection), and the pair cut-off d + skin must stay below half the
+     * periodic strip (minimum image). */
+    double skin = strcmp(s->scheme, "stokes") == 0 ? MS_STOKES_SKIN_FRACTION : MS_DEM_SKIN_FRACTION;
+    p->skin_m = skin * p->diameter_m;
     if (!(p->strip_width_m >= 2.0 * (p->diameter_m + p->skin_m)))
         return ms_error(MS_ERR_INPUT,
                         "%s: [geometry] strip_width_mm = %g must be at least 2 (d + skin) = %g mm "
                         "(%g bead diameters) for the periodic neighbour list",
                         where, p->strip_width_m * 1e3, 2e3 * (p->diameter_m + p->skin_m),
-                        2.0 * (1.0 + MS_DEM_SKIN_FRACTION));
+                        2.0 * (1.0 + skin));
     p->speed_auto = !(s->characteristic_speed_m_s > 0);
     p->characteristic_speed_m_s = s->characteristic_speed_m_s;
     if (p->speed_auto) {

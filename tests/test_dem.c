@@ -370,6 +370,23 @@ static void same_seed_same_json(void **state)
     assert_false(files_equal(a, c));
 }
 
+/* A 10 mm channel, 2 mm thick, shear-thinning (n = 0.5), filled in 2
+ * frames (between frozen layers of fraction 0.15 when `frozen`), and the
+ * test scene on it. */
+static ms_fields *channel_case(struct tu_field *f, struct ms_scene *sc, int frozen)
+{
+    *f = (struct tu_field){.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
+                           .nf = 2};
+    if (frozen) {
+        f->f0 = 0.15;
+        f->with_frozen = 1;
+    }
+    f->t_end = f->L / (f->q / f->H);
+    ms_fields *fields = tu_make_fields(f, MS_INTERP_LINEAR);
+    tu_scene(sc, f);
+    return fields;
+}
+
 /* Two threads inside a run give the same beads, bit for bit, as one: the
  * samples and capture tests of a step and the pair search of a rebuild are
  * split, each share into its own buffers joined in bead order. The strip
@@ -377,12 +394,9 @@ static void same_seed_same_json(void **state)
 static void same_bytes_on_two_threads(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.15, .ns = 11,
-                         .nl = 21, .nf = 2, .with_frozen = 1};
-    f.t_end = f.L / (f.q / f.H);
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = channel_case(&f, &sc, 1);
     sc.strip_width_m = 3e-3;
     /* both schemes: samples, capture tests, walls, velocities and pair
      * searches split by bead, the pair visits by block; the stokes scheme
@@ -440,12 +454,9 @@ static void same_bytes_on_two_threads(void **state)
 static void stokes_list_holds_every_overlap(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.15, .ns = 11,
-                         .nl = 21, .nf = 2, .with_frozen = 1};
-    f.t_end = f.L / (f.q / f.H);
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = channel_case(&f, &sc, 1);
     strcpy(sc.scheme, "stokes");
     sc.weight_fraction = 0.4;
     sc.strip_width_m = 0.6e-3;
@@ -1278,12 +1289,9 @@ static void bench_contact_matches_the_peers(void **state)
 static void stokes_step_bounds_new_neighbours(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
-                         .nf = 2};
-    f.t_end = f.L / (f.q / f.H);
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = channel_case(&f, &sc, 0);
     strcpy(sc.scheme, "stokes");
     assert_true(sc.relative_step == 0.2 && sc.collisions_per_step == 0.025);
     struct ms_plan p;
@@ -1328,12 +1336,9 @@ static void stokes_step_bounds_new_neighbours(void **state)
 static void stokes_gate_takes_substeps(void **state)
 {
     (void)state;
-    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 21,
-                         .nf = 2};
-    f.t_end = f.L / (f.q / f.H);
-    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct tu_field f;
     struct ms_scene sc;
-    tu_scene(&sc, &f);
+    ms_fields *fields = channel_case(&f, &sc, 0);
     strcpy(sc.scheme, "stokes");
     struct ms_plan p;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);

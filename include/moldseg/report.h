@@ -70,7 +70,8 @@ struct ms_report {
 MS_API int ms_report_compute(const ms_sim *sim, struct ms_report *out);
 MS_API void ms_report_clear(struct ms_report *r);
 /* The scene's [numerics] seeds runs (seed, seed + 1, ...), on `threads`
- * threads (0: every core), combined: per bin the mean and standard error
+ * threads (0: the seeds at once up to the cores, one thread each; more
+ * threads than seeds split each run), combined: per bin the mean and standard error
  * over seeds, end - begin likewise. */
 MS_API int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields,
                                unsigned threads, struct ms_report *out);

@@ -47,7 +47,7 @@ struct ms_scene {
     /* [numerics] */
     unsigned long seed;
     unsigned seeds;                           /* runs: seed, seed + 1, ... */
-    unsigned threads;                         /* for the seeds, 0: every core */
+    unsigned threads;                         /* for the seeds, 0: one per seed up to the cores */
     char scheme[32];                          /* time-step scheme, "method" */
     char capture[32];                         /* capture rule, "rate" or "depth" */
     double theta;                             /* capture depth in radii */

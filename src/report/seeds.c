@@ -248,12 +248,16 @@ int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fi
 {
     memset(out, 0, sizeof *out);
     size_t n = scene->seeds ? scene->seeds : 1;
-    if (threads == 0) {
+    /* 0: the seeds at once, up to the cores, one thread each; threads
+     * beyond one per seed go inside the runs only when asked for (on the
+     * 2-vCPU development machine a run's second thread made it slower,
+     * docs/performance.md) */
+    int automatic = threads == 0;
+    if (automatic) {
         long cpus = sysconf(_SC_NPROCESSORS_ONLN);
         threads = cpus > 0 ? (unsigned)cpus : 1;
     }
-    /* threads beyond one per seed go inside the runs */
-    unsigned inner = threads > n ? threads / (unsigned)n : 1;
+    unsigned inner = !automatic && threads > n ? threads / (unsigned)n : 1;
     if (inner > MS_SIM_MAX_WORKERS)
         inner = MS_SIM_MAX_WORKERS;
     if (threads > n)

@@ -80,7 +80,7 @@ static const struct key keys[] = {
     {"numerics", "seeds", K_UINT, OFF(seeds), 0, 1, 1, 1000, 0,
      "runs with seeds seed, seed + 1, ...: mean and standard error over them (1)"},
     {"numerics", "threads", K_UINT, OFF(threads), 0, 1, 0, 1024, 0,
-     "threads: one per seed at once, more split each run's field samples and pair search (same bytes); 0 = every core (0)"},
+     "threads: one per seed at once, more split each run's per-bead work and pair visits (same bytes); 0 = one per seed up to the cores, none inside a run (0)"},
     {"numerics", "scheme", K_STRING, OFF(scheme), SZ(scheme), 0, 0, 0, 0,
      "time-step scheme: method (Eq. 2, the reference) or stokes (inertialess beads, overlaps "
      "resolved in position, step from the shear rate)"},

@@ -599,7 +599,7 @@ static int run_job(struct work *w, size_t j)
     sc->seed = job->seed;
     sc->threads = w->s->job_threads ? w->s->job_threads : 1;
     struct ms_report rep;
-    int rc = ms_report_run_seeds(sc, w->fields[job->case_index], 1, &rep);
+    int rc = ms_report_run_seeds(sc, w->fields[job->case_index], sc->threads, &rep);
     free(sc);
     if (rc)
         return ms_error(rc, "case '%s', seed %lu: %s", w->s->cases[job->case_index].label,

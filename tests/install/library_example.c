@@ -40,7 +40,7 @@ int main(int argc, char **argv)
     if (rc)
         goto fail;
     struct ms_report r;
-    rc = ms_report_run_seeds(&sc, f, 0, &r); /* [numerics] seeds, every core */
+    rc = ms_report_run_seeds(&sc, f, 0, &r); /* [numerics] seeds, at once up to the cores */
     if (!rc) {
         ms_report_print(&r, stdout);
         ms_report_clear(&r);

@@ -66,9 +66,11 @@
  * (pi d^3)), so dt <= c pi / (8 phi_v gamma_max). Our choice, from the
  * 27-case campaign against its reference at a six times finer step
  * (docs/accuracy.md): at relative_step 0.2 alone (0.081 new neighbours
- * per step at 40 wt%) quarter 1 came out up to 0.29 wt% too rich and
- * quarter 4 up to 0.19 too poor at 25 and 40 wt%, the error growing with
- * phi_v f; at 0.025 every quarter is within 0.2 wt% of the reference.
+ * per step at 40 wt%) quarter 1 came out up to 0.31 wt% too rich and
+ * quarter 4 up to 0.25 too poor at 25 and 40 wt%, the error growing with
+ * phi_v f; at 0.025, 107 of 108 quarters are within 0.2 wt% of the
+ * reference, the last at the limit (-0.220 +- 0.058 wt%), at 1.76x the
+ * steps at 25 wt% and 3.2x at 40 wt%.
  * The bound is the smaller step from about 15 wt% of glass on (phi_v 0.049
  * with the densities 2600 and 738 kg/m3 of the bundled scenes). */
 #define MS_DEFAULT_COLLISIONS_PER_STEP 0.025

@@ -102,6 +102,19 @@ static int write_tables(const struct ms_sweep *s, const char *csv, const char *j
     return rc;
 }
 
+/* A whole number 1 .. hi in arg (no sign, nothing after it) into *v; 0 when
+ * it is not one. */
+static int whole_number(const char *arg, unsigned long hi, unsigned *v)
+{
+    char *end;
+    errno = 0;
+    unsigned long x = strtoul(arg, &end, 10);
+    if (end == arg || *end || errno || x < 1 || x > hi || arg[0] == '-')
+        return 0;
+    *v = (unsigned)x;
+    return 1;
+}
+
 int ms_cli_sweep(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -117,25 +130,14 @@ int ms_cli_sweep(int argc, char **argv)
     optind = 1;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         switch (c) {
-        case 'j': {
-            char *end;
-            errno = 0;
-            unsigned long v = strtoul(optarg, &end, 10);
-            if (end == optarg || *end || errno || v < 1 || v > 1024 || optarg[0] == '-')
+        case 'j':
+            if (!whole_number(optarg, 1024, &jobs))
                 return ms_cli_usage("sweep", "--jobs needs a whole number 1-1024");
-            jobs = (unsigned)v;
             break;
-        }
-        case 't': {
-            char *end;
-            errno = 0;
-            unsigned long v = strtoul(optarg, &end, 10);
-            if (end == optarg || *end || errno || v < 1 || v > MS_SIM_MAX_WORKERS ||
-                optarg[0] == '-')
+        case 't':
+            if (!whole_number(optarg, MS_SIM_MAX_WORKERS, &job_threads))
                 return ms_cli_usage("sweep", "--job-threads needs a whole number 1-16");
-            job_threads = (unsigned)v;
             break;
-        }
         case 's': {
             unsigned long i, n;
             char *end, *end2;
@@ -206,7 +208,7 @@ int ms_cli_merge(int argc, char **argv)
 {
     static const struct option longopts[] = {{"csv", required_argument, NULL, 'c'},
                                              {"json", required_argument, NULL, 'J'},
-                                             {"plot", required_argument, NULL, 'P'}, {"job-threads", required_argument, NULL, 't'},
+                                             {"plot", required_argument, NULL, 'P'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
     const char *csv = NULL, *json = NULL, *plot = NULL;

@@ -398,7 +398,7 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
     if (!sim->contacts)
         return MS_OK;
     size_t n = sim->n;
-    unsigned nt = (sim->pool && n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+    unsigned nt = ms_dem_split_threads(sim);
     if (nt == 1)
         return range_pairs(sim, 0, n, &sim->pa, &sim->pb, &sim->ga, &sim->gb, &sim->npairs,
                            &sim->cap_pairs);
@@ -640,34 +640,20 @@ static void blocks_thread(void *ctx, unsigned t, unsigned n)
         job->fn(job->sim, (int)b, job->ctx);
 }
 
-/* Whether ms_dem_run_blocks runs the blocks at once (else in order). */
-static int blocks_at_once(const ms_sim *sim)
-{
-    return sim->pool && ms_pool_size(sim->pool) > 1 && sim->n >= MS_DEM_SPLIT_MIN_BEADS;
-}
-
 void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), void *ctx)
 {
     struct blocks_job job = {.sim = sim, .fn = fn, .ctx = ctx};
-    if (blocks_at_once(sim))
+    if (ms_dem_split_threads(sim) > 1)
         ms_pool_run(sim->pool, blocks_thread, &job);
     else
         blocks_thread(&job, 0, 1);
 }
 
-/* MS_PROJECT_START with the blocks in order on one thread: block 0's
- * pass over the pair list lists block 1's valid pairs as well as those
- * across, and block 1 then sweeps its list: one pass over the list instead
- * of one per block, the pairs visited in the same order. */
-#define PROJECT_START_SERIAL (-1)
-
 /* A sweep's pass over block b's pairs (MS_DEM_ACROSS: the pairs across,
  * which block 0 listed in a MS_PROJECT_START); see ms_dem_project_pairs. */
 static void sweep_block(ms_sim *sim, int b, void *ctx)
 {
-    int pass = *(const int *)ctx, serial = pass == PROJECT_START_SERIAL;
-    if (serial)
-        pass = MS_PROJECT_START;
+    int pass = *(const int *)ctx;
     struct ms_dem_block *B = &sim->blk[b];
     struct ms_dem_found *f = &B->found;
     double worst = 0.0;
@@ -684,17 +670,16 @@ static void sweep_block(ms_sim *sim, int b, void *ctx)
                 touching++;
             }
         }
-    } else if (pass == MS_PROJECT_START && (b == 0 || (b < MS_DEM_ACROSS && !serial))) {
+    } else if (pass == MS_PROJECT_START && b < MS_DEM_ACROSS) {
         /* every pair of the list: the block's own, the pairs across listed
-         * by block 0 for their pass after both blocks (and, serial, block
-         * 1's for its pass after block 0) */
+         * by block 0 for their pass after both blocks */
+        struct ms_dem_block *X = &sim->blk[MS_DEM_ACROSS];
         B->nactive = 0;
         for (size_t p = 0; p < sim->npairs; p++) {
             int pb = pair_block(sim, p);
-            if ((pb != b && !(b == 0 && (serial || pb == MS_DEM_ACROSS))) || !projectable(sim, p))
+            if ((pb != b && !(b == 0 && pb == MS_DEM_ACROSS)) || !projectable(sim, p))
                 continue;
             if (pb != b) {
-                struct ms_dem_block *X = &sim->blk[pb];
                 if (!list_add(&X->valid, &X->nvalid, &X->cap_valid, p))
                     B->nomem = 1;
                 continue;
@@ -710,9 +695,8 @@ static void sweep_block(ms_sim *sim, int b, void *ctx)
             }
         }
     } else {
-        /* the valid ones listed (MS_PROJECT_START of the pairs across, or
-         * of block 1 serial: without listing the moved beads, as the
-         * blocks' own) */
+        /* the valid ones listed (MS_PROJECT_START of the pairs across:
+         * without listing the moved beads, as the blocks' own) */
         B->nactive = 0;
         for (size_t k = 0; k < B->nvalid; k++) {
             double ov = pass == MS_PROJECT_START ? project_pair(sim, B->valid[k], 1, 0.0, 1, NULL)
@@ -738,14 +722,8 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
     }
     for (int b = 0; b <= MS_DEM_ACROSS; b++)
         sim->blk[b].nomem = 0;
-    if (pass == MS_PROJECT_START && !blocks_at_once(sim)) {
-        int serial = PROJECT_START_SERIAL;
-        for (int b = 0; b <= MS_DEM_ACROSS; b++)
-            sweep_block(sim, b, &serial);
-    } else {
-        ms_dem_run_blocks(sim, sweep_block, &pass);
-        sweep_block(sim, MS_DEM_ACROSS, &pass);
-    }
+    ms_dem_run_blocks(sim, sweep_block, &pass);
+    sweep_block(sim, MS_DEM_ACROSS, &pass);
     double worst = 0.0;
     *touching = 0;
     for (int b = 0; b <= MS_DEM_ACROSS; b++) {

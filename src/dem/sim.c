@@ -490,7 +490,7 @@ static int over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct bead_share *sh,
     job->sim = sim;
     job->fn = fn;
     job->arg = arg;
-    unsigned n = (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+    unsigned n = ms_dem_split_threads(sim);
     job->n = n;
     for (unsigned t = 0; t < n; t++) {
         struct bead_share *sh = &job->share[t];

@@ -291,6 +291,12 @@ void ms_dem_clamp_bead(ms_sim *sim, size_t i);
 /* Bead-bead forces of the valid pairs into fx, fy, fz (the blocks at once
  * on the run's threads, then the pairs across). */
 int ms_dem_contacts_pairs(ms_sim *sim);
+/* The threads a pass over the beads or the pairs is split over: the run's
+ * pool, one below MS_DEM_SPLIT_MIN_BEADS beads. */
+static inline unsigned ms_dem_split_threads(const ms_sim *sim)
+{
+    return (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+}
 /* The block of bead i this step (0 or 1; ms_dem_blocks_split first). */
 static inline int ms_dem_bead_block(const ms_sim *sim, size_t i)
 {

@@ -587,6 +587,7 @@ struct work {
     char msg[2048];
     ms_sweep_progress_fn progress;
     void *arg;
+    unsigned job_threads;      /* threads inside each job */
 };
 
 static int run_job(struct work *w, size_t j)
@@ -597,9 +598,8 @@ static int run_job(struct work *w, size_t j)
         return ms_error(MS_ERR_NOMEM, "out of memory");
     *sc = w->scenes[job->case_index];
     sc->seed = job->seed;
-    sc->threads = w->s->job_threads ? w->s->job_threads : 1;
     struct ms_report rep;
-    int rc = ms_report_run_seeds(sc, w->fields[job->case_index], sc->threads, &rep);
+    int rc = ms_report_run_seeds(sc, w->fields[job->case_index], w->job_threads, &rep);
     free(sc);
     if (rc)
         return ms_error(rc, "case '%s', seed %lu: %s", w->s->cases[job->case_index].label,
@@ -651,7 +651,8 @@ int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned 
     s->shard = shard;
     s->nshards = nshards;
     struct sweep_priv *pv = s->priv;
-    struct work w = {.s = s, .scenes = pv->scenes, .progress = progress, .arg = arg};
+    struct work w = {.s = s, .scenes = pv->scenes, .progress = progress, .arg = arg,
+                     .job_threads = s->job_threads ? s->job_threads : 1};
     w.list = calloc(s->njobs ? s->njobs : 1, sizeof *w.list);
     w.fields = calloc(s->ncases, sizeof *w.fields);
     ms_fields **owned = calloc(s->ncases, sizeof *owned);
@@ -679,8 +680,7 @@ int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned 
         cpu_set_t set;
         long cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set)
                                                                  : sysconf(_SC_NPROCESSORS_ONLN);
-        unsigned per = s->job_threads ? s->job_threads : 1;
-        threads = cpus > (long)per ? (unsigned)(cpus / per) : 1;
+        threads = cpus > (long)w.job_threads ? (unsigned)(cpus / w.job_threads) : 1;
     }
     if (threads > w.nlist)
         threads = w.nlist ? (unsigned)w.nlist : 1;

@@ -805,9 +805,12 @@ static void bead_stops_a_radius_off_the_end_wall(void **state)
 
 /* The stokes scheme's advection is second order: in a filled cavity whose
  * flow speeds up linearly in time (the second frame carries 3x the
- * first), Heun's step is exact for a velocity linear in t, so a bead on
- * the mid-plane lands where the integral of u puts it; the method's drag
- * (Euler) is off by u' T dt / 2. */
+ * first), a bead on the mid-plane is advected over T in 10 and in 20
+ * steps. Adams-Bashforth's step is exact for a velocity linear in t after
+ * its first (Euler's: no sample before it), so the error is that step's,
+ * u' dt^2 / 2, a quarter when dt halves; the method's drag (Euler at every
+ * step) is off by u' T dt / 2, a half when dt halves, and at the coarser
+ * step by ten times the stokes scheme's error. */
 static void stokes_advection_is_second_order(void **state)
 {
     (void)state;
@@ -823,28 +826,33 @@ static void stokes_advection_is_second_order(void **state)
     assert_int_equal(ms_fields_create(&e, &o, &fields), MS_OK);
     double u0 = tu_power_law(&f, 0.0), T = 0.01, x0 = 1e-3; /* u = u0 (1 + 2 t) */
     double exact = x0 + u0 * (T + T * T);
-    double err[2];
+    double err[2][2]; /* [scheme][dt, dt / 2] */
     const char *schemes[2] = {"stokes", "method"};
-    for (int s = 0; s < 2; s++) {
-        struct ms_scene sc;
-        tu_scene(&sc, &f);
-        strcpy(sc.scheme, schemes[s]);
-        sc.tracer = 1; /* advection alone (and no spring to keep stable) */
-        sc.end_time_s = T;
-        sc.time_step_s = 1e-3; /* ten steps */
-        ms_sim *sim;
-        assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-        ms_sim_set_insertion(sim, 0);
-        assert_int_equal(ms_sim_add_particle(sim, x0, 0.25e-3, 0.0), MS_OK);
-        if (ms_sim_run(sim))
-            fail_msg("%s", ms_error_message());
-        struct ms_particle p;
-        ms_sim_particle(sim, 0, &p);
-        err[s] = fabs(p.x_m - exact);
-        ms_sim_free(sim);
-    }
-    assert_true(err[1] > 0.5 * u0 * T * 1e-3);
-    assert_true(err[0] < 1e-6 * err[1]);
+    for (int s = 0; s < 2; s++)
+        for (int h = 0; h < 2; h++) {
+            struct ms_scene sc;
+            tu_scene(&sc, &f);
+            strcpy(sc.scheme, schemes[s]);
+            sc.tracer = 1; /* advection alone (and no spring to keep stable) */
+            sc.end_time_s = T;
+            sc.time_step_s = h ? 5e-4 : 1e-3; /* 10 or 20 steps */
+            ms_sim *sim;
+            assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+            ms_sim_set_insertion(sim, 0);
+            assert_int_equal(ms_sim_add_particle(sim, x0, 0.25e-3, 0.0), MS_OK);
+            if (ms_sim_run(sim))
+                fail_msg("%s", ms_error_message());
+            struct ms_particle p;
+            ms_sim_particle(sim, 0, &p);
+            err[s][h] = fabs(p.x_m - exact);
+            ms_sim_free(sim);
+        }
+    double dt = 1e-3;
+    assert_near(err[1][0], u0 * T * dt, 0.01 * u0 * T * dt); /* u' = 2 u0 */
+    assert_near(err[0][0], u0 * dt * dt, 0.01 * u0 * dt * dt);
+    assert_near(err[0][0] / err[0][1], 4.0, 0.05);
+    assert_near(err[1][0] / err[1][1], 2.0, 0.05);
+    assert_true(err[0][0] < 0.11 * err[1][0]);
     ms_fields_free(fields);
 }
 

@@ -244,6 +244,9 @@ struct ms_sim_counts {
     unsigned long long captured_skipped; /* bead-steps of captured beads, skipped */
     unsigned long long sweeps;       /* overlap projection sweeps (stokes scheme), 0 otherwise */
     unsigned long long gate_substeps; /* gate substeps run before a step's own (stokes) */
+    unsigned long long euler_steps;  /* bead-steps advected by Euler's step, not Adams-
+                                      * Bashforth's (stokes): right after an insertion or a
+                                      * jump, or where the extrapolation was limited */
     double stage_s[MS_SIM_STAGES];      /* seconds per stage (not deterministic) */
 };
 

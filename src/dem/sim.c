@@ -146,7 +146,8 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->rad[i] = sim->plan.radius_m;
     sim->mass[i] = sim->plan.particle_mass_kg;
     sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
-    sim->ux[i] = sim->uz[i] = sim->held[i] = 0.0;
+    sim->ux[i] = sim->uz[i] = sim->positional ? NAN : 0.0; /* (no sample on its path yet) */
+    sim->held[i] = 0.0;
     sim->s[i] = NAN; /* no frozen surface seen yet */
     sim->tcap[i] = NAN; /* not captured */
     sim->state[i] = (unsigned char)st;
@@ -303,10 +304,6 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->acc_front = ms_fields_accel_create();
     sim->slice = ms_fields_slice_create(fields);
     sim->positional = scheme->mobility == NULL;
-    if (sim->positional) {
-        sim->slice1 = ms_fields_slice_create(fields);
-        sim->acc1 = ms_fields_accel_create();
-    }
     sim->head = malloc(ncell * sizeof *sim->head);
     sim->stamp = calloc(ncell, sizeof *sim->stamp);
     sim->cell_start = calloc(ncell + 1, sizeof *sim->cell_start);
@@ -314,8 +311,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->gate_prof = calloc(sim->nl, sizeof *sim->gate_prof);
     sim->front_prof = calloc(sim->nl, sizeof *sim->front_prof);
     if (!sim->rng || !sim->acc || !sim->acc_gate || !sim->acc_front || !sim->slice || !sim->head ||
-        !sim->stamp || !sim->cell_start || !sim->cell_count || !sim->gate_prof || !sim->front_prof ||
-        (sim->positional && (!sim->slice1 || !sim->acc1))) {
+        !sim->stamp || !sim->cell_start || !sim->cell_count || !sim->gate_prof || !sim->front_prof) {
         ms_sim_free(sim);
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
     }
@@ -385,8 +381,6 @@ void ms_sim_free(ms_sim *sim)
     ms_fields_accel_free(sim->acc_gate);
     ms_fields_accel_free(sim->acc_front);
     ms_fields_slice_free(sim->slice);
-    ms_fields_slice_free(sim->slice1);
-    ms_fields_accel_free(sim->acc1);
     ms_pool_free(sim->pool);
     if (sim->rng)
         gsl_rng_free(sim->rng);
@@ -456,7 +450,7 @@ static int lost(const ms_sim *sim, size_t i, const char *why)
  * result does not depend on the split. */
 struct bead_share {
     size_t lo, hi;
-    unsigned long long bead_steps, skipped;
+    unsigned long long bead_steps, skipped, euler;
     double worst;                 /* largest wall overlap / d (contacts_walls) */
     int rc;
     char msg[1024];               /* the message of rc, from the thread that ran it */
@@ -496,7 +490,7 @@ static int over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct bead_share *sh,
         struct bead_share *sh = &job->share[t];
         sh->lo = sim->n * t / n;
         sh->hi = sim->n * (t + 1) / n;
-        sh->bead_steps = sh->skipped = 0;
+        sh->bead_steps = sh->skipped = sh->euler = 0;
         sh->worst = 0.0;
         sh->rc = MS_OK;
     }
@@ -510,9 +504,25 @@ static int over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct bead_share *sh,
     return MS_OK;
 }
 
+/* The stokes scheme's step ratio for Adams-Bashforth's weights: this
+ * step's dt over the one before (every step but the last is the plan's);
+ * NAN: no step follows (the final state's capture test). */
+struct sample_arg {
+    double ratio;
+    double dt;                    /* s */
+};
+
+/* Adams-Bashforth's extrapolation is taken where it moves a bead by at
+ * most this share of the pair-list skin in a step, Euler's step beyond
+ * (our choice): where the field jumps in time at a point (a station the
+ * front passes) the extrapolation would overshoot by half the jump, and a
+ * bead moved by more than the skin within a step's projection could meet
+ * a bead the list does not hold. */
+#define AB2_MAX_SKIN_SHARE 0.1
+
 static int sample_range(ms_sim *sim, struct bead_share *sh, const void *arg)
 {
-    (void)arg;
+    const struct sample_arg *a = arg;
     double H = sim->plan.thickness_m;
     int rc;
     for (size_t i = sh->lo; i < sh->hi; i++) {
@@ -533,8 +543,21 @@ static int sample_range(ms_sim *sim, struct bead_share *sh, const void *arg)
             snprintf(msg, sizeof msg, "%s", ms_error_message());
             return ms_error(rc, "DEM: particle %zu: %s", i, msg);
         }
+        double u_prev = sim->ux[i], w_prev = sim->uz[i];
         sim->ux[i] = fs.u_m_s;
         sim->uz[i] = fs.w_m_s;
+        if (sim->positional && !isnan(a->ratio)) {
+            /* the stokes scheme's step velocity, Adams-Bashforth's second
+             * order from this sample and the last one on the bead's path;
+             * Euler's right after an insertion or a jump (no last one) */
+            double cu = 0.5 * a->ratio * (fs.u_m_s - u_prev);
+            double cw = 0.5 * a->ratio * (fs.w_m_s - w_prev);
+            int euler = isnan(u_prev) ||
+                        !(sqrt(cu * cu + cw * cw) * a->dt <= AB2_MAX_SKIN_SHARE * sim->plan.skin_m);
+            sh->euler += (unsigned long long)euler;
+            sim->vx[i] = euler ? fs.u_m_s : fs.u_m_s + cu;
+            sim->vz[i] = euler ? fs.w_m_s : fs.w_m_s + cw;
+        }
         /* with freezing off the frozen layer is transparent to the beads:
          * neither capture nor a wall (tracer runs) */
         double s_old = sim->s[i];
@@ -578,17 +601,20 @@ static int sample_range(ms_sim *sim, struct bead_share *sh, const void *arg)
     return MS_OK;
 }
 
-static int sample_and_freeze(ms_sim *sim)
+/* The samples and capture tests of a step of dt (NAN: of the final state). */
+static int sample_and_freeze(ms_sim *sim, double dt)
 {
     /* what every bead's sample shares, once per step */
     int rc = ms_fields_slice_set(sim->slice, sim->acc, sim->t);
     if (rc)
         return rc;
     struct bead_job job;
-    rc = over_beads(sim, sample_range, NULL, &job);
+    struct sample_arg sa = {.ratio = dt / sim->plan.time_step_s, .dt = dt};
+    rc = over_beads(sim, sample_range, &sa, &job);
     for (unsigned t = 0; t < job.n; t++) {
         sim->bead_steps += job.share[t].bead_steps;
         sim->captured_skipped += job.share[t].skipped;
+        sim->euler_steps += job.share[t].euler;
     }
     return rc;
 }
@@ -672,6 +698,8 @@ static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
         sim->x[i] = x;
         sim->y[i] = yk;
         sim->z[i] = z;
+        if (sim->positional) /* Adams-Bashforth's last sample is not on its path now */
+            sim->ux[i] = sim->uz[i] = NAN;
         if (!sim->moved[i]) /* once, even when it jumps twice (gate exit, then fountain) */
             sim->jumped[sim->njumped++] = (int32_t)i;
         sim->moved[i] = 1;
@@ -687,28 +715,6 @@ static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
 
 /* A gate exit put off stays just inside the gate and tries again next step. */
 #define DEFER_X_M (-1e-9)
-
-/* The stokes scheme's advection of a cavity bead (Heun's second-order
- * step): v = (u(x, t) + u(x + u dt, t + dt)) / 2, the corrector read on
- * the slice at t + dt. Where the predicted point is outside the melt at
- * t + dt (ahead of the front, through a wall) the step stays first order:
- * the fountain or the projection takes over there. */
-static int heun(const ms_sim *sim, size_t i, double dt, double xf, double v[3])
-{
-    double xp = sim->x[i] + v[0] * dt, zp = sim->z[i] + v[2] * dt;
-    if (!(xp >= 0.0 && xp <= xf && fabs(zp) <= 0.5 * sim->plan.thickness_m))
-        return MS_OK;
-    double u1, w1;
-    int rc = ms_fields_slice_velocity(sim->slice1, xp, zp, &u1, &w1);
-    if (rc) {
-        char msg[1024];
-        snprintf(msg, sizeof msg, "%s", ms_error_message());
-        return ms_error(rc, "DEM: particle %zu (corrector): %s", i, msg);
-    }
-    v[0] = 0.5 * (v[0] + u1);
-    v[2] = 0.5 * (v[2] + w1);
-    return MS_OK;
-}
 
 static double zwall_of(const ms_sim *sim, size_t i);
 
@@ -756,28 +762,26 @@ static int gate_substeps(ms_sim *sim, double dt)
 
 /* What the velocities of a step read besides the beads. */
 struct velocity_arg {
-    double dt, xf;                /* s; the front at t + dt, m */
+    double dt;                    /* s */
 };
 
 /* The step's velocity of beads lo .. hi - 1 into vx, vy, vz: the stokes
- * scheme's sampled flow (Heun's in the cavity, the gate profile at the
- * layer for a gate bead's last substep), the method's flow plus mobility
- * times force. Each reads only its own bead, so they are computed before
- * the moves, at once. */
+ * scheme's sampled flow (Adams-Bashforth's in the cavity, from
+ * sample_range; the gate profile at the layer for a gate bead's last
+ * substep), the method's flow plus mobility times force. Each reads only
+ * its own bead, so they are computed before the moves, at once. */
 static int velocity_range(ms_sim *sim, struct bead_share *sh, const void *arg)
 {
     const struct velocity_arg *a = arg;
-    int rc;
     for (size_t i = sh->lo; i < sh->hi; i++) {
         if (sim->state[i] == MS_P_FROZEN)
             continue;
         double v[3];
         if (sim->positional) {
-            v[0] = sim->ux[i];
+            /* a cavity bead's from its samples (sample_range) */
+            v[0] = sim->state[i] == MS_P_MELT ? sim->vx[i] : sim->ux[i];
             v[1] = 0.0;
-            v[2] = sim->uz[i];
-            if (sim->state[i] == MS_P_MELT && (rc = heun(sim, i, a->dt, a->xf, v)))
-                return rc;
+            v[2] = sim->state[i] == MS_P_MELT ? sim->vz[i] : sim->uz[i];
             if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
                 v[0] = gate_velocity(sim, sim->z[i]); /* on the layer the substeps left it at */
         } else {
@@ -803,10 +807,8 @@ static int integrate(ms_sim *sim, double dt)
     double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
     double xf = ms_fields_front_x(sim->fields, t1);
     int front_ready = 0, rc;
-    if (sim->positional && (rc = ms_fields_slice_set(sim->slice1, sim->acc1, t1)))
-        return rc;
     double front_surface = halfH;
-    struct velocity_arg va = {.dt = dt, .xf = xf};
+    struct velocity_arg va = {.dt = dt};
     struct bead_job job;
     if ((rc = over_beads(sim, velocity_range, &va, &job)))
         return rc;
@@ -934,6 +936,8 @@ static int integrate(ms_sim *sim, double dt)
                 }
             } else {
                 sim->x[i] = x_meet;
+                if (sim->positional)
+                    sim->ux[i] = sim->uz[i] = NAN;
                 if (!sim->moved[i])
                     sim->jumped[sim->njumped++] = (int32_t)i;
                 sim->moved[i] = 1;
@@ -1166,7 +1170,7 @@ int ms_sim_step(ms_sim *sim)
     if (sim->inserting && (rc = insert_step(sim, dt)))
         return rc;
     lap(sim, MS_STAGE_INSERT, &mark);
-    if ((rc = sample_and_freeze(sim)))
+    if ((rc = sample_and_freeze(sim, dt)))
         return rc;
     lap(sim, MS_STAGE_SAMPLE, &mark);
     memset(sim->fx, 0, sim->n * sizeof *sim->fx);
@@ -1210,7 +1214,7 @@ int ms_sim_step(ms_sim *sim)
     sim->t = t1;
     sim->step++;
     /* the final state obeys the capture rule too */
-    if (ms_sim_done(sim) && (rc = sample_and_freeze(sim)))
+    if (ms_sim_done(sim) && (rc = sample_and_freeze(sim, NAN)))
         return rc;
     atomic_store_explicit(&sim->pub_t, sim->t, memory_order_relaxed);
     atomic_store_explicit(&sim->pub_bead_steps, sim->bead_steps, memory_order_relaxed);
@@ -1321,6 +1325,7 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->captured_skipped = sim->captured_skipped;
     c->sweeps = sim->sweeps;
     c->gate_substeps = sim->gate_substeps;
+    c->euler_steps = sim->euler_steps;
     memcpy(c->stage_s, sim->stage_s, sizeof c->stage_s);
     return MS_OK;
 }

@@ -87,10 +87,11 @@ struct ms_sim {
     gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
     ms_fields_accel *acc, *acc_gate, *acc_front;
     ms_fields_slice *slice;           /* the field at t, set once per step for every bead */
-    ms_fields_slice *slice1;          /* stokes scheme: the field at t + dt (corrector) */
-    ms_fields_accel *acc1;
     int positional;                   /* the scheme resolves overlaps in position (no forces) */
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
+    unsigned long long euler_steps;   /* stokes scheme: bead-steps advected by Euler's step
+                                         (no sample before on the path, or the
+                                         extrapolation limited) */
     unsigned long long gate_substeps; /* gate substeps run (stokes scheme: plan.gate_substeps
                                          - 1 a step with gate beads) */
     struct ms_dem_block blk[MS_DEM_BLOCKS + 1]; /* the two blocks and the pairs across

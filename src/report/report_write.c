@@ -142,8 +142,14 @@ void ms_report_print(const struct ms_report *r, FILE *out)
             r->counts.bead_steps, r->counts.captured_skipped,
             all ? 100.0 * (double)r->counts.captured_skipped / (double)all : 0.0);
     if (r->counts.sweeps)
-        fprintf(out, "projection: %.2f sweeps per step (the stokes scheme's overlaps)\n",
-                (double)r->counts.sweeps / ((double)r->counts.steps * (double)r->seeds));
+        fprintf(out,
+                "projection: %.2f sweeps per step (the stokes scheme's overlaps); advection: "
+                "%.2f %% of the bead-steps by Euler's step (after an insertion or a jump, or "
+                "limited)\n",
+                (double)r->counts.sweeps / ((double)r->counts.steps * (double)r->seeds),
+                r->counts.bead_steps ? 100.0 * (double)r->counts.euler_steps /
+                                           (double)r->counts.bead_steps
+                                     : 0.0);
     if (r->timings) {
         double total = 0.0;
         for (int s = 0; s < MS_SIM_STAGES; s++)
@@ -280,6 +286,8 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(pf, "projection_sweeps", json_object_new_int64((int64_t)r->counts.sweeps));
     json_object_object_add(pf, "gate_substeps",
                            json_object_new_int64((int64_t)r->counts.gate_substeps));
+    json_object_object_add(pf, "euler_bead_steps",
+                           json_object_new_int64((int64_t)r->counts.euler_steps));
     if (r->timings) {
         double total = 0.0;
         json_object *st = json_object_new_object();

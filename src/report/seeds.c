@@ -197,6 +197,7 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->counts.captured_skipped += c->captured_skipped;
         out->counts.sweeps += c->sweeps;
         out->counts.gate_substeps += c->gate_substeps;
+        out->counts.euler_steps += c->euler_steps;
         for (int s = 0; s < MS_SIM_STAGES; s++)
             out->counts.stage_s[s] += c->stage_s[s];
     }

@@ -4,9 +4,9 @@
  * One HDF5 file holds the whole state of the simulations of one run (the
  * seeds of [numerics] seeds, in order), at a step boundary of each: what
  * the continuation depends on, so that a resumed run gives the same bytes
- * as one that was never stopped. Layout (format 1):
+ * as one that was never stopped. Layout (format CKPT_VERSION, 4):
  *
- *   /  attributes  format = "moldseg checkpoint", format_version = 2,
+ *   /  attributes  format = "moldseg checkpoint", format_version = 4,
  *                  moldseg_version, scene (ms_scene_describe), export
  *                  (ms_export_files_identity), seeds, rng_type,
  *                  complete = 1 (written last: a file without it was not
@@ -18,7 +18,9 @@
  *     per bead     [n]: x, y, z, x0, y0, z0 (m; x0.. the pair list's
  *                  reference positions), vx, vy, vz (m/s, the last step's
  *                  velocity), ux, uz (m/s, the flow sampled in the last
- *                  step), radius (m), mass (kg), frozen_m (frozen
+ *                  step, Adams-Bashforth's previous sample in the stokes
+ *                  scheme; NaN: none on the bead's path since its
+ *                  insertion or jump), radius (m), mass (kg), frozen_m (frozen
  *                  thickness the bead saw last, m; NaN: none yet), held_m
  *                  (the capture rule's memory, m), capture_time (s; NaN: not
  *                  captured; format 2), state, moved (uint8),

@@ -134,6 +134,15 @@ static int gate_prepare(ms_sim *sim)
 }
 
 /* A new bead of the plan's size. */
+/* A stokes bead teleported: the sample Adams-Bashforth's step would take
+ * as its last one (ux, uz) is not on its path any more (NAN: none; its
+ * next step is Euler's, sample_range). */
+static void forget_last_sample(ms_sim *sim, size_t i)
+{
+    if (sim->positional)
+        sim->ux[i] = sim->uz[i] = NAN;
+}
+
 static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
 {
     int rc = ms_dem_grow(sim, sim->n + 1);
@@ -698,8 +707,7 @@ static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
         sim->x[i] = x;
         sim->y[i] = yk;
         sim->z[i] = z;
-        if (sim->positional) /* Adams-Bashforth's last sample is not on its path now */
-            sim->ux[i] = sim->uz[i] = NAN;
+        forget_last_sample(sim, i);
         if (!sim->moved[i]) /* once, even when it jumps twice (gate exit, then fountain) */
             sim->jumped[sim->njumped++] = (int32_t)i;
         sim->moved[i] = 1;
@@ -936,8 +944,7 @@ static int integrate(ms_sim *sim, double dt)
                 }
             } else {
                 sim->x[i] = x_meet;
-                if (sim->positional)
-                    sim->ux[i] = sim->uz[i] = NAN;
+                forget_last_sample(sim, i);
                 if (!sim->moved[i])
                     sim->jumped[sim->njumped++] = (int32_t)i;
                 sim->moved[i] = 1;

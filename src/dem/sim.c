@@ -257,9 +257,12 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     int rc = ms_scene_validate(scene);
     if (rc)
         return rc;
-    ms_sim *sim = calloc(1, sizeof *sim);
+    /* aligned as its blocks ask (a whole number of lines: aligned_alloc) */
+    size_t bytes = (sizeof(ms_sim) + MS_DEM_LINE - 1) / MS_DEM_LINE * MS_DEM_LINE;
+    ms_sim *sim = aligned_alloc(_Alignof(ms_sim), bytes);
     if (!sim)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
+    memset(sim, 0, bytes);
     sim->scene = scene;
     sim->fields = fields;
     sim->scheme = scheme;

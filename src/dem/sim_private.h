@@ -30,10 +30,16 @@ struct ms_dem_slot {
     uint32_t frozen;
 };
 
+/* The cache line of current x86 and arm64 cores (64 bytes): a record that
+ * one thread writes while another reads its neighbours starts a line of
+ * its own (false sharing made the bench kernel's two-thread pair search
+ * up to 1.8x slower, docs/performance.md). */
+#define MS_DEM_LINE 64
+
 /* A thread's share of a pair-list rebuild (workspace): the pairs of its
  * beads, joined into the list in bead order. */
 struct ms_dem_pair_share {
-    int32_t *pa, *pb;
+    _Alignas(MS_DEM_LINE) int32_t *pa, *pb;
     uint32_t *ga, *gb;
     size_t np, cap;
 };
@@ -61,9 +67,10 @@ struct ms_dem_found {
     double worst;                     /* largest overlap / contact distance of a sweep */
 };
 
-/* A block's lists (workspace, not state; grown as needed). */
+/* A block's lists (workspace, not state; grown as needed); on lines of its
+ * own, since a block's thread writes its counts pair by pair. */
 struct ms_dem_block {
-    uint32_t *valid;                  /* the block's pairs the sweeps of this step visit
+    _Alignas(MS_DEM_LINE) uint32_t *valid;                  /* the block's pairs the sweeps of this step visit
                                          (listed by MS_PROJECT_START; the method's forces:
                                          the pairs across, listed by block 0) */
     size_t nvalid, cap_valid;

@@ -148,7 +148,7 @@ struct range {
  * halo) while the kernel's record is read on both: each block on cache
  * lines of its own (our choice of 64 bytes, the line of current x86 and
  * arm64 cores). Sharing a line made the pair search of two threads up to
- * 1.7x slower, depending on where the stack put the kernel (measured
+ * 1.8x slower, depending on where the stack put the kernel (measured
  * 2026-12-21: 2.6 s against 4.6 s for the same 544 searches). */
 #define LINE 64
 

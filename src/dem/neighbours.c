@@ -487,19 +487,36 @@ static void pair_force(ms_sim *sim, struct ms_dem_found *f, size_t i, size_t j)
  * surely more than ACTIVE_GAP of c apart */
 #define NEAR_R2 (1.21 * (1.0 + 1e-9))
 
-/* Project pair p (valid, of one region, not both captured) apart, to a
- * distance (1 - allowed) of its contact distance (allowed 0: touching);
- * returns its overlap / contact distance before the move (> 0: touching);
- * for a pair apart that share (<= 0) only with `gap` and when it is above
- * -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0 (no gap);
- * *moved (may be NULL) whether it moved. */
-static inline double project_beads(ms_sim *sim, size_t i, size_t j, int move, double allowed,
-                                   int gap, int *moved)
+/* The arrays a projection reads and moves, held in locals by a sweep's
+ * loop (sweep_list), so that they are not read again from the run's
+ * record after every move. */
+struct proj_arrays {
+    double *restrict x, *restrict y, *restrict z;
+    const double *restrict rad;
+    const unsigned char *restrict state;
+    double ws;                    /* strip width (m) */
+};
+
+static inline struct proj_arrays proj_arrays_of(ms_sim *sim)
 {
-    double ex = sim->x[i] - sim->x[j];
-    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
-    double ez = sim->z[i] - sim->z[j];
-    double r2 = ex * ex + ey * ey + ez * ez, c = sim->rad[i] + sim->rad[j];
+    return (struct proj_arrays){sim->x, sim->y, sim->z, sim->rad, sim->state,
+                                sim->plan.strip_width_m};
+}
+
+/* Project beads i and j (a valid pair, of one region, not both captured)
+ * apart, to a distance (1 - allowed) of their contact distance (allowed
+ * 0: touching); returns the overlap / contact distance before the move
+ * (> 0: touching); for a pair apart that share (<= 0) only with `gap` and
+ * when it is above -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0
+ * (no gap); *moved (may be NULL) whether it moved. */
+static inline __attribute__((always_inline)) double
+project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double allowed, int gap,
+           int *moved)
+{
+    double ex = a->x[i] - a->x[j];
+    double ey = ms_dem_wrap_dy(a->y[i] - a->y[j], a->ws);
+    double ez = a->z[i] - a->z[j];
+    double r2 = ex * ex + ey * ey + ez * ez, c = a->rad[i] + a->rad[j];
     if (moved)
         *moved = 0;
     if (r2 >= c * c || r2 == 0.0) {
@@ -514,18 +531,26 @@ static inline double project_beads(ms_sim *sim, size_t i, size_t j, int move, do
     double dist = sqrt(r2), ov = c - dist;
     double lim = (1.0 - allowed) * c; /* the closest the centres may come (c when allowed 0) */
     if (move && dist < lim) {
-        int fi = sim->state[i] == MS_P_FROZEN, fj = sim->state[j] == MS_P_FROZEN;
+        int fi = a->state[i] == MS_P_FROZEN, fj = a->state[j] == MS_P_FROZEN;
         double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi, g = (lim - dist) / dist;
-        sim->x[i] += wi * g * ex;
-        sim->y[i] += wi * g * ey;
-        sim->z[i] += wi * g * ez;
-        sim->x[j] -= wj * g * ex;
-        sim->y[j] -= wj * g * ey;
-        sim->z[j] -= wj * g * ez;
+        a->x[i] += wi * g * ex;
+        a->y[i] += wi * g * ey;
+        a->z[i] += wi * g * ez;
+        a->x[j] -= wj * g * ex;
+        a->y[j] -= wj * g * ey;
+        a->z[j] -= wj * g * ez;
         if (moved)
             *moved = 1;
     }
     return ov / c;
+}
+
+/* project_in on the run's arrays. */
+static inline double project_beads(ms_sim *sim, size_t i, size_t j, int move, double allowed,
+                                   int gap, int *moved)
+{
+    struct proj_arrays a = proj_arrays_of(sim);
+    return project_in(&a, i, j, move, allowed, gap, moved);
 }
 
 /* project_beads for pair p of the list. */
@@ -598,18 +623,6 @@ static inline void push(ms_sim *sim, size_t i)
     }
 }
 
-/* project_pair of a sweep after the first: the beads it moves are listed. */
-static inline double project_listed(ms_sim *sim, size_t p, int gap)
-{
-    int did;
-    double ov = project_pair(sim, p, 1, 0.0, gap, &did);
-    if (did) {
-        push(sim, (size_t)sim->pa[p]);
-        push(sim, (size_t)sim->pb[p]);
-    }
-    return ov;
-}
-
 /* The block of pair p this step: its beads' (MS_DEM_ACROSS when they
  * differ). */
 static inline int pair_block(const ms_sim *sim, size_t p)
@@ -649,8 +662,62 @@ void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), v
         blocks_thread(&job, 0, 1);
 }
 
-/* A sweep's pass over block b's pairs (MS_DEM_ACROSS: the pairs across,
- * which block 0 listed in a MS_PROJECT_START); see ms_dem_project_pairs. */
+/* Room for n entries in *list (capacity *cap); 0 when out of memory. */
+static int list_reserve(uint32_t **list, size_t *cap, size_t n)
+{
+    if (*cap >= n)
+        return 1;
+    size_t c = *cap ? 2 * *cap : 1024;
+    c = c > n ? c : n;
+    uint32_t *a = realloc(*list, c * sizeof *a);
+    if (!a)
+        return 0;
+    *list = a;
+    *cap = c;
+    return 1;
+}
+
+/* A Gauss-Seidel pass over list[0 .. n - 1] (pair indices): project_in
+ * of each pair (allowed 0), the arrays held in locals (the hot loop of the
+ * stokes scheme); `move` moves the pairs overlapping, `gap` gives the
+ * shares of pairs near contact, `listed` lists the beads moved (push),
+ * `relist` lists the pairs above -ACTIVE_GAP into B->active (room for n
+ * reserved). *worst and *touching as sweep_block's. Called with constant
+ * flags: one loop per kind of pass. */
+static inline __attribute__((always_inline)) void
+sweep_list(ms_sim *sim, struct ms_dem_block *B, const uint32_t *restrict list, size_t n, int move,
+           int gap, int listed, int relist, double *worst_out, size_t *touching_out)
+{
+    const struct proj_arrays a = proj_arrays_of(sim);
+    const int32_t *restrict pa = sim->pa, *restrict pb = sim->pb;
+    uint32_t *restrict act = relist ? B->active : NULL;
+    size_t nact = 0, touching = 0;
+    double worst = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        size_t p = list[k], i = (size_t)pa[p], j = (size_t)pb[p];
+        int did;
+        double ov = project_in(&a, i, j, move, 0.0, gap, &did);
+        if (listed && did) {
+            push(sim, i);
+            push(sim, j);
+        }
+        if (relist && ov > -ACTIVE_GAP)
+            act[nact++] = (uint32_t)p;
+        if (ov > 0.0) {
+            worst = larger(worst, ov);
+            touching++;
+        }
+    }
+    if (relist)
+        B->nactive = nact;
+    *worst_out = worst;
+    *touching_out = touching;
+}
+
+/* A sweep's pass over block b's pairs (MS_DEM_ACROSS: the pairs across);
+ * see ms_dem_project_pairs. MS_PROJECT_START and MS_PROJECT_FIRST visit
+ * the valid ones listed (by valid_lists) and list those near contact, the
+ * first without listing the moved beads. */
 static void sweep_block(ms_sim *sim, int b, void *ctx)
 {
     int pass = *(const int *)ctx;
@@ -658,70 +725,46 @@ static void sweep_block(ms_sim *sim, int b, void *ctx)
     struct ms_dem_found *f = &B->found;
     double worst = 0.0;
     size_t touching = 0;
-    if (pass == MS_PROJECT_ACTIVE || pass == MS_PROJECT_MEASURE) {
-        const uint32_t *list = pass == MS_PROJECT_ACTIVE ? B->active : B->valid;
-        size_t n = pass == MS_PROJECT_ACTIVE ? B->nactive : B->nvalid;
-        int move = pass == MS_PROJECT_ACTIVE;
-        for (size_t k = 0; k < n; k++) {
-            double ov = move ? project_listed(sim, list[k], 0)
-                             : project_pair(sim, list[k], 0, 0.0, 0, NULL);
-            if (ov > 0.0) {
-                worst = larger(worst, ov);
-                touching++;
-            }
-        }
-    } else if (pass == MS_PROJECT_START && b < MS_DEM_ACROSS) {
-        /* every pair of the list: the block's own, the pairs across listed
-         * by block 0 for their pass after both blocks */
-        struct ms_dem_block *X = &sim->blk[MS_DEM_ACROSS];
+    if (pass == MS_PROJECT_ACTIVE) {
+        sweep_list(sim, B, B->active, B->nactive, 1, 0, 1, 0, &worst, &touching);
+    } else if (pass == MS_PROJECT_MEASURE) {
+        sweep_list(sim, B, B->valid, B->nvalid, 0, 0, 0, 0, &worst, &touching);
+    } else if (!list_reserve(&B->active, &B->cap_active, B->nvalid)) {
+        B->nomem = 1;
         B->nactive = 0;
-        for (size_t p = 0; p < sim->npairs; p++) {
-            int pb = pair_block(sim, p);
-            if ((pb != b && !(b == 0 && pb == MS_DEM_ACROSS)) || !projectable(sim, p))
-                continue;
-            if (pb != b) {
-                if (!list_add(&X->valid, &X->nvalid, &X->cap_valid, p))
-                    B->nomem = 1;
-                continue;
-            }
-            if (!list_add(&B->valid, &B->nvalid, &B->cap_valid, p))
-                B->nomem = 1;
-            double ov = project_pair(sim, p, 1, 0.0, 1, NULL);
-            if (ov > -ACTIVE_GAP && !list_add(&B->active, &B->nactive, &B->cap_active, p))
-                B->nomem = 1;
-            if (ov > 0.0) {
-                worst = larger(worst, ov);
-                touching++;
-            }
-        }
+    } else if (pass == MS_PROJECT_START) {
+        sweep_list(sim, B, B->valid, B->nvalid, 1, 1, 0, 1, &worst, &touching);
     } else {
-        /* the valid ones listed (MS_PROJECT_START of the pairs across:
-         * without listing the moved beads, as the blocks' own) */
-        B->nactive = 0;
-        for (size_t k = 0; k < B->nvalid; k++) {
-            double ov = pass == MS_PROJECT_START ? project_pair(sim, B->valid[k], 1, 0.0, 1, NULL)
-                                                 : project_listed(sim, B->valid[k], 1);
-            if (ov > -ACTIVE_GAP && !list_add(&B->active, &B->nactive, &B->cap_active, B->valid[k]))
-                B->nomem = 1;
-            if (ov > 0.0) {
-                worst = larger(worst, ov);
-                touching++;
-            }
-        }
+        sweep_list(sim, B, B->valid, B->nvalid, 1, 1, 1, 1, &worst, &touching);
     }
     f->worst = worst;
     f->ncontacts = touching;
 }
 
+/* The valid pairs of the list (projectable this step) into the lists of
+ * their blocks, each in pair order (one pass over the list; the first
+ * sweep then visits each block's list as the later ones do). */
+static void valid_lists(ms_sim *sim)
+{
+    for (int b = 0; b <= MS_DEM_ACROSS; b++)
+        sim->blk[b].nvalid = 0;
+    for (size_t p = 0; p < sim->npairs; p++) {
+        if (!projectable(sim, p))
+            continue;
+        struct ms_dem_block *B = &sim->blk[pair_block(sim, p)];
+        if (!list_add(&B->valid, &B->nvalid, &B->cap_valid, p))
+            B->nomem = 1;
+    }
+}
+
 double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
 {
-    if (pass == MS_PROJECT_START) {
-        ms_dem_blocks_split(sim);
-        for (int b = 0; b <= MS_DEM_ACROSS; b++)
-            sim->blk[b].nvalid = 0;
-    }
     for (int b = 0; b <= MS_DEM_ACROSS; b++)
         sim->blk[b].nomem = 0;
+    if (pass == MS_PROJECT_START) {
+        ms_dem_blocks_split(sim);
+        valid_lists(sim);
+    }
     ms_dem_run_blocks(sim, sweep_block, &pass);
     sweep_block(sim, MS_DEM_ACROSS, &pass);
     double worst = 0.0;

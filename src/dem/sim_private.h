@@ -70,9 +70,9 @@ struct ms_dem_found {
 /* A block's lists (workspace, not state; grown as needed); on lines of its
  * own, since a block's thread writes its counts pair by pair. */
 struct ms_dem_block {
-    _Alignas(MS_DEM_LINE) uint32_t *valid;                  /* the block's pairs the sweeps of this step visit
-                                         (listed by MS_PROJECT_START; the method's forces:
-                                         the pairs across, listed by block 0) */
+    _Alignas(MS_DEM_LINE) uint32_t *valid; /* the block's pairs the sweeps of this step
+                                         visit (listed by MS_PROJECT_START; the method's
+                                         forces: the pairs across, listed by block 0) */
     size_t nvalid, cap_valid;
     uint32_t *active;                 /* of those, the ones near contact */
     size_t nactive, cap_active;
@@ -320,9 +320,9 @@ void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), v
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
  * moved apart along its normal by its overlap (shared equally, all to the
  * free bead when the other is captured). MS_PROJECT_START (the first
- * sweep of a step) visits every pair, lists the valid ones (the pair
- * list, generations and states do not change during a step's sweeps) and
- * those near contact; MS_PROJECT_FIRST visits the valid ones listed and
+ * sweep of a step) lists the valid pairs of each block in one pass over
+ * the list (the pair list, generations and states do not change during a
+ * step's sweeps), then visits them and lists those near contact; MS_PROJECT_FIRST visits the valid ones listed and
  * lists those near contact anew, MS_PROJECT_ACTIVE visits only those,
  * MS_PROJECT_MEASURE visits the valid ones listed and moves none. Returns
  * the largest overlap met, as a share of the contact distance (-1: out of

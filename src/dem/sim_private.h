@@ -322,8 +322,9 @@ void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), v
  * free bead when the other is captured). MS_PROJECT_START (the first
  * sweep of a step) lists the valid pairs of each block in one pass over
  * the list (the pair list, generations and states do not change during a
- * step's sweeps), then visits them and lists those near contact; MS_PROJECT_FIRST visits the valid ones listed and
- * lists those near contact anew, MS_PROJECT_ACTIVE visits only those,
+ * step's sweeps), then visits them and lists those near contact;
+ * MS_PROJECT_FIRST visits the valid ones listed and lists those near
+ * contact anew, MS_PROJECT_ACTIVE visits only those,
  * MS_PROJECT_MEASURE visits the valid ones listed and moves none. Returns
  * the largest overlap met, as a share of the contact distance (-1: out of
  * memory for the lists); *touching counts the pairs met overlapping. */

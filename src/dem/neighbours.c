@@ -596,18 +596,28 @@ static int projectable(const ms_sim *sim, size_t p)
 /* The largest of two overlaps (> 0; fmax's result). */
 static inline double larger(double worst, double ov) { return worst > ov ? worst : ov; }
 
+/* Room for n entries in *list (capacity *cap, doubling from 1024); 0 when
+ * out of memory. */
+static int list_reserve(uint32_t **list, size_t *cap, size_t n)
+{
+    if (*cap >= n)
+        return 1;
+    size_t c = *cap ? 2 * *cap : 1024;
+    c = c > n ? c : n;
+    uint32_t *a = realloc(*list, c * sizeof *a);
+    if (!a)
+        return 0;
+    *list = a;
+    *cap = c;
+    return 1;
+}
+
 /* Pair index p appended to *list (n entries, capacity *cap, doubling);
  * 0 when out of memory. */
 static inline int list_add(uint32_t **list, size_t *n, size_t *cap, size_t p)
 {
-    if (*n == *cap) {
-        size_t c = *cap ? 2 * *cap : 1024;
-        uint32_t *a = realloc(*list, c * sizeof *a);
-        if (!a)
-            return 0;
-        *list = a;
-        *cap = c;
-    }
+    if (*n == *cap && !list_reserve(list, cap, *n + 1))
+        return 0;
     (*list)[(*n)++] = (uint32_t)p;
     return 1;
 }
@@ -660,21 +670,6 @@ void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), v
         ms_pool_run(sim->pool, blocks_thread, &job);
     else
         blocks_thread(&job, 0, 1);
-}
-
-/* Room for n entries in *list (capacity *cap); 0 when out of memory. */
-static int list_reserve(uint32_t **list, size_t *cap, size_t n)
-{
-    if (*cap >= n)
-        return 1;
-    size_t c = *cap ? 2 * *cap : 1024;
-    c = c > n ? c : n;
-    uint32_t *a = realloc(*list, c * sizeof *a);
-    if (!a)
-        return 0;
-    *list = a;
-    *cap = c;
-    return 1;
 }
 
 /* A Gauss-Seidel pass over list[0 .. n - 1] (pair indices): project_in

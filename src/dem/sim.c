@@ -133,7 +133,6 @@ static int gate_prepare(ms_sim *sim)
     return MS_OK;
 }
 
-/* A new bead of the plan's size. */
 /* A stokes bead teleported: the sample Adams-Bashforth's step would take
  * as its last one (ux, uz) is not on its path any more (NAN: none; its
  * next step is Euler's, sample_range). */
@@ -143,6 +142,7 @@ static void forget_last_sample(ms_sim *sim, size_t i)
         sim->ux[i] = sim->uz[i] = NAN;
 }
 
+/* A new bead of the plan's size. */
 static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
 {
     int rc = ms_dem_grow(sim, sim->n + 1);
@@ -257,12 +257,12 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     int rc = ms_scene_validate(scene);
     if (rc)
         return rc;
-    /* aligned as its blocks ask (a whole number of lines: aligned_alloc) */
-    size_t bytes = (sizeof(ms_sim) + MS_DEM_LINE - 1) / MS_DEM_LINE * MS_DEM_LINE;
-    ms_sim *sim = aligned_alloc(_Alignof(ms_sim), bytes);
+    /* aligned as its blocks ask (sizeof is a multiple of the alignment, as
+     * aligned_alloc needs) */
+    ms_sim *sim = aligned_alloc(_Alignof(ms_sim), sizeof *sim);
     if (!sim)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
-    memset(sim, 0, bytes);
+    memset(sim, 0, sizeof *sim);
     sim->scene = scene;
     sim->fields = fields;
     sim->scheme = scheme;

@@ -631,10 +631,79 @@ static void absurd_numerics_are_refused(void **state)
     assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
     assert_message_has("above random close packing (0.64)");
     sc.weight_fraction = 0.25;
-    /* unknown scheme */
+    /* unknown parts: refused by the plan (a dry run), with the known ones */
+    struct ms_plan plan;
     strcpy(sc.scheme, "leapfrog");
+    assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_ERR_INPUT);
+    assert_message_has("[numerics] scheme = leapfrog: unknown (known: method, stokes)");
     assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_ERR_INPUT);
     assert_message_has("scheme = leapfrog: unknown");
+    strcpy(sc.scheme, "stokes");
+    strcpy(sc.capture, "glue");
+    assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_ERR_INPUT);
+    assert_message_has("[numerics] capture = glue: unknown (known: rate, depth)");
+    /* the planner takes the skin and the gate substeps from the scheme's
+     * table: each scheme's own */
+    strcpy(sc.capture, "rate");
+    sc.time_step_s = 0.0;
+    const struct ms_scheme *const *all;
+    size_t nall = ms_schemes(&all);
+    assert_int_equal(nall, 2);
+    for (size_t k = 0; k < nall; k++) {
+        strcpy(sc.scheme, all[k]->name);
+        assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_OK);
+        assert_true(plan.skin_m == all[k]->skin_fraction * plan.diameter_m);
+        unsigned m = all[k]->gate_substeps ? all[k]->gate_substeps(&plan, &sc) : 1;
+        assert_int_equal(plan.gate_substeps, m);
+        assert_string_equal(plan.time_step_rule,
+                            all[k]->time_step_rule ? all[k]->time_step_rule : "Eq. 2");
+    }
+    assert_true(ms_scheme_stokes.skin_fraction != ms_scheme_method.skin_fraction);
+    ms_fields_free(fields);
+}
+
+/* The table of per-bead arrays (beads.c): every array of it grows with
+ * the beads and keeps what it held; the checkpoint's state arrays are the
+ * named ones, each name once. */
+static void bead_table(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.01, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .ns = 11, .nl = 41,
+                         .nf = 2};
+    f.t_end = f.L / (f.q / f.H);
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    ms_sim *sim;
+    assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+    const struct ms_dem_bead_array *tab;
+    size_t ntab = ms_dem_bead_arrays(&tab), named = 0;
+    assert_true(ntab >= 30);
+    size_t cap = sim->cap;
+    for (size_t k = 0; k < ntab; k++) {
+        unsigned char *a = *ms_dem_bead_ptr(sim, &tab[k]);
+        assert_non_null(a);
+        memset(a, (int)(k + 1), cap * tab[k].size); /* a mark per array */
+        if (tab[k].name) {
+            named++;
+            assert_true(tab[k].type != MS_DEM_OTHER);
+            for (size_t j = 0; j < k; j++)
+                assert_true(!tab[j].name || strcmp(tab[j].name, tab[k].name) != 0);
+        }
+    }
+    assert_int_equal(named, 21);
+    assert_int_equal(ms_dem_grow(sim, 3 * cap + 7), MS_OK);
+    assert_true(sim->cap >= 3 * cap + 7);
+    for (size_t k = 0; k < ntab; k++) {
+        const unsigned char *a = *ms_dem_bead_ptr(sim, &tab[k]);
+        size_t bad = 0;
+        for (size_t b = 0; b < cap * tab[k].size; b++)
+            bad += a[b] != (unsigned char)(k + 1);
+        assert_int_equal(bad, 0);
+    }
+    /* named in the struct where the simulation reads them */
+    assert_ptr_equal(*ms_dem_bead_ptr(sim, &tab[0]), sim->x);
+    ms_sim_free(sim);
     ms_fields_free(fields);
 }
 
@@ -1438,6 +1507,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(rules),
+        cmocka_unit_test(bead_table),
         cmocka_unit_test(bench_contact_matches_the_peers),
         cmocka_unit_test(fountain_mapping),
         cmocka_unit_test(fountain_many_layers),

@@ -140,8 +140,8 @@ static inline double ms_theta_of_shear(double theta_max, double shear_rate_1_s,
 
 /* Exchangeable parts: const tables with a state made for one simulation.
  * A new scheme or capture rule is one new file with its table plus one
- * entry in the list in src/dem/parts.c. `create` and `free` may be NULL
- * (no state). */
+ * entry in the list in src/dem/parts.c (docs/architecture.md). `create`
+ * and `free` may be NULL (no state). */
 
 /* Local inputs of the time-step scheme at one bead (NAN: not known). */
 struct ms_scheme_input {
@@ -150,18 +150,29 @@ struct ms_scheme_input {
     double viscosity_Pa_s;           /* melt viscosity at the bead */
     double shear_rate_1_s;           /* local shear rate |du/dz| */
 };
+/* The hooks a scheme gives the step (src/dem/sim_private.h). */
+struct ms_dem_step;
+/* A time-step scheme: what the planner and the step need of it. */
 struct ms_scheme {
     const char *name, *help;
     int (*create)(const struct ms_plan *plan, const struct ms_scene *scene, void **state);
     void (*free)(void *state);
-    /* A bead moves at v = u_f + mobility * F; the mobility in m/(N s).
-     * NULL: the scheme moves beads with the flow alone (second-order in
-     * the field) and resolves overlaps in position (no forces). Called
-     * from the run's threads at once: it must not write the state. */
+    /* A bead moves at v = u_f + mobility * F; the mobility in m/(N s);
+     * NULL for a scheme that resolves overlaps in position. Called from
+     * the run's threads at once: it must not write the state. */
     double (*mobility)(void *state, const struct ms_scheme_input *in);
-    /* The scheme's automatic step (s), and its rule in words; NULL: Eq. (2). */
+    /* The planner's: the Verlet skin as a share of d; the scheme's
+     * automatic step (s) and its rule in words (NULL: Eq. 2); the gate
+     * beads' substeps (NULL: none); the scheme's own refusals of settings
+     * that would run but mean nothing (NULL: none; not asked for tracers),
+     * a message naming `where` and what to change. */
+    double skin_fraction;
     double (*time_step)(const struct ms_plan *plan, const struct ms_scene *scene);
     const char *time_step_rule;
+    unsigned (*gate_substeps)(const struct ms_plan *plan, const struct ms_scene *scene);
+    int (*check)(const struct ms_plan *plan, const struct ms_scene *scene, const char *where);
+    /* The step's: forces, moves and overlap resolution. */
+    const struct ms_dem_step *step;
 };
 MS_API extern const struct ms_scheme ms_scheme_method;
 MS_API extern const struct ms_scheme ms_scheme_stokes;
@@ -189,7 +200,8 @@ struct ms_capture_rule {
 MS_API extern const struct ms_capture_rule ms_capture_depth; /* the method's reading */
 MS_API extern const struct ms_capture_rule ms_capture_rate;  /* race of rates (default) */
 
-/* Look-up by name, NULL when unknown; the lists, for messages and --help. */
+/* Look-up by name, NULL when unknown; the lists, for messages and --help.
+ * ms_dem_plan refuses an unknown name, with the known ones. */
 MS_API const struct ms_scheme *ms_scheme_find(const char *name);
 MS_API const struct ms_capture_rule *ms_capture_find(const char *name);
 MS_API size_t ms_schemes(const struct ms_scheme *const **all);

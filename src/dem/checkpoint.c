@@ -143,6 +143,30 @@ static int put_i32(hid_t g, const char *name, size_t n, const int32_t *v)
     return put_array(g, name, H5T_NATIVE_INT32, H5T_STD_I32LE, n, v, NULL);
 }
 
+/* The memory type of a per-bead array of the table. */
+static hid_t bead_mem_type(const struct ms_dem_bead_array *a)
+{
+    switch (a->type) {
+    case MS_DEM_F64: return H5T_NATIVE_DOUBLE;
+    case MS_DEM_U8: return H5T_NATIVE_UCHAR;
+    case MS_DEM_U32: return H5T_NATIVE_UINT32;
+    case MS_DEM_I32: return H5T_NATIVE_INT32;
+    default: return H5I_INVALID_HID;
+    }
+}
+
+/* A per-bead array of the table as its dataset (n elements). */
+static int put_bead_array(hid_t g, const struct ms_dem_bead_array *a, size_t n, const void *v)
+{
+    switch (a->type) {
+    case MS_DEM_F64: return put_f64(g, a->name, n, v, a->units);
+    case MS_DEM_U8: return put_u8(g, a->name, n, v);
+    case MS_DEM_U32: return put_u32(g, a->name, n, v);
+    case MS_DEM_I32: return put_i32(g, a->name, n, v);
+    default: return -1; /* a state array of a type the file has no rule for */
+    }
+}
+
 static size_t sim_cells(const ms_sim *sim) { return sim->ncx * sim->ncy * sim->ncz; }
 
 static int put_sim(hid_t file, size_t k, const ms_sim *sim)
@@ -226,18 +250,13 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
         if (d >= 0)
             H5Dclose(d);
     }
-    rc = rc || put_f64(g, "x", n, sim->x, "m") || put_f64(g, "y", n, sim->y, "m") ||
-         put_f64(g, "z", n, sim->z, "m") || put_f64(g, "x0", n, sim->x0, "m") ||
-         put_f64(g, "y0", n, sim->y0, "m") || put_f64(g, "z0", n, sim->z0, "m") ||
-         put_f64(g, "vx", n, sim->vx, "m/s") || put_f64(g, "vy", n, sim->vy, "m/s") ||
-         put_f64(g, "vz", n, sim->vz, "m/s") || put_f64(g, "ux", n, sim->ux, "m/s") ||
-         put_f64(g, "uz", n, sim->uz, "m/s") || put_f64(g, "radius", n, sim->rad, "m") ||
-         put_f64(g, "mass", n, sim->mass, "kg") || put_f64(g, "frozen_m", n, sim->s, "m") ||
-         put_f64(g, "held_m", n, sim->held, "m") ||
-         put_f64(g, "capture_time", n, sim->tcap, "s") || put_u8(g, "state", n, sim->state) ||
-         put_u8(g, "moved", n, sim->moved) || put_u32(g, "generation", n, sim->gen) ||
-         put_u32(g, "cell", n, sim->cell) || put_i32(g, "cell_next", n, sim->next) ||
-         put_i32(g, "jumped", sim->njumped, sim->jumped) ||
+    /* every per-bead array that is state, in the table's order */
+    const struct ms_dem_bead_array *tab;
+    size_t ntab = ms_dem_bead_arrays(&tab);
+    for (size_t k = 0; k < ntab && !rc; k++)
+        if (tab[k].name)
+            rc = put_bead_array(g, &tab[k], n, *ms_dem_bead_ptr((ms_sim *)sim, &tab[k]));
+    rc = rc || put_i32(g, "jumped", sim->njumped, sim->jumped) ||
          put_i32(g, "cell_head", ncell, head) || put_u32(g, "cell_stamp", ncell, sim->stamp) ||
          put_i32(g, "pair_a", sim->npairs, sim->pa) || put_i32(g, "pair_b", sim->npairs, sim->pb) ||
          put_u32(g, "pair_gen_a", sim->npairs, sim->ga) ||
@@ -590,37 +609,23 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
     }
     if (!rc) {
         size_t nj = (size_t)c[C_NJUMPED];
-        int bad = get_array(g, "x", H5T_NATIVE_DOUBLE, n, sim->x) ||
-                  get_array(g, "y", H5T_NATIVE_DOUBLE, n, sim->y) ||
-                  get_array(g, "z", H5T_NATIVE_DOUBLE, n, sim->z) ||
-                  get_array(g, "x0", H5T_NATIVE_DOUBLE, n, sim->x0) ||
-                  get_array(g, "y0", H5T_NATIVE_DOUBLE, n, sim->y0) ||
-                  get_array(g, "z0", H5T_NATIVE_DOUBLE, n, sim->z0) ||
-                  get_array(g, "vx", H5T_NATIVE_DOUBLE, n, sim->vx) ||
-                  get_array(g, "vy", H5T_NATIVE_DOUBLE, n, sim->vy) ||
-                  get_array(g, "vz", H5T_NATIVE_DOUBLE, n, sim->vz) ||
-                  get_array(g, "ux", H5T_NATIVE_DOUBLE, n, sim->ux) ||
-                  get_array(g, "uz", H5T_NATIVE_DOUBLE, n, sim->uz) ||
-                  get_array(g, "radius", H5T_NATIVE_DOUBLE, n, sim->rad) ||
-                  get_array(g, "mass", H5T_NATIVE_DOUBLE, n, sim->mass) ||
-                  get_array(g, "frozen_m", H5T_NATIVE_DOUBLE, n, sim->s) ||
-                  get_array(g, "held_m", H5T_NATIVE_DOUBLE, n, sim->held) ||
-                  get_array(g, "capture_time", H5T_NATIVE_DOUBLE, n, sim->tcap) ||
-                  get_array(g, "state", H5T_NATIVE_UCHAR, n, sim->state) ||
-                  get_array(g, "moved", H5T_NATIVE_UCHAR, n, sim->moved) ||
-                  get_array(g, "generation", H5T_NATIVE_UINT32, n, sim->gen) ||
-                  get_array(g, "cell", H5T_NATIVE_UINT32, n, sim->cell) ||
-                  get_array(g, "cell_next", H5T_NATIVE_INT32, n, sim->next) ||
-                  get_array(g, "jumped", H5T_NATIVE_INT32, nj, sim->jumped) ||
-                  get_array(g, "cell_head", H5T_NATIVE_INT32, ncell, sim->head) ||
-                  get_array(g, "cell_stamp", H5T_NATIVE_UINT32, ncell, sim->stamp) ||
-                  get_array(g, "pair_a", H5T_NATIVE_INT32, npairs, sim->pa) ||
-                  get_array(g, "pair_b", H5T_NATIVE_INT32, npairs, sim->pb) ||
-                  get_array(g, "pair_gen_a", H5T_NATIVE_UINT32, npairs, sim->ga) ||
-                  get_array(g, "pair_gen_b", H5T_NATIVE_UINT32, npairs, sim->gb) ||
-                  get_array(g, "gate_profile", H5T_NATIVE_DOUBLE, sim->nl, sim->gate_prof) ||
-                  get_array(g, "rng_state", H5T_NATIVE_UCHAR, gsl_rng_size(sim->rng),
-                            gsl_rng_state(sim->rng));
+        int bad = 0;
+        const struct ms_dem_bead_array *tab;
+        size_t ntab = ms_dem_bead_arrays(&tab);
+        for (size_t k = 0; k < ntab && !bad; k++)
+            if (tab[k].name)
+                bad = get_array(g, tab[k].name, bead_mem_type(&tab[k]), n,
+                                *ms_dem_bead_ptr(sim, &tab[k]));
+        bad = bad || get_array(g, "jumped", H5T_NATIVE_INT32, nj, sim->jumped) ||
+              get_array(g, "cell_head", H5T_NATIVE_INT32, ncell, sim->head) ||
+              get_array(g, "cell_stamp", H5T_NATIVE_UINT32, ncell, sim->stamp) ||
+              get_array(g, "pair_a", H5T_NATIVE_INT32, npairs, sim->pa) ||
+              get_array(g, "pair_b", H5T_NATIVE_INT32, npairs, sim->pb) ||
+              get_array(g, "pair_gen_a", H5T_NATIVE_UINT32, npairs, sim->ga) ||
+              get_array(g, "pair_gen_b", H5T_NATIVE_UINT32, npairs, sim->gb) ||
+              get_array(g, "gate_profile", H5T_NATIVE_DOUBLE, sim->nl, sim->gate_prof) ||
+              get_array(g, "rng_state", H5T_NATIVE_UCHAR, gsl_rng_size(sim->rng),
+                        gsl_rng_state(sim->rng));
         sim->n = n;
         sim->npairs = npairs;
         sim->njumped = nj;

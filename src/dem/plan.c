@@ -1,6 +1,8 @@
 /* moldseg — derived numbers of a DEM run (dry run) and the method's rules. */
 #include "moldseg/dem.h"
 
+#include "dem/sim_private.h"
+
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
@@ -105,10 +107,9 @@ static int max_shear_rate(const ms_fields *f, double H, double Hg, double *cavit
 /* Settings that would run but give numbers that mean nothing are refused
  * here, before any stepping, with the numbers and what to change (the dry
  * run shows the same). */
-static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s, const char *where,
-                              double nsteps)
+static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s,
+                              const struct ms_scheme *scheme, const char *where, double nsteps)
 {
-    const char *scheme = s->scheme;
     if (!(nsteps >= 2))
         return ms_error(MS_ERR_INPUT,
                         "%s: dt = %.3g s gives %.0f step(s) for t = %.6g .. %.6g s: nothing would be "
@@ -128,55 +129,10 @@ static int plan_refuse_absurd(const struct ms_plan *p, const struct ms_scene *s,
                         "weight_percent",
                         where, 100 * s->weight_fraction, p->volume_fraction,
                         MS_RANDOM_CLOSE_PACKING);
-    if (s->tracer) {
-        /* point tracers: no contacts, no walls, nothing to keep stable */
-    } else if (strcmp(scheme, "stokes") == 0) {
-        /* the gate's substeps take its share below the cavity's */
-        double f = p->step_relative_motion;
-        if (f > MS_STOKES_MAX_RELATIVE_STEP)
-            return ms_error(MS_ERR_INPUT,
-                            "%s: dt = %.3g s lets neighbours move %.2f d past each other per step "
-                            "at the cavity's largest shear rate (%.4g 1/s); the stokes scheme's "
-                            "overlap projection holds up to %.2f d: use dt <= %.3g s",
-                            where, p->time_step_s, f, p->cavity_shear_rate_1_s,
-                            MS_STOKES_MAX_RELATIVE_STEP,
-                            MS_STOKES_MAX_RELATIVE_STEP / p->cavity_shear_rate_1_s);
-        double ratio = p->gate_shear_rate_1_s / p->cavity_shear_rate_1_s;
-        if (ratio > MS_STOKES_MAX_GATE_SUBSTEPS)
-            return ms_error(MS_ERR_INPUT,
-                            "%s: the gate's largest shear rate (%.4g 1/s) is %.0f times the "
-                            "cavity's (%.4g 1/s), more than the stokes scheme's %d gate substeps "
-                            "cover: check the export's gate and inlet (or [geometry] "
-                            "gate_thickness_mm), or use scheme = method",
-                            where, p->gate_shear_rate_1_s, ratio, p->cavity_shear_rate_1_s,
-                            MS_STOKES_MAX_GATE_SUBSTEPS);
-    } else {
-        /* explicit spring and drag: a contact between two free beads
-         * changes by a factor 1 - 2 k dt^2 / m per step; stable below
-         * sqrt(m / k) */
-        double stable = sqrt(p->particle_mass_kg / p->stiffness_N_m);
-        if (p->time_step_s > stable)
-            return ms_error(MS_ERR_INPUT,
-                            "%s: dt = %.3g s is above the stable step sqrt(m/k) = %.3g s of the "
-                            "%s scheme (k = %.3g N/m, m = %.3g kg); Eq. 2 gives %.3g s: use "
-                            "time_step_s = 0 or below %.3g s",
-                            where, p->time_step_s, stable, scheme, p->stiffness_N_m,
-                            p->particle_mass_kg, MS_TIME_STEP_FACTOR * stable, stable);
-        /* a collision at v_c sinks v_c sqrt(m / k) into a contact */
-        double ov = p->characteristic_speed_m_s * stable / p->diameter_m;
-        if (ov > MS_MAX_OVERLAP_AT_VC)
-            return ms_error(MS_ERR_INPUT,
-                            "%s: k = %.3g N/m lets a collision at v_c = %.3g m/s overlap %.2g d "
-                            "(above %.2f d): beads would pass through each other; use "
-                            "stiffness_N_m = 0 (the rule gives %.3g N/m) or at least %.3g N/m",
-                            where, p->stiffness_N_m, p->characteristic_speed_m_s, ov,
-                            MS_MAX_OVERLAP_AT_VC,
-                            ms_stiffness_rule(p->particle_mass_kg, p->characteristic_speed_m_s,
-                                              p->diameter_m),
-                            p->particle_mass_kg * pow(p->characteristic_speed_m_s /
-                                                          (MS_MAX_OVERLAP_AT_VC * p->diameter_m),
-                                                      2));
-    }
+    /* point tracers: no contacts, no walls, nothing to keep stable */
+    int rc;
+    if (!s->tracer && scheme->check && (rc = scheme->check(p, s, where)))
+        return rc;
     /* the per-bead arrays and about 8 pairs a bead (sim.c, neighbours.c) */
     double need = 1.25 * p->expected_particles * MS_BYTES_PER_BEAD;
     long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
@@ -198,6 +154,19 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
 {
     memset(p, 0, sizeof *p);
     const char *where = s->path[0] ? s->path : "scene";
+    /* the parts are named where the DEM reads the scene: here */
+    char known[256];
+    const struct ms_scheme *scheme = ms_scheme_find(s->scheme);
+    if (!scheme) {
+        ms_dem_part_names(known, sizeof known, 0);
+        return ms_error(MS_ERR_INPUT, "%s: [numerics] scheme = %s: unknown (known: %s)", where,
+                        s->scheme, known);
+    }
+    if (!ms_capture_find(s->capture)) {
+        ms_dem_part_names(known, sizeof known, 1);
+        return ms_error(MS_ERR_INPUT, "%s: [numerics] capture = %s: unknown (known: %s)", where,
+                        s->capture, known);
+    }
     if (fabs(ms_fields_thickness_m(f) - s->thickness_m) > 1e-12)
         return ms_error(MS_ERR_INPUT, "%s: the field cache was made for H = %g mm, the scene says %g mm",
                         where, ms_fields_thickness_m(f) * 1e3, s->thickness_m * 1e3);
@@ -224,7 +193,7 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
      * stokes scheme's smaller: its list is rebuilt after most steps'
      * advection), and the pair cut-off d + skin must stay below half the
      * periodic strip (minimum image). */
-    double skin = strcmp(s->scheme, "stokes") == 0 ? MS_STOKES_SKIN_FRACTION : MS_DEM_SKIN_FRACTION;
+    double skin = scheme->skin_fraction;
     p->skin_m = skin * p->diameter_m;
     if (!(p->strip_width_m >= 2.0 * (p->diameter_m + p->skin_m)))
         return ms_error(MS_ERR_INPUT,
@@ -255,12 +224,11 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     p->max_shear_rate_1_s = fmax(p->cavity_shear_rate_1_s, p->gate_shear_rate_1_s);
     p->shear_rate_exported = ms_fields_has(f, MS_Q_SHEAR_RATE);
     p->viscosity_exported = ms_fields_has(f, MS_Q_VISCOSITY);
-    const struct ms_scheme *scheme = ms_scheme_find(s->scheme);
     p->time_step_auto = !(s->time_step_s > 0);
     p->time_step_rule = "scene";
     if (!p->time_step_auto)
         p->time_step_s = s->time_step_s;
-    else if (scheme && scheme->time_step) {
+    else if (scheme->time_step) {
         p->time_step_rule = scheme->time_step_rule;
         if (!(p->max_shear_rate_1_s > 0))
             return ms_error(MS_ERR_INPUT, "%s: the export has no shear (largest du/dz 0 1/s): the %s "
@@ -272,16 +240,7 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     }
     p->step_relative_motion = p->time_step_s * p->cavity_shear_rate_1_s;
     p->step_collisions = 8.0 / M_PI * p->volume_fraction * p->step_relative_motion;
-    /* the stokes scheme's gate beads step dt / m so that neighbours there
-     * move past each other no farther a step than in the cavity (the
-     * gate's shear is the inlet's times ratio^2) */
-    p->gate_substeps = 1;
-    if (!s->tracer && strcmp(s->scheme, "stokes") == 0 && p->cavity_shear_rate_1_s > 0) {
-        double m = ceil(p->gate_shear_rate_1_s / p->cavity_shear_rate_1_s - 1e-9);
-        p->gate_substeps = m > 1 ? (m < MS_STOKES_MAX_GATE_SUBSTEPS ? (unsigned)m
-                                                                      : MS_STOKES_MAX_GATE_SUBSTEPS)
-                                 : 1;
-    }
+    p->gate_substeps = !s->tracer && scheme->gate_substeps ? scheme->gate_substeps(p, s) : 1;
     p->start_time_s = ms_fields_t_min_s(f);
     p->end_time_s = s->end_time_s > 0 ? s->end_time_s : ms_fields_fill_end_s(f);
     if (p->end_time_s > ms_fields_t_max_s(f) + 1e-12)
@@ -312,7 +271,7 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
         }
         p->planned_bead_steps = n ? p->expected_particles * sum / (double)n * (double)p->steps : 0;
     }
-    rc = plan_refuse_absurd(p, s, where, nsteps);
+    rc = plan_refuse_absurd(p, s, scheme, where, nsteps);
     if (rc)
         return rc;
     /* melt must be able to enter: the inlet not frozen through during the

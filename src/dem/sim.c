@@ -1,10 +1,15 @@
-/* moldseg — the DEM pass (see include/moldseg/dem.h).
+/* moldseg — the DEM pass (see include/moldseg/dem.h): a simulation's life
+ * cycle, its step pipeline and its read-out.
  *
- * One step, top to bottom:
- *   pair list → gate → insert → sample field → freeze → contacts
- *   → integrate (gate exit, fountain) → refresh moved beads
- * Neighbours (cells, pairs, bead-bead forces) are in neighbours.c, the
- * exchangeable schemes and capture rules in parts.c.
+ * One step, top to bottom (ms_sim_step):
+ *   pair list → gate → insert → sample field and capture → the scheme's
+ *   forces → its moves (velocities; gate exit, fountain) → its overlap
+ *   resolution and pair-list refresh → stats
+ * Files: gate.c (gate profile, insertion), moves.c (advection, gate exit,
+ * fountain), neighbours.c (cells, pairs, blocks), project.c (the overlap
+ * projection), scheme_*.c and capture_*.c (the exchangeable parts, listed
+ * in parts.c), beads.c (the table of per-bead arrays), plan.c (derived
+ * numbers), checkpoint.c.
  * Hot particle data is kept as struct-of-arrays; every workspace is made
  * before the step loop and only grows (doubling) when beads outnumber the
  * planned count.
@@ -24,214 +29,6 @@
 #include <string.h>
 #include <time.h>
 
-/* Attempts to find a free spot for one new bead before it is deferred to
- * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
- * a few attempts). */
-#define INSERT_ATTEMPTS 50
-
-/* ---- storage ---------------------------------------------------------- */
-
-int ms_dem_grow(ms_sim *sim, size_t need)
-{
-    if (need <= sim->cap)
-        return MS_OK;
-    size_t cap = sim->cap ? sim->cap : 1024;
-    while (cap < need)
-        cap *= 2;
-    int ok = 1;
-    MS_DEM_RESIZE(sim->x, cap, ok);
-    MS_DEM_RESIZE(sim->y, cap, ok);
-    MS_DEM_RESIZE(sim->z, cap, ok);
-    MS_DEM_RESIZE(sim->vx, cap, ok);
-    MS_DEM_RESIZE(sim->vy, cap, ok);
-    MS_DEM_RESIZE(sim->vz, cap, ok);
-    MS_DEM_RESIZE(sim->fx, cap, ok);
-    MS_DEM_RESIZE(sim->fy, cap, ok);
-    MS_DEM_RESIZE(sim->fz, cap, ok);
-    MS_DEM_RESIZE(sim->rad, cap, ok);
-    MS_DEM_RESIZE(sim->mass, cap, ok);
-    MS_DEM_RESIZE(sim->ux, cap, ok);
-    MS_DEM_RESIZE(sim->uz, cap, ok);
-    MS_DEM_RESIZE(sim->s, cap, ok);
-    MS_DEM_RESIZE(sim->held, cap, ok);
-    MS_DEM_RESIZE(sim->tcap, cap, ok);
-    MS_DEM_RESIZE(sim->x0, cap, ok);
-    MS_DEM_RESIZE(sim->y0, cap, ok);
-    MS_DEM_RESIZE(sim->z0, cap, ok);
-    MS_DEM_RESIZE(sim->state, cap, ok);
-    MS_DEM_RESIZE(sim->moved, cap, ok);
-    MS_DEM_RESIZE(sim->jumped, cap, ok);
-    MS_DEM_RESIZE(sim->next, cap, ok);
-    MS_DEM_RESIZE(sim->cell, cap, ok);
-    MS_DEM_RESIZE(sim->gen, cap, ok);
-    MS_DEM_RESIZE(sim->sorted, cap, ok);
-    MS_DEM_RESIZE(sim->rank, cap, ok);
-    MS_DEM_RESIZE(sim->ccx, cap, ok);
-    MS_DEM_RESIZE(sim->ccy, cap, ok);
-    MS_DEM_RESIZE(sim->ccz, cap, ok);
-    MS_DEM_RESIZE(sim->slot, cap, ok);
-    MS_DEM_RESIZE(sim->zwall, cap, ok);
-    for (int b = 0; b < MS_DEM_BLOCKS; b++)
-        MS_DEM_RESIZE(sim->blk[b].pushed, cap, ok);
-    MS_DEM_RESIZE(sim->push_mark, cap, ok);
-    MS_DEM_RESIZE(sim->gate_beads, cap, ok);
-    if (!ok)
-        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
-    sim->cap = cap;
-    return MS_OK;
-}
-
-/* ---- gate ------------------------------------------------------------- */
-
-/* Linear interpolation of a layer profile at zeta (0 outside). */
-static double profile_at(const double *zeta, const double *u, size_t n, double ze)
-{
-    if (ze < zeta[0] || ze > zeta[n - 1])
-        return 0.0;
-    size_t lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        size_t mid = (lo + hi) / 2;
-        if (zeta[mid] <= ze)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double a = (ze - zeta[lo]) / (zeta[hi] - zeta[lo]);
-    return (1.0 - a) * u[lo] + a * u[hi];
-}
-
-/* The film gate is short and stays hot: its profile is the cavity inlet
- * profile (flowing part, between the frozen layers at x = 0) stretched to
- * the gate thickness, scaled to carry the same flow. A gate layer z then
- * carries the same share of the flow as the cavity layer z * ratio: that
- * is the equal-stream-function layer of the gate-to-cavity mapping. */
-static double gate_velocity(const ms_sim *sim, double z)
-{
-    double zc = z * sim->gate_ratio;
-    return sim->gate_ratio *
-           profile_at(sim->zeta, sim->gate_prof, sim->nl, 2.0 * zc / sim->plan.thickness_m);
-}
-
-static int gate_prepare(ms_sim *sim)
-{
-    double x0 = 0.0;
-    int rc = ms_fields_profile(sim->fields, sim->acc_gate, sim->t, x0, sim->gate_prof);
-    double f0 = 0.0;
-    if (!rc)
-        rc = ms_fields_frozen(sim->fields, sim->acc_gate, sim->t, x0, &f0);
-    if (rc)
-        return rc;
-    sim->s0 = ms_frozen_thickness_m(f0, sim->plan.thickness_m);
-    sim->gate_ratio = ms_gate_ratio(f0, sim->plan.thickness_m, sim->plan.gate_thickness_m);
-    double q = 0.0, umax = 0.0;
-    for (size_t l = 0; l + 1 < sim->nl; l++)
-        q += 0.5 * (sim->gate_prof[l] + sim->gate_prof[l + 1]) * (sim->zeta[l + 1] - sim->zeta[l]);
-    for (size_t l = 0; l < sim->nl; l++)
-        umax = fmax(umax, sim->gate_prof[l]);
-    sim->gate_q = q * 0.5 * sim->plan.thickness_m;
-    sim->gate_umax = umax * sim->gate_ratio;
-    return MS_OK;
-}
-
-/* A stokes bead teleported: the sample Adams-Bashforth's step would take
- * as its last one (ux, uz) is not on its path any more (NAN: none; its
- * next step is Euler's, sample_range). */
-static void forget_last_sample(ms_sim *sim, size_t i)
-{
-    if (sim->positional)
-        sim->ux[i] = sim->uz[i] = NAN;
-}
-
-/* A new bead of the plan's size. */
-static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
-{
-    int rc = ms_dem_grow(sim, sim->n + 1);
-    if (rc)
-        return rc;
-    size_t i = sim->n++;
-    sim->x[i] = x;
-    sim->y[i] = y;
-    sim->z[i] = z;
-    sim->rad[i] = sim->plan.radius_m;
-    sim->mass[i] = sim->plan.particle_mass_kg;
-    sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
-    sim->ux[i] = sim->uz[i] = sim->positional ? NAN : 0.0; /* (no sample on its path yet) */
-    sim->held[i] = 0.0;
-    sim->s[i] = NAN; /* no frozen surface seen yet */
-    sim->tcap[i] = NAN; /* not captured */
-    sim->state[i] = (unsigned char)st;
-    sim->moved[i] = 0;
-    sim->gen[i] = 0;
-    ms_dem_set_reference(sim, i);
-    if (!sim->contacts)
-        return MS_OK; /* no cells, no pairs: nothing looks for neighbours */
-    ms_dem_cell_insert(sim, i);
-    return ms_dem_pairs_add_around(sim, i);
-}
-
-/* Try to place `count` beads; `inlet`: in the melt that entered the gate
- * during this step (z weighted by the gate velocity, x within u dt of the
- * inlet), else uniformly in the whole gate. Returns beads not placed. */
-static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
-{
-    const struct ms_plan *p = &sim->plan;
-    double zmax = 0.5 * p->gate_thickness_m - p->wall_margin_m;
-    double x_in = -p->gate_length_m + p->wall_margin_m; /* a radius off the inlet wall */
-    *missed = 0;
-    for (size_t b = 0; b < count; b++) {
-        int done = 0;
-        for (int a = 0; a < INSERT_ATTEMPTS && !done; a++) {
-            double z = (2.0 * gsl_rng_uniform(sim->rng) - 1.0) * zmax;
-            double y = gsl_rng_uniform(sim->rng) * p->strip_width_m;
-            double x;
-            if (inlet) {
-                double u = gate_velocity(sim, z);
-                if (gsl_rng_uniform(sim->rng) * sim->gate_umax >= u)
-                    continue; /* flux weighting: rejection on u(z) */
-                x = x_in + gsl_rng_uniform(sim->rng) * u * dt;
-            } else {
-                x = x_in + gsl_rng_uniform(sim->rng) * (p->gate_length_m - p->wall_margin_m);
-            }
-            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, p->radius_m, SIZE_MAX, 1))
-                continue;
-            int rc = place(sim, x, y, z, MS_P_GATE);
-            if (rc)
-                return rc;
-            done = 1;
-        }
-        if (!done)
-            (*missed)++;
-    }
-    return MS_OK;
-}
-
-static int insert_step(ms_sim *sim, double dt)
-{
-    if (!(sim->gate_umax > 0.0))
-        return MS_OK;
-    const struct ms_plan *p = &sim->plan;
-    double owed = sim->carry +
-                  p->volume_fraction * sim->gate_q * p->strip_width_m * dt / p->particle_volume_m3;
-    size_t count = (size_t)owed, missed;
-    sim->carry = owed - (double)count;
-    int rc = insert_beads(sim, count, 1, dt, &missed);
-    sim->deferred += missed;
-    sim->carry += (double)missed;
-    return rc;
-}
-
-static int initial_fill(ms_sim *sim)
-{
-    const struct ms_plan *p = &sim->plan;
-    double owed = p->volume_fraction * p->gate_length_m * p->gate_thickness_m * p->strip_width_m /
-                  p->particle_volume_m3;
-    size_t count = (size_t)owed, missed;
-    sim->carry = owed - (double)count;
-    int rc = insert_beads(sim, count, 0, 0.0, &missed);
-    sim->deferred += missed;
-    sim->carry += (double)missed;
-    return rc;
-}
 
 /* ---- life cycle -------------------------------------------------------- */
 
@@ -240,20 +37,6 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     *out = NULL;
     /* GSL's default error handler aborts; the library never does. */
     gsl_set_error_handler_off();
-    const char *where = scene->path[0] ? scene->path : "scene";
-    char known[256];
-    const struct ms_scheme *scheme = ms_scheme_find(scene->scheme);
-    if (!scheme) {
-        ms_dem_part_names(known, sizeof known, 0);
-        return ms_error(MS_ERR_INPUT, "%s: [numerics] scheme = %s: unknown (known: %s)", where,
-                        scene->scheme, known);
-    }
-    const struct ms_capture_rule *capture = ms_capture_find(scene->capture);
-    if (!capture) {
-        ms_dem_part_names(known, sizeof known, 1);
-        return ms_error(MS_ERR_INPUT, "%s: [numerics] capture = %s: unknown (known: %s)", where,
-                        scene->capture, known);
-    }
     int rc = ms_scene_validate(scene);
     if (rc)
         return rc;
@@ -265,12 +48,13 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     memset(sim, 0, sizeof *sim);
     sim->scene = scene;
     sim->fields = fields;
-    sim->scheme = scheme;
-    sim->capture = capture;
+    /* the plan refuses unknown parts */
     if ((rc = ms_dem_plan(scene, fields, &sim->plan))) {
         free(sim);
         return rc;
     }
+    const struct ms_scheme *scheme = sim->scheme = ms_scheme_find(scene->scheme);
+    const struct ms_capture_rule *capture = sim->capture = ms_capture_find(scene->capture);
     const struct ms_plan *p = &sim->plan;
     if ((scheme->create && (rc = scheme->create(p, scene, &sim->scheme_state))) ||
         (capture->create && (rc = capture->create(p, scene, &sim->capture_state)))) {
@@ -315,7 +99,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->acc_gate = ms_fields_accel_create();
     sim->acc_front = ms_fields_accel_create();
     sim->slice = ms_fields_slice_create(fields);
-    sim->positional = scheme->mobility == NULL;
+    sim->positional = scheme->step->positional;
     sim->head = malloc(ncell * sizeof *sim->head);
     sim->stamp = calloc(ncell, sizeof *sim->stamp);
     sim->cell_start = calloc(ncell + 1, sizeof *sim->cell_start);
@@ -347,31 +131,12 @@ void ms_sim_free(ms_sim *sim)
 {
     if (!sim)
         return;
-    double *d[] = {sim->x,  sim->y,  sim->z,  sim->vx,  sim->vy,   sim->vz, sim->fx, sim->fy,
-                   sim->fz, sim->ux, sim->uz, sim->s,   sim->x0,   sim->y0, sim->z0, sim->rad,
-                   sim->mass, sim->held, sim->tcap, sim->zwall};
-    for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
-        free(d[i]);
-    free(sim->state);
+    ms_dem_beads_free(sim);
     for (int b = 0; b <= MS_DEM_ACROSS; b++) {
-        free(sim->blk[b].pushed);
         free(sim->blk[b].valid);
         free(sim->blk[b].active);
     }
-    free(sim->gate_beads);
     free(sim->gate_pairs);
-    free(sim->push_mark);
-    free(sim->moved);
-    free(sim->jumped);
-    free(sim->next);
-    free(sim->cell);
-    free(sim->gen);
-    free(sim->sorted);
-    free(sim->rank);
-    free(sim->ccx);
-    free(sim->ccy);
-    free(sim->ccz);
-    free(sim->slot);
     free(sim->cell_start);
     free(sim->cell_count);
     free(sim->pa);
@@ -414,18 +179,6 @@ int ms_sim_set_workers(ms_sim *sim, unsigned n)
     return n > 1 ? ms_pool_create(n, &sim->pool) : MS_OK;
 }
 
-int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
-{
-    const struct ms_plan *p = &sim->plan;
-    int in_gate = x < 0.0;
-    double zlim = 0.5 * (in_gate ? p->gate_thickness_m : p->thickness_m);
-    if (!(x >= -p->gate_length_m && x <= p->length_m && y >= 0.0 && y < p->strip_width_m &&
-          fabs(z) <= zlim))
-        return ms_error(MS_ERR_INPUT, "DEM: particle at (%g, %g, %g) mm is outside the domain",
-                        x * 1e3, y * 1e3, z * 1e3);
-    return place(sim, x, y, z, in_gate ? MS_P_GATE : MS_P_MELT);
-}
-
 /* ---- the step ----------------------------------------------------------- */
 
 const char *ms_sim_stage_name(int stage)
@@ -435,8 +188,7 @@ const char *ms_sim_stage_name(int stage)
     return stage >= 0 && stage < MS_SIM_STAGES ? names[stage] : "?";
 }
 
-/* Time since *mark goes to stage `st`; *mark moves on. */
-static void lap(ms_sim *sim, int st, double *mark)
+void ms_dem_lap(ms_sim *sim, int st, double *mark)
 {
     double t = ms_now_s();
     sim->stage_s[st] += t - *mark;
@@ -447,7 +199,7 @@ static void lap(ms_sim *sim, int st, double *mark)
  * below any layer spacing of an export (our choice). */
 #define MELT_SIDE_M 1e-9
 
-static int lost(const ms_sim *sim, size_t i, const char *why)
+int ms_dem_lost(const ms_sim *sim, size_t i, const char *why)
 {
     return ms_error(MS_ERR_RUN,
                     "DEM: particle %zu %s at t = %.9g s (x = %.6g mm, z = %.6g mm); the step "
@@ -456,42 +208,18 @@ static int lost(const ms_sim *sim, size_t i, const char *why)
                     sim->plan.stiffness_N_m);
 }
 
-/* A thread's share of a pass over the beads: beads lo .. hi - 1. Each
- * bead's work reads what the beads share (the step's slices, the plan)
- * and writes only that bead, so the shares can run at once and the
- * result does not depend on the split. */
-struct bead_share {
-    size_t lo, hi;
-    unsigned long long bead_steps, skipped, euler;
-    double worst;                 /* largest wall overlap / d (contacts_walls) */
-    int rc;
-    char msg[1024];               /* the message of rc, from the thread that ran it */
-};
-
-struct bead_job {
-    ms_sim *sim;
-    int (*fn)(ms_sim *sim, struct bead_share *sh, const void *arg);
-    const void *arg;
-    unsigned n;
-    struct bead_share share[MS_SIM_MAX_WORKERS];
-};
-
 static void bead_thread(void *ctx, unsigned t, unsigned n)
 {
-    struct bead_job *job = ctx;
+    struct ms_dem_bead_job *job = ctx;
     (void)n;
-    struct bead_share *sh = &job->share[t];
+    struct ms_dem_share *sh = &job->share[t];
     sh->rc = job->fn(job->sim, sh, job->arg);
     if (sh->rc)
         snprintf(sh->msg, sizeof sh->msg, "%s", ms_error_message());
 }
 
-/* fn(sim, share, arg) over every bead, split over the run's threads (one below
- * MS_DEM_SPLIT_MIN_BEADS beads); job->share[0 .. job->n - 1] hold the
- * shares' counts after. Returns the first bead's error, whatever the
- * split. */
-static int over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct bead_share *sh, const void *arg),
-                      const void *arg, struct bead_job *job)
+int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg),
+                      const void *arg, struct ms_dem_bead_job *job)
 {
     job->sim = sim;
     job->fn = fn;
@@ -499,7 +227,7 @@ static int over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct bead_share *sh,
     unsigned n = ms_dem_split_threads(sim);
     job->n = n;
     for (unsigned t = 0; t < n; t++) {
-        struct bead_share *sh = &job->share[t];
+        struct ms_dem_share *sh = &job->share[t];
         sh->lo = sim->n * t / n;
         sh->hi = sim->n * (t + 1) / n;
         sh->bead_steps = sh->skipped = sh->euler = 0;
@@ -532,7 +260,7 @@ struct sample_arg {
  * a bead the list does not hold. */
 #define AB2_MAX_SKIN_SHARE 0.1
 
-static int sample_range(ms_sim *sim, struct bead_share *sh, const void *arg)
+static int sample_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
 {
     const struct sample_arg *a = arg;
     double H = sim->plan.thickness_m;
@@ -544,7 +272,7 @@ static int sample_range(ms_sim *sim, struct bead_share *sh, const void *arg)
         }
         sh->bead_steps++;
         if (sim->state[i] == MS_P_GATE) {
-            sim->ux[i] = gate_velocity(sim, sim->z[i]);
+            sim->ux[i] = ms_dem_gate_velocity(sim, sim->z[i]);
             sim->uz[i] = 0.0;
             continue;
         }
@@ -620,514 +348,15 @@ static int sample_and_freeze(ms_sim *sim, double dt)
     int rc = ms_fields_slice_set(sim->slice, sim->acc, sim->t);
     if (rc)
         return rc;
-    struct bead_job job;
+    struct ms_dem_bead_job job;
     struct sample_arg sa = {.ratio = dt / sim->plan.time_step_s, .dt = dt};
-    rc = over_beads(sim, sample_range, &sa, &job);
+    rc = ms_dem_over_beads(sim, sample_range, &sa, &job);
     for (unsigned t = 0; t < job.n; t++) {
         sim->bead_steps += job.share[t].bead_steps;
         sim->captured_skipped += job.share[t].skipped;
         sim->euler_steps += job.share[t].euler;
     }
     return rc;
-}
-
-/* Walls: gate walls and inlet, mold walls or frozen surfaces (tear-out),
- * the shoulder at the gate exit, the end wall. F = k delta. */
-static int walls_range(ms_sim *sim, struct bead_share *sh, const void *arg)
-{
-    (void)arg;
-    const struct ms_plan *p = &sim->plan;
-    double H = p->thickness_m, halfG = 0.5 * p->gate_thickness_m, k = p->stiffness_N_m;
-    double worst = 0.0; /* largest wall overlap / d this step */
-    for (size_t i = sh->lo; i < sh->hi; i++) {
-        double z = sim->z[i], sgn = z < 0 ? -1.0 : 1.0, r = sim->rad[i], d = 2.0 * r;
-        if (sim->state[i] == MS_P_FROZEN)
-            continue;
-        if (sim->state[i] == MS_P_GATE) {
-            double dz = fabs(z) + r - halfG;
-            if (dz > 0) {
-                sim->fz[i] -= sgn * k * dz;
-                worst = fmax(worst, dz / d);
-            }
-            double dx = -p->gate_length_m - (sim->x[i] - r);
-            if (dx > 0) {
-                sim->fx[i] += k * dx;
-                worst = fmax(worst, dx / d);
-            }
-            continue;
-        }
-        /* a bead not captured and touching the frozen surface (or the mold
-         * wall where there is none) is pushed back into the melt */
-        double e = ms_embedding_depth_m(z, r, H, sim->s[i]);
-        if (e > 0) {
-            sim->fz[i] -= sgn * k * e;
-            if (!sim->freezing) /* else the capture rule's embedding */
-                worst = fmax(worst, e / d);
-        }
-        if (sim->x[i] < r && fabs(z) > halfG) {
-            sim->fx[i] += k * (r - sim->x[i]);
-            worst = fmax(worst, (r - sim->x[i]) / d);
-        }
-        double de = sim->x[i] + r - p->length_m;
-        if (de > 0) {
-            sim->fx[i] -= k * de;
-            worst = fmax(worst, de / d);
-        }
-    }
-    sh->worst = worst;
-    return MS_OK;
-}
-
-static void contacts_walls(ms_sim *sim)
-{
-    struct bead_job job;
-    over_beads(sim, walls_range, NULL, &job);
-    for (unsigned t = 0; t < job.n; t++)
-        sim->max_wall_overlap = fmax(sim->max_wall_overlap, job.share[t].worst);
-}
-
-/* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
-static double margin(const ms_sim *sim, size_t i)
-{
-    return sim->tracer ? 0.0 : sim->rad[i];
-}
-
-/* Bead i jumps to (x, z) in the cavity (gate = 0) or the gate: it goes to
- * the first free spot along that layer, its own y first, then steps of r/2
- * to either side across the strip. 0 when there is none (the move is put
- * off). Teleported beads are listed in sim->jumped for the next checks. */
-static int place_jump(ms_sim *sim, size_t i, double x, double z, int gate)
-{
-    double ws = sim->plan.strip_width_m, step = 0.5 * sim->rad[i], y = sim->y[i];
-    size_t tries = sim->contacts ? (size_t)(ws / step) + 1 : 1;
-    for (size_t k = 0; k < tries; k++) {
-        double yk = y + (k % 2 ? 1.0 : -1.0) * (double)((k + 1) / 2) * step;
-        yk -= ws * floor(yk / ws);
-        if (yk >= ws)
-            yk = 0.0;
-        if (sim->contacts && ms_dem_overlaps(sim, x, yk, z, sim->rad[i], i, gate))
-            continue;
-        sim->x[i] = x;
-        sim->y[i] = yk;
-        sim->z[i] = z;
-        forget_last_sample(sim, i);
-        if (!sim->moved[i]) /* once, even when it jumps twice (gate exit, then fountain) */
-            sim->jumped[sim->njumped++] = (int32_t)i;
-        sim->moved[i] = 1;
-        return 1;
-    }
-    return 0;
-}
-
-/* Layers tried on either side of a gate exit's mapped layer, in steps of
- * r/2: 4, up to a diameter off (our choice: the exit's layer is the bead's
- * stream function within its own size). */
-#define EXIT_LAYER_STEPS 4
-
-/* A gate exit put off stays just inside the gate and tries again next step. */
-#define DEFER_X_M (-1e-9)
-
-static double zwall_of(const ms_sim *sim, size_t i);
-
-/* The stokes scheme's gate beads, whose shear is the inlet's times ratio^2:
- * the first m - 1 of their plan.gate_substeps steps of dt / m (advection
- * on the gate profile at the bead's layer, then overlaps and walls
- * projected out among the gate beads still in the gate); the last is
- * integrate's and project's, with every bead. A bead past the gate exit
- * (x >= 0) goes on on its layer and leaves the gate in integrate, as a
- * bead that crossed within one step always did. A gate bead moved by
- * skin/2 asks for a rebuild, as integrate's beads do. */
-static int gate_substeps(ms_sim *sim, double dt)
-{
-    unsigned m = sim->plan.gate_substeps;
-    if (m < 2 || sim->tracer)
-        return MS_OK;
-    size_t ng = 0;
-    for (size_t i = 0; i < sim->n; i++)
-        if (sim->state[i] == MS_P_GATE)
-            sim->gate_beads[ng++] = (int32_t)i;
-    if (ng == 0)
-        return MS_OK;
-    double h = dt / (double)m;
-    for (size_t k = 0; k < ng; k++)
-        sim->zwall[sim->gate_beads[k]] = zwall_of(sim, (size_t)sim->gate_beads[k]);
-    for (unsigned q = 1; q < m; q++) {
-        size_t in = 0; /* the beads still in the gate, first */
-        for (size_t k = 0; k < ng; k++) {
-            int32_t i = sim->gate_beads[k];
-            sim->x[i] += gate_velocity(sim, sim->z[i]) * h;
-            if (sim->x[i] < 0.0) {
-                sim->gate_beads[k] = sim->gate_beads[in];
-                sim->gate_beads[in++] = i;
-            }
-        }
-        int rc = sim->contacts ? ms_dem_project_gate(sim, sim->gate_beads, in) : MS_OK;
-        if (rc)
-            return rc;
-        sim->gate_substeps++;
-    }
-    for (size_t k = 0; k < ng && sim->contacts && !sim->rebuild; k++)
-        sim->rebuild = ms_dem_past_half_skin(sim, (size_t)sim->gate_beads[k]);
-    return MS_OK;
-}
-
-/* What the velocities of a step read besides the beads. */
-struct velocity_arg {
-    double dt;                    /* s */
-};
-
-/* The step's velocity of beads lo .. hi - 1 into vx, vy, vz: the stokes
- * scheme's sampled flow (Adams-Bashforth's in the cavity, from
- * sample_range; the gate profile at the layer for a gate bead's last
- * substep), the method's flow plus mobility times force. Each reads only
- * its own bead, so they are computed before the moves, at once. */
-static int velocity_range(ms_sim *sim, struct bead_share *sh, const void *arg)
-{
-    const struct velocity_arg *a = arg;
-    for (size_t i = sh->lo; i < sh->hi; i++) {
-        if (sim->state[i] == MS_P_FROZEN)
-            continue;
-        double v[3];
-        if (sim->positional) {
-            /* a cavity bead's from its samples (sample_range) */
-            v[0] = sim->state[i] == MS_P_MELT ? sim->vx[i] : sim->ux[i];
-            v[1] = 0.0;
-            v[2] = sim->state[i] == MS_P_MELT ? sim->vz[i] : sim->uz[i];
-            if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
-                v[0] = gate_velocity(sim, sim->z[i]); /* on the layer the substeps left it at */
-        } else {
-            struct ms_scheme_input in = {.dt_s = a->dt, .mass_kg = sim->mass[i],
-                                         .radius_m = sim->rad[i], .viscosity_Pa_s = NAN,
-                                         .shear_rate_1_s = NAN};
-            double mob = sim->scheme->mobility(sim->scheme_state, &in);
-            v[0] = sim->ux[i] + mob * sim->fx[i];
-            v[1] = mob * sim->fy[i];
-            v[2] = sim->uz[i] + mob * sim->fz[i];
-        }
-        sim->vx[i] = v[0];
-        sim->vy[i] = v[1];
-        sim->vz[i] = v[2];
-    }
-    return MS_OK;
-}
-
-static int integrate(ms_sim *sim, double dt)
-{
-    const struct ms_plan *p = &sim->plan;
-    double t1 = sim->t + dt, ws = p->strip_width_m;
-    double H = p->thickness_m, halfH = 0.5 * H, halfG = 0.5 * p->gate_thickness_m;
-    double xf = ms_fields_front_x(sim->fields, t1);
-    int front_ready = 0, rc;
-    double front_surface = halfH;
-    struct velocity_arg va = {.dt = dt};
-    struct bead_job job;
-    if ((rc = over_beads(sim, velocity_range, &va, &job)))
-        return rc;
-    /* the moves, in bead order: a jump looks for a free spot among the
-     * beads moved before it */
-    sim->njumped = 0;
-    for (size_t i = 0; i < sim->n; i++) {
-        if (sim->state[i] == MS_P_FROZEN)
-            continue;
-        double x_old = sim->x[i], z_old = sim->z[i];
-        double v[3] = {sim->vx[i], sim->vy[i], sim->vz[i]};
-        double h = dt; /* this bead's step: a gate bead's last substep in the stokes scheme */
-        if (sim->positional && sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
-            h = dt / (double)sim->plan.gate_substeps;
-        sim->x[i] += v[0] * h;
-        double y = sim->y[i] + v[1] * h;
-        if (y >= ws)
-            y -= ws;
-        else if (y < 0.0)
-            y += ws;
-        sim->y[i] = y;
-        sim->z[i] += v[2] * h;
-        if (!isfinite(sim->x[i]) || !isfinite(sim->y[i]) || !isfinite(sim->z[i]))
-            return lost(sim, i, "reached a non-finite position");
-
-        if (sim->state[i] == MS_P_GATE) {
-            if (sim->x[i] < -p->gate_length_m - 2.0 * sim->rad[i])
-                return lost(sim, i, "left the gate backwards");
-            if (fabs(sim->z[i]) > halfG)
-                return lost(sim, i, "went through a gate wall");
-            if (sim->x[i] < 0.0)
-                continue;
-            /* gate exit: equal-stream-function layer, a radius off the
-             * wall or frozen surface */
-            double lim = ms_frozen_surface_m(H, sim->s0) - margin(sim, i);
-            double zc = fmax(-lim, fmin(lim, sim->z[i] * sim->gate_ratio));
-            int placed = 0;
-            /* the mapped layer first, then layers up to a diameter off it
-             * (steps of r/2, alternately up and down) before the exit is
-             * put off: a held bead is run into by the gate beads behind.
-             * A layer outside the gate opening lands in front of the
-             * shoulder (the cavity wall at x = 0), a radius off it. */
-            for (int k = 0; k <= 2 * EXIT_LAYER_STEPS && !placed; k++) {
-                double dz = (k % 2 ? 1.0 : -1.0) * (double)((k + 1) / 2) * 0.5 * sim->rad[i];
-                double zk = zc + dz;
-                if (k > 0 && fabs(zk) > lim)
-                    continue;
-                double xc = fabs(zk) > halfG ? fmax(sim->x[i], margin(sim, i)) : sim->x[i];
-                placed = place_jump(sim, i, xc, zk, 0);
-                if (placed && k > 0)
-                    sim->exits_off_layer++;
-            }
-            if (!placed) {
-                sim->x[i] = DEFER_X_M;
-                sim->deferred_moves++;
-                continue;
-            }
-            sim->state[i] = MS_P_MELT;
-            sim->s[i] = NAN;
-            sim->gate_exits++;
-            /* a fountain move put off below goes back here, not into the gate */
-            x_old = sim->x[i];
-            z_old = sim->z[i];
-        }
-        else if (sim->x[i] < 0.0) {
-            /* pushed back through the gate exit by a contact: back into
-             * the gate, on the same stream function */
-            double zg = sim->z[i] / sim->gate_ratio, lim = halfG - margin(sim, i);
-            if (!place_jump(sim, i, sim->x[i], fmax(-lim, fmin(lim, zg)), 1)) {
-                sim->x[i] = 0.0; /* stays at the gate exit, in the cavity */
-                sim->deferred_moves++;
-            } else {
-                sim->state[i] = MS_P_GATE;
-                sim->gate_exits--;
-                continue;
-            }
-        }
-        /* the front a bead meets: the export's, or the end wall a radius
-         * ahead once the front is within a radius of it (the melt there
-         * turns towards the mold walls, it does not press beads into the
-         * end wall) */
-        double x_meet = fmin(xf, p->length_m - margin(sim, i));
-        if (sim->x[i] > x_meet) {
-            if (sim->scene->fountain && !sim->has_w) {
-                if (!front_ready) {
-                    double f_front;
-                    rc = ms_fields_profile(sim->fields, sim->acc_front, t1, xf, sim->front_prof);
-                    if (!rc)
-                        rc = ms_fields_frozen(sim->fields, sim->acc_front, t1, xf, &f_front);
-                    if (rc)
-                        return rc;
-                    /* deposited beads start outside the frozen surface */
-                    front_surface = sim->freezing
-                                        ? ms_frozen_surface_m(H, ms_frozen_thickness_m(f_front, H))
-                                        : halfH;
-                    front_ready = 1;
-                }
-                double zd = ms_dem_fountain_map(&sim->fountain_ws, sim->zeta, sim->front_prof,
-                                                sim->nl, H, sim->z[i]);
-                double lim = front_surface - margin(sim, i);
-                double xn = x_meet;
-                if (xn < margin(sim, i)) /* a front not yet a radius past the shoulder */
-                    lim = fmin(lim, halfG - margin(sim, i));
-                if (place_jump(sim, i, xn, fmax(-lim, fmin(lim, zd)), 0)) {
-                    if (zd != z_old)
-                        sim->fountain_moves++;
-                    sim->s[i] = NAN;
-                } else if (x_meet < xf) {
-                    /* no free spot, and the front is at the end wall: the
-                     * wall stops the bead a radius off; its neighbours
-                     * still move it along the wall */
-                    sim->x[i] = xn;
-                    sim->deferred_moves++;
-                } else {
-                    /* no free spot on the mapped layer: stay behind the
-                     * front, but not inside the shoulder (a layer outside
-                     * the gate opening keeps a radius off it, a little
-                     * ahead of a front that has not yet passed a radius) */
-                    double x_hold = fmin(x_old, xn);
-                    if (fabs(z_old) > halfG - margin(sim, i))
-                        x_hold = fmax(x_hold, fmin(x_old, margin(sim, i)));
-                    sim->x[i] = x_hold;
-                    sim->z[i] = z_old;
-                    sim->deferred_moves++;
-                }
-            } else {
-                sim->x[i] = x_meet;
-                forget_last_sample(sim, i);
-                if (!sim->moved[i])
-                    sim->jumped[sim->njumped++] = (int32_t)i;
-                sim->moved[i] = 1;
-            }
-        }
-        /* a bead ahead of the front was put back on it above */
-        if (fabs(sim->z[i]) > halfH)
-            return lost(sim, i, "went through a mold wall");
-        if (sim->x[i] > p->length_m)
-            return lost(sim, i, "went through the end wall");
-        if (sim->contacts && !sim->moved[i] && ms_dem_past_half_skin(sim, i))
-            sim->rebuild = 1;
-    }
-    return MS_OK;
-}
-
-/* The stokes scheme's walls, in position: every free bead a radius (its
- * margin) inside the gate walls and inlet, the frozen surface (the mold
- * wall where there is none), the shoulder and the end wall, and a cavity
- * bead not back through the gate opening; y wrapped into the strip. */
-/* fmax and fmin, inline, with the C library's results bit for bit (the
- * larger / smaller; of two equal values, ±0 included, the second; a NaN
- * argument gives the other argument). */
-static inline double max2(double x, double y) { return x > y ? x : (y == y ? y : x); }
-static inline double min2(double x, double y) { return x < y ? x : (y == y ? y : x); }
-
-/* The z limit of bead i (m) for this step's sweeps: a radius inside the
- * gate walls, or inside the frozen surface (the mold wall where there is
- * none); neither changes during a step's sweeps. */
-static double zwall_of(const ms_sim *sim, size_t i)
-{
-    const struct ms_plan *p = &sim->plan;
-    double r = margin(sim, i);
-    if (sim->state[i] == MS_P_GATE)
-        return 0.5 * p->gate_thickness_m - r;
-    double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
-    return max2(0.0, ms_frozen_surface_m(p->thickness_m, s) - r);
-}
-
-/* zwall_of of beads lo .. hi - 1. */
-static int zwall_range(ms_sim *sim, struct bead_share *sh, const void *arg)
-{
-    (void)arg;
-    for (size_t i = sh->lo; i < sh->hi; i++)
-        sim->zwall[i] = zwall_of(sim, i);
-    return MS_OK;
-}
-
-/* zwall_of of every bead, once a step. */
-static void clamp_walls_prepare(ms_sim *sim)
-{
-    struct bead_job job;
-    over_beads(sim, zwall_range, NULL, &job);
-}
-
-/* (sim_private.h; after clamp_walls_prepare for this step) */
-void ms_dem_clamp_bead(ms_sim *sim, size_t i)
-{
-    const struct ms_plan *p = &sim->plan;
-    double halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
-    double *x = sim->x, *y = sim->y, *zz = sim->z;
-    if (sim->state[i] == MS_P_FROZEN)
-        return;
-    double r = sim->rad[i], z = zz[i], sgn = z < 0 ? -1.0 : 1.0, lim = sim->zwall[i];
-    /* inside the strip (0 < y < ws: floor(y / ws) = 0) y stays */
-    if (!(y[i] > 0.0 && y[i] < ws)) {
-        y[i] -= ws * floor(y[i] / ws);
-        if (y[i] >= ws)
-            y[i] = 0.0;
-    }
-    if (fabs(z) > lim)
-        zz[i] = sgn * lim;
-    if (sim->state[i] == MS_P_GATE) {
-        x[i] = max2(x[i], -p->gate_length_m + r);
-        return;
-    }
-    if (x[i] < r && fabs(zz[i]) > halfG)
-        x[i] = r;
-    x[i] = min2(max2(x[i], 0.0), p->length_m - r);
-}
-
-/* Beads lo .. hi - 1 within the walls. */
-static int clamp_range(ms_sim *sim, struct bead_share *sh, const void *arg)
-{
-    (void)arg;
-    for (size_t i = sh->lo; i < sh->hi; i++)
-        ms_dem_clamp_bead(sim, i);
-    return MS_OK;
-}
-
-/* Every bead within the walls (the first sweep of a step: the advection
- * moved them all). */
-static void clamp_walls(ms_sim *sim)
-{
-    struct bead_job job;
-    over_beads(sim, clamp_range, NULL, &job);
-}
-
-/* The beads of block b the last sweep moved within the walls: the others
- * are within them since the sweep before (ms_dem_clamp_bead leaves them as
- * they are). */
-static void clamp_block(ms_sim *sim, int b, void *ctx)
-{
-    (void)ctx;
-    struct ms_dem_block *B = &sim->blk[b];
-    for (size_t k = 0; k < B->npushed; k++) {
-        size_t i = (size_t)B->pushed[k];
-        sim->push_mark[i] = 0;
-        ms_dem_clamp_bead(sim, i);
-    }
-    B->npushed = 0;
-}
-
-static void clamp_pushed(ms_sim *sim)
-{
-    ms_dem_run_blocks(sim, clamp_block, NULL);
-}
-
-/* The stokes scheme's contacts: the pair list made current for the
- * advected positions (a step may move beads by more than the skin allows
- * between rebuilds: the rebuild is done here, before the overlaps are
- * looked for), then Gauss-Seidel sweeps of pair and wall projections until
- * every overlap is below MS_STOKES_OVERLAP_TOL of the contact distance or
- * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
- * of the list. A bead the sweeps move by skin/2 asks for a rebuild at the
- * start of the next step. */
-static int project(ms_sim *sim)
-{
-    int rc;
-    if (sim->contacts && sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
-        return rc;
-    if (sim->contacts && (rc = ms_dem_pairs_refresh_moved(sim)))
-        return rc;
-    if (!sim->contacts)
-        for (size_t k = 0; k < sim->njumped; k++)
-            sim->moved[sim->jumped[k]] = 0;
-    if (sim->tracer)
-        return MS_OK; /* no walls, no contacts */
-    size_t touching = 0;
-    /* a full sweep (every pair, the near ones listed) first and every
-     * MS_STOKES_FULL_EVERY sweeps, the listed ones in between; done when a
-     * full sweep finds every overlap below the tolerance (a sweep over the
-     * listed pairs alone can miss a pair the sweeps pushed together) */
-    int full = 1;
-    clamp_walls_prepare(sim);
-    for (int b = 0; b < MS_DEM_BLOCKS; b++)
-        sim->blk[b].npushed = 0;
-    memset(sim->push_mark, 0, sim->n);
-    for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
-        double worst = 0.0;
-        if (sim->contacts) {
-            worst = ms_dem_project_pairs(
-                sim, k == 0 ? MS_PROJECT_START : full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
-                &touching);
-            if (worst < 0.0)
-                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                sim->npairs);
-        }
-        if (k == 0) {
-            sim->ncontacts = touching;
-            clamp_walls(sim);
-        } else {
-            clamp_pushed(sim);
-        }
-        sim->sweeps++;
-        if (worst < MS_STOKES_OVERLAP_TOL) {
-            if (full)
-                break;
-            full = 1;
-        } else {
-            full = (k + 1) % MS_STOKES_FULL_EVERY == 0;
-        }
-    }
-    if (sim->contacts) {
-        sim->max_overlap =
-            fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
-        for (size_t i = 0; i < sim->n && !sim->rebuild; i++)
-            sim->rebuild = ms_dem_past_half_skin(sim, i);
-    }
-    return MS_OK;
 }
 
 /* A guard that stays on: two beads more than MS_RUN_MAX_OVERLAP of d into
@@ -1167,59 +396,37 @@ int ms_sim_step(ms_sim *sim)
     double dt = t1 - sim->t, mark = ms_now_s();
     int rc;
 
+    const struct ms_dem_step *st = sim->scheme->step;
     if (sim->contacts && sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
         return rc;
-    lap(sim, MS_STAGE_PAIRS, &mark);
-    if ((rc = gate_prepare(sim)))
+    ms_dem_lap(sim, MS_STAGE_PAIRS, &mark);
+    if ((rc = ms_dem_gate_prepare(sim)))
         return rc;
     if (!sim->started) {
         sim->started = 1;
-        if (sim->inserting && (rc = initial_fill(sim)))
+        if (sim->inserting && (rc = ms_dem_initial_fill(sim)))
             return rc;
     }
-    if (sim->inserting && (rc = insert_step(sim, dt)))
+    if (sim->inserting && (rc = ms_dem_insert_step(sim, dt)))
         return rc;
-    lap(sim, MS_STAGE_INSERT, &mark);
+    ms_dem_lap(sim, MS_STAGE_INSERT, &mark);
     if ((rc = sample_and_freeze(sim, dt)))
         return rc;
-    lap(sim, MS_STAGE_SAMPLE, &mark);
-    memset(sim->fx, 0, sim->n * sizeof *sim->fx);
-    memset(sim->fy, 0, sim->n * sizeof *sim->fy);
-    memset(sim->fz, 0, sim->n * sizeof *sim->fz);
+    ms_dem_lap(sim, MS_STAGE_SAMPLE, &mark);
     sim->ncontacts = 0;
-    if (sim->contacts && !sim->positional && (rc = ms_dem_contacts_pairs(sim)))
+    if (st->forces && (rc = st->forces(sim)))
         return rc;
-    if (!sim->tracer && !sim->positional)
-        contacts_walls(sim);
-    lap(sim, MS_STAGE_CONTACTS, &mark);
+    ms_dem_lap(sim, MS_STAGE_CONTACTS, &mark);
     if (sim->bad_a >= 0)
         return overlap_guard(sim);
-    if (sim->positional && (rc = gate_substeps(sim, dt)))
+    if (st->before_moves && (rc = st->before_moves(sim, dt)))
         return rc;
-    if ((rc = integrate(sim, dt)))
+    if ((rc = ms_dem_integrate(sim, dt)))
         return rc;
-    lap(sim, MS_STAGE_INTEGRATE, &mark);
-    if (sim->positional) {
-        rc = project(sim);
-        lap(sim, MS_STAGE_CONTACTS, &mark);
-        if (rc)
-            return rc;
-    } else if (!sim->contacts) {
-        for (size_t k = 0; k < sim->njumped; k++)
-            sim->moved[sim->jumped[k]] = 0;
-    } else if (!sim->rebuild && (rc = ms_dem_pairs_refresh_moved(sim))) {
+    ms_dem_lap(sim, MS_STAGE_INTEGRATE, &mark);
+    if ((rc = st->after_moves(sim, &mark)))
         return rc;
-    }
-    lap(sim, MS_STAGE_PAIRS, &mark);
-    if (!sim->positional && sim->contacts && sim->cap_due && sim->scene->overlap_cap > 0) {
-        /* the method's springs let beads held against the flow sink into
-         * each other (docs/method.md): overlaps beyond the cap go back to it */
-        unsigned long long before = sim->overlap_caps;
-        ms_dem_cap_overlaps(sim, sim->scene->overlap_cap);
-        for (size_t i = 0; i < sim->n && sim->overlap_caps > before && !sim->rebuild; i++)
-            sim->rebuild = ms_dem_past_half_skin(sim, i);
-        lap(sim, MS_STAGE_CONTACTS, &mark);
-    }
+    ms_dem_lap(sim, MS_STAGE_PAIRS, &mark);
     sim->cap_due = 0;
     sim->t = t1;
     sim->step++;

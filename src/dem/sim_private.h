@@ -83,6 +83,75 @@ struct ms_dem_block {
     struct ms_dem_found found;
 };
 
+/* Every per-bead array of a simulation, [cap] elements each, one line a
+ * quantity: X(element type, field of struct ms_sim, dataset name in a
+ * checkpoint (NULL: workspace, not state), units). beads.c grows and frees
+ * them all and lists them for the checkpoint, which saves the named ones
+ * in this order (n elements each). A new per-bead quantity is one line
+ * here (and what sets it when a bead is placed). */
+#define MS_DEM_BEAD_ARRAYS(X) \
+    X(double, x, "x", "m")                 /* position */ \
+    X(double, y, "y", "m") \
+    X(double, z, "z", "m") \
+    X(double, x0, "x0", "m")               /* reference position of the pair list */ \
+    X(double, y0, "y0", "m") \
+    X(double, z0, "z0", "m") \
+    X(double, vx, "vx", "m/s")             /* velocity of the step */ \
+    X(double, vy, "vy", "m/s") \
+    X(double, vz, "vz", "m/s") \
+    X(double, ux, "ux", "m/s")             /* fluid velocity sampled this step (stokes: \
+                                              NAN, no sample on the path yet) */ \
+    X(double, uz, "uz", "m/s") \
+    X(double, rad, "radius", "m")          /* radius */ \
+    X(double, mass, "mass", "kg") \
+    X(double, s, "frozen_m", "m")          /* frozen thickness at the bead this step (NAN: \
+                                              not seen) */ \
+    X(double, held, "held_m", "m")         /* the capture rule's memory */ \
+    X(double, tcap, "capture_time", "s")   /* the start of the step that captured it; \
+                                              NAN while not captured */ \
+    X(unsigned char, state, "state", NULL) /* enum ms_particle_state */ \
+    X(unsigned char, moved, "moved", NULL) /* teleported this step (gate exit, fountain) */ \
+    X(uint32_t, gen, "generation", NULL)   /* bumped when a bead teleports: its old \
+                                              pairs die */ \
+    X(uint32_t, cell, "cell", NULL)        /* cell of the reference position */ \
+    X(int32_t, next, "cell_next", NULL)    /* cell list chain */ \
+    X(int32_t, jumped, NULL, NULL)         /* the beads teleported this step, [njumped] \
+                                              (saved by the checkpoint with its count) */ \
+    X(double, fx, NULL, "N")               /* contact force of the step (method) */ \
+    X(double, fy, NULL, "N") \
+    X(double, fz, NULL, "N") \
+    X(int32_t, sorted, NULL, NULL)         /* rebuild: bead indices in cell order */ \
+    X(uint32_t, rank, NULL, NULL)          /* rebuild: bead i is sorted[rank[i]] */ \
+    X(uint32_t, ccx, NULL, NULL)           /* rebuild: cell coordinates of bead i */ \
+    X(uint32_t, ccy, NULL, NULL) \
+    X(uint32_t, ccz, NULL, NULL) \
+    X(struct ms_dem_slot, slot, NULL, NULL) /* rebuild: what the candidate test reads, \
+                                              in cell order */ \
+    X(double, zwall, NULL, "m")            /* stokes: |z| limit of each bead in this \
+                                              step's sweeps */ \
+    X(unsigned char, push_mark, NULL, NULL) /* stokes: 1 while listed in its block's \
+                                              pushed */ \
+    X(int32_t, gate_beads, NULL, NULL)     /* stokes: the gate beads of a substep */
+
+/* One per-bead array of the table (beads.c). */
+enum ms_dem_bead_type { MS_DEM_F64, MS_DEM_U8, MS_DEM_U32, MS_DEM_I32, MS_DEM_OTHER };
+struct ms_dem_bead_array {
+    const char *name;                 /* checkpoint dataset; NULL: workspace */
+    const char *units;                /* NULL: none */
+    size_t offset;                    /* of the array's pointer in struct ms_sim */
+    size_t size;                      /* bytes per element */
+    enum ms_dem_bead_type type;
+};
+/* The table: every per-bead array, the blocks' pushed lists last. */
+size_t ms_dem_bead_arrays(const struct ms_dem_bead_array **all);
+/* The array of entry `a` in sim (void ** into the struct). */
+static inline void **ms_dem_bead_ptr(ms_sim *sim, const struct ms_dem_bead_array *a)
+{
+    return (void **)((char *)sim + a->offset);
+}
+/* Free every per-bead array. */
+void ms_dem_beads_free(ms_sim *sim);
+
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
     const ms_fields *fields;          /* borrowed */
@@ -94,7 +163,8 @@ struct ms_sim {
     gsl_rng *rng;                     /* the run's only random stream, seeded from the scene */
     ms_fields_accel *acc, *acc_gate, *acc_front;
     ms_fields_slice *slice;           /* the field at t, set once per step for every bead */
-    int positional;                   /* the scheme resolves overlaps in position (no forces) */
+    int positional;                   /* the scheme resolves overlaps in position (no forces):
+                                         its step->positional */
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
     unsigned long long euler_steps;   /* stokes scheme: bead-steps advected by Euler's step
                                          (no sample before on the path, or the
@@ -113,23 +183,14 @@ struct ms_sim {
 
     int has_w, tracer, contacts, freezing;
 
-    /* particles, struct of arrays [cap] */
+    /* particles, struct of arrays [cap]: the arrays of MS_DEM_BEAD_ARRAYS
+     * below (beads.c grows, frees and lists them), and the blocks' pushed
+     * lists */
     size_t n, cap;
-    double *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz;
-    double *rad, *mass;               /* radius (m) and mass (kg) per bead */
-    double *ux, *uz;                  /* fluid velocity sampled this step */
-    double *s;                        /* frozen thickness at the bead this step (NAN: not seen) */
-    double *held;                     /* the capture rule's memory per bead (m) */
-    double *tcap;                     /* capture time (s): the start of the step that captured
-                                         the bead; NAN while not captured */
-    unsigned char *state;
-    unsigned char *moved;             /* teleported this step (gate exit, fountain) */
-    int32_t *jumped;                  /* the beads teleported this step, [njumped] */
-    size_t njumped;
-    int32_t *next;                    /* cell list chain */
-    uint32_t *cell;                   /* cell of the reference position */
-    double *x0, *y0, *z0;             /* reference positions of the pair list */
-    uint32_t *gen;                    /* bumped when a bead teleports: its old pairs die */
+#define MS_DEM_BEAD_FIELD(type, field, saved, units) type *field;
+    MS_DEM_BEAD_ARRAYS(MS_DEM_BEAD_FIELD)
+#undef MS_DEM_BEAD_FIELD
+    size_t njumped;                   /* beads teleported this step, listed in jumped */
 
     /* cell list of the reference positions, cells >= d + skin; epoch
      * stamps instead of clearing */
@@ -149,15 +210,6 @@ struct ms_sim {
                                          cell_start[c + 1] - 1] (the cells in reach of
                                          a bead's half stencil only) */
     uint32_t *cell_count;             /* [cells] beads per cell while sorting; 0 between */
-    int32_t *sorted;                  /* [cap] bead indices in cell order */
-    uint32_t *rank;                   /* [cap] bead i is sorted[rank[i]] */
-    uint32_t *ccx, *ccy, *ccz;        /* [cap] cell coordinates of bead i */
-    struct ms_dem_slot *slot;         /* [cap] what the candidate test reads, in cell order */
-    double *zwall;                    /* [cap] stokes scheme: |z| limit of each bead in this
-                                         step's sweeps (m; workspace, not state) */
-    unsigned char *push_mark;         /* [cap] stokes scheme: 1 while listed in its block's
-                                         pushed (workspace, not state) */
-    int32_t *gate_beads;              /* [cap] stokes scheme: the gate beads of a substep */
     int32_t *gate_pairs;              /* [2 cap_gate_pairs] their pairs near contact */
     size_t cap_gate_pairs;
 
@@ -200,6 +252,103 @@ struct ms_sim {
     _Atomic unsigned long long pub_bead_steps;
     _Atomic size_t pub_n;
 };
+
+/* The step hooks of a scheme (struct ms_scheme's step), in the order the
+ * step calls them (sim.c, ms_sim_step): pair list → gate → insert → sample
+ * field and capture → forces → before_moves → moves (velocities, then
+ * integrate's gate exits and fountain) → after_moves. NULL: nothing. */
+struct ms_dem_step {
+    /* 1: overlaps are resolved in position after the moves; a cavity
+     * bead's step velocity comes from its samples (Adams-Bashforth's
+     * second order, sample_range); no forces */
+    int positional;
+    /* the forces of the step into fx, fy, fz (before the moves) */
+    int (*forces)(ms_sim *sim);
+    /* before the moves (the stokes scheme's gate substeps) */
+    int (*before_moves)(ms_sim *sim, double dt);
+    /* the step's velocity of every free bead into vx, vy, vz (per bead,
+     * at once on the run's threads) */
+    int (*velocities)(ms_sim *sim, double dt);
+    /* after the moves: the pair list brought up to date for the moved
+     * beads, overlaps resolved; *mark as ms_dem_lap's */
+    int (*after_moves)(ms_sim *sim, double *mark);
+};
+
+/* A thread's share of a pass over the beads: beads lo .. hi - 1. Each
+ * bead's work reads what the beads share (the step's slices, the plan)
+ * and writes only that bead, so the shares can run at once and the
+ * result does not depend on the split. */
+struct ms_dem_share {
+    size_t lo, hi;
+    unsigned long long bead_steps, skipped, euler;
+    double worst;                 /* largest wall overlap / d (the method's walls) */
+    int rc;
+    char msg[1024];               /* the message of rc, from the thread that ran it */
+};
+struct ms_dem_bead_job {
+    ms_sim *sim;
+    int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg);
+    const void *arg;
+    unsigned n;
+    struct ms_dem_share share[MS_SIM_MAX_WORKERS];
+};
+/* fn(sim, share, arg) over every bead, split over the run's threads (one
+ * below MS_DEM_SPLIT_MIN_BEADS beads); job->share[0 .. job->n - 1] hold
+ * the shares' counts after. Returns the first bead's error, whatever the
+ * split. */
+int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg),
+                      const void *arg, struct ms_dem_bead_job *job);
+/* Time since *mark goes to stage `st`; *mark moves on. */
+void ms_dem_lap(ms_sim *sim, int st, double *mark);
+/* MS_ERR_RUN: bead i `why` (went through a wall, ...) at this step. */
+int ms_dem_lost(const ms_sim *sim, size_t i, const char *why);
+
+/* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
+static inline double ms_dem_margin(const ms_sim *sim, size_t i)
+{
+    return sim->tracer ? 0.0 : sim->rad[i];
+}
+
+/* The gate (gate.c): the film gate's velocity at layer z (m/s; the
+ * cavity inlet's flowing profile stretched to the gate), its state for
+ * this step, the insertion, and a bead placed by hand or by the inflow. */
+double ms_dem_gate_velocity(const ms_sim *sim, double z);
+int ms_dem_gate_prepare(ms_sim *sim);
+int ms_dem_insert_step(ms_sim *sim, double dt);
+int ms_dem_initial_fill(ms_sim *sim);
+/* A stokes bead teleported: the sample Adams-Bashforth's step would take
+ * as its last one is not on its path any more (none: its next step is
+ * Euler's). */
+void ms_dem_forget_last_sample(ms_sim *sim, size_t i);
+
+/* The moves of a step of dt (moves.c): the scheme's velocities, then in
+ * bead order the advection, gate exits and fountain jumps. */
+int ms_dem_integrate(ms_sim *sim, double dt);
+
+/* The overlap projection (project.c): the stokes scheme's resolution of
+ * a step's contacts and walls in position (the pair list made current,
+ * Gauss-Seidel sweeps until every overlap is below the tolerance). */
+int ms_dem_project(ms_sim *sim);
+/* The z limit of bead i for this step's sweeps (m): a radius inside the
+ * gate walls, or inside the frozen surface (the mold wall where there is
+ * none). */
+double ms_dem_zwall_of(const ms_sim *sim, size_t i);
+/* Bead i within the walls of the stokes scheme (its zwall set for this
+ * step); a bead already within them stays as it is, bit for bit. */
+void ms_dem_clamp_bead(ms_sim *sim, size_t i);
+/* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
+ * moved apart along its normal by its overlap (shared equally, all to the
+ * free bead when the other is captured). MS_PROJECT_START (the first
+ * sweep of a step) lists the valid pairs of each block in one pass over
+ * the list (the pair list, generations and states do not change during a
+ * step's sweeps), then visits them and lists those near contact;
+ * MS_PROJECT_FIRST visits the valid ones listed and lists those near
+ * contact anew, MS_PROJECT_ACTIVE visits only those,
+ * MS_PROJECT_MEASURE visits the valid ones listed and moves none. Returns
+ * the largest overlap met, as a share of the contact distance (-1: out of
+ * memory for the lists); *touching counts the pairs met overlapping. */
+enum { MS_PROJECT_START, MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
+double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching);
 
 /* Fountain mapping at the front (fountain.c, docs/method.md step 5), on a
  * workspace made for the export's layer count before the step loop. With
@@ -293,12 +442,6 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
  * step's pair list), and the gate walls, until every overlap is below the
  * tolerance. */
 int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng);
-/* Bead i within the walls of the stokes scheme (its zwall set for this
- * step); a bead already within them stays as it is, bit for bit. */
-void ms_dem_clamp_bead(ms_sim *sim, size_t i);
-/* Bead-bead forces of the valid pairs into fx, fy, fz (the blocks at once
- * on the run's threads, then the pairs across). */
-int ms_dem_contacts_pairs(ms_sim *sim);
 /* The threads a pass over the beads or the pairs is split over: the run's
  * pool, one below MS_DEM_SPLIT_MIN_BEADS beads. */
 static inline unsigned ms_dem_split_threads(const ms_sim *sim)
@@ -310,6 +453,40 @@ static inline int ms_dem_bead_block(const ms_sim *sim, size_t i)
 {
     return sim->cell[i] >= sim->split_cell;
 }
+/* The block of pair p this step: its beads' (MS_DEM_ACROSS when they
+ * differ). */
+static inline int ms_dem_pair_block(const ms_sim *sim, size_t p)
+{
+    int a = ms_dem_bead_block(sim, (size_t)sim->pa[p]), b = ms_dem_bead_block(sim, (size_t)sim->pb[p]);
+    return a == b ? a : MS_DEM_ACROSS;
+}
+
+/* Room for n entries in *list (capacity *cap, doubling from 1024); 0 when
+ * out of memory. */
+static inline int ms_dem_list_reserve(uint32_t **list, size_t *cap, size_t n)
+{
+    if (*cap >= n)
+        return 1;
+    size_t c = *cap ? 2 * *cap : 1024;
+    c = c > n ? c : n;
+    uint32_t *a = realloc(*list, c * sizeof *a);
+    if (!a)
+        return 0;
+    *list = a;
+    *cap = c;
+    return 1;
+}
+
+/* Pair index p appended to *list (n entries, capacity *cap, doubling);
+ * 0 when out of memory. */
+static inline int ms_dem_list_add(uint32_t **list, size_t *n, size_t *cap, size_t p)
+{
+    if (*n == *cap && !ms_dem_list_reserve(list, cap, *n + 1))
+        return 0;
+    (*list)[(*n)++] = (uint32_t)p;
+    return 1;
+}
+
 /* Set this step's blocks: the split at the middle of the melt's extent
  * along x, from the gate inlet to the front at sim->t (the end wall once
  * filled); the beads in between are about evenly shared. */
@@ -317,23 +494,10 @@ void ms_dem_blocks_split(ms_sim *sim);
 /* fn(ctx, b) for the blocks 0 .. MS_DEM_BLOCKS - 1, at once on the run's
  * threads (in order on one). */
 void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), void *ctx);
-/* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
- * moved apart along its normal by its overlap (shared equally, all to the
- * free bead when the other is captured). MS_PROJECT_START (the first
- * sweep of a step) lists the valid pairs of each block in one pass over
- * the list (the pair list, generations and states do not change during a
- * step's sweeps), then visits them and lists those near contact;
- * MS_PROJECT_FIRST visits the valid ones listed and lists those near
- * contact anew, MS_PROJECT_ACTIVE visits only those,
- * MS_PROJECT_MEASURE visits the valid ones listed and moves none. Returns
- * the largest overlap met, as a share of the contact distance (-1: out of
- * memory for the lists); *touching counts the pairs met overlapping. */
-enum { MS_PROJECT_START, MS_PROJECT_FIRST, MS_PROJECT_ACTIVE, MS_PROJECT_MEASURE };
 
 /* Method scheme: move every pair that overlaps more than cap (a share of
  * its contact distance) back to the cap, Gauss-Seidel over the pair list,
  * a few sweeps; the number of pair moves is added to sim->overlap_caps. */
 void ms_dem_cap_overlaps(ms_sim *sim, double cap);
-double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching);
 
 #endif /* MOLDSEG_DEM_SIM_PRIVATE_H */

@@ -1,0 +1,65 @@
+/* moldseg — the table of per-bead arrays (sim_private.h,
+ * MS_DEM_BEAD_ARRAYS): growth, free and the checkpoint's list go through
+ * it, so that a new per-bead quantity is one line of that list. */
+#include "dem/sim_private.h"
+
+#include "moldseg/error.h"
+
+#include <stddef.h>
+#include <stdlib.h>
+
+/* The element type of a field, for the checkpoint's datasets. */
+#define BEAD_TYPE(T) \
+    _Generic((T *)0, double *: MS_DEM_F64, unsigned char *: MS_DEM_U8, \
+             uint32_t *: MS_DEM_U32, int32_t *: MS_DEM_I32, default: MS_DEM_OTHER)
+
+#define BEAD_ENTRY(T, field, saved, units_) \
+    {.name = saved, .units = units_, .offset = offsetof(struct ms_sim, field), \
+     .size = sizeof(T), .type = BEAD_TYPE(T)},
+
+static const struct ms_dem_bead_array table[] = {
+    MS_DEM_BEAD_ARRAYS(BEAD_ENTRY)
+    /* the blocks' lists of the beads a sweep moved (stokes; workspace) */
+    {.offset = offsetof(struct ms_sim, blk[0].pushed), .size = sizeof(int32_t),
+     .type = MS_DEM_I32},
+    {.offset = offsetof(struct ms_sim, blk[1].pushed), .size = sizeof(int32_t),
+     .type = MS_DEM_I32},
+};
+_Static_assert(MS_DEM_BLOCKS == 2, "one pushed list a block in the table");
+
+size_t ms_dem_bead_arrays(const struct ms_dem_bead_array **all)
+{
+    *all = table;
+    return sizeof table / sizeof table[0];
+}
+
+int ms_dem_grow(ms_sim *sim, size_t need)
+{
+    if (need <= sim->cap)
+        return MS_OK;
+    size_t cap = sim->cap ? sim->cap : 1024;
+    while (cap < need)
+        cap *= 2;
+    int ok = 1;
+    for (size_t k = 0; k < sizeof table / sizeof table[0]; k++) {
+        void **a = ms_dem_bead_ptr(sim, &table[k]);
+        void *q = realloc(*a, cap * table[k].size);
+        if (q)
+            *a = q;
+        else
+            ok = 0; /* keep the old one: the simulation stays consistent */
+    }
+    if (!ok)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu particles", cap);
+    sim->cap = cap;
+    return MS_OK;
+}
+
+void ms_dem_beads_free(ms_sim *sim)
+{
+    for (size_t k = 0; k < sizeof table / sizeof table[0]; k++) {
+        void **a = ms_dem_bead_ptr(sim, &table[k]);
+        free(*a);
+        *a = NULL;
+    }
+}

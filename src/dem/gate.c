@@ -1,0 +1,176 @@
+/* moldseg — the film gate of the DEM pass: its velocity profile (the
+ * cavity inlet's flowing part stretched to the gate), the insertion of new
+ * beads at the nominal volume fraction, and placing a bead. */
+#include "dem/sim_private.h"
+
+#include "moldseg/error.h"
+
+#include <gsl/gsl_rng.h>
+#include <math.h>
+#include <stdint.h>
+
+/* Attempts to find a free spot for one new bead before it is deferred to
+ * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
+ * a few attempts). */
+#define INSERT_ATTEMPTS 50
+
+/* Linear interpolation of a layer profile at zeta (0 outside). */
+static double profile_at(const double *zeta, const double *u, size_t n, double ze)
+{
+    if (ze < zeta[0] || ze > zeta[n - 1])
+        return 0.0;
+    size_t lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (zeta[mid] <= ze)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double a = (ze - zeta[lo]) / (zeta[hi] - zeta[lo]);
+    return (1.0 - a) * u[lo] + a * u[hi];
+}
+
+/* The film gate is short and stays hot: its profile is the cavity inlet
+ * profile (flowing part, between the frozen layers at x = 0) stretched to
+ * the gate thickness, scaled to carry the same flow. A gate layer z then
+ * carries the same share of the flow as the cavity layer z * ratio: that
+ * is the equal-stream-function layer of the gate-to-cavity mapping. */
+double ms_dem_gate_velocity(const ms_sim *sim, double z)
+{
+    double zc = z * sim->gate_ratio;
+    return sim->gate_ratio *
+           profile_at(sim->zeta, sim->gate_prof, sim->nl, 2.0 * zc / sim->plan.thickness_m);
+}
+
+int ms_dem_gate_prepare(ms_sim *sim)
+{
+    double x0 = 0.0;
+    int rc = ms_fields_profile(sim->fields, sim->acc_gate, sim->t, x0, sim->gate_prof);
+    double f0 = 0.0;
+    if (!rc)
+        rc = ms_fields_frozen(sim->fields, sim->acc_gate, sim->t, x0, &f0);
+    if (rc)
+        return rc;
+    sim->s0 = ms_frozen_thickness_m(f0, sim->plan.thickness_m);
+    sim->gate_ratio = ms_gate_ratio(f0, sim->plan.thickness_m, sim->plan.gate_thickness_m);
+    double q = 0.0, umax = 0.0;
+    for (size_t l = 0; l + 1 < sim->nl; l++)
+        q += 0.5 * (sim->gate_prof[l] + sim->gate_prof[l + 1]) * (sim->zeta[l + 1] - sim->zeta[l]);
+    for (size_t l = 0; l < sim->nl; l++)
+        umax = fmax(umax, sim->gate_prof[l]);
+    sim->gate_q = q * 0.5 * sim->plan.thickness_m;
+    sim->gate_umax = umax * sim->gate_ratio;
+    return MS_OK;
+}
+
+/* (sim_private.h) ux, uz NAN: no sample on the path (sample_range). */
+void ms_dem_forget_last_sample(ms_sim *sim, size_t i)
+{
+    if (sim->positional)
+        sim->ux[i] = sim->uz[i] = NAN;
+}
+
+/* A new bead of the plan's size. */
+static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
+{
+    int rc = ms_dem_grow(sim, sim->n + 1);
+    if (rc)
+        return rc;
+    size_t i = sim->n++;
+    sim->x[i] = x;
+    sim->y[i] = y;
+    sim->z[i] = z;
+    sim->rad[i] = sim->plan.radius_m;
+    sim->mass[i] = sim->plan.particle_mass_kg;
+    sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
+    sim->ux[i] = sim->uz[i] = sim->positional ? NAN : 0.0; /* (no sample on its path yet) */
+    sim->held[i] = 0.0;
+    sim->s[i] = NAN; /* no frozen surface seen yet */
+    sim->tcap[i] = NAN; /* not captured */
+    sim->state[i] = (unsigned char)st;
+    sim->moved[i] = 0;
+    sim->gen[i] = 0;
+    ms_dem_set_reference(sim, i);
+    if (!sim->contacts)
+        return MS_OK; /* no cells, no pairs: nothing looks for neighbours */
+    ms_dem_cell_insert(sim, i);
+    return ms_dem_pairs_add_around(sim, i);
+}
+
+/* Try to place `count` beads; `inlet`: in the melt that entered the gate
+ * during this step (z weighted by the gate velocity, x within u dt of the
+ * inlet), else uniformly in the whole gate. Returns beads not placed. */
+static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
+{
+    const struct ms_plan *p = &sim->plan;
+    double zmax = 0.5 * p->gate_thickness_m - p->wall_margin_m;
+    double x_in = -p->gate_length_m + p->wall_margin_m; /* a radius off the inlet wall */
+    *missed = 0;
+    for (size_t b = 0; b < count; b++) {
+        int done = 0;
+        for (int a = 0; a < INSERT_ATTEMPTS && !done; a++) {
+            double z = (2.0 * gsl_rng_uniform(sim->rng) - 1.0) * zmax;
+            double y = gsl_rng_uniform(sim->rng) * p->strip_width_m;
+            double x;
+            if (inlet) {
+                double u = ms_dem_gate_velocity(sim, z);
+                if (gsl_rng_uniform(sim->rng) * sim->gate_umax >= u)
+                    continue; /* flux weighting: rejection on u(z) */
+                x = x_in + gsl_rng_uniform(sim->rng) * u * dt;
+            } else {
+                x = x_in + gsl_rng_uniform(sim->rng) * (p->gate_length_m - p->wall_margin_m);
+            }
+            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, p->radius_m, SIZE_MAX, 1))
+                continue;
+            int rc = place(sim, x, y, z, MS_P_GATE);
+            if (rc)
+                return rc;
+            done = 1;
+        }
+        if (!done)
+            (*missed)++;
+    }
+    return MS_OK;
+}
+
+int ms_dem_insert_step(ms_sim *sim, double dt)
+{
+    if (!(sim->gate_umax > 0.0))
+        return MS_OK;
+    const struct ms_plan *p = &sim->plan;
+    double owed = sim->carry +
+                  p->volume_fraction * sim->gate_q * p->strip_width_m * dt / p->particle_volume_m3;
+    size_t count = (size_t)owed, missed;
+    sim->carry = owed - (double)count;
+    int rc = insert_beads(sim, count, 1, dt, &missed);
+    sim->deferred += missed;
+    sim->carry += (double)missed;
+    return rc;
+}
+
+int ms_dem_initial_fill(ms_sim *sim)
+{
+    const struct ms_plan *p = &sim->plan;
+    double owed = p->volume_fraction * p->gate_length_m * p->gate_thickness_m * p->strip_width_m /
+                  p->particle_volume_m3;
+    size_t count = (size_t)owed, missed;
+    sim->carry = owed - (double)count;
+    int rc = insert_beads(sim, count, 0, 0.0, &missed);
+    sim->deferred += missed;
+    sim->carry += (double)missed;
+    return rc;
+}
+
+int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
+{
+    const struct ms_plan *p = &sim->plan;
+    int in_gate = x < 0.0;
+    double zlim = 0.5 * (in_gate ? p->gate_thickness_m : p->thickness_m);
+    if (!(x >= -p->gate_length_m && x <= p->length_m && y >= 0.0 && y < p->strip_width_m &&
+          fabs(z) <= zlim))
+        return ms_error(MS_ERR_INPUT, "DEM: particle at (%g, %g, %g) mm is outside the domain",
+                        x * 1e3, y * 1e3, z * 1e3);
+    return place(sim, x, y, z, in_gate ? MS_P_GATE : MS_P_MELT);
+}
+

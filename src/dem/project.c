@@ -1,0 +1,479 @@
+/* moldseg — the overlap projection of the stokes scheme (docs/method.md
+ * "The stokes scheme"), and the method scheme's overlap cap, which moves
+ * pairs with the same arithmetic (project_in, its one owner): after a
+ * step's advection, Gauss-Seidel sweeps move overlapping pairs apart along
+ * their normals and every free bead within its walls, the blocks of cell
+ * columns at once on the run's threads and the pairs across after both, in
+ * an order that does not depend on the thread count; the gate beads'
+ * substeps find their own pairs. */
+#include "dem/sim_private.h"
+
+#include "moldseg/constants.h"
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+
+/* The stokes scheme's walls, in position: every free bead a radius (its
+ * margin) inside the gate walls and inlet, the frozen surface (the mold
+ * wall where there is none), the shoulder and the end wall, and a cavity
+ * bead not back through the gate opening; y wrapped into the strip. */
+/* fmax and fmin, inline, with the C library's results bit for bit (the
+ * larger / smaller; of two equal values, ±0 included, the second; a NaN
+ * argument gives the other argument). */
+static inline double max2(double x, double y) { return x > y ? x : (y == y ? y : x); }
+static inline double min2(double x, double y) { return x < y ? x : (y == y ? y : x); }
+
+/* The z limit of bead i (m) for this step's sweeps: a radius inside the
+ * gate walls, or inside the frozen surface (the mold wall where there is
+ * none); neither changes during a step's sweeps. */
+double ms_dem_zwall_of(const ms_sim *sim, size_t i)
+{
+    const struct ms_plan *p = &sim->plan;
+    double r = ms_dem_margin(sim, i);
+    if (sim->state[i] == MS_P_GATE)
+        return 0.5 * p->gate_thickness_m - r;
+    double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
+    return max2(0.0, ms_frozen_surface_m(p->thickness_m, s) - r);
+}
+
+/* zwall_of of beads lo .. hi - 1. */
+static int zwall_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
+{
+    (void)arg;
+    for (size_t i = sh->lo; i < sh->hi; i++)
+        sim->zwall[i] = ms_dem_zwall_of(sim, i);
+    return MS_OK;
+}
+
+/* zwall_of of every bead, once a step. */
+static void clamp_walls_prepare(ms_sim *sim)
+{
+    struct ms_dem_bead_job job;
+    ms_dem_over_beads(sim, zwall_range, NULL, &job);
+}
+
+/* (sim_private.h; after clamp_walls_prepare for this step) */
+void ms_dem_clamp_bead(ms_sim *sim, size_t i)
+{
+    const struct ms_plan *p = &sim->plan;
+    double halfG = 0.5 * p->gate_thickness_m, ws = p->strip_width_m;
+    double *x = sim->x, *y = sim->y, *zz = sim->z;
+    if (sim->state[i] == MS_P_FROZEN)
+        return;
+    double r = sim->rad[i], z = zz[i], sgn = z < 0 ? -1.0 : 1.0, lim = sim->zwall[i];
+    /* inside the strip (0 < y < ws: floor(y / ws) = 0) y stays */
+    if (!(y[i] > 0.0 && y[i] < ws)) {
+        y[i] -= ws * floor(y[i] / ws);
+        if (y[i] >= ws)
+            y[i] = 0.0;
+    }
+    if (fabs(z) > lim)
+        zz[i] = sgn * lim;
+    if (sim->state[i] == MS_P_GATE) {
+        x[i] = max2(x[i], -p->gate_length_m + r);
+        return;
+    }
+    if (x[i] < r && fabs(zz[i]) > halfG)
+        x[i] = r;
+    x[i] = min2(max2(x[i], 0.0), p->length_m - r);
+}
+
+/* Beads lo .. hi - 1 within the walls. */
+static int clamp_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
+{
+    (void)arg;
+    for (size_t i = sh->lo; i < sh->hi; i++)
+        ms_dem_clamp_bead(sim, i);
+    return MS_OK;
+}
+
+/* Every bead within the walls (the first sweep of a step: the advection
+ * moved them all). */
+static void clamp_walls(ms_sim *sim)
+{
+    struct ms_dem_bead_job job;
+    ms_dem_over_beads(sim, clamp_range, NULL, &job);
+}
+
+/* The beads of block b the last sweep moved within the walls: the others
+ * are within them since the sweep before (ms_dem_clamp_bead leaves them as
+ * they are). */
+static void clamp_block(ms_sim *sim, int b, void *ctx)
+{
+    (void)ctx;
+    struct ms_dem_block *B = &sim->blk[b];
+    for (size_t k = 0; k < B->npushed; k++) {
+        size_t i = (size_t)B->pushed[k];
+        sim->push_mark[i] = 0;
+        ms_dem_clamp_bead(sim, i);
+    }
+    B->npushed = 0;
+}
+
+static void clamp_pushed(ms_sim *sim)
+{
+    ms_dem_run_blocks(sim, clamp_block, NULL);
+}
+
+/* Pairs within this share of their contact distance in the first sweep of
+ * a step are the ones later sweeps visit (our choice: later sweeps move
+ * beads by a share of the overlaps left, far less than this). */
+#define ACTIVE_GAP 0.1
+/* (1 + ACTIVE_GAP)^2 (1 + 1e-9): a squared distance beyond NEAR_R2 c^2 is
+ * surely more than ACTIVE_GAP of c apart */
+#define NEAR_R2 (1.21 * (1.0 + 1e-9))
+
+/* The arrays a projection reads and moves, held in locals by a sweep's
+ * loop (sweep_list), so that they are not read again from the run's
+ * record after every move. */
+struct proj_arrays {
+    double *restrict x, *restrict y, *restrict z;
+    const double *restrict rad;
+    const unsigned char *restrict state;
+    double ws;                    /* strip width (m) */
+};
+
+static inline struct proj_arrays proj_arrays_of(ms_sim *sim)
+{
+    return (struct proj_arrays){sim->x, sim->y, sim->z, sim->rad, sim->state,
+                                sim->plan.strip_width_m};
+}
+
+/* Project beads i and j (a valid pair, of one region, not both captured)
+ * apart, to a distance (1 - allowed) of their contact distance (allowed
+ * 0: touching); returns the overlap / contact distance before the move
+ * (> 0: touching); for a pair apart that share (<= 0) only with `gap` and
+ * when it is above -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0
+ * (no gap); *moved (may be NULL) whether it moved. */
+static inline __attribute__((always_inline)) double
+project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double allowed, int gap,
+           int *moved)
+{
+    double ex = a->x[i] - a->x[j];
+    double ey = ms_dem_wrap_dy(a->y[i] - a->y[j], a->ws);
+    double ez = a->z[i] - a->z[j];
+    double r2 = ex * ex + ey * ey + ez * ez, c = a->rad[i] + a->rad[j];
+    if (moved)
+        *moved = 0;
+    if (r2 >= c * c || r2 == 0.0) {
+        if (!gap || r2 == 0.0)
+            return 0.0;
+        /* beyond (1 + ACTIVE_GAP) c, with a margin far above rounding: the
+         * share is below -ACTIVE_GAP, no need for the root */
+        if (r2 >= NEAR_R2 * c * c)
+            return -1.0;
+        return (c - sqrt(r2)) / c;
+    }
+    double dist = sqrt(r2), ov = c - dist;
+    double lim = (1.0 - allowed) * c; /* the closest the centres may come (c when allowed 0) */
+    if (move && dist < lim) {
+        int fi = a->state[i] == MS_P_FROZEN, fj = a->state[j] == MS_P_FROZEN;
+        double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi, g = (lim - dist) / dist;
+        a->x[i] += wi * g * ex;
+        a->y[i] += wi * g * ey;
+        a->z[i] += wi * g * ez;
+        a->x[j] -= wj * g * ex;
+        a->y[j] -= wj * g * ey;
+        a->z[j] -= wj * g * ez;
+        if (moved)
+            *moved = 1;
+    }
+    return ov / c;
+}
+
+/* project_in on the run's arrays. */
+static inline double project_beads(ms_sim *sim, size_t i, size_t j, int move, double allowed,
+                                   int gap, int *moved)
+{
+    struct proj_arrays a = proj_arrays_of(sim);
+    return project_in(&a, i, j, move, allowed, gap, moved);
+}
+
+/* project_beads for pair p of the list. */
+static inline double project_pair(ms_sim *sim, size_t p, int move, double allowed, int gap,
+                                  int *moved)
+{
+    return project_beads(sim, (size_t)sim->pa[p], (size_t)sim->pb[p], move, allowed, gap, moved);
+}
+
+static int projectable(const ms_sim *sim, size_t p);
+
+/* Sweeps of the cap: a chain of beads held against the flow needs a few
+ * (our choice; what is left over shows in the next step's overlap). */
+#define CAP_SWEEPS 4
+
+void ms_dem_cap_overlaps(ms_sim *sim, double cap)
+{
+    for (int k = 0; k < CAP_SWEEPS; k++) {
+        unsigned long long moved = 0;
+        for (size_t p = 0; p < sim->npairs; p++) {
+            int did;
+            if (projectable(sim, p)) {
+                project_pair(sim, p, 1, cap, 0, &did);
+                moved += (unsigned long long)did;
+            }
+        }
+        sim->overlap_caps += moved;
+        if (!moved)
+            break;
+    }
+}
+
+static int projectable(const ms_sim *sim, size_t p)
+{
+    size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+    if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
+        return 0;
+    if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
+        return 0;
+    return (sim->state[i] == MS_P_GATE) == (sim->state[j] == MS_P_GATE);
+}
+
+/* The largest of two overlaps (> 0; fmax's result). */
+static inline double larger(double worst, double ov) { return worst > ov ? worst : ov; }
+
+/* Bead i moved by a sweep after the first: listed once, in its block, for
+ * the clamp (the block's own thread, or the pairs across after both). */
+static inline void push(ms_sim *sim, size_t i)
+{
+    if (!sim->push_mark[i]) {
+        struct ms_dem_block *B = &sim->blk[ms_dem_bead_block(sim, i)];
+        sim->push_mark[i] = 1;
+        B->pushed[B->npushed++] = (int32_t)i;
+    }
+}
+
+/* A Gauss-Seidel pass over list[0 .. n - 1] (pair indices): project_in
+ * of each pair (allowed 0), the arrays held in locals (the hot loop of the
+ * stokes scheme); `move` moves the pairs overlapping, `gap` gives the
+ * shares of pairs near contact, `listed` lists the beads moved (push),
+ * `relist` lists the pairs above -ACTIVE_GAP into B->active (room for n
+ * reserved). *worst and *touching as sweep_block's. Called with constant
+ * flags: one loop per kind of pass. */
+static inline __attribute__((always_inline)) void
+sweep_list(ms_sim *sim, struct ms_dem_block *B, const uint32_t *restrict list, size_t n, int move,
+           int gap, int listed, int relist, double *worst_out, size_t *touching_out)
+{
+    const struct proj_arrays a = proj_arrays_of(sim);
+    const int32_t *restrict pa = sim->pa, *restrict pb = sim->pb;
+    uint32_t *restrict act = relist ? B->active : NULL;
+    size_t nact = 0, touching = 0;
+    double worst = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        size_t p = list[k], i = (size_t)pa[p], j = (size_t)pb[p];
+        int did;
+        double ov = project_in(&a, i, j, move, 0.0, gap, &did);
+        if (listed && did) {
+            push(sim, i);
+            push(sim, j);
+        }
+        if (relist && ov > -ACTIVE_GAP)
+            act[nact++] = (uint32_t)p;
+        if (ov > 0.0) {
+            worst = larger(worst, ov);
+            touching++;
+        }
+    }
+    if (relist)
+        B->nactive = nact;
+    *worst_out = worst;
+    *touching_out = touching;
+}
+
+/* A sweep's pass over block b's pairs (MS_DEM_ACROSS: the pairs across);
+ * see ms_dem_project_pairs. MS_PROJECT_START and MS_PROJECT_FIRST visit
+ * the valid ones listed (by valid_lists) and list those near contact, the
+ * first without listing the moved beads. */
+static void sweep_block(ms_sim *sim, int b, void *ctx)
+{
+    int pass = *(const int *)ctx;
+    struct ms_dem_block *B = &sim->blk[b];
+    struct ms_dem_found *f = &B->found;
+    double worst = 0.0;
+    size_t touching = 0;
+    if (pass == MS_PROJECT_ACTIVE) {
+        sweep_list(sim, B, B->active, B->nactive, 1, 0, 1, 0, &worst, &touching);
+    } else if (pass == MS_PROJECT_MEASURE) {
+        sweep_list(sim, B, B->valid, B->nvalid, 0, 0, 0, 0, &worst, &touching);
+    } else if (!ms_dem_list_reserve(&B->active, &B->cap_active, B->nvalid)) {
+        B->nomem = 1;
+        B->nactive = 0;
+    } else if (pass == MS_PROJECT_START) {
+        sweep_list(sim, B, B->valid, B->nvalid, 1, 1, 0, 1, &worst, &touching);
+    } else {
+        sweep_list(sim, B, B->valid, B->nvalid, 1, 1, 1, 1, &worst, &touching);
+    }
+    f->worst = worst;
+    f->ncontacts = touching;
+}
+
+/* The valid pairs of the list (projectable this step) into the lists of
+ * their blocks, each in pair order (one pass over the list; the first
+ * sweep then visits each block's list as the later ones do). */
+static void valid_lists(ms_sim *sim)
+{
+    for (int b = 0; b <= MS_DEM_ACROSS; b++)
+        sim->blk[b].nvalid = 0;
+    for (size_t p = 0; p < sim->npairs; p++) {
+        if (!projectable(sim, p))
+            continue;
+        struct ms_dem_block *B = &sim->blk[ms_dem_pair_block(sim, p)];
+        if (!ms_dem_list_add(&B->valid, &B->nvalid, &B->cap_valid, p))
+            B->nomem = 1;
+    }
+}
+
+double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
+{
+    for (int b = 0; b <= MS_DEM_ACROSS; b++)
+        sim->blk[b].nomem = 0;
+    if (pass == MS_PROJECT_START) {
+        ms_dem_blocks_split(sim);
+        valid_lists(sim);
+    }
+    ms_dem_run_blocks(sim, sweep_block, &pass);
+    sweep_block(sim, MS_DEM_ACROSS, &pass);
+    double worst = 0.0;
+    *touching = 0;
+    for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+        if (sim->blk[b].nomem)
+            return -1.0;
+        worst = larger(worst, sim->blk[b].found.worst);
+        *touching += sim->blk[b].found.ncontacts;
+    }
+    return worst;
+}
+
+/* Gate pairs are listed within this many contact distances at the start
+ * of a substep (our choice: the sweeps move a bead by a share of its
+ * overlaps, which a substep keeps below MS_STOKES_MAX_RELATIVE_STEP d). */
+#define GATE_PAIR_REACH 1.5
+
+static _Thread_local const ms_sim *gate_sort_sim; /* (qsort has no context argument; runs
+                                                     of a campaign share the process) */
+
+/* Gate beads by x, then by index. */
+static int gate_by_x(const void *a, const void *b)
+{
+    int32_t i = *(const int32_t *)a, j = *(const int32_t *)b;
+    double xi = gate_sort_sim->x[i], xj = gate_sort_sim->x[j];
+    return xi < xj ? -1 : xi > xj ? 1 : (i > j) - (i < j);
+}
+
+int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
+{
+    /* the pairs: beads sorted by x, each against those after it within
+     * the reach along x */
+    int32_t *order = sim->gate_beads;
+    if (order != beads)
+        memcpy(order, beads, ng * sizeof *order);
+    gate_sort_sim = sim;
+    qsort(order, ng, sizeof *order, gate_by_x);
+    double ws = sim->plan.strip_width_m, reach = GATE_PAIR_REACH * 2.0 * sim->rmax;
+    size_t np = 0;
+    for (size_t a = 0; a < ng; a++) {
+        size_t i = (size_t)order[a];
+        for (size_t b = a + 1; b < ng && sim->x[order[b]] - sim->x[i] < reach; b++) {
+            size_t j = (size_t)order[b];
+            double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
+            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], ws);
+            double lim = GATE_PAIR_REACH * (sim->rad[i] + sim->rad[j]);
+            if (ex * ex + ey * ey + ez * ez >= lim * lim)
+                continue;
+            if (np + 1 > sim->cap_gate_pairs) {
+                size_t cap = sim->cap_gate_pairs ? 2 * sim->cap_gate_pairs : 1024;
+                int32_t *g = realloc(sim->gate_pairs, 2 * cap * sizeof *g);
+                if (!g)
+                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu gate pairs", cap);
+                sim->gate_pairs = g;
+                sim->cap_gate_pairs = cap;
+            }
+            sim->gate_pairs[2 * np] = (int32_t)i;
+            sim->gate_pairs[2 * np + 1] = (int32_t)j;
+            np++;
+        }
+    }
+    /* Gauss-Seidel sweeps, as the step's (gate beads are free: half each) */
+    for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
+        double worst = 0.0;
+        for (size_t p = 0; p < np; p++) {
+            double ov = project_beads(sim, (size_t)sim->gate_pairs[2 * p],
+                                      (size_t)sim->gate_pairs[2 * p + 1], 1, 0.0, 0, NULL);
+            if (ov > 0.0)
+                worst = larger(worst, ov);
+        }
+        for (size_t a = 0; a < ng; a++)
+            ms_dem_clamp_bead(sim, (size_t)order[a]);
+        if (worst < MS_STOKES_OVERLAP_TOL)
+            break;
+    }
+    return MS_OK;
+}
+
+/* The stokes scheme's contacts: the pair list made current for the
+ * advected positions (a step may move beads by more than the skin allows
+ * between rebuilds: the rebuild is done here, before the overlaps are
+ * looked for), then Gauss-Seidel sweeps of pair and wall projections until
+ * every overlap is below MS_STOKES_OVERLAP_TOL of the contact distance or
+ * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
+ * of the list. A bead the sweeps move by skin/2 asks for a rebuild at the
+ * start of the next step. */
+int ms_dem_project(ms_sim *sim)
+{
+    int rc;
+    if (sim->contacts && sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
+        return rc;
+    if (sim->contacts && (rc = ms_dem_pairs_refresh_moved(sim)))
+        return rc;
+    if (!sim->contacts)
+        for (size_t k = 0; k < sim->njumped; k++)
+            sim->moved[sim->jumped[k]] = 0;
+    if (sim->tracer)
+        return MS_OK; /* no walls, no contacts */
+    size_t touching = 0;
+    /* a full sweep (every pair, the near ones listed) first and every
+     * MS_STOKES_FULL_EVERY sweeps, the listed ones in between; done when a
+     * full sweep finds every overlap below the tolerance (a sweep over the
+     * listed pairs alone can miss a pair the sweeps pushed together) */
+    int full = 1;
+    clamp_walls_prepare(sim);
+    for (int b = 0; b < MS_DEM_BLOCKS; b++)
+        sim->blk[b].npushed = 0;
+    memset(sim->push_mark, 0, sim->n);
+    for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
+        double worst = 0.0;
+        if (sim->contacts) {
+            worst = ms_dem_project_pairs(
+                sim, k == 0 ? MS_PROJECT_START : full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
+                &touching);
+            if (worst < 0.0)
+                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                sim->npairs);
+        }
+        if (k == 0) {
+            sim->ncontacts = touching;
+            clamp_walls(sim);
+        } else {
+            clamp_pushed(sim);
+        }
+        sim->sweeps++;
+        if (worst < MS_STOKES_OVERLAP_TOL) {
+            if (full)
+                break;
+            full = 1;
+        } else {
+            full = (k + 1) % MS_STOKES_FULL_EVERY == 0;
+        }
+    }
+    if (sim->contacts) {
+        sim->max_overlap =
+            fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
+        for (size_t i = 0; i < sim->n && !sim->rebuild; i++)
+            sim->rebuild = ms_dem_past_half_skin(sim, i);
+    }
+    return MS_OK;
+}
+

@@ -33,6 +33,7 @@ libmoldseg_sources = files(
   'dem/scheme_stokes.c',
   'dem/capture_depth.c',
   'dem/beads.c',
+  'dem/passes.c',
   'dem/neighbours.c',
   'dem/checkpoint.c',
   'dem/parts.c',

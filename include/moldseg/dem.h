@@ -162,7 +162,8 @@ struct ms_scheme {
      * the run's threads at once: it must not write the state. */
     double (*mobility)(void *state, const struct ms_scheme_input *in);
     /* The planner's: the Verlet skin as a share of d; the scheme's
-     * automatic step (s) and its rule in words (NULL: Eq. 2); the gate
+     * automatic step (s; not > 0: none for this export) and its rule in
+     * words; the gate
      * beads' substeps (NULL: none); the scheme's own refusals of settings
      * that would run but mean nothing (NULL: none; not asked for tracers),
      * a message naming `where` and what to change. */

@@ -1,4 +1,5 @@
-/* moldseg — derived numbers of a DEM run (dry run) and the method's rules. */
+/* moldseg — derived numbers of a DEM run (dry run): the one owner of each;
+ * what depends on the scheme comes from its table. */
 #include "moldseg/dem.h"
 
 #include "dem/sim_private.h"
@@ -189,9 +190,8 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     p->gate_thickness_m = s->gate_thickness_m;
     p->strip_width_m = s->strip_width_m;
     p->wall_margin_m = s->tracer ? 0.0 : p->radius_m;
-    /* The neighbour list's own rule: the skin is a fixed share of d (the
-     * stokes scheme's smaller: its list is rebuilt after most steps'
-     * advection), and the pair cut-off d + skin must stay below half the
+    /* The neighbour list's own rule: the skin is the scheme's fixed share
+     * of d, and the pair cut-off d + skin must stay below half the
      * periodic strip (minimum image). */
     double skin = scheme->skin_fraction;
     p->skin_m = skin * p->diameter_m;
@@ -228,15 +228,13 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     p->time_step_rule = "scene";
     if (!p->time_step_auto)
         p->time_step_s = s->time_step_s;
-    else if (scheme->time_step) {
+    else {
         p->time_step_rule = scheme->time_step_rule;
-        if (!(p->max_shear_rate_1_s > 0))
-            return ms_error(MS_ERR_INPUT, "%s: the export has no shear (largest du/dz 0 1/s): the %s "
-                            "scheme's step needs one; give [numerics] time_step_s", where, s->scheme);
         p->time_step_s = scheme->time_step(p, s);
-    } else {
-        p->time_step_rule = "Eq. 2";
-        p->time_step_s = ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m);
+        if (!(p->time_step_s > 0))
+            return ms_error(MS_ERR_INPUT, "%s: the export has no shear (largest du/dz %.3g 1/s): "
+                            "the %s scheme's step (%s) needs one; give [numerics] time_step_s",
+                            where, p->max_shear_rate_1_s, s->scheme, p->time_step_rule);
     }
     p->step_relative_motion = p->time_step_s * p->cavity_shear_rate_1_s;
     p->step_collisions = 8.0 / M_PI * p->volume_fraction * p->step_relative_motion;

@@ -21,6 +21,13 @@ static double method_mobility(void *state, const struct ms_scheme_input *in)
     return in->dt_s / in->mass_kg;
 }
 
+/* Eq. (2) of the study: dt = 0.3 sqrt(m / k). */
+static double method_time_step(const struct ms_plan *p, const struct ms_scene *s)
+{
+    (void)s;
+    return ms_time_step_rule(p->particle_mass_kg, p->stiffness_N_m);
+}
+
 /* Settings that would run but give numbers that mean nothing. */
 static int method_check(const struct ms_plan *p, const struct ms_scene *s, const char *where)
 {
@@ -270,6 +277,8 @@ const struct ms_scheme ms_scheme_method = {
     .help = "the method's drag: the flow velocity plus F dt / m each step",
     .mobility = method_mobility,
     .skin_fraction = MS_DEM_SKIN_FRACTION,
+    .time_step = method_time_step,
+    .time_step_rule = "Eq. 2",
     .check = method_check,
     .step = &method_step,
 };

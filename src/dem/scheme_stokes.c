@@ -26,7 +26,7 @@ static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene
     double f = scene->relative_step, phi = plan->volume_fraction;
     if (scene->collisions_per_step > 0 && phi > 0)
         f = fmin(f, scene->collisions_per_step * M_PI / (8.0 * phi));
-    return f / g;
+    return g > 0 ? f / g : NAN; /* no shear: no step (the plan refuses) */
 }
 
 /* The gate beads step dt / m so that neighbours there move past each

@@ -641,10 +641,10 @@ static void absurd_numerics_are_refused(void **state)
     strcpy(sc.scheme, "stokes");
     strcpy(sc.capture, "glue");
     assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_ERR_INPUT);
-    assert_message_has("[numerics] capture = glue: unknown (known: rate, depth)");
+    assert_message_has("[numerics] capture = glue: unknown (known: wall, depth, engulf)");
     /* the planner takes the skin and the gate substeps from the scheme's
      * table: each scheme's own */
-    strcpy(sc.capture, "rate");
+    strcpy(sc.capture, "wall");
     sc.time_step_s = 0.0;
     const struct ms_scheme *const *all;
     size_t nall = ms_schemes(&all);
@@ -691,7 +691,7 @@ static void bead_table(void **state)
                 assert_true(!tab[j].name || strcmp(tab[j].name, tab[k].name) != 0);
         }
     }
-    assert_int_equal(named, 21);
+    assert_int_equal(named, 22);
     assert_int_equal(ms_dem_grow(sim, 3 * cap + 7), MS_OK);
     assert_true(sim->cap >= 3 * cap + 7);
     for (size_t k = 0; k < ntab; k++) {

@@ -185,21 +185,41 @@ struct ms_capture_input {
     double radius_m;
     double frozen_m;                 /* s, frozen thickness on the bead's side */
     double frozen_speed_m_s;         /* ds/dt the bead sees (Lagrangian, over the last step) */
-    double shear_rate_1_s;           /* shear rate at the frozen surface */
+    double shear_rate_1_s;           /* the melt's shear rate at the frozen surface, read on
+                                        its flowing side */
     double viscosity_Pa_s;           /* melt viscosity there */
+    double front_viscosity_Pa_s;     /* viscosity of the material at the freezing front */
     double theta;                    /* capture depth in radii */
     double dt_s;
-    double *held_m;                  /* the bead's own memory of the rule (m), in/out */
+    double *held_m;                  /* the bead's own memory of the rule (its units), in/out */
+    /* out, with MS_CAPTURE_TORN: where the bead lands, its centre moved by
+     * dx along the flow (m, signed) and ending `height` above the frozen
+     * surface on the melt side (m) */
+    double *landing_dx_m, *landing_height_m;
+};
+/* What a capture rule decides for a bead this step. */
+enum ms_capture_outcome {
+    MS_CAPTURE_FREE = 0,             /* moves on (with the melt, or held at a wall) */
+    MS_CAPTURE_HELD = 1,             /* captured now: a static obstacle from here on */
+    MS_CAPTURE_TORN = 2,             /* torn out now: the flow's moment rolls it over the
+                                        downstream rim of its contact disc back into the melt
+                                        (ms_tearout_landing) */
 };
 struct ms_capture_rule {
     const char *name, *help;
     int (*create)(const struct ms_plan *plan, const struct ms_scene *scene, void **state);
     void (*free)(void *state);
-    /* 1: captured now. */
+    /* 1: the frozen surface keeps the free beads out, a moving wall (the
+     * readings kept for comparison); 0: a bead moves with the melt around
+     * it and the front embeds it as it passes (the mold walls stay walls) */
+    int frozen_wall;
+    /* enum ms_capture_outcome; called from the run's threads at once: it
+     * must not write the state (only *in->held_m) */
     int (*captured)(void *state, const struct ms_capture_input *in);
 };
-MS_API extern const struct ms_capture_rule ms_capture_depth; /* the method's reading */
-MS_API extern const struct ms_capture_rule ms_capture_rate;  /* race of rates (default) */
+MS_API extern const struct ms_capture_rule ms_capture_depth;  /* the method's reading */
+MS_API extern const struct ms_capture_rule ms_capture_wall;   /* race of rates at a wall */
+MS_API extern const struct ms_capture_rule ms_capture_engulf; /* embedded with the front */
 
 /* Look-up by name, NULL when unknown; the lists, for messages and --help.
  * ms_dem_plan refuses an unknown name, with the known ones. */

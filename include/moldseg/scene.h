@@ -49,7 +49,7 @@ struct ms_scene {
     unsigned seeds;                           /* runs: seed, seed + 1, ... */
     unsigned threads;                         /* for the seeds, 0: one per seed up to the cores */
     char scheme[32];                          /* time-step scheme, "method" */
-    char capture[32];                         /* capture rule, "rate" or "depth" */
+    char capture[32];                         /* reading of the frozen layer (a capture rule) */
     double theta;                             /* capture depth in radii */
     double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
     double theta_shear_rate_1_s;              /* theta(gamma_w) reaches theta here; 0: fixed */

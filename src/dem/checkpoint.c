@@ -4,9 +4,9 @@
  * One HDF5 file holds the whole state of the simulations of one run (the
  * seeds of [numerics] seeds, in order), at a step boundary of each: what
  * the continuation depends on, so that a resumed run gives the same bytes
- * as one that was never stopped. Layout (format CKPT_VERSION, 4):
+ * as one that was never stopped. Layout (format CKPT_VERSION, 5):
  *
- *   /  attributes  format = "moldseg checkpoint", format_version = 4,
+ *   /  attributes  format = "moldseg checkpoint", format_version = 5,
  *                  moldseg_version, scene (ms_scene_describe), export
  *                  (ms_export_files_identity), seeds, rng_type,
  *                  complete = 1 (written last: a file without it was not
@@ -15,16 +15,19 @@
  *     counters     uint64 [], the names in its attribute `names`
  *     reals        float64 [], names in `names` (every one in SI: s, m,
  *                  m/s, m^2/s, or a ratio)
- *     per bead     [n]: x, y, z, x0, y0, z0 (m; x0.. the pair list's
+ *     per bead     [n], the named arrays of the bead table
+ *                  (sim_private.h, MS_DEM_BEAD_ARRAYS) in its order:
+ *                  x, y, z, x0, y0, z0 (m; x0.. the pair list's
  *                  reference positions), vx, vy, vz (m/s, the last step's
  *                  velocity), ux, uz (m/s, the flow sampled in the last
  *                  step, Adams-Bashforth's previous sample in the stokes
  *                  scheme; NaN: none on the bead's path since its
  *                  insertion or jump), radius (m), mass (kg), frozen_m (frozen
  *                  thickness the bead saw last, m; NaN: none yet), held_m
- *                  (the capture rule's memory, m), capture_time (s; NaN: not
- *                  captured; format 2), state, moved (uint8),
- *                  generation, cell (uint32), cell_next (int32)
+ *                  (the capture rule's memory, in its units), capture_time
+ *                  (s; NaN: not captured; format 2), state, moved (uint8),
+ *                  generation, cell, tears (uint32; format 5: times torn
+ *                  out of the skin), cell_next (int32)
  *     jumped       int32 [njumped]: beads teleported in the last step
  *     cell_head    int32 [cells]: the cell list (-1: empty), cell_stamp
  *                  uint32 [cells] (its epoch stamps)
@@ -60,7 +63,7 @@
 #include <unistd.h>
 
 #define CKPT_FORMAT "moldseg checkpoint"
-#define CKPT_VERSION 4
+#define CKPT_VERSION 5
 
 /* Chunks of at most this many elements (HDF5 chunks stay below 4 GB). */
 #define CHUNK_MAX ((hsize_t)1 << 20)

@@ -91,6 +91,7 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->state[i] = (unsigned char)st;
     sim->moved[i] = 0;
     sim->gen[i] = 0;
+    sim->tears[i] = 0;
     ms_dem_set_reference(sim, i);
     if (!sim->contacts)
         return MS_OK; /* no cells, no pairs: nothing looks for neighbours */

@@ -35,8 +35,7 @@ double ms_dem_zwall_of(const ms_sim *sim, size_t i)
     double r = ms_dem_margin(sim, i);
     if (sim->state[i] == MS_P_GATE)
         return 0.5 * p->gate_thickness_m - r;
-    double s = isnan(sim->s[i]) ? 0.0 : sim->s[i];
-    return max2(0.0, ms_frozen_surface_m(p->thickness_m, s) - r);
+    return max2(0.0, ms_frozen_surface_m(p->thickness_m, ms_dem_wall_frozen_m(sim, i)) - r);
 }
 
 /* zwall_of of beads lo .. hi - 1. */

@@ -173,12 +173,13 @@ static int walls_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
             }
             continue;
         }
-        /* a bead not captured and touching the frozen surface (or the mold
-         * wall where there is none) is pushed back into the melt */
-        double e = ms_embedding_depth_m(z, r, H, sim->s[i]);
+        /* a bead not captured and touching its wall (the frozen surface
+         * when the reading makes it one, else the mold wall) is pushed
+         * back into the melt */
+        double e = ms_embedding_depth_m(z, r, H, ms_dem_wall_frozen_m(sim, i));
         if (e > 0) {
             sim->fz[i] -= sgn * k * e;
-            if (!sim->freezing) /* else the capture rule's embedding */
+            if (!sim->freezing || !sim->capture->frozen_wall) /* else the rule's embedding */
                 worst = fmax(worst, e / d);
         }
         if (sim->x[i] < r && fabs(z) > halfG) {

@@ -188,10 +188,6 @@ const char *ms_sim_stage_name(int stage)
     return stage >= 0 && stage < MS_SIM_STAGES ? names[stage] : "?";
 }
 
-/* How far into the melt the shear rate at the frozen surface is read: 1 nm,
- * below any layer spacing of an export (our choice). */
-#define MELT_SIDE_M 1e-9
-
 /* The stokes scheme's step ratio for Adams-Bashforth's weights: this
  * step's dt over the one before (every step but the last is the plan's);
  * NAN: no step follows (the final state's capture test). */
@@ -250,41 +246,8 @@ static int sample_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
          * neither capture nor a wall (tracer runs) */
         double s_old = sim->s[i];
         sim->s[i] = sim->freezing ? ms_frozen_thickness_m(fs.frozen_fraction, H) : 0.0;
-        if (sim->freezing) {
-            double e = ms_embedding_depth_m(sim->z[i], sim->rad[i], H, sim->s[i]);
-            /* the frozen surface motion this bead has seen over the last
-             * step (none right after a jump or insertion) */
-            double ds = isnan(s_old) ? 0.0 : sim->s[i] - s_old;
-            double gw = NAN, eta = NAN;
-            if (e > 0.0) {
-                /* the slope on the melt side of the frozen surface: a
-                 * surface on a layer node would otherwise read the
-                 * frozen interval beyond it (u = 0, no shear) */
-                double zs = copysign(ms_frozen_surface_m(H, sim->s[i]) - MELT_SIDE_M, sim->z[i]);
-                if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zs, &gw)))
-                    return rc;
-                if (ms_fields_has(sim->fields, MS_Q_VISCOSITY) &&
-                    (rc = ms_fields_slice_quantity(sim->slice, MS_Q_VISCOSITY, sim->x[i], zs, &eta)))
-                    return rc;
-            }
-            struct ms_capture_input in = {
-                .embed_m = e,
-                .radius_m = sim->rad[i],
-                .frozen_m = sim->s[i],
-                .frozen_speed_m_s = ds / sim->plan.time_step_s,
-                .shear_rate_1_s = gw,
-                .viscosity_Pa_s = eta,
-                .theta = ms_theta_of_shear(sim->scene->theta, gw,
-                                           sim->scene->theta_shear_rate_1_s),
-                .dt_s = sim->plan.time_step_s,
-                .held_m = &sim->held[i],
-            };
-            if (sim->capture->captured(sim->capture_state, &in)) {
-                sim->state[i] = MS_P_FROZEN;
-                sim->tcap[i] = sim->t;
-                sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
-            }
-        }
+        if (sim->freezing && (rc = ms_dem_skin_test(sim, i, s_old)))
+            return rc;
     }
     return MS_OK;
 }

@@ -106,7 +106,7 @@ struct ms_dem_block {
     X(double, mass, "mass", "kg") \
     X(double, s, "frozen_m", "m")          /* frozen thickness at the bead this step (NAN: \
                                               not seen) */ \
-    X(double, held, "held_m", "m")         /* the capture rule's memory */ \
+    X(double, held, "held_m", NULL)        /* the capture rule's memory (its units) */ \
     X(double, tcap, "capture_time", "s")   /* the start of the step that captured it; \
                                               NAN while not captured */ \
     X(unsigned char, state, "state", NULL) /* enum ms_particle_state */ \
@@ -114,6 +114,7 @@ struct ms_dem_block {
     X(uint32_t, gen, "generation", NULL)   /* bumped when a bead teleports: its old \
                                               pairs die */ \
     X(uint32_t, cell, "cell", NULL)        /* cell of the reference position */ \
+    X(uint32_t, tears, "tears", NULL)      /* times the flow tore it out of the skin */ \
     X(int32_t, next, "cell_next", NULL)    /* cell list chain */ \
     X(int32_t, jumped, NULL, NULL)         /* the beads teleported this step, [njumped] \
                                               (saved by the checkpoint with its count) */ \
@@ -303,6 +304,14 @@ void ms_dem_lap(ms_sim *sim, int st, double *mark);
 /* MS_ERR_RUN: bead i `why` (went through a wall, ...) at this step. */
 int ms_dem_lost(const ms_sim *sim, size_t i, const char *why);
 
+/* The frozen thickness the walls of bead i see (m): its own frozen layer
+ * when the reading makes the frozen surface a wall, else 0 (the mold
+ * wall); 0 before the bead has seen one. */
+static inline double ms_dem_wall_frozen_m(const ms_sim *sim, size_t i)
+{
+    return sim->capture->frozen_wall && !isnan(sim->s[i]) ? sim->s[i] : 0.0;
+}
+
 /* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
 static inline double ms_dem_margin(const ms_sim *sim, size_t i)
 {
@@ -320,6 +329,13 @@ int ms_dem_initial_fill(ms_sim *sim);
  * as its last one is not on its path any more (none: its next step is
  * Euler's). */
 void ms_dem_forget_last_sample(ms_sim *sim, size_t i);
+
+/* The bead-skin interaction (skin.c): bead i, sampled this step (its
+ * frozen thickness s[i] now, s_old the step before, NAN: none seen), asked
+ * to the capture rule with the melt's shear rate and viscosity on the
+ * flowing side of its frozen surface and the front's viscosity; captured,
+ * or torn out and landed where the rule says. Writes only bead i. */
+int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old);
 
 /* The moves of a step of dt (moves.c): the scheme's velocities, then in
  * bead order the advection, gate exits and fountain jumps. */

@@ -95,7 +95,9 @@ static const struct key keys[] = {
      "method scheme: bead-bead overlaps above this % of d are moved back to it after each step "
      "(the stiffness rule's design overlap); 0 = the springs alone (5)"},
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
-     "capture rule: rate (race of front and roll-out, default) or depth (e >= theta r, the method)"},
+     "reading of the frozen layer: wall (a moving wall, race of front and roll-out), depth "
+     "(a wall, e >= theta r: the method's), engulf (no wall: embedded with the front, stays at "
+     "theta r)"},
     {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
     {"numerics", "rollout_c", K_DOUBLE, OFF(rollout_c), 0, 1, 0, INF, 1,
      "roll-out speed c gamma_w r of a bead on the frozen front, rate capture (0.5)"},
@@ -156,7 +158,7 @@ void ms_scene_init(struct ms_scene *s)
     s->flow_tolerance = MS_DEFAULT_FLOW_TOLERANCE;
     s->seed = 1;
     strcpy(s->scheme, "method");
-    strcpy(s->capture, "rate");
+    strcpy(s->capture, "wall");
     s->theta = MS_DEFAULT_THETA;
     s->interp = MS_INTERP_LINEAR;
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;

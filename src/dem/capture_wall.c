@@ -1,4 +1,6 @@
-/* moldseg — capture as a race of rates (docs/method.md "Capture").
+/* moldseg — the `wall` reading: the frozen surface a moving wall, and
+ * capture as a race of rates (docs/method.md "The readings of the frozen
+ * layer"). Kept for comparison; not the default.
  *
  * A bead touching the frozen surface (e > 0) is embedded further as the
  * front advances past it, by the frozen-surface motion ds that the bead
@@ -46,13 +48,14 @@ static int rate_captured(void *state, const struct ms_capture_input *in)
     double roll = st->c * (isfinite(in->shear_rate_1_s) ? in->shear_rate_1_s : 0.0) *
                   in->radius_m * in->dt_s;
     *in->held_m = fmax(0.0, *in->held_m + ds - roll);
-    return *in->held_m >= in->theta * in->radius_m;
+    return *in->held_m >= in->theta * in->radius_m ? MS_CAPTURE_HELD : MS_CAPTURE_FREE;
 }
 
-const struct ms_capture_rule ms_capture_rate = {
-    .name = "rate",
-    .help = "race of rates: the front embeds a touching bead at ds/dt, the flow rolls it out at "
-            "c gamma_w r; captured at theta r",
+const struct ms_capture_rule ms_capture_wall = {
+    .name = "wall",
+    .help = "the frozen surface a moving wall; race of rates: the front embeds a touching bead "
+            "at ds/dt, the flow rolls it out at c gamma_w r; captured at theta r",
+    .frozen_wall = 1,
     .create = rate_create,
     .free = rate_free,
     .captured = rate_captured,

@@ -1,0 +1,98 @@
+/* moldseg — the bead-skin interaction (docs/method.md "The readings of the
+ * frozen layer"): what a capture rule is told about a bead at its frozen
+ * surface, what follows from its answer (captured, or torn out and landed
+ * back in the melt), and the skin as seen at the end (beads inside the
+ * frozen layer and at its surface, against what the nominal content puts
+ * there).
+ *
+ * Units SI. The frozen surface of a bead's side is at |z| = H/2 - s. */
+#include "dem/sim_private.h"
+
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <string.h>
+
+/* |z| (m) where the melt's own shear rate and viscosity at a frozen
+ * surface |z| = zs are read: the middle of the last layer interval of the
+ * export wholly on the melt side. The interval that straddles the surface
+ * mixes the frozen layer's u = 0 into the slope (measured 2.5-4.5 times
+ * below the melt's own one layer in, 20 cm3/s at x = 20 mm). Where no
+ * whole interval lies between the mid-plane and the surface, 1 nm inside
+ * the surface (below any layer spacing). */
+static double melt_side_z(const ms_sim *sim, double zs)
+{
+    const double *zeta = sim->zeta;
+    size_t nl = sim->nl;
+    double ze = 2.0 * zs / sim->plan.thickness_m;
+    /* the largest node at or below the surface */
+    size_t lo = 0, hi = nl;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (zeta[mid] <= ze)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    if (lo == 0 || !(zeta[lo] <= ze) || zeta[lo - 1] < 0.0)
+        return zs - 1e-9;
+    return 0.25 * (zeta[lo - 1] + zeta[lo]) * sim->plan.thickness_m;
+}
+
+int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
+{
+    const struct ms_plan *p = &sim->plan;
+    double H = p->thickness_m, r = sim->rad[i], s = sim->s[i];
+    double e = ms_embedding_depth_m(sim->z[i], r, H, s);
+    /* the frozen surface motion this bead has seen over the last step
+     * (none right after a jump or insertion) */
+    double ds = isnan(s_old) ? 0.0 : s - s_old;
+    double gw = NAN, eta = NAN;
+    int rc;
+    if (e > 0.0) {
+        double zs = ms_frozen_surface_m(H, s);
+        double zm = copysign(melt_side_z(sim, zs), sim->z[i]);
+        if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zm, &gw)))
+            return rc;
+        if (ms_fields_has(sim->fields, MS_Q_VISCOSITY) &&
+            (rc = ms_fields_slice_quantity(sim->slice, MS_Q_VISCOSITY, sim->x[i], zm, &eta)))
+            return rc;
+    }
+    double dx = 0.0, height = NAN;
+    struct ms_capture_input in = {
+        .embed_m = e,
+        .radius_m = r,
+        .frozen_m = s,
+        .frozen_speed_m_s = ds / p->time_step_s,
+        .shear_rate_1_s = gw,
+        .viscosity_Pa_s = eta,
+        .front_viscosity_Pa_s = NAN,
+        .theta = ms_theta_of_shear(sim->scene->theta, gw, sim->scene->theta_shear_rate_1_s),
+        .dt_s = p->time_step_s,
+        .held_m = &sim->held[i],
+        .landing_dx_m = &dx,
+        .landing_height_m = &height,
+    };
+    switch (sim->capture->captured(sim->capture_state, &in)) {
+    case MS_CAPTURE_HELD:
+        sim->state[i] = MS_P_FROZEN;
+        sim->tcap[i] = sim->t;
+        sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
+        break;
+    case MS_CAPTURE_TORN: {
+        /* rolled over the downstream rim back onto the surface: the move
+         * is the bead's own (no other bead is written); the pair list sees
+         * it as any move (a rebuild past half the skin), and its next
+         * advection starts afresh (Euler's) */
+        double zc = ms_frozen_surface_m(H, s) - (isfinite(height) ? height : r);
+        sim->z[i] = copysign(fmax(0.0, zc), sim->z[i]);
+        sim->x[i] = fmin(sim->x[i] + dx, p->length_m - ms_dem_margin(sim, i));
+        sim->tears[i]++;
+        ms_dem_forget_last_sample(sim, i);
+        break;
+    }
+    default:
+        break;
+    }
+    return MS_OK;
+}

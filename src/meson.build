@@ -30,6 +30,7 @@ libmoldseg_sources = files(
   'dem/checkpoint.c',
   'dem/parts.c',
   'dem/capture_rate.c',
+  'dem/tearout.c',
   'dem/bench_contact.c',
   'report/report.c',
   'report/report_write.c',

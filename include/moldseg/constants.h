@@ -114,6 +114,44 @@
  * Chem. Eng. Sci. 22, 653). Not fitted to any result. */
 #define MS_DEFAULT_ROLLOUT_C           0.5
 
+/* Tear-out from the moment balance about the downstream rim
+ * (docs/tearout.md; src/dem/tearout.c, not yet a capture rule).
+ * A sphere of radius r held fixed touching a plane wall in a simple shear
+ * flow G n: force F = 6 pi mu r (G r) f*, torque about its centre
+ * T = 4 pi mu r^3 G t*, f* = 1.7005 and t* = 0.9440 (O'Neill 1968, Chem.
+ * Eng. Sci. 23, 1293, the exact solution at contact; the limit of Goldman,
+ * Cox and Brenner 1967, Chem. Eng. Sci. 22, 653). Theory, not keys. */
+#define MS_TOUCHING_SPHERE_FORCE_COEFF   1.7005
+#define MS_TOUCHING_SPHERE_TORQUE_COEFF  0.9440
+/* Resistance to rotation about a point of a sphere's surface in an
+ * unbounded fluid of viscosity mu, in units of pi mu r^3: 8 (rotation
+ * about the centre, Stokes/Kirchhoff) + 6 (the centre's translation at
+ * Omega r, Stokes drag 6 pi mu r U, on the lever r); translation and
+ * rotation of one sphere do not couple (Happel and Brenner 1965, Low
+ * Reynolds number hydrodynamics, ch. 5). The anchor of both resistances. */
+#define MS_ROTATION_ABOUT_SURFACE_POINT  14.0
+/* The free constants of the tear-out balance: the real resistances over
+ * their anchor, front side (C_h: the viscous material at the freezing
+ * front around the embedded cap) and melt side (C_m: the bead's exposed
+ * part rolling in the melt at a surface). 1 = the anchor; the calibration
+ * issue fits them. Not fitted to any result. */
+#define MS_DEFAULT_TEAROUT_HOLD_C        1.0
+#define MS_DEFAULT_TEAROUT_MELT_C        1.0
+/* The fixtures' material where an export carries neither viscosity nor
+ * temperature: Cross-WLF of a public Moldflow-measured PP grade, the law of
+ * tools/fillmodel (docs/fillmodel.md), melt 230 C, no-flow 130 C. The
+ * front's viscosity is the law's eta0 at the no-flow temperature
+ * (1.09e4 Pa s; 5.4e2 at 230 C). */
+#define MS_FIXTURE_CROSS_WLF_N           0.2895
+#define MS_FIXTURE_CROSS_WLF_TAU_STAR_PA 37623.5
+#define MS_FIXTURE_CROSS_WLF_D1_PA_S     2.17218e14
+#define MS_FIXTURE_CROSS_WLF_D2_K        263.15
+#define MS_FIXTURE_CROSS_WLF_D3_K_PA     0.0
+#define MS_FIXTURE_CROSS_WLF_A1          32.463
+#define MS_FIXTURE_CROSS_WLF_A2_K        51.6
+#define MS_FIXTURE_MELT_TEMPERATURE_K    503.15
+#define MS_FIXTURE_NOFLOW_TEMPERATURE_K  403.15
+
 /* Default strip width of the periodic 2.5-D model (across the flow). Our
  * choice: 1 mm keeps the demo case below a minute on two cores while holding
  * thousands of beads; the scene can widen it. */

@@ -32,3 +32,9 @@ if xlsxwriter_dep.found()
     dependencies : [moldseg_dep, xlsxwriter_dep],
     install : false)
 endif
+
+# The tear-out balance at the fixture conditions: docs/tearout.md's table.
+tearout_table = executable('tearout_table', 'diagnostics/tearout_table.c',
+  include_directories : [inc, src_inc, config_inc],
+  dependencies : [moldseg_dep],
+  install : false)

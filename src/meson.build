@@ -40,6 +40,7 @@ libmoldseg_sources = files(
   'dem/parts.c',
   'dem/capture_wall.c',
   'dem/capture_engulf.c',
+  'dem/capture_balance.c',
   'dem/tearout.c',
   'dem/bench_contact.c',
   'report/report.c',

@@ -220,6 +220,7 @@ struct ms_capture_rule {
 MS_API extern const struct ms_capture_rule ms_capture_depth;  /* the method's reading */
 MS_API extern const struct ms_capture_rule ms_capture_wall;   /* race of rates at a wall */
 MS_API extern const struct ms_capture_rule ms_capture_engulf; /* embedded with the front */
+MS_API extern const struct ms_capture_rule ms_capture_balance; /* moment balance (default) */
 
 /* Look-up by name, NULL when unknown; the lists, for messages and --help.
  * ms_dem_plan refuses an unknown name, with the known ones. */

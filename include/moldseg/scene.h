@@ -38,6 +38,11 @@ struct ms_scene {
     /* [material], kg/m^3 */
     double glass_density_kg_m3;
     double polymer_density_kg_m3;             /* of the melt ([material] melt_density_kg_m3) */
+    /* the melt's viscosity law where the export has no viscosity (Cross-WLF,
+     * Moldflow's form) and its temperatures, degrees C: for the tear-out
+     * balance (the front's viscosity: eta0 at the no-flow temperature) */
+    double melt_temperature_C, noflow_temperature_C;
+    double wlf_n, wlf_tau_star_Pa, wlf_D1_Pa_s, wlf_D2_K, wlf_D3_K_Pa, wlf_A1, wlf_A2_K;
     /* [filler] */
     double weight_fraction;                   /* 0..1 */
     double diameter_m;
@@ -51,7 +56,9 @@ struct ms_scene {
     char scheme[32];                          /* time-step scheme, "method" */
     char capture[32];                         /* reading of the frozen layer (a capture rule) */
     double theta;                             /* capture depth in radii */
-    double rollout_c;                         /* roll-out speed / (gamma_w r), rate capture */
+    double rollout_c;                         /* roll-out speed / (gamma_w r), wall reading */
+    double tearout_hold_c, tearout_melt_c;    /* balance reading: the resistances to the roll
+                                                 over their anchor, front and melt side */
     double theta_shear_rate_1_s;              /* theta(gamma_w) reaches theta here; 0: fixed */
     double relative_step;                     /* stokes scheme: dt <= this / gamma_max */
     double collisions_per_step;               /* stokes scheme: dt <= this pi / (8 phi_v

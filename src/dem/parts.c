@@ -8,8 +8,8 @@
 #include <string.h>
 
 static const struct ms_scheme *const all_schemes[] = {&ms_scheme_method, &ms_scheme_stokes};
-static const struct ms_capture_rule *const all_captures[] = {&ms_capture_wall, &ms_capture_depth,
-                                                              &ms_capture_engulf};
+static const struct ms_capture_rule *const all_captures[] = {
+    &ms_capture_balance, &ms_capture_wall, &ms_capture_depth, &ms_capture_engulf};
 
 #define COUNT(a) (sizeof(a) / sizeof((a)[0]))
 

@@ -65,6 +65,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->contacts = scene->contacts && !scene->tracer;
     sim->freezing = scene->freezing && !scene->tracer;
     sim->has_w = ms_fields_has_w(fields);
+    sim->front_viscosity = ms_dem_front_viscosity_Pa_s(scene);
     sim->t = p->start_time_s;
     atomic_store_explicit(&sim->pub_t, sim->t, memory_order_relaxed);
     sim->inserting = 1;

@@ -183,6 +183,7 @@ struct ms_sim {
     double carry;                     /* fractional beads owed to the gate */
 
     int has_w, tracer, contacts, freezing;
+    double front_viscosity;           /* Pa s, ms_dem_front_viscosity_Pa_s */
 
     /* particles, struct of arrays [cap]: the arrays of MS_DEM_BEAD_ARRAYS
      * below (beads.c grows, frees and lists them), and the blocks' pushed
@@ -336,6 +337,10 @@ void ms_dem_forget_last_sample(ms_sim *sim, size_t i);
  * flowing side of its frozen surface and the front's viscosity; captured,
  * or torn out and landed where the rule says. Writes only bead i. */
 int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old);
+/* The viscosity of the material at the freezing front (Pa s): the
+ * scene's law's eta0 at its no-flow temperature (the surface of the
+ * frozen layer is that isotherm). */
+double ms_dem_front_viscosity_Pa_s(const struct ms_scene *scene);
 
 /* The moves of a step of dt (moves.c): the scheme's velocities, then in
  * bead order the advection, gate exits and fountain jumps. */

@@ -8,6 +8,7 @@
  * Units SI. The frozen surface of a bead's side is at |z| = H/2 - s. */
 #include "dem/sim_private.h"
 
+#include "dem/tearout.h"
 #include "moldseg/error.h"
 
 #include <math.h>
@@ -39,6 +40,39 @@ static double melt_side_z(const ms_sim *sim, double zs)
     return 0.25 * (zeta[lo - 1] + zeta[lo]) * sim->plan.thickness_m;
 }
 
+/* The scene's viscosity law. */
+static struct ms_cross_wlf scene_law(const struct ms_scene *sc)
+{
+    return (struct ms_cross_wlf){.n = sc->wlf_n, .tau_star_Pa = sc->wlf_tau_star_Pa,
+                                 .D1_Pa_s = sc->wlf_D1_Pa_s, .D2_K = sc->wlf_D2_K,
+                                 .D3_K_Pa = sc->wlf_D3_K_Pa, .A1 = sc->wlf_A1,
+                                 .A2_K = sc->wlf_A2_K};
+}
+
+double ms_dem_front_viscosity_Pa_s(const struct ms_scene *sc)
+{
+    struct ms_cross_wlf law = scene_law(sc);
+    return ms_dem_tearout_cross_wlf_Pa_s(&law, sc->noflow_temperature_C + 273.15, 0.0, 0.0);
+}
+
+/* The melt's viscosity on the flowing side of the surface (Pa s): the
+ * export's where it has one, else the scene's law at the export's
+ * temperature there (the melt temperature where it has none) and the
+ * melt's shear rate gw. */
+static int melt_viscosity(const ms_sim *sim, double x, double zm, double gw, double *eta)
+{
+    int rc;
+    if (ms_fields_has(sim->fields, MS_Q_VISCOSITY))
+        return ms_fields_slice_quantity(sim->slice, MS_Q_VISCOSITY, x, zm, eta);
+    double T = sim->scene->melt_temperature_C + 273.15;
+    if (ms_fields_has(sim->fields, MS_Q_TEMPERATURE) &&
+        (rc = ms_fields_slice_quantity(sim->slice, MS_Q_TEMPERATURE, x, zm, &T)))
+        return rc;
+    struct ms_cross_wlf law = scene_law(sim->scene);
+    *eta = ms_dem_tearout_cross_wlf_Pa_s(&law, T, 0.0, gw);
+    return MS_OK;
+}
+
 int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
 {
     const struct ms_plan *p = &sim->plan;
@@ -52,10 +86,8 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
     if (e > 0.0) {
         double zs = ms_frozen_surface_m(H, s);
         double zm = copysign(melt_side_z(sim, zs), sim->z[i]);
-        if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zm, &gw)))
-            return rc;
-        if (ms_fields_has(sim->fields, MS_Q_VISCOSITY) &&
-            (rc = ms_fields_slice_quantity(sim->slice, MS_Q_VISCOSITY, sim->x[i], zm, &eta)))
+        if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zm, &gw)) ||
+            (rc = melt_viscosity(sim, sim->x[i], zm, gw, &eta)))
             return rc;
     }
     double dx = 0.0, height = NAN;
@@ -66,7 +98,7 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
         .frozen_speed_m_s = ds / p->time_step_s,
         .shear_rate_1_s = gw,
         .viscosity_Pa_s = eta,
-        .front_viscosity_Pa_s = NAN,
+        .front_viscosity_Pa_s = sim->front_viscosity,
         .theta = ms_theta_of_shear(sim->scene->theta, gw, sim->scene->theta_shear_rate_1_s),
         .dt_s = p->time_step_s,
         .held_m = &sim->held[i],

@@ -68,6 +68,24 @@ static const struct key keys[] = {
     {"material", "melt_density_kg_m3", K_DOUBLE, OFF(polymer_density_kg_m3), 0, 1, 0, INF, 1,
      "polymer melt density: the simulated volume is molten, so inserting and reporting use it "
      "(738, PP at 230 C)"},
+    {"material", "melt_temperature_C", K_DOUBLE, OFF(melt_temperature_C), 0, 1, -273.15, INF, 1,
+     "melt temperature, for its viscosity where the export has none (230, the study's)"},
+    {"material", "noflow_temperature_C", K_DOUBLE, OFF(noflow_temperature_C), 0, 1, -273.15, INF,
+     1, "no-flow temperature of the frozen layer's surface: the front's viscosity is the law's "
+     "eta0 there (130)"},
+    {"material", "cross_wlf_n", K_DOUBLE, OFF(wlf_n), 0, 1, 0, 1, 0,
+     "Cross-WLF n of the melt's viscosity law (0.2895; the generated fixtures' PP)"},
+    {"material", "cross_wlf_tau_star_Pa", K_DOUBLE, OFF(wlf_tau_star_Pa), 0, 1, 0, INF, 1,
+     "Cross-WLF tau* (37623.5)"},
+    {"material", "cross_wlf_D1_Pa_s", K_DOUBLE, OFF(wlf_D1_Pa_s), 0, 1, 0, INF, 1,
+     "Cross-WLF D1 (2.17218e14)"},
+    {"material", "cross_wlf_D2_K", K_DOUBLE, OFF(wlf_D2_K), 0, 1, 0, INF, 0,
+     "Cross-WLF D2, the glass transition at p = 0 (263.15)"},
+    {"material", "cross_wlf_D3_K_Pa", K_DOUBLE, OFF(wlf_D3_K_Pa), 0, 1, 0, INF, 0,
+     "Cross-WLF D3 (0)"},
+    {"material", "cross_wlf_A1", K_DOUBLE, OFF(wlf_A1), 0, 1, 0, INF, 0, "Cross-WLF A1 (32.463)"},
+    {"material", "cross_wlf_A2_K", K_DOUBLE, OFF(wlf_A2_K), 0, 1, 0, INF, 0,
+     "Cross-WLF A2 (51.6)"},
     {"filler", "weight_percent", K_DOUBLE, OFF(weight_fraction), 0, 1e-2, 0, 100, 1,
      "nominal filler content, wt% (required)"},
     {"filler", "diameter_um", K_DOUBLE, OFF(diameter_m), 0, 1e-6, 0, INF, 1,
@@ -97,10 +115,16 @@ static const struct key keys[] = {
     {"numerics", "capture", K_STRING, OFF(capture), SZ(capture), 0, 0, 0, 0,
      "reading of the frozen layer: wall (a moving wall, race of front and roll-out), depth "
      "(a wall, e >= theta r: the method's), engulf (no wall: embedded with the front, stays at "
-     "theta r)"},
+     "theta r) or balance (no wall: captured or torn out by the moment balance about the rim; "
+     "default)"},
     {"numerics", "theta", K_DOUBLE, OFF(theta), 0, 1, 0, 2, 1, "capture depth in radii (1)"},
     {"numerics", "rollout_c", K_DOUBLE, OFF(rollout_c), 0, 1, 0, INF, 1,
-     "roll-out speed c gamma_w r of a bead on the frozen front, rate capture (0.5)"},
+     "roll-out speed c gamma_w r of a bead on the frozen front, wall reading (0.5)"},
+    {"numerics", "tearout_hold_c", K_DOUBLE, OFF(tearout_hold_c), 0, 1, 0, INF, 1,
+     "balance reading: the front's resistance to the roll about the rim over its anchor, 14 pi "
+     "mu_f r^3 times the embedded share (1)"},
+    {"numerics", "tearout_melt_c", K_DOUBLE, OFF(tearout_melt_c), 0, 1, 0, INF, 1,
+     "balance reading: the melt's resistance to the roll over the same anchor with mu (1)"},
     {"numerics", "theta_shear_rate_1_s", K_DOUBLE, OFF(theta_shear_rate_1_s), 0, 1, 0, INF, 0,
      "shear rate at the frozen surface above which theta holds in full; below it theta(gamma_w) "
      "falls (moment balance, docs/method.md); 0 = theta fixed (0)"},
@@ -163,6 +187,17 @@ void ms_scene_init(struct ms_scene *s)
     s->interp = MS_INTERP_LINEAR;
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;
     s->rollout_c = MS_DEFAULT_ROLLOUT_C;
+    s->tearout_hold_c = MS_DEFAULT_TEAROUT_HOLD_C;
+    s->tearout_melt_c = MS_DEFAULT_TEAROUT_MELT_C;
+    s->melt_temperature_C = MS_FIXTURE_MELT_TEMPERATURE_K - 273.15;
+    s->noflow_temperature_C = MS_FIXTURE_NOFLOW_TEMPERATURE_K - 273.15;
+    s->wlf_n = MS_FIXTURE_CROSS_WLF_N;
+    s->wlf_tau_star_Pa = MS_FIXTURE_CROSS_WLF_TAU_STAR_PA;
+    s->wlf_D1_Pa_s = MS_FIXTURE_CROSS_WLF_D1_PA_S;
+    s->wlf_D2_K = MS_FIXTURE_CROSS_WLF_D2_K;
+    s->wlf_D3_K_Pa = MS_FIXTURE_CROSS_WLF_D3_K_PA;
+    s->wlf_A1 = MS_FIXTURE_CROSS_WLF_A1;
+    s->wlf_A2_K = MS_FIXTURE_CROSS_WLF_A2_K;
     s->relative_step = MS_DEFAULT_RELATIVE_STEP;
     s->collisions_per_step = MS_DEFAULT_COLLISIONS_PER_STEP;
     s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;

@@ -97,7 +97,7 @@ test('stress', find_program('python3'),
   depends : [moldseg_exe],
   timeout : 600)
 
-# meson install into a DESTDIR, the README's library example built against
+# meson install into a DESTDIR, the library example (docs/library.md) built against
 # it with pkg-config and run (tests/install/install_test.sh).
 # (Not in sanitizer builds: a program built without the sanitizers cannot
 # load a library built with them.)

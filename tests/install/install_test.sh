@@ -1,5 +1,5 @@
 #!/bin/sh
-# `meson install` into a DESTDIR, then the README's library example built
+# `meson install` into a DESTDIR, then the library example (docs/library.md) built
 # against the installed library through pkg-config and run on the demo
 # scene (a short part of the fill), and the installed program, headers and
 # manual page checked. usage: install_test.sh BUILD_DIR SOURCE_DIR
@@ -32,8 +32,8 @@ LD_LIBRARY_PATH="$libdir" "$dest/example" "$src/fixtures/scenes/demo.ini" 0.05 >
 cat "$dest/out.txt"
 grep -q "^quarter  x (mm)" "$dest/out.txt" || { echo "no report from the example"; exit 1; }
 grep -q "^particles: [1-9]" "$dest/out.txt" || { echo "no beads in the example's run"; exit 1; }
-# the README's library example is this program, verbatim
-python3 - "$src/README.md" "$src/tests/install/library_example.c" <<'PY' || { echo "README's library example differs from tests/install/library_example.c"; exit 1; }
+# the library example of docs/library.md is this program, verbatim
+python3 - "$src/docs/library.md" "$src/tests/install/library_example.c" <<'PY' || { echo "docs/library.md's library example differs from tests/install/library_example.c"; exit 1; }
 import sys
 readme, code = open(sys.argv[1]).read(), open(sys.argv[2]).read()
 sys.exit(0 if "```c\n" + code + "```" in readme else 1)

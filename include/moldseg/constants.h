@@ -136,6 +136,13 @@
  * part rolling in the melt at a surface). 1 = the anchor; the calibration
  * issue fits them. Not fitted to any result. */
 #define MS_DEFAULT_TEAROUT_HOLD_C        1.0
+/* The band of the frozen surface, in bead radii: a bead whose surface lies
+ * within it of the frozen surface sits "at the surface" (JSON skin
+ * beads_at_surface); a bead embedded deeper has been engulfed as far as a
+ * cross-section can tell, and the roll that lifts it from there is a
+ * tear-out (counted). The resolution of a polished section of 0.1 r
+ * (6 um at 125 um beads) is our choice, not a property of the melt. */
+#define MS_SKIN_SURFACE_BAND             0.1
 #define MS_DEFAULT_TEAROUT_MELT_C        1.0
 /* The fixtures' material where an export carries neither viscosity nor
  * temperature: Cross-WLF of a public Moldflow-measured PP grade, the law of

@@ -192,18 +192,20 @@ struct ms_capture_input {
     double theta;                    /* capture depth in radii */
     double dt_s;
     double *held_m;                  /* the bead's own memory of the rule (its units), in/out */
-    /* out, with MS_CAPTURE_TORN: where the bead lands, its centre moved by
-     * dx along the flow (m, signed) and ending `height` above the frozen
-     * surface on the melt side (m) */
+    /* out, with MS_CAPTURE_TORN or _ROLLED: where the bead lands, its
+     * centre moved by dx along the flow (m, signed) and ending `height`
+     * above the frozen surface on the melt side (m) */
     double *landing_dx_m, *landing_height_m;
 };
 /* What a capture rule decides for a bead this step. */
 enum ms_capture_outcome {
     MS_CAPTURE_FREE = 0,             /* moves on (with the melt, or held at a wall) */
     MS_CAPTURE_HELD = 1,             /* captured now: a static obstacle from here on */
-    MS_CAPTURE_TORN = 2,             /* torn out now: the flow's moment rolls it over the
-                                        downstream rim of its contact disc back into the melt
-                                        (ms_tearout_landing) */
+    MS_CAPTURE_TORN = 2,             /* torn out now: the flow's moment starts to roll it over
+                                        the downstream rim of its contact disc back into the
+                                        melt (counted); moved as MS_CAPTURE_ROLLED */
+    MS_CAPTURE_ROLLED = 3,           /* turned about the rim this step: moved by the landing
+                                        (not counted) */
 };
 struct ms_capture_rule {
     const char *name, *help;
@@ -242,7 +244,24 @@ struct ms_particle {
     enum ms_particle_state state;
     double capture_time_s;  /* when the frozen layer captured it (s: the start of that step);
                                NAN while not captured */
+    unsigned tears;         /* times the flow tore it out of the skin (balance reading) */
 };
+
+/* Where the beads sit against the frozen layer at the simulation's time
+ * (ms_sim_skin), in the filled cavity (the gate's beads not counted), and
+ * what the nominal content puts there: n0 = phi_v / V_bead centres per
+ * volume of melt, in the volumes a centre can reach (a radius off the mold
+ * walls). */
+struct ms_sim_skin {
+    size_t inside;              /* centres inside the frozen layer, |z| > H/2 - s */
+    size_t at_surface;          /* centres outside it, the bead's surface within
+                                   MS_SKIN_SURFACE_BAND r of the frozen surface */
+    double expected_inside;     /* n0 x the volume of |z| in (H/2 - s, H/2 - r) */
+    double expected_at_surface; /* n0 x the volume of the band's centres, |z| within
+                                   MS_SKIN_SURFACE_BAND r of H/2 - s - r */
+    size_t tears;               /* tear-outs over the run, summed over the beads */
+};
+
 
 /* Stages of a step, timed (wall clock of the thread that runs the
  * simulation): insertion, field sample with the capture test, pair list
@@ -332,6 +351,8 @@ MS_API size_t ms_sim_count(const ms_sim *sim);
 MS_API void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *out);
 /* Counts of the beads by state and of the events of the run. */
 MS_API int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);
+/* Where the beads sit against the frozen layer now (struct ms_sim_skin). */
+MS_API int ms_sim_skin(const ms_sim *sim, struct ms_sim_skin *out);
 
 /* Checkpoints (src/dem/checkpoint.c; docs/reliability.md "Checkpoints"):
  * the whole state of the n simulations of one run (the seeds, in order),

@@ -1,16 +1,25 @@
 /* moldseg — the `balance` reading, the default (docs/method.md "The
  * readings of the frozen layer", docs/tearout.md): the frozen surface is
  * no wall; a bead moves with the melt around it and the front embeds it
- * as it passes; whether it stays is the moment balance about the
- * downstream rim of its contact disc (src/dem/tearout.c): the front's
- * advance ds/dt against the speed v_out(e) at which the flow's moment,
- * resisted by the viscous front around the embedded cap and the melt
- * around the rest, rolls it out. Captured when the front outruns the roll
- * at every depth up to theta r; else the roll returns it to the surface,
- * where it rides at the depth e_1 at which the two are equal. */
+ * as it passes. The flow's moment about the downstream rim of its contact
+ * disc, resisted by the viscous front around the embedded cap and the melt
+ * around the rest, rolls it back out at v_out(e) (src/dem/tearout.c), so
+ * that while it touches its embedding obeys
+ *
+ *   de/dt = ds/dt - v_out(e):
+ *
+ * the front's advance is in the bead's own frozen thickness (the field),
+ * the roll is this rule's: each step the bead is turned about the rim by
+ * Omega dt, its centre lifted by v_out dt towards the core and moved
+ * Omega (r - e) dt along the flow (at most back to touching). Where the
+ * front outruns the roll at every depth the bead sinks to theta r and is
+ * captured; else it rides at the surface, at the depth e_1 where the two
+ * rates are equal. One evaluation of the balance a touching bead and step;
+ * the crossings ms_dem_tearout_decide finds are where this settles. */
 #include "dem/sim_private.h"
 
 #include "dem/tearout.h"
+#include "moldseg/constants.h"
 #include "moldseg/error.h"
 
 #include <math.h>
@@ -34,14 +43,22 @@ static int balance_create(const struct ms_plan *plan, const struct ms_scene *sce
 
 static void balance_free(void *state) { free(state); }
 
+/* held_m: 1 while the bead is rolled out from deeper than the surface
+ * band (MS_SKIN_SURFACE_BAND r), 0 otherwise: a tear-out is counted once
+ * when the roll starts to lift it from there. */
 static int balance_captured(void *state, const struct ms_capture_input *in)
 {
     const struct balance_state *st = state;
-    if (!(in->embed_m > 0.0) || !(in->frozen_m > 0.0))
+    double r = in->radius_m, e = in->embed_m;
+    if (!(e > 0.0) || !(in->frozen_m > 0.0)) {
+        *in->held_m = 0.0;
         return MS_CAPTURE_FREE;
+    }
+    if (e >= in->theta * r)
+        return MS_CAPTURE_HELD;
     struct ms_tearout_input ti = {
-        .radius_m = in->radius_m,
-        .embed_m = in->embed_m,
+        .radius_m = r,
+        .embed_m = e,
         .theta = in->theta,
         .front_speed_m_s = fmax(0.0, isfinite(in->frozen_speed_m_s) ? in->frozen_speed_m_s : 0.0),
         .shear_rate_1_s = isfinite(in->shear_rate_1_s) ? in->shear_rate_1_s : 0.0,
@@ -50,25 +67,31 @@ static int balance_captured(void *state, const struct ms_capture_input *in)
         .hold_c = st->hold_c,
         .melt_c = st->melt_c,
     };
-    struct ms_tearout_result r;
-    if (ms_dem_tearout_decide(&ti, &r))
-        return MS_CAPTURE_FREE; /* (inputs checked where they come from: not reached) */
-    if (r.captured)
-        return MS_CAPTURE_HELD;
-    /* a bead above its riding depth rolls back to it; one below it sinks
-     * to it with the front, moving with the melt (no jump) */
-    if (!(in->embed_m > r.ride_embed_m))
-        return MS_CAPTURE_FREE;
-    *in->landing_dx_m = r.landing_dx_m;
-    *in->landing_height_m = r.landing_height_m;
-    return MS_CAPTURE_TORN;
+    double v = ms_dem_tearout_rollout_speed_m_s(&ti, e);
+    if (!(v > 0.0))
+        return MS_CAPTURE_FREE; /* nothing turns it: the front embeds it */
+    double hold = ms_dem_tearout_hold_N_m_s(&ti, e);
+    double omega = ms_dem_tearout_flow_moment_N_m(ti.melt_viscosity_Pa_s, ti.shear_rate_1_s, r,
+                                                  e) / hold; /* 1/s, signed as the flow */
+    double lift = fmin(v * in->dt_s, e);                  /* back to touching at most */
+    int deep = e > MS_SKIN_SURFACE_BAND * r;
+    int torn = deep && v > ti.front_speed_m_s && *in->held_m == 0.0;
+    if (!deep)
+        *in->held_m = 0.0;
+    else if (torn)
+        *in->held_m = 1.0;
+    /* the turn about the rim: the centre's height over the surface grows
+     * by the lift, its x by Omega (r - e) dt, the rim's lever (rolling) */
+    *in->landing_dx_m = omega * (r - e) * (lift / v);
+    *in->landing_height_m = r - e + lift;
+    return torn ? MS_CAPTURE_TORN : MS_CAPTURE_ROLLED;
 }
 
 const struct ms_capture_rule ms_capture_balance = {
     .name = "balance",
-    .help = "the front embeds a bead as it passes (no wall); captured when the front outruns the "
-            "flow's roll about the downstream rim up to theta r, else rolled back to the surface "
-            "(moment balance, docs/tearout.md)",
+    .help = "the front embeds a bead as it passes (no wall); the flow's moment about the "
+            "downstream rim rolls it back at v_out(e) (de/dt = ds/dt - v_out); captured at "
+            "theta r (moment balance, docs/tearout.md)",
     .create = balance_create,
     .free = balance_free,
     .frozen_wall = 0,

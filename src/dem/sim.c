@@ -423,6 +423,7 @@ void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *p)
     p->radius_m = sim->rad[i];
     p->state = (enum ms_particle_state)sim->state[i];
     p->capture_time_s = sim->tcap[i];
+    p->tears = sim->tears[i];
 }
 
 int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)

@@ -105,26 +105,72 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
         .landing_dx_m = &dx,
         .landing_height_m = &height,
     };
-    switch (sim->capture->captured(sim->capture_state, &in)) {
+    int outcome = sim->capture->captured(sim->capture_state, &in);
+    switch (outcome) {
     case MS_CAPTURE_HELD:
         sim->state[i] = MS_P_FROZEN;
         sim->tcap[i] = sim->t;
         sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
         break;
-    case MS_CAPTURE_TORN: {
-        /* rolled over the downstream rim back onto the surface: the move
-         * is the bead's own (no other bead is written); the pair list sees
-         * it as any move (a rebuild past half the skin), and its next
-         * advection starts afresh (Euler's) */
-        double zc = ms_frozen_surface_m(H, s) - (isfinite(height) ? height : r);
+    case MS_CAPTURE_TORN:
+    case MS_CAPTURE_ROLLED: {
+        /* turned about the downstream rim towards the melt: the move is the
+         * bead's own (no other bead is written); the pair list sees it as
+         * any move (a rebuild past half the skin) */
+        double zc = ms_frozen_surface_m(H, s) - (isfinite(height) ? fmin(height, r) : r);
         sim->z[i] = copysign(fmax(0.0, zc), sim->z[i]);
         sim->x[i] = fmin(sim->x[i] + dx, p->length_m - ms_dem_margin(sim, i));
-        sim->tears[i]++;
-        ms_dem_forget_last_sample(sim, i);
+        sim->tears[i] += outcome == MS_CAPTURE_TORN;
         break;
     }
     default:
         break;
     }
     return MS_OK;
+}
+
+/* Points along the filled flow path at which the expected counts are
+ * summed (midpoint rule): far finer than any export's stations. */
+#define SKIN_X_POINTS 2000
+
+int ms_sim_skin(const ms_sim *sim, struct ms_sim_skin *out)
+{
+    const struct ms_plan *p = &sim->plan;
+    double H = p->thickness_m, t = sim->t;
+    memset(out, 0, sizeof *out);
+    ms_fields_accel *acc = ms_fields_accel_create();
+    if (!acc)
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
+    int rc = MS_OK;
+    for (size_t i = 0; i < sim->n && !rc; i++) {
+        out->tears += sim->tears[i];
+        if (sim->state[i] == MS_P_GATE || sim->x[i] < 0.0)
+            continue;
+        double f = 0.0, r = sim->rad[i];
+        if ((rc = ms_fields_frozen(sim->fields, acc, t, sim->x[i], &f)))
+            break;
+        double surface = ms_frozen_surface_m(H, ms_frozen_thickness_m(f, H));
+        double z = fabs(sim->z[i]);
+        if (z > surface)
+            out->inside++;
+        else if (fabs(z + r - surface) <= MS_SKIN_SURFACE_BAND * r)
+            out->at_surface++;
+    }
+    /* the nominal centres per volume, over the filled length */
+    double n0 = p->volume_fraction / p->particle_volume_m3, r = p->radius_m;
+    double xf = fmin(ms_fields_front_x(sim->fields, t), p->length_m), dx = xf / SKIN_X_POINTS;
+    double band = MS_SKIN_SURFACE_BAND * r, reach = 0.5 * H - r; /* |z| a centre reaches */
+    for (size_t k = 0; k < SKIN_X_POINTS && !rc && xf > 0.0; k++) {
+        double f = 0.0;
+        if ((rc = ms_fields_frozen(sim->fields, acc, t, (k + 0.5) * dx, &f)))
+            break;
+        double surface = ms_frozen_surface_m(H, ms_frozen_thickness_m(f, H));
+        double in = fmax(0.0, reach - surface);
+        double lo = fmax(0.0, surface - r - band), hi = fmin(reach, surface - r + band);
+        /* both sides of the mid-plane, the strip's width */
+        out->expected_inside += n0 * 2.0 * in * p->strip_width_m * dx;
+        out->expected_at_surface += n0 * 2.0 * fmax(0.0, hi - lo) * p->strip_width_m * dx;
+    }
+    ms_fields_accel_free(acc);
+    return rc;
 }

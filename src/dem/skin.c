@@ -9,6 +9,7 @@
 #include "dem/sim_private.h"
 
 #include "dem/tearout.h"
+#include "moldseg/constants.h"
 #include "moldseg/error.h"
 
 #include <math.h>

@@ -206,6 +206,7 @@ static void tear_out_pushes_back(void **state)
     struct ms_scene sc;
     tu_scene(&sc, &f);
     sc.end_time_s = 0.01;
+    strcpy(sc.capture, "wall"); /* the frozen surface a wall */
     ms_sim *sim;
     assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
     ms_sim_set_insertion(sim, 0);
@@ -1230,6 +1231,7 @@ static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
     sc.end_time_s = t_ramp;
     sc.time_step_s = dt;
     strcpy(sc.scheme, "stokes");
+    strcpy(sc.capture, "wall"); /* the race of rates */
     ms_sim *sim;
     if (ms_sim_create(&sc, fields, &sim))
         fail_msg("%s", ms_error_message());
@@ -1254,6 +1256,130 @@ static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
     ms_sim_free(sim);
     ms_fields_free(fields);
     return t_cap;
+}
+
+/* One bead at the mold wall under a frozen layer growing from 0 to 0.2 of
+ * the thickness over t_ramp (stokes), under `capture` with the balance's
+ * front resistance hold_c: the capture time (-1: never), and the bead at
+ * the end. */
+static double skin_single_bead(const char *capture, double hold_c, double t_ramp,
+                               struct ms_particle *end)
+{
+    struct tu_field f = {.L = 0.02, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.0, .ff = 0.2,
+                         .ns = 11, .nl = 41, .nf = 2, .t_end = t_ramp, .filled = 1,
+                         .with_frozen = 1, .ramp = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    struct ms_scene sc;
+    tu_scene(&sc, &f);
+    sc.end_time_s = t_ramp;
+    sc.time_step_s = t_ramp / 800;
+    strcpy(sc.scheme, "stokes");
+    strcpy(sc.capture, capture);
+    sc.tearout_hold_c = hold_c;
+    ms_sim *sim;
+    if (ms_sim_create(&sc, fields, &sim))
+        fail_msg("%s", ms_error_message());
+    ms_sim_set_insertion(sim, 0);
+    assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.25e-3, 1e-3 - 62.5e-6), MS_OK);
+    double t_cap = -1;
+    while (!ms_sim_done(sim)) {
+        assert_int_equal(ms_sim_step(sim), MS_OK);
+        ms_sim_particle(sim, 0, end);
+        if (end->state == MS_P_FROZEN && t_cap < 0)
+            t_cap = ms_sim_time_s(sim);
+    }
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+    return t_cap;
+}
+
+/* The frozen surface is no wall: under engulf and balance a bead at the
+ * mold wall is embedded as the layer grows past it. The balance's limits:
+ * a front far more viscous than the melt (C_h = 1e6) holds it as engulf
+ * does, at the same time within a step; a front as fluid as nothing
+ * (C_h = 1e-6) lets the flow roll it out, and it rides at the surface
+ * (within the surface band), moved along the flow by the roll, as the wall
+ * reading's bead does. The wall reading never embeds it. The front's
+ * speed decides too: the same fluid front 40 times faster outruns the
+ * roll and captures. */
+static void balance_single_bead(void **state)
+{
+    (void)state;
+    double r = 62.5e-6, t_ramp = 0.5; /* s grows 0.2 mm in 0.5 s: 0.4 mm/s */
+    struct ms_particle pe, pb, pw, pf;
+    double t_engulf = skin_single_bead("engulf", 1.0, t_ramp, &pe);
+    /* engulf: captured once e = s >= theta r: at s = r, t = r / (ds/dt) */
+    assert_true(t_engulf > 0);
+    assert_near(t_engulf, r / (0.2e-3 / t_ramp), 2 * t_ramp / 800 + 1e-12);
+    double t_stiff = skin_single_bead("balance", 1e6, t_ramp, &pb);
+    assert_near(t_stiff, t_engulf, 1.5 * t_ramp / 800);
+    /* a fluid front: rolled out, riding at the surface at the end */
+    assert_true(skin_single_bead("balance", 1e-6, t_ramp, &pf) < 0);
+    assert_int_equal(pf.state, MS_P_MELT);
+    double surface = 1e-3 - 0.2e-3;
+    assert_true(fabs(pf.z_m) + r > surface);                         /* touching */
+    assert_true(fabs(pf.z_m) + r - surface < MS_SKIN_SURFACE_BAND * r); /* at the surface */
+    /* the wall reading: never inside, the same place across */
+    assert_true(skin_single_bead("wall", 1.0, t_ramp, &pw) < 0);
+    assert_true(fabs(pw.z_m) + r - surface < 1e-3 * r);
+    /* the fluid front's limit is the wall's: the same place across */
+    assert_near(pf.z_m, pw.z_m, 0.02 * r);
+    /* the fluid front 40 times faster outruns the roll: captured */
+    assert_true(skin_single_bead("balance", 1e-6, t_ramp / 40, &pf) > 0);
+}
+
+/* A bead half a radius into a steady frozen layer (no front speed): the
+ * balance's roll returns it to the surface, counted as one tear-out, and
+ * moves it along the flow (+x) beyond the engulfed bead, which the melt at
+ * its centre alone carries; the engulf reading keeps its embedding (nothing
+ * moves it). */
+static void balance_tears_out_a_standing_bead(void **state)
+{
+    (void)state;
+    struct tu_field f = {.L = 0.02, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.1, .ns = 11,
+                         .nl = 21, .nf = 2, .t_end = 1.0, .filled = 1, .with_frozen = 1};
+    ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
+    double r = 62.5e-6, s = 0.1e-3, surface = 1e-3 - s, x_rolled = 0.0;
+    for (int k = 0; k < 2; k++) {
+        struct ms_scene sc;
+        tu_scene(&sc, &f);
+        sc.end_time_s = 0.2;
+        strcpy(sc.scheme, "stokes");
+        strcpy(sc.capture, k ? "engulf" : "balance");
+        ms_sim *sim;
+        assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+        ms_sim_set_insertion(sim, 0);
+        assert_int_equal(ms_sim_add_particle(sim, 5e-3, 0.25e-3, surface - 0.5 * r), MS_OK);
+        assert_int_equal(ms_sim_run(sim), MS_OK);
+        struct ms_particle p;
+        ms_sim_particle(sim, 0, &p);
+        struct ms_sim_skin sk;
+        assert_int_equal(ms_sim_skin(sim, &sk), MS_OK);
+        assert_int_equal(p.state, MS_P_MELT);
+        if (k == 0) {
+            assert_true(fabs(p.z_m) + r - surface < 0.01 * r); /* back at the surface */
+            assert_int_equal(p.tears, 1);
+            assert_int_equal(sk.tears, 1);
+            assert_int_equal(sk.at_surface, 1);
+            x_rolled = p.x_m;
+        } else {
+            assert_near(fabs(p.z_m) + r - surface, 0.5 * r, 1e-12);
+            assert_true(x_rolled > p.x_m + 10 * r);
+            assert_int_equal(p.tears, 0);
+            assert_int_equal(sk.at_surface, 0);
+        }
+        assert_int_equal(sk.inside, 0);
+        /* the nominal content's beads in the surface band: n0 x 2 sides x
+         * 0.2 r x strip x length */
+        struct ms_plan pl = *ms_sim_plan(sim);
+        double n0 = pl.volume_fraction / pl.particle_volume_m3;
+        assert_near(sk.expected_at_surface,
+                    n0 * 2 * 0.2 * r * pl.strip_width_m * pl.length_m, 1e-9 * sk.expected_at_surface);
+        assert_near(sk.expected_inside, n0 * 2 * (s - r) * pl.strip_width_m * pl.length_m,
+                    1e-9 * sk.expected_inside);
+        ms_sim_free(sim);
+    }
+    ms_fields_free(fields);
 }
 
 /* theta(gamma_w) from the moment balance: theta_max at and above the
@@ -1524,6 +1650,8 @@ int main(void)
         cmocka_unit_test(cell_axis_inv_is_the_division),
         cmocka_unit_test(rebuild_finds_the_brute_force_pairs),
         cmocka_unit_test(rate_capture_race),
+        cmocka_unit_test(balance_single_bead),
+        cmocka_unit_test(balance_tears_out_a_standing_bead),
         cmocka_unit_test(theta_falls_at_low_shear),
         cmocka_unit_test(poiseuille_travel_time),
         cmocka_unit_test(fountain_lays_beads_outside_the_frozen_layer),

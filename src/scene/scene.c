@@ -182,7 +182,7 @@ void ms_scene_init(struct ms_scene *s)
     s->flow_tolerance = MS_DEFAULT_FLOW_TOLERANCE;
     s->seed = 1;
     strcpy(s->scheme, "method");
-    strcpy(s->capture, "wall");
+    strcpy(s->capture, "balance");
     s->theta = MS_DEFAULT_THETA;
     s->interp = MS_INTERP_LINEAR;
     s->contacts = s->freezing = s->fountain = s->continuity = s->frozen_sqrt_time = 1;

@@ -642,7 +642,7 @@ static void absurd_numerics_are_refused(void **state)
     strcpy(sc.scheme, "stokes");
     strcpy(sc.capture, "glue");
     assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_ERR_INPUT);
-    assert_message_has("[numerics] capture = glue: unknown (known: wall, depth, engulf)");
+    assert_message_has("[numerics] capture = glue: unknown (known: balance, wall, depth, engulf)");
     /* the planner takes the skin and the gate substeps from the scheme's
      * table: each scheme's own */
     strcpy(sc.capture, "wall");

@@ -247,7 +247,7 @@ static int sample_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
          * neither capture nor a wall (tracer runs) */
         double s_old = sim->s[i];
         sim->s[i] = sim->freezing ? ms_frozen_thickness_m(fs.frozen_fraction, H) : 0.0;
-        if (sim->freezing && (rc = ms_dem_skin_test(sim, i, s_old)))
+        if (sim->freezing && (rc = ms_dem_skin_test(sim, i, s_old, isnan(a->ratio))))
             return rc;
     }
     return MS_OK;

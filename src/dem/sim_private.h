@@ -335,8 +335,9 @@ void ms_dem_forget_last_sample(ms_sim *sim, size_t i);
  * frozen thickness s[i] now, s_old the step before, NAN: none seen), asked
  * to the capture rule with the melt's shear rate and viscosity on the
  * flowing side of its frozen surface and the front's viscosity; captured,
- * or torn out and landed where the rule says. Writes only bead i. */
-int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old);
+ * or torn out and landed where the rule says (not in the final state's
+ * test, `final`: no step follows to resolve the move). Writes only bead i. */
+int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final);
 /* The viscosity of the material at the freezing front (Pa s): the
  * scene's law's eta0 at its no-flow temperature (the surface of the
  * frozen layer is that isotherm). */

@@ -74,7 +74,7 @@ static int melt_viscosity(const ms_sim *sim, double x, double zm, double gw, dou
     return MS_OK;
 }
 
-int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
+int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final)
 {
     const struct ms_plan *p = &sim->plan;
     double H = p->thickness_m, r = sim->rad[i], s = sim->s[i];
@@ -115,6 +115,8 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old)
         break;
     case MS_CAPTURE_TORN:
     case MS_CAPTURE_ROLLED: {
+        if (final)
+            break;
         /* turned about the downstream rim towards the melt: the move is the
          * bead's own (no other bead is written); the pair list sees it as
          * any move (a rebuild past half the skin) */

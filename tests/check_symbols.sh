@@ -21,6 +21,7 @@ n_exp=0
 for s in $exported; do
     n_exp=$((n_exp + 1))
     case "$s" in
+    ms_bench_*) echo "a benchmark exported (it lives in tools/bench/): $s"; fail=1; continue ;;
     ms_*) ;;
     *) echo "exported without the ms_ prefix: $s"; fail=1; continue ;;
     esac

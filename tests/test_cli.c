@@ -584,22 +584,10 @@ static void bad_input(void **state)
     assert_int_equal(run(o3), 2);
     assert_err_has("it would be overwritten");
 
-    /* bench: its options and benchmarks */
-    const char *b1[] = {"bench", "contact", "--threads", "3", NULL};
+    /* the contact benchmark is a tool of its own (tools/bench/contact), no command */
+    const char *b1[] = {"bench", "contact", NULL};
     assert_int_equal(run(b1), 2);
-    assert_err_has("moldseg bench: --threads needs 1 or 2");
-    const char *b2[] = {"bench", "contact", "--steps", "0", NULL};
-    assert_int_equal(run(b2), 2);
-    assert_err_has("moldseg bench: --steps needs a positive whole number");
-    const char *b4[] = {"bench", "contact", "--skin-um", "wide", NULL};
-    assert_int_equal(run(b4), 2);
-    assert_err_has("moldseg bench: --skin-um needs a length in um, above 0");
-    const char *b5[] = {"bench", "contact", "--skin-um", "0", NULL};
-    assert_int_equal(run(b5), 2);
-    assert_err_has("moldseg bench: --skin-um needs a length in um, above 0");
-    const char *b3[] = {"bench", "everything", NULL};
-    assert_int_equal(run(b3), 2);
-    assert_err_has("moldseg bench: expected a benchmark: contact");
+    assert_err_has("moldseg: unknown command 'bench'");
 
     /* options: one parser each for --rate (run, compare) and --map */
     const char *r1[] = {"run", fixture("scenes/demo.ini"), "--rate", "fast", NULL};

@@ -1259,35 +1259,6 @@ static void rate_capture_race(void **state)
     assert_true(rate_capture_time(t_slow, t_slow / 400, &roll) < 0);
 }
 
-/* The contact benchmark runs the peers' scene: its velocities are the ones
- * LAMMPS draws (kinetic energy at step 0: sum m v^2 / 2 of 110,592 beads),
- * and at step 500 its kinetic energy is LAMMPS' 2.98065e-5 J (the value
- * the peer benchmark's notes give) with about 0.42 contacts per particle. */
-static void bench_contact_matches_the_peers(void **state)
-{
-    (void)state;
-    struct ms_bench_contact_scene sc;
-    ms_bench_contact_default(&sc);
-    sc.steps = 500;
-    struct ms_bench_contact_result r;
-    assert_int_equal(ms_bench_contact_run(&sc, &r), MS_OK);
-    assert_int_equal(r.n, 110592);
-    assert_int_equal(r.n_thermo, 2);
-    assert_true(r.thermo_step[1] == 500);
-    assert_true(fabs(r.thermo_ke_J[1] - 2.98065e-5) < 2e-10);
-    assert_true(fabs(r.thermo_contacts[1] - 0.42) < 0.01);
-    assert_true(r.thermo_contacts[0] == 0.0); /* lattice spacing above d */
-    assert_true(r.rebuilds > 50 && r.rebuilds < 500);
-    assert_true(r.bytes_per_bead < 200.0);
-    /* two threads: the same bytes */
-    struct ms_bench_contact_result r2;
-    sc.threads = 2;
-    assert_int_equal(ms_bench_contact_run(&sc, &r2), MS_OK);
-    assert_int_equal(r2.rebuilds, r.rebuilds);
-    assert_memory_equal(r2.thermo_ke_J, r.thermo_ke_J, r.n_thermo * sizeof(double));
-    assert_memory_equal(r2.thermo_contacts, r.thermo_contacts, r.n_thermo * sizeof(double));
-}
-
 /* The stokes scheme's step is the smaller of its two bounds at the
  * cavity's largest shear rate: neighbours move relative_step d past each
  * other, and a bead meets collisions_per_step new neighbours at
@@ -1438,7 +1409,6 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(rules),
-        cmocka_unit_test(bench_contact_matches_the_peers),
         cmocka_unit_test(fountain_mapping),
         cmocka_unit_test(fountain_many_layers),
         cmocka_unit_test(gate_exit_layer),

@@ -32,3 +32,5 @@ if xlsxwriter_dep.found()
     dependencies : [moldseg_dep, xlsxwriter_dep],
     install : false)
 endif
+
+subdir('bench/contact')

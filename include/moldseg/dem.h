@@ -336,35 +336,6 @@ MS_API int ms_sim_checkpoint_check(const char *path, size_t n, const struct ms_r
 MS_API int ms_sim_checkpoint_read(const char *path, ms_sim *const *sims, size_t n,
                                   const struct ms_run_identity *id);
 
-/* The contact-throughput scene of the peer benchmark (tools/bench/: the
- * same scene as LAMMPS and LIGGGHTS inputs there): beads on a simple cubic
- * lattice filling a periodic cube, velocities uniform in [-1, 1] m/s per
- * component drawn as the peers draw them, linear springs without damping,
- * velocity Verlet. Units SI. */
-struct ms_bench_contact_scene {
-    double lattice_m, box_m, diameter_m, density_kg_m3, stiffness_N_m, time_step_s, skin_m;
-    unsigned long steps, thermo_every;
-    int seed;                          /* of the velocities (LAMMPS RanMars) */
-    unsigned threads;                  /* 1 or 2; the same bytes either way */
-};
-MS_API void ms_bench_contact_default(struct ms_bench_contact_scene *s);
-
-#define MS_BENCH_THERMO_MAX 64
-struct ms_bench_contact_result {
-    size_t n;
-    unsigned long steps, rebuilds;
-    unsigned threads;
-    double seconds;                    /* wall time of the steps (setup not counted) */
-    double particle_steps_per_s;
-    double bytes_per_bead;             /* memory the kernel holds, per bead */
-    size_t n_thermo;
-    unsigned long thermo_step[MS_BENCH_THERMO_MAX];
-    double thermo_ke_J[MS_BENCH_THERMO_MAX];       /* sum m v^2 / 2 */
-    double thermo_contacts[MS_BENCH_THERMO_MAX];   /* contacts per particle */
-};
-MS_API int ms_bench_contact_run(const struct ms_bench_contact_scene *s,
-                                struct ms_bench_contact_result *r);
-
 #ifdef __cplusplus
 }
 #endif

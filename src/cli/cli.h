@@ -10,7 +10,6 @@ int ms_cli_burnoff(int argc, char **argv);
 int ms_cli_compare(int argc, char **argv);
 int ms_cli_convert(int argc, char **argv);
 int ms_cli_inspect(int argc, char **argv);
-int ms_cli_bench(int argc, char **argv);
 int ms_cli_sweep(int argc, char **argv);
 int ms_cli_merge(int argc, char **argv);
 
@@ -22,7 +21,6 @@ void ms_cli_help_burnoff(FILE *out);
 void ms_cli_help_compare(FILE *out);
 void ms_cli_help_convert(FILE *out);
 void ms_cli_help_inspect(FILE *out);
-void ms_cli_help_bench(FILE *out);
 void ms_cli_help_sweep(FILE *out);
 void ms_cli_help_merge(FILE *out);
 int ms_cli_man(FILE *out);

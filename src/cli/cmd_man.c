@@ -67,7 +67,6 @@ int ms_cli_man(FILE *out)
         {"BURNOFF", ms_cli_help_burnoff},    {"COMPARE", ms_cli_help_compare},
         {"CONVERT", ms_cli_help_convert},    {"INSPECT", ms_cli_help_inspect},
         {"SWEEP", ms_cli_help_sweep},        {"MERGE", ms_cli_help_merge},
-        {"BENCH", ms_cli_help_bench},
     };
     for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
         if (section(out, parts[i].title, parts[i].help))

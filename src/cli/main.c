@@ -27,7 +27,6 @@ void ms_cli_usage_text(FILE *out)
             "  inspect FILE...    what export files hold (any format)\n"
             "  sweep CAMPAIGN.ini a campaign of cases x seeds (or one --shard I/N of it)\n"
             "  merge SHARD.json...  the results table of a campaign's shards\n"
-            "  bench contact      contact-kernel throughput on the peers' benchmark scene\n"
             "\n"
             "  moldseg COMMAND --help    options of a command\n"
             "  moldseg --version\n");
@@ -114,8 +113,6 @@ int main(int argc, char **argv)
         return ms_cli_sweep(argc - 1, argv + 1);
     if (!strcmp(cmd, "merge"))
         return ms_cli_merge(argc - 1, argv + 1);
-    if (!strcmp(cmd, "bench"))
-        return ms_cli_bench(argc - 1, argv + 1);
     if (!strcmp(cmd, "man")) /* the manual page, from the help texts (the build writes it) */
         return ms_cli_man(stdout);
     fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);

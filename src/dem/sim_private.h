@@ -32,8 +32,8 @@ struct ms_dem_slot {
 
 /* The cache line of current x86 and arm64 cores (64 bytes): a record that
  * one thread writes while another reads its neighbours starts a line of
- * its own (false sharing made the bench kernel's two-thread pair search
- * up to 1.8x slower, docs/performance.md). */
+ * its own (false sharing made the two-thread pair search of the contact
+ * benchmark, tools/bench/contact, up to 1.8x slower, docs/performance.md). */
 #define MS_DEM_LINE 64
 
 /* A thread's share of a pair-list rebuild (workspace): the pairs of its

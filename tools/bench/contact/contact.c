@@ -1,6 +1,7 @@
-/* moldseg — the contact-throughput benchmark scene (include/moldseg/dem.h,
- * ms_bench_contact_run): the scene of tools/bench/lammps-contact.in and
- * liggghts-contact.in, run by moldseg's own periodic contact kernel.
+/* bench_contact — the contact-throughput benchmark scene (contact.h,
+ * bench_contact_run): the scene of tools/bench/lammps-contact.in and
+ * liggghts-contact.in, run by a periodic contact kernel of its own (not
+ * the simulator's: libmoldseg never runs this code).
  *
  * The kernel:
  * - positions, velocities and forces as {x, y, z} records (one cache line
@@ -30,18 +31,20 @@
  * other, two do one each; the binning, the reordering and the moves are
  * split by bead and write only their own beads.
  */
+#include "contact.h"
+
 #include "moldseg/dem.h"
+#include "moldseg/error.h"
 
 #include "common/clock.h"
 #include "common/pool.h"
-#include "moldseg/error.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-void ms_bench_contact_default(struct ms_bench_contact_scene *s)
+void bench_contact_default(struct bench_contact_scene *s)
 {
     /* tools/bench/lammps-contact.in */
     s->lattice_m = 0.000105;
@@ -500,7 +503,7 @@ static int rebuild(struct kernel *K)
     run_blocks(K, search_block, args);
     for (int b = 0; b < NBLOCK; b++)
         if (K->blk[b].rc)
-            return ms_error(MS_ERR_NOMEM, "bench: out of memory for pairs");
+            return ms_error(MS_ERR_NOMEM, "out of memory for pairs");
     K->rebuilds++;
     return MS_OK;
 }
@@ -654,7 +657,7 @@ static int move(struct kernel *K, double kick, double dt)
     return sqrt(m1) + sqrt(m2) > K->skin;
 }
 
-int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench_contact_result *r)
+int bench_contact_run(const struct bench_contact_scene *s, struct bench_contact_result *r)
 {
     memset(r, 0, sizeof *r);
     struct kernel K;
@@ -665,7 +668,7 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
     if (n == 0 || n > INDEX_MASK || s->box_m < 3.0 * cut || !(s->time_step_s > 0) ||
         !(s->stiffness_N_m > 0) || !(s->skin_m > 0) || s->threads < 1 ||
         s->threads > MAX_THREADS)
-        return ms_error(MS_ERR_INPUT, "bench: the scene needs beads (at most %lu), a box of at "
+        return ms_error(MS_ERR_INPUT, "the scene needs beads (at most %lu), a box of at "
                                       "least three cut-offs, a step, a stiffness, a skin and 1 "
                                       "to %d threads",
                         (unsigned long)INDEX_MASK, MAX_THREADS);
@@ -695,7 +698,7 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
     ok &= (K.count = malloc(ncell * sizeof *K.count)) != NULL;
     if (!ok) {
         kernel_free(&K);
-        return ms_error(MS_ERR_NOMEM, "bench: out of memory for %zu beads", n);
+        return ms_error(MS_ERR_NOMEM, "out of memory for %zu beads", n);
     }
     if (K.threads > 1) {
         int prc = ms_pool_create(K.threads, &K.pool);
@@ -734,7 +737,7 @@ int ms_bench_contact_run(const struct ms_bench_contact_scene *s, struct ms_bench
             if (!synced)
                 (void)move(&K, hdm, 0.0);
             synced = 1;
-            if (step % s->thermo_every == 0 && r->n_thermo < MS_BENCH_THERMO_MAX) {
+            if (step % s->thermo_every == 0 && r->n_thermo < BENCH_CONTACT_THERMO_MAX) {
                 r->thermo_step[r->n_thermo] = step;
                 r->thermo_ke_J[r->n_thermo] = kinetic(&K, m);
                 r->thermo_contacts[r->n_thermo] = 2.0 * (double)touching / (double)n;

@@ -1,24 +1,26 @@
-/* moldseg bench — benchmarks that measure and print. */
-#include "cli/cli.h"
+/* bench_contact — the contact-kernel throughput on the peers' benchmark
+ * scene (contact.h); tools/bench/contact-vs-peers runs it against LAMMPS
+ * and LIGGGHTS. It measures the contact kernel alone, not a flow run. */
+#include "contact.h"
 
-#include "moldseg/moldseg.h"
+#include "moldseg/error.h"
 
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-void ms_cli_help_bench(FILE *out)
+static void help(FILE *out)
 {
-    struct ms_bench_contact_scene sc;
-    ms_bench_contact_default(&sc);
-    fprintf(out, "usage: moldseg bench contact [--steps N] [--threads 1|2] [--skin-um S]\n"
+    struct bench_contact_scene sc;
+    bench_contact_default(&sc);
+    fprintf(out, "usage: bench_contact [--steps N] [--threads 1|2] [--skin-um S]\n"
                    "\n"
                    "The contact-throughput scene of tools/bench/lammps-contact.in (and\n"
                    "liggghts-contact.in): %.0f um beads on a %.0f um simple cubic lattice in a\n"
                    "periodic %.2f mm cube, velocities uniform in [-1, 1] m/s drawn as LAMMPS draws\n"
                    "them, k = %g N/m, dt = %g s, skin %.1f um, %lu steps, one thread (or two:\n"
-                   "the same bytes).\n"
+                   "the same bytes). This is the contact kernel alone, not a flow run.\n"
                    "--skin-um sets the pair list's skin (um); the peers' inputs use %.1f.\n"
                    "Prints particle-steps per second (steps only, setup not counted), and the\n"
                    "kinetic energy and contacts per particle at the peers' thermo steps.\n",
@@ -26,24 +28,29 @@ void ms_cli_help_bench(FILE *out)
                    sc.time_step_s, sc.skin_m * 1e6, sc.steps, sc.skin_m * 1e6);
 }
 
-static int bench_contact(int argc, char **argv)
+static int usage(const char *what)
+{
+    fprintf(stderr, "bench_contact: %s (see bench_contact --help)\n", what);
+    return 2;
+}
+
+int main(int argc, char **argv)
 {
     static const struct option longopts[] = {{"steps", required_argument, NULL, 's'},
                                              {"threads", required_argument, NULL, 't'},
                                              {"skin-um", required_argument, NULL, 'k'},
                                              {"help", no_argument, NULL, 'h'},
                                              {NULL, 0, NULL, 0}};
-    struct ms_bench_contact_scene sc;
-    ms_bench_contact_default(&sc);
+    struct bench_contact_scene sc;
+    bench_contact_default(&sc);
     int c;
-    optind = 1;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         switch (c) {
         case 's': {
             char *end;
             long v = strtol(optarg, &end, 10);
             if (*end || v < 1)
-                return ms_cli_usage("bench", "--steps needs a positive whole number");
+                return usage("--steps needs a positive whole number");
             sc.steps = (unsigned long)v;
             break;
         }
@@ -51,7 +58,7 @@ static int bench_contact(int argc, char **argv)
             char *end;
             long v = strtol(optarg, &end, 10);
             if (*end || v < 1 || v > 2)
-                return ms_cli_usage("bench", "--threads needs 1 or 2");
+                return usage("--threads needs 1 or 2");
             sc.threads = (unsigned)v;
             break;
         }
@@ -59,23 +66,25 @@ static int bench_contact(int argc, char **argv)
             char *end;
             double v = strtod(optarg, &end);
             if (*end || !(v > 0.0 && v < 1e4))
-                return ms_cli_usage("bench", "--skin-um needs a length in um, above 0");
+                return usage("--skin-um needs a length in um, above 0");
             sc.skin_m = v * 1e-6;
             break;
         }
         case 'h':
-            ms_cli_help_bench(stdout);
+            help(stdout);
             return 0;
-        default: return ms_cli_usage("bench", "unknown option");
+        default: return usage("unknown option");
         }
     }
     if (optind != argc)
-        return ms_cli_usage("bench", "contact takes no arguments");
-    struct ms_bench_contact_result r;
-    int rc = ms_bench_contact_run(&sc, &r);
-    if (rc)
-        return ms_cli_fail(rc);
-    printf("moldseg bench contact: %zu beads, %lu steps, %u thread(s), skin %.1f um, %lu pair-list builds\n", r.n,
+        return usage("takes no arguments");
+    struct bench_contact_result r;
+    int rc = bench_contact_run(&sc, &r);
+    if (rc) {
+        fprintf(stderr, "bench_contact: %s\n", ms_error_message());
+        return ms_status_exit_code(rc);
+    }
+    printf("bench_contact: %zu beads, %lu steps, %u thread(s), skin %.1f um, %lu pair-list builds\n", r.n,
            r.steps, r.threads, sc.skin_m * 1e6, r.rebuilds);
     printf("%8s %14s %12s\n", "step", "ke_J", "contacts");
     for (size_t i = 0; i < r.n_thermo; i++)
@@ -84,15 +93,4 @@ static int bench_contact(int argc, char **argv)
            "bead\n",
            r.seconds, r.particle_steps_per_s, 1e9 / r.particle_steps_per_s, r.bytes_per_bead);
     return 0;
-}
-
-int ms_cli_bench(int argc, char **argv)
-{
-    if (argc >= 2 && !strcmp(argv[1], "contact"))
-        return bench_contact(argc - 1, argv + 1);
-    if (argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
-        ms_cli_help_bench(stdout);
-        return 0;
-    }
-    return ms_cli_usage("bench", "expected a benchmark: contact");
 }

@@ -145,6 +145,129 @@ static void assert_svg(const char *path, const char *text)
         fail_msg("%s: no <title> with '%s'", path, text);
 }
 
+/* The marks of one colour in an SVG that PLplot's cairo driver wrote: its
+ * paths are in page points (1000 x 700, y up: each carries the flip
+ * matrix(1,0,0,-1,0,700)), coloured by their style. For every path whose
+ * style holds `style` (a fill or stroke colour), the centre of its bounding
+ * box, its height, and its number of points. */
+struct svg_mark {
+    double x, y, h;
+    int npoints;
+};
+
+static void svg_marks_in(const char *path, xmlNodePtr e, const char *style, struct svg_mark *out,
+                         size_t max, size_t *n)
+{
+    for (xmlNodePtr c = e->children; c; c = c->next)
+        if (c->type == XML_ELEMENT_NODE && xmlStrcmp(c->name, (const xmlChar *)"defs") != 0)
+            svg_marks_in(path, c, style, out, max, n); /* the marks sit in <g> groups */
+    if (xmlStrcmp(e->name, (const xmlChar *)"path") != 0)
+        return;
+    xmlChar *st = xmlGetProp(e, (const xmlChar *)"style");
+    xmlChar *d = xmlGetProp(e, (const xmlChar *)"d");
+    xmlChar *tr = xmlGetProp(e, (const xmlChar *)"transform");
+    if (st && d && strstr((const char *)st, style)) {
+        if (!tr || strcmp((const char *)tr, "matrix(1,0,0,-1,0,700)") != 0)
+            fail_msg("%s: a path of %s not in flipped page points (%s)", path, style,
+                     tr ? (const char *)tr : "no transform");
+        double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+        int k = 0;
+        for (const char *q = (const char *)d; *q;) {
+            if (!strchr("0123456789.-", *q)) {
+                q++;
+                continue;
+            }
+            char *end;
+            double v = strtod(q, &end);
+            lo[k % 2] = fmin(lo[k % 2], v);
+            hi[k % 2] = fmax(hi[k % 2], v);
+            k++;
+            q = end;
+        }
+        assert_true(k % 2 == 0 && k >= 4);
+        assert_true(*n < max);
+        out[*n].x = 0.5 * (lo[0] + hi[0]);
+        out[*n].y = 0.5 * (lo[1] + hi[1]);
+        out[*n].h = hi[1] - lo[1];
+        out[*n].npoints = k / 2;
+        (*n)++;
+    }
+    xmlFree(st);
+    xmlFree(d);
+    xmlFree(tr);
+}
+
+static size_t svg_marks(const char *path, const char *style, struct svg_mark *out, size_t max)
+{
+    xmlDocPtr doc = xmlReadFile(path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE);
+    if (!doc)
+        fail_msg("%s: not well-formed XML", path);
+    size_t n = 0;
+    svg_marks_in(path, xmlDocGetRootElement(doc), style, out, max, &n);
+    xmlFreeDoc(doc);
+    return n;
+}
+
+/* The report's data as drawn, read back from the SVG: a filled circle per
+ * quarter at its middle and its content, an open square per measured
+ * quarter at 0.6 of its length and its measured content, error bars of the
+ * standard errors' length. x is the viewport's (0.09 to 0.97 of 1000 pt)
+ * over 0 to 80 mm padded by 2 % each side; y an affine map of wt %, fixed
+ * here by the first and last quarter and checked on the six other marks. */
+static void assert_report_drawn(const char *svg)
+{
+    /* fake_report(r, 4, 16, 1) */
+    static const double wt[4] = {21.9, 23.3, 26.1, 28.6}, se[4] = {0.3, 0.25, 0.35, 0.3};
+    static const double meas[4] = {21.7, 23.34, 26.08, 28.72};
+    const char *sim_fill = "fill:rgb(0%,35.294118%,66.666667%)"; /* palette C_SIM: 0 90 170 */
+    const char *sim_line = "stroke:rgb(0%,35.294118%,66.666667%)";
+    const char *meas_line = "stroke:rgb(83.529412%,36.862745%,0%)"; /* C_MEAS: 213 94 0 */
+    struct svg_mark m[64];
+    /* filled circles (32 points and the closing one), nothing else filled so */
+    size_t n = svg_marks(svg, sim_fill, m, 64);
+    assert_int_equal(n, 4);
+    double xpt[4], ypt[4];
+    for (size_t i = 0; i < n; i++) {
+        assert_int_equal(m[i].npoints, 33);
+        xpt[i] = m[i].x;
+        ypt[i] = m[i].y;
+    }
+    double wx0 = -1.6, wx1 = 81.6; /* mm */
+#define X_PT(mm) (1000.0 * (0.09 + 0.88 * ((mm) - wx0) / (wx1 - wx0)))
+    double b = (ypt[3] - ypt[0]) / (wt[3] - wt[0]), a = ypt[0] - b * wt[0];
+    assert_true(b > 10.0); /* points per wt %: higher content drawn higher */
+    for (int q = 0; q < 4; q++) {
+        assert_near(xpt[q], X_PT(10.0 + 20.0 * q), 0.3);
+        assert_near(ypt[q], a + b * wt[q], 0.3);
+        assert_true(ypt[q] > 0.33 * 700 && ypt[q] < 0.86 * 700); /* inside the viewport */
+    }
+    /* the standard errors: a vertical line of 2 se at each circle (among
+     * the quarter bars and the bars' end ticks of the same colour) */
+    n = svg_marks(svg, sim_line, m, 64);
+    int bars = 0;
+    for (size_t i = 0; i < n; i++)
+        for (int q = 0; q < 4; q++)
+            if (m[i].npoints == 2 && fabs(m[i].x - xpt[q]) < 0.3 && m[i].h > 1.0) {
+                assert_near(m[i].h, 2 * se[q] * b, 0.3);
+                assert_near(m[i].y, ypt[q], 0.3);
+                bars++;
+            }
+    assert_int_equal(bars, 4);
+    /* measured: closed squares (five points), one per quarter */
+    n = svg_marks(svg, meas_line, m, 64);
+    int squares = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (m[i].npoints != 5)
+            continue;
+        int q = squares++;
+        assert_true(q < 4);
+        assert_near(m[i].x, X_PT(20.0 * q + 12.0), 0.3);
+        assert_near(m[i].y, a + b * meas[q], 0.3);
+    }
+    assert_int_equal(squares, 4);
+#undef X_PT
+}
+
 /* Nothing left in the folder but `allowed` (NULL-terminated names): no
  * temporary file. */
 static void assert_no_stray(const char *dir, const char *const *allowed)
@@ -178,6 +301,7 @@ static void report_png_and_svg(void **state)
     assert_int_equal(ms_plot_report(&r, svg, "Title of the test"), MS_OK);
     assert_svg(svg, "Title of the test");
     assert_svg(svg, "made-up test case #1"); /* the case, '#' as itself */
+    assert_report_drawn(svg); /* what it draws: the data, where they belong */
     /* and again over the first one: replaced whole */
     assert_int_equal(ms_plot_report(&r, png, "again"), MS_OK);
     assert_png(png, MS_PLOT_WIDTH_PX, MS_PLOT_HEIGHT_PX);

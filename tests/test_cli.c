@@ -225,6 +225,11 @@ static void dry_run_burnoff_compare(void **state)
     for (size_t i = 0; i < 5; i++) {
         const char *h[] = {helps[i][0], helps[i][1], NULL};
         assert_int_equal(run(h), 0);
+        if (i == 1) /* the scene keys with their units and ranges */
+            assert_true(tu_contains(out_text, "  [geometry] length_mm: flow length L (80); mm, > 0\n") &&
+                        tu_contains(out_text, "  [numerics] seeds: runs with seeds seed, seed + 1, "
+                                              "...: mean and standard error over them (1); >= 1 "
+                                              "and <= 1000, whole\n"));
     }
 }
 

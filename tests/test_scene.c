@@ -142,14 +142,116 @@ static void errors_name_line_and_value(void **state)
     assert_message_has("/nonexistent/scene.ini: cannot open the scene file");
 }
 
+static const struct ms_scene_key_info *key_info(const char *section, const char *key)
+{
+    const struct ms_scene_key_info *k;
+    size_t n = ms_scene_keys(&k);
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(k[i].section, section) == 0 && strcmp(k[i].key, key) == 0)
+            return &k[i];
+    fail_msg("no key [%s] %s", section, key);
+    return NULL;
+}
+
+/* Set [section] key = v on a fresh scene: MS_OK or the refusal. */
+static int try_value(const struct ms_scene_key_info *k, double v)
+{
+    struct ms_scene s;
+    ms_scene_init(&s);
+    char a[256];
+    snprintf(a, sizeof a, "%s.%s=%.17g", k->section, k->key, v);
+    return ms_scene_set(&s, a);
+}
+
+/* Every key's help names its unit and the values it takes, and what it
+ * says holds: the units are written down here by hand for a sample of the
+ * keys and follow from every key's name; each number's stated range is
+ * tried at and beyond its ends, and the scene accepts exactly that. */
 static void key_table_is_documented(void **state)
 {
     (void)state;
+    static const char *const want[][4] = {
+        {"geometry", "length_mm", "mm", "> 0"},
+        {"geometry", "strip_width_mm", "mm", "> 0"},
+        {"filler", "weight_percent", "%", "> 0 and <= 100"},
+        {"filler", "diameter_um", "um", "> 0"},
+        {"material", "melt_density_kg_m3", "kg/m3", "> 0"},
+        {"process", "injection_rate_cm3_s", "cm3/s", "> 0"},
+        {"export", "band_percent", "%", "> 0 and <= 50"},
+        {"numerics", "seeds", "", ">= 1 and <= 1000, whole"},
+        {"numerics", "seed", "", ">= 0 and <= 4294967295, whole"},
+        {"numerics", "theta", "", "> 0 and <= 2"},
+        {"numerics", "relative_step", "", "> 0 and <= 1"},
+        {"numerics", "overlap_cap_percent", "%", ">= 0 and <= 50"},
+        {"numerics", "theta_shear_rate_1_s", "1/s", ">= 0"},
+        {"numerics", "stiffness_N_m", "N/m", ">= 0"},
+        {"numerics", "characteristic_speed_m_s", "m/s", ">= 0"},
+        {"numerics", "time_step_s", "s", ">= 0"},
+        {"numerics", "contacts", "", "on or off"},
+        {"numerics", "interpolation", "", "linear or hold"},
+        {"case", "name", "", ""},
+    };
+    for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+        const struct ms_scene_key_info *k = key_info(want[i][0], want[i][1]);
+        assert_string_equal(k->unit, want[i][2]);
+        assert_string_equal(k->range, want[i][3]);
+    }
     const struct ms_scene_key_info *k;
     size_t n = ms_scene_keys(&k);
     assert_true(n > 20);
-    for (size_t i = 0; i < n; i++)
+    int ranges = 0;
+    for (size_t i = 0; i < n; i++) {
         assert_true(k[i].help && k[i].help[0]);
+        /* the unit is the end of the name, written as a name writes it */
+        char tail[64] = "_";
+        size_t t = 1;
+        for (const char *u = k[i].unit; *u && t < sizeof tail - 8; u++) {
+            if (*u == '/')
+                tail[t++] = '_';
+            else if (*u == '%')
+                t += (size_t)snprintf(tail + t, sizeof tail - t, "percent");
+            else
+                tail[t++] = *u;
+        }
+        tail[t] = '\0';
+        size_t lk = strlen(k[i].key);
+        if (k[i].unit[0] && !(lk > t && strcmp(k[i].key + lk - t, tail) == 0))
+            fail_msg("[%s] %s: unit '%s' is not its name's", k[i].section, k[i].key, k[i].unit);
+        for (const char *const *u = (const char *const[]){"_mm", "_um", "_percent", "_s", NULL}; *u;
+             u++)
+            if (lk > strlen(*u) && strcmp(k[i].key + lk - strlen(*u), *u) == 0 && !k[i].unit[0])
+                fail_msg("[%s] %s: no unit", k[i].section, k[i].key);
+        /* a number's range: "> A" or ">= A", then " and <= B", ", whole" */
+        char op[3];
+        double lo, hi = INFINITY;
+        int used = 0;
+        if (sscanf(k[i].range, "%2[>=] %lf%n", op, &lo, &used) != 2)
+            continue;
+        ranges++;
+        const char *rest = k[i].range + used;
+        int got = 0;
+        if (sscanf(rest, " and <= %lf%n", &hi, &got) == 1)
+            rest += got;
+        int whole = strcmp(rest, ", whole") == 0;
+        assert_true(whole || rest[0] == '\0');
+        int open = strcmp(op, ">") == 0;
+        const char *what = k[i].key;
+        if ((try_value(&k[i], lo) == MS_OK) == open)
+            fail_msg("%s = %g: %s by the scene, its help says %s", what, lo,
+                     open ? "accepted" : "refused", k[i].range);
+        assert_int_equal(try_value(&k[i], lo - 1.0 - 0.01 * fabs(lo)), MS_ERR_INPUT);
+        double mid = isfinite(hi) ? (whole ? floor(0.5 * (lo + hi)) : 0.5 * (lo + hi)) : lo + 7.0;
+        if (mid == lo)
+            mid = hi;
+        assert_int_equal(try_value(&k[i], mid), MS_OK);
+        if (isfinite(hi)) {
+            assert_int_equal(try_value(&k[i], hi), MS_OK);
+            assert_int_equal(try_value(&k[i], hi + 0.01 * fabs(hi) + 0.5), MS_ERR_INPUT);
+        }
+        if (whole)
+            assert_int_equal(try_value(&k[i], mid + 0.5 <= hi ? mid + 0.5 : mid - 0.5), MS_ERR_INPUT);
+    }
+    assert_true(ranges >= 25);
 }
 
 /* The effective scene as text (the identity of a checkpoint): every key in

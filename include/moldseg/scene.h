@@ -92,10 +92,14 @@ MS_API int ms_scene_validate(const struct ms_scene *s);
  * it does not fit in n bytes. */
 MS_API int ms_scene_describe(const struct ms_scene *s, char *buf, size_t n);
 
-/* Describe every key (section, key, unit, default) to a stream, for --help
- * and the README. */
+/* Every key of the scene file, for --help and the manual: its meaning and
+ * default (help, the default in parentheses at its end), the unit a
+ * number is written in (unit: "mm", "%", "cm3/s", ...; "" for keys in d,
+ * radii or counts, and for text) and the values it takes (range: "> 0",
+ * ">= 1 and <= 1000, whole", "on or off", "linear or hold"; "" for text). */
 struct ms_scene_key_info {
     const char *section, *key, *help;
+    const char *unit, *range;
 };
 MS_API size_t ms_scene_keys(const struct ms_scene_key_info **keys);
 

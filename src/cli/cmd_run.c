@@ -53,11 +53,13 @@ void ms_cli_help_run(FILE *out)
            "JSON\n"
            "  --help\n"
            "\n"
-           "scene keys ([section] key: meaning (default)):\n");
+           "scene keys ([section] key: meaning (default); unit, values):\n");
     const struct ms_scene_key_info *k;
     size_t n = ms_scene_keys(&k);
     for (size_t i = 0; i < n; i++)
-        fprintf(out, "  [%s] %s: %s\n", k[i].section, k[i].key, k[i].help);
+        fprintf(out, "  [%s] %s: %s%s%s%s%s\n", k[i].section, k[i].key, k[i].help,
+                k[i].unit[0] || k[i].range[0] ? "; " : "", k[i].unit,
+                k[i].unit[0] && k[i].range[0] ? ", " : "", k[i].range);
     const struct ms_scheme *const *sch;
     const struct ms_capture_rule *const *cap;
     size_t ns = ms_schemes(&sch), nc = ms_capture_rules(&cap);

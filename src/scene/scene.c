@@ -129,13 +129,58 @@ static const struct key keys[] = {
 
 #define N_KEYS (sizeof keys / sizeof keys[0])
 
+/* The range a number must be in, as written ("> 0", ">= 1 and <= 1000"):
+ * the same words in the refusal and in the help. */
+static void range_text(const struct key *k, char *buf, size_t n)
+{
+    int at = snprintf(buf, n, "%s %.10g", k->min_open ? ">" : ">=", k->min);
+    if (k->max < INF && at > 0 && (size_t)at < n)
+        snprintf(buf + at, n - (size_t)at, " and <= %.10g", k->max);
+}
+
+/* A number's unit is the end of its key's name (length_mm, theta_shear_rate_1_s);
+ * keys in d, radii or counts have none. */
+static const char *unit_of(const char *name)
+{
+    static const char *const units[][2] = {
+        {"_cm3_s", "cm3/s"}, {"_kg_m3", "kg/m3"}, {"_N_m", "N/m"}, {"_m_s", "m/s"},
+        {"_1_s", "1/s"},     {"_mm", "mm"},       {"_um", "um"},   {"_percent", "%"},
+        {"_s", "s"},
+    };
+    size_t ln = strlen(name);
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++) {
+        size_t ls = strlen(units[i][0]);
+        if (ln > ls && strcmp(name + ln - ls, units[i][0]) == 0)
+            return units[i][1];
+    }
+    return "";
+}
+
 size_t ms_scene_keys(const struct ms_scene_key_info **out)
 {
     static struct ms_scene_key_info info[N_KEYS];
+    static char ranges[N_KEYS][64];
     for (size_t i = 0; i < N_KEYS; i++) {
-        info[i].section = keys[i].section;
-        info[i].key = keys[i].name;
-        info[i].help = keys[i].help;
+        const struct key *k = &keys[i];
+        info[i].section = k->section;
+        info[i].key = k->name;
+        info[i].help = k->help;
+        info[i].unit = "";
+        info[i].range = "";
+        switch (k->type) {
+        case K_DOUBLE:
+        case K_ULONG:
+        case K_UINT:
+            info[i].unit = unit_of(k->name);
+            range_text(k, ranges[i], sizeof ranges[i]);
+            if (k->type != K_DOUBLE)
+                strncat(ranges[i], ", whole", sizeof ranges[i] - strlen(ranges[i]) - 1);
+            info[i].range = ranges[i];
+            break;
+        case K_BOOL: info[i].range = "on or off"; break;
+        case K_INTERP: info[i].range = "linear or hold"; break;
+        default: break;
+        }
     }
     *out = info;
     return N_KEYS;
@@ -272,9 +317,7 @@ static int assign(struct ms_scene *s, const char *section, const char *name, con
         }
         if (v < k->min || (k->min_open && v == k->min) || v > k->max) {
             char range[96];
-            int n = snprintf(range, sizeof range, "%s %g", k->min_open ? ">" : ">=", k->min);
-            if (k->max < INF)
-                snprintf(range + n, sizeof range - (size_t)n, " and <= %g", k->max);
+            range_text(k, range, sizeof range);
             snprintf(msg, nmsg, "[%s] %s = %s: out of range, must be %s", section, name, value,
                      range);
             return MS_ERR_INPUT;

@@ -436,10 +436,13 @@ static void xlsx_fixtures_match_csv(void **state)
 static void eq1(void **state)
 {
     (void)state;
-    /* cup 24.1234 g, cup + sample 26.5081 g, cup + ash 24.7190 g */
-    assert_near(ms_burnoff_phi(24.1234, 26.5081, 24.7190),
-                (24.7190 - 24.1234) / (26.5081 - 24.1234) * 100, 1e-12);
+    /* cup 31.4159 g, cup + sample 33.7236 g, cup + ash 32.0007 g: 0.5848 g of
+     * ash in 2.3077 g of sample, 25.341248862504 % (worked out by hand) */
+    assert_near(ms_burnoff_phi(31.4159, 33.7236, 32.0007), 25.341248862503792, 1e-10);
     assert_near(ms_burnoff_phi(20, 22, 20.5), 25.0, 1e-12);
+    /* no ash: 0 %; all ash (nothing burnt off): 100 % */
+    assert_near(ms_burnoff_phi(18.2718, 21.0044, 18.2718), 0.0, 1e-12);
+    assert_near(ms_burnoff_phi(18.2718, 21.0044, 21.0044), 100.0, 1e-12);
 }
 
 static void sheet_with_decimal_commas(void **state)

@@ -7,15 +7,29 @@
 static void rules(void **state)
 {
     (void)state;
-    double w = 0.25, phi = (0.25 / 2600) / (0.25 / 2600 + 0.75 / 905);
-    assert_near(ms_volume_fraction(w, 2600, 905), phi, 1e-15);
+    /* 31.37 wt% glass (2540 kg/m3) in a 738 kg/m3 melt: 0.3137/2540 m3 of
+     * glass per 0.6863/738 m3 of melt, 11.7238 vol% (worked out exactly) */
+    assert_near(ms_volume_fraction(0.3137, 2540, 738), 0.11723761726136755, 1e-15);
+    /* equal densities: the fractions are the same; glass alone: 1 */
+    assert_near(ms_volume_fraction(0.4217, 1000, 1000), 0.4217, 1e-15);
+    assert_near(ms_volume_fraction(1.0, 2600, 905), 1.0, 1e-15);
     for (double x = 0.05; x < 0.6; x += 0.0731)
         assert_near(ms_weight_fraction(ms_volume_fraction(x, 2600, 905), 2600, 905), x, 1e-14);
+    /* Eq. (2): m = 2.385e-9 kg, k = 1.7 N/m: 0.3 sqrt(m/k) = 11.2368 us
+     * (worked out to 40 digits) */
     double m = 2.385e-9, k = 1.7;
-    assert_near(ms_time_step_rule(m, k), 0.3 * sqrt(m / k), 1e-20); /* Eq. (2) */
+    assert_near(ms_time_step_rule(m, k), 1.1236756911242360e-05, 1e-19);
+    /* ... which is 0.3 sqrt(2) / pi of the contact time pi sqrt(m / (2k))
+     * of two such beads (reduced mass m/2): about 7.4 steps a contact */
+    assert_near(ms_time_step_rule(m, k) / (M_PI * sqrt(m / (2 * k))), 0.13504744742356592, 1e-15);
+    /* the stiffness rule: v_c = 0.2137 m/s, d = 125 um: k = 2.78828648064 N/m
+     * (worked out exactly) */
     double v = 0.2137, d = 125e-6;
-    assert_near(ms_stiffness_rule(m, v, d), m * pow(v / (0.05 * d), 2), 1e-12);
-    /* together: dt = 0.3 * 0.05 d / v_c, overlap 5 % of d at v_c */
+    assert_near(ms_stiffness_rule(m, v, d), 2.788286480640, 1e-11);
+    /* ... at which a bead arriving at v_c on a wall stops at an overlap of
+     * 5 % of d (energy: m v^2 / 2 = k delta^2 / 2) */
+    assert_near(v * sqrt(m / ms_stiffness_rule(m, v, d)), 0.05 * d, 1e-18);
+    /* together: dt = 0.3 * 0.05 d / v_c */
     assert_near(ms_time_step_rule(m, ms_stiffness_rule(m, v, d)), 0.015 * d / v, 1e-18);
 }
 

@@ -176,7 +176,8 @@ static void periodic_resume_stokes(void **state)
  * next step, writes the checkpoint there (the resume starts where the stop
  * message says, not at the periodic checkpoint), writes no report and
  * exits 130; the resumed run gives the uninterrupted outputs. A run that
- * finished before the signal (exit 0) is tried again with a longer end. */
+ * finished before the signal (exit 0) is tried again with a longer end;
+ * when none was stopped the test fails (it never skips). */
 static void interrupt_and_resume(const char *dir, const char *const *sets)
 {
     use_dir(dir);
@@ -244,7 +245,11 @@ static void interrupt_and_resume(const char *dir, const char *const *sets)
         assert_no_leftovers(NULL);
         return;
     }
-    skip(); /* never interrupted: this machine ran every attempt to the end */
+    /* Never interrupted: every attempt ran to its end within the 10 ms
+     * between the first checkpoint and the signal. That is a failure, not
+     * a skip: the case would otherwise pass having checked nothing. */
+    fail_msg("%s: no attempt was stopped by SIGINT (each run finished first): the "
+             "interrupted resume was not tested", dir);
 }
 
 static void interrupted_method(void **state)

@@ -36,9 +36,21 @@ cmocka_dep = dependency('cmocka', required : get_option('tests'))
 inc = include_directories('include')
 src_inc = include_directories('src')
 
+# ms_config.h: the version; ms_commit.h (which it includes): the commit,
+# rewritten at every build by vcs_tag ("unknown" outside a git checkout).
+# A target whose sources include ms_config.h lists ms_commit_h among its
+# sources, so that the header is there before it compiles.
 conf = configuration_data()
-conf.set_quoted('MS_VERSION', meson.project_version())
-configure_file(output : 'ms_config.h', configuration : conf)
+conf.set('MS_PROJECT_VERSION', meson.project_version())
+configure_file(input : 'src/ms_config.h.in', output : 'ms_config.h', configuration : conf)
+git = find_program('git', required : false, native : true)
+if git.found()
+  ms_commit_h = vcs_tag(input : 'src/ms_commit.h.in', output : 'ms_commit.h',
+    command : [git, '-C', meson.project_source_root(), 'describe', '--always', '--dirty'],
+    fallback : 'unknown')
+else
+  ms_commit_h = vcs_tag(input : 'src/ms_commit.h.in', output : 'ms_commit.h', fallback : 'unknown')
+endif
 config_inc = include_directories('.')
 
 subdir('src')

@@ -53,7 +53,7 @@ libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml
 # exported (tests/check_symbols.sh checks it).
 # Shared and static, both installed; the program and the tests link the
 # static one (one binary that runs from the build tree as installed).
-libmoldseg_both = both_libraries('moldseg', libmoldseg_sources,
+libmoldseg_both = both_libraries('moldseg', libmoldseg_sources, ms_commit_h,
   include_directories : [inc, src_inc, config_inc],
   dependencies : libmoldseg_deps,
   gnu_symbol_visibility : 'hidden',
@@ -68,7 +68,7 @@ moldseg_dep = declare_dependency(
   dependencies : libmoldseg_deps)
 
 moldseg_exe = executable('moldseg',
-  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c'),
+  ms_commit_h, files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c'),
   include_directories : [inc, src_inc, config_inc],
   dependencies : moldseg_dep,
   install : true)

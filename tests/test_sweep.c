@@ -159,10 +159,35 @@ static void merge_refusals(void **state)
     assert_non_null(v);
     v = strchr(v + 18, '"');
     assert_non_null(v);
-    v[1] = '9'; /* "0.1.0" -> "9.1.0" */
+    /* the shard names the version and the commit, as --version does:
+     * "0.1.0 (21ee617)" ("unknown" outside a git checkout) */
+    char ver[128];
+    const char *ve = strchr(v + 1, '"');
+    assert_non_null(ve);
+    snprintf(ver, sizeof ver, "%.*s", (int)(ve - v - 1), v + 1);
+    assert_true(strncmp(ver, "0.1.0 (", 7) == 0 && ver[strlen(ver) - 1] == ')' && strlen(ver) > 9);
+    const char *vq[] = {"--version", NULL};
+    assert_int_equal(run(vq), 0);
+    char want[200];
+    snprintf(want, sizeof want, "moldseg %s\n", ver);
+    assert_string_equal(out_text, want);
+    v[1] = '9'; /* "0.1.0 (...)" -> "9.1.0 (...)" */
     write_file("v2.json", text);
     const char *m6[] = {"merge", tmp("a1.json"), tmp("v2.json"), NULL};
     assert_int_equal(run(m6), 2);
+    /* both files and both versions, by name */
+    char msg[1400];
+    snprintf(msg, sizeof msg, "%s (moldseg %s) and %s (moldseg 9%s): shards from different moldseg "
+             "versions", tmp("a1.json"), ver, tmp("v2.json"), ver + 1);
+    assert_err_has(msg);
+    /* the same campaign by the same version but another commit is refused too */
+    slurp(tmp("a2.json"), text, sizeof text);
+    v = strstr(text, ver);
+    assert_non_null(v);
+    v[7] = v[7] == 'f' ? 'e' : 'f'; /* the commit's first character */
+    write_file("c2.json", text);
+    const char *m9[] = {"merge", tmp("a1.json"), tmp("c2.json"), NULL};
+    assert_int_equal(run(m9), 2);
     assert_err_has("shards from different moldseg versions");
     json_object *j = json_object_from_file(tmp("a2.json")), *jobs;
     assert_non_null(j);

@@ -96,7 +96,7 @@ int main(int argc, char **argv)
                 "#   run (or an assumed profile, as the rows below say), specimen scatter,\n"
                 "#   cups 20-30 g, samples 1-4 g, weighings rounded to 0.1 mg\n"
                 "sample;quarter;m_cup;m_sample_cup;m_ash;mixture;injection_rate_cm3_s;note\n",
-                MS_VERSION);
+                MS_PROJECT_VERSION);
     fprintf(fp, "# %s at %s cm3/s: %s, scatter sd %g wt%%, %d specimens, seed %lu\n", mixture,
             rate, source, scatter, specimens, seed);
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);

@@ -1,5 +1,5 @@
 # Tools: fixture generators, not installed, not part of the library.
-gen_burnoff = executable('gen_burnoff', 'gen_burnoff.c',
+gen_burnoff = executable('gen_burnoff', 'gen_burnoff.c', ms_commit_h,
   include_directories : [inc, config_inc],
   dependencies : [moldseg_dep],
   install : false)
@@ -11,7 +11,7 @@ fillmodel_dep = declare_dependency(link_with : fillmodel_lib,
   include_directories : include_directories('.'),
   dependencies : [m_dep])
 
-thermal_fill = executable('thermal_fill', 'thermal_fill.c',
+thermal_fill = executable('thermal_fill', 'thermal_fill.c', ms_commit_h,
   include_directories : [config_inc],
   dependencies : [fillmodel_dep],
   install : false)

@@ -79,7 +79,7 @@ struct ms_sweep_job {
 /* A campaign and the results of (some of) its jobs. */
 struct ms_sweep {
     char name[MS_SWEEP_LABEL_MAX];
-    char version[32];                   /* moldseg version that ran the jobs */
+    char version[64];                   /* moldseg version that ran the jobs, "0.1.0 (commit)" */
     size_t naxes;
     char axes[MS_SWEEP_MAX_AXES][64];   /* axis names */
     size_t ncases;

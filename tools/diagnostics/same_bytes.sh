@@ -3,8 +3,9 @@
 # commands (both schemes, both capture rules, tracers, several seeds, two
 # threads, a resumed checkpoint, a campaign and its merged shards, the
 # particle output) with two builds and compares every result file.
-# "moldseg_version" lines are left out of the comparison (they name the
-# commit, which a refactoring changes).
+# Lines that name the version ("moldseg_version", and the XDMF sidecars'
+# "written by moldseg 0.1.0 (commit)") are left out of the comparison (they
+# name the commit, which a refactoring changes).
 #
 #   tools/diagnostics/same_bytes.sh OLD/moldseg NEW/moldseg [WORKDIR]
 #
@@ -52,12 +53,15 @@ cases() { # bin outdir
     rm -f "$o/ck.h5" "$o/p.h5"
 }
 
+command -v h5dump >/dev/null 2>&1 ||
+    echo "note: h5dump not found (Debian hdf5-tools): the particle file p.h5 is not compared" >&2
 cases "$old" "$work/old" >"$work/old.log" 2>&1
 cases "$new" "$work/new" >"$work/new.log" 2>&1
 status=0
 for f in "$work"/old/*; do
     n="$work/new/$(basename "$f")"
-    if ! diff -q <(grep -v moldseg_version "$f") <(grep -v moldseg_version "$n" 2>/dev/null) >/dev/null; then
+    version='moldseg_version|written by moldseg '
+    if ! diff -q <(grep -v -E "$version" "$f") <(grep -v -E "$version" "$n" 2>/dev/null) >/dev/null; then
         echo "differs: $(basename "$f")"
         status=1
     fi

@@ -1,6 +1,6 @@
 libmoldseg_sources = files(
   'common/error.c',
-  'common/atomic.c',
+  'common/output.c',
   'common/fileio.c',
   'common/table.c',
   'common/h5attr.c',

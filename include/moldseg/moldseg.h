@@ -11,6 +11,7 @@
  *   plot.h     plots (PNG, SVG) of a run and of a campaign
  *   vis.h      ParaView outputs: particles file, XDMF sidecars
  *   sweep.h    campaigns: cases x seeds, shards, merge
+ *   output.h   every output written whole or not at all
  *   error.h    messages and status codes
  *   constants.h defaults and their sources
  */
@@ -24,6 +25,7 @@
 #include "moldseg/error.h"
 #include "moldseg/fields.h"
 #include "moldseg/import.h"
+#include "moldseg/output.h"
 #include "moldseg/plot.h"
 #include "moldseg/report.h"
 #include "moldseg/scene.h"

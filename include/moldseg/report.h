@@ -127,22 +127,10 @@ MS_API int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group 
 MS_API double ms_report_bin_wt_percent(double glass_volume_m3, double volume_m3, double rho_glass,
                                        double rho_polymer);
 
-/* Outputs. Files are written whole or not at all (temporary file, then
- * rename). */
+/* Outputs. Files are written whole or not at all (moldseg/output.h). */
 MS_API void ms_report_print(const struct ms_report *r, FILE *out);
 MS_API int ms_report_write_json(const struct ms_report *r, const char *path);
 MS_API int ms_report_write_csv(const struct ms_report *r, const char *path);
-/* Every output (JSON, CSV, HDF5 cache) is written whole or not at all,
- * through a temporary file renamed over it. Before any work, check where
- * `path` goes: "-" is standard output (not for the HDF5 cache); a symlink
- * is written through to its target; a missing or regular file is
- * (re)placed. MS_ERR_INPUT, with `what` (e.g. "--json") in the message, for
- * a directory, device, FIFO or socket (never replaced), a folder that does
- * not exist or cannot be written, and the same file as one of `inputs` (n
- * entries, NULL ones skipped). `resolved` (nres bytes) gets the path to
- * write. */
-MS_API int ms_output_check(const char *what, const char *path, const char *const *inputs,
-                           size_t n, char *resolved, size_t nres);
 /* Dry run: the plan alone. */
 MS_API void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out);
 MS_API int ms_plan_write_json(const struct ms_plan *p, const struct ms_scene *s, const char *path);

@@ -2,9 +2,9 @@
  * (`moldseg burnoff --json/--csv`), written whole or not at all. */
 #include "moldseg/burnoff.h"
 
-#include "common/atomic.h"
 #include "common/jsonout.h"
 #include "moldseg/error.h"
+#include "moldseg/output.h"
 
 #include <json-c/json.h>
 #include <math.h>
@@ -111,7 +111,7 @@ int ms_burnoff_write_csv(const struct ms_burnoff *b, const char *path)
         free(buf);
         return ms_error(MS_ERR_NOMEM, "out of memory");
     }
-    int rc = ms_file_write_atomic(path, buf, len);
+    int rc = ms_output_write("output", path, buf, len);
     free(buf);
     return rc;
 }

@@ -2,8 +2,8 @@
 #include "cli/cli.h"
 
 #include "moldseg/error.h"
+#include "moldseg/output.h"
 #include "moldseg/plot.h"
-#include "moldseg/report.h"
 #include "ms_config.h"
 
 #include <gsl/gsl_errno.h>
@@ -67,10 +67,12 @@ int ms_cli_outputs_distinct(const struct ms_cli_output *out, size_t n)
 
 /* SIGINT / SIGTERM: the first asks the run (or the cache being written) to
  * stop at its next step, which removes its temporary files and says where
- * it stopped; a second one ends the process at once. */
+ * it stopped; a second one ends the process at once, after removing the
+ * temporary files of the outputs still being written. */
 static void on_signal(int sig)
 {
     if (ms_stop_signal()) {
+        ms_output_remove_all();
         signal(sig, SIG_DFL);
         raise(sig);
         return;

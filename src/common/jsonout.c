@@ -1,8 +1,8 @@
 /* moldseg — JSON outputs (jsonout.h). */
 #include "common/jsonout.h"
 
-#include "common/atomic.h"
 #include "moldseg/error.h"
+#include "moldseg/output.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -26,7 +26,7 @@ int ms_json_write(json_object *root, const char *path)
     memcpy(buf, text, len);
     buf[len] = '\n';
     json_object_put(root);
-    int rc = ms_file_write_atomic(path, buf, len + 1);
+    int rc = ms_output_write("output", path, buf, len + 1);
     free(buf);
     return rc;
 }

@@ -37,15 +37,15 @@
  * Forces (fx, fy, fz) are not kept: every step starts them from zero.
  * Every dataset carries a Fletcher32 checksum and the file uses the 1.8
  * object format (checksummed metadata), so damage is found on reading.
- * Written to a temporary file in the target's folder, renamed over it when
- * complete. Raw RNG bytes and native integers: a checkpoint resumes on the
- * same kind of machine (64-bit Linux) and the same moldseg version.
+ * Written whole or not at all (moldseg/output.h). Raw RNG bytes and native
+ * integers: a checkpoint resumes on the same kind of machine (64-bit
+ * Linux) and the same moldseg version.
  */
 #include "dem/sim_private.h"
 #include "common/h5attr.h"
 
 #include "moldseg/error.h"
-#include "moldseg/report.h"
+#include "moldseg/output.h"
 #include "ms_config.h"
 
 #include <errno.h>
@@ -249,17 +249,6 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
     return rc ? -1 : 0;
 }
 
-/* The temporary file's data on disk before it is renamed over the target. */
-static int sync_file(const char *path)
-{
-    int fd = open(path, O_RDONLY);
-    if (fd < 0)
-        return -1;
-    int rc = fsync(fd);
-    close(fd);
-    return rc;
-}
-
 int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t n,
                             const struct ms_run_identity *id)
 {
@@ -273,31 +262,15 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
                         "give a file");
     if (n == 0)
         return ms_error(MS_ERR_INPUT, "%s: no simulation to write", path);
-    size_t len = strlen(target) + 16;
-    char *tmp = malloc(len);
-    if (!tmp)
-        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
-    snprintf(tmp, len, "%s.tmpXXXXXX", target);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        rc = ms_error(MS_ERR_IO, "%s: cannot create a temporary file: %s", path, strerror(errno));
-        free(tmp);
+    ms_output *out;
+    if ((rc = ms_output_begin("--checkpoint", target, &out)))
         return rc;
-    }
-    /* mkstemp makes the file private; give it the usual permissions */
-    mode_t mask = umask(0);
-    umask(mask);
-    if (fchmod(fd, 0666 & ~mask) != 0) {
-        /* keeps the private mode: not worth failing the checkpoint */
-    }
-    close(fd);
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST); /* checksummed metadata */
-    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    hid_t file = H5Fcreate(ms_output_tmp_path(out), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
     H5Pclose(fapl);
     if (file < 0) {
-        unlink(tmp);
-        free(tmp);
+        ms_output_abort(out);
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);
     }
     const char *rng_type = gsl_rng_name(sims[0]->rng);
@@ -314,19 +287,13 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
     if (H5Fclose(file) < 0)
         bad = 1;
     if (bad) {
-        unlink(tmp);
-        free(tmp);
+        ms_output_abort(out);
         return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint (HDF5 write failed; is the "
                         "disk full?); the earlier checkpoint, if any, is left as it was", path);
     }
-    if (sync_file(tmp) != 0 || rename(tmp, target) != 0) {
-        int err = errno;
-        unlink(tmp);
-        free(tmp);
+    if (ms_output_commit(out))
         return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint: %s; the earlier "
-                        "checkpoint, if any, is left as it was", path, strerror(err));
-    }
-    free(tmp);
+                        "checkpoint, if any, is left as it was", path, strerror(errno));
     return MS_OK;
 }
 

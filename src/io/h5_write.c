@@ -9,7 +9,7 @@
 #include "io/io_private.h"
 #include "io/units.h"
 #include "moldseg/error.h"
-#include "moldseg/report.h"
+#include "moldseg/output.h"
 #include "ms_config.h"
 
 #include <hdf5.h>
@@ -17,8 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
-
 
 /* A dataset of `rank` dims; chunked one frame (first dim) at a time when
  * `per_frame`. */
@@ -153,11 +151,10 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     if (strcmp(target, "-") == 0)
         return ms_error(MS_ERR_INPUT, "the HDF5 cache cannot go to standard output; give a file");
     path = target;
-    size_t n = strlen(path) + 16;
-    char *tmp = malloc(n);
-    if (!tmp)
-        return ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
-    snprintf(tmp, n, "%s.tmp%ld", path, (long)getpid());
+    ms_output *out;
+    if ((rc0 = ms_output_begin("output", path, &out)))
+        return rc0;
+    const char *tmp = ms_output_tmp_path(out);
     /* the HDF5 1.8 file format and later: object headers, B-trees and heaps
      * carry checksums the library verifies before decoding them, so a
      * damaged cache is an error, not a crash inside libhdf5 (fuzzing,
@@ -170,7 +167,7 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     H5Pclose(fcpl);
     H5Pclose(fapl);
     if (file < 0) {
-        free(tmp);
+        ms_output_abort(out);
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);
     }
     int version = MS_H5_FORMAT_VERSION;
@@ -205,17 +202,16 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     if (H5Fclose(file) < 0)
         rc = 1;
     if (ms_stop_signal()) {
-        unlink(tmp);
-        free(tmp);
+        ms_output_abort(out);
         return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while writing the cache; the "
                         "unfinished file was removed, nothing was written", path, ms_stop_signal());
     }
-    if (rc || rename(tmp, path) != 0) {
-        unlink(tmp);
-        free(tmp);
+    if (rc) {
+        ms_output_abort(out);
         return ms_error(MS_ERR_IO, "%s: cannot write the HDF5 file", path);
     }
-    free(tmp);
+    if (ms_output_commit(out))
+        return ms_error(MS_ERR_IO, "%s: cannot write the HDF5 file", path);
     return MS_OK;
 }
 

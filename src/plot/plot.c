@@ -10,6 +10,7 @@
 #include "moldseg/plot.h"
 
 #include "moldseg/error.h"
+#include "moldseg/output.h"
 
 #include <libxml/parser.h>
 #include <libxml/tree.h>
@@ -45,7 +46,7 @@ static const char *const sym_open[NSYMBOLS] = {"○", "□", "△", "◇", "▽"
 
 struct plot_file {
     char path[PATH_MAX];   /* the destination (resolved) */
-    char tmp[PATH_MAX];    /* what PLplot writes */
+    ms_output *out;        /* the temporary file PLplot writes */
     const char *device;    /* pngcairo, svgcairo */
     char title[1024];      /* an SVG's <title> (cairo draws text as glyph outlines) */
     PLINT old_stream, stream;
@@ -112,21 +113,13 @@ static int plot_open(struct plot_file *pf, const char *what, const char *path)
         return rc;
     pf->device = device_of(path);
     pf->title[0] = '\0';
-    if ((size_t)snprintf(pf->tmp, sizeof pf->tmp, "%s.tmpXXXXXX", pf->path) >= sizeof pf->tmp)
-        return ms_error(MS_ERR_INPUT, "%s %s: path too long", what, path);
-    int fd = mkstemp(pf->tmp);
-    if (fd < 0)
-        return ms_error(MS_ERR_IO, "%s %s: cannot create a file there: %s", what, path,
-                        strerror(errno));
-    /* mkstemp makes the file private; give it the usual permissions */
-    mode_t mask = umask(0);
-    umask(mask);
-    FILE *fp = fchmod(fd, 0666 & ~mask) == 0 ? fdopen(fd, "wb") : NULL;
+    if ((rc = ms_output_begin(what, pf->path, &pf->out)))
+        return rc;
+    FILE *fp = fopen(ms_output_tmp_path(pf->out), "wb");
     if (!fp) {
         rc = ms_error(MS_ERR_IO, "%s %s: cannot create a file there: %s", what, path,
                       strerror(errno));
-        close(fd);
-        unlink(pf->tmp);
+        ms_output_abort(pf->out);
         return rc;
     }
     plgstrm(&pf->old_stream);
@@ -189,7 +182,7 @@ static void plot_abort(struct plot_file *pf)
 {
     plend1();
     plsstrm(pf->old_stream);
-    unlink(pf->tmp);
+    ms_output_abort(pf->out);
 }
 
 /* End the stream and put the file in place (or remove it). */
@@ -197,27 +190,23 @@ static int plot_close(struct plot_file *pf, const char *what)
 {
     plend1();
     plsstrm(pf->old_stream);
+    const char *tmp = ms_output_tmp_path(pf->out);
     struct stat st;
-    if (stat(pf->tmp, &st) != 0 || st.st_size == 0) {
-        unlink(pf->tmp);
+    if (stat(tmp, &st) != 0 || st.st_size == 0) {
+        ms_output_abort(pf->out);
         return ms_error(MS_ERR_IO, "%s %s: PLplot wrote nothing", what, pf->path);
     }
-    if (strcmp(pf->device, "pngcairo") == 0 && !png_complete(pf->tmp)) {
-        unlink(pf->tmp);
+    if (strcmp(pf->device, "pngcairo") == 0 && !png_complete(tmp)) {
+        ms_output_abort(pf->out);
         return ms_error(MS_ERR_IO, "%s %s: the PNG PLplot wrote is incomplete (disk full?)",
                         what, pf->path);
     }
-    if (strcmp(pf->device, "svgcairo") == 0 && !svg_add_title(pf->tmp, pf->title)) {
-        unlink(pf->tmp);
+    if (strcmp(pf->device, "svgcairo") == 0 && !svg_add_title(tmp, pf->title)) {
+        ms_output_abort(pf->out);
         return ms_error(MS_ERR_IO, "%s %s: the SVG PLplot wrote could not be read back",
                         what, pf->path);
     }
-    if (rename(pf->tmp, pf->path) != 0) {
-        int rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", what, pf->path, strerror(errno));
-        unlink(pf->tmp);
-        return rc;
-    }
-    return MS_OK;
+    return ms_output_commit(pf->out);
 }
 
 /* Text for PLplot: its escape character '#' doubled. */

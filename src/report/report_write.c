@@ -1,9 +1,9 @@
 /* moldseg — report outputs: table, JSON (json-c), CSV; result JSON input. */
 #include "moldseg/report.h"
 
-#include "common/atomic.h"
 #include "common/jsonout.h"
 #include "moldseg/error.h"
+#include "moldseg/output.h"
 #include "ms_config.h"
 
 #include <json-c/json.h>
@@ -359,7 +359,7 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
         fprintf(fp, "\n");
     }
     fclose(fp);
-    int rc = ms_file_write_atomic(path, buf, len);
+    int rc = ms_output_write("output", path, buf, len);
     free(buf);
     return rc;
 }

@@ -6,9 +6,9 @@
 
 #include "sweep/sweep_private.h"
 
-#include "common/atomic.h"
 #include "common/jsonout.h"
 #include "moldseg/error.h"
+#include "moldseg/output.h"
 #include "moldseg/plot.h"
 
 #include <json-c/json.h>
@@ -630,7 +630,7 @@ int ms_sweep_write_csv(const struct ms_sweep *s, const char *path)
     if (used >= cap)
         rc = ms_error(MS_ERR_RUN, "%s: results table too long", path);
     else
-        rc = ms_file_write_atomic(path, buf, used);
+        rc = ms_output_write("output", path, buf, used);
     free(buf);
     free(sum);
     return rc;

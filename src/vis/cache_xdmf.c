@@ -6,10 +6,9 @@
  * them, one HyperSlab a frame, and copies nothing. */
 #include "moldseg/vis.h"
 
-#include "common/atomic.h"
 #include "moldseg/error.h"
 #include "moldseg/import.h"
-#include "moldseg/report.h"
+#include "moldseg/output.h"
 #include "ms_config.h"
 #include "vis/xdmf.h"
 
@@ -179,7 +178,7 @@ int ms_vis_cache_xdmf(const char *cache, const char *xmf_path)
     if (!rc && bad)
         rc = ms_error(MS_ERR_NOMEM, "out of memory");
     if (!rc)
-        rc = ms_file_write_atomic(xmf, xml, len);
+        rc = ms_output_write("output", xmf, xml, len);
     free(xml);
     return rc;
 }

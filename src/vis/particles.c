@@ -6,11 +6,10 @@
  * well; removed otherwise. */
 #include "moldseg/vis.h"
 
-#include "common/atomic.h"
 #include "common/clock.h"
 #include "common/h5attr.h"
 #include "moldseg/error.h"
-#include "moldseg/report.h"
+#include "moldseg/output.h"
 #include "ms_config.h"
 #include "vis/xdmf.h"
 
@@ -34,7 +33,7 @@ static const char *const dset_name[N_DSETS] = {"points", "diameter", "state", "c
 
 struct ms_vis_particles {
     char h5[PATH_MAX], xmf[PATH_MAX];           /* the targets (resolved) */
-    char tmp[PATH_MAX + 32];                    /* the HDF5 file while it is written */
+    ms_output *out;                             /* the HDF5 file while it is written */
     char ref[PATH_MAX];                         /* how the sidecar names the HDF5 file */
     hid_t file, d[N_DSETS];
     hsize_t rows;                               /* beads in all frames so far */
@@ -118,8 +117,7 @@ static void discard(ms_vis_particles *w)
             H5Dclose(w->d[k]);
     if (w->file >= 0)
         H5Fclose(w->file);
-    if (w->tmp[0])
-        unlink(w->tmp);
+    ms_output_abort(w->out);
     free(w->t);
     free(w->offset);
     free(w->count);
@@ -146,7 +144,10 @@ int ms_vis_particles_open(const char *h5_path, unsigned long seed, size_t seeds,
         discard(w);
         return rc;
     }
-    snprintf(w->tmp, sizeof w->tmp, "%s.tmp%ld", w->h5, (long)getpid());
+    if ((rc = ms_output_begin("--particles", w->h5, &w->out))) {
+        discard(w);
+        return rc;
+    }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     /* as the cache and the checkpoints: the 1.8 format (checksummed
      * metadata), no time stamps */
@@ -154,11 +155,10 @@ int ms_vis_particles_open(const char *h5_path, unsigned long seed, size_t seeds,
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_obj_track_times(fcpl, 0);
-    w->file = H5Fcreate(w->tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    w->file = H5Fcreate(ms_output_tmp_path(w->out), H5F_ACC_TRUNC, fcpl, fapl);
     H5Pclose(fcpl);
     H5Pclose(fapl);
     if (w->file < 0) {
-        w->tmp[0] = '\0'; /* nothing made */
         rc = ms_error(MS_ERR_IO, "--particles %s: cannot create the HDF5 file", w->h5);
         discard(w);
         return rc;
@@ -382,11 +382,14 @@ int ms_vis_particles_close(ms_vis_particles *w, int status)
         bad = 1;
     w->file = -1;
     int rc = MS_OK;
-    if (bad || rename(w->tmp, w->h5) != 0)
+    if (bad) {
         rc = ms_error(MS_ERR_IO, "--particles %s: cannot write the HDF5 file", w->h5);
-    else {
-        w->tmp[0] = '\0'; /* in place now */
-        if ((rc = ms_file_write_atomic(w->xmf, xml, len)))
+    } else {
+        ms_output *h5 = w->out;
+        w->out = NULL; /* committed or removed below */
+        if (ms_output_commit(h5))
+            rc = ms_error(MS_ERR_IO, "--particles %s: cannot write the HDF5 file", w->h5);
+        else if ((rc = ms_output_write("output", w->xmf, xml, len)))
             unlink(w->h5); /* no particles file without its sidecar */
     }
     free(xml);

@@ -1,0 +1,71 @@
+/* moldseg — outputs, whole or not at all.
+ *
+ * Every file moldseg writes (result JSON and CSV, plots, the HDF5 cache,
+ * checkpoints, the particles file and the XDMF sidecars) goes through one
+ * writer: the data go to a temporary file in the target's folder, named
+ *
+ *   NAME.tmp.PID.N     (PID: this process; N: a counter of the process)
+ *
+ * which, once complete, is flushed to disk (fsync), renamed over the
+ * target and the folder flushed too, so that the target is the old file
+ * or the new one, never a part, even after a crash or a power loss. A
+ * failed output removes its temporary file; so does a program's signal
+ * handler that ends the process (ms_output_remove_all).
+ *
+ * Writers that write a buffer use ms_output_write; writers that need a
+ * file name to hand to a library (HDF5, PLplot) use ms_output_begin, write
+ * to ms_output_tmp_path and end with ms_output_commit or ms_output_abort.
+ */
+#ifndef MOLDSEG_OUTPUT_H
+#define MOLDSEG_OUTPUT_H
+
+#include "moldseg/api.h"
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Before any work, check where `path` goes: "-" is standard output (not
+ * for the HDF5 files); a symlink is written through to its target; a
+ * missing or regular file is (re)placed. MS_ERR_INPUT, with `what` (e.g.
+ * "--json") in the message, for a directory, device, FIFO or socket (never
+ * replaced), a folder that does not exist or cannot be written, and the
+ * same file as one of `inputs` (n entries, NULL ones skipped). `resolved`
+ * (nres bytes) gets the path to write. */
+MS_API int ms_output_check(const char *what, const char *path, const char *const *inputs,
+                           size_t n, char *resolved, size_t nres);
+
+/* `len` bytes to `path` (checked first as ms_output_check, with `what` in
+ * the messages), whole or not at all; "-": to standard output. */
+MS_API int ms_output_write(const char *what, const char *path, const char *data, size_t len);
+
+/* An output being written to its temporary file. */
+typedef struct ms_output ms_output;
+
+/* Start an output to `path` (a path ms_output_check resolved, not "-"):
+ * the temporary file is created empty (mode 0666 less the umask) and
+ * closed, for a library to open by name (ms_output_tmp_path). MS_ERR_IO
+ * (with `what`) when it cannot be created, MS_ERR_NOMEM. */
+MS_API int ms_output_begin(const char *what, const char *path, ms_output **out);
+/* The temporary file's name: write the output there. */
+MS_API const char *ms_output_tmp_path(const ms_output *o);
+/* The finished temporary file to disk and renamed over the target (and
+ * the folder to disk); frees o. On failure (MS_ERR_IO, with `what` and
+ * the reason; errno kept for the caller's own message) the temporary file
+ * is removed and the target left as it was. */
+MS_API int ms_output_commit(ms_output *o);
+/* The temporary file removed, the target left as it was; frees o (NULL:
+ * nothing). Keeps errno. */
+MS_API void ms_output_abort(ms_output *o);
+
+/* Remove the temporary file of every output still being written. Safe in
+ * a signal handler (it only calls unlink): for a handler that ends the
+ * process before the outputs could abort themselves. */
+MS_API void ms_output_remove_all(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MOLDSEG_OUTPUT_H */

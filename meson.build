@@ -51,7 +51,8 @@ install_headers(
   'include/moldseg/constants.h', 'include/moldseg/dem.h', 'include/moldseg/error.h',
   'include/moldseg/fields.h', 'include/moldseg/import.h', 'include/moldseg/moldseg.h',
   'include/moldseg/output.h', 'include/moldseg/plot.h', 'include/moldseg/report.h',
-  'include/moldseg/scene.h', 'include/moldseg/sweep.h', 'include/moldseg/vis.h',
+  'include/moldseg/run.h', 'include/moldseg/scene.h', 'include/moldseg/sweep.h',
+  'include/moldseg/vis.h',
   subdir : 'moldseg')
 pkg = import('pkgconfig')
 pkg.generate(libmoldseg_both.get_shared_lib(),

@@ -691,7 +691,7 @@ static void h5_reads_only_needed_frames(void **state)
     sc.seeds = 3;
     sc.end_time_s = 0.2 * f.t_end;
     struct ms_report r1, r2;
-    if (ms_report_run_seeds(&sc, fields, 1, &r1) || ms_report_run_seeds(&sc, fields, 2, &r2))
+    if (ms_run_seeds(&sc, fields, 1, NULL, &r1) || ms_run_seeds(&sc, fields, 2, NULL, &r2))
         fail_msg("%s", ms_error_message());
     assert_true(r1.counts.inserted > 100);
     for (int q = 0; q < 4; q++) { /* quarters 2-4 are not filled yet (NAN) */

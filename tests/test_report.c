@@ -281,8 +281,8 @@ static void seeds_mean_and_error(void **state)
     sc.seeds = 3;
     ms_fields *fields = tu_make_fields(&f, MS_INTERP_LINEAR);
     struct ms_report r1, r2;
-    assert_int_equal(ms_report_run_seeds(&sc, fields, 1, &r1), MS_OK);
-    assert_int_equal(ms_report_run_seeds(&sc, fields, 2, &r2), MS_OK);
+    assert_int_equal(ms_run_seeds(&sc, fields, 1, NULL, &r1), MS_OK);
+    assert_int_equal(ms_run_seeds(&sc, fields, 2, NULL, &r2), MS_OK);
     assert_int_equal(r1.seeds, 3);
     for (int q = 0; q < 4; q++) {
         double m = (wt[0][q] + wt[1][q] + wt[2][q]) / 3, ss = 0;

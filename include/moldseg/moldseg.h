@@ -5,7 +5,8 @@
  *   fields.h   time-indexed field cache, sampling
  *   scene.h    INI scene and overrides
  *   dem.h      the DEM pass
- *   report.h   per-quarter filler content, outputs
+ *   run.h      a scene's run: its fields, its seeds, checkpoints, progress
+ *   report.h   per-quarter filler content, result files
  *   burnoff.h  lab burnoff sheets, Eq. (1)
  *   compare.h  RMSE, Eq. (3)
  *   plot.h     plots (PNG, SVG) of a run and of a campaign
@@ -28,6 +29,7 @@
 #include "moldseg/output.h"
 #include "moldseg/plot.h"
 #include "moldseg/report.h"
+#include "moldseg/run.h"
 #include "moldseg/scene.h"
 #include "moldseg/sweep.h"
 #include "moldseg/vis.h"

@@ -69,56 +69,9 @@ struct ms_report {
 /* Bin contents of the beads of a finished (or any) simulation. */
 MS_API int ms_report_compute(const ms_sim *sim, struct ms_report *out);
 MS_API void ms_report_clear(struct ms_report *r);
-/* The scene's [numerics] seeds runs (seed, seed + 1, ...), on `threads`
- * threads (0: the seeds at once up to the cores, one thread each; more
- * threads than seeds split each run), combined: per bin the mean and standard error
- * over seeds, end - begin likewise. */
-MS_API int ms_report_run_seeds(const struct ms_scene *scene, const ms_fields *fields,
-                               unsigned threads, struct ms_report *out);
-/* Checkpoints of a run of several seeds (ms_sim_checkpoint_write: one
- * file, every seed's state). */
-#define MS_SNAPSHOT_FRAMES 50 /* snapshots over a run when no interval is given */
-struct ms_checkpoint_options {
-    const char *path;          /* write checkpoints here; NULL: none */
-    double every_s;            /* simulated seconds between checkpoints, at the first step
-                                  boundary at or after start + k every_s; 0: only when a
-                                  signal stops the run */
-    const char *resume;        /* continue from this checkpoint (NULL: from the start) */
-    struct ms_run_identity id; /* of this run: written, and checked on resume */
-    /* Progress while the seeds run (NULL: none): called about four times a
-     * second from the thread that waits for them, with the slowest seed's
-     * time (s), the end time, and beads and bead-steps summed over the
-     * seeds. */
-    void (*progress)(void *arg, double t_s, double end_s, size_t beads,
-                     unsigned long long bead_steps);
-    void *progress_arg;
-    /* Snapshots of the beads (NULL: none; e.g. ms_vis_particles_snapshot):
-     * called from the thread that runs the seeds, with every seed's
-     * simulation at the same step boundary: where the run starts (or
-     * resumes), at the first step boundary at or after start + k
-     * snapshot_every_s (k = 1, 2, ...; simulated seconds; <= 0: (end -
-     * start) / MS_SNAPSHOT_FRAMES; at most one a step), and at the end
-     * time. A non-zero return ends the run with that code (its message
-     * is kept). Snapshots split the run into phases like checkpoints do:
-     * the report is the same bytes with them as without. */
-    double snapshot_every_s;
-    int (*snapshot)(void *arg, const ms_sim *const *sims, size_t n);
-    void *snapshot_arg;
-};
-/* ms_report_run_seeds with checkpoints (ck may be NULL: none). With a path,
- * a run stopped by a signal (MS_ERR_STOPPED) writes every seed's state at
- * its step boundary there before it returns, and the message says so;
- * with `resume` the seeds continue from that file, after its identity is
- * checked (MS_ERR_INPUT naming what differs). */
-MS_API int ms_report_run_checkpointed(const struct ms_scene *scene, const ms_fields *fields,
-                                      unsigned threads, const struct ms_checkpoint_options *ck,
-                                      struct ms_report *out);
-/* The field cache of a scene's run: its export read (the quantities a run
- * uses; not temperature) and made into fields with the scene's options.
- * `summary` (n bytes; may be NULL) gets the importer's one-line summary. */
-MS_API int ms_report_load_fields(const struct ms_scene *scene, char *summary, size_t n,
-                                 ms_fields **out);
-/* Combine reports of the same case with different seeds. */
+/* Combine reports of the same case with different seeds (ms_run_seeds'
+ * runs): per bin the mean and standard error over seeds, end - begin
+ * likewise, particle counts summed. */
 MS_API int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out);
 /* Attach a comparison (RMSE) to the report. */
 MS_API int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g);

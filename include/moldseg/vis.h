@@ -48,7 +48,7 @@ MS_API int ms_vis_particles_open(const char *h5_path, unsigned long seed, size_t
                                  ms_vis_particles **out);
 /* Append a frame: every bead of `sim` now. */
 MS_API int ms_vis_particles_frame(ms_vis_particles *w, const ms_sim *sim);
-/* For ms_checkpoint_options.snapshot (arg: the ms_vis_particles): a frame
+/* For ms_run_options.snapshot (arg: the ms_vis_particles): a frame
  * of sims[0]. */
 MS_API int ms_vis_particles_snapshot(void *arg, const ms_sim *const *sims, size_t n);
 /* End: with status MS_OK, finish both files and rename them over their

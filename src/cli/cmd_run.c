@@ -146,12 +146,12 @@ static int particles_every(const char *arg, double *every_s)
 }
 
 static int particles_begin(const struct run_opts *o, const struct ms_scene *scene,
-                           struct ms_checkpoint_options *ck, ms_vis_particles **vp)
+                           struct ms_run_options *ro, ms_vis_particles **vp)
 {
     int rc = ms_vis_particles_open(o->particles, scene->seed, scene->seeds ? scene->seeds : 1, vp);
-    ck->snapshot = rc ? NULL : ms_vis_particles_snapshot;
-    ck->snapshot_arg = *vp;
-    ck->snapshot_every_s = o->every_s;
+    ro->snapshot = rc ? NULL : ms_vis_particles_snapshot;
+    ro->snapshot_arg = *vp;
+    ro->snapshot_every_s = o->every_s;
     return rc;
 }
 
@@ -186,21 +186,20 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         return rc;
     struct ms_report rep;
     clock_t c0 = clock();
-    struct ms_checkpoint_options ck = {.path = o->checkpoint,
-                                       .every_s = o->checkpoint_every_s,
-                                       .resume = o->resume,
-                                       .id = {.scene = id->scene,
-                                              .export_files = id->export_files}};
+    struct ms_run_options ro = {.checkpoint = o->checkpoint,
+                                .checkpoint_every_s = o->checkpoint_every_s,
+                                .resume = o->resume,
+                                .id = {.scene = id->scene, .export_files = id->export_files}};
     /* a progress line only for a person watching a terminal */
     struct progress_line pl = {.wall0 = wall_now_s(), .t0 = NAN};
     if (!o->quiet && isatty(STDERR_FILENO)) {
-        ck.progress = show_progress;
-        ck.progress_arg = &pl;
+        ro.progress = show_progress;
+        ro.progress_arg = &pl;
     }
     ms_vis_particles *vp = NULL;
-    if (o->particles && (rc = particles_begin(o, scene, &ck, &vp)))
+    if (o->particles && (rc = particles_begin(o, scene, &ro, &vp)))
         return rc;
-    rc = ms_report_run_checkpointed(scene, fields, scene->threads, &ck, &rep);
+    rc = ms_run_seeds(scene, fields, scene->threads, &ro, &rep);
     if (pl.shown)
         fprintf(stderr, "\r\033[K"); /* the line goes; the summary follows */
     double cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
@@ -388,7 +387,7 @@ int ms_cli_run(int argc, char **argv)
 
     ms_fields *fields = NULL;
     char summary[1024];
-    rc = ms_report_load_fields(&scene, summary, sizeof summary, &fields);
+    rc = ms_run_load_fields(&scene, summary, sizeof summary, &fields);
     if (!rc && !o.quiet && summary[0])
         fprintf(stderr, "moldseg: import: %s\n", summary);
     if (!rc && o.dry) {

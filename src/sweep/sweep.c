@@ -1,25 +1,22 @@
 /* moldseg — campaigns: cases x seeds, on local cores or in shards (sweep.h). */
-#define _GNU_SOURCE /* sched_getaffinity */
 #include "moldseg/sweep.h"
 
 #include "sweep/sweep_private.h"
 
 #include "common/fileio.h"
 #include "common/ini.h"
+#include "common/jobs.h"
 #include "common/stats.h"
 #include "moldseg/error.h"
 #include "moldseg/import.h"
-#include "moldseg/report.h"
+#include "moldseg/run.h"
 #include "moldseg/scene.h"
 #include "ms_config.h"
 
 #include <math.h>
-#include <pthread.h>
-#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #define MAX_SETS 64      /* [campaign] set lines */
 #define MAX_ENTRIES 64   /* entries of one axis */
@@ -581,10 +578,7 @@ struct work {
     struct ms_sweep *s;
     const struct ms_scene *scenes;
     ms_fields **fields;        /* per case (shared pointers) */
-    size_t *list, nlist, next, done;
-    pthread_mutex_t lock;
-    int rc;
-    char msg[2048];
+    size_t *list, nlist, done; /* the shard's jobs; done: under the queue's lock */
     ms_sweep_progress_fn progress;
     void *arg;
     unsigned job_threads;      /* threads inside each job */
@@ -599,7 +593,7 @@ static int run_job(struct work *w, size_t j)
     *sc = w->scenes[job->case_index];
     sc->seed = job->seed;
     struct ms_report rep;
-    int rc = ms_report_run_seeds(sc, w->fields[job->case_index], w->job_threads, &rep);
+    int rc = ms_run_seeds(sc, w->fields[job->case_index], w->job_threads, NULL, &rep);
     free(sc);
     if (rc)
         return ms_error(rc, "case '%s', seed %lu: %s", w->s->cases[job->case_index].label,
@@ -616,31 +610,21 @@ static int run_job(struct work *w, size_t j)
     return MS_OK;
 }
 
-static void *worker(void *arg)
+/* The queue's k-th job: the shard's list[k]. */
+static int run_listed(void *ctx, size_t k)
 {
-    struct work *w = arg;
-    for (;;) {
-        pthread_mutex_lock(&w->lock);
-        if (w->rc || w->next == w->nlist) {
-            pthread_mutex_unlock(&w->lock);
-            return NULL;
-        }
-        size_t j = w->list[w->next++];
-        pthread_mutex_unlock(&w->lock);
-        int rc = run_job(w, j);
-        pthread_mutex_lock(&w->lock);
-        if (rc && !w->rc) {
-            w->rc = rc;
-            snprintf(w->msg, sizeof w->msg, "%s", ms_error_message());
-        }
-        if (!rc) {
-            w->done++;
-            if (w->progress)
-                w->progress(w->arg, w->done, w->nlist, w->s->cases[w->s->jobs[j].case_index].label,
-                            w->s->jobs[j].seed);
-        }
-        pthread_mutex_unlock(&w->lock);
-    }
+    struct work *w = ctx;
+    return run_job(w, w->list[k]);
+}
+
+/* After each job that did not fail (serialised by the queue). */
+static void job_done(void *ctx, size_t k)
+{
+    struct work *w = ctx;
+    const struct ms_sweep_job *job = &w->s->jobs[w->list[k]];
+    w->done++;
+    if (w->progress)
+        w->progress(w->arg, w->done, w->nlist, w->s->cases[job->case_index].label, job->seed);
 }
 
 int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned threads,
@@ -670,44 +654,30 @@ int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned 
             if (w.fields[d] && same_fields(&pv->scenes[c], &pv->scenes[d]))
                 w.fields[c] = w.fields[d];
         if (!w.fields[c]) {
-            if ((rc = ms_report_load_fields(&pv->scenes[c], NULL, 0, &owned[nowned])))
+            if ((rc = ms_run_load_fields(&pv->scenes[c], NULL, 0, &owned[nowned])))
                 rc = ms_error(rc, "case '%s': %s", s->cases[c].label, ms_error_message());
             else
                 w.fields[c] = owned[nowned++];
         }
     }
     if (threads == 0) { /* the cores this process may use (a SLURM task's, taskset's) */
-        cpu_set_t set;
-        long cpus = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set)
-                                                                 : sysconf(_SC_NPROCESSORS_ONLN);
-        threads = cpus > (long)w.job_threads ? (unsigned)(cpus / w.job_threads) : 1;
+        unsigned cpus = ms_cores_available();
+        threads = cpus > w.job_threads ? cpus / w.job_threads : 1;
     }
-    if (threads > w.nlist)
-        threads = w.nlist ? (unsigned)w.nlist : 1;
-    pthread_t *tid = calloc(threads, sizeof *tid);
-    if (!rc && !tid)
-        rc = ms_error(MS_ERR_NOMEM, "out of memory");
-    if (!rc && pthread_mutex_init(&w.lock, NULL) != 0)
-        rc = ms_error(MS_ERR_RUN, "sweep: cannot make a lock");
-    if (!rc) {
-        unsigned started = 0;
-        for (unsigned t = 0; t < threads; t++)
-            if (pthread_create(&tid[t], NULL, worker, &w) == 0)
-                started++;
-        if (!started)
-            worker(&w); /* no thread could start: run them here */
-        for (unsigned t = 0; t < started; t++)
-            pthread_join(tid[t], NULL);
-        pthread_mutex_destroy(&w.lock);
-        if (w.rc)
-            rc = ms_error(w.rc, "%s", w.msg);
+    if (!rc) { /* at most one thread a job */
+        struct ms_jobs q = {.n = w.nlist,
+                            .threads = threads,
+                            .run = run_listed,
+                            .ctx = &w,
+                            .stop_at_failure = 1,
+                            .finished = job_done};
+        rc = ms_jobs_run(&q);
     }
     for (size_t k = 0; k < nowned; k++)
         ms_fields_free(owned[k]);
     free(owned);
     free(w.fields);
     free(w.list);
-    free(tid);
     return rc;
 }
 

@@ -1,0 +1,102 @@
+/* moldseg — reports of the same case with different seeds combined
+ * (report.h): per bin and for end - begin the mean and standard error over
+ * seeds; counts summed. */
+#include "moldseg/report.h"
+
+#include "common/stats.h"
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Mean and standard error of v[0..n) (SE 0 for one value). */
+static void mean_se(const double *v, size_t n, double *mean, double *se)
+{
+    double ss;
+    *mean = ms_mean_ss(v, n, &ss);
+    *se = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : 0.0;
+}
+
+static void combine_bins(struct ms_bin *out, const struct ms_report *runs, size_t n, int profile,
+                         unsigned b, double *work)
+{
+    for (size_t k = 0; k < n; k++)
+        work[k] = profile ? runs[k].profile[b].wt_percent : runs[k].quarters[b].wt_percent;
+    size_t particles = 0, frozen = 0;
+    for (size_t k = 0; k < n; k++) {
+        const struct ms_bin *bk = profile ? &runs[k].profile[b] : &runs[k].quarters[b];
+        particles += bk->particles;
+        frozen += bk->frozen;
+    }
+    mean_se(work, n, &out->wt_percent, &out->wt_se_percent);
+    if (!isfinite(out->wt_percent))
+        out->wt_se_percent = NAN; /* not filled */
+    out->particles = particles;
+    out->frozen = frozen;
+}
+
+int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n == 0)
+        return ms_error(MS_ERR_INPUT, "report: no seeds to combine");
+    *out = runs[0];
+    out->profile = NULL;
+    out->nprofile = 0;
+    out->seeds = n;
+    double *work = malloc(n * sizeof *work);
+    if (!work)
+        return ms_error(MS_ERR_NOMEM, "report: out of memory");
+    if (runs[0].nprofile) {
+        out->profile = calloc(runs[0].nprofile, sizeof *out->profile);
+        if (!out->profile) {
+            free(work);
+            return ms_error(MS_ERR_NOMEM, "report: out of memory");
+        }
+        out->nprofile = runs[0].nprofile;
+    }
+    for (unsigned b = 0; b < MS_QUARTERS; b++)
+        combine_bins(&out->quarters[b], runs, n, 0, b, work);
+    for (unsigned b = 0; b < out->nprofile; b++) {
+        out->profile[b] = runs[0].profile[b];
+        combine_bins(&out->profile[b], runs, n, 1, b, work);
+    }
+    for (size_t k = 0; k < n; k++)
+        work[k] = runs[k].end_minus_begin_wt_percent;
+    mean_se(work, n, &out->end_minus_begin_wt_percent, &out->end_minus_begin_se_percent);
+    /* counts: summed over seeds, but the largest overlap is the largest */
+    memset(&out->counts, 0, sizeof out->counts);
+    for (size_t k = 0; k < n; k++) {
+        const struct ms_sim_counts *c = &runs[k].counts;
+        out->counts.inserted += c->inserted;
+        out->counts.frozen += c->frozen;
+        out->counts.in_melt += c->in_melt;
+        out->counts.in_gate += c->in_gate;
+        out->counts.fountain_moves += c->fountain_moves;
+        out->counts.gate_exits += c->gate_exits;
+        out->counts.deferred += c->deferred;
+        out->counts.deferred_moves += c->deferred_moves;
+        out->counts.exits_off_layer += c->exits_off_layer;
+        out->counts.steps = c->steps;
+        out->counts.pair_rebuilds += c->pair_rebuilds;
+        out->counts.contacts_per_particle += c->contacts_per_particle / (double)n;
+        if (k == 0 || c->max_overlap_ratio > out->counts.max_overlap_ratio) {
+            out->counts.max_overlap_t_s = c->max_overlap_t_s;
+            out->counts.max_overlap_x_m = c->max_overlap_x_m;
+        }
+        out->counts.max_overlap_ratio = fmax(out->counts.max_overlap_ratio, c->max_overlap_ratio);
+        out->counts.overlap_caps += c->overlap_caps;
+        out->counts.max_wall_overlap_ratio =
+            fmax(out->counts.max_wall_overlap_ratio, c->max_wall_overlap_ratio);
+        out->counts.bead_steps += c->bead_steps;
+        out->counts.captured_skipped += c->captured_skipped;
+        out->counts.sweeps += c->sweeps;
+        out->counts.gate_substeps += c->gate_substeps;
+        out->counts.euler_steps += c->euler_steps;
+        for (int s = 0; s < MS_SIM_STAGES; s++)
+            out->counts.stage_s[s] += c->stage_s[s];
+    }
+    free(work);
+    return MS_OK;
+}

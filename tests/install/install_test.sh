@@ -28,10 +28,24 @@ libdir=$(dirname "$(find "$dest" -name 'libmoldseg.so.0' | head -1)")
 # the example runs on the installed shared library, not the build tree's
 LD_LIBRARY_PATH="$libdir" ldd "$dest/example" | grep -q "$libdir/libmoldseg.so" ||
     { echo "the example does not load the installed libmoldseg.so"; exit 1; }
-LD_LIBRARY_PATH="$libdir" "$dest/example" "$src/fixtures/scenes/demo.ini" 0.05 > "$dest/out.txt"
+LD_LIBRARY_PATH="$libdir" "$dest/example" "$src/fixtures/scenes/demo.ini" numerics.end_time_s=0.05 > "$dest/out.txt"
 cat "$dest/out.txt"
 grep -q "^quarter  x (mm)" "$dest/out.txt" || { echo "no report from the example"; exit 1; }
 grep -q "^particles: [1-9]" "$dest/out.txt" || { echo "no beads in the example's run"; exit 1; }
+# the example prints what the installed `moldseg run` prints after its
+# first line, also for a scene whose keys shape the fields (continuity,
+# frozen_sqrt_time off: the library applies them, not the program)
+moldseg=$(find "$dest" -path '*/bin/moldseg' | head -1)
+sed "s|^file = \.\./|file = $src/fixtures/|" "$src/fixtures/scenes/demo.ini" > "$dest/keys.ini"
+printf 'continuity = off\nfrozen_sqrt_time = off\n' >> "$dest/keys.ini"
+for scene in "$src/fixtures/scenes/demo.ini" "$dest/keys.ini"; do
+    LD_LIBRARY_PATH="$libdir" "$dest/example" "$scene" numerics.end_time_s=0.05 > "$dest/lib.txt"
+    "$moldseg" run "$scene" --quiet --set numerics.end_time_s=0.05 | tail -n +2 > "$dest/cli.txt"
+    cmp -s "$dest/lib.txt" "$dest/cli.txt" ||
+        { diff "$dest/lib.txt" "$dest/cli.txt"; echo "the example and moldseg run differ on $scene"; exit 1; }
+done
+cmp -s "$dest/out.txt" "$dest/lib.txt" &&
+    { echo "continuity and frozen_sqrt_time off changed nothing: the check says nothing"; exit 1; }
 # the README's library example is this program, verbatim
 python3 - "$src/README.md" "$src/tests/install/library_example.c" <<'PY' || { echo "README's library example differs from tests/install/library_example.c"; exit 1; }
 import sys

@@ -5,12 +5,14 @@
  *   fields.h   time-indexed field cache, sampling
  *   scene.h    INI scene and overrides
  *   dem.h      the DEM pass
- *   report.h   per-quarter filler content, outputs
+ *   run.h      a scene's run: its fields, its seeds, checkpoints, progress
+ *   report.h   per-quarter filler content, result files
  *   burnoff.h  lab burnoff sheets, Eq. (1)
  *   compare.h  RMSE, Eq. (3)
  *   plot.h     plots (PNG, SVG) of a run and of a campaign
  *   vis.h      ParaView outputs: particles file, XDMF sidecars
  *   sweep.h    campaigns: cases x seeds, shards, merge
+ *   output.h   every output written whole or not at all
  *   error.h    messages and status codes
  *   constants.h defaults and their sources
  */
@@ -24,8 +26,10 @@
 #include "moldseg/error.h"
 #include "moldseg/fields.h"
 #include "moldseg/import.h"
+#include "moldseg/output.h"
 #include "moldseg/plot.h"
 #include "moldseg/report.h"
+#include "moldseg/run.h"
 #include "moldseg/scene.h"
 #include "moldseg/sweep.h"
 #include "moldseg/vis.h"

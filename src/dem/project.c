@@ -468,10 +468,24 @@ int ms_dem_project(ms_sim *sim)
         }
     }
     if (sim->contacts) {
-        sim->max_overlap =
-            fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
+        /* a bead the sweeps moved by half the skin: the list is rebuilt
+         * now, not at the next step's start (the same list: nothing moves
+         * in between), so that the overlap left is measured over every
+         * pair that can touch */
         for (size_t i = 0; i < sim->n && !sim->rebuild; i++)
             sim->rebuild = ms_dem_past_half_skin(sim, i);
+        if (sim->rebuild) {
+            if ((rc = ms_dem_pairs_rebuild(sim)))
+                return rc;
+            ms_dem_blocks_split(sim);
+            valid_lists(sim);
+            for (int b = 0; b <= MS_DEM_ACROSS; b++)
+                if (sim->blk[b].nomem)
+                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                    sim->npairs);
+        }
+        sim->max_overlap =
+            fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
     }
     return MS_OK;
 }

@@ -1,4 +1,5 @@
-/* moldseg — export data: ownership and the frame builder shared by importers. */
+/* moldseg — export data: ownership and the frame builder shared by
+ * importers (the importers' table and the import itself: import.c). */
 #include "io/frames_build.h"
 #include "io/export_data.h"
 
@@ -276,9 +277,6 @@ done:
     return rc;
 }
 
-static const struct ms_importer *const importers[] = {&ms_importer_h5, &ms_importer_moldflow,
-                                                      &ms_importer_csv};
-
 static const struct {
     unsigned q;
     const char *name, *label;
@@ -338,34 +336,10 @@ int ms_import_options_add_map(struct ms_import_options *o, const char *assignmen
     return ms_error(MS_ERR_INPUT, "%s", m);
 }
 
-const struct ms_importer *ms_importer_find(const char *name)
-{
-    for (size_t i = 0; i < sizeof importers / sizeof importers[0]; i++)
-        if (strcasecmp(importers[i]->name, name) == 0)
-            return importers[i];
-    return NULL;
-}
-
-int ms_import_files(const char *format, const char *const *paths, size_t n, unsigned want,
-                    const struct ms_import_options *opt, struct ms_export *out)
+int ms_import_with(const struct ms_importer *imp, const char *const *paths, size_t n,
+                   unsigned want, const struct ms_import_options *opt, struct ms_export *out)
 {
     memset(out, 0, sizeof *out);
-    if (n == 0)
-        return ms_error(MS_ERR_INPUT, "export: no files given");
-    const struct ms_importer *imp = NULL;
-    if (strcasecmp(format, "auto") == 0 && opt && opt->csv.n_columns) {
-        imp = &ms_importer_csv; /* a described foreign table, whatever its name */
-    } else if (strcasecmp(format, "auto") == 0) {
-        for (size_t i = 0; i < sizeof importers / sizeof importers[0] && !imp; i++)
-            if (importers[i]->probe(paths[0]))
-                imp = importers[i];
-        if (!imp)
-            return ms_error(MS_ERR_INPUT, "%s: format not recognised (known: csv, hdf5, moldflow)",
-                            paths[0]);
-    } else if (!(imp = ms_importer_find(format))) {
-        return ms_error(MS_ERR_INPUT,
-                        "export format '%s' is unknown (known: auto, csv, hdf5, moldflow)", format);
-    }
     struct ms_import_options none;
     memset(&none, 0, sizeof none);
     int rc = imp->read(paths, n, want, opt ? opt : &none, out);

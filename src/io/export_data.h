@@ -93,4 +93,12 @@ int ms_export_frame(const struct ms_export *e, unsigned quantity, size_t k, doub
 /* Free what an export holds (not the struct itself); NULL is a no-op. */
 void ms_export_clear(struct ms_export *e);
 
+/* Read `n` files with importer `imp` (opt NULL: none), then what every
+ * export passes whatever read it: the importer's name and the files kept
+ * for messages, and the fill time and velocity of `want` present. The
+ * second half of ms_import_files, for an importer that reads its own
+ * format back (the HDF5 inspect) without the importers' table. */
+int ms_import_with(const struct ms_importer *imp, const char *const *paths, size_t n,
+                   unsigned want, const struct ms_import_options *opt, struct ms_export *out);
+
 #endif /* MOLDSEG_IO_EXPORT_DATA_H */

@@ -440,7 +440,7 @@ static void h5_check(const char *path, struct ms_problems *P)
 {
     struct ms_export e;
     const char *one[] = {path};
-    if (ms_import_files("hdf5", one, 1, MS_Q_ALL, NULL, &e)) {
+    if (ms_import_with(&ms_importer_h5, one, 1, MS_Q_ALL, NULL, &e)) {
         ms_problem_from_error(P);
         return;
     }

@@ -5,19 +5,7 @@
 #include <stdio.h>
 
 #include "io/patran.h"
-
-/* What `inspect` found that `run` would refuse: every problem is counted,
- * the first MS_PROBLEMS_LISTED are printed on `out` as they are found. */
-#define MS_PROBLEMS_LISTED 100
-struct ms_problems {
-    FILE *out;
-    size_t n;
-};
-/* A problem, its message already located ("FILE:LINE: ..."). */
-void ms_problem(struct ms_problems *P, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
-/* The message of the last failed call (ms_error_message()). */
-void ms_problem_from_error(struct ms_problems *P);
+#include "io/problems.h"
 
 /* Report progress to the callback of ms_import_set_progress, if any. */
 void ms_import_progress(const char *what, double done, double total);

@@ -2,11 +2,16 @@
  *
  *   xml_reader.c   the libxml2 streaming reader (xmlTextReader, error
  *                  handlers): element and text events, lines, attributes
+ *   xml_target.c   what a dataset is taken as: known results, the map,
+ *                  units
+ *   xml_inspect.c  `inspect` of an XML file: statistics and printing
  *   xml_dataset.c  the accumulation of a dataset: values per block, layer
  *                  and node, reduced to stations, then export data
  *   xml_import.c   the importer: the document's elements, the mesh,
  *                  ms_importer_moldflow
- *   inspect.c      `inspect` of an XML file: statistics and printing
+ *
+ * Each file calls only those above it in this list (the dispatcher
+ * io/inspect.c starts an inspect-mode parse through ms_xml_parse).
  */
 #ifndef MOLDSEG_IO_XML_PRIVATE_H
 #define MOLDSEG_IO_XML_PRIVATE_H
@@ -119,7 +124,7 @@ struct xml_accum {
     char skipped[512];     /* datasets not stored, for the summary */
 };
 
-/* inspect mode: every dataset described, none stored (inspect.c); what
+/* inspect mode: every dataset described, none stored (xml_inspect.c); what
  * run would refuse is listed and the reading goes on. */
 struct xml_inspect {
     FILE *out;             /* NULL: importing */
@@ -157,7 +162,7 @@ static inline int ms_quantity_slot(unsigned q) { return q ? __builtin_ctz(q) & 7
  * when c->insp.out is set). */
 int ms_xml_parse(struct xml_ctx *c, const char *path);
 
-/* ---- the accumulation (xml_dataset.c) --------------------------------------- */
+/* ---- the targets (xml_target.c) --------------------------------------------- */
 
 /* What a dataset is taken as: the scene's map by name first, then the
  * Moldflow result ID, then the name (English or a known localized one). */
@@ -172,9 +177,14 @@ struct xml_target {
 void ms_xml_target(const struct xml_ctx *c, const char *name, long id, struct xml_target *out);
 /* The quantity alone (0: not used). */
 unsigned ms_xml_target_of(const struct xml_ctx *c, const char *name, long id);
+/* The dataset's unit: its own, or the result's default when empty. */
+const char *ms_xml_unit_of(const struct xml_dataset *d, const struct xml_target *t);
 /* Check the dataset's unit (its DeptVar Unit) against what it is taken as:
  * a known result in an impossible unit is an error naming file:line. */
 int ms_xml_check_unit(struct xml_ctx *c);
+
+/* ---- the accumulation (xml_dataset.c) --------------------------------------- */
+
 /* Add the current dataset to the skipped list (`why` may be NULL). */
 void ms_xml_note_skipped(struct xml_ctx *c, const char *why);
 /* The per-entity arrays for `mesh`: MS_OK or MS_ERR_NOMEM (message set). */
@@ -190,7 +200,7 @@ int ms_xml_flush_element_block(struct xml_ctx *c);
 /* Turn the slices of a finished dataset into export data. */
 int ms_xml_finish_dataset(struct xml_ctx *c);
 
-/* ---- inspect (inspect.c) ---------------------------------------------------- */
+/* ---- inspect (xml_inspect.c) ------------------------------------------------ */
 
 /* Statistics of one entity's values v[0 .. min(n, nv)) (n read). */
 void ms_xml_inspect_values(struct xml_ctx *c, const double *v, long n, long nv);

@@ -42,6 +42,8 @@ libmoldseg_sources = files(
   'report/seeds.c',
   'burnoff/burnoff.c',
   'burnoff/burnoff_write.c',
+  'burnoff/grid.c',
+  'burnoff/xlsx_book.c',
   'burnoff/xlsx.c',
   'compare/compare.c',
   'sweep/sweep.c',

@@ -76,7 +76,7 @@ moldseg_dep = declare_dependency(
   dependencies : libmoldseg_deps)
 
 moldseg_exe = executable('moldseg',
-  files('cli/main.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_bench.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c'),
+  files('cli/main.c', 'cli/commands.c', 'cli/util.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_bench.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c'),
   include_directories : [inc, src_inc, config_inc],
   dependencies : moldseg_dep,
   install : true)

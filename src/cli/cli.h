@@ -14,8 +14,20 @@ int ms_cli_bench(int argc, char **argv);
 int ms_cli_sweep(int argc, char **argv);
 int ms_cli_merge(int argc, char **argv);
 
+/* One command of the program. The table of them (commands.c) drives the
+ * dispatch (main.c), the usage and the manual page (cmd_man.c). */
+struct ms_cli_command {
+    const char *name;                  /* argv[1] */
+    const char *usage;                 /* its line in the usage, from its name on */
+    int (*run)(int argc, char **argv); /* argv[0]: the name */
+    void (*help)(FILE *out);           /* COMMAND --help; its section of the man page */
+};
+extern const struct ms_cli_command ms_cli_commands[];
+extern const size_t ms_cli_n_commands;
+
 /* The help texts (COMMAND --help), one per command, and the program's
- * usage; `moldseg man` turns them into the manual page moldseg.1. */
+ * usage (commands.c, from the table); `moldseg man` turns them into the
+ * manual page moldseg.1. */
 void ms_cli_usage_text(FILE *out);
 void ms_cli_help_run(FILE *out);
 void ms_cli_help_burnoff(FILE *out);
@@ -26,6 +38,8 @@ void ms_cli_help_bench(FILE *out);
 void ms_cli_help_sweep(FILE *out);
 void ms_cli_help_merge(FILE *out);
 int ms_cli_man(FILE *out);
+
+/* ---- shared by the commands (util.c) ---- */
 
 /* Print "moldseg: MESSAGE" for a failed status and return its exit code. */
 int ms_cli_fail(int status);

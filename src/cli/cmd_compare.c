@@ -7,15 +7,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)
-{
-    char *end;
-    *rate = strtod(arg, &end);
-    if (*end || !(*rate > 0))
-        return ms_cli_usage(cmd, "--rate needs a positive number (cm3/s)");
-    return 0;
-}
-
 void ms_cli_help_compare(FILE *out)
 {
     fprintf(out, "usage: moldseg compare RESULT.json SHEET.csv|SHEET.xlsx [--sheet NAME]\n"

@@ -1,10 +1,12 @@
 /* moldseg man — the manual page moldseg.1, made from the same help texts
- * (and so the same key, scheme and capture-rule tables) as --help; the
+ * (and so the same key, scheme and capture-rule tables) as --help: the
+ * usage, then a section per command of the table (commands.c); the
  * build writes it and `meson install` puts it in man1. */
 #include "cli/cli.h"
 
 #include "ms_config.h"
 
+#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -59,19 +61,17 @@ int ms_cli_man(FILE *out)
     fprintf(out, ".SH NAME\nmoldseg \\- filler segregation in injection\\-molded parts from "
                  "exported filling results\n");
     fprintf(out, ".SH SYNOPSIS\n.B moldseg\n.I COMMAND\n[options]\n");
-    static const struct {
-        const char *title;
-        void (*help)(FILE *);
-    } parts[] = {
-        {"DESCRIPTION", ms_cli_usage_text},  {"RUN", ms_cli_help_run},
-        {"BURNOFF", ms_cli_help_burnoff},    {"COMPARE", ms_cli_help_compare},
-        {"CONVERT", ms_cli_help_convert},    {"INSPECT", ms_cli_help_inspect},
-        {"SWEEP", ms_cli_help_sweep},        {"MERGE", ms_cli_help_merge},
-        {"BENCH", ms_cli_help_bench},
-    };
-    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
-        if (section(out, parts[i].title, parts[i].help))
+    if (section(out, "DESCRIPTION", ms_cli_usage_text))
+        return 1;
+    for (size_t i = 0; i < ms_cli_n_commands; i++) {
+        char title[32];
+        size_t k = 0;
+        for (const char *c = ms_cli_commands[i].name; *c && k + 1 < sizeof title; c++)
+            title[k++] = (char)toupper((unsigned char)*c);
+        title[k] = '\0';
+        if (section(out, title, ms_cli_commands[i].help))
             return 1;
+    }
     fprintf(out, ".SH EXIT STATUS\n0 done; 1 a run that failed; 2 bad input or usage (nothing "
                  "written); 130 or 143 stopped by SIGINT or SIGTERM.\n");
     fprintf(out, ".SH SEE ALSO\nThe README and docs/ of the moldseg sources: the method, the "

@@ -1,8 +1,8 @@
-/* moldseg — command line: wires the library's stages, nothing more. */
+/* moldseg — command line: wires the library's stages, nothing more. The
+ * commands come from the one table (commands.c). */
 #include "cli/cli.h"
 
 #include "moldseg/error.h"
-#include "moldseg/plot.h"
 #include "moldseg/report.h"
 #include "ms_config.h"
 
@@ -10,60 +10,6 @@
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
-
-void ms_cli_usage_text(FILE *out)
-{
-    fprintf(out,
-            "usage: moldseg COMMAND [options]\n"
-            "\n"
-            "Filler segregation in injection-molded parts: a DEM pass of the filler\n"
-            "through exported filling results, per-quarter content, RMSE versus burnoff.\n"
-            "\n"
-            "commands:\n"
-            "  run SCENE.ini      simulate a scene (or --dry-run to plan it)\n"
-            "  burnoff SHEET      filler content of a lab burnoff sheet (.csv, .xlsx), Eq. (1)\n"
-            "  compare RESULT.json SHEET  RMSE of a result against a sheet, Eq. (3)\n"
-            "  convert INPUT... -o FILE.h5    an export to the HDF5 cache\n"
-            "  inspect FILE...    what export files hold (any format)\n"
-            "  sweep CAMPAIGN.ini a campaign of cases x seeds (or one --shard I/N of it)\n"
-            "  merge SHARD.json...  the results table of a campaign's shards\n"
-            "  bench contact      contact-kernel throughput on the peers' benchmark scene\n"
-            "\n"
-            "  moldseg COMMAND --help    options of a command\n"
-            "  moldseg --version\n");
-}
-
-int ms_cli_fail(int status)
-{
-    fprintf(stderr, "moldseg: %s\n", ms_error_message());
-    return ms_status_exit_code(status);
-}
-
-int ms_cli_usage(const char *cmd, const char *what)
-{
-    fprintf(stderr, "moldseg %s: %s (see moldseg %s --help)\n", cmd, what, cmd);
-    return 2;
-}
-
-int ms_cli_output_check(struct ms_cli_output *o, const char *const *inputs, size_t n)
-{
-    if (!o->path)
-        return MS_OK;
-    return strcmp(o->opt, "--plot") == 0
-               ? ms_plot_check_path(o->opt, o->path, inputs, n, o->resolved, sizeof o->resolved)
-               : ms_output_check(o->opt, o->path, inputs, n, o->resolved, sizeof o->resolved);
-}
-
-int ms_cli_outputs_distinct(const struct ms_cli_output *out, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = i + 1; out[i].path && j < n; j++)
-            if (out[j].path && strcmp(out[i].resolved, "-") != 0 &&
-                strcmp(out[i].resolved, out[j].resolved) == 0)
-                return ms_error(MS_ERR_INPUT, "%s %s and %s %s: the same file", out[i].opt,
-                                out[i].path, out[j].opt, out[j].path);
-    return MS_OK;
-}
 
 /* SIGINT / SIGTERM: the first asks the run (or the cache being written) to
  * stop at its next step, which removes its temporary files and says where
@@ -100,22 +46,9 @@ int main(int argc, char **argv)
         printf("moldseg %s\n", MS_VERSION);
         return 0;
     }
-    if (!strcmp(cmd, "run"))
-        return ms_cli_run(argc - 1, argv + 1);
-    if (!strcmp(cmd, "burnoff"))
-        return ms_cli_burnoff(argc - 1, argv + 1);
-    if (!strcmp(cmd, "compare"))
-        return ms_cli_compare(argc - 1, argv + 1);
-    if (!strcmp(cmd, "convert"))
-        return ms_cli_convert(argc - 1, argv + 1);
-    if (!strcmp(cmd, "inspect"))
-        return ms_cli_inspect(argc - 1, argv + 1);
-    if (!strcmp(cmd, "sweep"))
-        return ms_cli_sweep(argc - 1, argv + 1);
-    if (!strcmp(cmd, "merge"))
-        return ms_cli_merge(argc - 1, argv + 1);
-    if (!strcmp(cmd, "bench"))
-        return ms_cli_bench(argc - 1, argv + 1);
+    for (size_t i = 0; i < ms_cli_n_commands; i++)
+        if (!strcmp(cmd, ms_cli_commands[i].name))
+            return ms_cli_commands[i].run(argc - 1, argv + 1);
     if (!strcmp(cmd, "man")) /* the manual page, from the help texts (the build writes it) */
         return ms_cli_man(stdout);
     fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);

@@ -1,0 +1,262 @@
+/* moldseg — the field cache's slices: what every sample at one time shares
+ * (the frames in use, the velocity blended in time per station), so that a
+ * bead's sample is a look-up and a blend in x and z. */
+#include "fields/fields_private.h"
+
+#include "moldseg/error.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The frames in use at the slice's time with their weights, and the
+ * velocity blended in time per station: nu = sum over the frames in use
+ * where the station has a value of wt u (nw likewise for w), den = sum of
+ * those wt. A sample divides the x-weighted sums of two stations, which is
+ * ms_fields_interp_tx's renormalisation over the (t, x) corners. Frame
+ * pointers stay valid while the accelerator reads no other frames (a
+ * sample needs at most four of its six slots). */
+struct ms_fields_slice {
+    const ms_fields *f;
+    double t, front_x;
+    int has_w;
+    int nk, nkf;                  /* velocity and frozen frames in use (nkf 0: no frozen) */
+    size_t k[2], kf[2];
+    double wt[2], wtf[2];
+    const double *fa[2], *fb[2], *fz[2];
+    int nkx[3];                   /* frames in use of each extra quantity (0: not exported) */
+    size_t kx[3][2];
+    double wtx[3][2];
+    const double *fx[3][2];
+    double *nu, *nw, *den;        /* [ns * nl], [ns * nl], [ns]; owned */
+    /* ms_fields_interp_tx's fallback for a bracket (i - 1, i) without any
+     * value: the last valid profile at or before station i, of frame in
+     * use fq[i] (-1: none) at station fj[i] */
+    signed char *fq;
+    size_t *fj;
+};
+
+void ms_fields_slice_free(ms_fields_slice *s)
+{
+    if (!s)
+        return;
+    free(s->nu);
+    free(s->nw);
+    free(s->den);
+    free(s->fq);
+    free(s->fj);
+    free(s);
+}
+
+ms_fields_slice *ms_fields_slice_create(const ms_fields *f)
+{
+    ms_fields_slice *s = calloc(1, sizeof *s);
+    if (!s)
+        return NULL;
+    const struct ms_frames *v = &f->data.velocity;
+    size_t ns = v->n_stations, n = ns * v->n_layers;
+    s->f = f;
+    s->t = NAN;
+    s->has_w = v->has_b || f->derive_w;
+    s->nu = malloc(n * sizeof *s->nu);
+    s->nw = calloc(n, sizeof *s->nw);
+    s->den = malloc(ns * sizeof *s->den);
+    s->fq = malloc(ns);
+    s->fj = malloc(ns * sizeof *s->fj);
+    if (!s->nu || !s->nw || !s->den || !s->fq || !s->fj) {
+        ms_fields_slice_free(s);
+        return NULL;
+    }
+    return s;
+}
+
+static void slice_blend(ms_fields_slice *s)
+{
+    const struct ms_frames *v = &s->f->data.velocity;
+    size_t ns = v->n_stations, nl = v->n_layers, last[2] = {SIZE_MAX, SIZE_MAX};
+    for (size_t i = 0; i < ns; i++) {
+        double *nu = s->nu + i * nl, *nw = s->nw + i * nl, d = 0.0;
+        int first = 1;
+        for (int q = 0; q < s->nk; q++) {
+            if (s->wt[q] == 0.0 || !v->valid[s->k[q] * ns + i])
+                continue;
+            const double *pu = s->fa[q] + i * nl, *pw = s->has_w ? s->fb[q] + i * nl : NULL;
+            double w = s->wt[q];
+            for (size_t l = 0; l < nl; l++)
+                nu[l] = first ? w * pu[l] : nu[l] + w * pu[l];
+            for (size_t l = 0; pw && l < nl; l++)
+                nw[l] = first ? w * pw[l] : nw[l] + w * pw[l];
+            first = 0;
+            d += w;
+        }
+        s->den[i] = d;
+        if (first) {
+            memset(nu, 0, nl * sizeof *nu);
+            if (s->has_w)
+                memset(nw, 0, nl * sizeof *nw);
+        }
+        s->fq[i] = -1;
+        for (int q = 0; q < s->nk; q++) {
+            if (v->valid[s->k[q] * ns + i])
+                last[q] = i;
+            if (s->fq[i] < 0 && s->wt[q] > 0.0 && last[q] != SIZE_MAX) {
+                s->fq[i] = (signed char)q;
+                s->fj[i] = last[q];
+            }
+        }
+    }
+}
+
+int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *acc, double t)
+{
+    const ms_fields *f = s->f;
+    s->t = NAN;
+    s->nk = ms_fields_time_weights(&f->data.velocity, f->interp, t, &acc->tv, s->k, s->wt);
+    if (s->nk == 0)
+        return ms_fields_domain_error("time", t, NAN, NAN);
+    int rc = ms_fields_frames_in_use(f, acc, MS_Q_VELOCITY, s->nk, s->k, s->fa, s->fb);
+    if (rc)
+        return rc;
+    s->nkf = 0;
+    if (f->data.have & MS_Q_FROZEN) {
+        const double *unused[2];
+        s->nkf = ms_fields_time_weights(&f->data.frozen, f->interp, t, &acc->tf, s->kf, s->wtf);
+        if (s->nkf == 0)
+            return ms_fields_domain_error("time of the frozen fraction", t, NAN, NAN);
+        if ((rc = ms_fields_frames_in_use(f, acc, MS_Q_FROZEN, s->nkf, s->kf, s->fz, unused)))
+            return rc;
+    }
+    for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE; q <<= 1) {
+        int j = ms_extra_index(q);
+        s->nkx[j] = 0;
+        if (!(f->data.have & q))
+            continue;
+        const struct ms_frames *fr = ms_export_frames(&f->data, q);
+        s->nkx[j] = ms_fields_time_weights(fr, f->interp, t, &acc->tx[j], s->kx[j], s->wtx[j]);
+        if (s->nkx[j] == 0)
+            return ms_fields_domain_error(ms_quantity_label(q), t, NAN, NAN);
+        for (int m = 0; m < s->nkx[j]; m++)
+            s->fx[j][m] = fr->a + s->kx[j][m] * fr->n_stations * fr->n_layers;
+    }
+    slice_blend(s);
+    s->t = t;
+    s->front_x = ms_fields_front_x(f, t);
+    return MS_OK;
+}
+
+int ms_fields_slice_quantity(const ms_fields_slice *s, unsigned q, double x, double z,
+                             double *value)
+{
+    const ms_fields *f = s->f;
+    int j = ms_extra_index(q);
+    *value = NAN;
+    if (j < 0 || !(f->data.have & q))
+        return ms_error(MS_ERR_RUN, "field cache: the export has no %s",
+                        j < 0 ? "such quantity" : ms_quantity_label(q));
+    size_t i, l;
+    double ax, az;
+    int rc = ms_fields_grid_point(f, s->t, x, z, &i, &ax, &l, &az);
+    if (rc)
+        return rc;
+    ms_fields_interp_tx(ms_export_frames(&f->data, q), s->fx[j], s->nkx[j], s->kx[j], s->wtx[j], i,
+                        ax, l, az, value);
+    return MS_OK;
+}
+
+double ms_fields_slice_front_x(const ms_fields_slice *s) { return s->front_x; }
+
+/* ms_fields_slice_sample; the frozen fraction only when `frozen`. */
+static int slice_sample(const ms_fields_slice *s, double x, double z, int frozen,
+                        struct ms_field_sample *out)
+{
+    const ms_fields *f = s->f;
+    const struct ms_frames *v = &f->data.velocity, *fr = &f->data.frozen;
+    size_t ns = v->n_stations, nl = v->n_layers;
+    double t = s->t, zeta;
+    memset(out, 0, sizeof *out);
+    int rc = check_x(f, t, x, z);
+    if (rc || (rc = check_zeta(f, t, x, z, &zeta)))
+        return rc;
+    const struct ms_station_series *fill = &f->data.fill;
+    if (!(x >= fill->x_m[0] && x <= fill->x_m[fill->n - 1]))
+        return ms_fields_domain_error("fill time", t, x, z);
+    if (s->nkf && frozen) {
+        if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
+            return ms_fields_domain_error("frozen fraction", t, x, NAN);
+        size_t j = locate(&f->loc_fx, fr->x_m, fr->n_stations, x);
+        double aj = (x - fr->x_m[j]) * f->loc_fx.inv_dx[j];
+        out->frozen_fraction = ms_fields_frozen_blend(f, s->nkf, s->kf, s->wtf, s->fz, j, aj, t, x);
+    }
+    out->filled = x <= s->front_x;
+    if (!out->filled)
+        return MS_OK;
+    size_t i = locate(&f->loc_vx, v->x_m, ns, x), l = locate(&f->loc_zeta, v->zeta, nl, zeta);
+    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
+    double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
+    double wsum = (1.0 - ax) * s->den[i] + ax * s->den[i + 1];
+    if (wsum > 0.0) {
+        const double *u0 = s->nu + i * nl + l, *u1 = u0 + nl;
+        double iw = 1.0 / wsum, a0 = (1.0 - ax) * iw, a1 = ax * iw;
+        out->u_m_s = a0 * ((1.0 - az) * u0[0] + az * u0[1]) + a1 * ((1.0 - az) * u1[0] + az * u1[1]);
+        if (s->has_w) {
+            const double *w0 = s->nw + i * nl + l, *w1 = w0 + nl;
+            out->w_m_s =
+                a0 * ((1.0 - az) * w0[0] + az * w0[1]) + a1 * ((1.0 - az) * w1[0] + az * w1[1]);
+        }
+    } else if (s->fq[i + 1] >= 0) {
+        int q = s->fq[i + 1];
+        size_t off = s->fj[i + 1] * nl + l;
+        out->u_m_s = (1.0 - az) * s->fa[q][off] + az * s->fa[q][off + 1];
+        if (s->has_w)
+            out->w_m_s = (1.0 - az) * s->fb[q][off] + az * s->fb[q][off + 1];
+    }
+    return MS_OK;
+}
+
+int ms_fields_slice_sample(const ms_fields_slice *s, double x, double z,
+                           struct ms_field_sample *out)
+{
+    return slice_sample(s, x, z, 1, out);
+}
+
+int ms_fields_slice_velocity(const ms_fields_slice *s, double x, double z, double *u, double *w)
+{
+    struct ms_field_sample fs;
+    int rc = slice_sample(s, x, z, 0, &fs);
+    *u = fs.u_m_s;
+    *w = fs.w_m_s;
+    return rc;
+}
+
+/* Velocity of layer l at x from the slice's per-station blend
+ * (ms_fields_interp_tx at az = 0); 0 where the point has no value. */
+static double slice_layer_u(const ms_fields_slice *s, size_t i, double ax, size_t l)
+{
+    size_t nl = s->f->data.velocity.n_layers;
+    double wsum = (1.0 - ax) * s->den[i] + ax * s->den[i + 1];
+    if (wsum > 0.0)
+        return ((1.0 - ax) * s->nu[i * nl + l] + ax * s->nu[(i + 1) * nl + l]) / wsum;
+    if (s->fq[i + 1] >= 0)
+        return s->fa[s->fq[i + 1]][s->fj[i + 1] * nl + l];
+    return 0.0;
+}
+
+int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x, double z, double *rate)
+{
+    const ms_fields *f = s->f;
+    const struct ms_frames *v = &f->data.velocity;
+    size_t ns = v->n_stations, nl = v->n_layers;
+    double zeta;
+    *rate = 0.0;
+    if (f->data.have & MS_Q_SHEAR_RATE)
+        return ms_fields_slice_quantity(s, MS_Q_SHEAR_RATE, x, z, rate);
+    int rc = check_x(f, s->t, x, z);
+    if (rc || (rc = check_zeta(f, s->t, x, z, &zeta)))
+        return rc;
+    size_t i = locate(&f->loc_vx, v->x_m, ns, x), l = locate(&f->loc_zeta, v->zeta, nl, zeta);
+    double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
+    double du = slice_layer_u(s, i, ax, l + 1) - slice_layer_u(s, i, ax, l);
+    *rate = fabs(du) * f->loc_zeta.inv_dx[l] * 2.0 / f->thickness_m;
+    return MS_OK;
+}

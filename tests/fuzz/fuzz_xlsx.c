@@ -1,7 +1,7 @@
 /* Fuzz target: .xlsx burnoff sheets (ms_burnoff_read_sheet ->
- * src/burnoff/xlsx.c: libzip, libxml2's xmlTextReader over the ZIP entries,
- * workbook.xml and its rels, shared strings, the sheet's cells; then the
- * row checks and groups of burnoff.c). Two kinds of input:
+ * src/burnoff/xlsx_book.c and xlsx.c: libzip, libxml2's xmlTextReader over
+ * the ZIP entries, workbook.xml and its rels, shared strings, the sheet's
+ * cells; then the row checks and groups of burnoff.c). Two kinds of input:
  *
  *   a whole file starting "PK": read as it is (ZIP damage: directory,
  *     sizes, CRCs, compression), first sheet and sheet "Demo", strict and

@@ -143,6 +143,10 @@
  * tear-out (counted). The resolution of a polished section of 0.1 r
  * (6 um at 125 um beads) is our choice, not a property of the melt. */
 #define MS_SKIN_SURFACE_BAND             0.1
+/* Bins of |zeta| of a quarter's through-thickness profile: 0.1 H wide, 4 to
+ * 13 bead diameters at 75-250 um in the 2 mm plaque (our choice: about the
+ * layer spacing of an export, enough to see the skin). */
+#define MS_DEFAULT_THICKNESS_BINS        10
 #define MS_DEFAULT_TEAROUT_MELT_C        1.0
 /* The fixtures' material where an export carries neither viscosity nor
  * temperature: Cross-WLF of a public Moldflow-measured PP grade, the law of

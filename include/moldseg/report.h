@@ -2,7 +2,8 @@
  *
  * Content of a bin in wt%, from the glass volume V_g of the beads whose
  * centre lies in it and the bin volume V (strip width x H x bin length):
- *   w = rho_g V_g / (rho_g V_g + rho_p,solid (V - V_g))
+ *   w = rho_g V_g / (rho_g V_g + rho_p (V - V_g)),
+ * rho_p the melt density (the simulated volume is molten).
  * Beads still in the gate are not in any bin. end - begin is quarter 4
  * minus quarter 1: positive when the end of the flow path is richer, as
  * the literature quotes it.
@@ -23,8 +24,11 @@ extern "C" {
 
 struct ms_bin {
     double x_start_m, x_end_m;
+    double zeta_from, zeta_to; /* a thickness bin's |zeta| range (0: mid-plane, 1: the mold
+                                  wall); 0 and 1 for a bin along x */
     size_t particles;        /* beads in the bin (melt and frozen) */
     size_t frozen;           /* of which captured by the frozen layer */
+    size_t tears;            /* tear-outs of its beads over the run (balance reading) */
     double glass_volume_m3, volume_m3; /* volume_m3: the part of the bin the melt filled */
     double filled;           /* share of the bin's length the melt has reached at the end
                                 time (1: full; 0: not filled, a short shot) */
@@ -36,6 +40,13 @@ struct ms_report {
     struct ms_bin quarters[MS_QUARTERS];
     unsigned nprofile;       /* finer bins ([numerics] bins), 0 when bins = 4 */
     struct ms_bin *profile;  /* owned */
+    /* each quarter's through-thickness profile, [report] thickness_bins bins
+     * of |zeta| from the mid-plane to the wall (their beads add up to the
+     * quarter's); owned, [nthickness] each */
+    unsigned nthickness;
+    struct ms_bin *thickness[MS_QUARTERS];
+    struct ms_sim_skin skin;           /* where the beads sit against the frozen layer at
+                                          the end (summed over seeds) */
     double end_minus_begin_wt_percent;
     double end_minus_begin_se_percent; /* standard error over seeds (0: one seed) */
     size_t seeds;                      /* runs combined (1: one seed); particle counts are

@@ -74,6 +74,7 @@ struct ms_scene {
     int frozen_sqrt_time;                     /* frozen fraction in sqrt(t - t_fill) */
     int tracer;                               /* point tracers: no size effects at all */
     unsigned bins;                            /* report bins (4 = quarters) */
+    unsigned thickness_bins;                  /* |zeta| bins of each quarter's profile */
 };
 
 /* Defaults of every key (constants.h); no export files, no filler. */

@@ -18,22 +18,30 @@ static void mean_se(const double *v, size_t n, double *mean, double *se)
     *se = n > 1 ? sqrt(ss / (double)(n - 1) / (double)n) : 0.0;
 }
 
-static void combine_bins(struct ms_bin *out, const struct ms_report *runs, size_t n, int profile,
+/* Bin b of the runs' bins: quarters (kind -1), the profile (kind -2) or
+ * quarter kind's thickness profile. */
+static const struct ms_bin *bin_of(const struct ms_report *r, int kind, unsigned b)
+{
+    return kind == -1 ? &r->quarters[b] : kind == -2 ? &r->profile[b] : &r->thickness[kind][b];
+}
+
+static void combine_bins(struct ms_bin *out, const struct ms_report *runs, size_t n, int kind,
                          unsigned b, double *work)
 {
-    for (size_t k = 0; k < n; k++)
-        work[k] = profile ? runs[k].profile[b].wt_percent : runs[k].quarters[b].wt_percent;
-    size_t particles = 0, frozen = 0;
+    size_t particles = 0, frozen = 0, tears = 0;
     for (size_t k = 0; k < n; k++) {
-        const struct ms_bin *bk = profile ? &runs[k].profile[b] : &runs[k].quarters[b];
+        const struct ms_bin *bk = bin_of(&runs[k], kind, b);
+        work[k] = bk->wt_percent;
         particles += bk->particles;
         frozen += bk->frozen;
+        tears += bk->tears;
     }
     mean_se(work, n, &out->wt_percent, &out->wt_se_percent);
     if (!isfinite(out->wt_percent))
         out->wt_se_percent = NAN; /* not filled */
     out->particles = particles;
     out->frozen = frozen;
+    out->tears = tears;
 }
 
 int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *out)
@@ -44,23 +52,49 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
     *out = runs[0];
     out->profile = NULL;
     out->nprofile = 0;
+    out->nthickness = 0;
+    for (int q = 0; q < MS_QUARTERS; q++)
+        out->thickness[q] = NULL;
     out->seeds = n;
     double *work = malloc(n * sizeof *work);
     if (!work)
         return ms_error(MS_ERR_NOMEM, "report: out of memory");
+    for (int q = 0; q < MS_QUARTERS && runs[0].nthickness; q++) {
+        out->thickness[q] = malloc(runs[0].nthickness * sizeof *out->thickness[q]);
+        if (!out->thickness[q]) {
+            free(work);
+            ms_report_clear(out);
+            return ms_error(MS_ERR_NOMEM, "report: out of memory");
+        }
+        for (unsigned b = 0; b < runs[0].nthickness; b++) {
+            out->thickness[q][b] = runs[0].thickness[q][b];
+            combine_bins(&out->thickness[q][b], runs, n, q, b, work);
+        }
+    }
+    out->nthickness = runs[0].nthickness;
+    /* the skin: counts and expectations summed over the seeds */
+    memset(&out->skin, 0, sizeof out->skin);
+    for (size_t k = 0; k < n; k++) {
+        out->skin.inside += runs[k].skin.inside;
+        out->skin.at_surface += runs[k].skin.at_surface;
+        out->skin.expected_inside += runs[k].skin.expected_inside;
+        out->skin.expected_at_surface += runs[k].skin.expected_at_surface;
+        out->skin.tears += runs[k].skin.tears;
+    }
     if (runs[0].nprofile) {
         out->profile = calloc(runs[0].nprofile, sizeof *out->profile);
         if (!out->profile) {
             free(work);
+            ms_report_clear(out);
             return ms_error(MS_ERR_NOMEM, "report: out of memory");
         }
         out->nprofile = runs[0].nprofile;
     }
     for (unsigned b = 0; b < MS_QUARTERS; b++)
-        combine_bins(&out->quarters[b], runs, n, 0, b, work);
+        combine_bins(&out->quarters[b], runs, n, -1, b, work);
     for (unsigned b = 0; b < out->nprofile; b++) {
         out->profile[b] = runs[0].profile[b];
-        combine_bins(&out->profile[b], runs, n, 1, b, work);
+        combine_bins(&out->profile[b], runs, n, -2, b, work);
     }
     for (size_t k = 0; k < n; k++)
         work[k] = runs[k].end_minus_begin_wt_percent;

@@ -24,6 +24,7 @@ static int fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
         memset(&bins[b], 0, sizeof bins[b]);
         bins[b].x_start_m = b * len;
         bins[b].x_end_m = b + 1 == n ? p->length_m : (b + 1) * len;
+        bins[b].zeta_to = 1.0;
         /* a short shot fills only part of the path: the content of a bin
          * is of its filled part; a bin the melt has not reached has none */
         double w = bins[b].x_end_m - bins[b].x_start_m;
@@ -44,6 +45,7 @@ static int fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
             b = (long)n - 1;
         bins[b].particles++;
         bins[b].frozen += q.state == MS_P_FROZEN;
+        bins[b].tears += q.tears;
         /* beads of the plan's size are counted, others summed one by one */
         if (q.radius_m == p->radius_m)
             plan_size[b]++;
@@ -63,6 +65,54 @@ static int fill_bins(const ms_sim *sim, struct ms_bin *bins, unsigned n)
     return MS_OK;
 }
 
+/* Each quarter's through-thickness profile: nt bins of |zeta| = 2 |z| / H,
+ * each 1/nt of the quarter's filled volume (|zeta| is uniform over the
+ * thickness), the beads by their centre. */
+static int fill_thickness(const ms_sim *sim, struct ms_report *r, unsigned nt)
+{
+    const struct ms_plan *p = ms_sim_plan(sim);
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        r->thickness[q] = calloc(nt, sizeof *r->thickness[q]);
+        if (!r->thickness[q])
+            return ms_error(MS_ERR_NOMEM, "report: out of memory");
+        for (unsigned k = 0; k < nt; k++) {
+            struct ms_bin *b = &r->thickness[q][k];
+            b->x_start_m = r->quarters[q].x_start_m;
+            b->x_end_m = r->quarters[q].x_end_m;
+            b->zeta_from = (double)k / nt;
+            b->zeta_to = (double)(k + 1) / nt;
+            b->filled = r->quarters[q].filled;
+            b->volume_m3 = r->quarters[q].volume_m3 / nt;
+        }
+    }
+    r->nthickness = nt;
+    double len = p->length_m / MS_QUARTERS;
+    for (size_t i = 0; i < ms_sim_count(sim); i++) {
+        struct ms_particle b;
+        ms_sim_particle(sim, i, &b);
+        if (b.state == MS_P_GATE)
+            continue;
+        long q = (long)(b.x_m / len), k = (long)(2.0 * fabs(b.z_m) / p->thickness_m * nt);
+        q = q < 0 ? 0 : q >= MS_QUARTERS ? MS_QUARTERS - 1 : q;
+        k = k < 0 ? 0 : k >= (long)nt ? (long)nt - 1 : k;
+        struct ms_bin *t = &r->thickness[q][k];
+        t->particles++;
+        t->frozen += b.state == MS_P_FROZEN;
+        t->tears += b.tears;
+        t->glass_volume_m3 += ms_sphere_volume_m3(b.radius_m);
+    }
+    for (int q = 0; q < MS_QUARTERS; q++)
+        for (unsigned k = 0; k < nt; k++) {
+            struct ms_bin *t = &r->thickness[q][k];
+            t->wt_percent = t->filled > 0 ? ms_report_bin_wt_percent(t->glass_volume_m3,
+                                                                     t->volume_m3,
+                                                                     p->glass_density_kg_m3,
+                                                                     p->polymer_density_kg_m3)
+                                          : NAN;
+        }
+    return MS_OK;
+}
+
 int ms_report_compute(const ms_sim *sim, struct ms_report *r)
 {
     memset(r, 0, sizeof *r);
@@ -79,6 +129,10 @@ int ms_report_compute(const ms_sim *sim, struct ms_report *r)
         r->nprofile = s->bins;
         if ((rc = fill_bins(sim, r->profile, s->bins)))
             return rc;
+    }
+    if ((rc = fill_thickness(sim, r, s->thickness_bins)) || (rc = ms_sim_skin(sim, &r->skin))) {
+        ms_report_clear(r);
+        return rc;
     }
     r->end_minus_begin_wt_percent = r->quarters[3].wt_percent - r->quarters[0].wt_percent;
     r->nominal_wt_percent = 100.0 * s->weight_fraction;
@@ -102,6 +156,11 @@ void ms_report_clear(struct ms_report *r)
     free(r->profile);
     r->profile = NULL;
     r->nprofile = 0;
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        free(r->thickness[q]);
+        r->thickness[q] = NULL;
+    }
+    r->nthickness = 0;
 }
 
 int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)

@@ -1,6 +1,8 @@
 /* moldseg — report outputs: table, JSON (json-c), CSV; result JSON input. */
 #include "moldseg/report.h"
 
+#include "moldseg/constants.h"
+
 #include "common/jsonout.h"
 #include "moldseg/error.h"
 #include "moldseg/output.h"
@@ -124,6 +126,10 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     }
     fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
             r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
+    fprintf(out, "skin (%s): %zu bead centres inside the frozen layer (nominal content: %.0f), "
+                 "%zu at its surface (within %.1f r; nominal: %.0f), %zu tear-outs\n",
+            r->capture, r->skin.inside, r->skin.expected_inside, r->skin.at_surface,
+            MS_SKIN_SURFACE_BAND, r->skin.expected_at_surface, r->skin.tears);
     fprintf(out, "moves: %zu fountain, %zu gate exits (%zu beside a full layer), %zu put off (no "
                  "free spot); largest overlap %.1f %% of d at t = %.4g s, x = %.4g mm (walls "
                  "%.1f %%)",
@@ -173,6 +179,21 @@ static json_object *bin_json(const struct ms_bin *b, int index, size_t seeds)
     json_object_object_add(o, "x_end_m", json_object_new_double(b->x_end_m));
     json_object_object_add(o, "wt_percent", ms_json_number_or_null(b->wt_percent));
     json_object_object_add(o, "filled", json_object_new_double(b->filled));
+    if (seeds > 1)
+        json_object_object_add(o, "wt_se_percent", ms_json_number_or_null(b->wt_se_percent));
+    json_object_object_add(o, "particles", json_object_new_int64((int64_t)b->particles));
+    json_object_object_add(o, "captured", json_object_new_int64((int64_t)b->frozen));
+    json_object_object_add(o, "tear_outs", json_object_new_int64((int64_t)b->tears));
+    return o;
+}
+
+/* A thickness bin of a quarter's profile. */
+static json_object *thickness_json(const struct ms_bin *b, size_t seeds)
+{
+    json_object *o = json_object_new_object();
+    json_object_object_add(o, "zeta_from", json_object_new_double(b->zeta_from));
+    json_object_object_add(o, "zeta_to", json_object_new_double(b->zeta_to));
+    json_object_object_add(o, "wt_percent", ms_json_number_or_null(b->wt_percent));
     if (seeds > 1)
         json_object_object_add(o, "wt_se_percent", ms_json_number_or_null(b->wt_se_percent));
     json_object_object_add(o, "particles", json_object_new_int64((int64_t)b->particles));
@@ -239,9 +260,26 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
     json_object_object_add(root, "capture", json_object_new_string(r->capture));
     json_object_object_add(root, "nominal_wt_percent", json_object_new_double(r->nominal_wt_percent));
     json_object *qs = json_object_new_array();
-    for (int q = 0; q < MS_QUARTERS; q++)
-        json_object_array_add(qs, bin_json(&r->quarters[q], q + 1, r->seeds));
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        json_object *o = bin_json(&r->quarters[q], q + 1, r->seeds);
+        if (r->nthickness) {
+            json_object *tp = json_object_new_array();
+            for (unsigned k = 0; k < r->nthickness; k++)
+                json_object_array_add(tp, thickness_json(&r->thickness[q][k], r->seeds));
+            json_object_object_add(o, "thickness_profile", tp);
+        }
+        json_object_array_add(qs, o);
+    }
     json_object_object_add(root, "quarters", qs);
+    json_object *sk = json_object_new_object();
+    json_object_object_add(sk, "beads_inside", json_object_new_int64((int64_t)r->skin.inside));
+    json_object_object_add(sk, "beads_at_surface",
+                           json_object_new_int64((int64_t)r->skin.at_surface));
+    json_object_object_add(sk, "expected_inside", json_object_new_double(r->skin.expected_inside));
+    json_object_object_add(sk, "expected_at_surface",
+                           json_object_new_double(r->skin.expected_at_surface));
+    json_object_object_add(sk, "tear_outs", json_object_new_int64((int64_t)r->skin.tears));
+    json_object_object_add(root, "skin", sk);
     if (r->nprofile) {
         json_object *pr = json_object_new_array();
         for (unsigned b = 0; b < r->nprofile; b++)
@@ -357,6 +395,25 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
             }
         }
         fprintf(fp, "\n");
+    }
+    /* the quarters' through-thickness profiles: a second table after a
+     * blank line */
+    if (r->nthickness) {
+        fprintf(fp, "\nquarter,zeta_from,zeta_to,wt_percent%s,particles,captured\n",
+                r->seeds > 1 ? ",wt_se_percent" : "");
+        for (int q = 0; q < MS_QUARTERS; q++)
+            for (unsigned k = 0; k < r->nthickness; k++) {
+                const struct ms_bin *b = &r->thickness[q][k];
+                fprintf(fp, "%d,%.6g,%.6g,", q + 1, b->zeta_from, b->zeta_to);
+                if (isfinite(b->wt_percent))
+                    fprintf(fp, "%.6f", b->wt_percent);
+                if (r->seeds > 1) {
+                    fputc(',', fp);
+                    if (isfinite(b->wt_se_percent))
+                        fprintf(fp, "%.6f", b->wt_se_percent);
+                }
+                fprintf(fp, ",%zu,%zu\n", b->particles, b->frozen);
+            }
     }
     fclose(fp);
     int rc = ms_output_write("output", path, buf, len);

@@ -151,6 +151,8 @@ static const struct key keys[] = {
     {"numerics", "tracer", K_BOOL, OFF(tracer), 0, 0, 0, 0, 0,
      "beads as point tracers: no contacts, walls or frozen layer, no wall margin (off)"},
     {"numerics", "bins", K_UINT, OFF(bins), 0, 1, 1, 1000, 0, "report bins along x (4)"},
+    {"report", "thickness_bins", K_UINT, OFF(thickness_bins), 0, 1, 1, 1000, 0,
+     "bins of |zeta| (0 mid-plane, 1 wall) of each quarter's through-thickness profile (10)"},
 };
 
 #define N_KEYS (sizeof keys / sizeof keys[0])
@@ -247,6 +249,7 @@ void ms_scene_init(struct ms_scene *s)
     s->collisions_per_step = MS_DEFAULT_COLLISIONS_PER_STEP;
     s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;
     s->bins = 4;
+    s->thickness_bins = MS_DEFAULT_THICKNESS_BINS;
     s->seeds = 1;
 }
 

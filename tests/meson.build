@@ -107,3 +107,8 @@ if get_option('b_sanitize') == 'none'
     depends : [moldseg_exe, libmoldseg_both, moldseg_man],
     timeout : 600)
 endif
+
+# No two source files call each other (the house's arrows point one way;
+# docs/architecture.md): tools/diagnostics/call_loops.py over src/.
+test('call-loops', find_program('python3'),
+  args : [files('../tools/diagnostics/call_loops.py'), meson.project_source_root() / 'src'])

@@ -238,7 +238,7 @@ static void tear_out_pushes_back(void **state)
 
 /* Capture depends on how the frozen layer grows: a jump of at least theta r
  * (hold mode) captures a touching bead; smooth growth (linear) pushes it
- * along and captures nothing (DESIGN.md step 5). */
+ * along and captures nothing (docs/method.md, the depth reading). */
 static void hold_jump_captures_linear_does_not(void **state)
 {
     (void)state;

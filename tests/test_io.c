@@ -1,4 +1,4 @@
-/* Tests of the table reader and the CSV importer (FORMATS.md §3). */
+/* Tests of the table reader and the CSV importer (docs/formats.md, CSV). */
 #include "testutil.h"
 
 #include "common/table.h"

@@ -206,7 +206,7 @@ static void key_table_is_documented(void **state)
         char tail[64] = "_";
         size_t t = 1;
         for (const char *u = k[i].unit; *u && t < sizeof tail - 8; u++) {
-            if (*u == '/')
+            if (*u == '/' || *u == ' ') /* m/s, Pa s: m_s, Pa_s */
                 tail[t++] = '_';
             else if (*u == '%')
                 t += (size_t)snprintf(tail + t, sizeof tail - t, "percent");

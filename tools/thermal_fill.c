@@ -129,7 +129,7 @@ static int write_patran(const struct fm_params *p, const struct fm_result *r, co
     return fclose(fp) != 0;
 }
 
-/* Moldflow-style XML (FORMATS.md §1) with the quirks of real exports:
+/* Moldflow-style XML (docs/formats.md, Moldflow XML) with the quirks of real exports:
  * windows-1252 declaration, CRLF, a comment before HEADER, padded text, a
  * stray "/>" line after each block's IndpVar, %f Values, %.4e DeptValues,
  * 1e30 for "no value". */

@@ -7,7 +7,7 @@
 #define MOLDSEG_CONSTANTS_H
 
 /* Reference plaque of the published glass-bead segregation study
- * (DESIGN.md "reference case"): 80 x 80 x 2 mm, film gate 80 mm wide,
+ * (docs/method.md, the reference case): 80 x 80 x 2 mm, film gate 80 mm wide,
  * 1.0 mm thick, 1.2 mm long. */
 #define MS_DEFAULT_LENGTH_M          80.0e-3
 #define MS_DEFAULT_WIDTH_M           80.0e-3
@@ -15,7 +15,7 @@
 #define MS_DEFAULT_GATE_THICKNESS_M  1.0e-3
 #define MS_DEFAULT_GATE_LENGTH_M     1.2e-3
 
-/* Glass beads, soda-lime glass: 2600 kg/m^3 (DESIGN.md, particles). */
+/* Glass beads, soda-lime glass: 2600 kg/m^3 (docs/method.md, the reference case). */
 #define MS_DEFAULT_GLASS_DENSITY_KG_M3    2600.0
 /* Polypropylene melt: 738 kg/m^3 at 230 C (the melt temperature of the
  * reference case; PP's solid density is 905 kg/m^3, its melt density
@@ -25,7 +25,7 @@
  * to wt%: a uniform distribution reports the nominal wt%. */
 #define MS_DEFAULT_MELT_DENSITY_KG_M3  738.0
 
-/* Method constants (published method, DESIGN.md "The DEM pass"):
+/* Method constants (published method, docs/method.md "Step pipeline"):
  * stiffness keeps the overlap <= 5 % of d at the characteristic speed,
  * k = m (v_c / (0.05 d))^2, and Eq. (2) dt = 0.3 sqrt(m / k). */
 #define MS_STIFFNESS_OVERLAP_FRACTION  0.05
@@ -173,7 +173,7 @@
  * over 21 layers of a power-law profile is within ~2 %). */
 #define MS_DEFAULT_FLOW_TOLERANCE      0.05
 
-/* Moldflow writes values >= 1e29 for "no value" (FORMATS.md §1); the CSV
+/* Moldflow writes values >= 1e29 for "no value" (docs/formats.md, Moldflow XML); the CSV
  * importer honours the same convention. */
 #define MS_NO_VALUE_THRESHOLD          1.0e29
 

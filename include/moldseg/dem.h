@@ -1,11 +1,13 @@
 /* moldseg — the DEM pass of the filler particles through the exported flow.
  *
- * The published method (DESIGN.md "The DEM pass"): insertion in the film
- * gate at the nominal volume fraction, drag that brings a bead to the local
- * flow velocity every step, linear-spring contacts between beads and with
- * walls, kinematic fountain deposition at the front, capture in the frozen
- * layer (embedded >= theta r) or tear-out (frozen surface acts as a wall),
- * stop at the end of fill.
+ * The published method (docs/method.md "Step pipeline"): insertion in the
+ * film gate at the nominal volume fraction, drag that brings a bead to the
+ * local flow velocity every step (or the stokes scheme's inertialess beads),
+ * contacts between beads and with walls, kinematic fountain deposition at
+ * the front, and a reading of the frozen layer that decides capture and
+ * tear-out (docs/method.md "The readings of the frozen layer": by default
+ * the moment balance about the rim, the frozen surface no wall), stop at
+ * the end of fill.
  *
  * Coordinates: x along the flow (0 at the gate exit, gate at -L_g..0),
  * y across the periodic strip [0, w_s), z through the thickness from the

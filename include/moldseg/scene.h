@@ -2,7 +2,7 @@
  *
  * Keys carry their unit in the name (length_mm, diameter_um, ...); values
  * are stored in SI. Unknown sections or keys and out-of-range values are
- * errors naming the file and line. See README "Scene keys".
+ * errors naming the file and line. See docs/usage.md, scene keys.
  */
 #ifndef MOLDSEG_SCENE_H
 #define MOLDSEG_SCENE_H

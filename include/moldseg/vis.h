@@ -1,6 +1,6 @@
 /* moldseg — visualisation outputs for ParaView: XDMF sidecars (the one
  * owner of XDMF writing; docs/formats.md "Particles file" and "XDMF
- * sidecar of the cache", README "ParaView").
+ * sidecar of the cache", docs/outputs.md, ParaView).
  *
  * An XDMF file (Xdmf 2 XML, read by ParaView's "Xdmf Reader" and "Xdmf3
  * Reader") describes datasets of an HDF5 file: a "Temporal" collection of

@@ -3,7 +3,7 @@
  * In the frame of the front, core melt (u > U) flows towards the front and
  * turns outwards onto the walls (u < U). Volume is conserved along the way,
  * so a bead keeps its stream function psi(z) = integral_0^z (u - U) dz'
- * (DESIGN.md step 4). The profile is taken as linear between the layers of
+ * (docs/method.md, step 5). The profile is taken as linear between the layers of
  * the export, so psi is exact and piecewise quadratic; u = 0 is assumed at
  * the wall when the layers stop short of it.
  */

@@ -173,7 +173,8 @@ static const char *unit_of(const char *name)
     static const char *const units[][2] = {
         {"_cm3_s", "cm3/s"}, {"_kg_m3", "kg/m3"}, {"_N_m", "N/m"}, {"_m_s", "m/s"},
         {"_1_s", "1/s"},     {"_mm", "mm"},       {"_um", "um"},   {"_percent", "%"},
-        {"_s", "s"},
+        {"_Pa_s", "Pa s"},   {"_K_Pa", "K/Pa"},   {"_Pa", "Pa"},   {"_K", "K"},
+        {"_C", "C"},         {"_s", "s"},
     };
     size_t ln = strlen(name);
     for (size_t i = 0; i < sizeof units / sizeof units[0]; i++) {

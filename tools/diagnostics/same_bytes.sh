@@ -43,8 +43,9 @@ cases() { # bin outdir
         2>/dev/null || echo "resume refused (end time differs): expected" >"$o/resumed.note"
     "$b" run $demo --quiet --set numerics.scheme=stokes --set numerics.end_time_s=0.05 \
         --particles "$o/p.h5" --every 0.01 --json "$o/particles_run.json"
-    h5dump -d /frames "$o/p.h5" >/dev/null 2>&1
-    h5dump "$o/p.h5" 2>/dev/null | grep -v -E 'moldseg_version|^HDF5 "' >"$o/p.h5.txt"
+    # the whole moldseg_version attribute left out (its header, size and value lines)
+    h5dump "$o/p.h5" 2>/dev/null | grep -v '^HDF5 "' |
+        awk '/ATTRIBUTE "moldseg_version"/{skip=1} skip&&/^   }$/{skip=0;next} !skip' >"$o/p.h5.txt"
     "$b" sweep fixtures/campaigns/small.ini --quiet --jobs 2 --json "$o/sweep.json" --csv "$o/sweep.csv"
     "$b" sweep fixtures/campaigns/small.ini --quiet --shard 1/2 --out "$o/sh1.json"
     "$b" sweep fixtures/campaigns/small.ini --quiet --shard 2/2 --out "$o/sh2.json"

@@ -115,7 +115,7 @@
 #define MS_DEFAULT_ROLLOUT_C           0.5
 
 /* Tear-out from the moment balance about the downstream rim
- * (docs/tearout.md; src/dem/tearout.c, not yet a capture rule).
+ * (docs/tearout.md; src/dem/tearout.c, the balance reading).
  * A sphere of radius r held fixed touching a plane wall in a simple shear
  * flow G n: force F = 6 pi mu r (G r) f*, torque about its centre
  * T = 4 pi mu r^3 G t*, f* = 1.7005 and t* = 0.9440 (O'Neill 1968, Chem.

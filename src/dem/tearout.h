@@ -1,8 +1,10 @@
 /* moldseg — tear-out of a bead partly embedded in the frozen layer, from
  * the moment balance about its downstream rim (docs/tearout.md).
  *
- * Pure functions of one bead's local state; no simulation state. Not yet
- * called by the DEM pass: a capture rule will wrap ms_dem_tearout_decide.
+ * Pure functions of one bead's local state; no simulation state. The
+ * balance reading (capture_balance.c) evaluates the rollout speed, moment
+ * and resistance per touching bead and step; ms_dem_tearout_decide finds
+ * where that integration settles (docs/tearout.md, tests, the table).
  *
  * Frame: the frozen surface is the plane n = 0, n the distance from it
  * into the melt; the melt's velocity along the surface is G n (G the

@@ -3,8 +3,8 @@
  * frozen layer growing in jumps at held frames) captured. */
 #include "dem/sim_private.h"
 
-/* The method's capture: embedded in a frozen layer deeper than theta r. */
-static int depth_captured(void *state, const struct ms_capture_input *in)
+/* (sim_private.h) embedded in a frozen layer to theta r. */
+int ms_dem_captured_at_theta(void *state, const struct ms_capture_input *in)
 {
     (void)state;
     return in->frozen_m > 0.0 && in->embed_m >= in->theta * in->radius_m ? MS_CAPTURE_HELD
@@ -13,7 +13,8 @@ static int depth_captured(void *state, const struct ms_capture_input *in)
 
 const struct ms_capture_rule ms_capture_depth = {
     .name = "depth",
-    .help = "embedded deeper than theta r in the frozen layer (e >= theta r)",
+    .help = "the frozen surface a moving wall; captured when embedded to theta r (e >= theta r; "
+            "with interpolation = hold, the layer's jumps at the frames)",
     .frozen_wall = 1, /* the method's springs push a bead off the frozen surface */
-    .captured = depth_captured,
+    .captured = ms_dem_captured_at_theta,
 };

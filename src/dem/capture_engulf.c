@@ -5,17 +5,10 @@
  * balance for a front far more viscous than the flow can turn. */
 #include "dem/sim_private.h"
 
-static int engulf_captured(void *state, const struct ms_capture_input *in)
-{
-    (void)state;
-    return in->frozen_m > 0.0 && in->embed_m >= in->theta * in->radius_m ? MS_CAPTURE_HELD
-                                                                        : MS_CAPTURE_FREE;
-}
-
 const struct ms_capture_rule ms_capture_engulf = {
     .name = "engulf",
     .help = "the front embeds a bead as it passes (no wall); captured once e >= theta r, never "
             "torn out",
     .frozen_wall = 0,
-    .captured = engulf_captured,
+    .captured = ms_dem_captured_at_theta, /* the depth reading's test, without its wall */
 };

@@ -338,6 +338,9 @@ void ms_dem_forget_last_sample(ms_sim *sim, size_t i);
  * or torn out and landed where the rule says (not in the final state's
  * test, `final`: no step follows to resolve the move). Writes only bead i. */
 int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final);
+/* The capture test of the depth and engulf readings: MS_CAPTURE_HELD once
+ * the bead is embedded in a frozen layer to theta r (capture_depth.c). */
+int ms_dem_captured_at_theta(void *state, const struct ms_capture_input *in);
 /* The viscosity of the material at the freezing front (Pa s): the
  * scene's law's eta0 at its no-flow temperature (the surface of the
  * frozen layer is that isotherm). */

@@ -19,14 +19,7 @@ static double profile_at(const double *zeta, const double *u, size_t n, double z
 {
     if (ze < zeta[0] || ze > zeta[n - 1])
         return 0.0;
-    size_t lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        size_t mid = (lo + hi) / 2;
-        if (zeta[mid] <= ze)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    size_t lo = ms_dem_layer_interval(zeta, n, ze), hi = lo + 1;
     double a = (ze - zeta[lo]) / (zeta[hi] - zeta[lo]);
     return (1.0 - a) * u[lo] + a * u[hi];
 }

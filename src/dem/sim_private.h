@@ -313,6 +313,22 @@ static inline double ms_dem_wall_frozen_m(const ms_sim *sim, size_t i)
     return sim->capture->frozen_wall && !isnan(sim->s[i]) ? sim->s[i] : 0.0;
 }
 
+/* The layer interval of the export's layers zeta[0 .. n - 1] (ascending,
+ * n >= 2) that holds ze: the largest l <= n - 2 with zeta[l] <= ze (0 below
+ * the first). */
+static inline size_t ms_dem_layer_interval(const double *zeta, size_t n, double ze)
+{
+    size_t lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (zeta[mid] <= ze)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* Closest a bead's centre comes to a wall: its radius, 0 for tracers. */
 static inline double ms_dem_margin(const ms_sim *sim, size_t i)
 {

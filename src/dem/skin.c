@@ -28,14 +28,9 @@ static double melt_side_z(const ms_sim *sim, double zs)
     size_t nl = sim->nl;
     double ze = 2.0 * zs / sim->plan.thickness_m;
     /* the largest node at or below the surface */
-    size_t lo = 0, hi = nl;
-    while (hi - lo > 1) {
-        size_t mid = (lo + hi) / 2;
-        if (zeta[mid] <= ze)
-            lo = mid;
-        else
-            hi = mid;
-    }
+    size_t lo = ms_dem_layer_interval(zeta, nl, ze);
+    if (zeta[lo + 1] <= ze)
+        lo++;
     if (lo == 0 || !(zeta[lo] <= ze) || zeta[lo - 1] < 0.0)
         return zs - 1e-9;
     return 0.25 * (zeta[lo - 1] + zeta[lo]) * sim->plan.thickness_m;

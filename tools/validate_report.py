@@ -2,6 +2,8 @@
 """Write docs/validation.md from the result JSONs of tools/validate.
 
 usage: tools/validate_report.py OUT_DIR SEEDS [JOBS [READING...]] > docs/validation.md
+       READINGS_TOP=DIR tools/validate_report.py OUT_DIR SEEDS JOBS READING... (the
+       readings' campaigns in DIR/READING, the main one in OUT_DIR)
 
 With READINGs (tools/validate's READINGS): OUT_DIR/READING holds each
 reading's campaign; the cases, trends and budget are the first reading's,
@@ -20,7 +22,11 @@ import sys
 top, seeds = sys.argv[1], sys.argv[2]
 jobs = sys.argv[3] if len(sys.argv) > 3 else "1"
 readings = sys.argv[4:]
-out = os.path.join(top, readings[0]) if readings else top
+# READINGS_TOP: the readings' campaigns in another folder (narrow strips,
+# say) than the main campaign of OUT_DIR (then OUT_DIR itself)
+readings_top = os.environ.get("READINGS_TOP")
+out = top if readings_top else (os.path.join(top, readings[0]) if readings else top)
+readings_top = readings_top or top
 RATES, SIZES, CONTENTS = [5, 20, 80], [75, 125, 250], [10, 25, 40]
 
 
@@ -243,7 +249,7 @@ p(f"{100 * mo:.1f} % of d.")
 
 
 if readings:
-    all_cases = {rd: load_cases(os.path.join(top, rd)) for rd in readings}
+    all_cases = {rd: load_cases(os.path.join(readings_top, rd)) for rd in readings}
     p()
     p("## The readings of the frozen layer side by side")
     p()

@@ -106,7 +106,7 @@ static inline double ms_frozen_surface_m(double thickness_m, double frozen_m)
 }
 /* The film gate's profile is the cavity inlet's flowing part stretched to
  * the gate: ratio (H/2 - s0) / (Hg/2), s0 the frozen thickness at x = 0
- * from its frozen fraction (src/dem/sim.c, gate_velocity). */
+ * from its frozen fraction (src/dem/gate.c, ms_dem_gate_velocity). */
 static inline double ms_gate_ratio(double inlet_fraction, double thickness_m,
                                    double gate_thickness_m)
 {

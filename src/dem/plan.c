@@ -42,7 +42,7 @@ double ms_time_step_rule(double mass, double k)
 
 /* Largest speed in the film gate (m/s): the gate carries the cavity's
  * inlet flow through the thinner gap, its profile is the inlet profile
- * stretched by (H/2 - s_0) / (H_g / 2) (src/dem/sim.c, gate_velocity), so
+ * stretched by (H/2 - s_0) / (H_g / 2) (src/dem/gate.c, ms_dem_gate_velocity), so
  * it runs faster than the cavity by that ratio. Over every frame. */
 static int gate_max_speed(const ms_fields *f, double H, double Hg, double *out)
 {

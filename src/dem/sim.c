@@ -5,11 +5,13 @@
  *   pair list → gate → insert → sample field and capture → the scheme's
  *   forces → its moves (velocities; gate exit, fountain) → its overlap
  *   resolution and pair-list refresh → stats
- * Files: gate.c (gate profile, insertion), moves.c (advection, gate exit,
- * fountain), neighbours.c (cells, pairs, blocks), project.c (the overlap
- * projection), scheme_*.c and capture_*.c (the exchangeable parts, listed
- * in parts.c), beads.c (the table of per-bead arrays), plan.c (derived
- * numbers), checkpoint.c.
+ * Files: gate.c (gate profile, insertion), skin.c (the bead-skin
+ * interaction: what a reading of the frozen layer is told, what follows),
+ * moves.c (advection, gate exit, fountain), passes.c (the passes over the
+ * beads on the run's threads), neighbours.c (cells, pairs, blocks),
+ * project.c (the overlap projection), scheme_*.c and capture_*.c (the
+ * exchangeable parts, listed in parts.c; tearout.c the balance), beads.c
+ * (the table of per-bead arrays), plan.c (derived numbers), checkpoint.c.
  * Hot particle data is kept as struct-of-arrays; every workspace is made
  * before the step loop and only grows (doubling) when beads outnumber the
  * planned count.

@@ -55,6 +55,7 @@ libmoldseg_sources = files(
   'report/combine.c',
   'report/report_write.c',
   'report/report_read.c',
+  'report/content_map.c',
   'run/load_fields.c',
   'run/seeds.c',
   'burnoff/burnoff.c',
@@ -69,6 +70,7 @@ libmoldseg_sources = files(
   'vis/xdmf.c',
   'vis/particles.c',
   'vis/cache_xdmf.c',
+  'vis/content_map.c',
 )
 
 libmoldseg_deps = [dependency('threads'), m_dep, gsl_dep, json_dep, csv_dep, xml_dep, zip_dep, hdf5_dep,

@@ -9,6 +9,7 @@
 #include "testutil.h"
 #include "cli_testutil.h"
 
+#include "moldseg/run.h"
 #include "moldseg/vis.h"
 
 #include <dirent.h>
@@ -651,6 +652,179 @@ static void cache_sidecar(void **state)
     assert_false(exists(tmp("s.h5")));
 }
 
+
+/* n values of a dataset of `rank` dims read whole (memory type mt); its
+ * dims into dims. */
+static void read_all(hid_t f, const char *dset, hid_t mt, int rank, hsize_t *dims, void *out,
+                     size_t cap)
+{
+    hid_t d = H5Dopen2(f, dset, H5P_DEFAULT);
+    assert_true(d >= 0);
+    hid_t fs = H5Dget_space(d);
+    assert_int_equal(H5Sget_simple_extent_ndims(fs), rank);
+    H5Sget_simple_extent_dims(fs, dims, NULL);
+    hsize_t n = 1;
+    for (int k = 0; k < rank; k++)
+        n *= dims[k];
+    assert_true(n <= cap);
+    assert_true(H5Dread(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) >= 0);
+    H5Sclose(fs);
+    H5Dclose(d);
+}
+
+static int attr_double(hid_t f, const char *name, double *v)
+{
+    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    int bad = a < 0 || H5Aread(a, H5T_NATIVE_DOUBLE, v) < 0;
+    if (a >= 0)
+        H5Aclose(a);
+    return bad ? -1 : 0;
+}
+
+/* --content-map: on the export's stations and layers, the seeds pooled;
+ * every cell's content recomputed here from its beads and its filled
+ * volume; NaN exactly beyond the front; the report the same bytes. */
+#define MAP_RUN "--set", "filler.diameter_um=250", "--set", "geometry.strip_width_mm=0.75", \
+                "--set", "numerics.end_time_s=0.05", "--set", "numerics.seeds=2"
+
+static void content_map(void **state)
+{
+    (void)state;
+    use_dir("content_map");
+    const char *with[] = {"run", fixture("scenes/demo.ini"), MAP_RUN, "--json", tmp("a.json"),
+                          "--content-map", tmp("map.h5"), NULL};
+    assert_int_equal(run(with), 0);
+    assert_err_has("content map (");
+    const char *without[] = {"run", fixture("scenes/demo.ini"), MAP_RUN, "--quiet", "--json",
+                             tmp("b.json"), NULL};
+    assert_int_equal(run(without), 0);
+    static char ta[1 << 15], tb[1 << 15];
+    slurp(tmp("a.json"), ta, sizeof ta);
+    slurp(tmp("b.json"), tb, sizeof tb);
+    assert_string_equal(ta, tb);
+
+    /* the export's stations and layers, the plan's geometry */
+    struct ms_scene sc;
+    ms_scene_init(&sc);
+    assert_int_equal(ms_scene_load(&sc, fixture("scenes/demo.ini")), MS_OK);
+    const char *sets[] = {"filler.diameter_um=250", "geometry.strip_width_mm=0.75",
+                          "numerics.end_time_s=0.05", "numerics.seeds=2"};
+    for (size_t k = 0; k < 4; k++)
+        assert_int_equal(ms_scene_set(&sc, sets[k]), MS_OK);
+    assert_int_equal(ms_scene_validate(&sc), MS_OK);
+    ms_fields *fl = NULL;
+    assert_int_equal(ms_run_load_fields(&sc, NULL, 0, &fl), MS_OK);
+    struct ms_plan pl;
+    assert_int_equal(ms_dem_plan(&sc, fl, &pl), MS_OK);
+    size_t nx = ms_fields_n_stations(fl), nl = ms_fields_n_layers(fl);
+
+    hid_t f = H5Fopen(tmp("map.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    static double x[4096], z[4096], wt[1 << 18];
+    static unsigned long long cnt[1 << 18];
+    hsize_t d1[1], d2[2];
+    read_all(f, "/x_m", H5T_NATIVE_DOUBLE, 1, d1, x, 4096);
+    assert_int_equal(d1[0], nx);
+    read_all(f, "/zeta", H5T_NATIVE_DOUBLE, 1, d1, z, 4096);
+    assert_int_equal(d1[0], nl);
+    read_all(f, "/wt_percent", H5T_NATIVE_DOUBLE, 2, d2, wt, 1 << 18);
+    assert_true(d2[0] == nx && d2[1] == nl);
+    read_all(f, "/particles", H5T_NATIVE_ULLONG, 2, d2, cnt, 1 << 18);
+    assert_true(d2[0] == nx && d2[1] == nl);
+    for (size_t i = 0; i < nx; i++)
+        assert_true(x[i] == ms_fields_station_x_m(fl, i));
+    for (size_t j = 0; j < nl; j++)
+        assert_true(z[j] == ms_fields_layers(fl)[j]);
+    double nominal = 0, front = 0;
+    unsigned long long seeds = 0;
+    assert_int_equal(attr_double(f, "nominal_wt_percent", &nominal), 0);
+    assert_int_equal(attr_double(f, "front_x_m", &front), 0);
+    hid_t a = H5Aopen(f, "seeds", H5P_DEFAULT);
+    assert_true(a >= 0 && H5Aread(a, H5T_NATIVE_ULLONG, &seeds) >= 0);
+    H5Aclose(a);
+    assert_true(H5Aexists(f, "moldseg_version") > 0);
+    H5Fclose(f);
+    assert_int_equal(seeds, 2);
+    assert_near(nominal, 100.0 * sc.weight_fraction, 1e-12);
+    assert_near(front, ms_fields_front_x(fl, 0.05), 1e-4);
+    assert_true(front > 0.05 * pl.length_m && front < 0.5 * pl.length_m); /* a short shot */
+
+    /* the beads: the cavity's of both seeds */
+    json_object *rj = json_object_from_file(tmp("a.json"));
+    assert_non_null(rj);
+    unsigned long long sum = 0;
+    for (size_t c = 0; c < nx * nl; c++)
+        sum += cnt[c];
+    assert_int_equal(sum, json_count(rj, "inserted") - json_count(rj, "in_gate"));
+    assert_true(sum > 0);
+    json_object_put(rj);
+
+    /* every cell: its edges half-way between stations and layers, its
+     * filled part behind the front, one bead size */
+    double vb = 4.0 / 3.0 * M_PI * pow(125e-6, 3.0);
+    size_t nan_cells = 0;
+    for (size_t i = 0; i < nx; i++) {
+        double lo = i ? 0.5 * (x[i - 1] + x[i]) : 0.0;
+        double hi = i + 1 < nx ? 0.5 * (x[i] + x[i + 1]) : pl.length_m;
+        lo = fmin(pl.length_m, fmax(0.0, lo));
+        hi = fmin(pl.length_m, fmax(0.0, hi));
+        double filled = hi > lo ? fmin(1.0, fmax(0.0, (front - lo) / (hi - lo))) : 0.0;
+        for (size_t j = 0; j < nl; j++) {
+            double zl = j ? 0.5 * (z[j - 1] + z[j]) : -1.0;
+            double zh = j + 1 < nl ? 0.5 * (z[j] + z[j + 1]) : 1.0;
+            double w = wt[i * nl + j];
+            if (lo >= front) {
+                assert_true(isnan(w));
+                assert_int_equal(cnt[i * nl + j], 0);
+                nan_cells++;
+                continue;
+            }
+            double v = 2.0 * filled * (hi - lo) * 0.5 * pl.thickness_m * (zh - zl) *
+                       pl.strip_width_m;
+            double want = ms_report_bin_wt_percent((double)cnt[i * nl + j] * vb, v,
+                                                   pl.glass_density_kg_m3,
+                                                   pl.polymer_density_kg_m3);
+            assert_near(w, want, 1e-9 * fmax(1.0, fabs(want)));
+        }
+    }
+    assert_true(nan_cells >= nl);
+    ms_fields_free(fl);
+}
+
+static void content_map_refused(void **state)
+{
+    (void)state;
+    use_dir("content_map_refused");
+    const char *to_dir[] = {"run", fixture("scenes/demo.ini"), "--content-map", test_dir, NULL};
+    assert_int_equal(run(to_dir), 2);
+    assert_err_has("--content-map");
+    assert_err_has("is a directory");
+    const char *to_stdout[] = {"run", fixture("scenes/demo.ini"), "--content-map", "-", NULL};
+    assert_int_equal(run(to_stdout), 2);
+    assert_err_has("--content-map");
+    const char *no_dir[] = {"run", fixture("scenes/demo.ini"), "--content-map",
+                            tmp("none/m.h5"), NULL};
+    assert_int_equal(run(no_dir), 2);
+    assert_err_has("--content-map");
+    const char *same[] = {"run", fixture("scenes/demo.ini"), "--content-map", tmp("m.h5"),
+                          "--csv", tmp("m.h5"), NULL};
+    assert_int_equal(run(same), 2);
+    assert_err_has("--content-map");
+    assert_err_has("the same file");
+    const char *sides[] = {"run", fixture("scenes/demo.ini"), "--content-map", tmp("m.h5"),
+                           "--particles", tmp("m.hdf5"), NULL};
+    assert_int_equal(run(sides), 2);
+    assert_err_has("XDMF sidecar");
+    const char *input[] = {"run", fixture("scenes/demo.ini"), "--content-map",
+                           fixture("scenes/demo.ini"), NULL};
+    assert_int_equal(run(input), 2);
+    assert_err_has("--content-map");
+    const char *dry[] = {"run", fixture("scenes/demo.ini"), "--dry-run", "--content-map",
+                         tmp("m.h5"), NULL};
+    assert_int_equal(run(dry), 2);
+    assert_int_equal(files_starting("m."), 0);
+}
+
 int main(int argc, char **argv)
 {
     if (cli_test_args(argc, argv, "test_vis"))
@@ -663,6 +837,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(particles_refused),
         cmocka_unit_test(failed_run_leaves_no_file),
         cmocka_unit_test(cache_sidecar),
+        cmocka_unit_test(content_map),
+        cmocka_unit_test(content_map_refused),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     xmlCleanupParser();

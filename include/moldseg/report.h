@@ -17,6 +17,7 @@
 
 #include "moldseg/compare.h"
 #include "moldseg/dem.h"
+#include "moldseg/fields.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -90,6 +91,34 @@ MS_API int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group 
 /* wt% of a bin (formula above). */
 MS_API double ms_report_bin_wt_percent(double glass_volume_m3, double volume_m3, double rho_glass,
                                        double rho_polymer);
+
+/* The (x, zeta) content map at the end of a run (moldseg run --content-map):
+ * one cell per station x_i and layer zeta_j of the export (the field
+ * cache's), its edges half-way between neighbours and at 0 and L (the
+ * plan's length) along x, at -1 and 1 through the thickness. A cell holds
+ * the beads whose centre lies in it (the gate's beads in none; a centre
+ * beyond 0 or L, or |zeta| > 1, in the nearest cell); its volume is dx x
+ * (H/2) dzeta x the strip width, of which the part the melt has filled
+ * (the share of dx behind the front), and its content is
+ * ms_report_bin_wt_percent of the glass and that volume. Seeds are pooled:
+ * beads, glass volume and filled volume summed over them. Arrays [nx][nl],
+ * x the outer index; owned. */
+struct ms_content_map {
+    size_t nx, nl;
+    double *x_m;               /* [nx] the stations (m) */
+    double *zeta;              /* [nl] the layers, 2z/H */
+    double *wt_percent;        /* [nx][nl]; NAN: not filled (beyond the front) */
+    double *glass_volume_m3;   /* [nx][nl] summed over seeds */
+    double *volume_m3;         /* [nx][nl] filled volume summed over seeds */
+    unsigned long long *particles; /* [nx][nl] summed over seeds */
+    double nominal_wt_percent;
+    double time_s, front_x_m;  /* the end time and the front then (the first seed's) */
+    unsigned long seed;        /* the first seed */
+    size_t seeds;
+};
+MS_API int ms_report_content_map(const ms_sim *const *sims, size_t n, const ms_fields *f,
+                                 struct ms_content_map *out);
+MS_API void ms_report_content_map_clear(struct ms_content_map *m);
 
 /* Outputs. Files are written whole or not at all (moldseg/output.h). */
 MS_API void ms_report_print(const struct ms_report *r, FILE *out);

@@ -16,6 +16,7 @@
 #include <stddef.h>
 
 #include "moldseg/dem.h"
+#include "moldseg/report.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -59,6 +60,17 @@ MS_API int ms_vis_particles_close(ms_vis_particles *w, int status);
 /* Frames written so far and the wall seconds their writing took (the
  * close's not counted). */
 MS_API void ms_vis_particles_stats(const ms_vis_particles *w, size_t *frames, double *write_s);
+
+/* The (x, zeta) content map of a run's end (moldseg run --content-map;
+ * ms_report_content_map): an HDF5 file with /x_m [nx] (m), /zeta [nl],
+ * /wt_percent [nx][nl] (wt%, NaN where the melt has not filled the cell)
+ * and /particles [nx][nl] (bead centres, summed over seeds), attributes
+ * moldseg_version, nominal_wt_percent, time_s, front_x_m, seed and seeds;
+ * and its XDMF sidecar (ms_vis_sidecar_path): one 2-D rectilinear grid on
+ * the (zeta, x) nodes (ParaView's X axis zeta, Y axis x, as the cache's
+ * sidecar), the values node-centred. Both written whole or not at all. */
+MS_API int ms_vis_content_map_check(const char *h5_path, const char *const *inputs, size_t n);
+MS_API int ms_vis_content_map_write(const struct ms_content_map *m, const char *h5_path);
 
 /* The XDMF sidecar of an HDF5 field cache (moldseg convert --xdmf): one
  * Temporal collection per quantity the cache holds (velocity: u and w

@@ -45,6 +45,11 @@ void ms_cli_help_run(FILE *out)
            "  --particles FILE.h5      write the beads over time for ParaView: FILE.h5 and its\n"
            "                           XDMF sidecar FILE.xmf (open that; the first seed only;\n"
            "                           written whole or not at all; the report is unchanged)\n"
+           "  --content-map FILE.h5    write the filler content (wt%%) over (x, zeta) at the end\n"
+           "                           on the export's stations and layers, the seeds pooled:\n"
+           "                           FILE.h5 and its XDMF sidecar FILE.xmf (for ParaView, or\n"
+           "                           a simulator's local filler content; the report is\n"
+           "                           unchanged)\n"
            "  --every SECONDS          simulated seconds between --particles frames (default:\n"
            "                           50 frames over the run; at most one a step)\n"
            "  --quiet                  no progress line (shown when stderr is a terminal) and\n"
@@ -80,6 +85,7 @@ struct run_opts {
     int dry, skip_bad, quiet, verbose;
     const char *particles;           /* --particles FILE.h5 (NULL: none) */
     double every_s;                  /* --every: simulated seconds, 0: the default */
+    const char *content_map;         /* --content-map FILE.h5 (NULL: none) */
 };
 
 /* The run's identity for checkpoints: the effective scene and the export. */
@@ -175,6 +181,31 @@ static int particles_end(ms_vis_particles *vp, int rc, const struct run_opts *o)
     return rc;
 }
 
+/* The run's snapshots: the particles file's frames and, at the end, the
+ * content map of every seed (both optional). */
+struct snapshots {
+    ms_vis_particles *vp;
+    const ms_fields *fields;
+    int want_map, have_map;
+    struct ms_content_map map;
+};
+
+static int take_snapshot(void *arg, const ms_sim *const *sims, size_t n)
+{
+    struct snapshots *sn = arg;
+    int rc = sn->vp ? ms_vis_particles_snapshot(sn->vp, sims, n) : MS_OK;
+    int done = n > 0;
+    for (size_t k = 0; k < n; k++)
+        done &= ms_sim_done(sims[k]);
+    if (!rc && sn->want_map && done) {
+        ms_report_content_map_clear(&sn->map);
+        sn->have_map = 0;
+        if (!(rc = ms_report_content_map(sims, n, sn->fields, &sn->map)))
+            sn->have_map = 1;
+    }
+    return rc;
+}
+
 static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                     const struct run_opts *o, const struct ms_burnoff *sheet,
                     const struct run_identity *id)
@@ -201,6 +232,15 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     ms_vis_particles *vp = NULL;
     if (o->particles && (rc = particles_begin(o, scene, &ro, &vp)))
         return rc;
+    /* the content map from the end's snapshot (alone: no other snapshot
+     * than the start's and the end's) */
+    struct snapshots sn = {.vp = vp, .fields = fields, .want_map = o->content_map != NULL};
+    if (o->content_map) {
+        ro.snapshot = take_snapshot;
+        ro.snapshot_arg = &sn;
+        if (!vp)
+            ro.snapshot_every_s = INFINITY;
+    }
     rc = ms_run_seeds(scene, fields, scene->threads, &ro, &rep);
     if (pl.shown)
         fprintf(stderr, "\r\033[K"); /* the line goes; the summary follows */
@@ -240,6 +280,15 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         rc = ms_report_write_csv(&rep, o->csv);
     if (!rc && o->plot)
         rc = ms_plot_report(&rep, o->plot, NULL);
+    if (!rc && o->content_map) {
+        rc = sn.have_map ? ms_vis_content_map_write(&sn.map, o->content_map)
+                         : ms_error(MS_ERR_RUN, "--content-map: the run did not reach its end");
+        char xmf[4096];
+        if (!rc && !o->quiet && ms_vis_sidecar_path(o->content_map, xmf, sizeof xmf) == 0)
+            fprintf(stderr, "moldseg: content map (%zu x %zu cells) written to %s and %s\n",
+                    sn.map.nx, sn.map.nl, o->content_map, xmf);
+    }
+    ms_report_content_map_clear(&sn.map);
     rc = particles_end(vp, rc, o); /* kept only when every other output was written */
     ms_report_clear(&rep);
     return rc;
@@ -254,7 +303,7 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     inputs[n++] = o->measured;
     for (size_t i = 0; i < scene->n_files; i++)
         inputs[n++] = scene->files[i];
-    static struct ms_cli_output out[5];
+    static struct ms_cli_output out[8];
     out[0] = (struct ms_cli_output){.opt = "--checkpoint", .path = o->checkpoint};
     /* the checkpoint may be the file resumed from (read whole before any
      * checkpoint is written), the report may not */
@@ -268,14 +317,27 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     /* the particles file and its XDMF sidecar */
     if (o->particles && (rc = ms_vis_particles_check(o->particles, inputs, n)))
         return rc;
+    if (o->content_map && (rc = ms_vis_content_map_check(o->content_map, inputs, n)))
+        return rc;
     out[1] = (struct ms_cli_output){.opt = "--particles", .path = o->particles};
     out[2] = (struct ms_cli_output){.opt = "--json", .path = o->json};
     out[3] = (struct ms_cli_output){.opt = "--csv", .path = o->csv};
     out[4] = (struct ms_cli_output){.opt = "--plot", .path = o->plot};
-    for (size_t k = 1; k < 5; k++)
+    out[5] = (struct ms_cli_output){.opt = "--content-map", .path = o->content_map};
+    /* the two sidecars, not each other's or another output's file */
+    static char side[2][4096];
+    const char *h5[2] = {o->content_map, o->particles};
+    for (int k = 0; k < 2; k++)
+        if (h5[k] && (rc = ms_vis_sidecar_path(h5[k], side[k], sizeof side[k])))
+            return rc;
+    out[6] = (struct ms_cli_output){.opt = "--content-map (its XDMF sidecar)",
+                                    .path = o->content_map ? side[0] : NULL};
+    out[7] = (struct ms_cli_output){.opt = "--particles (its XDMF sidecar)",
+                                    .path = o->particles ? side[1] : NULL};
+    for (size_t k = 1; k < 8; k++)
         if ((rc = ms_cli_output_check(&out[k], inputs, n)))
             return rc;
-    return ms_cli_outputs_distinct(out, 5);
+    return ms_cli_outputs_distinct(out, 8);
 }
 
 int ms_cli_run(int argc, char **argv)
@@ -292,6 +354,7 @@ int ms_cli_run(int argc, char **argv)
         {"plot", required_argument, NULL, 'P'},
         {"sheet", required_argument, NULL, 'S'},
         {"particles", required_argument, NULL, 'X'}, {"every", required_argument, NULL, 'V'},
+        {"content-map", required_argument, NULL, 'M'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -334,6 +397,7 @@ int ms_cli_run(int argc, char **argv)
             break;
         }
         case 'X': o.particles = optarg; break;
+        case 'M': o.content_map = optarg; break;
         case 'V': {
             int usage = particles_every(optarg, &o.every_s);
             if (usage)
@@ -356,6 +420,8 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
     if (o.every_s > 0 && !o.particles)
         return ms_cli_usage("run", "--every needs --particles FILE.h5");
+    if (o.dry && o.content_map)
+        return ms_cli_usage("run", "--dry-run does not step: no --content-map");
     if (o.dry && o.particles)
         return ms_cli_usage("run", "--dry-run does not step: no --particles");
 

@@ -61,6 +61,8 @@ static int balance_captured(void *state, const struct ms_capture_input *in)
         .embed_m = e,
         .theta = in->theta,
         .front_speed_m_s = fmax(0.0, isfinite(in->frozen_speed_m_s) ? in->frozen_speed_m_s : 0.0),
+        /* |du/dz| on the melt side: the melt moves in +x during the fill,
+         * so the roll turns downstream in +x */
         .shear_rate_1_s = isfinite(in->shear_rate_1_s) ? in->shear_rate_1_s : 0.0,
         .melt_viscosity_Pa_s = in->viscosity_Pa_s,
         .front_viscosity_Pa_s = in->front_viscosity_Pa_s,

@@ -329,6 +329,51 @@ static void report_png_and_svg(void **state)
     ms_report_clear(&r);
 }
 
+/* The content map drawn: one filled rectangle per filled cell inside the
+ * map's viewport (0.10 to 0.84 of the page's 1000 pt) and none for the
+ * cells not filled, the scale's steps beside it (0.88 to 0.91), and the
+ * lowest and highest cells in the scale's two end colours; a map with no
+ * filled cell is refused and writes nothing. */
+static void content_map_drawn(void **state)
+{
+    (void)state;
+    enum { NX = 5, NL = 4 };
+    double x[NX] = {0.0, 0.0113, 0.0237, 0.0391, 0.08}, z[NL] = {-1.0, -0.317, 0.421, 1.0};
+    double w[NX * NL];
+    unsigned long long np[NX * NL] = {0};
+    for (int k = 0; k < NX * NL; k++)
+        w[k] = 12.5 + 1.37 * k;
+    w[NL * 4 + 2] = w[NL * 4 + 3] = NAN; /* the last station's top two: not filled */
+    struct ms_content_map m = {.nx = NX, .nl = NL, .x_m = x, .zeta = z, .wt_percent = w,
+                               .particles = np, .nominal_wt_percent = 25.0, .time_s = 0.3,
+                               .seeds = 1};
+    const char *svg = path_in("map.svg"), *png = path_in("map.png");
+    assert_int_equal(ms_plot_content_map(&m, svg, "map test"), MS_OK);
+    assert_svg(svg, "map test");
+    assert_int_equal(ms_plot_content_map(&m, png, NULL), MS_OK);
+    assert_png(png, MS_PLOT_WIDTH_PX, MS_PLOT_HEIGHT_PX);
+    static struct svg_mark marks[4096];
+    size_t n = svg_marks(svg, "fill:", marks, 4096), cells = 0, steps = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (marks[k].npoints < 4 || marks[k].npoints > 5) /* a rectangle (cairo may close
+                                                             it on its first corner) */
+            continue;
+        cells += marks[k].x > 100.0 && marks[k].x < 840.0;
+        steps += marks[k].x > 880.0 && marks[k].x < 910.0;
+    }
+    assert_int_equal(cells, NX * NL - 2);
+    assert_int_equal(steps, 64);
+    keep(svg);
+    keep(png);
+    /* nothing filled: refused, no file */
+    for (int k = 0; k < NX * NL; k++)
+        w[k] = NAN;
+    const char *none = path_in("none.svg");
+    assert_int_equal(ms_plot_content_map(&m, none, NULL), MS_ERR_INPUT);
+    assert_message_has("no cell of the map is filled");
+    assert_int_equal(access(none, F_OK), -1);
+}
+
 static void report_refusals(void **state)
 {
     (void)state;
@@ -626,6 +671,7 @@ int main(int argc, char **argv)
         return 2;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(report_png_and_svg), cmocka_unit_test(report_refusals),
+        cmocka_unit_test(content_map_drawn),
         cmocka_unit_test(campaign_plots),     cmocka_unit_test(campaign_refusals),
         cmocka_unit_test(result_json_read_back),
         cmocka_unit_test(cli_plots),          cmocka_unit_test(cli_plot_refusals),

@@ -45,6 +45,13 @@ extern "C" {
  * cairo driver or the file cannot be written. */
 MS_API int ms_plot_report(const struct ms_report *r, const char *path, const char *title);
 
+/* The (x, zeta) content map (ms_report_content_map) as a shaded map:
+ * each cell of the export's stations and layers coloured by its wt%
+ * (blue low, white the middle, red high between the map's own lowest and
+ * highest content), the cells not filled left white, the scale beside it.
+ * .png or .svg by the extension; written whole or not at all. */
+MS_API int ms_plot_content_map(const struct ms_content_map *m, const char *path,
+                               const char *title);
 /* Check a plot's destination before any work (what ms_plot_report and
  * ms_plot_campaign check again when they write): a .png or .svg name,
  * then as ms_output_check (`what` in the messages, not one of the n

@@ -50,6 +50,8 @@ void ms_cli_help_run(FILE *out)
            "                           FILE.h5 and its XDMF sidecar FILE.xmf (for ParaView, or\n"
            "                           a simulator's local filler content; the report is\n"
            "                           unchanged)\n"
+           "  --map-plot FILE.png|FILE.svg  the same content map drawn: x against zeta,\n"
+           "                           each cell coloured by its wt%%\n"
            "  --every SECONDS          simulated seconds between --particles frames (default:\n"
            "                           50 frames over the run; at most one a step)\n"
            "  --quiet                  no progress line (shown when stderr is a terminal) and\n"
@@ -86,6 +88,7 @@ struct run_opts {
     const char *particles;           /* --particles FILE.h5 (NULL: none) */
     double every_s;                  /* --every: simulated seconds, 0: the default */
     const char *content_map;         /* --content-map FILE.h5 (NULL: none) */
+    const char *map_plot;            /* --map-plot FILE.png|.svg (NULL: none) */
 };
 
 /* The run's identity for checkpoints: the effective scene and the export. */
@@ -234,8 +237,9 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
         return rc;
     /* the content map from the end's snapshot (alone: no other snapshot
      * than the start's and the end's) */
-    struct snapshots sn = {.vp = vp, .fields = fields, .want_map = o->content_map != NULL};
-    if (o->content_map) {
+    int want_map = o->content_map || o->map_plot;
+    struct snapshots sn = {.vp = vp, .fields = fields, .want_map = want_map};
+    if (want_map) {
         ro.snapshot = take_snapshot;
         ro.snapshot_arg = &sn;
         if (!vp)
@@ -288,6 +292,9 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
             fprintf(stderr, "moldseg: content map (%zu x %zu cells) written to %s and %s\n",
                     sn.map.nx, sn.map.nl, o->content_map, xmf);
     }
+    if (!rc && o->map_plot)
+        rc = sn.have_map ? ms_plot_content_map(&sn.map, o->map_plot, scene->name)
+                         : ms_error(MS_ERR_RUN, "--map-plot: the run did not reach its end");
     ms_report_content_map_clear(&sn.map);
     rc = particles_end(vp, rc, o); /* kept only when every other output was written */
     ms_report_clear(&rep);
@@ -303,7 +310,7 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
     inputs[n++] = o->measured;
     for (size_t i = 0; i < scene->n_files; i++)
         inputs[n++] = scene->files[i];
-    static struct ms_cli_output out[8];
+    static struct ms_cli_output out[9];
     out[0] = (struct ms_cli_output){.opt = "--checkpoint", .path = o->checkpoint};
     /* the checkpoint may be the file resumed from (read whole before any
      * checkpoint is written), the report may not */
@@ -334,10 +341,11 @@ static int check_outputs(const struct run_opts *o, const struct ms_scene *scene,
                                     .path = o->content_map ? side[0] : NULL};
     out[7] = (struct ms_cli_output){.opt = "--particles (its XDMF sidecar)",
                                     .path = o->particles ? side[1] : NULL};
-    for (size_t k = 1; k < 8; k++)
+    out[8] = (struct ms_cli_output){.opt = "--map-plot", .path = o->map_plot};
+    for (size_t k = 1; k < 9; k++)
         if ((rc = ms_cli_output_check(&out[k], inputs, n)))
             return rc;
-    return ms_cli_outputs_distinct(out, 8);
+    return ms_cli_outputs_distinct(out, 9);
 }
 
 int ms_cli_run(int argc, char **argv)
@@ -355,6 +363,7 @@ int ms_cli_run(int argc, char **argv)
         {"sheet", required_argument, NULL, 'S'},
         {"particles", required_argument, NULL, 'X'}, {"every", required_argument, NULL, 'V'},
         {"content-map", required_argument, NULL, 'M'},
+        {"map-plot", required_argument, NULL, 'Z'},
         {NULL, 0, NULL, 0}};
     struct run_opts o = {0};
     const char *sets[256];
@@ -398,6 +407,7 @@ int ms_cli_run(int argc, char **argv)
         }
         case 'X': o.particles = optarg; break;
         case 'M': o.content_map = optarg; break;
+        case 'Z': o.map_plot = optarg; break;
         case 'V': {
             int usage = particles_every(optarg, &o.every_s);
             if (usage)
@@ -420,8 +430,8 @@ int ms_cli_run(int argc, char **argv)
         return ms_cli_usage("run", "--sheet names a sheet of --measured: give --measured");
     if (o.every_s > 0 && !o.particles)
         return ms_cli_usage("run", "--every needs --particles FILE.h5");
-    if (o.dry && o.content_map)
-        return ms_cli_usage("run", "--dry-run does not step: no --content-map");
+    if (o.dry && (o.content_map || o.map_plot))
+        return ms_cli_usage("run", "--dry-run does not step: no --content-map or --map-plot");
     if (o.dry && o.particles)
         return ms_cli_usage("run", "--dry-run does not step: no --particles");
 

@@ -27,7 +27,7 @@ int ms_cli_output_check(struct ms_cli_output *o, const char *const *inputs, size
 {
     if (!o->path)
         return MS_OK;
-    return strcmp(o->opt, "--plot") == 0
+    return strcmp(o->opt, "--plot") == 0 || strcmp(o->opt, "--map-plot") == 0
                ? ms_plot_check_path(o->opt, o->path, inputs, n, o->resolved, sizeof o->resolved)
                : ms_output_check(o->opt, o->path, inputs, n, o->resolved, sizeof o->resolved);
 }

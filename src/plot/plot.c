@@ -763,3 +763,73 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
     free(labels); free(text); free(syms); free(ibuf); free(fbuf); free(s); free(start);
     return rc;
 }
+
+/* Steps of the colour scale of a content map (our choice: 0.5 wt% steps
+ * read easily against the 1-2 wt% differences of a skin). */
+#define MAP_LEGEND_STEPS 64
+
+int ms_plot_content_map(const struct ms_content_map *m, const char *path, const char *title)
+{
+    const char *what = "--map-plot";
+    if (!m || m->nx < 2 || m->nl < 2 || !m->x_m || !m->zeta || !m->wt_percent)
+        return ms_error(MS_ERR_INPUT, "%s: no content map to plot", what);
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t k = 0; k < m->nx * m->nl; k++)
+        if (isfinite(m->wt_percent[k])) {
+            lo = fmin(lo, m->wt_percent[k]);
+            hi = fmax(hi, m->wt_percent[k]);
+        }
+    if (!(hi >= lo))
+        return ms_error(MS_ERR_INPUT, "%s: no cell of the map is filled, nothing to plot", what);
+    if (!(hi > lo))
+        hi = lo + 1.0;
+    struct plot_file pf;
+    int rc = plot_open(&pf, what, path);
+    if (rc)
+        return rc;
+    /* the colour scale: blue (low) to white (the middle) to red (high) */
+    PLFLT pos[3] = {0.0, 0.5, 1.0}, red[3] = {0.0, 1.0, 0.8}, green[3] = {0.3, 1.0, 0.1},
+          blue[3] = {0.8, 1.0, 0.1};
+    plscmap1l(1, 3, pos, red, green, blue, NULL);
+    double x0 = 1e3 * m->x_m[0], x1 = 1e3 * m->x_m[m->nx - 1];
+    plvpor(0.10, 0.84, 0.14, 0.86);
+    plwind(x0, x1, m->zeta[0], m->zeta[m->nl - 1]);
+    /* each cell a rectangle around its station and layer, edges half-way
+     * to the neighbours (the map's own cells); a cell not filled is left
+     * white */
+    for (size_t i = 0; i < m->nx; i++) {
+        double xa = 1e3 * (i ? 0.5 * (m->x_m[i - 1] + m->x_m[i]) : m->x_m[0]);
+        double xb = 1e3 * (i + 1 < m->nx ? 0.5 * (m->x_m[i] + m->x_m[i + 1]) : m->x_m[i]);
+        for (size_t l = 0; l < m->nl; l++) {
+            double v = m->wt_percent[i * m->nl + l];
+            if (!isfinite(v))
+                continue;
+            double za = l ? 0.5 * (m->zeta[l - 1] + m->zeta[l]) : m->zeta[0];
+            double zb = l + 1 < m->nl ? 0.5 * (m->zeta[l] + m->zeta[l + 1]) : m->zeta[l];
+            PLFLT px[4] = {xa, xb, xb, xa}, pz[4] = {za, za, zb, zb};
+            plcol1((v - lo) / (hi - lo));
+            plfill(4, px, pz);
+        }
+    }
+    plcol0(C_FG);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    pllab("x along the flow path (mm)", "zeta = 2z/H", "");
+    char sub[256];
+    snprintf(sub, sizeof sub, "filler content (wt%%) at t = %.4g s, %zu seed(s), nominal %.4g wt%%",
+             m->time_s, m->seeds, m->nominal_wt_percent);
+    plot_titles(&pf, title && title[0] ? title : "moldseg content map", sub);
+    /* the scale beside the map, its ends labelled */
+    plvpor(0.88, 0.91, 0.14, 0.86);
+    plwind(0.0, 1.0, lo, hi);
+    for (int k = 0; k < MAP_LEGEND_STEPS; k++) {
+        double a = lo + (hi - lo) * k / MAP_LEGEND_STEPS;
+        double b = lo + (hi - lo) * (k + 1) / MAP_LEGEND_STEPS;
+        PLFLT px[4] = {0, 1, 1, 0}, py[4] = {a, a, b, b};
+        plcol1((k + 0.5) / MAP_LEGEND_STEPS);
+        plfill(4, px, py);
+    }
+    plcol0(C_FG);
+    plbox("bc", 0, 0, "bcmstv", 0, 0);
+    plmtex("t", 1.0, 0.5, 0.5, "wt%");
+    return plot_close(&pf, what);
+}

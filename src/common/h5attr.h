@@ -27,5 +27,11 @@ int ms_h5_get_scalar_attr(hid_t loc, const char *name, hid_t mem_type, void *val
 /* A fixed-length string attribute in a new buffer (NULL: missing, not one
  * fixed-length string, or unreadable). */
 char *ms_h5_get_string_attr(hid_t loc, const char *name);
+/* A new HDF5 file at path (truncated) as every writer of moldseg makes one:
+ * the 1.8 file format and later (object headers, B-trees and heaps carry
+ * checksums the library verifies before decoding them: a damaged file is
+ * an error, not a crash inside libhdf5), no time stamps (the same data
+ * give the same bytes). Negative when it cannot be created. */
+hid_t ms_h5_create(const char *path);
 
 #endif /* MOLDSEG_COMMON_H5ATTR_H */

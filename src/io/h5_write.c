@@ -155,17 +155,10 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     if ((rc0 = ms_output_begin("output", path, &out)))
         return rc0;
     const char *tmp = ms_output_tmp_path(out);
-    /* the HDF5 1.8 file format and later: object headers, B-trees and heaps
-     * carry checksums the library verifies before decoding them, so a
-     * damaged cache is an error, not a crash inside libhdf5 (fuzzing,
-     * docs/reliability.md); Fletcher32 covers the data chunks */
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    H5Pset_obj_track_times(fcpl, 0); /* the root group too: same export, same bytes */
-    hid_t file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
-    H5Pclose(fcpl);
-    H5Pclose(fapl);
+    /* checksummed metadata (a damaged cache is an error, not a crash
+     * inside libhdf5: fuzzing, docs/reliability.md), no time stamps;
+     * Fletcher32 covers the data chunks */
+    hid_t file = ms_h5_create(tmp);
     if (file < 0) {
         ms_output_abort(out);
         return ms_error(MS_ERR_IO, "%s: cannot create the HDF5 file", path);

@@ -109,14 +109,7 @@ int ms_vis_content_map_write(const struct ms_content_map *m, const char *h5_path
     if (rc || (rc = ms_output_begin(OPT, h5, &out)))
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    /* as the cache and the particles file: the 1.8 format, no time stamps */
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    H5Pset_obj_track_times(fcpl, 0);
-    hid_t file = H5Fcreate(ms_output_tmp_path(out), H5F_ACC_TRUNC, fcpl, fapl);
-    H5Pclose(fcpl);
-    H5Pclose(fapl);
+    hid_t file = ms_h5_create(ms_output_tmp_path(out));
     char *xml = NULL;
     size_t len = 0;
     FILE *mem = file >= 0 ? open_memstream(&xml, &len) : NULL;

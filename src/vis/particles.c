@@ -149,15 +149,7 @@ int ms_vis_particles_open(const char *h5_path, unsigned long seed, size_t seeds,
         return rc;
     }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    /* as the cache and the checkpoints: the 1.8 format (checksummed
-     * metadata), no time stamps */
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    H5Pset_obj_track_times(fcpl, 0);
-    w->file = H5Fcreate(ms_output_tmp_path(w->out), H5F_ACC_TRUNC, fcpl, fapl);
-    H5Pclose(fcpl);
-    H5Pclose(fapl);
+    w->file = ms_h5_create(ms_output_tmp_path(w->out));
     if (w->file < 0) {
         rc = ms_error(MS_ERR_IO, "--particles %s: cannot create the HDF5 file", w->h5);
         discard(w);

@@ -217,6 +217,10 @@ struct ms_capture_rule {
      * readings kept for comparison); 0: a bead moves with the melt around
      * it and the front embeds it as it passes (the mold walls stay walls) */
     int frozen_wall;
+    /* 1: the rule reads the viscosities (the melt's from the export or the
+     * scene's law, per touching bead and step); 0: the melt's only where
+     * the export has one (no law evaluated) */
+    int viscosities;
     /* enum ms_capture_outcome; called from the run's threads at once: it
      * must not write the state (only *in->held_m) */
     int (*captured)(void *state, const struct ms_capture_input *in);

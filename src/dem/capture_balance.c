@@ -97,5 +97,6 @@ const struct ms_capture_rule ms_capture_balance = {
     .create = balance_create,
     .free = balance_free,
     .frozen_wall = 0,
+    .viscosities = 1,
     .captured = balance_captured,
 };

@@ -82,8 +82,13 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final)
     if (e > 0.0) {
         double zs = ms_frozen_surface_m(H, s);
         double zm = copysign(melt_side_z(sim, zs), sim->z[i]);
-        if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zm, &gw)) ||
-            (rc = melt_viscosity(sim, sim->x[i], zm, gw, &eta)))
+        if ((rc = ms_fields_slice_shear_rate(sim->slice, sim->x[i], zm, &gw)))
+            return rc;
+        if (sim->capture->viscosities)
+            rc = melt_viscosity(sim, sim->x[i], zm, gw, &eta);
+        else if (ms_fields_has(sim->fields, MS_Q_VISCOSITY))
+            rc = ms_fields_slice_quantity(sim->slice, MS_Q_VISCOSITY, sim->x[i], zm, &eta);
+        if (rc)
             return rc;
     }
     double dx = 0.0, height = NAN;

@@ -176,9 +176,13 @@ static void masked_interpolation(void **state)
     /* at x = 80 mm, t = 0.5 s: frame 0 has no value there, frame 1 alone */
     assert_int_equal(ms_fields_sample(f, a, 0.5, 0.08, 0.0, &s), MS_OK);
     assert_near(s.u_m_s, 4.0, 1e-15);
-    /* at x = 40 mm, t = 0.5: corners (0,0)=0 w.5*.5, (1,0)=2 w.25, (1,1)=4 w.25 */
+    /* at x = 40 mm, t = 0.5: in time per station first (station 0: 0 and 2
+     * at weights 0.5, 1; station 1: frame 1 alone, 4), then linear in x
+     * (the previous rule renormalised over the three corners with a value,
+     * (0.25 * 0 + 0.25 * 2 + 0.25 * 4) / 0.75 = 2, which is not linear in x
+     * and made the sampled field diverge next to the front) */
     assert_int_equal(ms_fields_sample(f, a, 0.5, 0.04, 0.0, &s), MS_OK);
-    assert_near(s.u_m_s, (0.25 * 0 + 0.25 * 2 + 0.25 * 4) / 0.75, 1e-14);
+    assert_near(s.u_m_s, 0.5 * 1.0 + 0.5 * 4.0, 1e-14);
     ms_fields_accel_free(a);
     ms_fields_free(f);
 }

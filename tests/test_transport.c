@@ -44,6 +44,7 @@ static void run_tracers(const char *rate, int continuity, unsigned bins, struct 
     sc.diameter_m = 125e-6;
     sc.strip_width_m = 0.5e-3;
     sc.tracer = 1;
+    sc.time_step_s = 1e-4; /* the flow's step: tracers have no contacts to resolve */
     sc.bins = bins;
     sc.continuity = continuity;
     struct ms_fields_options o = {.thickness_m = sc.thickness_m, .interp = MS_INTERP_LINEAR,
@@ -92,6 +93,110 @@ static void without_continuity_tracers_drift(void **state)
     struct drift d;
     run_tracers("20", 0, 8, &d);
     assert_true(d.worst_sigma > 3.0);
+}
+
+/* The sampled velocity is divergence-free (docs/method.md, conserved
+ * transport): du/dx + dw/dz by central differences at random points of
+ * the last 3 mm behind the front, at random times, on the three generated
+ * exports, w from continuity. Points within 1 um of a station or a layer
+ * (where u and w have kinks) are left out. What is left is the share of
+ * a flow rate not exactly constant along x that is taken out linearly in
+ * zeta (below 0.003 1/s on these exports); the previous sampler gave +-4
+ * to +-10 1/s there. */
+static void sampled_field_is_divergence_free(void **state)
+{
+    (void)state;
+    const char *rates[] = {"5", "20", "80"};
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    double worst = 0.0, h = 1e-8;
+    size_t points = 0;
+    for (int r = 0; r < 3; r++) {
+        struct ms_export e;
+        load_plaque(rates[r], &e);
+        struct ms_fields_options o = {.thickness_m = 2e-3, .interp = MS_INTERP_LINEAR};
+        ms_fields *f;
+        assert_int_equal(ms_fields_create(&e, &o, &f), MS_OK);
+        ms_fields_accel *a = ms_fields_accel_create();
+        ms_fields_slice *sl = ms_fields_slice_create(f);
+        size_t ns = ms_fields_n_stations(f), nl = ms_fields_n_layers(f);
+        const double *zeta = ms_fields_layers(f);
+        double H = ms_fields_thickness_m(f), t0 = ms_fields_t_min_s(f);
+        double t1 = ms_fields_fill_end_s(f);
+        for (int it = 0; it < 60; it++) {
+            double t = t0 + (0.05 + 0.9 * gsl_rng_uniform(rng)) * (t1 - t0);
+            assert_int_equal(ms_fields_slice_set(sl, a, t), MS_OK);
+            double xf = ms_fields_slice_front_x(sl);
+            for (int ip = 0; ip < 100; ip++) {
+                double x = xf - 3e-3 * gsl_rng_uniform(rng);
+                double z = (2.0 * gsl_rng_uniform(rng) - 1.0) * 0.49 * H;
+                int near = x - h < 0.0;
+                for (size_t i = 0; i < ns && !near; i++)
+                    near = fabs(x - ms_fields_station_x_m(f, i)) < 1e-6;
+                for (size_t l = 0; l < nl && !near; l++)
+                    near = fabs(z - 0.5 * H * zeta[l]) < 1e-6;
+                if (near)
+                    continue;
+                double up, um, wp, wm, d;
+                assert_int_equal(ms_fields_slice_velocity(sl, x + h, z, &up, &d), MS_OK);
+                assert_int_equal(ms_fields_slice_velocity(sl, x - h, z, &um, &d), MS_OK);
+                assert_int_equal(ms_fields_slice_velocity(sl, x, z + h, &d, &wp), MS_OK);
+                assert_int_equal(ms_fields_slice_velocity(sl, x, z - h, &d, &wm), MS_OK);
+                double div = (up - um) / (2.0 * h) + (wp - wm) / (2.0 * h);
+                worst = fmax(worst, fabs(div));
+                points++;
+            }
+        }
+        ms_fields_slice_free(sl);
+        ms_fields_accel_free(a);
+        ms_fields_free(f);
+    }
+    gsl_rng_free(rng);
+    printf("# divergence of the sampled field behind the front: largest %.3g 1/s at %zu points\n",
+           worst, points);
+    assert_true(points > 10000);
+    assert_true(worst < 1e-2);
+}
+
+/* No bias along the flow path (issue 24): point tracers, pooled over 16
+ * seeds on a 2 mm strip of the 20 cm3/s export, give end - begin within 3
+ * standard errors of zero and below 0.2 wt%. Before w was derived per cell
+ * from the profiles the sampler blends (docs/method.md, conserved
+ * transport), the sampled field was not divergence-free in the cells next
+ * to the front (+-4 to +-10 1/s where the renormalised blend of a station
+ * valid in one frame only met w from each frame) and the same runs gave
+ * -0.29 +- 0.05 wt%, the deficit in the last ~1 mm behind the front. The
+ * tracers' step (1e-4 s) is the flow's, not the contacts' (they have none):
+ * a tracer moves 18 um a step against stations 1 mm apart. */
+static void tracers_pooled_have_no_end_bias(void **state)
+{
+    (void)state;
+    struct ms_export e;
+    load_plaque("20", &e);
+    struct ms_scene sc;
+    ms_scene_init(&sc);
+    sc.n_files = 1;
+    strcpy(sc.files[0], "in-memory");
+    sc.weight_fraction = 0.25;
+    sc.diameter_m = 125e-6;
+    sc.strip_width_m = 2e-3;
+    sc.tracer = 1;
+    sc.time_step_s = 1e-4;
+    sc.seeds = 16;
+    struct ms_fields_options o = {.thickness_m = sc.thickness_m, .interp = MS_INTERP_LINEAR};
+    ms_fields *fields;
+    assert_int_equal(ms_fields_create(&e, &o, &fields), MS_OK);
+    struct ms_report r;
+    if (ms_run_seeds(&sc, fields, 0, NULL, &r))
+        fail_msg("%s", ms_error_message());
+    double d = r.end_minus_begin_wt_percent, se = r.end_minus_begin_se_percent;
+    printf("# tracers, 16 seeds, 2 mm strip, 20 cm3/s: quarters %.3f %.3f %.3f %.3f wt%%, "
+           "end - begin %+.3f +- %.3f wt%%\n",
+           r.quarters[0].wt_percent, r.quarters[1].wt_percent, r.quarters[2].wt_percent,
+           r.quarters[3].wt_percent, d, se);
+    assert_true(r.seeds == 16 && se > 0.0);
+    assert_true(fabs(d) < 3.0 * se && fabs(d) < 0.2);
+    ms_report_clear(&r);
+    ms_fields_free(fields);
 }
 
 /* A slice (what the DEM sets once per step) gives the samples of
@@ -174,6 +279,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(tracers_conserve_on_generated_exports),
         cmocka_unit_test(without_continuity_tracers_drift),
+        cmocka_unit_test(sampled_field_is_divergence_free),
+        cmocka_unit_test(tracers_pooled_have_no_end_bias),
         cmocka_unit_test(slice_equals_sample),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

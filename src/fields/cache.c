@@ -223,16 +223,6 @@ int ms_fields_create(struct ms_export *data, const struct ms_fields_options *opt
     size_t nl = v->n_layers;
     f->derive_w = !v->has_b && !opt->exported_w_only;
     f->frozen_linear_in_t = opt->frozen_linear_in_t;
-    if (f->derive_w && v->a) {
-        size_t n = v->n_stations * nl;
-        f->w_derived = malloc(v->n_frames * n * sizeof *f->w_derived);
-        if (!f->w_derived) {
-            ms_fields_free(f);
-            return ms_error(MS_ERR_NOMEM, "field cache: out of memory for w");
-        }
-        for (size_t k = 0; k < v->n_frames; k++)
-            ms_fields_derive_w(v, k, v->a + k * n, f->w_derived + k * n, f->thickness_m);
-    }
     if (d->max_speed_m_s > 0) {
         f->max_speed_m_s = d->max_speed_m_s;
     } else {
@@ -271,7 +261,6 @@ void ms_fields_free(ms_fields *f)
     if (!f)
         return;
     ms_export_clear(&f->data);
-    free(f->w_derived);
     struct locator *L[] = {&f->loc_vx, &f->loc_fx, &f->loc_fill, &f->loc_zeta};
     for (size_t i = 0; i < sizeof L / sizeof L[0]; i++) {
         free(L[i]->start);
@@ -296,6 +285,7 @@ void ms_fields_accel_free(ms_fields_accel *a)
         free(a->lru[i].a);
         free(a->lru[i].b);
     }
+    free(a->prof);
     free(a);
 }
 
@@ -310,8 +300,6 @@ int ms_fields_frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, s
     if (fr->a) {
         *a = fr->a + k * n;
         *b = fr->b ? fr->b + k * n : NULL;
-        if (q == MS_Q_VELOCITY && f->derive_w)
-            *b = f->w_derived + k * n;
         return MS_OK;
     }
     if (acc->owner != f) {
@@ -325,7 +313,7 @@ int ms_fields_frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, s
         if (sl->q == q && sl->k == k) {
             sl->used = ++acc->tick;
             *a = sl->a;
-            *b = (fr->has_b || (q == MS_Q_VELOCITY && f->derive_w)) ? sl->b : NULL;
+            *b = fr->has_b ? sl->b : NULL;
             return MS_OK;
         }
         if (sl->used < acc->lru[victim].used)
@@ -359,15 +347,12 @@ int ms_fields_frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, s
         rc = check_values(&f->data, q, k, sl->a, fr->has_b ? sl->b : NULL);
     if (rc)
         return rc;
-    int with_w = fr->has_b || (q == MS_Q_VELOCITY && f->derive_w);
-    if (q == MS_Q_VELOCITY && f->derive_w)
-        ms_fields_derive_w(fr, k, sl->a, sl->b, f->thickness_m);
     acc->loads++;
     sl->q = q;
     sl->k = k;
     sl->used = ++acc->tick;
     *a = sl->a;
-    *b = with_w ? sl->b : NULL;
+    *b = fr->has_b ? sl->b : NULL;
     return MS_OK;
 }
 

@@ -37,9 +37,9 @@ struct ms_fields {
     double thickness_m;
     enum ms_interp interp;
     double max_speed_m_s;
-    int derive_w;                 /* w not exported: derived from continuity */
+    int derive_w;                 /* w not exported: derived from continuity (per cell,
+                                   * from the profiles blended in time) */
     int frozen_linear_in_t;       /* frozen fraction linear in t, not sqrt(t - t_fill) */
-    double *w_derived;            /* in-memory exports: w of every frame; owned */
 };
 
 /* Frames of a lazy export live here, per thread: a small LRU. A sample
@@ -62,23 +62,36 @@ struct ms_fields_accel {
     size_t slot_size;             /* doubles per slot array */
     unsigned long tick;
     size_t loads;                 /* frames read from the source */
+    double *prof;                 /* ms_fields_sample's w from continuity: two profiles,
+                                   * their g and w ([4][n_layers]); owned */
+    size_t prof_cap;              /* doubles in prof */
     const ms_fields *owner;
 };
 
 /* ---- cache.c ----------------------------------------------------------------- */
 
 /* Values of frame k of quantity q ([station][layer]); b: w or NULL. From
- * memory, or through acc's slots from a lazy source (read, checked and,
- * for the velocity, w derived once per slot fill). */
+ * memory, or through acc's slots from a lazy source (read and checked);
+ * b is the exported w only. */
 int ms_fields_frame_data(const ms_fields *f, ms_fields_accel *acc, unsigned q, size_t k,
                          const double **a, const double **b);
 
 /* ---- continuity.c ------------------------------------------------------------ */
 
-/* w of frame k of `fr` into w ([station][layer]) from its u `a`, thickness
- * H (m). */
-void ms_fields_derive_w(const struct ms_frames *fr, size_t k, const double *a, double *w,
-                        double H);
+/* w of the cell between two stations with profiles ua, ub ([layer]) at
+ * 1/dx = inv_dx (0: a cell without a second profile, w = 0), thickness H
+ * (m): du/dx per layer into g, w at the layers into w (m/s). */
+void ms_fields_cell_w(const double *ua, const double *ub, double inv_dx, const double *zeta,
+                      size_t nl, double H, double *g, double *w);
+
+/* w inside layer interval l of a cell at weight az, from its g and w at the
+ * layers: the linear blend plus the quadratic share of a g linear in z,
+ * (1/2) h (g[l+1] - g[l]) az (1 - az), h the interval in m. */
+static inline double ms_fields_cell_w_at(const double *g, const double *w, size_t l, double az,
+                                         double h_m)
+{
+    return (1.0 - az) * w[l] + az * w[l + 1] + 0.5 * h_m * (g[l + 1] - g[l]) * az * (1.0 - az);
+}
 
 /* ---- sample.c ---------------------------------------------------------------- */
 
@@ -86,11 +99,35 @@ void ms_fields_derive_w(const struct ms_frames *fr, size_t k, const double *a, d
  * data), the bracket searched from *hint. */
 int ms_fields_time_weights(const struct ms_frames *fr, enum ms_interp mode, double t,
                            size_t *hint, size_t k[2], double wt[2]);
-/* Masked (t, x[, layer]) interpolation over the frames' values fa; the
- * total weight of the corners used (0: no value here). */
-double ms_fields_interp_tx(const struct ms_frames *fr, const double *const fa[2], int nk,
-                           const size_t k[2], const double wt[2], size_t i, double ax, size_t l,
-                           double az, double *out);
+/* Masked (t, x[, layer]) interpolation over the frames' values fa: in
+ * time per station over the frames that have a value there (renormalised),
+ * then linear in x between stations that have one; a cell with one
+ * station's value holds it. Returns 1, or 0 where no frame in use has a
+ * value up to station i + 1 (out 0). */
+int ms_fields_interp_tx(const struct ms_frames *fr, const double *const fa[2], int nk,
+                        const size_t k[2], const double wt[2], size_t i, double ax, size_t l,
+                        double az, double *out);
+/* Station s's value of layer l (at az) blended in time over the frames in
+ * use that have one: the sum of wt * value into *sum, the sum of those wt
+ * returned (0: no value). */
+static inline double ms_fields_station_blend(const struct ms_frames *fr,
+                                             const double *const fa[2], int nk,
+                                             const size_t k[2], const double wt[2], size_t s,
+                                             size_t l, double az, double *sum)
+{
+    size_t ns = fr->n_stations, nl = fr->n_layers;
+    double d = 0.0, v = 0.0;
+    for (int q = 0; q < nk; q++) {
+        if (wt[q] == 0.0 || !fr->valid[k[q] * ns + s])
+            continue;
+        const double *p = fa[q] + s * nl + l;
+        double x = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
+        v = (d == 0.0) ? wt[q] * x : v + wt[q] * x;
+        d += wt[q];
+    }
+    *sum = v;
+    return d;
+}
 /* The values of the (one or two) frames in use. */
 int ms_fields_frames_in_use(const ms_fields *f, ms_fields_accel *acc, unsigned q, int nk,
                             const size_t k[2], const double *fa[2], const double *fb[2]);

@@ -6,6 +6,7 @@
 #include "moldseg/error.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Index i with grid[i] <= v <= grid[i+1] (n >= 2), starting from *hint. */
@@ -54,29 +55,23 @@ int ms_fields_time_weights(const struct ms_frames *fr, enum ms_interp mode, doub
     return 2;
 }
 
-/* Masked (t, x[, layer]) interpolation over the frames' values fa[q]
- * ([station][layer]); the corners without a value are left out. Returns the
- * total weight of the corners used (0: no value here). */
-double ms_fields_interp_tx(const struct ms_frames *fr, const double *const fa[2], int nk,
-                           const size_t k[2], const double wt[2], size_t i, double ax, size_t l,
-                           double az, double *out)
+int ms_fields_interp_tx(const struct ms_frames *fr, const double *const fa[2], int nk,
+                        const size_t k[2], const double wt[2], size_t i, double ax, size_t l,
+                        double az, double *out)
 {
     size_t ns = fr->n_stations, nl = fr->n_layers;
-    double sum = 0.0, wsum = 0.0;
-    for (int q = 0; q < nk; q++) {
-        for (int dx = 0; dx < 2; dx++) {
-            size_t s = i + (size_t)dx;
-            double w = wt[q] * (dx ? ax : 1.0 - ax);
-            if (w == 0.0 || !fr->valid[k[q] * ns + s])
-                continue;
-            const double *p = fa[q] + s * nl + l;
-            double v = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
-            sum += w * v;
-            wsum += w;
-        }
+    double s0, s1, d0 = ms_fields_station_blend(fr, fa, nk, k, wt, i, l, az, &s0);
+    double d1 = ms_fields_station_blend(fr, fa, nk, k, wt, i + 1, l, az, &s1);
+    if (d0 > 0.0 && d1 > 0.0) {
+        *out = (1.0 - ax) * (s0 / d0) + ax * (s1 / d1);
+        return 1;
     }
-    for (int q = 0; q < nk && wsum == 0.0; q++) {
-        /* No corner has a value: the point lies past the last filled
+    if (d0 > 0.0 || d1 > 0.0) {
+        *out = d0 > 0.0 ? s0 / d0 : s1 / d1;
+        return 1;
+    }
+    for (int q = 0; q < nk; q++) {
+        /* No station has a value: the point lies past the last filled
          * station of the frame(s) in use (the front has moved on since, in
          * hold mode or between sparse frames). The last valid profile
          * reaches the front (docs/method.md), so that the fountain
@@ -86,12 +81,12 @@ double ms_fields_interp_tx(const struct ms_frames *fr, const double *const fa[2]
             s--;
         if (wt[q] > 0.0 && fr->valid[k[q] * ns + s]) {
             const double *p = fa[q] + s * nl + l;
-            sum = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
-            wsum = 1.0;
+            *out = (az == 0.0) ? p[0] : (1.0 - az) * p[0] + az * p[1];
+            return 1;
         }
     }
-    *out = wsum > 0.0 ? sum / wsum : 0.0;
-    return wsum;
+    *out = 0.0;
+    return 0;
 }
 
 /* Frozen fraction of frame k at x (station i, weight ax): a station
@@ -314,6 +309,39 @@ int ms_fields_shear_rate(const ms_fields *f, ms_fields_accel *acc, double t, dou
     return MS_OK;
 }
 
+/* w from continuity at p (layer interval l, weight az): the cell's two
+ * profiles blended in time as the sampler blends u, then
+ * ms_fields_cell_w; 0 in a cell without two profiles (u is constant in x
+ * there). The slice does the same per cell once per time. */
+static int continuity_w(const ms_fields *f, ms_fields_accel *acc, const struct tx_point *p,
+                        const double *const fa[2], size_t l, double az, double *w)
+{
+    const struct ms_frames *v = &f->data.velocity;
+    size_t nl = v->n_layers;
+    *w = 0.0;
+    if (acc->prof_cap < 4 * nl) {
+        double *np = realloc(acc->prof, 4 * nl * sizeof *np);
+        if (!np)
+            return ms_error(MS_ERR_NOMEM, "field cache: out of memory");
+        acc->prof = np;
+        acc->prof_cap = 4 * nl;
+    }
+    double *ua = acc->prof, *ub = ua + nl, *g = ub + nl, *cw = g + nl;
+    for (size_t j = 0; j < nl; j++) {
+        double sa, sb;
+        double da = ms_fields_station_blend(v, fa, p->nk, p->k, p->wt, p->i, j, 0.0, &sa);
+        double db = ms_fields_station_blend(v, fa, p->nk, p->k, p->wt, p->i + 1, j, 0.0, &sb);
+        if (!(da > 0.0 && db > 0.0))
+            return MS_OK;
+        ua[j] = sa / da;
+        ub[j] = sb / db;
+    }
+    ms_fields_cell_w(ua, ub, f->loc_vx.inv_dx[p->i], v->zeta, nl, f->thickness_m, g, cw);
+    double h = (v->zeta[l + 1] - v->zeta[l]) * 0.5 * f->thickness_m;
+    *w = ms_fields_cell_w_at(g, cw, l, az, h);
+    return MS_OK;
+}
+
 int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double x, double z,
                      struct ms_field_sample *out)
 {
@@ -346,8 +374,10 @@ int ms_fields_sample(const ms_fields *f, ms_fields_accel *acc, double t, double 
     if ((rc = ms_fields_frames_in_use(f, acc, MS_Q_VELOCITY, p.nk, p.k, fa, fb)))
         return rc;
     ms_fields_interp_tx(v, fa, p.nk, p.k, p.wt, p.i, p.ax, l, az, &out->u_m_s);
-    if (v->has_b || f->derive_w)
+    if (v->has_b)
         ms_fields_interp_tx(v, fb, p.nk, p.k, p.wt, p.i, p.ax, l, az, &out->w_m_s);
+    else if (f->derive_w)
+        return continuity_w(f, acc, &p, fa, l, az, &out->w_m_s);
     return MS_OK;
 }
 

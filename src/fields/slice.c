@@ -11,16 +11,18 @@
 #include <string.h>
 
 /* The frames in use at the slice's time with their weights, and the
- * velocity blended in time per station: nu = sum over the frames in use
- * where the station has a value of wt u (nw likewise for w), den = sum of
- * those wt. A sample divides the x-weighted sums of two stations, which is
- * ms_fields_interp_tx's renormalisation over the (t, x) corners. Frame
- * pointers stay valid while the accelerator reads no other frames (a
- * sample needs at most four of its six slots). */
+ * velocity blended in time per station: nu = the mean over the frames in
+ * use that have a value at the station, weighted by wt (nw likewise for an
+ * exported w), den = the sum of those wt (0: no value). A sample
+ * interpolates two stations linearly in x, which is ms_fields_interp_tx.
+ * For w from continuity, each cell's du/dx (g) and w at the layers (cw),
+ * from its two blended profiles (ms_fields_cell_w). Frame pointers stay
+ * valid while the accelerator reads no other frames (a sample needs at
+ * most four of its six slots). */
 struct ms_fields_slice {
     const ms_fields *f;
     double t, front_x;
-    int has_w;
+    int has_w;                    /* exported w */
     int nk, nkf;                  /* velocity and frozen frames in use (nkf 0: no frozen) */
     size_t k[2], kf[2];
     double wt[2], wtf[2];
@@ -29,7 +31,9 @@ struct ms_fields_slice {
     size_t kx[3][2];
     double wtx[3][2];
     const double *fx[3][2];
-    double *nu, *nw, *den;        /* [ns * nl], [ns * nl], [ns]; owned */
+    double *nu, *nw, *den;        /* [ns * nl], [ns * nl] (exported w), [ns]; owned */
+    double *cg, *cw;              /* w from continuity: [ns * nl] per cell i (stations i,
+                                   * i + 1); NULL otherwise; owned */
     /* ms_fields_interp_tx's fallback for a bracket (i - 1, i) without any
      * value: the last valid profile at or before station i, of frame in
      * use fq[i] (-1: none) at station fj[i] */
@@ -44,6 +48,8 @@ void ms_fields_slice_free(ms_fields_slice *s)
     free(s->nu);
     free(s->nw);
     free(s->den);
+    free(s->cg);
+    free(s->cw);
     free(s->fq);
     free(s->fj);
     free(s);
@@ -58,13 +64,17 @@ ms_fields_slice *ms_fields_slice_create(const ms_fields *f)
     size_t ns = v->n_stations, n = ns * v->n_layers;
     s->f = f;
     s->t = NAN;
-    s->has_w = v->has_b || f->derive_w;
+    s->has_w = v->has_b;
     s->nu = malloc(n * sizeof *s->nu);
     s->nw = calloc(n, sizeof *s->nw);
     s->den = malloc(ns * sizeof *s->den);
     s->fq = malloc(ns);
     s->fj = malloc(ns * sizeof *s->fj);
-    if (!s->nu || !s->nw || !s->den || !s->fq || !s->fj) {
+    if (f->derive_w) {
+        s->cg = calloc(n, sizeof *s->cg);
+        s->cw = calloc(n, sizeof *s->cw);
+    }
+    if (!s->nu || !s->nw || !s->den || !s->fq || !s->fj || (f->derive_w && (!s->cg || !s->cw))) {
         ms_fields_slice_free(s);
         return NULL;
     }
@@ -73,29 +83,23 @@ ms_fields_slice *ms_fields_slice_create(const ms_fields *f)
 
 static void slice_blend(ms_fields_slice *s)
 {
-    const struct ms_frames *v = &s->f->data.velocity;
+    const ms_fields *f = s->f;
+    const struct ms_frames *v = &f->data.velocity;
     size_t ns = v->n_stations, nl = v->n_layers, last[2] = {SIZE_MAX, SIZE_MAX};
     for (size_t i = 0; i < ns; i++) {
         double *nu = s->nu + i * nl, *nw = s->nw + i * nl, d = 0.0;
-        int first = 1;
-        for (int q = 0; q < s->nk; q++) {
-            if (s->wt[q] == 0.0 || !v->valid[s->k[q] * ns + i])
-                continue;
-            const double *pu = s->fa[q] + i * nl, *pw = s->has_w ? s->fb[q] + i * nl : NULL;
-            double w = s->wt[q];
-            for (size_t l = 0; l < nl; l++)
-                nu[l] = first ? w * pu[l] : nu[l] + w * pu[l];
-            for (size_t l = 0; pw && l < nl; l++)
-                nw[l] = first ? w * pw[l] : nw[l] + w * pw[l];
-            first = 0;
-            d += w;
+        for (size_t l = 0; l < nl; l++) {
+            d = ms_fields_station_blend(v, s->fa, s->nk, s->k, s->wt, i, l, 0.0, &nu[l]);
+            nu[l] = d > 0.0 ? nu[l] / d : 0.0;
+        }
+        for (size_t l = 0; s->has_w && l < nl; l++) {
+            nw[l] = 0.0;
+            if (d > 0.0) {
+                ms_fields_station_blend(v, s->fb, s->nk, s->k, s->wt, i, l, 0.0, &nw[l]);
+                nw[l] /= d;
+            }
         }
         s->den[i] = d;
-        if (first) {
-            memset(nu, 0, nl * sizeof *nu);
-            if (s->has_w)
-                memset(nw, 0, nl * sizeof *nw);
-        }
         s->fq[i] = -1;
         for (int q = 0; q < s->nk; q++) {
             if (v->valid[s->k[q] * ns + i])
@@ -104,6 +108,18 @@ static void slice_blend(ms_fields_slice *s)
                 s->fq[i] = (signed char)q;
                 s->fj[i] = last[q];
             }
+        }
+    }
+    if (!f->derive_w)
+        return;
+    for (size_t i = 0; i + 1 < ns; i++) {
+        double *g = s->cg + i * nl, *w = s->cw + i * nl;
+        if (s->den[i] > 0.0 && s->den[i + 1] > 0.0)
+            ms_fields_cell_w(s->nu + i * nl, s->nu + (i + 1) * nl, f->loc_vx.inv_dx[i], v->zeta,
+                             nl, f->thickness_m, g, w);
+        else {
+            memset(g, 0, nl * sizeof *g);
+            memset(w, 0, nl * sizeof *w);
         }
     }
 }
@@ -194,15 +210,20 @@ static int slice_sample(const ms_fields_slice *s, double x, double z, int frozen
     size_t i = locate(&f->loc_vx, v->x_m, ns, x), l = locate(&f->loc_zeta, v->zeta, nl, zeta);
     double ax = (x - v->x_m[i]) * f->loc_vx.inv_dx[i];
     double az = (zeta - v->zeta[l]) * f->loc_zeta.inv_dx[l];
-    double wsum = (1.0 - ax) * s->den[i] + ax * s->den[i + 1];
-    if (wsum > 0.0) {
-        const double *u0 = s->nu + i * nl + l, *u1 = u0 + nl;
-        double iw = 1.0 / wsum, a0 = (1.0 - ax) * iw, a1 = ax * iw;
-        out->u_m_s = a0 * ((1.0 - az) * u0[0] + az * u0[1]) + a1 * ((1.0 - az) * u1[0] + az * u1[1]);
+    const double *u0 = s->nu + i * nl + l, *u1 = u0 + nl;
+    double ua = (1.0 - az) * u0[0] + az * u0[1], ub = (1.0 - az) * u1[0] + az * u1[1];
+    int two = s->den[i] > 0.0 && s->den[i + 1] > 0.0;
+    if (two || s->den[i] > 0.0 || s->den[i + 1] > 0.0) {
+        /* ms_fields_interp_tx: linear in x between two profiles, else the one */
+        double a1 = two ? ax : (s->den[i] > 0.0 ? 0.0 : 1.0), a0 = 1.0 - a1;
+        out->u_m_s = two ? (1.0 - ax) * ua + ax * ub : (a1 == 0.0 ? ua : ub);
         if (s->has_w) {
             const double *w0 = s->nw + i * nl + l, *w1 = w0 + nl;
-            out->w_m_s =
-                a0 * ((1.0 - az) * w0[0] + az * w0[1]) + a1 * ((1.0 - az) * w1[0] + az * w1[1]);
+            double wa = (1.0 - az) * w0[0] + az * w0[1], wb = (1.0 - az) * w1[0] + az * w1[1];
+            out->w_m_s = two ? a0 * wa + a1 * wb : (a1 == 0.0 ? wa : wb);
+        } else if (s->cg && two) {
+            double h = (v->zeta[l + 1] - v->zeta[l]) * 0.5 * f->thickness_m;
+            out->w_m_s = ms_fields_cell_w_at(s->cg + i * nl, s->cw + i * nl, l, az, h);
         }
     } else if (s->fq[i + 1] >= 0) {
         int q = s->fq[i + 1];
@@ -234,9 +255,11 @@ int ms_fields_slice_velocity(const ms_fields_slice *s, double x, double z, doubl
 static double slice_layer_u(const ms_fields_slice *s, size_t i, double ax, size_t l)
 {
     size_t nl = s->f->data.velocity.n_layers;
-    double wsum = (1.0 - ax) * s->den[i] + ax * s->den[i + 1];
-    if (wsum > 0.0)
-        return ((1.0 - ax) * s->nu[i * nl + l] + ax * s->nu[(i + 1) * nl + l]) / wsum;
+    double ua = s->nu[i * nl + l], ub = s->nu[(i + 1) * nl + l];
+    if (s->den[i] > 0.0 && s->den[i + 1] > 0.0)
+        return (1.0 - ax) * ua + ax * ub;
+    if (s->den[i] > 0.0 || s->den[i + 1] > 0.0)
+        return s->den[i] > 0.0 ? ua : ub;
     if (s->fq[i + 1] >= 0)
         return s->fa[s->fq[i + 1]][s->fj[i + 1] * nl + l];
     return 0.0;

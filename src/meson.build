@@ -32,6 +32,7 @@ libmoldseg_sources = files(
   'fields/sample.c',
   'fields/slice.c',
   'scene/scene.c',
+  'scene/psd.c',
   'dem/plan.c',
   'dem/fountain.c',
   'dem/sim.c',

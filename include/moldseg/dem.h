@@ -32,11 +32,26 @@ extern "C" {
  * the one owner of every derived quantity: the simulator, the report and
  * the outputs read them from here, never from the scene again. */
 struct ms_plan {
-    /* beads (mono-disperse here; the simulator keeps per-bead radius and
-     * mass arrays initialised from these, so a size distribution only
-     * changes how they are filled) */
+    /* beads: one size, or with a size distribution the smallest bead
+     * (the one the stiffness and time-step rules and the overlap checks
+     * take, docs/method.md "Unequal beads"); each bead keeps its own
+     * radius and mass */
     double diameter_m, radius_m;
     double particle_volume_m3, particle_mass_kg;
+    double diameter_max_m;           /* the largest bead: cells, the strip width */
+    double mean_particle_volume_m3;  /* a bead's volume on average over the inflow (by
+                                        number): the insertion's count */
+    /* the size classes (n_classes 0: one size): the scene's, with each
+     * class's share of the beads by number and its beads' mean volume
+     * (by number, over the draw within the class) */
+    size_t n_classes;
+    struct ms_plan_class {
+        double from_m, to_m;
+        double share;                /* of the filler by the basis (the scene's) */
+        double number_share;         /* of the beads by number */
+        double mean_volume_m3;
+    } classes[MS_SCENE_MAX_CLASSES];
+    int psd_basis, psd_draw;         /* enum ms_psd_basis, enum ms_psd_draw */
     double glass_density_kg_m3;
     double polymer_density_kg_m3;    /* of the simulated (molten) volume: inserting and reporting */
     double volume_fraction;          /* phi_v of the inflowing melt */
@@ -87,6 +102,17 @@ MS_API double ms_sphere_volume_m3(double radius_m);
 MS_API double ms_stiffness_rule(double mass_kg, double speed_m_s, double diameter_m);
 /* Eq. (2): dt = 0.3 sqrt(m / k). */
 MS_API double ms_time_step_rule(double mass_kg, double stiffness_N_m);
+
+/* A diameter of size class c of the plan (m) from u in [0, 1): the
+ * inverse of the class's cumulative number distribution (the draw and
+ * basis of the plan), within [from, to]; a class of zero width gives its
+ * diameter for any u. */
+MS_API double ms_plan_class_diameter_m(const struct ms_plan *p, size_t c, double u);
+/* The size class of a bead of diameter d (m): a zero-width class at d,
+ * else the class with from <= d < to, else one with d = to (of two
+ * classes that touch at d, the upper holds it); p->n_classes when none
+ * does (a bead placed by hand). */
+MS_API size_t ms_plan_class_of(const struct ms_plan *p, double diameter_m);
 
 /* Check the scene against the export and derive the numbers of the run. */
 MS_API int ms_dem_plan(const struct ms_scene *scene, const ms_fields *fields, struct ms_plan *out);

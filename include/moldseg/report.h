@@ -37,8 +37,28 @@ struct ms_bin {
     double wt_se_percent;    /* standard error of the mean over seeds (0: one seed) */
 };
 
+/* A size class of a size distribution in the report: its bounds, its
+ * share of the filler by the distribution's basis, as asked and as
+ * inserted (every bead the run inserted, the gate's too), and its filler
+ * content per quarter (wt%: its beads' glass over the quarter's mass, so
+ * the classes add up to the quarter's content). With several seeds: means
+ * over seeds. */
+struct ms_class_report {
+    double from_um, to_um;
+    double target_percent, realized_percent;
+    double quarters_wt_percent[MS_QUARTERS];   /* NAN: the quarter not filled */
+    size_t inserted;                           /* beads (summed over seeds) */
+};
+
 struct ms_report {
     struct ms_bin quarters[MS_QUARTERS];
+    /* a size distribution's classes (nclasses 0: one size; then none of
+     * this is in the outputs) and each quarter's mean bead diameter by
+     * number (um; NAN: no beads), the size-segregation figure */
+    size_t nclasses;
+    int psd_basis;                             /* enum ms_psd_basis */
+    struct ms_class_report classes[MS_SCENE_MAX_CLASSES];
+    double mean_diameter_um[MS_QUARTERS];
     unsigned nprofile;       /* finer bins ([numerics] bins), 0 when bins = 4 */
     struct ms_bin *profile;  /* owned */
     /* each quarter's through-thickness profile, [report] thickness_bins bins

@@ -20,6 +20,21 @@ extern "C" {
 
 #define MS_SCENE_MAX_FILES 16
 #define MS_SCENE_NAME_MAX 128
+/* Size classes of a size distribution ([filler] psd_file): sieve fractions. */
+#define MS_SCENE_MAX_CLASSES 32
+
+/* A size class: diameters from .. to (m; equal: one diameter) and its share
+ * of the filler by the distribution's basis (0..1, the shares add up to 1). */
+struct ms_size_class {
+    double from_m, to_m, share;
+};
+/* What a class's percent is a share of: the filler's mass (a sieve
+ * analysis weighs what each sieve retains) or its bead count. */
+enum ms_psd_basis { MS_PSD_MASS, MS_PSD_NUMBER };
+/* How diameters are drawn within a class: uniform in d by the basis (mass
+ * basis: each d-interval of the class holds the same mass), or uniform in
+ * ln d by the basis. */
+enum ms_psd_draw { MS_PSD_UNIFORM, MS_PSD_LOG_UNIFORM };
 
 struct ms_scene {
     char path[4096];                          /* the scene file ("" when built in code) */
@@ -45,7 +60,13 @@ struct ms_scene {
     double wlf_n, wlf_tau_star_Pa, wlf_D1_Pa_s, wlf_D2_K, wlf_D3_K_Pa, wlf_A1, wlf_A2_K;
     /* [filler] */
     double weight_fraction;                   /* 0..1 */
-    double diameter_m;
+    double diameter_m;                        /* one size; 0 with a size distribution */
+    /* a size distribution (psd_file, psd_classes or diameter_range_um);
+     * n_classes 0: one size, diameter_m */
+    size_t n_classes;
+    struct ms_size_class classes[MS_SCENE_MAX_CLASSES];
+    enum ms_psd_basis psd_basis;
+    enum ms_psd_draw psd_draw;
     /* [process] */
     double injection_rate_m3_s;               /* 0: not given (no flow check) */
     double flow_tolerance;                    /* relative */
@@ -90,6 +111,14 @@ MS_API int ms_scene_set(struct ms_scene *s, const char *assignment);
  * strip no wider than the part, ...); the DEM checks its own rules (strip
  * width for the neighbour list) in ms_dem_plan. */
 MS_API int ms_scene_validate(const struct ms_scene *s);
+
+/* Read a size distribution file (CSV rows from_um,to_um,percent; an
+ * optional header row, blank lines and '#' comments skipped) into
+ * s->classes, replacing any there. MS_ERR_INPUT naming the file, line
+ * and value for a non-number, a negative or 0 bound, to below from,
+ * classes that overlap, a negative percent, percents that do not add up
+ * to 100 within 0.5, no rows, or more than MS_SCENE_MAX_CLASSES. */
+MS_API int ms_scene_read_psd(struct ms_scene *s, const char *path);
 
 /* The effective scene (after overrides) as text, one "[section] key =
  * value" line per key in the order of the key table, values in the units

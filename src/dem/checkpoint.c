@@ -624,6 +624,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
         sim->t = r[R_T];
         atomic_store_explicit(&sim->pub_t, sim->t, memory_order_relaxed);
         sim->carry = r[R_CARRY];
+        ms_dem_psd_tally(sim); /* after the beads are read back */
         sim->rmax = r[R_RMAX];
         sim->max_overlap = r[R_MAX_OVERLAP];
         sim->max_overlap_t = r[R_MAX_OVERLAP_T];

@@ -8,6 +8,7 @@
 #include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 /* Attempts to find a free spot for one new bead before it is deferred to
  * the next step (our choice; at phi_v <= 0.2 almost every bead fits within
@@ -64,8 +65,9 @@ void ms_dem_forget_last_sample(ms_sim *sim, size_t i)
         sim->ux[i] = sim->uz[i] = NAN;
 }
 
-/* A new bead of the plan's size. */
-static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_state st)
+/* A new bead of radius r (m): its mass the plan's for the plan's size
+ * (the same number as always), else the glass's over its own volume. */
+static int place(ms_sim *sim, double x, double y, double z, double r, enum ms_particle_state st)
 {
     int rc = ms_dem_grow(sim, sim->n + 1);
     if (rc)
@@ -74,8 +76,10 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     sim->x[i] = x;
     sim->y[i] = y;
     sim->z[i] = z;
-    sim->rad[i] = sim->plan.radius_m;
-    sim->mass[i] = sim->plan.particle_mass_kg;
+    sim->rad[i] = r;
+    sim->mass[i] = r == sim->plan.radius_m
+                       ? sim->plan.particle_mass_kg
+                       : sim->plan.glass_density_kg_m3 * ms_sphere_volume_m3(r);
     sim->vx[i] = sim->vy[i] = sim->vz[i] = 0.0;
     sim->ux[i] = sim->uz[i] = sim->positional ? NAN : 0.0; /* (no sample on its path yet) */
     sim->held[i] = 0.0;
@@ -92,17 +96,72 @@ static int place(ms_sim *sim, double x, double y, double z, enum ms_particle_sta
     return ms_dem_pairs_add_around(sim, i);
 }
 
+/* The size class of the next bead of a size distribution: the one
+ * furthest below its share of what was inserted so far, by the basis
+ * (mass: glass volume; number: beads), so that the inflow holds every
+ * class's share to within a bead at any time (a random class would let
+ * the few coarse beads of a mass basis stray by several percent). */
+static size_t next_class(const ms_sim *sim)
+{
+    const struct ms_plan *p = &sim->plan;
+    size_t best = 0;
+    double most = -INFINITY;
+    for (size_t c = 0; c < p->n_classes; c++) {
+        if (!(p->classes[c].share > 0))
+            continue;
+        double owed = p->classes[c].share * sim->psd_total - sim->psd_have[c];
+        if (owed > most) {
+            most = owed;
+            best = c;
+        }
+    }
+    return best;
+}
+
+/* The inserted filler of bead i counted to class c (its basis). */
+static void count_class(ms_sim *sim, size_t c, size_t i)
+{
+    double w = sim->plan.psd_basis == MS_PSD_MASS ? ms_sphere_volume_m3(sim->rad[i]) : 1.0;
+    sim->psd_have[c] += w;
+    sim->psd_total += w;
+}
+
+void ms_dem_psd_tally(ms_sim *sim)
+{
+    const struct ms_plan *p = &sim->plan;
+    memset(sim->psd_have, 0, sizeof sim->psd_have);
+    sim->psd_total = 0.0;
+    for (size_t i = 0; i < sim->n && p->n_classes; i++) {
+        size_t c = ms_plan_class_of(p, 2.0 * sim->rad[i]);
+        if (c < p->n_classes)
+            count_class(sim, c, i);
+    }
+}
+
 /* Try to place `count` beads; `inlet`: in the melt that entered the gate
  * during this step (z weighted by the gate velocity, x within u dt of the
- * inlet), else uniformly in the whole gate. Returns beads not placed. */
+ * inlet), else uniformly in the whole gate. A bead of a size distribution
+ * takes its class (next_class) and diameter before its attempts, and its
+ * margins off the walls and its spacing from the others are its own
+ * radius's. Returns beads not placed. */
 static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
 {
     const struct ms_plan *p = &sim->plan;
-    double zmax = 0.5 * p->gate_thickness_m - p->wall_margin_m;
-    double x_in = -p->gate_length_m + p->wall_margin_m; /* a radius off the inlet wall */
     *missed = 0;
     for (size_t b = 0; b < count; b++) {
         int done = 0;
+        size_t cls = 0;
+        double r = p->radius_m, margin = p->wall_margin_m;
+        if (p->n_classes) {
+            cls = next_class(sim);
+            double a = p->classes[cls].from_m, u = p->classes[cls].to_m > a
+                                                    ? gsl_rng_uniform(sim->rng)
+                                                    : 0.0;
+            r = 0.5 * ms_plan_class_diameter_m(p, cls, u);
+            margin = sim->tracer ? 0.0 : r;
+        }
+        double zmax = 0.5 * p->gate_thickness_m - margin;
+        double x_in = -p->gate_length_m + margin; /* a radius off the inlet wall */
         for (int a = 0; a < INSERT_ATTEMPTS && !done; a++) {
             double z = (2.0 * gsl_rng_uniform(sim->rng) - 1.0) * zmax;
             double y = gsl_rng_uniform(sim->rng) * p->strip_width_m;
@@ -113,13 +172,15 @@ static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t 
                     continue; /* flux weighting: rejection on u(z) */
                 x = x_in + gsl_rng_uniform(sim->rng) * u * dt;
             } else {
-                x = x_in + gsl_rng_uniform(sim->rng) * (p->gate_length_m - p->wall_margin_m);
+                x = x_in + gsl_rng_uniform(sim->rng) * (p->gate_length_m - margin);
             }
-            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, p->radius_m, SIZE_MAX, 1))
+            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, r, SIZE_MAX, 1))
                 continue;
-            int rc = place(sim, x, y, z, MS_P_GATE);
+            int rc = place(sim, x, y, z, r, MS_P_GATE);
             if (rc)
                 return rc;
+            if (p->n_classes)
+                count_class(sim, cls, sim->n - 1);
             done = 1;
         }
         if (!done)
@@ -134,7 +195,7 @@ int ms_dem_insert_step(ms_sim *sim, double dt)
         return MS_OK;
     const struct ms_plan *p = &sim->plan;
     double owed = sim->carry +
-                  p->volume_fraction * sim->gate_q * p->strip_width_m * dt / p->particle_volume_m3;
+                  p->volume_fraction * sim->gate_q * p->strip_width_m * dt / p->mean_particle_volume_m3;
     size_t count = (size_t)owed, missed;
     sim->carry = owed - (double)count;
     int rc = insert_beads(sim, count, 1, dt, &missed);
@@ -147,7 +208,7 @@ int ms_dem_initial_fill(ms_sim *sim)
 {
     const struct ms_plan *p = &sim->plan;
     double owed = p->volume_fraction * p->gate_length_m * p->gate_thickness_m * p->strip_width_m /
-                  p->particle_volume_m3;
+                  p->mean_particle_volume_m3;
     size_t count = (size_t)owed, missed;
     sim->carry = owed - (double)count;
     int rc = insert_beads(sim, count, 0, 0.0, &missed);
@@ -158,6 +219,11 @@ int ms_dem_initial_fill(ms_sim *sim)
 
 int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
 {
+    return ms_sim_add_particle_r(sim, x, y, z, sim->plan.radius_m);
+}
+
+int ms_sim_add_particle_r(ms_sim *sim, double x, double y, double z, double r)
+{
     const struct ms_plan *p = &sim->plan;
     int in_gate = x < 0.0;
     double zlim = 0.5 * (in_gate ? p->gate_thickness_m : p->thickness_m);
@@ -165,6 +231,5 @@ int ms_sim_add_particle(ms_sim *sim, double x, double y, double z)
           fabs(z) <= zlim))
         return ms_error(MS_ERR_INPUT, "DEM: particle at (%g, %g, %g) mm is outside the domain",
                         x * 1e3, y * 1e3, z * 1e3);
-    return place(sim, x, y, z, in_gate ? MS_P_GATE : MS_P_MELT);
+    return place(sim, x, y, z, r, in_gate ? MS_P_GATE : MS_P_MELT);
 }
-

@@ -40,6 +40,90 @@ double ms_time_step_rule(double mass, double k)
     return MS_TIME_STEP_FACTOR * sqrt(mass / k);
 }
 
+/* The exponent q of a class's number density n(d) ~ d^q (within
+ * [from, to]): uniform by number q = 0, by mass q = -3 (a bead's mass
+ * ~ d^3, so the same mass per d-interval needs d^-3 the beads); uniform
+ * in ln d one less (dN/d ln d ~ d^(q+1)). */
+static double class_exponent(int basis, int draw)
+{
+    return (basis == MS_PSD_MASS ? -3.0 : 0.0) - (draw == MS_PSD_LOG_UNIFORM ? 1.0 : 0.0);
+}
+
+/* integral_a^b d^q dd (a, b > 0). */
+static double power_integral(double a, double b, double q)
+{
+    if (q == -1.0)
+        return log(b / a);
+    return (pow(b, q + 1.0) - pow(a, q + 1.0)) / (q + 1.0);
+}
+
+double ms_plan_class_diameter_m(const struct ms_plan *p, size_t c, double u)
+{
+    double a = p->classes[c].from_m, b = p->classes[c].to_m;
+    if (!(b > a))
+        return a;
+    double q = class_exponent(p->psd_basis, p->psd_draw), d;
+    if (q == -1.0)
+        d = a * pow(b / a, u);
+    else {
+        double a1 = pow(a, q + 1.0), b1 = pow(b, q + 1.0);
+        d = pow(a1 + u * (b1 - a1), 1.0 / (q + 1.0));
+    }
+    return fmin(fmax(d, a), b); /* rounding stays within the class */
+}
+
+size_t ms_plan_class_of(const struct ms_plan *p, double d)
+{
+    for (size_t c = 0; c < p->n_classes; c++)
+        if (p->classes[c].from_m == d && p->classes[c].to_m == d)
+            return c;
+    for (size_t c = 0; c < p->n_classes; c++)
+        if (p->classes[c].from_m <= d && d < p->classes[c].to_m)
+            return c;
+    for (size_t c = 0; c < p->n_classes; c++)
+        if (p->classes[c].to_m == d)
+            return c;
+    return p->n_classes;
+}
+
+/* The size classes of the scene into the plan: each class's mean bead
+ * volume by number (a zero-width class: its sphere's, as one size), its
+ * share of the beads by number, and the smallest and largest bead and the
+ * mean volume over the inflow. */
+static void plan_classes(struct ms_plan *p, const struct ms_scene *s)
+{
+    p->n_classes = s->n_classes;
+    p->psd_basis = (int)s->psd_basis;
+    p->psd_draw = (int)s->psd_draw;
+    double q = class_exponent(p->psd_basis, p->psd_draw), dmin = INFINITY, dmax = 0.0, sum = 0.0;
+    for (size_t c = 0; c < s->n_classes; c++) {
+        struct ms_plan_class *k = &p->classes[c];
+        k->from_m = s->classes[c].from_m;
+        k->to_m = s->classes[c].to_m;
+        k->share = s->classes[c].share;
+        double a = k->from_m, b = k->to_m;
+        /* mean d^3 by number: integral d^(q+3) / integral d^q */
+        k->mean_volume_m3 = b > a ? M_PI / 6.0 * power_integral(a, b, q + 3.0) /
+                                        power_integral(a, b, q)
+                                  : ms_sphere_volume_m3(0.5 * a);
+        /* beads per unit of the basis: 1 / mean volume (mass) or 1 (number) */
+        k->number_share = p->psd_basis == MS_PSD_MASS ? k->share / k->mean_volume_m3 : k->share;
+        sum += k->number_share;
+        if (k->share > 0) {
+            dmin = fmin(dmin, a);
+            dmax = fmax(dmax, b);
+        }
+    }
+    double mean = 0.0;
+    for (size_t c = 0; c < s->n_classes; c++) {
+        p->classes[c].number_share /= sum;
+        mean += p->classes[c].number_share * p->classes[c].mean_volume_m3;
+    }
+    p->diameter_m = dmin;
+    p->diameter_max_m = dmax;
+    p->mean_particle_volume_m3 = mean;
+}
+
 /* Largest speed in the film gate (m/s): the gate carries the cavity's
  * inlet flow through the thinner gap, its profile is the inlet profile
  * stretched by (H/2 - s_0) / (H_g / 2) (src/dem/gate.c, ms_dem_gate_velocity), so
@@ -176,9 +260,13 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
                         "%s: the export covers x = %.6g..%.6g mm, the scene's flow path is 0..%.6g mm",
                         where, ms_fields_x_min_m(f) * 1e3, ms_fields_x_max_m(f) * 1e3,
                         s->length_m * 1e3);
-    p->diameter_m = s->diameter_m;
-    p->radius_m = 0.5 * s->diameter_m;
+    p->diameter_m = p->diameter_max_m = s->diameter_m;
+    if (s->n_classes)
+        plan_classes(p, s);
+    p->radius_m = 0.5 * p->diameter_m;
     p->particle_volume_m3 = ms_sphere_volume_m3(p->radius_m);
+    if (!s->n_classes)
+        p->mean_particle_volume_m3 = p->particle_volume_m3;
     p->glass_density_kg_m3 = s->glass_density_kg_m3;
     p->polymer_density_kg_m3 = s->polymer_density_kg_m3;
     p->particle_mass_kg = p->glass_density_kg_m3 * p->particle_volume_m3;
@@ -195,12 +283,12 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
      * periodic strip (minimum image). */
     double skin = scheme->skin_fraction;
     p->skin_m = skin * p->diameter_m;
-    if (!(p->strip_width_m >= 2.0 * (p->diameter_m + p->skin_m)))
+    if (!(p->strip_width_m >= 2.0 * (p->diameter_max_m + p->skin_m)))
         return ms_error(MS_ERR_INPUT,
                         "%s: [geometry] strip_width_mm = %g must be at least 2 (d + skin) = %g mm "
                         "(%g bead diameters) for the periodic neighbour list",
-                        where, p->strip_width_m * 1e3, 2e3 * (p->diameter_m + p->skin_m),
-                        2.0 * (1.0 + skin));
+                        where, p->strip_width_m * 1e3, 2e3 * (p->diameter_max_m + p->skin_m),
+                        2.0 * (p->diameter_max_m + p->skin_m) / p->diameter_m);
     p->speed_auto = !(s->characteristic_speed_m_s > 0);
     p->characteristic_speed_m_s = s->characteristic_speed_m_s;
     if (p->speed_auto) {
@@ -254,7 +342,7 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     p->steps = nsteps < (double)MS_PLAN_MAX_STEPS ? (unsigned long)nsteps : MS_PLAN_MAX_STEPS;
     double volume = (p->length_m * p->thickness_m + p->gate_length_m * p->gate_thickness_m) *
                     p->strip_width_m;
-    p->expected_particles = p->volume_fraction * volume / p->particle_volume_m3;
+    p->expected_particles = p->volume_fraction * volume / p->mean_particle_volume_m3;
     /* bead-steps planned: the gate holds its beads from the start, the
      * cavity as much of its share as the front has filled (the fill time
      * gives x_f(t)); sampled at up to 10,000 of the steps */

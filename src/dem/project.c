@@ -169,8 +169,13 @@ project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double all
     double dist = sqrt(r2), ov = c - dist;
     double lim = (1.0 - allowed) * c; /* the closest the centres may come (c when allowed 0) */
     if (move && dist < lim) {
+        /* unequal beads share the move as their Stokes mobilities, 1 / r:
+         * bead i takes r_j / (r_i + r_j) of it (equal beads half, the same
+         * number as always) */
         int fi = a->state[i] == MS_P_FROZEN, fj = a->state[j] == MS_P_FROZEN;
-        double wi = fi ? 0.0 : (fj ? 1.0 : 0.5), wj = 1.0 - wi, g = (lim - dist) / dist;
+        double ri = a->rad[i], rj = a->rad[j];
+        double wi = fi ? 0.0 : (fj ? 1.0 : (ri == rj ? 0.5 : rj / (ri + rj)));
+        double wj = 1.0 - wi, g = (lim - dist) / dist;
         a->x[i] += wi * g * ex;
         a->y[i] += wi * g * ey;
         a->z[i] += wi * g * ez;

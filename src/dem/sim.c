@@ -75,7 +75,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->epoch = 1; /* stamps start at 0: every cell empty */
     sim->nl = ms_fields_n_layers(fields);
     sim->zeta = ms_fields_layers(fields);
-    sim->rmax = p->radius_m;
+    sim->rmax = 0.5 * p->diameter_max_m;
     sim->bad_a = sim->bad_b = -1;
 
     /* Cells of at least 2 r_max + skin: the pair list needs no more than

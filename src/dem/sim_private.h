@@ -181,6 +181,10 @@ struct ms_sim {
     unsigned long step;
     int started, inserting;
     double carry;                     /* fractional beads owed to the gate */
+    /* a size distribution's inflow so far, by its basis (glass volume, m^3,
+     * or beads): each class's and all (ms_dem_psd_tally makes them anew
+     * from the beads) */
+    double psd_have[MS_SCENE_MAX_CLASSES], psd_total;
 
     int has_w, tracer, contacts, freezing;
     double front_viscosity;           /* Pa s, ms_dem_front_viscosity_Pa_s */
@@ -414,6 +418,11 @@ void ms_dem_part_names(char *buf, size_t n, int captures);
  * before the first step), and place a bead by hand. */
 void ms_sim_set_insertion(ms_sim *sim, int on);
 int ms_sim_add_particle(ms_sim *sim, double x_m, double y_m, double z_m);
+/* The same with radius r (m), its mass the glass's over its volume (r at
+ * most the plan's largest radius: the cells are sized by that). */
+int ms_sim_add_particle_r(ms_sim *sim, double x_m, double y_m, double z_m, double r_m);
+/* psd_have, psd_total from the beads there are (a resumed run). */
+void ms_dem_psd_tally(ms_sim *sim);
 
 /* Room for `need` beads in every per-bead array (they only grow,
  * doubling); MS_ERR_NOMEM naming the count. */

@@ -160,7 +160,7 @@ int ms_sim_skin(const ms_sim *sim, struct ms_sim_skin *out)
             out->at_surface++;
     }
     /* the nominal centres per volume, over the filled length */
-    double n0 = p->volume_fraction / p->particle_volume_m3, r = p->radius_m;
+    double n0 = p->volume_fraction / p->mean_particle_volume_m3, r = p->radius_m;
     double xf = fmin(ms_fields_front_x(sim->fields, t), p->length_m), dx = xf / SKIN_X_POINTS;
     double band = MS_SKIN_SURFACE_BAND * r, reach = 0.5 * H - r; /* |z| a centre reaches */
     for (size_t k = 0; k < SKIN_X_POINTS && !rc && xf > 0.0; k++) {

@@ -96,6 +96,28 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->profile[b] = runs[0].profile[b];
         combine_bins(&out->profile[b], runs, n, -2, b, work);
     }
+    /* size classes: means over seeds, beads summed */
+    for (size_t c = 0; c < out->nclasses; c++) {
+        struct ms_class_report *o = &out->classes[c];
+        double se;
+        o->inserted = 0;
+        for (size_t k = 0; k < n; k++) {
+            work[k] = runs[k].classes[c].realized_percent;
+            o->inserted += runs[k].classes[c].inserted;
+        }
+        mean_se(work, n, &o->realized_percent, &se);
+        for (int q = 0; q < MS_QUARTERS; q++) {
+            for (size_t k = 0; k < n; k++)
+                work[k] = runs[k].classes[c].quarters_wt_percent[q];
+            mean_se(work, n, &o->quarters_wt_percent[q], &se);
+        }
+    }
+    for (int q = 0; q < MS_QUARTERS && out->nclasses; q++) {
+        double se;
+        for (size_t k = 0; k < n; k++)
+            work[k] = runs[k].mean_diameter_um[q];
+        mean_se(work, n, &out->mean_diameter_um[q], &se);
+    }
     for (size_t k = 0; k < n; k++)
         work[k] = runs[k].end_minus_begin_wt_percent;
     mean_se(work, n, &out->end_minus_begin_wt_percent, &out->end_minus_begin_se_percent);

@@ -113,6 +113,58 @@ static int fill_thickness(const ms_sim *sim, struct ms_report *r, unsigned nt)
     return MS_OK;
 }
 
+/* The size classes of a size distribution: the inserted share of each by
+ * the basis, its content per quarter, and each quarter's mean diameter. */
+static void fill_classes(const ms_sim *sim, struct ms_report *r)
+{
+    const struct ms_plan *p = ms_sim_plan(sim);
+    size_t nc = p->n_classes;
+    r->nclasses = nc;
+    r->psd_basis = p->psd_basis;
+    if (!nc)
+        return;
+    double have[MS_SCENE_MAX_CLASSES] = {0}, total = 0.0;
+    double glass[MS_SCENE_MAX_CLASSES][MS_QUARTERS] = {{0}};
+    double dsum[MS_QUARTERS] = {0}, len = p->length_m / MS_QUARTERS;
+    size_t nq[MS_QUARTERS] = {0};
+    for (size_t i = 0; i < ms_sim_count(sim); i++) {
+        struct ms_particle b;
+        ms_sim_particle(sim, i, &b);
+        size_t c = ms_plan_class_of(p, 2.0 * b.radius_m);
+        double v = ms_sphere_volume_m3(b.radius_m), w = p->psd_basis == MS_PSD_MASS ? v : 1.0;
+        total += w;
+        if (c < nc) {
+            have[c] += w;
+            r->classes[c].inserted++;
+        }
+        if (b.state == MS_P_GATE)
+            continue;
+        long q = (long)(b.x_m / len);
+        q = q < 0 ? 0 : q >= MS_QUARTERS ? MS_QUARTERS - 1 : q;
+        if (c < nc)
+            glass[c][q] += v;
+        dsum[q] += 2.0 * b.radius_m;
+        nq[q]++;
+    }
+    for (size_t c = 0; c < nc; c++) {
+        struct ms_class_report *k = &r->classes[c];
+        k->from_um = p->classes[c].from_m * 1e6;
+        k->to_um = p->classes[c].to_m * 1e6;
+        k->target_percent = 100.0 * p->classes[c].share;
+        k->realized_percent = total > 0 ? 100.0 * have[c] / total : NAN;
+        for (int q = 0; q < MS_QUARTERS; q++) {
+            const struct ms_bin *b = &r->quarters[q];
+            /* the quarter's wt% formula with this class's glass on top */
+            double mg = p->glass_density_kg_m3 * b->glass_volume_m3;
+            double mp = p->polymer_density_kg_m3 * (b->volume_m3 - b->glass_volume_m3);
+            k->quarters_wt_percent[q] =
+                b->filled > 0 ? 100.0 * p->glass_density_kg_m3 * glass[c][q] / (mg + mp) : NAN;
+        }
+    }
+    for (int q = 0; q < MS_QUARTERS; q++)
+        r->mean_diameter_um[q] = nq[q] ? 1e6 * dsum[q] / (double)nq[q] : NAN;
+}
+
 int ms_report_compute(const ms_sim *sim, struct ms_report *r)
 {
     memset(r, 0, sizeof *r);
@@ -134,6 +186,7 @@ int ms_report_compute(const ms_sim *sim, struct ms_report *r)
         ms_report_clear(r);
         return rc;
     }
+    fill_classes(sim, r);
     r->end_minus_begin_wt_percent = r->quarters[3].wt_percent - r->quarters[0].wt_percent;
     r->nominal_wt_percent = 100.0 * s->weight_fraction;
     r->seeds = 1;

@@ -14,6 +14,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+static const char *basis_name(int basis)
+{
+    return basis == MS_PSD_NUMBER ? "number" : "mass";
+}
+
 static const char *interp_name(enum ms_interp m)
 {
     return m == MS_INTERP_HOLD ? "hold" : "linear";
@@ -21,9 +26,16 @@ static const char *interp_name(enum ms_interp m)
 
 void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
 {
-    fprintf(out, "beads          d = %.4g um, %.4g wt%% nominal, phi_v = %.5f, m = %.5g kg\n",
-            s->diameter_m * 1e6, 100 * s->weight_fraction, p->volume_fraction,
-            p->particle_mass_kg);
+    if (p->n_classes)
+        fprintf(out, "beads          d = %.4g .. %.4g um (%zu size classes by %s), %.4g wt%% "
+                     "nominal, phi_v = %.5f, m = %.5g kg (the smallest), mean volume %.5g m3\n",
+                p->diameter_m * 1e6, p->diameter_max_m * 1e6, p->n_classes,
+                basis_name(p->psd_basis), 100 * s->weight_fraction, p->volume_fraction,
+                p->particle_mass_kg, p->mean_particle_volume_m3);
+    else
+        fprintf(out, "beads          d = %.4g um, %.4g wt%% nominal, phi_v = %.5f, m = %.5g kg\n",
+                s->diameter_m * 1e6, 100 * s->weight_fraction, p->volume_fraction,
+                p->particle_mass_kg);
     fprintf(out, "flow           v_c = %.5g m/s (%s), export carries %.5g cm3/s", p->characteristic_speed_m_s,
             p->speed_auto ? "largest speed in the export" : "scene", p->flow_rate_m3_s * 1e6);
     if (p->flow_deviation >= 0)
@@ -91,6 +103,90 @@ static double front_reach_m(const struct ms_report *r)
 }
 
 
+/* A size distribution's classes: shares asked and inserted, content per
+ * quarter, and each quarter's mean diameter. Nothing for one size. */
+static void print_classes(const struct ms_report *r, FILE *out)
+{
+    if (!r->nclasses)
+        return;
+    fprintf(out, "size class (um)   target %%  inserted %% (by %s)  wt%% in quarter 1 .. 4\n",
+            basis_name(r->psd_basis));
+    for (size_t c = 0; c < r->nclasses; c++) {
+        const struct ms_class_report *k = &r->classes[c];
+        char range[48];
+        snprintf(range, sizeof range, "%g - %g", k->from_um, k->to_um);
+        fprintf(out, "%-15s  %8.2f  %10.2f          ", range, k->target_percent,
+                k->realized_percent);
+        for (int q = 0; q < MS_QUARTERS; q++)
+            if (isfinite(k->quarters_wt_percent[q]))
+                fprintf(out, " %7.3f", k->quarters_wt_percent[q]);
+            else
+                fprintf(out, " %7s", "-");
+        fputc('\n', out);
+    }
+    fprintf(out, "mean diameter (um, by number) in quarter 1 .. 4:");
+    for (int q = 0; q < MS_QUARTERS; q++)
+        if (isfinite(r->mean_diameter_um[q]))
+            fprintf(out, " %.2f", r->mean_diameter_um[q]);
+        else
+            fprintf(out, " -");
+    fputc('\n', out);
+}
+
+/* The JSON of the size classes (only with a size distribution). */
+static void classes_json(json_object *root, const struct ms_report *r)
+{
+    if (!r->nclasses)
+        return;
+    json_object_object_add(root, "psd_basis", json_object_new_string(basis_name(r->psd_basis)));
+    json_object *a = json_object_new_array();
+    for (size_t c = 0; c < r->nclasses; c++) {
+        const struct ms_class_report *k = &r->classes[c];
+        json_object *o = json_object_new_object(), *qs = json_object_new_array();
+        json_object_object_add(o, "from_um", json_object_new_double(k->from_um));
+        json_object_object_add(o, "to_um", json_object_new_double(k->to_um));
+        json_object_object_add(o, "target_percent", json_object_new_double(k->target_percent));
+        json_object_object_add(o, "realized_percent", ms_json_number_or_null(k->realized_percent));
+        json_object_object_add(o, "inserted", json_object_new_int64((int64_t)k->inserted));
+        for (int q = 0; q < MS_QUARTERS; q++)
+            json_object_array_add(qs, ms_json_number_or_null(k->quarters_wt_percent[q]));
+        json_object_object_add(o, "quarters_wt_percent", qs);
+        json_object_array_add(a, o);
+    }
+    json_object_object_add(root, "size_classes", a);
+    json_object *md = json_object_new_array();
+    for (int q = 0; q < MS_QUARTERS; q++)
+        json_object_array_add(md, ms_json_number_or_null(r->mean_diameter_um[q]));
+    json_object_object_add(root, "mean_diameter_um", md);
+}
+
+/* The CSV's table of the size classes, after a blank line. */
+static void classes_csv(FILE *fp, const struct ms_report *r)
+{
+    if (!r->nclasses)
+        return;
+    fprintf(fp, "\nfrom_um,to_um,target_percent,realized_percent,q1_wt_percent,q2_wt_percent,"
+                "q3_wt_percent,q4_wt_percent\n");
+    for (size_t c = 0; c < r->nclasses; c++) {
+        const struct ms_class_report *k = &r->classes[c];
+        fprintf(fp, "%.6g,%.6g,%.6f,%.6f", k->from_um, k->to_um, k->target_percent,
+                k->realized_percent);
+        for (int q = 0; q < MS_QUARTERS; q++) {
+            fputc(',', fp);
+            if (isfinite(k->quarters_wt_percent[q]))
+                fprintf(fp, "%.6f", k->quarters_wt_percent[q]);
+        }
+        fputc('\n', fp);
+    }
+    fprintf(fp, "\nquarter,mean_diameter_um\n");
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        fprintf(fp, "%d,", q + 1);
+        if (isfinite(r->mean_diameter_um[q]))
+            fprintf(fp, "%.6f", r->mean_diameter_um[q]);
+        fputc('\n', fp);
+    }
+}
+
 void ms_report_print(const struct ms_report *r, FILE *out)
 {
     fprintf(out, "quarter  x (mm)         wt%%     beads  captured\n");
@@ -124,6 +220,7 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     } else {
         fprintf(out, "end - begin: none (quarter 4 not filled)\n");
     }
+    print_classes(r, out);
     fprintf(out, "particles: %zu inserted = %zu frozen + %zu in melt + %zu in gate\n",
             r->counts.inserted, r->counts.frozen, r->counts.in_melt, r->counts.in_gate);
     fprintf(out, "skin (%s): %zu bead centres inside the frozen layer (nominal content: %.0f), "
@@ -286,6 +383,7 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
             json_object_array_add(pr, bin_json(&r->profile[b], (int)b + 1, r->seeds));
         json_object_object_add(root, "profile", pr);
     }
+    classes_json(root, r);
     json_object_object_add(root, "end_minus_begin_wt_percent",
                            ms_json_number_or_null(r->end_minus_begin_wt_percent));
     json_object_object_add(root, "seeds", json_object_new_int64((int64_t)r->seeds));
@@ -415,6 +513,7 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
                 fprintf(fp, ",%zu,%zu\n", b->particles, b->frozen);
             }
     }
+    classes_csv(fp, r);
     fclose(fp);
     int rc = ms_output_write("output", path, buf, len);
     free(buf);

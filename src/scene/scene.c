@@ -4,6 +4,7 @@
 #include "common/fileio.h"
 #include "common/ini.h"
 #include "common/table.h"
+#include "scene/psd.h"
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
@@ -14,7 +15,10 @@
 #include <string.h>
 #include <strings.h>
 
-enum key_type { K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE, K_MAP, K_CSV };
+enum key_type {
+    K_DOUBLE, K_ULONG, K_UINT, K_STRING, K_BOOL, K_INTERP, K_FILE, K_MAP, K_CSV,
+    K_PSD_FILE, K_PSD_CLASSES, K_PSD_RANGE, K_PSD_BASIS, K_PSD_DRAW
+};
 
 struct key {
     const char *section, *name;
@@ -89,7 +93,21 @@ static const struct key keys[] = {
     {"filler", "weight_percent", K_DOUBLE, OFF(weight_fraction), 0, 1e-2, 0, 100, 1,
      "nominal filler content, wt% (required)"},
     {"filler", "diameter_um", K_DOUBLE, OFF(diameter_m), 0, 1e-6, 0, INF, 1,
-     "bead diameter d (required)"},
+     "bead diameter d of a filler of one size (required unless a size distribution is given)"},
+    {"filler", "psd_file", K_PSD_FILE, 0, 0, 0, 0, 0, 0,
+     "size distribution: a CSV file, relative to the scene, one row from_um,to_um,percent per "
+     "sieve class (a class of zero width is one diameter; percents add up to 100 within 0.5; "
+     "docs/mixtures.md); instead of diameter_um"},
+    {"filler", "psd_classes", K_PSD_CLASSES, 0, 0, 0, 0, 0, 0,
+     "size distribution written inline: FROM-TO:PERCENT, ... (um, %), the rows of a psd_file"},
+    {"filler", "diameter_range_um", K_PSD_RANGE, 0, 0, 0, 0, 0, 0,
+     "one sieve class FROM-TO (e.g. 125-250): a size distribution of one class"},
+    {"filler", "psd_basis", K_PSD_BASIS, OFF(psd_basis), 0, 0, 0, 0, 0,
+     "what a class's percent is a share of: the filler's mass (a sieve analysis) or its bead "
+     "count (mass)"},
+    {"filler", "psd_draw", K_PSD_DRAW, OFF(psd_draw), 0, 0, 0, 0, 0,
+     "diameters within a class: uniform in d by the basis, or log_uniform (uniform in ln d) "
+     "(uniform)"},
     {"process", "injection_rate_cm3_s", K_DOUBLE, OFF(injection_rate_m3_s), 0, 1e-6, 0, INF, 1,
      "injection rate Q; checks the export's flow rate (optional)"},
     {"process", "flow_tolerance_percent", K_DOUBLE, OFF(flow_tolerance), 0, 1e-2, 0, 100, 1,
@@ -208,6 +226,12 @@ size_t ms_scene_keys(const struct ms_scene_key_info **out)
             break;
         case K_BOOL: info[i].range = "on or off"; break;
         case K_INTERP: info[i].range = "linear or hold"; break;
+        case K_PSD_BASIS: info[i].range = "mass or number"; break;
+        case K_PSD_DRAW: info[i].range = "uniform or log_uniform"; break;
+        case K_PSD_RANGE:
+            info[i].unit = unit_of(k->name);
+            info[i].range = "FROM-TO, 0 < FROM <= TO";
+            break;
         default: break;
         }
     }
@@ -327,6 +351,32 @@ static int assign(struct ms_scene *s, const char *section, const char *name, con
             return MS_ERR_INPUT;
         return MS_OK;
     }
+    case K_PSD_FILE: {
+        char resolved[4096];
+        if (value[0] == '\0' || ms_path_beside(s->path, value, resolved, sizeof resolved)) {
+            snprintf(msg, nmsg, "[filler] psd_file: %s path", value[0] ? "too long a" : "empty");
+            return MS_ERR_INPUT;
+        }
+        int at = snprintf(msg, nmsg, "[filler] psd_file: ");
+        size_t off = at > 0 && (size_t)at < nmsg ? (size_t)at : 0;
+        return ms_psd_read_file(s, resolved, msg + off, nmsg - off) ? MS_ERR_INPUT : MS_OK;
+    }
+    case K_PSD_CLASSES: return ms_psd_read_inline(s, value, msg, nmsg);
+    case K_PSD_RANGE: return ms_psd_read_range(s, value, msg, nmsg);
+    case K_PSD_BASIS:
+    case K_PSD_DRAW: {
+        const char *a = k->type == K_PSD_BASIS ? "mass" : "uniform";
+        const char *b = k->type == K_PSD_BASIS ? "number" : "log_uniform";
+        if (!strcasecmp(value, a))
+            *(int *)base = 0;
+        else if (!strcasecmp(value, b))
+            *(int *)base = 1;
+        else {
+            snprintf(msg, nmsg, "[%s] %s = %s: expected %s or %s", section, name, value, a, b);
+            return MS_ERR_INPUT;
+        }
+        return MS_OK;
+    }
     case K_BOOL:
         if (!strcasecmp(value, "on") || !strcasecmp(value, "true") || !strcmp(value, "1") ||
             !strcasecmp(value, "yes"))
@@ -383,6 +433,7 @@ struct ini_ctx {
     char msg[1024];
     int failed;
     unsigned char seen[N_KEYS]; /* keys set so far in this file */
+    const char *psd_key;        /* the key that gave the size distribution, NULL: none yet */
 };
 
 static int on_ini(void *user, size_t line, const char *section, const char *name,
@@ -406,6 +457,16 @@ static int on_ini(void *user, size_t line, const char *section, const char *name
             return 0;
         }
         c->seen[i] = 1;
+        int psd = k->type == K_PSD_FILE || k->type == K_PSD_CLASSES || k->type == K_PSD_RANGE;
+        if (psd && c->psd_key) {
+            snprintf(c->msg, sizeof c->msg,
+                     "[filler] %s and %s both give the size distribution: keep one", c->psd_key,
+                     k->name);
+            c->failed = 1;
+            return 0;
+        }
+        if (psd)
+            c->psd_key = k->name;
     }
     if (assign(c->s, section, name, value, c->msg, sizeof c->msg)) {
         c->failed = 1;
@@ -468,13 +529,28 @@ int ms_scene_validate(const struct ms_scene *s)
         return ms_error(MS_ERR_INPUT, "%s: [filler] weight_percent is required", where);
     if (!(s->weight_fraction < 1))
         return ms_error(MS_ERR_INPUT, "%s: [filler] weight_percent must be below 100", where);
-    if (!(s->diameter_m > 0))
-        return ms_error(MS_ERR_INPUT, "%s: [filler] diameter_um is required", where);
+    if (s->n_classes > 0 && s->diameter_m > 0)
+        return ms_error(MS_ERR_INPUT,
+                        "%s: [filler] diameter_um = %g and a size distribution are both given: "
+                        "keep one", where, s->diameter_m * 1e6);
+    if (s->n_classes > 0) {
+        double top = 0.0;
+        for (size_t k = 0; k < s->n_classes; k++)
+            top = fmax(top, s->classes[k].to_m);
+        if (!(top < s->gate_thickness_m))
+            return ms_error(MS_ERR_INPUT,
+                            "%s: [filler] the size distribution's largest diameter %g um does "
+                            "not fit the gate (%g um thick)",
+                            where, top * 1e6, s->gate_thickness_m * 1e6);
+    } else if (!(s->diameter_m > 0))
+        return ms_error(MS_ERR_INPUT,
+                        "%s: [filler] diameter_um (or a size distribution: psd_file, "
+                        "diameter_range_um) is required", where);
     if (!(s->gate_thickness_m <= s->thickness_m))
         return ms_error(MS_ERR_INPUT,
                         "%s: [geometry] gate_thickness_mm = %g is thicker than thickness_mm = %g",
                         where, s->gate_thickness_m * 1e3, s->thickness_m * 1e3);
-    if (!(s->diameter_m < s->gate_thickness_m))
+    if (s->n_classes == 0 && !(s->diameter_m < s->gate_thickness_m))
         return ms_error(MS_ERR_INPUT,
                         "%s: [filler] diameter_um = %g does not fit the gate (%g um thick)", where,
                         s->diameter_m * 1e6, s->gate_thickness_m * 1e6);
@@ -523,6 +599,23 @@ int ms_scene_describe(const struct ms_scene *s, char *buf, size_t n)
             PUT("[export] %s = %s\n", k->name, text);
             break;
         }
+        case K_PSD_FILE:
+        case K_PSD_RANGE:
+            break; /* the classes they gave: psd_classes */
+        case K_PSD_CLASSES:
+            /* only with a distribution: a one-size scene's text is as before */
+            for (size_t c = 0; c < s->n_classes; c++)
+                PUT("%s%.17g-%.17g:%.17g%s", c ? ", " : "[filler] psd_classes = ",
+                    s->classes[c].from_m * 1e6, s->classes[c].to_m * 1e6,
+                    100.0 * s->classes[c].share, c + 1 == s->n_classes ? "\n" : "");
+            break;
+        case K_PSD_BASIS:
+        case K_PSD_DRAW:
+            if (s->n_classes)
+                PUT("[filler] %s = %s\n", k->name,
+                    *(const int *)base ? (k->type == K_PSD_BASIS ? "number" : "log_uniform")
+                                       : (k->type == K_PSD_BASIS ? "mass" : "uniform"));
+            break;
         case K_STRING: PUT("[%s] %s = %s\n", k->section, k->name, base); break;
         case K_BOOL:
             PUT("[%s] %s = %s\n", k->section, k->name, *(const int *)base ? "on" : "off");

@@ -2,7 +2,7 @@ test_env = ['MOLDSEG_FIXTURES=' + meson.project_source_root() / 'fixtures']
 
 # The transport test runs tracers through three whole plaque exports: a few
 # minutes in a release build, several times that under the sanitizers.
-foreach name : ['io', 'fields', 'scene', 'dem', 'tearout', 'report', 'run', 'burnoff', 'transport']
+foreach name : ['io', 'fields', 'scene', 'psd', 'dem', 'tearout', 'report', 'run', 'burnoff', 'transport']
   exe = executable('test_' + name, 'test_' + name + '.c',
     include_directories : [inc, config_inc, include_directories('../src')],
     dependencies : [moldseg_dep, cmocka_dep])

@@ -384,6 +384,9 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     }
     for (unsigned b = 0; b < r->nprofile; b++)
         grow(&y0, &y1, r->profile[b].wt_percent);
+    for (size_t k = 0; k < r->nclasses; k++)
+        for (int q = 0; q < MS_QUARTERS; q++)
+            grow(&y0, &y1, r->classes[k].quarters_wt_percent[q]);
     pad_range(&y0, &y1, 0.08, 1.0);
     double xpad = 0.02 * (x1 - x0);
 
@@ -478,6 +481,31 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         plwidth(1.0);
         marker(mid, b->wt_percent, 0, 1, 7.0);
     }
+
+    /* a size distribution's classes: each class's content per quarter, a
+     * thin dashed line through the quarters' middles, named at its right */
+    plschr(0.0, 0.7);
+    for (size_t k = 0; k < r->nclasses; k++) {
+        PLFLT xs[MS_QUARTERS], ys[MS_QUARTERS];
+        PLINT m = 0;
+        for (int q = 0; q < MS_QUARTERS; q++)
+            if (isfinite(r->classes[k].quarters_wt_percent[q])) {
+                xs[m] = 0.5e3 * (r->quarters[q].x_start_m + r->quarters[q].x_end_m);
+                ys[m++] = r->classes[k].quarters_wt_percent[q];
+            }
+        if (!m)
+            continue;
+        char lab[64];
+        snprintf(lab, sizeof lab, "%g-%g um", r->classes[k].from_um, r->classes[k].to_um);
+        plcol0(C_PROFILE);
+        pllsty(2);
+        plline(m, xs, ys);
+        pllsty(1);
+        for (PLINT i = 0; i < m; i++)
+            marker(xs[i], ys[i], 2, 0, 4.0);
+        plptex(xs[m - 1], ys[m - 1], 1.0, 0.0, -0.1, lab);
+    }
+    plschr(0.0, 1.0);
 
     /* measured (over the whole quarter): open squares beside its middle, +- sd */
     plcol0(C_MEAS);

@@ -47,6 +47,42 @@ static int read_bin(const char *path, const char *array, size_t i, json_object *
     return MS_OK;
 }
 
+/* The size classes of a result with a size distribution: bounds, shares
+ * and their contents per quarter. */
+static int read_classes(const char *path, json_object *a, struct ms_report *out)
+{
+    size_t n = json_object_is_type(a, json_type_array) ? json_object_array_length(a) : 0;
+    if (n == 0 || n > MS_SCENE_MAX_CLASSES)
+        return ms_error(MS_ERR_INPUT, "%s: 'size_classes' is not an array of 1 to %d classes",
+                        path, MS_SCENE_MAX_CLASSES);
+    for (size_t c = 0; c < n; c++) {
+        json_object *e = json_object_array_get_idx(a, c), *qs;
+        struct ms_class_report *k = &out->classes[c];
+        int bad = !json_object_is_type(e, json_type_object) ||
+                  get_number(e, "from_um", NAN, &k->from_um) ||
+                  get_number(e, "to_um", NAN, &k->to_um) ||
+                  get_number(e, "target_percent", NAN, &k->target_percent) ||
+                  get_number(e, "realized_percent", NAN, &k->realized_percent) ||
+                  !json_object_object_get_ex(e, "quarters_wt_percent", &qs) ||
+                  !json_object_is_type(qs, json_type_array) ||
+                  json_object_array_length(qs) != MS_QUARTERS;
+        for (size_t q = 0; !bad && q < MS_QUARTERS; q++) {
+            json_object *v = json_object_array_get_idx(qs, q);
+            if (json_object_is_type(v, json_type_null))
+                k->quarters_wt_percent[q] = NAN;
+            else if (json_object_is_type(v, json_type_double) || json_object_is_type(v, json_type_int))
+                k->quarters_wt_percent[q] = json_object_get_double(v);
+            else
+                bad = 1;
+        }
+        if (bad || !isfinite(k->from_um) || !isfinite(k->to_um))
+            return ms_error(MS_ERR_INPUT, "%s: size_classes[%zu] needs numbers from_um, to_um, "
+                            "target_percent, realized_percent and 4 quarters_wt_percent", path, c);
+    }
+    out->nclasses = n;
+    return MS_OK;
+}
+
 int ms_report_read_json(const char *path, struct ms_report *out)
 {
     memset(out, 0, sizeof *out);
@@ -91,6 +127,8 @@ int ms_report_read_json(const char *path, struct ms_report *out)
         for (size_t b = 0; !rc && b < n; b++)
             rc = read_bin(path, "profile", b, json_object_array_get_idx(pr, b), &out->profile[b]);
     }
+    if (!rc && json_object_object_get_ex(root, "size_classes", &pr))
+        rc = read_classes(path, pr, out);
     if (!rc && json_object_object_get_ex(root, "name", &m) && json_object_is_type(m, json_type_string))
         snprintf(out->name, sizeof out->name, "%s", json_object_get_string(m));
     if (!rc && json_object_object_get_ex(root, "mixture", &m) &&

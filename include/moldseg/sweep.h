@@ -57,7 +57,8 @@ struct ms_sweep_case {
     char label[MS_SWEEP_LABEL_MAX];     /* axis labels joined by '/' */
     char mixture[MS_BURNOFF_LABEL_MAX]; /* the effective scene's [case] mixture */
     double rate_cm3_s;                  /* its injection rate (0: none given) */
-    double diameter_um, weight_percent; /* its filler */
+    double diameter_um, weight_percent; /* its filler (a size distribution's diameter: the
+                                           middles of its classes weighted by their shares) */
     char *identity;                     /* effective scene (seed fields fixed) and the export
                                            files' sizes and checksums; owned */
     int has_measured;

@@ -27,9 +27,9 @@ static const char *interp_name(enum ms_interp m)
 void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
 {
     if (p->n_classes)
-        fprintf(out, "beads          d = %.4g .. %.4g um (%zu size classes by %s), %.4g wt%% "
+        fprintf(out, "beads          d = %.4g .. %.4g um (%zu size class%s by %s), %.4g wt%% "
                      "nominal, phi_v = %.5f, m = %.5g kg (the smallest), mean volume %.5g m3\n",
-                p->diameter_m * 1e6, p->diameter_max_m * 1e6, p->n_classes,
+                p->diameter_m * 1e6, p->diameter_max_m * 1e6, p->n_classes, p->n_classes == 1 ? "" : "es",
                 basis_name(p->psd_basis), 100 * s->weight_fraction, p->volume_fraction,
                 p->particle_mass_kg, p->mean_particle_volume_m3);
     else

@@ -438,6 +438,9 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
         snprintf(cs->mixture, sizeof cs->mixture, "%s", sc->mixture);
         cs->rate_cm3_s = sc->injection_rate_m3_s * 1e6;
         cs->diameter_um = sc->diameter_m * 1e6;
+        for (size_t c = 0; c < sc->n_classes; c++) /* a size distribution's class middles */
+            cs->diameter_um += sc->classes[c].share * 0.5e6 *
+                               (sc->classes[c].from_m + sc->classes[c].to_m);
         cs->weight_percent = sc->weight_fraction * 100.0;
         if ((rc = case_identity(sc, &cs->identity)))
             break;

@@ -302,6 +302,12 @@ static void plan_json(json_object *o, const struct ms_plan *p)
 {
     json_object_object_add(o, "volume_fraction", json_object_new_double(p->volume_fraction));
     json_object_object_add(o, "particle_mass_kg", json_object_new_double(p->particle_mass_kg));
+    if (p->n_classes) { /* a size distribution: particle_mass_kg is its smallest bead's */
+        json_object_object_add(o, "diameter_min_m", json_object_new_double(p->diameter_m));
+        json_object_object_add(o, "diameter_max_m", json_object_new_double(p->diameter_max_m));
+        json_object_object_add(o, "mean_particle_volume_m3",
+                               json_object_new_double(p->mean_particle_volume_m3));
+    }
     json_object_object_add(o, "characteristic_speed_m_s",
                            json_object_new_double(p->characteristic_speed_m_s));
     json_object_object_add(o, "stiffness_N_m", json_object_new_double(p->stiffness_N_m));

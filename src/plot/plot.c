@@ -483,14 +483,16 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     }
 
     /* a size distribution's classes: each class's content per quarter, a
-     * thin dashed line through the quarters' middles, named at its right */
+     * thin dashed line through the quarters' markers, named at its right */
     plschr(0.0, 0.7);
     for (size_t k = 0; k < r->nclasses; k++) {
         PLFLT xs[MS_QUARTERS], ys[MS_QUARTERS];
         PLINT m = 0;
         for (int q = 0; q < MS_QUARTERS; q++)
             if (isfinite(r->classes[k].quarters_wt_percent[q])) {
-                xs[m] = 0.5e3 * (r->quarters[q].x_start_m + r->quarters[q].x_end_m);
+                const struct ms_bin *b = &r->quarters[q]; /* the quarter's marker's x */
+                double f = b->filled > 0 && b->filled < 1 ? b->filled : 1.0;
+                xs[m] = 1e3 * (b->x_start_m + 0.5 * f * (b->x_end_m - b->x_start_m));
                 ys[m++] = r->classes[k].quarters_wt_percent[q];
             }
         if (!m)

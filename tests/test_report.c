@@ -39,11 +39,11 @@ static void rmse_eq3(void **state)
         g.sd_percent[q] = 0.1 * q;
     }
     struct ms_comparison c;
-    assert_int_equal(ms_compare_quarters(s, &g, &c), MS_OK);
+    assert_int_equal(ms_compare_quarters(s, NULL, &g, &c), MS_OK);
     assert_int_equal(c.n_compared, 3);
     assert_near(c.rmse_percent, sqrt((0.25 + 0.0625 + 76.0 * 76.0) / 3.0), 1e-12);
     memset(&g, 0, sizeof g);
-    assert_int_equal(ms_compare_quarters(s, &g, &c), MS_ERR_INPUT);
+    assert_int_equal(ms_compare_quarters(s, NULL, &g, &c), MS_ERR_INPUT);
 }
 
 /* Beads of a finished simulation counted by position, bin by bin: an

@@ -32,9 +32,13 @@ struct ms_comparison {
     double rate_cm3_s;
 };
 
-/* Compare simulated quarter contents (wt%) with a burnoff group. MS_ERR_INPUT
- * when the group has no quarter in common. */
+/* Compare simulated quarter contents (wt%) with a burnoff group: Eq. (3)
+ * and its standard error from the simulated standard errors (sim_se, the
+ * standard error of each quarter's mean over seeds; NULL or 0: none) and
+ * the measured ones (sd / sqrt(samples)). MS_ERR_INPUT when the group has
+ * no quarter in common. */
 MS_API int ms_compare_quarters(const double simulated_percent[MS_QUARTERS],
+                               const double simulated_se_percent[MS_QUARTERS],
                                const struct ms_burnoff_group *g, struct ms_comparison *out);
 
 #ifdef __cplusplus

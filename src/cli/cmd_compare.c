@@ -52,41 +52,37 @@ int ms_cli_compare(int argc, char **argv)
     }
     if (optind + 2 != argc)
         return ms_cli_usage("compare", "expected RESULT.json SHEET.csv|SHEET.xlsx");
-    double wt[MS_QUARTERS], run_rate = 0;
-    char run_mixture[MS_BURNOFF_LABEL_MAX], plot_path[4096];
+    char plot_path[4096];
     const char *inputs[2] = {argv[optind], argv[optind + 1]};
     int rc = plot ? ms_plot_check_path("--plot", plot, inputs, 2, plot_path, sizeof plot_path) : 0;
+    /* the whole result: its quarters' standard errors over seeds go into
+     * the RMSE's, as in `run --measured` (ms_report_compare) */
+    struct ms_report rep;
     if (!rc)
-        rc = ms_report_read_result(argv[optind], wt, run_mixture, sizeof run_mixture, &run_rate);
+        rc = ms_report_read_json(argv[optind], &rep);
     if (rc)
         return ms_cli_fail(rc);
     /* the run's own mixture and rate pick the group unless told otherwise */
     if (!mixture)
-        mixture = run_mixture;
+        mixture = rep.mixture;
     if (!(rate > 0))
-        rate = run_rate;
+        rate = rep.injection_rate_cm3_s;
     struct ms_burnoff *b;
-    if ((rc = ms_burnoff_read_sheet(argv[optind + 1], sheet_name, skip, &b)))
+    if ((rc = ms_burnoff_read_sheet(argv[optind + 1], sheet_name, skip, &b))) {
+        ms_report_clear(&rep);
         return ms_cli_fail(rc);
+    }
     for (size_t i = 0; i < b->nskipped; i++)
         fprintf(stderr, "moldseg: skipped %s\n", b->skipped[i]);
     const struct ms_burnoff_group *g;
-    struct ms_comparison cmp;
     rc = ms_burnoff_select(b, argv[optind + 1], mixture, rate, &g);
     if (!rc)
-        rc = ms_compare_quarters(wt, g, &cmp);
+        rc = ms_report_compare(&rep, g);
     if (!rc)
-        ms_comparison_print(&cmp, stdout);
-    if (!rc && plot) { /* the result as the run has it, with this comparison */
-        struct ms_report rep;
-        rc = ms_report_read_json(argv[optind], &rep);
-        if (!rc) {
-            rep.has_comparison = 1;
-            rep.comparison = cmp;
-            rc = ms_plot_report(&rep, plot, NULL);
-        }
-        ms_report_clear(&rep);
-    }
+        ms_comparison_print(&rep.comparison, stdout);
+    if (!rc && plot) /* the result as the run has it, with this comparison */
+        rc = ms_plot_report(&rep, plot, NULL);
+    ms_report_clear(&rep);
     ms_burnoff_free(b);
     return rc ? ms_cli_fail(rc) : 0;
 }

@@ -23,8 +23,8 @@ double ms_compare_rmse(const double *sim, const double *meas, const int *have, s
     return m ? sqrt(sum / (double)m) : NAN;
 }
 
-int ms_compare_quarters(const double sim[MS_QUARTERS], const struct ms_burnoff_group *g,
-                        struct ms_comparison *out)
+int ms_compare_quarters(const double sim[MS_QUARTERS], const double sim_se[MS_QUARTERS],
+                        const struct ms_burnoff_group *g, struct ms_comparison *out)
 {
     memset(out, 0, sizeof *out);
     for (int q = 0; q < MS_QUARTERS; q++) {
@@ -41,5 +41,24 @@ int ms_compare_quarters(const double sim[MS_QUARTERS], const struct ms_burnoff_g
                         &out->n_compared);
     if (out->n_compared == 0)
         return ms_error(MS_ERR_INPUT, "compare: no quarter is both measured and filled");
+    /* Error propagation of RMSE = sqrt(mean d_i^2), d_i = s_i - m_i:
+     * sigma_RMSE = sqrt(sum d_i^2 (se_s,i^2 + se_m,i^2)) / (n RMSE), with
+     * se_s,i the simulated standard error over seeds and se_m,i = sd_i /
+     * sqrt(samples_i). The one place it is computed: `run --measured`,
+     * `compare` on a saved result and a campaign's cases all come here. */
+    double var = 0.0;
+    for (int q = 0; q < MS_QUARTERS; q++) {
+        if (!out->have[q] || !isfinite(sim[q]))
+            continue;
+        double d = sim[q] - out->measured_percent[q];
+        double se_s = sim_se && isfinite(sim_se[q]) ? sim_se[q] : 0.0;
+        /* one specimen has no spread to go by: its error is left out */
+        double sd = out->measured_sd_percent[q];
+        double se_m = out->samples[q] > 0 && isfinite(sd) ? sd / sqrt((double)out->samples[q]) : 0.0;
+        var += d * d * (se_s * se_s + se_m * se_m);
+    }
+    out->rmse_se_percent = out->rmse_percent > 0
+                               ? sqrt(var) / ((double)out->n_compared * out->rmse_percent)
+                               : 0.0;
     return MS_OK;
 }

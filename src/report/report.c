@@ -165,29 +165,12 @@ void ms_report_clear(struct ms_report *r)
 
 int ms_report_compare(struct ms_report *r, const struct ms_burnoff_group *g)
 {
-    double sim[MS_QUARTERS];
-    for (int q = 0; q < MS_QUARTERS; q++)
-        sim[q] = r->quarters[q].wt_percent; /* NAN (not filled): left out */
-    int rc = ms_compare_quarters(sim, g, &r->comparison);
-    r->has_comparison = rc == MS_OK;
-    if (rc)
-        return rc;
-    /* Error propagation of RMSE = sqrt(mean d_i^2), d_i = s_i - m_i:
-     * sigma_RMSE = sqrt(sum d_i^2 (se_s,i^2 + se_m,i^2)) / (n RMSE), with
-     * se_m,i = sd_i / sqrt(samples_i). */
-    struct ms_comparison *c = &r->comparison;
-    double var = 0.0;
+    double sim[MS_QUARTERS], se[MS_QUARTERS];
     for (int q = 0; q < MS_QUARTERS; q++) {
-        if (!c->have[q] || !isfinite(sim[q]))
-            continue;
-        double d = sim[q] - c->measured_percent[q], se_s = r->quarters[q].wt_se_percent;
-        /* one specimen has no spread to go by: its error is left out */
-        double sd = c->measured_sd_percent[q];
-        double se_m = c->samples[q] > 0 && isfinite(sd) ? sd / sqrt((double)c->samples[q]) : 0.0;
-        var += d * d * (se_s * se_s + se_m * se_m);
+        sim[q] = r->quarters[q].wt_percent; /* NAN (not filled): left out */
+        se[q] = r->quarters[q].wt_se_percent;
     }
-    c->rmse_se_percent = c->rmse_percent > 0
-                             ? sqrt(var) / ((double)c->n_compared * c->rmse_percent)
-                             : 0.0;
-    return MS_OK;
+    int rc = ms_compare_quarters(sim, se, g, &r->comparison);
+    r->has_comparison = rc == MS_OK;
+    return rc;
 }

@@ -716,8 +716,11 @@ int ms_sweep_summarise(const struct ms_sweep *s, size_t c, struct ms_sweep_summa
         }
     }
     /* no RMSE where no quarter is both measured and reached */
+    double se[MS_QUARTERS]; /* of the mean over the seeds, as a run of them has it */
+    for (int q = 0; q < MS_QUARTERS; q++)
+        se[q] = n > 1 ? out->wt_sd[q] / sqrt((double)n) : 0.0;
     out->has_comparison = s->cases[c].has_measured &&
-                          ms_compare_quarters(out->wt_mean, &s->cases[c].measured,
+                          ms_compare_quarters(out->wt_mean, se, &s->cases[c].measured,
                                               &out->comparison) == MS_OK;
     return MS_OK;
 }

@@ -16,7 +16,7 @@ static void compare(const struct ms_burnoff *b, const char *path, const char *mi
     if (ms_burnoff_select(b, path, mixture, rate, &g) == MS_OK) {
         double sim[MS_QUARTERS] = {25, 25, 25, 25};
         struct ms_comparison c;
-        ms_compare_quarters(sim, g, &c);
+        ms_compare_quarters(sim, NULL, g, &c);
     }
 }
 

@@ -19,7 +19,7 @@ enum ms_status {
     MS_ERR_RUN = -1,    /* a run failed (domain error, lost particle, ...) */
     MS_ERR_INPUT = -2,  /* bad input: file, scene, option */
     MS_ERR_NOMEM = -3,  /* out of memory */
-    MS_ERR_IO = -4,     /* cannot open, read or write a file */
+    MS_ERR_IO = -4,     /* cannot read or write a file (disk full, I/O error) */
     MS_ERR_STOPPED = -5, /* stopped on request (a signal): nothing was written */
 };
 
@@ -37,8 +37,12 @@ MS_API const char *ms_error_message(void);
 /* Forget the last message. */
 MS_API void ms_error_clear(void);
 
-/* Map a status to the CLI exit code: 0 ok, 1 failed run, 2 bad input,
- * 128 + the signal for a stop (130 for SIGINT, 143 for SIGTERM). */
+/* Map a status to the CLI exit code (the one mapping; the man page's EXIT
+ * STATUS): 0 ok, 1 failed run (MS_ERR_RUN), 2 bad input or usage
+ * (MS_ERR_INPUT), 74 the environment (MS_ERR_IO, MS_ERR_NOMEM: a full disk,
+ * standard output that cannot be written, an I/O error, no memory;
+ * sysexits.h's EX_IOERR), 128 + the signal for a stop (130 for SIGINT, 143
+ * for SIGTERM). */
 MS_API int ms_status_exit_code(int status);
 
 /* Ask every run of this process to stop at its next step boundary (and a

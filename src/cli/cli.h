@@ -1,5 +1,6 @@
 /* moldseg CLI — subcommands (private to the program). Each returns the exit
- * code: 0 ok, 1 failed run, 2 bad input or usage. */
+ * code (ms_status_exit_code): 0 ok, 1 failed run, 2 bad input or usage, 74
+ * the environment (disk, I/O, memory). */
 #ifndef MOLDSEG_CLI_H
 #define MOLDSEG_CLI_H
 
@@ -36,6 +37,9 @@ void ms_cli_help_inspect(FILE *out);
 void ms_cli_help_sweep(FILE *out);
 void ms_cli_help_merge(FILE *out);
 int ms_cli_man(FILE *out);
+/* `moldseg man [--help]`: the page on standard output, or its usage. */
+int ms_cli_man_command(int argc, char **argv);
+void ms_cli_help_man(FILE *out);
 
 /* ---- shared by the commands (util.c) ---- */
 
@@ -43,6 +47,17 @@ int ms_cli_man(FILE *out);
 int ms_cli_fail(int status);
 /* Print a usage error and return 2. */
 int ms_cli_usage(const char *cmd, const char *what);
+struct option;
+/* getopt_long without getopt's own messages: an unknown option or one
+ * without its argument comes back as '?' or ':' for ms_cli_bad_option. */
+int ms_cli_getopt(int argc, char **argv, const char *shortopts, const struct option *longopts);
+/* The usage error of what ms_cli_getopt returned c for (once: "option
+ * --json needs an argument", "unknown option '--foo'"); returns 2. */
+int ms_cli_bad_option(const char *cmd, int c, char **argv, const struct option *longopts);
+/* The process's exit code: rc, unless standard output could not be
+ * written (checked with fflush / ferror), which is said on stderr and
+ * gives the environment's code (ms_status_exit_code(MS_ERR_IO)). */
+int ms_cli_exit(int rc);
 /* The --rate option of `cmd` (run, compare): a positive number of cm3/s
  * into *rate, 0; else the usage error printed and its exit code. */
 int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate);

@@ -42,7 +42,7 @@ int ms_cli_burnoff(int argc, char **argv)
     int skip = 0, c;
     const char *sheet_name = NULL, *json = NULL, *csv = NULL;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         if (c == 'k')
             skip = 1;
         else if (c == 's')
@@ -55,7 +55,7 @@ int ms_cli_burnoff(int argc, char **argv)
             ms_cli_help_burnoff(stdout);
             return 0;
         } else
-            return ms_cli_usage("burnoff", "unknown option");
+            return ms_cli_bad_option("burnoff", c, argv, longopts);
     }
     if (optind + 1 != argc)
         return ms_cli_usage("burnoff", "expected one SHEET.csv or SHEET.xlsx");

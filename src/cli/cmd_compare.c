@@ -32,7 +32,7 @@ int ms_cli_compare(int argc, char **argv)
     double rate = 0;
     int skip = 0, c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         switch (c) {
         case 'x': mixture = optarg; break;
         case 'r': {
@@ -47,7 +47,7 @@ int ms_cli_compare(int argc, char **argv)
         case 'h':
             ms_cli_help_compare(stdout);
             return 0;
-        default: return ms_cli_usage("compare", "unknown option");
+        default: return ms_cli_bad_option("compare", c, argv, longopts);
         }
     }
     if (optind + 2 != argc)

@@ -74,7 +74,7 @@ int ms_cli_convert(int argc, char **argv)
     memset(&opt, 0, sizeof opt);
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "o:", longopts)) != -1) {
         switch (c) {
         case 'o': output = optarg; break;
         case 'f': format = optarg; break;
@@ -90,7 +90,7 @@ int ms_cli_convert(int argc, char **argv)
         case 'h':
             ms_cli_help_convert(stdout);
             return 0;
-        default: return ms_cli_usage("convert", "unknown option");
+        default: return ms_cli_bad_option("convert", c, argv, longopts);
         }
     }
     if (!output && !xdmf)

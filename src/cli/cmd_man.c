@@ -72,9 +72,33 @@ int ms_cli_man(FILE *out)
         if (section(out, title, ms_cli_commands[i].help))
             return 1;
     }
-    fprintf(out, ".SH EXIT STATUS\n0 done; 1 a run that failed; 2 bad input or usage (nothing "
-                 "written); 130 or 143 stopped by SIGINT or SIGTERM.\n");
+    fprintf(out, ".SH EXIT STATUS\n.TP\n0\ndone.\n.TP\n1\na run that failed (a bead "
+                 "lost, a domain error).\n.TP\n2\nbad input or usage: a file, scene, setting "
+                 "or option that is wrong; nothing written.\n.TP\n74\nthe environment: a full "
+                 "disk, an I/O error, standard output that cannot be written, no memory "
+                 "(sysexits EX_IOERR); nothing half-written left.\n.TP\n130, 143\nstopped "
+                 "by SIGINT or SIGTERM.\n");
     fprintf(out, ".SH SEE ALSO\nThe README and docs/ of the moldseg sources: the method, the "
                  "formats, accuracy, validation, reliability.\n");
     return 0;
+}
+
+void ms_cli_help_man(FILE *out)
+{
+    fprintf(out, "usage: moldseg man > moldseg.1\n"
+                 "\n"
+                 "The manual page moldseg.1 (roff) on standard output, made from the\n"
+                 "commands' help texts: read it with `moldseg man | man -l -`. The build\n"
+                 "writes it and `meson install` installs it.\n");
+}
+
+int ms_cli_man_command(int argc, char **argv)
+{
+    if (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
+        ms_cli_help_man(stdout);
+        return 0;
+    }
+    if (argc > 1)
+        return ms_cli_usage("man", "takes no arguments");
+    return ms_cli_man(stdout);
 }

@@ -370,7 +370,7 @@ int ms_cli_run(int argc, char **argv)
     size_t nsets = 0;
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         switch (c) {
         case 's':
             if (nsets == sizeof sets / sizeof sets[0])
@@ -415,7 +415,7 @@ int ms_cli_run(int argc, char **argv)
             break;
         }
         case 'h': ms_cli_help_run(stdout); return 0;
-        default: return ms_cli_usage("run", "unknown option");
+        default: return ms_cli_bad_option("run", c, argv, longopts);
         }
     }
     if (optind + 1 != argc)

@@ -128,7 +128,7 @@ int ms_cli_sweep(int argc, char **argv)
     unsigned jobs = 0, shard = 0, nshards = 0, job_threads = 1;
     int dry = 0, quiet = 0, c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         switch (c) {
         case 'j':
             if (!whole_number(optarg, 1024, &jobs))
@@ -159,7 +159,7 @@ int ms_cli_sweep(int argc, char **argv)
         case 'n': dry = 1; break;
         case 'q': quiet = 1; break;
         case 'h': ms_cli_help_sweep(stdout); return 0;
-        default: return ms_cli_usage("sweep", "unknown option");
+        default: return ms_cli_bad_option("sweep", c, argv, longopts);
         }
     }
     if (optind + 1 != argc)
@@ -214,13 +214,13 @@ int ms_cli_merge(int argc, char **argv)
     const char *csv = NULL, *json = NULL, *plot = NULL;
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         switch (c) {
         case 'c': csv = optarg; break;
         case 'J': json = optarg; break;
         case 'P': plot = optarg; break;
         case 'h': ms_cli_help_merge(stdout); return 0;
-        default: return ms_cli_usage("merge", "unknown option");
+        default: return ms_cli_bad_option("merge", c, argv, longopts);
         }
     }
     if (optind >= argc)

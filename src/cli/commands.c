@@ -27,7 +27,8 @@ void ms_cli_usage_text(FILE *out)
                  "commands:\n");
     for (size_t i = 0; i < ms_cli_n_commands; i++)
         fprintf(out, "  %s\n", ms_cli_commands[i].usage);
-    fprintf(out, "\n"
+    fprintf(out, "  man                the manual page moldseg.1 (roff) on standard output\n"
+                 "\n"
                  "  moldseg COMMAND --help    options of a command\n"
                  "  moldseg --version\n");
 }

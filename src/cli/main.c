@@ -42,17 +42,19 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
         ms_cli_usage_text(stdout);
-        return 0;
+        return ms_cli_exit(0);
     }
     if (!strcmp(cmd, "--version")) {
         printf("moldseg %s\n", MS_VERSION);
-        return 0;
+        return ms_cli_exit(0);
     }
+    /* every command's exit goes through ms_cli_exit: what it printed on
+     * standard output reached it, or the exit says it did not */
     for (size_t i = 0; i < ms_cli_n_commands; i++)
         if (!strcmp(cmd, ms_cli_commands[i].name))
-            return ms_cli_commands[i].run(argc - 1, argv + 1);
-    if (!strcmp(cmd, "man")) /* the manual page, from the help texts (the build writes it) */
-        return ms_cli_man(stdout);
+            return ms_cli_exit(ms_cli_commands[i].run(argc - 1, argv + 1));
+    if (!strcmp(cmd, "man"))
+        return ms_cli_exit(ms_cli_man_command(argc - 1, argv + 1));
     fprintf(stderr, "moldseg: unknown command '%s'\n", cmd);
     ms_cli_usage_text(stderr);
     return 2;

@@ -45,7 +45,11 @@ int ms_status_exit_code(int status)
         return 0;
     if (status == MS_ERR_STOPPED)
         return 128 + (stop_signal > 0 && stop_signal < 64 ? (int)stop_signal : 2);
-    if (status == MS_ERR_RUN || status == MS_ERR_NOMEM)
+    if (status == MS_ERR_RUN)
         return 1;
+    /* the environment, not the input: a full disk, standard output that
+     * cannot be written, no memory, an I/O error (sysexits.h's EX_IOERR) */
+    if (status == MS_ERR_IO || status == MS_ERR_NOMEM)
+        return 74;
     return 2;
 }

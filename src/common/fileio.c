@@ -12,7 +12,9 @@ char *ms_file_read_all(const char *path, size_t *len)
 {
     FILE *fp = fopen(path, "rb");
     if (!fp) {
-        ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+        int e = errno;
+        ms_error(ms_file_status(e), "%s: cannot open: %s", path, strerror(e));
+        errno = e;
         return NULL;
     }
     size_t cap = 1 << 16, n = 0, got;
@@ -30,20 +32,58 @@ char *ms_file_read_all(const char *path, size_t *len)
             cap *= 2;
         }
     }
-    int err = ferror(fp);
+    int e = errno, err = ferror(fp);
     fclose(fp);
     if (!buf) {
         ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
+        errno = ENOMEM;
         return NULL;
     }
     if (err) {
         free(buf);
-        ms_error(MS_ERR_IO, "%s: read error", path);
+        ms_file_read_error(path, e);
+        errno = e;
         return NULL;
     }
     buf[n] = '\0';
     *len = n;
     return buf;
+}
+
+int ms_file_status(int err)
+{
+    switch (err) {
+    case ENOENT: case ENOTDIR: case EISDIR: case EACCES: case EPERM: case ELOOP:
+    case ENAMETOOLONG: case ENXIO: case ENODEV:
+        return MS_ERR_INPUT; /* the name given is wrong or not readable */
+    case ENOMEM:
+        return MS_ERR_NOMEM;
+    default:
+        return MS_ERR_IO; /* EIO, EMFILE, ...: the machine, not the name */
+    }
+}
+
+int ms_file_read_error(const char *path, int err)
+{
+    if (err == EISDIR)
+        return ms_error(MS_ERR_INPUT, "%s: a directory, not a file", path);
+    return ms_error(ms_file_status(err), "%s: cannot read: %s", path,
+                    err ? strerror(err) : "read failed");
+}
+
+int ms_file_open_error(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        int e = errno;
+        return ms_error(ms_file_status(e), "%s: cannot open: %s", path, strerror(e));
+    }
+    errno = 0;
+    int c = fgetc(fp), e = errno, bad = ferror(fp);
+    fclose(fp);
+    if (bad)
+        return ms_file_read_error(path, e);
+    return ms_error(MS_ERR_INPUT, "%s: cannot open%s", path, c == EOF ? " (an empty file)" : "");
 }
 
 size_t ms_file_head(const char *path, char *buf, size_t n)

@@ -1,8 +1,57 @@
 /* moldseg — HDF5 attributes (see h5attr.h). */
 #include "common/h5attr.h"
 
+#include "moldseg/error.h"
+
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+
+/* A little-endian unsigned of `n` bytes (the superblock's offsets). */
+static uint64_t le(const unsigned char *p, int n)
+{
+    uint64_t v = 0;
+    for (int i = n - 1; i >= 0; i--)
+        v = v << 8 | p[i];
+    return v;
+}
+
+int ms_h5_open_error(const char *path, const char *what)
+{
+    /* The superblock at the start of the file (moldseg's files have no
+     * user block) names the end-of-file address: a file shorter than that
+     * was cut off (a copy or a download that stopped). The layout, by
+     * superblock version (HDF5 File Format Specification, section II.A):
+     * v0/v1: version at byte 8, size of offsets at 13, base address at 24
+     * (v0) or 28 (v1), then free-space, end-of-file and driver addresses;
+     * v2/v3: version at 8, size of offsets at 9, base address at 12, then
+     * the extension, end-of-file and root-object addresses. */
+    unsigned char sb[128];
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return ms_error(MS_ERR_INPUT, "%s: cannot open %s: %s", path, what, strerror(errno));
+    size_t got = fread(sb, 1, sizeof sb, fp);
+    fclose(fp);
+    struct stat st;
+    if (got < 16 || memcmp(sb, "\x89HDF\r\n\x1a\n", 8) != 0 || stat(path, &st) != 0)
+        return ms_error(MS_ERR_INPUT, "%s: cannot open %s (damaged: no HDF5 superblock at its "
+                        "start)", path, what);
+    int version = sb[8], o = version < 2 ? sb[13] : sb[9];
+    size_t base = version == 0 ? 24 : version == 1 ? 28 : 12;
+    size_t eof_at = base + 2 * (size_t)o; /* after the base and one other address */
+    if ((o == 4 || o == 8) && version <= 3 && eof_at + (size_t)o <= got) {
+        uint64_t eof = le(sb + base, o) + le(sb + eof_at, o);
+        if ((uint64_t)st.st_size < eof)
+            return ms_error(MS_ERR_INPUT, "%s: cannot open %s: truncated (%lld bytes of the "
+                            "%llu its superblock names)", path, what, (long long)st.st_size,
+                            (unsigned long long)eof);
+    }
+    return ms_error(MS_ERR_INPUT, "%s: cannot open %s (damaged: the HDF5 library cannot read "
+                    "its metadata)", path, what);
+}
 
 int ms_h5_put_string_attr(hid_t loc, const char *name, const char *value)
 {

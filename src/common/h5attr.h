@@ -34,4 +34,10 @@ char *ms_h5_get_string_attr(hid_t loc, const char *name);
  * give the same bytes). Negative when it cannot be created. */
 hid_t ms_h5_create(const char *path);
 
+/* The message of an HDF5 file that H5Fopen refused, as precise as the
+ * file lets it be: truncated (shorter than the end-of-file address its
+ * superblock names), damaged, or the system's reason; `what` names the
+ * file's role ("the HDF5 file", "the cache"). MS_ERR_INPUT. */
+int ms_h5_open_error(const char *path, const char *what);
+
 #endif /* MOLDSEG_COMMON_H5ATTR_H */

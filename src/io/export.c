@@ -3,6 +3,7 @@
 #include "io/frames_build.h"
 #include "io/export_data.h"
 
+#include "common/fileio.h"
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
@@ -374,7 +375,7 @@ static int file_fnv1a64(const char *path, unsigned long long *size, unsigned lon
 {
     FILE *fp = fopen(path, "rb");
     if (!fp)
-        return ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+        return ms_error(ms_file_status(errno), "%s: cannot open: %s", path, strerror(errno));
     unsigned long long h = 1469598103934665603ULL, len = 0;
     unsigned char buf[1 << 16];
     size_t got;
@@ -385,10 +386,10 @@ static int file_fnv1a64(const char *path, unsigned long long *size, unsigned lon
         }
         len += got;
     }
-    int err = ferror(fp);
+    int e = errno, err = ferror(fp);
     fclose(fp);
     if (err)
-        return ms_error(MS_ERR_IO, "%s: read error", path);
+        return ms_file_read_error(path, e);
     *size = len;
     *hash = h;
     return MS_OK;

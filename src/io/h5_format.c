@@ -341,7 +341,7 @@ static int h5_read(const char *const *paths, size_t n, unsigned want,
         return ms_error(MS_ERR_INPUT, "%s: not an HDF5 file", path);
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0)
-        return ms_error(MS_ERR_INPUT, "%s: cannot open the HDF5 file", path);
+        return ms_h5_open_error(path, "the HDF5 file");
     struct h5_lazy *z = calloc(1, sizeof *z);
     if (!z) {
         H5Fclose(file);
@@ -485,7 +485,7 @@ int ms_h5_inspect(const char *path, FILE *out, struct ms_problems *P)
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0)
-        return ms_error(MS_ERR_INPUT, "%s: cannot open the HDF5 file", path);
+        return ms_h5_open_error(path, "the HDF5 file");
     fprintf(out, "%s: HDF5\n", path);
     print_string_attr(file, "format", out);
     print_string_attr(file, "moldseg_version", out);

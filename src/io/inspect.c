@@ -2,6 +2,7 @@
  * The dispatcher: it picks the format, calls that importer's own reading
  * in inspect mode and counts the problems listed (io/problems.h); no
  * importer calls back into it. */
+#include "common/fileio.h"
 #include "moldseg/import.h"
 #include "io/export_data.h"
 
@@ -116,7 +117,7 @@ int ms_inspect(const char *path, FILE *out)
 {
     FILE *fp = fopen(path, "rb");
     if (!fp)
-        return ms_error(MS_ERR_IO, "%s: cannot open", path);
+        return ms_file_open_error(path);
     fclose(fp);
     struct ms_problems P = {out, 0};
     int rc;

@@ -7,6 +7,7 @@
  */
 #include "io/xml_private.h"
 
+#include "common/fileio.h"
 #include "moldseg/error.h"
 
 #include <libxml/xmlerror.h>
@@ -175,7 +176,7 @@ int ms_xml_read(struct xml_reader *rd, const char *path, const struct xml_events
     int ret = 0, rc = MS_OK, root_seen = 0;
     rd->r = xmlReaderForFile(path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_COMPACT);
     if (!rd->r) {
-        rc = ms_error(MS_ERR_IO, "%s: cannot open", path);
+        rc = ms_file_open_error(path);
         goto end;
     }
     xmlTextReaderSetErrorHandler(rd->r, on_xml_error, rd);

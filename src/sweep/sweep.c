@@ -13,6 +13,7 @@
 #include "moldseg/scene.h"
 #include "ms_config.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -489,7 +490,7 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
     size_t len;
     char *text = ms_file_read_all(path, &len);
     if (!text)
-        return ms_error(MS_ERR_IO, "%s: cannot open the campaign file", path);
+        return ms_error(ms_file_status(errno), "the campaign file %s", ms_error_message());
     if (memchr(text, '\0', len)) {
         free(text);
         return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text campaign file", path);

@@ -6,6 +6,8 @@
  * them, one HyperSlab a frame, and copies nothing. */
 #include "moldseg/vis.h"
 
+#include "common/h5attr.h"
+
 #include "moldseg/error.h"
 #include "moldseg/import.h"
 #include "moldseg/output.h"
@@ -148,7 +150,7 @@ int ms_vis_cache_xdmf(const char *cache, const char *xmf_path)
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t file = H5Fopen(h5, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0)
-        return ms_error(MS_ERR_IO, "%s: cannot open the cache", cache);
+        return ms_h5_open_error(h5, "the cache");
     char *xml = NULL;
     size_t len = 0;
     FILE *fp = open_memstream(&xml, &len);

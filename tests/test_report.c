@@ -247,7 +247,7 @@ static void read_bad_result(void **state)
     (void)state;
     double wt[4];
     assert_int_equal(ms_report_read_quarters(tu_write("bad1.json", "{ not json"), wt), MS_ERR_INPUT);
-    assert_message_has("bad1.json: not a readable JSON file");
+    assert_message_has("bad1.json:1: not valid JSON");
     assert_int_equal(ms_report_read_quarters(tu_write("bad2.json", "{\"quarters\": [1, 2]}"), wt),
                      MS_ERR_INPUT);
     assert_message_has("bad2.json: no 'quarters' array of 4 entries");

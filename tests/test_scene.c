@@ -138,8 +138,8 @@ static void errors_name_line_and_value(void **state)
     assert_int_equal(strlen(s.files[0]), 600 + 14);
     assert_string_equal(s.name, "plaque #2"); /* '#' inside a value stays, as with inih */
     ms_scene_init(&s);
-    assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);
-    assert_message_has("/nonexistent/scene.ini: cannot open the scene file");
+    assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_INPUT);
+    assert_message_has("the scene file /nonexistent/scene.ini: cannot open: No such file");
 }
 
 static const struct ms_scene_key_info *key_info(const char *section, const char *key)

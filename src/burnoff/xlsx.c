@@ -104,18 +104,20 @@ static int parse_ref(const char *ref, unsigned *col, unsigned long *row)
     return 0;
 }
 
-/* A row number "7"; 0 when not one. */
+/* A row number "7"; 0 when not a number, MS_XLSX_MAX_ROWS + 1 past the
+ * last row a sheet may have. */
 static unsigned long parse_row(const char *s)
 {
     unsigned long r = 0;
     int digits = 0;
     while (*s >= '0' && *s <= '9') {
-        if (++digits > 7)
-            return 0;
-        r = r * 10 + (unsigned long)(*s - '0');
+        if (++digits <= 7)
+            r = r * 10 + (unsigned long)(*s - '0');
         s++;
     }
-    return (*s || r > MS_XLSX_MAX_ROWS) ? 0 : r;
+    if (*s || digits == 0)
+        return 0; /* not a number */
+    return digits > 7 || r > MS_XLSX_MAX_ROWS ? MS_XLSX_MAX_ROWS + 1ul : r;
 }
 
 /* ---- the sheet ------------------------------------------------------------ */
@@ -367,9 +369,14 @@ static int read_sheet(struct sheet_state *s, const char *entry)
             } else if (in_data && !in_row && xlsx_is_element(&p, "row")) {
                 char *r = ms_xlsx_attr(&p, "r");
                 unsigned long n = r ? parse_row(r) : last_row + 1;
-                if (n == 0 || n > MS_XLSX_MAX_ROWS)
-                    rc = ms_error(MS_ERR_INPUT, "%s: %s (sheet %s): row number '%s' is not one",
-                                  path, entry, s->sheet_ref, r ? r : "");
+                if (n > MS_XLSX_MAX_ROWS)
+                    rc = ms_error(MS_ERR_INPUT, "%s: %s (sheet %s): row number '%s' is past the "
+                                  "last row a sheet may have (%u)", path, entry, s->sheet_ref, r,
+                                  (unsigned)MS_XLSX_MAX_ROWS);
+                else if (n == 0)
+                    rc = ms_error(MS_ERR_INPUT, "%s: %s (sheet %s): row number '%s' is not a "
+                                  "row number (1, 2, ...)", path, entry, s->sheet_ref,
+                                  r ? r : "");
                 free(r);
                 row = last_row = (size_t)n;
                 last_col = -1;

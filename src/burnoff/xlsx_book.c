@@ -362,8 +362,16 @@ static int open_zip(struct xlsx_book *b)
     zip_error_t ze;
     zip_error_init_with_code(&ze, err);
     int rc;
+    char head[5];
     if (err == ZIP_ER_NOENT || err == ZIP_ER_OPEN)
-        rc = ms_error(MS_ERR_IO, "%s: cannot open: %s", b->path, zip_error_strerror(&ze));
+        rc = ms_error(ms_file_status(zip_error_code_system(&ze)), "%s: cannot open: %s", b->path,
+                      zip_error_strerror(&ze));
+    else if (err == ZIP_ER_NOZIP && ms_file_head(b->path, head, sizeof head) == 4 &&
+             memcmp(head, "PK\3\4", 4) == 0)
+        /* a ZIP's directory is at its end: a file that starts as one and
+         * has none was cut off (a copy or a download that stopped) */
+        rc = ms_error(MS_ERR_INPUT, "%s: not a readable XLSX workbook: truncated or damaged "
+                      "(it starts as a ZIP file but has no ZIP directory at its end)", b->path);
     else if (err == ZIP_ER_NOZIP)
         rc = ms_error(MS_ERR_INPUT, "%s: not an XLSX workbook: not a ZIP file", b->path);
     else

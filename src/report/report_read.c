@@ -1,5 +1,6 @@
 /* moldseg — a result JSON (ms_report_write_json) read back into a report:
  * what a plot of it needs. */
+#include "common/jsonout.h"
 #include "moldseg/report.h"
 
 #include "moldseg/error.h"
@@ -51,10 +52,10 @@ int ms_report_read_json(const char *path, struct ms_report *out)
 {
     memset(out, 0, sizeof *out);
     out->resumed_at_s = -1;
-    json_object *root = json_object_from_file(path);
-    if (!root)
-        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
-                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *root;
+    int read_rc = ms_json_read_file(path, &root);
+    if (read_rc)
+        return read_rc;
     int rc = MS_OK;
     json_object *qs, *pr, *m;
     if (!json_object_is_type(root, json_type_object) ||

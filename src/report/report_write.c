@@ -429,10 +429,10 @@ int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
 int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixture,
                           size_t nmixture, double *rate)
 {
-    json_object *root = json_object_from_file(path);
-    if (!root)
-        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
-                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *root;
+    int read_rc = ms_json_read_file(path, &root);
+    if (read_rc)
+        return read_rc;
     json_object *qs;
     int rc = MS_OK;
     if (!json_object_object_get_ex(root, "quarters", &qs) ||

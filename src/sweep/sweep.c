@@ -596,9 +596,16 @@ static int run_job(struct work *w, size_t j)
     struct ms_report rep;
     int rc = ms_run_seeds(sc, w->fields[job->case_index], w->job_threads, NULL, &rep);
     free(sc);
-    if (rc)
+    if (rc) {
+        /* a seed's own failure already says "seed N: ..." (ms_run_seeds) */
+        char seed[48];
+        snprintf(seed, sizeof seed, "seed %lu: ", job->seed);
+        const char *msg = ms_error_message();
+        if (strncmp(msg, seed, strlen(seed)) == 0)
+            return ms_error(rc, "case '%s', %s", w->s->cases[job->case_index].label, msg);
         return ms_error(rc, "case '%s', seed %lu: %s", w->s->cases[job->case_index].label,
-                        job->seed, ms_error_message());
+                        job->seed, msg);
+    }
     for (int q = 0; q < MS_QUARTERS; q++) {
         job->wt_percent[q] = rep.quarters[q].wt_percent;
         job->beads[q] = rep.quarters[q].particles;

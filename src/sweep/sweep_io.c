@@ -171,10 +171,10 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
 static int read_shard(const char *path, struct ms_sweep **out)
 {
     *out = NULL;
-    json_object *root = json_object_from_file(path);
-    if (!root)
-        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
-                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *root;
+    int read_rc = ms_json_read_file(path, &root);
+    if (read_rc)
+        return read_rc;
     struct rd r = {.path = path};
     char fmt[64];
     get_str(&r, root, "format", fmt, sizeof fmt);

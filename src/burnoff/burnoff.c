@@ -159,6 +159,10 @@ static int number(const struct ms_grid *g, size_t r, int c, const char *what, co
                     rc == -2 ? "finite " : "", what, g->names[c], u);
 }
 
+/* The heaviest weighing a row may hold (g): an analytical balance's
+ * capacity is typically 100-500 g; a crucible with its specimen, tens. */
+#define MAX_MASS_G 1000.0
+
 /* Validate one row; MS_OK or MS_ERR_INPUT with the message set. */
 static int read_row(const struct ms_grid *g, size_t r, const int col[8], struct ms_burnoff_row *row)
 {
@@ -182,12 +186,22 @@ static int read_row(const struct ms_grid *g, size_t r, const int col[8], struct 
         return rc;
     const char *mass_names[3] = {"m_cup", "m_sample_cup", "m_ash"};
     const double masses[3] = {row->m_cup_g, row->m_sample_cup_g, row->m_ash_g};
-    for (int k = 0; k < 3; k++) /* a mass is positive (a cup weighs something) */
+    for (int k = 0; k < 3; k++) { /* a mass is positive (a cup weighs something) */
         if (!(masses[k] > 0)) {
             loc_cell(g, r, col[2 + k], loc, sizeof loc);
             return ms_error(MS_ERR_INPUT, "%s: %s %g g is not a positive mass", loc,
                             mass_names[k], masses[k]);
         }
+        /* a burnoff crucible with its specimen weighs tens of grams, on an
+         * analytical balance of a few hundred grams' capacity: above
+         * MAX_MASS_G it is a typing error (kg, mg) or a damaged cell */
+        if (masses[k] > MAX_MASS_G) {
+            loc_cell(g, r, col[2 + k], loc, sizeof loc);
+            return ms_error(MS_ERR_INPUT, "%s: %s %g g is more than a burnoff crucible and its "
+                            "specimen weigh (at most %g g: grams, not milligrams?)", loc,
+                            mass_names[k], masses[k], MAX_MASS_G);
+        }
+    }
     if (!(row->m_sample_cup_g > row->m_cup_g)) {
         loc_cell(g, r, col[3], loc, sizeof loc);
         return ms_error(MS_ERR_INPUT, "%s: m_sample_cup %g g is not above m_cup %g g", loc,
@@ -217,6 +231,88 @@ static int read_row(const struct ms_grid *g, size_t r, const int col[8], struct 
         }
     }
     return MS_OK;
+}
+
+/* Rows in the order of (quarter, masses, line): a duplicated row lands
+ * next to its original. */
+static const struct ms_burnoff_row *sort_rows;
+static int by_weighing(const void *pa, const void *pb)
+{
+    const struct ms_burnoff_row *a = &sort_rows[*(const size_t *)pa],
+                                *b = &sort_rows[*(const size_t *)pb];
+    if (a->quarter != b->quarter)
+        return a->quarter < b->quarter ? -1 : 1;
+    const double x[3] = {a->m_cup_g, a->m_sample_cup_g, a->m_ash_g},
+                 y[3] = {b->m_cup_g, b->m_sample_cup_g, b->m_ash_g};
+    for (int k = 0; k < 3; k++)
+        if (x[k] != y[k])
+            return x[k] < y[k] ? -1 : 1;
+    return a->line < b->line ? -1 : a->line > b->line;
+}
+
+/* (sample, quarter, group, line): a specimen listed twice lands next to
+ * itself. */
+static int by_specimen(const void *pa, const void *pb)
+{
+    const struct ms_burnoff_row *a = &sort_rows[*(const size_t *)pa],
+                                *b = &sort_rows[*(const size_t *)pb];
+    int c = strcmp(a->sample, b->sample);
+    if (!c && a->quarter != b->quarter)
+        c = a->quarter < b->quarter ? -1 : 1;
+    if (!c)
+        c = strcmp(a->mixture, b->mixture);
+    if (!c && a->rate_cm3_s != b->rate_cm3_s)
+        c = a->rate_cm3_s < b->rate_cm3_s ? -1 : 1;
+    return c ? c : a->line < b->line ? -1 : a->line > b->line;
+}
+
+/* A specimen counted twice moves its quarter's mean towards it and
+ * shrinks the sd as if it were two measurements: a row that repeats
+ * another's three weighings (a copied row; two specimens weighing the same
+ * to 0.1 mg in all three is not credible), or a sample label given twice
+ * for one quarter of one group, is refused, naming both rows. Not skipped
+ * by --skip-bad-rows: which of the two is right is not known. */
+static int refuse_duplicates(const struct ms_grid *g, const struct ms_burnoff *b)
+{
+    if (b->nrows < 2)
+        return MS_OK;
+    size_t *ix = malloc(b->nrows * sizeof *ix);
+    if (!ix)
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    int rc = MS_OK;
+    sort_rows = b->rows;
+    for (int pass = 0; pass < 2 && !rc; pass++) {
+        for (size_t i = 0; i < b->nrows; i++)
+            ix[i] = i;
+        qsort(ix, b->nrows, sizeof *ix, pass == 0 ? by_weighing : by_specimen);
+        size_t first = 0, second = 0; /* the earliest repeat: a message that does not depend on sorting */
+        for (size_t i = 1; i < b->nrows; i++) {
+            const struct ms_burnoff_row *x = &b->rows[ix[i - 1]], *y = &b->rows[ix[i]];
+            int same = pass == 0 ? x->quarter == y->quarter && x->m_cup_g == y->m_cup_g &&
+                                       x->m_sample_cup_g == y->m_sample_cup_g &&
+                                       x->m_ash_g == y->m_ash_g
+                                 : x->sample[0] && !strcmp(x->sample, y->sample) &&
+                                       x->quarter == y->quarter && !strcmp(x->mixture, y->mixture) &&
+                                       x->rate_cm3_s == y->rate_cm3_s;
+            if (same && (!second || y->line < second)) {
+                first = x->line;
+                second = y->line;
+            }
+        }
+        if (second) {
+            char loc[1400];
+            loc_row(g, second, loc, sizeof loc);
+            rc = ms_error(MS_ERR_INPUT, pass == 0
+                          ? "%s: repeats the weighings of row %zu (the same quarter, m_cup, "
+                            "m_sample_cup and m_ash): a copied row would count one specimen "
+                            "twice; remove one"
+                          : "%s: the same specimen as row %zu (sample label, quarter and group): "
+                            "it would count twice; remove one or give each specimen its own "
+                            "label", loc, first);
+        }
+    }
+    free(ix);
+    return rc;
 }
 
 static int group_stats(struct ms_burnoff *b)
@@ -304,6 +400,8 @@ static int read_grid(const struct ms_grid *g, int skip_bad, struct ms_burnoff **
         rc = ms_error(MS_ERR_INPUT, "%s%s%s: no usable rows", g->path, g->sheet ? ": sheet " : "",
                       g->sheet ? ref : "");
     }
+    if (rc == MS_OK)
+        rc = refuse_duplicates(g, b);
     if (rc == MS_OK)
         rc = group_stats(b);
     if (rc) {

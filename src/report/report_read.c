@@ -43,6 +43,15 @@ static int read_bin(const char *path, const char *array, size_t i, json_object *
         return ms_error(MS_ERR_INPUT, "%s: %s[%zu] needs numbers x_start_m < x_end_m and "
                         "wt_percent (is it a moldseg result?)", path, array, i);
     b->filled = filled;
+    /* a content is a fraction of the mass, its standard error no larger:
+     * an edited or damaged result is refused, not averaged in (null, a bin
+     * the melt did not reach, reads as NAN) */
+    if (!isnan(b->wt_percent) && !(b->wt_percent >= 0 && b->wt_percent <= 100))
+        return ms_error(MS_ERR_INPUT, "%s: %s[%zu]: 'wt_percent' = %g is not a filler content "
+                        "(0 to 100 wt%%)", path, array, i, b->wt_percent);
+    if (!isnan(b->wt_se_percent) && !(b->wt_se_percent >= 0 && b->wt_se_percent <= 100))
+        return ms_error(MS_ERR_INPUT, "%s: %s[%zu]: 'wt_se_percent' = %g is not a standard "
+                        "error of a content (0 to 100 wt%%)", path, array, i, b->wt_se_percent);
     if (!isfinite(b->wt_se_percent))
         b->wt_se_percent = 0.0;
     return MS_OK;
@@ -79,6 +88,24 @@ int ms_report_read_json(const char *path, struct ms_report *out)
         rc = ms_error(MS_ERR_INPUT, "%s: 'end_minus_begin_se_percent' is not a number", path);
     if (!rc && (get_number(root, "injection_rate_cm3_s", 0.0, &rate) || !isfinite(rate)))
         rc = ms_error(MS_ERR_INPUT, "%s: 'injection_rate_cm3_s' is not a number", path);
+    /* end - begin is quarter 4 - quarter 1 (of each seed, then averaged:
+     * the same but for rounding) */
+    double q1 = out->quarters[0].wt_percent, q4 = out->quarters[MS_QUARTERS - 1].wt_percent;
+    double emb = out->end_minus_begin_wt_percent;
+    if (!rc && isfinite(q1) && isfinite(q4) && !isnan(emb) &&
+        !(fabs(emb - (q4 - q1)) <= 1e-9 * (1.0 + fabs(q4 - q1))))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'end_minus_begin_wt_percent' = %g is not quarter 4 - "
+                      "quarter 1 (%g - %g = %g)", path, emb, q4, q1, q4 - q1);
+    if (!rc && !isnan(out->end_minus_begin_se_percent) &&
+        !(out->end_minus_begin_se_percent >= 0 && out->end_minus_begin_se_percent <= 200))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'end_minus_begin_se_percent' = %g is not a standard "
+                      "error of a difference of contents", path, out->end_minus_begin_se_percent);
+    if (!rc && !(out->nominal_wt_percent > 0 && out->nominal_wt_percent < 100))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'nominal_wt_percent' = %g is not a filler content", path,
+                      out->nominal_wt_percent);
+    if (!rc && !(rate >= 0 && rate < 1e9))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'injection_rate_cm3_s' = %g is not an injection rate",
+                      path, rate);
     out->seeds = (size_t)seeds;
     out->injection_rate_cm3_s = rate;
     if (!rc && json_object_object_get_ex(root, "profile", &pr)) {

@@ -167,6 +167,18 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
     }
 }
 
+/* Every number of d (NAN, a quarter not filled, aside when may_be_null)
+ * within lo .. hi: an edited or damaged shard is refused, naming the file,
+ * the case or job (`where`), the field and the value. */
+static void check_quarters(struct rd *r, const char *where, const char *key, const double *d,
+                           double lo, double hi, int may_be_null, const char *what)
+{
+    for (size_t q = 0; !r->rc && q < MS_QUARTERS; q++)
+        if (isnan(d[q]) ? !may_be_null : !(d[q] >= lo && d[q] <= hi))
+            r->rc = ms_error(MS_ERR_INPUT, "%s: %s: '%s'[%zu] = %g is not %s (%g to %g)", r->path,
+                             where, key, q, d[q], what, lo, hi);
+}
+
 /* One shard file into a campaign (its cases and its jobs). */
 static int read_shard(const char *path, struct ms_sweep **out)
 {
@@ -255,7 +267,23 @@ static int read_shard(const char *path, struct ms_sweep **out)
             get_quarters(&r, m, "count", NULL, cs->measured.count);
             get_quarters(&r, m, "mean_wt_percent", cs->measured.mean_percent, NULL);
             get_quarters(&r, m, "sd_wt_percent", cs->measured.sd_percent, NULL);
+            char where[MS_SWEEP_LABEL_MAX + 32];
+            snprintf(where, sizeof where, "case '%s' measured", cs->label);
+            /* a content is a fraction of the mass; its spread no larger */
+            check_quarters(&r, where, "mean_wt_percent", cs->measured.mean_percent, 0, 100,
+                           1, "a filler content");
+            check_quarters(&r, where, "sd_wt_percent", cs->measured.sd_percent, 0, 100, 1,
+                           "a spread of contents");
         }
+        if (!r.rc && !(cs->weight_percent > 0 && cs->weight_percent < 100))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: case '%s': 'weight_percent' = %g is not a filler "
+                            "content (above 0, below 100)", path, cs->label, cs->weight_percent);
+        if (!r.rc && !(cs->rate_cm3_s > 0 && cs->rate_cm3_s < 1e9))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: case '%s': 'injection_rate_cm3_s' = %g is not an "
+                            "injection rate", path, cs->label, cs->rate_cm3_s);
+        if (!r.rc && !(cs->diameter_um > 0 && cs->diameter_um < 1e6))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: case '%s': 'diameter_um' = %g is not a bead "
+                            "diameter", path, cs->label, cs->diameter_um);
     }
     if (!r.rc)
         r.rc = ms_sweep_alloc_jobs(s);
@@ -289,6 +317,19 @@ static int read_shard(const char *path, struct ms_sweep **out)
             r.rc = ms_error(MS_ERR_INPUT, "%s: job %lld has no 'end_minus_begin_wt_percent'",
                             path, j);
         jb->bead_steps = (unsigned long long)get_int(&r, o, "bead_steps", 0, INT64_MAX);
+        char where[MS_SWEEP_LABEL_MAX + 64];
+        snprintf(where, sizeof where, "job %lld (case '%s', seed %lu)", j,
+                 s->cases[jb->case_index].label, jb->seed);
+        check_quarters(&r, where, "wt_percent", jb->wt_percent, 0, 100, 1, "a filler content");
+        /* end - begin is quarter 4 - quarter 1 of the same job, as written
+         * (17 digits: exact but for the last bit of the subtraction) */
+        double q1 = jb->wt_percent[0], q4 = jb->wt_percent[MS_QUARTERS - 1];
+        double want = q4 - q1, got = jb->end_minus_begin_wt_percent;
+        if (!r.rc && (isnan(want) != isnan(got) ||
+                      (!isnan(want) && !(fabs(got - want) <= 1e-9 * (1.0 + fabs(want))))))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: %s: 'end_minus_begin_wt_percent' = %g is not "
+                            "quarter 4 - quarter 1 (%g - %g = %g)", path, where, got, q4, q1,
+                            want);
         jb->done = !r.rc;
     }
     json_object_put(root);
@@ -343,6 +384,18 @@ static int same_campaign(const struct ms_sweep *a, const char *pa, const struct 
         if (strcmp(x->label, y->label))
             return ms_error(MS_ERR_INPUT, "%s and %s: case %zu is '%s' and '%s'", pa, pb, c + 1,
                             x->label, y->label);
+        /* what the merged table prints of a case: the same in every shard,
+         * or the result would depend on the order of the files */
+        if (strcmp(x->mixture, y->mixture) || x->rate_cm3_s != y->rate_cm3_s ||
+            x->diameter_um != y->diameter_um || x->weight_percent != y->weight_percent)
+            return ms_error(MS_ERR_INPUT, "%s and %s: case '%s' differs: mixture '%s' and '%s', "
+                            "%g and %g cm3/s, %g and %g um, %g and %g wt%%", pa, pb, x->label,
+                            x->mixture, y->mixture, x->rate_cm3_s, y->rate_cm3_s, x->diameter_um,
+                            y->diameter_um, x->weight_percent, y->weight_percent);
+        if (x->has_measured && y->has_measured && strcmp(x->measured_path, y->measured_path))
+            return ms_error(MS_ERR_INPUT, "%s and %s: case '%s' is compared with different sheets "
+                            "('%s' and '%s')", pa, pb, x->label, x->measured_path,
+                            y->measured_path);
         if (strcmp(x->identity, y->identity)) {
             char d[1024];
             first_difference(x->identity, y->identity, d, sizeof d);

@@ -92,6 +92,14 @@ struct run_opts {
 };
 
 /* The run's identity for checkpoints: the effective scene and the export. */
+/* Where the human report goes: standard output, unless --json - or --csv -
+ * put machine output there (then stderr, so that the output parses). */
+static FILE *human_out(const struct run_opts *o)
+{
+    int machine = (o->json && strcmp(o->json, "-") == 0) || (o->csv && strcmp(o->csv, "-") == 0);
+    return machine ? stderr : stdout;
+}
+
 struct run_identity {
     char scene[32768];
     char export_files[16384];
@@ -253,8 +261,9 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     if (!rc && group)
         rc = ms_report_compare(&rep, group);
     if (!rc) {
-        printf("moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
-        ms_report_print(&rep, stdout);
+        FILE *human = human_out(o);
+        fprintf(human, "moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
+        ms_report_print(&rep, human);
         /* CPU time of this process, per bead-step of this process */
         unsigned long long work = rep.counts.bead_steps - rep.resumed_bead_steps;
         if (!o->quiet && rep.resumed_at_s >= 0)
@@ -478,10 +487,11 @@ int ms_cli_run(int argc, char **argv)
         if (!rc)
             rc = ms_sim_measure_cost(&scene, fields, 0.3, &ns, &calib, &csteps);
         if (!rc) {
-            printf("moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
-            ms_plan_print(&plan, &scene, stdout);
+            FILE *human = human_out(&o);
+            fprintf(human, "moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
+            ms_plan_print(&plan, &scene, human);
             size_t seeds = scene.seeds ? scene.seeds : 1;
-            printf("estimate       %.3g bead-steps planned a seed x %.0f ns CPU each (measured on "
+            fprintf(human, "estimate       %.3g bead-steps planned a seed x %.0f ns CPU each (measured on "
                    "the first %lu steps, %llu bead-steps) = %.0f s CPU a seed, %zu seed%s; an "
                    "upper estimate (the first steps carry fewer beads)\n",
                    plan.planned_bead_steps, ns, csteps, calib,

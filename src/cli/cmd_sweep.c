@@ -102,6 +102,14 @@ static int write_tables(const struct ms_sweep *s, const char *csv, const char *j
     return rc;
 }
 
+/* Where the human table goes: standard output, unless --csv - or --json -
+ * put machine output there (then stderr, so that the output parses). */
+static FILE *human_out(const char *csv, const char *json)
+{
+    int machine = (csv && strcmp(csv, "-") == 0) || (json && strcmp(json, "-") == 0);
+    return machine ? stderr : stdout;
+}
+
 /* A whole number 1 .. hi in arg (no sign, nothing after it) into *v; 0 when
  * it is not one. */
 static int whole_number(const char *arg, unsigned long hi, unsigned *v)
@@ -194,7 +202,7 @@ int ms_cli_sweep(int argc, char **argv)
     if (!rc && out)
         rc = ms_sweep_write_shard(s, out);
     if (!rc && !nshards) {
-        ms_sweep_print(s, stdout);
+        ms_sweep_print(s, human_out(csv, json));
         rc = write_tables(s, csv, json, plot);
     } else if (!rc) {
         printf("moldseg sweep: %s: shard %u/%u done, jobs written to %s\n", s->name, shard,
@@ -233,7 +241,7 @@ int ms_cli_merge(int argc, char **argv)
     struct ms_sweep *s;
     if ((rc = ms_sweep_merge(paths, n, &s)))
         return ms_cli_fail(rc);
-    ms_sweep_print(s, stdout);
+    ms_sweep_print(s, human_out(csv, json));
     rc = write_tables(s, csv, json, plot);
     ms_sweep_free(s);
     return rc ? ms_cli_fail(rc) : 0;

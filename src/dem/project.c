@@ -325,6 +325,30 @@ static void valid_lists(ms_sim *sim)
     }
 }
 
+/* When and where the run's largest overlap left after a step is (the
+ * report's "at t = .., x = .."): a second look at the valid pairs, only in
+ * a step that sets a new largest (few, after the first steps), so that the
+ * sweeps' loop stays as it is: the pair of the largest overlap, the first
+ * in list order of equal ones. The step's start time, and bead i's x, as
+ * the method scheme has them. */
+static void place_of_largest(ms_sim *sim)
+{
+    const struct proj_arrays a = proj_arrays_of(sim);
+    double best = 0.0;
+    for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+        const struct ms_dem_block *B = &sim->blk[b];
+        for (size_t k = 0; k < B->nvalid; k++) {
+            size_t p = B->valid[k], i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+            double ov = project_in(&a, i, j, 0, 0.0, 0, NULL);
+            if (ov > best) {
+                best = ov;
+                sim->max_overlap_t = sim->t;
+                sim->max_overlap_x = sim->x[i];
+            }
+        }
+    }
+}
+
 double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
 {
     for (int b = 0; b <= MS_DEM_ACROSS; b++)
@@ -484,8 +508,11 @@ int ms_dem_project(ms_sim *sim)
                     return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
                                     sim->npairs);
         }
-        sim->max_overlap =
-            fmax(sim->max_overlap, ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching));
+        double worst = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
+        if (worst > sim->max_overlap) {
+            sim->max_overlap = worst;
+            place_of_largest(sim);
+        }
     }
     return MS_OK;
 }

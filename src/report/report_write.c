@@ -375,13 +375,22 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
     FILE *fp = open_memstream(&buf, &len);
     if (!fp)
         return ms_error(MS_ERR_NOMEM, "out of memory");
-    fprintf(fp, "bin,x_start_mm,x_end_mm,wt_percent,particles,captured%s\n",
+    /* with several seeds each content has its standard error over them
+     * (as the profile below and the JSON); one seed keeps the columns it
+     * always had */
+    fprintf(fp, "bin,x_start_mm,x_end_mm,wt_percent%s,particles,captured%s\n",
+            r->seeds > 1 ? ",wt_se_percent" : "",
             r->has_comparison ? ",measured_wt_percent,measured_sd_wt_percent,samples" : "");
     for (int q = 0; q < MS_QUARTERS; q++) {
         const struct ms_bin *b = &r->quarters[q];
         fprintf(fp, "%d,%.6g,%.6g,", q + 1, b->x_start_m * 1e3, b->x_end_m * 1e3);
         if (isfinite(b->wt_percent)) /* empty: not filled */
             fprintf(fp, "%.6f", b->wt_percent);
+        if (r->seeds > 1) {
+            fputc(',', fp);
+            if (isfinite(b->wt_percent) && isfinite(b->wt_se_percent))
+                fprintf(fp, "%.6f", b->wt_se_percent);
+        }
         fprintf(fp, ",%zu,%zu", b->particles, b->frozen);
         if (r->has_comparison) {
             const struct ms_comparison *c = &r->comparison;

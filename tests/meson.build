@@ -112,3 +112,11 @@ endif
 # docs/architecture.md): tools/diagnostics/call_loops.py over src/.
 test('call-loops', find_program('python3'),
   args : [files('../tools/diagnostics/call_loops.py'), meson.project_source_root() / 'src'])
+
+# Faults outside the input, numbers and messages (docs/reliability.md
+# "Numbers, messages and interface"): exit codes, standard output that
+# cannot be written, impossible numbers in edited files, located messages.
+test('faults-numbers', find_program('faults_numbers.sh'),
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
+  depends : [moldseg_exe],
+  timeout : 300)

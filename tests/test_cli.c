@@ -179,6 +179,7 @@ static void dry_run_burnoff_compare(void **state)
                           "steps", "planned_bead_steps"};
     /* the dry run estimates the run time from the planned bead-steps */
     assert_true(tu_contains(out_text, "bead-steps planned a seed x "));
+    assert_true(tu_contains(out_text, "likely high"));
     assert_true(tu_contains(out_text, " s CPU a seed"));
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
         if (!json_object_object_get_ex(root, keys[k], &v))

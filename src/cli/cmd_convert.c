@@ -19,7 +19,8 @@ void ms_cli_help_convert(FILE *out)
                    "Reads an export (the CSV tables of one case, or a cache) and writes the\n"
                    "HDF5 cache (docs/formats.md). A run on the cache gives the same result\n"
                    "as on its source. --map reads a differently named Moldflow result as\n"
-                   "fill_time, velocity or frozen; --note is kept as the cache's 'note'\n"
+                   "fill_time, velocity, frozen, shear_rate, viscosity or temperature;\n"
+                   "--note is kept as the cache's 'note'\n"
                    "attribute (say there that a file is generated, and how). On a terminal a\n"
                    "progress line shows what is read or written (none with --quiet).\n"
                    "--xdmf also writes an XDMF sidecar of the cache for ParaView (File > Open\n"
@@ -84,7 +85,7 @@ int ms_cli_convert(int argc, char **argv)
         case 'm': {
             char msg[256];
             if (ms_import_options_add_map(&opt, optarg, msg, sizeof msg))
-                return ms_cli_usage("convert", "--map NAME=fill_time|velocity|frozen");
+                return ms_cli_usage("convert", msg); /* what is wrong, the quantities */
             break;
         }
         case 'h':

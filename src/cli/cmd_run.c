@@ -491,11 +491,16 @@ int ms_cli_run(int argc, char **argv)
             fprintf(human, "moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
             ms_plan_print(&plan, &scene, human);
             size_t seeds = scene.seeds ? scene.seeds : 1;
-            fprintf(human, "estimate       %.3g bead-steps planned a seed x %.0f ns CPU each (measured on "
-                   "the first %lu steps, %llu bead-steps) = %.0f s CPU a seed, %zu seed%s; an "
-                   "upper estimate (the first steps carry fewer beads)\n",
-                   plan.planned_bead_steps, ns, csteps, calib,
-                   1e-9 * ns * plan.planned_bead_steps, seeds, seeds == 1 ? "" : "s");
+            /* the cost measured on the first steps, which carry fewer
+             * beads: each step's fixed work weighs more there, so the
+             * figure is rather high than low */
+            double cpu_seed = 1e-9 * ns * plan.planned_bead_steps;
+            fprintf(human, "estimate       %.0f s CPU a seed", cpu_seed);
+            if (seeds > 1)
+                fprintf(human, ", %.0f s for the %zu seeds", cpu_seed * (double)seeds, seeds);
+            fprintf(human, " (%.3g bead-steps planned a seed x %.0f ns CPU a bead-step, as the "
+                    "first %lu steps took: %llu bead-steps); likely high, as those steps "
+                    "carry fewer beads\n", plan.planned_bead_steps, ns, csteps, calib);
         }
         if (!rc && o.json)
             rc = ms_plan_write_json(&plan, &scene, o.json);

@@ -27,13 +27,21 @@ static int get_number(json_object *o, const char *key, double dflt, double *v)
     if (!json_object_is_type(m, json_type_double) && !json_object_is_type(m, json_type_int))
         return -1;
     *v = json_object_get_double(m);
-    return 0;
+    /* NaN and Infinity are no JSON numbers (json-c reads them): refused,
+     * not taken for null */
+    return isfinite(*v) ? 0 : -2;
 }
 
 static int read_bin(const char *path, const char *array, size_t i, json_object *e,
                     struct ms_bin *b)
 {
     double filled;
+    static const char *const keys[] = {"x_start_m", "x_end_m", "wt_percent", "wt_se_percent",
+                                       "filled"};
+    for (size_t k = 0; json_object_is_type(e, json_type_object) && k < 5; k++)
+        if (get_number(e, keys[k], 0.0, &filled) == -2)
+            return ms_error(MS_ERR_INPUT, "%s: %s[%zu]: '%s' = %g is not a number", path, array,
+                            i, keys[k], filled);
     if (!json_object_is_type(e, json_type_object) ||
         get_number(e, "x_start_m", NAN, &b->x_start_m) || get_number(e, "x_end_m", NAN, &b->x_end_m) ||
         get_number(e, "wt_percent", NAN, &b->wt_percent) ||

@@ -110,6 +110,7 @@ int ms_sweep_write_shard(const struct ms_sweep *s, const char *path)
 /* Readers of one shard file; each failure names the file and the field. */
 struct rd {
     const char *path;
+    const char *where; /* "job N (case 'L', seed S)" while a job is read; else NULL */
     int rc;
 };
 
@@ -156,8 +157,15 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
     }
     for (size_t q = 0; a && !r->rc && q < MS_QUARTERS; q++) {
         json_object *v = json_object_array_get_idx(a, q);
-        if (d && (v == NULL || json_object_is_type(v, json_type_double) ||
-                  json_object_is_type(v, json_type_int)))
+        if (d && v && json_object_is_type(v, json_type_double) &&
+            !isfinite(json_object_get_double(v)))
+            /* NaN and Infinity are no JSON numbers (json-c reads them): not
+             * taken for null, a quarter not filled */
+            r->rc = ms_error(MS_ERR_INPUT, "%s: %s%s'%s'[%zu] = %g is not a number", r->path,
+                             r->where ? r->where : "", r->where ? ": " : "", key, q,
+                             json_object_get_double(v));
+        else if (d && (v == NULL || json_object_is_type(v, json_type_double) ||
+                       json_object_is_type(v, json_type_int)))
             d[q] = v ? json_object_get_double(v) : NAN;
         else if (z && json_object_is_type(v, json_type_int) && json_object_get_int64(v) >= 0)
             z[q] = (size_t)json_object_get_int64(v);
@@ -305,21 +313,23 @@ static int read_shard(const char *path, struct ms_sweep **out)
                                 j, jb->case_index, jb->seed);
             break;
         }
+        char where[MS_SWEEP_LABEL_MAX + 64];
+        snprintf(where, sizeof where, "job %lld (case '%s', seed %lu)", j,
+                 s->cases[jb->case_index].label, jb->seed);
+        r.where = where;
         get_quarters(&r, o, "wt_percent", jb->wt_percent, NULL);
         get_quarters(&r, o, "beads", NULL, jb->beads);
         get_quarters(&r, o, "captured", NULL, jb->captured);
         json_object *v = NULL;
         if (!r.rc && json_object_object_get_ex(o, "end_minus_begin_wt_percent", &v) &&
-            (v == NULL || json_object_is_type(v, json_type_double) ||
-             json_object_is_type(v, json_type_int)))
+            (v == NULL || json_object_is_type(v, json_type_int) ||
+             (json_object_is_type(v, json_type_double) && isfinite(json_object_get_double(v)))))
             jb->end_minus_begin_wt_percent = v ? json_object_get_double(v) : NAN;
         else if (!r.rc)
             r.rc = ms_error(MS_ERR_INPUT, "%s: job %lld has no 'end_minus_begin_wt_percent'",
                             path, j);
         jb->bead_steps = (unsigned long long)get_int(&r, o, "bead_steps", 0, INT64_MAX);
-        char where[MS_SWEEP_LABEL_MAX + 64];
-        snprintf(where, sizeof where, "job %lld (case '%s', seed %lu)", j,
-                 s->cases[jb->case_index].label, jb->seed);
+        r.where = NULL;
         check_quarters(&r, where, "wt_percent", jb->wt_percent, 0, 100, 1, "a filler content");
         /* end - begin is quarter 4 - quarter 1 of the same job, as written
          * (17 digits: exact but for the last bit of the subtraction) */

@@ -605,8 +605,9 @@ static void bad_input(void **state)
                    "--help)");
     const char *m1[] = {"convert", "in.xml", "-o", tmp("never0.h5"), "--map", "Skin=skin", NULL};
     assert_int_equal(run(m1), 2);
-    assert_err_has("moldseg convert: --map NAME=fill_time|velocity|frozen (see moldseg convert "
-                   "--help)");
+    assert_err_has("moldseg convert: map = Skin=skin: expected NAME=QUANTITY, QUANTITY one of "
+                   "fill_time, velocity, frozen, shear_rate, viscosity, temperature (see moldseg "
+                   "convert --help)");
     assert_false(exists(tmp("never0.h5")));
 
     /* importer: a bad number in the velocity table */

@@ -83,7 +83,9 @@ int ms_file_open_error(const char *path)
     fclose(fp);
     if (bad)
         return ms_file_read_error(path, e);
-    return ms_error(MS_ERR_INPUT, "%s: cannot open%s", path, c == EOF ? " (an empty file)" : "");
+    if (c == EOF)
+        return ms_error(MS_ERR_INPUT, "%s: an empty file", path);
+    return ms_error(MS_ERR_INPUT, "%s: cannot open (the library gave no reason)", path);
 }
 
 size_t ms_file_head(const char *path, char *buf, size_t n)

@@ -16,7 +16,7 @@ char *ms_file_read_all(const char *path, size_t *len);
 int ms_file_status(int err);
 /* Why `path` could not be opened by a library (libxml2, ...), found by
  * opening and reading it here: the message ("cannot open: REASON", "a
- * directory, not a file") and its status. */
+ * directory, not a file", "an empty file") and its status. */
 int ms_file_open_error(const char *path);
 /* The message of a read of `path` that failed with errno err ("a
  * directory, not a file" for EISDIR), and its status. */

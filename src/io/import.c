@@ -4,6 +4,8 @@
 #include "moldseg/import.h"
 #include "io/export_data.h"
 
+#include "common/fileio.h"
+
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
@@ -35,9 +37,14 @@ int ms_import_files(const char *format, const char *const *paths, size_t n, unsi
         for (size_t i = 0; i < sizeof importers / sizeof importers[0] && !imp; i++)
             if (importers[i]->probe(paths[0]))
                 imp = importers[i];
-        if (!imp)
+        if (!imp) {
+            /* a file no probe could read says why (missing, a directory) */
+            char head[2];
+            if (!ms_file_head(paths[0], head, sizeof head))
+                return ms_file_open_error(paths[0]);
             return ms_error(MS_ERR_INPUT, "%s: format not recognised (known: csv, hdf5, moldflow)",
                             paths[0]);
+        }
     } else if (!(imp = ms_importer_find(format))) {
         return ms_error(MS_ERR_INPUT,
                         "export format '%s' is unknown (known: auto, csv, hdf5, moldflow)", format);

@@ -42,6 +42,19 @@ static void rmse_eq3(void **state)
     assert_int_equal(ms_compare_quarters(s, NULL, &g, &c), MS_OK);
     assert_int_equal(c.n_compared, 3);
     assert_near(c.rmse_percent, sqrt((0.25 + 0.0625 + 76.0 * 76.0) / 3.0), 1e-12);
+    /* its standard error: the measured ones alone, then with the simulated
+     * ones (a result of several seeds, run --measured or compare alike) */
+    double d[4] = {-0.5, 0.25, 0.0, -76.0}, var_m = 0.0, var_s = 0.0;
+    for (int q = 0; q < 4; q++) {
+        double se_m = 0.1 * q / sqrt(3.0);
+        var_m += d[q] * d[q] * se_m * se_m;
+        var_s += d[q] * d[q] * (se_m * se_m + 0.2 * 0.2);
+    }
+    assert_near(c.rmse_se_percent, sqrt(var_m) / (3.0 * c.rmse_percent), 1e-12);
+    const double se[4] = {0.2, 0.2, 0.2, 0.2};
+    assert_int_equal(ms_compare_quarters(s, se, &g, &c), MS_OK);
+    assert_near(c.rmse_se_percent, sqrt(var_s) / (3.0 * c.rmse_percent), 1e-12);
+    assert_true(c.rmse_se_percent > sqrt(var_m) / (3.0 * c.rmse_percent));
     memset(&g, 0, sizeof g);
     assert_int_equal(ms_compare_quarters(s, NULL, &g, &c), MS_ERR_INPUT);
 }
@@ -255,6 +268,41 @@ static void read_bad_result(void **state)
                          tu_write("bad3.json", "{\"quarters\": [{}, {}, {}, {}]}"), wt),
                      MS_ERR_INPUT);
     assert_message_has("bad3.json: quarters[0] has no number 'wt_percent'");
+    /* impossible numbers of an edited result: refused by name and value */
+    assert_int_equal(ms_report_read_quarters(
+                         tu_write("bad4.json", "{\"quarters\": [{\"wt_percent\": 20}, "
+                                               "{\"wt_percent\": -5}, {\"wt_percent\": 25}, "
+                                               "{\"wt_percent\": null}]}"), wt),
+                     MS_ERR_INPUT);
+    assert_message_has("bad4.json: quarters[1]: 'wt_percent' = -5 is not a filler content");
+    static const char q4[] = "\"quarters\": ["
+                             "{\"x_start_m\": 0, \"x_end_m\": 0.02, \"wt_percent\": 22},"
+                             "{\"x_start_m\": 0.02, \"x_end_m\": 0.04, \"wt_percent\": 23},"
+                             "{\"x_start_m\": 0.04, \"x_end_m\": 0.06, \"wt_percent\": 26},"
+                             "{\"x_start_m\": 0.06, \"x_end_m\": 0.08, \"wt_percent\": %s}]";
+    char text[1024], quarters[600];
+    struct ms_report rep;
+    snprintf(quarters, sizeof quarters, q4, "28");
+    snprintf(text, sizeof text, "{\"nominal_wt_percent\": 25, %s, "
+             "\"end_minus_begin_wt_percent\": 6}", quarters);
+    assert_int_equal(ms_report_read_json(tu_write("ok5.json", text), &rep), MS_OK);
+    ms_report_clear(&rep);
+    snprintf(text, sizeof text, "{\"nominal_wt_percent\": 25, %s, "
+             "\"end_minus_begin_wt_percent\": 9}", quarters);
+    assert_int_equal(ms_report_read_json(tu_write("bad5.json", text), &rep), MS_ERR_INPUT);
+    assert_message_has("bad5.json: 'end_minus_begin_wt_percent' = 9 is not quarter 4 - quarter 1");
+    snprintf(quarters, sizeof quarters, q4, "1e308");
+    snprintf(text, sizeof text, "{\"nominal_wt_percent\": 25, %s}", quarters);
+    assert_int_equal(ms_report_read_json(tu_write("bad6.json", text), &rep), MS_ERR_INPUT);
+    assert_message_has("bad6.json: quarters[3]: 'wt_percent' = 1e+308 is not a filler content");
+    snprintf(quarters, sizeof quarters, q4, "NaN");
+    snprintf(text, sizeof text, "{\"nominal_wt_percent\": 25, %s}", quarters);
+    assert_int_equal(ms_report_read_json(tu_write("bad7.json", text), &rep), MS_ERR_INPUT);
+    assert_message_has("bad7.json: quarters[3]: 'wt_percent' = nan is not a number");
+    /* truncated: said so, not json-c's state name */
+    assert_int_equal(ms_report_read_json(tu_write("bad8.json", "{\"quarters\": [{"), &rep),
+                     MS_ERR_INPUT);
+    assert_message_has("bad8.json: not a whole JSON file: truncated");
 }
 
 /* Seeds: the combined report is the mean of the seeds run one by one, its

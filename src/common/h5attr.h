@@ -1,6 +1,7 @@
 /* moldseg — HDF5 attributes and datasets (private): the one writer and
  * reader of the string and scalar attributes, and the one dataset writer,
- * of the field cache and the checkpoints.
+ * of the field cache and the checkpoints, and the message of a file that
+ * cannot be opened (truncated, damaged).
  * Readers refuse what would not fit: an attribute must hold one value (an
  * array attribute read into one variable would write past it). */
 #ifndef MOLDSEG_COMMON_H5ATTR_H

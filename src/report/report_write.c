@@ -457,6 +457,11 @@ int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixtur
             rc = ms_error(MS_ERR_INPUT, "%s: quarters[%zu] has no number 'wt_percent'", path, q);
         else /* null: a quarter the melt did not reach */
             wt[q] = json_object_is_type(v, json_type_null) ? NAN : json_object_get_double(v);
+        /* as ms_report_read_json: a content, or null (NaN is no JSON number) */
+        if (rc == MS_OK && !json_object_is_type(v, json_type_null) &&
+            !(wt[q] >= 0 && wt[q] <= 100))
+            rc = ms_error(MS_ERR_INPUT, "%s: quarters[%zu]: 'wt_percent' = %g is not a filler "
+                          "content (0 to 100 wt%%)", path, q, wt[q]);
     }
     json_object *m;
     if (mixture && nmixture)

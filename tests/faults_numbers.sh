@@ -146,6 +146,8 @@ else
     fail=1
 fi
 expect "a missing scene is bad input" 2 "No such file or directory" "$m" run "$work/none.ini"
+expect "a missing --resume is bad input" 2 "--resume $work/none.h5: cannot open: No such file" \
+    "$m" run "$fx/scenes/demo.ini" --resume "$work/none.h5"
 "$m" man >"$work/out" 2>/dev/null
 has "man page: exit status 74" out "EX_IOERR"
 

@@ -45,6 +45,7 @@
  * Linux) and the same moldseg version.
  */
 #include "dem/sim_private.h"
+#include "common/fileio.h"
 #include "common/h5attr.h"
 
 #include "moldseg/error.h"
@@ -397,7 +398,8 @@ static hid_t open_checked(const char *path, size_t n, const struct ms_run_identi
     *rc = MS_ERR_INPUT;
     struct stat st;
     if (stat(path, &st) != 0) {
-        *rc = ms_error(MS_ERR_IO, "--resume %s: cannot open: %s", path, strerror(errno));
+        *rc = ms_error(ms_file_status(errno), "--resume %s: cannot open: %s", path,
+                       strerror(errno));
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {

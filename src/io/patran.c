@@ -314,7 +314,7 @@ int ms_patran_read(const char *path, struct ms_mesh *m)
     size_t n;
     char *buf = ms_file_read_all(path, &n);
     if (!buf)
-        return MS_ERR_IO;
+        return ms_file_status(errno); /* the message is ms_file_read_all's */
     int rc = ms_patran_read_buffer(path, buf, n, m);
     free(buf);
     return rc;

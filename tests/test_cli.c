@@ -179,6 +179,7 @@ static void dry_run_burnoff_compare(void **state)
                           "steps", "planned_bead_steps"};
     /* the dry run estimates the run time from the planned bead-steps */
     assert_true(tu_contains(out_text, "bead-steps planned a seed x "));
+    assert_true(tu_contains(out_text, "likely high"));
     assert_true(tu_contains(out_text, " s CPU a seed"));
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
         if (!json_object_object_get_ex(root, keys[k], &v))
@@ -604,8 +605,9 @@ static void bad_input(void **state)
                    "--help)");
     const char *m1[] = {"convert", "in.xml", "-o", tmp("never0.h5"), "--map", "Skin=skin", NULL};
     assert_int_equal(run(m1), 2);
-    assert_err_has("moldseg convert: --map NAME=fill_time|velocity|frozen (see moldseg convert "
-                   "--help)");
+    assert_err_has("moldseg convert: map = Skin=skin: expected NAME=QUANTITY, QUANTITY one of "
+                   "fill_time, velocity, frozen, shear_rate, viscosity, temperature (see moldseg "
+                   "convert --help)");
     assert_false(exists(tmp("never0.h5")));
 
     /* importer: a bad number in the velocity table */

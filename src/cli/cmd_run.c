@@ -92,6 +92,14 @@ struct run_opts {
 };
 
 /* The run's identity for checkpoints: the effective scene and the export. */
+/* Where the human report goes: standard output, unless --json - or --csv -
+ * put machine output there (then stderr, so that the output parses). */
+static FILE *human_out(const struct run_opts *o)
+{
+    int machine = (o->json && strcmp(o->json, "-") == 0) || (o->csv && strcmp(o->csv, "-") == 0);
+    return machine ? stderr : stdout;
+}
+
 struct run_identity {
     char scene[32768];
     char export_files[16384];
@@ -253,8 +261,9 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
     if (!rc && group)
         rc = ms_report_compare(&rep, group);
     if (!rc) {
-        printf("moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
-        ms_report_print(&rep, stdout);
+        FILE *human = human_out(o);
+        fprintf(human, "moldseg run: %s\n", scene->name[0] ? scene->name : scene->path);
+        ms_report_print(&rep, human);
         /* CPU time of this process, per bead-step of this process */
         unsigned long long work = rep.counts.bead_steps - rep.resumed_bead_steps;
         if (!o->quiet && rep.resumed_at_s >= 0)
@@ -370,7 +379,7 @@ int ms_cli_run(int argc, char **argv)
     size_t nsets = 0;
     int c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         switch (c) {
         case 's':
             if (nsets == sizeof sets / sizeof sets[0])
@@ -415,7 +424,7 @@ int ms_cli_run(int argc, char **argv)
             break;
         }
         case 'h': ms_cli_help_run(stdout); return 0;
-        default: return ms_cli_usage("run", "unknown option");
+        default: return ms_cli_bad_option("run", c, argv, longopts);
         }
     }
     if (optind + 1 != argc)
@@ -478,14 +487,20 @@ int ms_cli_run(int argc, char **argv)
         if (!rc)
             rc = ms_sim_measure_cost(&scene, fields, 0.3, &ns, &calib, &csteps);
         if (!rc) {
-            printf("moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
-            ms_plan_print(&plan, &scene, stdout);
+            FILE *human = human_out(&o);
+            fprintf(human, "moldseg run --dry-run: %s\n", scene.name[0] ? scene.name : scene.path);
+            ms_plan_print(&plan, &scene, human);
             size_t seeds = scene.seeds ? scene.seeds : 1;
-            printf("estimate       %.3g bead-steps planned a seed x %.0f ns CPU each (measured on "
-                   "the first %lu steps, %llu bead-steps) = %.0f s CPU a seed, %zu seed%s; an "
-                   "upper estimate (the first steps carry fewer beads)\n",
-                   plan.planned_bead_steps, ns, csteps, calib,
-                   1e-9 * ns * plan.planned_bead_steps, seeds, seeds == 1 ? "" : "s");
+            /* the cost measured on the first steps, which carry fewer
+             * beads: each step's fixed work weighs more there, so the
+             * figure is rather high than low */
+            double cpu_seed = 1e-9 * ns * plan.planned_bead_steps;
+            fprintf(human, "estimate       %.0f s CPU a seed", cpu_seed);
+            if (seeds > 1)
+                fprintf(human, ", %.0f s for the %zu seeds", cpu_seed * (double)seeds, seeds);
+            fprintf(human, " (%.3g bead-steps planned a seed x %.0f ns CPU a bead-step, as the "
+                    "first %lu steps took: %llu bead-steps); likely high, as those steps "
+                    "carry fewer beads\n", plan.planned_bead_steps, ns, csteps, calib);
         }
         if (!rc && o.json)
             rc = ms_plan_write_json(&plan, &scene, o.json);

@@ -1,6 +1,7 @@
 /* moldseg — HDF5 attributes and datasets (private): the one writer and
  * reader of the string and scalar attributes, and the one dataset writer,
- * of the field cache and the checkpoints.
+ * of the field cache and the checkpoints, and the message of a file that
+ * cannot be opened (truncated, damaged).
  * Readers refuse what would not fit: an attribute must hold one value (an
  * array attribute read into one variable would write past it). */
 #ifndef MOLDSEG_COMMON_H5ATTR_H
@@ -33,5 +34,11 @@ char *ms_h5_get_string_attr(hid_t loc, const char *name);
  * an error, not a crash inside libhdf5), no time stamps (the same data
  * give the same bytes). Negative when it cannot be created. */
 hid_t ms_h5_create(const char *path);
+
+/* The message of an HDF5 file that H5Fopen refused, as precise as the
+ * file lets it be: truncated (shorter than the end-of-file address its
+ * superblock names), damaged, or the system's reason; `what` names the
+ * file's role ("the HDF5 file", "the cache"). MS_ERR_INPUT. */
+int ms_h5_open_error(const char *path, const char *what);
 
 #endif /* MOLDSEG_COMMON_H5ATTR_H */

@@ -1,5 +1,6 @@
 /* moldseg — a result JSON (ms_report_write_json) read back into a report:
  * what a plot of it needs. */
+#include "common/jsonout.h"
 #include "moldseg/report.h"
 
 #include "moldseg/error.h"
@@ -26,13 +27,21 @@ static int get_number(json_object *o, const char *key, double dflt, double *v)
     if (!json_object_is_type(m, json_type_double) && !json_object_is_type(m, json_type_int))
         return -1;
     *v = json_object_get_double(m);
-    return 0;
+    /* NaN and Infinity are no JSON numbers (json-c reads them): refused,
+     * not taken for null */
+    return isfinite(*v) ? 0 : -2;
 }
 
 static int read_bin(const char *path, const char *array, size_t i, json_object *e,
                     struct ms_bin *b)
 {
     double filled;
+    static const char *const keys[] = {"x_start_m", "x_end_m", "wt_percent", "wt_se_percent",
+                                       "filled"};
+    for (size_t k = 0; json_object_is_type(e, json_type_object) && k < 5; k++)
+        if (get_number(e, keys[k], 0.0, &filled) == -2)
+            return ms_error(MS_ERR_INPUT, "%s: %s[%zu]: '%s' = %g is not a number", path, array,
+                            i, keys[k], filled);
     if (!json_object_is_type(e, json_type_object) ||
         get_number(e, "x_start_m", NAN, &b->x_start_m) || get_number(e, "x_end_m", NAN, &b->x_end_m) ||
         get_number(e, "wt_percent", NAN, &b->wt_percent) ||
@@ -42,6 +51,15 @@ static int read_bin(const char *path, const char *array, size_t i, json_object *
         return ms_error(MS_ERR_INPUT, "%s: %s[%zu] needs numbers x_start_m < x_end_m and "
                         "wt_percent (is it a moldseg result?)", path, array, i);
     b->filled = filled;
+    /* a content is a fraction of the mass, its standard error no larger:
+     * an edited or damaged result is refused, not averaged in (null, a bin
+     * the melt did not reach, reads as NAN) */
+    if (!isnan(b->wt_percent) && !(b->wt_percent >= 0 && b->wt_percent <= 100))
+        return ms_error(MS_ERR_INPUT, "%s: %s[%zu]: 'wt_percent' = %g is not a filler content "
+                        "(0 to 100 wt%%)", path, array, i, b->wt_percent);
+    if (!isnan(b->wt_se_percent) && !(b->wt_se_percent >= 0 && b->wt_se_percent <= 100))
+        return ms_error(MS_ERR_INPUT, "%s: %s[%zu]: 'wt_se_percent' = %g is not a standard "
+                        "error of a content (0 to 100 wt%%)", path, array, i, b->wt_se_percent);
     if (!isfinite(b->wt_se_percent))
         b->wt_se_percent = 0.0;
     return MS_OK;
@@ -87,10 +105,10 @@ int ms_report_read_json(const char *path, struct ms_report *out)
 {
     memset(out, 0, sizeof *out);
     out->resumed_at_s = -1;
-    json_object *root = json_object_from_file(path);
-    if (!root)
-        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
-                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *root;
+    int read_rc = ms_json_read_file(path, &root);
+    if (read_rc)
+        return read_rc;
     int rc = MS_OK;
     json_object *qs, *pr, *m;
     if (!json_object_is_type(root, json_type_object) ||
@@ -114,6 +132,24 @@ int ms_report_read_json(const char *path, struct ms_report *out)
         rc = ms_error(MS_ERR_INPUT, "%s: 'end_minus_begin_se_percent' is not a number", path);
     if (!rc && (get_number(root, "injection_rate_cm3_s", 0.0, &rate) || !isfinite(rate)))
         rc = ms_error(MS_ERR_INPUT, "%s: 'injection_rate_cm3_s' is not a number", path);
+    /* end - begin is quarter 4 - quarter 1 (of each seed, then averaged:
+     * the same but for rounding) */
+    double q1 = out->quarters[0].wt_percent, q4 = out->quarters[MS_QUARTERS - 1].wt_percent;
+    double emb = out->end_minus_begin_wt_percent;
+    if (!rc && isfinite(q1) && isfinite(q4) && !isnan(emb) &&
+        !(fabs(emb - (q4 - q1)) <= 1e-9 * (1.0 + fabs(q4 - q1))))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'end_minus_begin_wt_percent' = %g is not quarter 4 - "
+                      "quarter 1 (%g - %g = %g)", path, emb, q4, q1, q4 - q1);
+    if (!rc && !isnan(out->end_minus_begin_se_percent) &&
+        !(out->end_minus_begin_se_percent >= 0 && out->end_minus_begin_se_percent <= 200))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'end_minus_begin_se_percent' = %g is not a standard "
+                      "error of a difference of contents", path, out->end_minus_begin_se_percent);
+    if (!rc && !(out->nominal_wt_percent > 0 && out->nominal_wt_percent < 100))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'nominal_wt_percent' = %g is not a filler content", path,
+                      out->nominal_wt_percent);
+    if (!rc && !(rate >= 0 && rate < 1e9))
+        rc = ms_error(MS_ERR_INPUT, "%s: 'injection_rate_cm3_s' = %g is not an injection rate",
+                      path, rate);
     out->seeds = (size_t)seeds;
     out->injection_rate_cm3_s = rate;
     if (!rc && json_object_object_get_ex(root, "profile", &pr)) {

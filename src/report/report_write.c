@@ -479,13 +479,22 @@ int ms_report_write_csv(const struct ms_report *r, const char *path)
     FILE *fp = open_memstream(&buf, &len);
     if (!fp)
         return ms_error(MS_ERR_NOMEM, "out of memory");
-    fprintf(fp, "bin,x_start_mm,x_end_mm,wt_percent,particles,captured%s\n",
+    /* with several seeds each content has its standard error over them
+     * (as the profile below and the JSON); one seed keeps the columns it
+     * always had */
+    fprintf(fp, "bin,x_start_mm,x_end_mm,wt_percent%s,particles,captured%s\n",
+            r->seeds > 1 ? ",wt_se_percent" : "",
             r->has_comparison ? ",measured_wt_percent,measured_sd_wt_percent,samples" : "");
     for (int q = 0; q < MS_QUARTERS; q++) {
         const struct ms_bin *b = &r->quarters[q];
         fprintf(fp, "%d,%.6g,%.6g,", q + 1, b->x_start_m * 1e3, b->x_end_m * 1e3);
         if (isfinite(b->wt_percent)) /* empty: not filled */
             fprintf(fp, "%.6f", b->wt_percent);
+        if (r->seeds > 1) {
+            fputc(',', fp);
+            if (isfinite(b->wt_percent) && isfinite(b->wt_se_percent))
+                fprintf(fp, "%.6f", b->wt_se_percent);
+        }
         fprintf(fp, ",%zu,%zu", b->particles, b->frozen);
         if (r->has_comparison) {
             const struct ms_comparison *c = &r->comparison;
@@ -534,10 +543,10 @@ int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
 int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixture,
                           size_t nmixture, double *rate)
 {
-    json_object *root = json_object_from_file(path);
-    if (!root)
-        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
-                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *root;
+    int read_rc = ms_json_read_file(path, &root);
+    if (read_rc)
+        return read_rc;
     json_object *qs;
     int rc = MS_OK;
     if (!json_object_object_get_ex(root, "quarters", &qs) ||
@@ -553,6 +562,11 @@ int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixtur
             rc = ms_error(MS_ERR_INPUT, "%s: quarters[%zu] has no number 'wt_percent'", path, q);
         else /* null: a quarter the melt did not reach */
             wt[q] = json_object_is_type(v, json_type_null) ? NAN : json_object_get_double(v);
+        /* as ms_report_read_json: a content, or null (NaN is no JSON number) */
+        if (rc == MS_OK && !json_object_is_type(v, json_type_null) &&
+            !(wt[q] >= 0 && wt[q] <= 100))
+            rc = ms_error(MS_ERR_INPUT, "%s: quarters[%zu]: 'wt_percent' = %g is not a filler "
+                          "content (0 to 100 wt%%)", path, q, wt[q]);
     }
     json_object *m;
     if (mixture && nmixture)

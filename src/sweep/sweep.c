@@ -13,6 +13,7 @@
 #include "moldseg/scene.h"
 #include "ms_config.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -492,7 +493,7 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
     size_t len;
     char *text = ms_file_read_all(path, &len);
     if (!text)
-        return ms_error(MS_ERR_IO, "%s: cannot open the campaign file", path);
+        return ms_error(ms_file_status(errno), "the campaign file %s", ms_error_message());
     if (memchr(text, '\0', len)) {
         free(text);
         return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text campaign file", path);
@@ -598,9 +599,16 @@ static int run_job(struct work *w, size_t j)
     struct ms_report rep;
     int rc = ms_run_seeds(sc, w->fields[job->case_index], w->job_threads, NULL, &rep);
     free(sc);
-    if (rc)
+    if (rc) {
+        /* a seed's own failure already says "seed N: ..." (ms_run_seeds) */
+        char seed[48];
+        snprintf(seed, sizeof seed, "seed %lu: ", job->seed);
+        const char *msg = ms_error_message();
+        if (strncmp(msg, seed, strlen(seed)) == 0)
+            return ms_error(rc, "case '%s', %s", w->s->cases[job->case_index].label, msg);
         return ms_error(rc, "case '%s', seed %lu: %s", w->s->cases[job->case_index].label,
-                        job->seed, ms_error_message());
+                        job->seed, msg);
+    }
     for (int q = 0; q < MS_QUARTERS; q++) {
         job->wt_percent[q] = rep.quarters[q].wt_percent;
         job->beads[q] = rep.quarters[q].particles;
@@ -719,8 +727,11 @@ int ms_sweep_summarise(const struct ms_sweep *s, size_t c, struct ms_sweep_summa
         }
     }
     /* no RMSE where no quarter is both measured and reached */
+    double se[MS_QUARTERS]; /* of the mean over the seeds, as a run of them has it */
+    for (int q = 0; q < MS_QUARTERS; q++)
+        se[q] = n > 1 ? out->wt_sd[q] / sqrt((double)n) : 0.0;
     out->has_comparison = s->cases[c].has_measured &&
-                          ms_compare_quarters(out->wt_mean, &s->cases[c].measured,
+                          ms_compare_quarters(out->wt_mean, se, &s->cases[c].measured,
                                               &out->comparison) == MS_OK;
     return MS_OK;
 }

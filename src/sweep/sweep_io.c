@@ -110,6 +110,7 @@ int ms_sweep_write_shard(const struct ms_sweep *s, const char *path)
 /* Readers of one shard file; each failure names the file and the field. */
 struct rd {
     const char *path;
+    const char *where; /* "job N (case 'L', seed S)" while a job is read; else NULL */
     int rc;
 };
 
@@ -156,8 +157,15 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
     }
     for (size_t q = 0; a && !r->rc && q < MS_QUARTERS; q++) {
         json_object *v = json_object_array_get_idx(a, q);
-        if (d && (v == NULL || json_object_is_type(v, json_type_double) ||
-                  json_object_is_type(v, json_type_int)))
+        if (d && v && json_object_is_type(v, json_type_double) &&
+            !isfinite(json_object_get_double(v)))
+            /* NaN and Infinity are no JSON numbers (json-c reads them): not
+             * taken for null, a quarter not filled */
+            r->rc = ms_error(MS_ERR_INPUT, "%s: %s%s'%s'[%zu] = %g is not a number", r->path,
+                             r->where ? r->where : "", r->where ? ": " : "", key, q,
+                             json_object_get_double(v));
+        else if (d && (v == NULL || json_object_is_type(v, json_type_double) ||
+                       json_object_is_type(v, json_type_int)))
             d[q] = v ? json_object_get_double(v) : NAN;
         else if (z && json_object_is_type(v, json_type_int) && json_object_get_int64(v) >= 0)
             z[q] = (size_t)json_object_get_int64(v);
@@ -167,14 +175,26 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
     }
 }
 
+/* Every number of d (NAN, a quarter not filled, aside when may_be_null)
+ * within lo .. hi: an edited or damaged shard is refused, naming the file,
+ * the case or job (`where`), the field and the value. */
+static void check_quarters(struct rd *r, const char *where, const char *key, const double *d,
+                           double lo, double hi, int may_be_null, const char *what)
+{
+    for (size_t q = 0; !r->rc && q < MS_QUARTERS; q++)
+        if (isnan(d[q]) ? !may_be_null : !(d[q] >= lo && d[q] <= hi))
+            r->rc = ms_error(MS_ERR_INPUT, "%s: %s: '%s'[%zu] = %g is not %s (%g to %g)", r->path,
+                             where, key, q, d[q], what, lo, hi);
+}
+
 /* One shard file into a campaign (its cases and its jobs). */
 static int read_shard(const char *path, struct ms_sweep **out)
 {
     *out = NULL;
-    json_object *root = json_object_from_file(path);
-    if (!root)
-        return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,
-                        json_util_get_last_err() ? json_util_get_last_err() : "parse error");
+    json_object *root;
+    int read_rc = ms_json_read_file(path, &root);
+    if (read_rc)
+        return read_rc;
     struct rd r = {.path = path};
     char fmt[64];
     get_str(&r, root, "format", fmt, sizeof fmt);
@@ -255,7 +275,23 @@ static int read_shard(const char *path, struct ms_sweep **out)
             get_quarters(&r, m, "count", NULL, cs->measured.count);
             get_quarters(&r, m, "mean_wt_percent", cs->measured.mean_percent, NULL);
             get_quarters(&r, m, "sd_wt_percent", cs->measured.sd_percent, NULL);
+            char where[MS_SWEEP_LABEL_MAX + 32];
+            snprintf(where, sizeof where, "case '%s' measured", cs->label);
+            /* a content is a fraction of the mass; its spread no larger */
+            check_quarters(&r, where, "mean_wt_percent", cs->measured.mean_percent, 0, 100,
+                           1, "a filler content");
+            check_quarters(&r, where, "sd_wt_percent", cs->measured.sd_percent, 0, 100, 1,
+                           "a spread of contents");
         }
+        if (!r.rc && !(cs->weight_percent > 0 && cs->weight_percent < 100))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: case '%s': 'weight_percent' = %g is not a filler "
+                            "content (above 0, below 100)", path, cs->label, cs->weight_percent);
+        if (!r.rc && !(cs->rate_cm3_s > 0 && cs->rate_cm3_s < 1e9))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: case '%s': 'injection_rate_cm3_s' = %g is not an "
+                            "injection rate", path, cs->label, cs->rate_cm3_s);
+        if (!r.rc && !(cs->diameter_um > 0 && cs->diameter_um < 1e6))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: case '%s': 'diameter_um' = %g is not a bead "
+                            "diameter", path, cs->label, cs->diameter_um);
     }
     if (!r.rc)
         r.rc = ms_sweep_alloc_jobs(s);
@@ -277,18 +313,33 @@ static int read_shard(const char *path, struct ms_sweep **out)
                                 j, jb->case_index, jb->seed);
             break;
         }
+        char where[MS_SWEEP_LABEL_MAX + 64];
+        snprintf(where, sizeof where, "job %lld (case '%s', seed %lu)", j,
+                 s->cases[jb->case_index].label, jb->seed);
+        r.where = where;
         get_quarters(&r, o, "wt_percent", jb->wt_percent, NULL);
         get_quarters(&r, o, "beads", NULL, jb->beads);
         get_quarters(&r, o, "captured", NULL, jb->captured);
         json_object *v = NULL;
         if (!r.rc && json_object_object_get_ex(o, "end_minus_begin_wt_percent", &v) &&
-            (v == NULL || json_object_is_type(v, json_type_double) ||
-             json_object_is_type(v, json_type_int)))
+            (v == NULL || json_object_is_type(v, json_type_int) ||
+             (json_object_is_type(v, json_type_double) && isfinite(json_object_get_double(v)))))
             jb->end_minus_begin_wt_percent = v ? json_object_get_double(v) : NAN;
         else if (!r.rc)
             r.rc = ms_error(MS_ERR_INPUT, "%s: job %lld has no 'end_minus_begin_wt_percent'",
                             path, j);
         jb->bead_steps = (unsigned long long)get_int(&r, o, "bead_steps", 0, INT64_MAX);
+        r.where = NULL;
+        check_quarters(&r, where, "wt_percent", jb->wt_percent, 0, 100, 1, "a filler content");
+        /* end - begin is quarter 4 - quarter 1 of the same job, as written
+         * (17 digits: exact but for the last bit of the subtraction) */
+        double q1 = jb->wt_percent[0], q4 = jb->wt_percent[MS_QUARTERS - 1];
+        double want = q4 - q1, got = jb->end_minus_begin_wt_percent;
+        if (!r.rc && (isnan(want) != isnan(got) ||
+                      (!isnan(want) && !(fabs(got - want) <= 1e-9 * (1.0 + fabs(want))))))
+            r.rc = ms_error(MS_ERR_INPUT, "%s: %s: 'end_minus_begin_wt_percent' = %g is not "
+                            "quarter 4 - quarter 1 (%g - %g = %g)", path, where, got, q4, q1,
+                            want);
         jb->done = !r.rc;
     }
     json_object_put(root);
@@ -343,6 +394,18 @@ static int same_campaign(const struct ms_sweep *a, const char *pa, const struct 
         if (strcmp(x->label, y->label))
             return ms_error(MS_ERR_INPUT, "%s and %s: case %zu is '%s' and '%s'", pa, pb, c + 1,
                             x->label, y->label);
+        /* what the merged table prints of a case: the same in every shard,
+         * or the result would depend on the order of the files */
+        if (strcmp(x->mixture, y->mixture) || x->rate_cm3_s != y->rate_cm3_s ||
+            x->diameter_um != y->diameter_um || x->weight_percent != y->weight_percent)
+            return ms_error(MS_ERR_INPUT, "%s and %s: case '%s' differs: mixture '%s' and '%s', "
+                            "%g and %g cm3/s, %g and %g um, %g and %g wt%%", pa, pb, x->label,
+                            x->mixture, y->mixture, x->rate_cm3_s, y->rate_cm3_s, x->diameter_um,
+                            y->diameter_um, x->weight_percent, y->weight_percent);
+        if (x->has_measured && y->has_measured && strcmp(x->measured_path, y->measured_path))
+            return ms_error(MS_ERR_INPUT, "%s and %s: case '%s' is compared with different sheets "
+                            "('%s' and '%s')", pa, pb, x->label, x->measured_path,
+                            y->measured_path);
         if (strcmp(x->identity, y->identity)) {
             char d[1024];
             first_difference(x->identity, y->identity, d, sizeof d);

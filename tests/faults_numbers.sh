@@ -87,11 +87,17 @@ python3 - "$work/r2.csv" "$work/r2.json" <<'EOF' || fail=1
 import csv, json, sys
 rows = list(csv.reader(open(sys.argv[1])))
 res = json.load(open(sys.argv[2]))
+# (two seeds may give one quarter the same count: an error of 0 there, so
+# the check asks the JSON's value in every quarter and one above 0)
+ses = []
 for q in range(4):
     se = float(rows[1 + q][4])
     want = res["quarters"][q]["wt_se_percent"]
-    if not (se > 0 and abs(se - want) < 1e-6):
+    if not (se >= 0 and abs(se - want) < 1e-6):
         sys.exit("FAIL CSV quarter %d: wt_se_percent %g, the JSON's %g" % (q + 1, se, want))
+    ses.append(se)
+if not max(ses) > 0:
+    sys.exit("FAIL CSV: no quarter has a standard error above 0")
 print("ok   CSV standard errors are the JSON's")
 EOF
 lacks "stokes overlap place tracked" run2.out 'largest overlap [0-9.]+ % of d at t = 0 s, x = 0 mm'

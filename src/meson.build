@@ -67,6 +67,9 @@ libmoldseg_sources = files(
   'sweep/sweep.c',
   'sweep/sweep_io.c',
   'plot/plot.c',
+  'plot/plot_fit.c',
+  'fit/fit.c',
+  'fit/fit_io.c',
   'vis/xdmf.c',
   'vis/particles.c',
   'vis/cache_xdmf.c',
@@ -95,7 +98,7 @@ moldseg_dep = declare_dependency(
   dependencies : libmoldseg_deps)
 
 moldseg_exe = executable('moldseg',
-  ms_commit_h, files('cli/main.c', 'cli/commands.c', 'cli/util.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c'),
+  ms_commit_h, files('cli/main.c', 'cli/commands.c', 'cli/util.c', 'cli/cmd_run.c', 'cli/cmd_burnoff.c', 'cli/cmd_compare.c', 'cli/cmd_convert.c', 'cli/cmd_inspect.c', 'cli/cmd_man.c', 'cli/cmd_sweep.c', 'cli/cmd_fit.c'),
   include_directories : [inc, src_inc, config_inc],
   dependencies : moldseg_dep,
   install : true)

@@ -12,6 +12,7 @@
  *   plot.h     plots (PNG, SVG) of a run and of a campaign
  *   vis.h      ParaView outputs: particles file, XDMF sidecars
  *   sweep.h    campaigns: cases x seeds, shards, merge
+ *   fit.h      calibration: scene constants fitted to a campaign's sheets
  *   output.h   every output written whole or not at all
  *   error.h    messages and status codes
  *   constants.h defaults and their sources
@@ -25,6 +26,7 @@
 #include "moldseg/dem.h"
 #include "moldseg/error.h"
 #include "moldseg/fields.h"
+#include "moldseg/fit.h"
 #include "moldseg/import.h"
 #include "moldseg/output.h"
 #include "moldseg/plot.h"

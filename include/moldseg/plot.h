@@ -82,6 +82,24 @@ struct ms_plot_case {
 MS_API int ms_plot_campaign(const char *path, const char *title,
                             const struct ms_plot_case *cases, size_t n);
 
+/* The objective of a fit along one parameter (moldseg fit): the points
+ * (x, RMSE wt%) in order of x, the fitted value and its interval, the
+ * RMSE there and at the interval's edge. */
+struct ms_plot_fit_curve {
+    const char *label;             /* the key */
+    size_t n;
+    const double *xy;              /* n pairs x, RMSE */
+    int log_x;                     /* a log axis */
+    double value, low, high, rmse, rmse_edge;
+};
+
+/* A fit's plot: one panel per parameter (its curve, the value as a line,
+ * the interval and the edge RMSE dashed) and one of the simulated against
+ * the measured quarters at the fitted values (`points`: n triples measured,
+ * simulated, measured sd; the line of equality). MS_ERR_INPUT for no
+ * curve, no point, a non-finite value, or a bad path. */
+MS_API int ms_plot_fit(const char *path, const char *title, const struct ms_plot_fit_curve *curves, size_t ncurves, const double *points, size_t npoints);
+
 #ifdef __cplusplus
 }
 #endif

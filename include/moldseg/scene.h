@@ -108,6 +108,12 @@ MS_API int ms_scene_describe(const struct ms_scene *s, char *buf, size_t n);
 struct ms_scene_key_info {
     const char *section, *key, *help;
     const char *unit, *range;
+    /* a real number (not whole, not text): its range as written, min < v
+     * (min_open) or min <= v, and v <= max (HUGE_VAL: none); what `fit`
+     * checks bounds against */
+    int real;
+    double min, max;
+    int min_open;
 };
 MS_API size_t ms_scene_keys(const struct ms_scene_key_info **keys);
 

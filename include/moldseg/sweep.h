@@ -107,9 +107,25 @@ typedef void (*ms_sweep_progress_fn)(void *arg, size_t jobs_done, size_t jobs_to
                                      const char *case_label, unsigned long seed);
 
 /* Run the jobs of shard `shard` of `nshards` (0 of 0: all), `threads` jobs
- * at once (0: the cores / s->job_threads), each on s->job_threads threads. */
+ * at once (0: the cores / s->job_threads), each on s->job_threads threads.
+ * Every job's earlier result is forgotten first (a campaign may be run
+ * again, after ms_sweep_set). */
 MS_API int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned threads,
                         ms_sweep_progress_fn progress, void *arg);
+
+/* Run only the jobs of the cases c with use[c] non-zero (NULL: every case),
+ * as ms_sweep_run otherwise; the other cases' jobs are left not done. The
+ * field caches a run reads are kept with the campaign for the next run
+ * (until ms_sweep_free, or an ms_sweep_set that changes them). */
+MS_API int ms_sweep_run_cases(struct ms_sweep *s, const unsigned char *use, unsigned threads, ms_sweep_progress_fn progress, void *arg);
+
+/* One scene-key override "SECTION.KEY=VALUE" on every case's effective
+ * scene, after the campaign's own (as a last `[campaign] set`): each case
+ * checked (ms_scene_set, ms_scene_validate) before any is changed, their
+ * identities made again. Not numerics.seed, seeds or threads (the
+ * campaign's own). MS_ERR_INPUT naming the case. What `fit` uses to try a
+ * value. */
+MS_API int ms_sweep_set(struct ms_sweep *s, const char *assignment);
 
 /* A shard's jobs as JSON (with the whole campaign's cases, so that merging
  * needs no campaign file). */

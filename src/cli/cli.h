@@ -12,6 +12,7 @@ int ms_cli_convert(int argc, char **argv);
 int ms_cli_inspect(int argc, char **argv);
 int ms_cli_sweep(int argc, char **argv);
 int ms_cli_merge(int argc, char **argv);
+int ms_cli_fit(int argc, char **argv);
 
 /* One command of the program. The table of them (commands.c) drives the
  * dispatch (main.c), the usage and the manual page (cmd_man.c). */
@@ -35,6 +36,7 @@ void ms_cli_help_convert(FILE *out);
 void ms_cli_help_inspect(FILE *out);
 void ms_cli_help_sweep(FILE *out);
 void ms_cli_help_merge(FILE *out);
+void ms_cli_help_fit(FILE *out);
 int ms_cli_man(FILE *out);
 
 /* ---- shared by the commands (util.c) ---- */

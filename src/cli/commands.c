@@ -14,6 +14,7 @@ const struct ms_cli_command ms_cli_commands[] = {
     {"inspect", "inspect FILE...    what export files hold (any format)", ms_cli_inspect, ms_cli_help_inspect},
     {"sweep", "sweep CAMPAIGN.ini a campaign of cases x seeds (or one --shard I/N of it)", ms_cli_sweep, ms_cli_help_sweep},
     {"merge", "merge SHARD.json...  the results table of a campaign's shards", ms_cli_merge, ms_cli_help_merge},
+    {"fit", "fit CAMPAIGN.ini --param SECTION.KEY=LO:HI  scene constants fitted to the campaign's sheets", ms_cli_fit, ms_cli_help_fit},
 };
 const size_t ms_cli_n_commands = sizeof ms_cli_commands / sizeof ms_cli_commands[0];
 

@@ -9,6 +9,8 @@
  * stream is restored afterwards. */
 #include "moldseg/plot.h"
 
+#include "plot/plot_private.h"
+
 #include "moldseg/error.h"
 #include "moldseg/output.h"
 
@@ -26,10 +28,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* cmap0 indices */
-enum { C_BG = 0, C_FG = 1, C_GRID = 2, C_SIM = 3, C_PROFILE = 4, C_MEAS = 5, C_NOMINAL = 6,
-       C_SERIES = 7 };
-#define NSERIES_COLOURS 9
 static const int palette[C_SERIES + NSERIES_COLOURS][3] = {
     {255, 255, 255}, {0, 0, 0},     {190, 190, 190}, {0, 90, 170},  {86, 160, 220},
     {213, 94, 0},    {90, 90, 90},
@@ -43,14 +41,6 @@ static const int palette[C_SERIES + NSERIES_COLOURS][3] = {
 #define NSYMBOLS 5
 static const char *const sym_filled[NSYMBOLS] = {"●", "■", "▲", "◆", "▼"};
 static const char *const sym_open[NSYMBOLS] = {"○", "□", "△", "◇", "▽"};
-
-struct plot_file {
-    char path[PATH_MAX];   /* the destination (resolved) */
-    ms_output *out;        /* the temporary file PLplot writes */
-    const char *device;    /* pngcairo, svgcairo */
-    char title[1024];      /* an SVG's <title> (cairo draws text as glyph outlines) */
-    PLINT old_stream, stream;
-};
 
 /* "pngcairo" or "svgcairo" from the extension; NULL: refused. */
 static const char *device_of(const char *path)
@@ -106,7 +96,7 @@ int ms_plot_check_path(const char *what, const char *path, const char *const *in
 
 /* Check the destination, create the temporary file, open a PLplot stream
  * on it (white page, the palette, the page size). */
-static int plot_open(struct plot_file *pf, const char *what, const char *path)
+int ms_plot_open(struct plot_file *pf, const char *what, const char *path)
 {
     int rc = ms_plot_check_path(what, path, NULL, 0, pf->path, sizeof pf->path);
     if (rc)
@@ -178,7 +168,7 @@ static int png_complete(const char *tmp)
 }
 
 /* End the stream and remove its file (a plot that could not be drawn). */
-static void plot_abort(struct plot_file *pf)
+void ms_plot_abort(struct plot_file *pf)
 {
     plend1();
     plsstrm(pf->old_stream);
@@ -186,7 +176,7 @@ static void plot_abort(struct plot_file *pf)
 }
 
 /* End the stream and put the file in place (or remove it). */
-static int plot_close(struct plot_file *pf, const char *what)
+int ms_plot_close(struct plot_file *pf, const char *what)
 {
     plend1();
     plsstrm(pf->old_stream);
@@ -210,7 +200,7 @@ static int plot_close(struct plot_file *pf, const char *what)
 }
 
 /* Text for PLplot: its escape character '#' doubled. */
-static void plot_text(char *out, size_t n, const char *in)
+void ms_plot_text(char *out, size_t n, const char *in)
 {
     size_t k = 0;
     for (; *in && k + 2 < n; in++) {
@@ -223,7 +213,7 @@ static void plot_text(char *out, size_t n, const char *in)
 
 /* Title (bigger) and a second line under it (may be empty); both are the
  * SVG's <title>. */
-static void plot_titles(struct plot_file *pf, const char *title, const char *subtitle)
+void ms_plot_titles(struct plot_file *pf, const char *title, const char *subtitle)
 {
     char buf[512];
     snprintf(pf->title, sizeof pf->title, "%s%s%s", title, subtitle && subtitle[0] ? ": " : "",
@@ -231,17 +221,17 @@ static void plot_titles(struct plot_file *pf, const char *title, const char *sub
     plcol0(C_FG);
     size_t len = strlen(title); /* a long title in smaller letters, to stay on the page */
     plschr(0.0, len > 64 ? 0.85 : len > 50 ? 1.05 : 1.25);
-    plot_text(buf, sizeof buf, title);
+    ms_plot_text(buf, sizeof buf, title);
     plmtex("t", subtitle && subtitle[0] ? 3.2 : 1.6, 0.5, 0.5, buf);
     plschr(0.0, 1.0);
     if (subtitle && subtitle[0]) {
-        plot_text(buf, sizeof buf, subtitle);
+        ms_plot_text(buf, sizeof buf, subtitle);
         plmtex("t", 2.2, 0.5, 0.5, buf);
     }
 }
 
 /* Range [lo, hi] padded; a span of at least `min_span`. */
-static void pad_range(double *lo, double *hi, double frac, double min_span)
+void ms_plot_pad_range(double *lo, double *hi, double frac, double min_span)
 {
     double span = *hi - *lo;
     if (span < min_span) {
@@ -254,7 +244,7 @@ static void pad_range(double *lo, double *hi, double frac, double min_span)
     *hi += frac * span;
 }
 
-static void grow(double *lo, double *hi, double v)
+void ms_plot_grow(double *lo, double *hi, double v)
 {
     if (isfinite(v)) {
         if (v < *lo)
@@ -267,7 +257,7 @@ static void grow(double *lo, double *hi, double v)
 /* Markers drawn as polygons (exactly centred; text glyphs are not):
  * 0 circle, 1 square, 2 triangle up, 3 diamond, 4 triangle down; `size`
  * the half-width in pixels. */
-static void marker(double x, double y, int shape, int filled, double size)
+void ms_plot_marker(double x, double y, int shape, int filled, double size)
 {
     PLFLT vx0, vx1, vy0, vy1, wx0, wx1, wy0, wy1;
     plgvpd(&vx0, &vx1, &vy0, &vy1);
@@ -320,7 +310,7 @@ static void marker(double x, double y, int shape, int filled, double size)
     }
 }
 
-static void error_bar(double x, double lo, double hi)
+void ms_plot_error_bar(double x, double lo, double hi)
 {
     PLFLT px = x, plo = lo, phi = hi;
     plerry(1, &px, &plo, &phi);
@@ -372,23 +362,23 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     int bars = r->seeds > 1;
     for (int q = 0; q < MS_QUARTERS; q++) {
         const struct ms_bin *b = &r->quarters[q];
-        grow(&x0, &x1, 1e3 * b->x_start_m);
-        grow(&x0, &x1, 1e3 * b->x_end_m);
-        grow(&y0, &y1, b->wt_percent - (bars ? b->wt_se_percent : 0));
-        grow(&y0, &y1, b->wt_percent + (bars ? b->wt_se_percent : 0));
+        ms_plot_grow(&x0, &x1, 1e3 * b->x_start_m);
+        ms_plot_grow(&x0, &x1, 1e3 * b->x_end_m);
+        ms_plot_grow(&y0, &y1, b->wt_percent - (bars ? b->wt_se_percent : 0));
+        ms_plot_grow(&y0, &y1, b->wt_percent + (bars ? b->wt_se_percent : 0));
         if (c && c->have[q]) {
             double sd = isfinite(c->measured_sd_percent[q]) ? c->measured_sd_percent[q] : 0;
-            grow(&y0, &y1, c->measured_percent[q] - sd);
-            grow(&y0, &y1, c->measured_percent[q] + sd);
+            ms_plot_grow(&y0, &y1, c->measured_percent[q] - sd);
+            ms_plot_grow(&y0, &y1, c->measured_percent[q] + sd);
         }
     }
     for (unsigned b = 0; b < r->nprofile; b++)
-        grow(&y0, &y1, r->profile[b].wt_percent);
-    pad_range(&y0, &y1, 0.08, 1.0);
+        ms_plot_grow(&y0, &y1, r->profile[b].wt_percent);
+    ms_plot_pad_range(&y0, &y1, 0.08, 1.0);
     double xpad = 0.02 * (x1 - x0);
 
     struct plot_file pf;
-    if ((rc = plot_open(&pf, what, path)))
+    if ((rc = ms_plot_open(&pf, what, path)))
         return rc;
     plvpor(0.09, 0.97, 0.33, 0.86);
     plwind(x0 - xpad, x1 + xpad, y0, y1);
@@ -438,7 +428,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         if (!xs || !ys) {
             free(xs);
             free(ys);
-            plot_abort(&pf);
+            ms_plot_abort(&pf);
             return ms_error(MS_ERR_NOMEM, "plot: out of memory");
         }
         PLINT k = 0;
@@ -474,9 +464,9 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         plline(2, xs, ys);
         plwidth(1.5);
         if (bars && b->wt_se_percent > 0)
-            error_bar(mid, b->wt_percent - b->wt_se_percent, b->wt_percent + b->wt_se_percent);
+            ms_plot_error_bar(mid, b->wt_percent - b->wt_se_percent, b->wt_percent + b->wt_se_percent);
         plwidth(1.0);
-        marker(mid, b->wt_percent, 0, 1, 7.0);
+        ms_plot_marker(mid, b->wt_percent, 0, 1, 7.0);
     }
 
     /* measured (over the whole quarter): open squares beside its middle, +- sd */
@@ -489,9 +479,9 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
         double m = c->measured_percent[q], sd = c->measured_sd_percent[q];
         plwidth(1.5);
         if (isfinite(sd) && sd > 0)
-            error_bar(mid, m - sd, m + sd);
+            ms_plot_error_bar(mid, m - sd, m + sd);
         plwidth(1.0);
-        marker(mid, m, 1, 0, 7.0);
+        ms_plot_marker(mid, m, 1, 0, 7.0);
     }
 
     /* frame, axes, labels */
@@ -499,7 +489,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
     plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
     plmtex("b", 3.2, 0.5, 0.5, "x along the flow path (mm; 0: gate)");
     plmtex("l", 3.6, 0.5, 0.5, "filler content (wt%)");
-    plot_titles(&pf, title ? title : "Filler content along the flow path", r->name);
+    ms_plot_titles(&pf, title ? title : "Filler content along the flow path", r->name);
 
     /* legend under the axis label */
     char l_sim[128], l_prof[128], l_meas[160], l_nom[64];
@@ -512,7 +502,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
              bars ? " (mean over seeds)" : "");
     if (c) {
         char mix[96];
-        plot_text(mix, sizeof mix, c->mixture);
+        ms_plot_text(mix, sizeof mix, c->mixture);
         snprintf(l_meas, sizeof l_meas, "measured (burnoff%s%s), mean ± sd over specimens",
                  mix[0] ? " " : "", mix);
     }
@@ -543,7 +533,7 @@ int ms_plot_report(const struct ms_report *r, const char *path, const char *titl
              opt, 1.0, 1.0, 1.8, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid,
              scol, sscale, snum, syms);
     plschr(0.0, 1.0);
-    return plot_close(&pf, what);
+    return ms_plot_close(&pf, what);
 }
 
 /* ---- a campaign ----------------------------------------------------------------- */
@@ -615,27 +605,27 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
 
     double r0 = s[0].rate_cm3_s, r1 = s[0].rate_cm3_s, y0 = 0.0, y1 = 0.0;
     for (size_t i = 0; i < n; i++) {
-        grow(&r0, &r1, s[i].rate_cm3_s);
-        grow(&y0, &y1, s[i].diff_mean_wt_percent - s[i].diff_spread_wt_percent);
-        grow(&y0, &y1, s[i].diff_mean_wt_percent + s[i].diff_spread_wt_percent);
+        ms_plot_grow(&r0, &r1, s[i].rate_cm3_s);
+        ms_plot_grow(&y0, &y1, s[i].diff_mean_wt_percent - s[i].diff_spread_wt_percent);
+        ms_plot_grow(&y0, &y1, s[i].diff_mean_wt_percent + s[i].diff_spread_wt_percent);
         if (s[i].has_measured) {
-            grow(&y0, &y1, s[i].measured_diff_wt_percent - s[i].measured_diff_sd_wt_percent);
-            grow(&y0, &y1, s[i].measured_diff_wt_percent + s[i].measured_diff_sd_wt_percent);
+            ms_plot_grow(&y0, &y1, s[i].measured_diff_wt_percent - s[i].measured_diff_sd_wt_percent);
+            ms_plot_grow(&y0, &y1, s[i].measured_diff_wt_percent + s[i].measured_diff_sd_wt_percent);
         }
     }
     int logx = r1 > 5.0 * r0;
     double x0 = logx ? log10(r0) : r0, x1 = logx ? log10(r1) : r1;
     if (logx)
-        pad_range(&x0, &x1, 0.06, 0.0);
+        ms_plot_pad_range(&x0, &x1, 0.06, 0.0);
     else
-        pad_range(&x0, &x1, 0.06, x0 > 0 ? 0.2 * x0 : 1.0);
+        ms_plot_pad_range(&x0, &x1, 0.06, x0 > 0 ? 0.2 * x0 : 1.0);
     if (!logx && x0 < 0 && r0 > 0)
         x0 = 0.0;
-    pad_range(&y0, &y1, 0.08, 1.0);
+    ms_plot_pad_range(&y0, &y1, 0.08, 1.0);
     double dx = 0.012 * (x1 - x0); /* measured points beside the simulated ones */
 
     struct plot_file pf;
-    if ((rc = plot_open(&pf, what, path))) {
+    if ((rc = ms_plot_open(&pf, what, path))) {
         free(s);
         free(start);
         return rc;
@@ -666,7 +656,7 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
     PLFLT *fbuf = malloc((2 * nleg + 2 * n) * sizeof *fbuf);
     if (!labels || !text || !syms || !ibuf || !fbuf) {
         free(labels); free(text); free(syms); free(ibuf); free(fbuf); free(s); free(start);
-        plot_abort(&pf);
+        ms_plot_abort(&pf);
         return ms_error(MS_ERR_NOMEM, "plot: out of memory");
     }
     PLINT *opt = ibuf, *lcol = ibuf + nleg, *lsty = ibuf + 2 * nleg, *scol = ibuf + 3 * nleg,
@@ -689,18 +679,18 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
         for (size_t i = 0; i < m; i++) {
             const struct ms_plot_case *c = &s[a + i];
             if (c->diff_spread_wt_percent > 0)
-                error_bar(xs[i], c->diff_mean_wt_percent - c->diff_spread_wt_percent,
+                ms_plot_error_bar(xs[i], c->diff_mean_wt_percent - c->diff_spread_wt_percent,
                           c->diff_mean_wt_percent + c->diff_spread_wt_percent);
             if (c->has_measured && c->measured_diff_sd_wt_percent > 0)
-                error_bar(xs[i] + dx, c->measured_diff_wt_percent - c->measured_diff_sd_wt_percent,
+                ms_plot_error_bar(xs[i] + dx, c->measured_diff_wt_percent - c->measured_diff_sd_wt_percent,
                           c->measured_diff_wt_percent + c->measured_diff_sd_wt_percent);
         }
         plwidth(1.0);
         for (size_t i = 0; i < m; i++) {
             const struct ms_plot_case *c = &s[a + i];
-            marker(xs[i], c->diff_mean_wt_percent, (int)k, 1, 7.0);
+            ms_plot_marker(xs[i], c->diff_mean_wt_percent, (int)k, 1, 7.0);
             if (c->has_measured)
-                marker(xs[i] + dx, c->measured_diff_wt_percent, (int)k, 0, 7.0);
+                ms_plot_marker(xs[i] + dx, c->measured_diff_wt_percent, (int)k, 0, 7.0);
         }
         snprintf(labels[k], sizeof labels[k], "%g um, %g wt%%", s[a].diameter_um,
                  s[a].content_wt_percent);
@@ -749,7 +739,7 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
     plmtex("b", 3.2, 0.5, 0.5, logx ? "injection rate (cm³/s, log scale)"
                                     : "injection rate (cm³/s)");
     plmtex("l", 3.6, 0.5, 0.5, "end - begin (quarter 4 - 1, wt%)");
-    plot_titles(&pf, title ? title : "End - begin difference against injection rate", "");
+    ms_plot_titles(&pf, title ? title : "End - begin difference against injection rate", "");
     PLFLT lw, lh;
     plschr(0.0, 0.8);
     /* under the axis label: an offset of 0.1 of the page, in viewport units */
@@ -759,7 +749,7 @@ int ms_plot_campaign(const char *path, const char *title, const struct ms_plot_c
              C_BG, C_FG, 1, nrow, ncol, (PLINT)k, opt, 0.8, 1.0, 1.8, 0.0, tcol, text, NULL,
              NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, syms);
     plschr(0.0, 1.0);
-    rc = plot_close(&pf, what);
+    rc = ms_plot_close(&pf, what);
     free(labels); free(text); free(syms); free(ibuf); free(fbuf); free(s); free(start);
     return rc;
 }
@@ -784,7 +774,7 @@ int ms_plot_content_map(const struct ms_content_map *m, const char *path, const 
     if (!(hi > lo))
         hi = lo + 1.0;
     struct plot_file pf;
-    int rc = plot_open(&pf, what, path);
+    int rc = ms_plot_open(&pf, what, path);
     if (rc)
         return rc;
     /* the colour scale: blue (low) to white (the middle) to red (high) */
@@ -817,7 +807,7 @@ int ms_plot_content_map(const struct ms_content_map *m, const char *path, const 
     char sub[256];
     snprintf(sub, sizeof sub, "filler content (wt%%) at t = %.4g s, %zu seed(s), nominal %.4g wt%%",
              m->time_s, m->seeds, m->nominal_wt_percent);
-    plot_titles(&pf, title && title[0] ? title : "moldseg content map", sub);
+    ms_plot_titles(&pf, title && title[0] ? title : "moldseg content map", sub);
     /* the scale beside the map, its ends labelled */
     plvpor(0.88, 0.91, 0.14, 0.86);
     plwind(0.0, 1.0, lo, hi);
@@ -831,5 +821,5 @@ int ms_plot_content_map(const struct ms_content_map *m, const char *path, const 
     plcol0(C_FG);
     plbox("bc", 0, 0, "bcmstv", 0, 0);
     plmtex("t", 1.0, 0.5, 0.5, "wt%");
-    return plot_close(&pf, what);
+    return ms_plot_close(&pf, what);
 }

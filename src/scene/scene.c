@@ -198,6 +198,11 @@ size_t ms_scene_keys(const struct ms_scene_key_info **out)
         info[i].range = "";
         switch (k->type) {
         case K_DOUBLE:
+            info[i].real = 1;
+            info[i].min = k->min;
+            info[i].max = k->max;
+            info[i].min_open = k->min_open;
+            /* fall through */
         case K_ULONG:
         case K_UINT:
             info[i].unit = unit_of(k->name);

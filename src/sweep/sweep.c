@@ -51,9 +51,14 @@ struct campaign_file {
     int seen_campaign, seen_name, seen_scene, seen_measured, seen_sheet, seen_seed, seen_seeds;
 };
 
-/* Per case: its effective scene (seed fields fixed) for the runs. */
+/* Per case: its effective scene (seed fields fixed) for the runs, and the
+ * field caches of the runs so far, kept for the next run (a fit runs the
+ * same campaign many times; reading an export costs about 0.4 s). */
 struct sweep_priv {
     struct ms_scene *scenes;
+    ms_fields **fields;  /* per case (shared pointers), NULL: not loaded */
+    ms_fields **owned;   /* the distinct caches, nowned of them */
+    size_t nowned, ncases;
 };
 
 static void trim_copy(char *dst, size_t n, const char *s, size_t len)
@@ -374,8 +379,11 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
     s->priv = pv;
     s->cases = calloc(ncases, sizeof *s->cases);
     s->case_axes = calloc(ncases, sizeof *s->case_axes);
-    if (!pv || !s->cases || !s->case_axes || !(pv->scenes = calloc(ncases, sizeof *pv->scenes)))
+    if (!pv || !s->cases || !s->case_axes || !(pv->scenes = calloc(ncases, sizeof *pv->scenes)) ||
+        !(pv->fields = calloc(ncases, sizeof *pv->fields)) ||
+        !(pv->owned = calloc(ncases, sizeof *pv->owned)))
         return ms_error(MS_ERR_NOMEM, "out of memory");
+    pv->ncases = ncases;
     s->ncases = ncases;
     struct sheets *sh = calloc(1, sizeof *sh);
     if (!sh)
@@ -470,6 +478,15 @@ static int make_cases(struct campaign_file *f, struct ms_sweep *s)
     return rc;
 }
 
+static void drop_fields(struct sweep_priv *pv)
+{
+    for (size_t k = 0; k < pv->nowned; k++)
+        ms_fields_free(pv->owned[k]);
+    pv->nowned = 0;
+    for (size_t c = 0; pv->fields && c < pv->ncases; c++)
+        pv->fields[c] = NULL;
+}
+
 int ms_sweep_alloc_jobs(struct ms_sweep *s)
 {
     s->njobs = s->ncases * s->seeds;
@@ -551,8 +568,12 @@ void ms_sweep_free(struct ms_sweep *s)
     free(s->case_axes);
     free(s->jobs);
     struct sweep_priv *pv = s->priv;
-    if (pv)
+    if (pv) {
+        drop_fields(pv);
+        free(pv->fields);
+        free(pv->owned);
         free(pv->scenes);
+    }
     free(pv);
     free(s);
 }
@@ -627,39 +648,42 @@ static void job_done(void *ctx, size_t k)
         w->progress(w->arg, w->done, w->nlist, w->s->cases[job->case_index].label, job->seed);
 }
 
-int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned threads,
-                 ms_sweep_progress_fn progress, void *arg)
+/* The field cache of case c: one already read for a case of the same
+ * export and field options, else read now (and kept). */
+static int case_fields(struct ms_sweep *s, size_t c)
 {
-    if (nshards == 0 ? shard != 0 : (shard < 1 || shard > nshards))
-        return ms_error(MS_ERR_INPUT, "shard %u/%u: I/N with 1 <= I <= N", shard, nshards);
-    s->shard = shard;
-    s->nshards = nshards;
     struct sweep_priv *pv = s->priv;
-    struct work w = {.s = s, .scenes = pv->scenes, .progress = progress, .arg = arg,
-                     .job_threads = s->job_threads ? s->job_threads : 1};
-    w.list = calloc(s->njobs ? s->njobs : 1, sizeof *w.list);
-    w.fields = calloc(s->ncases, sizeof *w.fields);
-    ms_fields **owned = calloc(s->ncases, sizeof *owned);
-    int rc = (w.list && w.fields && owned) ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
-    for (size_t j = 0; !rc && j < s->njobs; j++)
-        if (nshards == 0 || j % nshards == shard - 1)
-            w.list[w.nlist++] = j;
-    /* the field caches this shard needs, each read once */
-    size_t nowned = 0;
-    for (size_t k = 0; !rc && k < w.nlist; k++) {
-        size_t c = s->jobs[w.list[k]].case_index;
-        if (w.fields[c])
-            continue;
-        for (size_t d = 0; d < s->ncases && !w.fields[c]; d++)
-            if (w.fields[d] && same_fields(&pv->scenes[c], &pv->scenes[d]))
-                w.fields[c] = w.fields[d];
-        if (!w.fields[c]) {
-            if ((rc = ms_run_load_fields(&pv->scenes[c], NULL, 0, &owned[nowned])))
-                rc = ms_error(rc, "case '%s': %s", s->cases[c].label, ms_error_message());
-            else
-                w.fields[c] = owned[nowned++];
+    if (pv->fields[c])
+        return MS_OK;
+    for (size_t d = 0; d < s->ncases; d++)
+        if (pv->fields[d] && same_fields(&pv->scenes[c], &pv->scenes[d])) {
+            pv->fields[c] = pv->fields[d];
+            return MS_OK;
         }
+    int rc = ms_run_load_fields(&pv->scenes[c], NULL, 0, &pv->owned[pv->nowned]);
+    if (rc)
+        return ms_error(rc, "case '%s': %s", s->cases[c].label, ms_error_message());
+    pv->fields[c] = pv->owned[pv->nowned++];
+    return MS_OK;
+}
+
+/* The jobs j for which mine(j) holds: the others left not done. */
+static int run_jobs(struct ms_sweep *s, unsigned threads, ms_sweep_progress_fn progress,
+                    void *arg, unsigned shard, unsigned nshards, const unsigned char *use)
+{
+    struct sweep_priv *pv = s->priv;
+    struct work w = {.s = s, .scenes = pv->scenes, .fields = pv->fields, .progress = progress,
+                     .arg = arg, .job_threads = s->job_threads ? s->job_threads : 1};
+    w.list = calloc(s->njobs ? s->njobs : 1, sizeof *w.list);
+    int rc = w.list ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t j = 0; !rc && j < s->njobs; j++) {
+        s->jobs[j].done = 0;
+        if ((nshards == 0 || j % nshards == shard - 1) && (!use || use[s->jobs[j].case_index]))
+            w.list[w.nlist++] = j;
     }
+    /* the field caches these jobs need, each read once */
+    for (size_t k = 0; !rc && k < w.nlist; k++)
+        rc = case_fields(s, s->jobs[w.list[k]].case_index);
     if (threads == 0) { /* the cores this process may use (a SLURM task's, taskset's) */
         unsigned cpus = ms_cores_available();
         threads = cpus > w.job_threads ? cpus / w.job_threads : 1;
@@ -673,11 +697,61 @@ int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned 
                             .finished = job_done};
         rc = ms_jobs_run(&q);
     }
-    for (size_t k = 0; k < nowned; k++)
-        ms_fields_free(owned[k]);
-    free(owned);
-    free(w.fields);
     free(w.list);
+    return rc;
+}
+
+int ms_sweep_run(struct ms_sweep *s, unsigned shard, unsigned nshards, unsigned threads,
+                 ms_sweep_progress_fn progress, void *arg)
+{
+    if (nshards == 0 ? shard != 0 : (shard < 1 || shard > nshards))
+        return ms_error(MS_ERR_INPUT, "shard %u/%u: I/N with 1 <= I <= N", shard, nshards);
+    s->shard = shard;
+    s->nshards = nshards;
+    return run_jobs(s, threads, progress, arg, shard, nshards, NULL);
+}
+
+int ms_sweep_run_cases(struct ms_sweep *s, const unsigned char *use, unsigned threads,
+                       ms_sweep_progress_fn progress, void *arg)
+{
+    s->shard = s->nshards = 0;
+    return run_jobs(s, threads, progress, arg, 0, 0, use);
+}
+
+int ms_sweep_set(struct ms_sweep *s, const char *assignment)
+{
+    struct sweep_priv *pv = s->priv;
+    if (!pv)
+        return ms_error(MS_ERR_INPUT, "%s: a merged campaign has no scenes to set", assignment);
+    if (campaign_key(assignment))
+        return ms_error(MS_ERR_INPUT, "%s: " CAMPAIGN_KEY_MSG, assignment,
+                        campaign_key(assignment));
+    struct ms_scene *sc = malloc(sizeof *sc);
+    char **ids = calloc(s->ncases ? s->ncases : 1, sizeof *ids);
+    int rc = sc && ids ? MS_OK : ms_error(MS_ERR_NOMEM, "out of memory"), fields_change = 0;
+    /* every case checked before any is changed: all or none */
+    for (size_t c = 0; !rc && c < s->ncases; c++) {
+        *sc = pv->scenes[c];
+        if (ms_scene_set(sc, assignment) || ms_scene_validate(sc))
+            rc = ms_error(MS_ERR_INPUT, "case '%s': %s", s->cases[c].label, ms_error_message());
+        else
+            rc = case_identity(sc, &ids[c]);
+    }
+    for (size_t c = 0; !rc && c < s->ncases; c++) {
+        *sc = pv->scenes[c];
+        ms_scene_set(sc, assignment); /* as checked above */
+        fields_change |= !same_fields(sc, &pv->scenes[c]);
+        pv->scenes[c] = *sc;
+        free(s->cases[c].identity);
+        s->cases[c].identity = ids[c];
+        ids[c] = NULL;
+    }
+    for (size_t c = 0; ids && c < s->ncases; c++)
+        free(ids[c]);
+    free(ids);
+    free(sc);
+    if (fields_change) /* read again at the next run */
+        drop_fields(pv);
     return rc;
 }
 

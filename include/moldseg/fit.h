@@ -1,0 +1,165 @@
+/* moldseg — calibration: scene constants fitted to a campaign's burnoff
+ * sheets, with intervals and held-out validation (moldseg fit;
+ * docs/calibration.md).
+ *
+ * The objective is Eq. (3) pooled over the campaign: the RMSE of every
+ * case's mean quarter contents (over the campaign's seeds) against the
+ * measured means, over all quarters that have a measurement and that the
+ * melt reached. Each evaluation sets the trial values on every case
+ * (ms_sweep_set) and runs the whole campaign through ms_sweep_run_cases on
+ * the local cores, with the campaign's own seeds: common random numbers,
+ * so the objective moves with the parameters and not with the dice.
+ *
+ * The search works in a bounded coordinate u of each parameter: x = lo +
+ * (hi - lo) L(u), L the logistic function, or log x on [log lo, log hi]
+ * where lo > 0 and hi >= 10 lo (a scale constant). One parameter: a grid
+ * of MS_FIT_GRID points over the bounds, then GSL's Brent minimiser
+ * (gsl_min_fminimizer_brent) in the grid's best bracket; two or more:
+ * GSL's Nelder-Mead simplex (gsl_multimin_fminimizer_nmsimplex2) from the
+ * middle of the bounds.
+ *
+ * The interval of a parameter is where the sum of squares S = N RMSE^2
+ * stays within s^2 of its least value (Delta chi^2 = 1, 68 %), s^2 the
+ * mean squared standard error of a measured quarter (sd^2 / n over the
+ * specimens, plus the seeds' standard error where there are several), or
+ * S_min / (N - p) where that is larger (the fit worse than the
+ * measurements' errors explain: the errors scaled up to the misfit, the
+ * Birge ratio). One parameter: the two crossings of the objective itself
+ * (GSL's Brent root finder, gsl_root_fsolver_brent). Two or more: the
+ * Hessian H of S by finite differences at the optimum (steps of about one
+ * interval), covariance 2 s^2 H^-1, the interval +- its square root on the
+ * diagonal and the correlations from it (a profile of the quadratic
+ * surface); where H is not positive definite the parameters are not
+ * identified and their intervals are the bounds.
+ */
+#ifndef MOLDSEG_FIT_H
+#define MOLDSEG_FIT_H
+
+#include "moldseg/api.h"
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "moldseg/compare.h"
+#include "moldseg/sweep.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MS_FIT_MAX_PARAMS 4
+#define MS_FIT_KEY_MAX 96
+#define MS_FIT_GRID 7               /* grid points of a one-parameter search and of a curve */
+#define MS_FIT_MAX_EVALUATIONS 200  /* default limit of one search */
+
+struct ms_fit_param {
+    char key[MS_FIT_KEY_MAX];       /* SECTION.KEY, a real-valued scene key */
+    double lo, hi;                  /* bounds, in the unit the key is written in */
+};
+
+/* "SECTION.KEY=LO:HI" into *p, checked against the key table: a real
+ * number key (not whole, not text, not on/off), LO < HI, both in the key's
+ * range. MS_ERR_INPUT naming the key and its range. */
+MS_API int ms_fit_parse_param(const char *arg, struct ms_fit_param *p);
+
+enum ms_fit_phase {
+    MS_FIT_SEARCH = 0,              /* the search for the least RMSE */
+    MS_FIT_INTERVAL,                /* the interval (profile crossings, Hessian) */
+    MS_FIT_CURVE,                   /* the objective along one parameter (for the plot) */
+    MS_FIT_HOLDOUT,                 /* a refit with one case left out */
+    MS_FIT_PREDICT,                 /* the left-out case at its refit's values */
+};
+MS_API const char *ms_fit_phase_name(enum ms_fit_phase p);
+
+/* One evaluation: one run of the campaign (or of its cases less one). */
+struct ms_fit_evaluation {
+    size_t index;                   /* 1, 2, ... in the order run */
+    enum ms_fit_phase phase;
+    long left_out;                  /* the case left out (HOLDOUT, PREDICT), else -1 */
+    double x[MS_FIT_MAX_PARAMS];
+    double rmse_wt_percent;         /* NAN: no quarter compared */
+    size_t quarters;                /* quarters compared */
+    double wall_s, cpu_s;           /* what it cost (the process's CPU time) */
+};
+
+/* After each evaluation: it, the best RMSE of its search so far, and an
+ * estimate of the time left (s; from the mean cost so far and the
+ * evaluations the remaining phases usually take). */
+typedef void (*ms_fit_progress_fn)(void *arg, const struct ms_fit_evaluation *e, double best_rmse,
+                                   double seconds_left);
+
+struct ms_fit_options {
+    size_t nparams;
+    struct ms_fit_param params[MS_FIT_MAX_PARAMS];
+    int holdout_loo;                /* refit leaving each case out */
+    int curves;                     /* the objective along each parameter through the optimum */
+    unsigned jobs;                  /* jobs at once; 0: the cores */
+    size_t max_evaluations;         /* of one search; 0: MS_FIT_MAX_EVALUATIONS */
+    ms_fit_progress_fn progress;
+    void *arg;
+};
+
+/* A campaign's case at the fitted values. */
+struct ms_fit_case {
+    char label[MS_SWEEP_LABEL_MAX];
+    struct ms_comparison at_fit;    /* simulated (mean over seeds) against measured */
+    double simulated_se_percent[MS_QUARTERS]; /* sd over seeds / sqrt(seeds); 0: one seed */
+    /* --holdout loo: the refit without this case, and its prediction */
+    double loo_value[MS_FIT_MAX_PARAMS];
+    struct ms_comparison predicted; /* this case at loo_value */
+    int has_loo;
+};
+
+struct ms_fit_result {
+    size_t nparams;
+    struct ms_fit_param params[MS_FIT_MAX_PARAMS];
+    double value[MS_FIT_MAX_PARAMS], low[MS_FIT_MAX_PARAMS], high[MS_FIT_MAX_PARAMS];
+    int identified;                 /* 0: the intervals are the bounds (H not positive definite) */
+    const char *interval_method;    /* "profile" or "hessian" */
+    double correlation[MS_FIT_MAX_PARAMS][MS_FIT_MAX_PARAMS]; /* NAN with one parameter */
+    double rmse_wt_percent;         /* in-sample, at value */
+    size_t quarters;
+    double sigma_wt_percent;        /* s, a quarter's error the intervals are drawn at */
+    const char *sigma_from;         /* "measurements" or "residuals" */
+    double rmse_edge_wt_percent;    /* sqrt((S_min + s^2) / N): the RMSE at an interval's edge */
+    int holdout_loo;
+    double held_out_rmse_wt_percent; /* Eq. (3) over every left-out case's quarters */
+    size_t held_out_quarters;
+    size_t ncases;
+    struct ms_fit_case *cases;      /* owned */
+    size_t nevals;
+    struct ms_fit_evaluation *evals; /* owned, in the order run */
+    int converged;                  /* the main search met its tolerance */
+    int stopped;                    /* stopped by a signal: the best point so far */
+    double wall_s, cpu_s;
+};
+
+/* What a fit refuses before any run (MS_ERR_INPUT): no parameter, the same
+ * key twice, a key the campaign owns (numerics.seed, seeds, threads), a
+ * case without a measurement, fewer measured quarters than parameters,
+ * --holdout loo with fewer than 2 cases, or a value at the bounds that a
+ * case's scene refuses (ms_sweep_set at lo and at hi; the campaign is left
+ * at hi). */
+MS_API int ms_fit_check(struct ms_sweep *s, const struct ms_fit_options *o);
+
+/* The fit (ms_fit_check first). *out gets the result whenever one
+ * evaluation was made, also when a later one failed or a signal stopped
+ * it (then stopped = 1 and the values are the best so far; the return is
+ * MS_ERR_STOPPED). */
+MS_API int ms_fit_run(struct ms_sweep *s, const struct ms_fit_options *o,
+                      struct ms_fit_result **out);
+MS_API void ms_fit_result_free(struct ms_fit_result *r);
+
+/* The result as JSON (parameters[], rmse, held-out rmse, the per-case
+ * table, the evaluations' count), every evaluation as CSV, the table on
+ * `out`, and the plot (.png, .svg): the objective along each parameter
+ * and the fitted against the measured quarters. Whole or not at all. */
+MS_API int ms_fit_write_json(const struct ms_fit_result *r, const struct ms_sweep *s, const char *path);
+MS_API int ms_fit_write_csv(const struct ms_fit_result *r, const char *path);
+MS_API void ms_fit_print(const struct ms_fit_result *r, FILE *out);
+MS_API int ms_fit_plot(const struct ms_fit_result *r, const char *path, const char *title);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MOLDSEG_FIT_H */

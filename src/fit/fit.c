@@ -1,0 +1,762 @@
+/* moldseg — calibration of scene constants against a campaign's burnoff
+ * sheets (fit.h): the objective, the searches (GSL), the intervals, the
+ * leave-one-out refits. The outputs are fit_io.c's. */
+#include "moldseg/fit.h"
+
+#include "common/clock.h"
+#include "moldseg/error.h"
+#include "moldseg/scene.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_min.h>
+#include <gsl/gsl_multimin.h>
+#include <gsl/gsl_roots.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* Tolerances of the searches, in the bounded coordinate t in [0, 1] of
+ * each parameter (t = L(u) for the simplex): 1e-3 of the range is well
+ * below the intervals of any fit the sheets allow (docs/calibration.md),
+ * and below it the objective's steps of single beads changing fate take
+ * over. */
+#define TOL_T 1e-3
+#define SIMPLEX_SIZE 1e-2  /* in u: t moves at most 1/4 as fast */
+#define ROOT_TOL_T 2e-3
+#define MAX_ITER 60        /* of a bracketing search or a root */
+
+const char *ms_fit_phase_name(enum ms_fit_phase p)
+{
+    static const char *const names[] = {"search", "interval", "curve", "holdout", "predict"};
+    return (unsigned)p < sizeof names / sizeof names[0] ? names[p] : "?";
+}
+
+/* ------------------------------------------------------------ parameters */
+
+static const struct ms_scene_key_info *key_info(const char *key)
+{
+    const struct ms_scene_key_info *k;
+    size_t n = ms_scene_keys(&k);
+    const char *dot = strchr(key, '.');
+    if (!dot)
+        return NULL;
+    for (size_t i = 0; i < n; i++)
+        if (strlen(k[i].section) == (size_t)(dot - key) &&
+            strncmp(k[i].section, key, (size_t)(dot - key)) == 0 && strcmp(k[i].key, dot + 1) == 0)
+            return &k[i];
+    return NULL;
+}
+
+static int in_range(const struct ms_scene_key_info *k, double v)
+{
+    return (k->min_open ? v > k->min : v >= k->min) && v <= k->max;
+}
+
+int ms_fit_parse_param(const char *arg, struct ms_fit_param *p)
+{
+    memset(p, 0, sizeof *p);
+    const char *eq = strchr(arg, '=');
+    if (!eq || eq == arg || (size_t)(eq - arg) >= sizeof p->key)
+        return ms_error(MS_ERR_INPUT, "--param %s: not SECTION.KEY=LO:HI", arg);
+    memcpy(p->key, arg, (size_t)(eq - arg));
+    const struct ms_scene_key_info *k = key_info(p->key);
+    if (!k)
+        return ms_error(MS_ERR_INPUT, "--param %s: no scene key '%s' (moldseg run --help lists "
+                        "them)", arg, p->key);
+    if (!k->real)
+        return ms_error(MS_ERR_INPUT, "--param %s: [%s] %s is not a real number (%s): only "
+                        "real-valued keys can be fitted", arg, k->section, k->key,
+                        k->range[0] ? k->range : "text");
+    char *end, *end2;
+    p->lo = strtod(eq + 1, &end);
+    if (end == eq + 1 || *end != ':')
+        return ms_error(MS_ERR_INPUT, "--param %s: the bounds are not LO:HI (two numbers)", arg);
+    p->hi = strtod(end + 1, &end2);
+    if (end2 == end + 1 || *end2 || !isfinite(p->lo) || !isfinite(p->hi))
+        return ms_error(MS_ERR_INPUT, "--param %s: the bounds are not LO:HI (two finite numbers)",
+                        arg);
+    if (!(p->lo < p->hi))
+        return ms_error(MS_ERR_INPUT, "--param %s: the bounds are reversed or empty (LO < HI)",
+                        arg);
+    if (!in_range(k, p->lo) || !in_range(k, p->hi))
+        return ms_error(MS_ERR_INPUT, "--param %s: bounds outside the range of [%s] %s (%s%s%s)",
+                        arg, k->section, k->key, k->range, k->unit[0] ? ", " : "", k->unit);
+    return MS_OK;
+}
+
+/* A scale constant (lo > 0, a decade or more): searched in log x. */
+static int log_scale(const struct ms_fit_param *p)
+{
+    return p->lo > 0 && p->hi >= 10 * p->lo;
+}
+
+static double x_of_t(const struct ms_fit_param *p, double t)
+{
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    if (log_scale(p))
+        return t >= 1 ? p->hi : t <= 0 ? p->lo : exp(log(p->lo) + t * log(p->hi / p->lo));
+    return t >= 1 ? p->hi : p->lo + t * (p->hi - p->lo);
+}
+
+/* dx/dt at t */
+static double dx_dt(const struct ms_fit_param *p, double t)
+{
+    return log_scale(p) ? x_of_t(p, t) * log(p->hi / p->lo) : p->hi - p->lo;
+}
+
+static double t_of_u(double u)
+{
+    return 1.0 / (1.0 + exp(-u));
+}
+
+static double u_of_t(double t)
+{
+    t = t < 1e-9 ? 1e-9 : t > 1 - 1e-9 ? 1 - 1e-9 : t;
+    return log(t / (1 - t));
+}
+
+/* ------------------------------------------------------------- the fitter */
+
+struct fitter {
+    struct ms_sweep *s;
+    const struct ms_fit_options *o;
+    struct ms_fit_result *r;
+    size_t p;
+    unsigned char *use;           /* the cases of the current objective */
+    long left_out;                /* -1: all */
+    enum ms_fit_phase phase;
+    int rc;                       /* the first failure; every later evaluation is refused */
+    size_t cap;                   /* of r->evals */
+    double best;                  /* of the current search */
+    double best_t[MS_FIT_MAX_PARAMS];
+    double t[MS_FIT_MAX_PARAMS];  /* the other parameters while one is searched (1-D) */
+    size_t planned;               /* evaluations planned for the whole fit, updated */
+    double t0_wall, t0_cpu;
+};
+
+static double cpu_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The per-case comparison of a run (the used cases) and the pooled sum. */
+static int case_comparison(const struct ms_sweep *s, size_t c, struct ms_comparison *cmp,
+                           double *se)
+{
+    struct ms_sweep_summary u;
+    int rc = ms_sweep_summarise(s, c, &u);
+    if (rc)
+        return rc;
+    if (!u.has_comparison) {
+        memset(cmp, 0, sizeof *cmp);
+        cmp->rmse_percent = NAN;
+    } else {
+        *cmp = u.comparison;
+    }
+    for (int q = 0; q < MS_QUARTERS; q++)
+        se[q] = u.seeds > 1 ? u.wt_sd[q] / sqrt((double)u.seeds) : 0.0;
+    return MS_OK;
+}
+
+/* Evaluate the objective at t (every parameter in [0, 1]): the RMSE over
+ * the used cases. An identical point of the same objective is not run
+ * twice. */
+static double evaluate(struct fitter *f, const double *t)
+{
+    if (f->rc)
+        return HUGE_VAL;
+    struct ms_fit_result *r = f->r;
+    double x[MS_FIT_MAX_PARAMS] = {0};
+    for (size_t i = 0; i < f->p; i++)
+        x[i] = x_of_t(&r->params[i], t[i]);
+    for (size_t k = 0; k < r->nevals; k++)
+        if (r->evals[k].left_out == f->left_out && r->evals[k].phase != MS_FIT_PREDICT &&
+            f->phase != MS_FIT_PREDICT && memcmp(r->evals[k].x, x, sizeof x) == 0)
+            return isfinite(r->evals[k].rmse_wt_percent) ? r->evals[k].rmse_wt_percent : HUGE_VAL;
+    if (r->nevals == f->cap) {
+        size_t cap = f->cap ? 2 * f->cap : 64;
+        struct ms_fit_evaluation *e = realloc(r->evals, cap * sizeof *e);
+        if (!e) {
+            f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+            return HUGE_VAL;
+        }
+        r->evals = e;
+        f->cap = cap;
+    }
+    double w0 = ms_now_s(), c0 = cpu_now_s();
+    int rc = MS_OK;
+    for (size_t i = 0; !rc && i < f->p; i++) {
+        char set[MS_FIT_KEY_MAX + 40];
+        snprintf(set, sizeof set, "%s=%.17g", r->params[i].key, x[i]);
+        rc = ms_sweep_set(f->s, set);
+    }
+    if (!rc)
+        rc = ms_sweep_run_cases(f->s, f->use, f->o->jobs, NULL, NULL);
+    double ss = 0;
+    size_t nq = 0;
+    struct ms_comparison *cmp = calloc(f->s->ncases, sizeof *cmp);
+    double (*se)[MS_QUARTERS] = calloc(f->s->ncases, sizeof *se);
+    if (!rc && (!cmp || !se))
+        rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t c = 0; !rc && c < f->s->ncases; c++) {
+        if (!f->use[c])
+            continue;
+        if ((rc = case_comparison(f->s, c, &cmp[c], se[c])))
+            break;
+        for (int q = 0; q < MS_QUARTERS; q++)
+            if (cmp[c].have[q]) {
+                double d = cmp[c].simulated_percent[q] - cmp[c].measured_percent[q];
+                ss += d * d;
+                nq++;
+            }
+    }
+    struct ms_fit_evaluation *e = &r->evals[r->nevals];
+    memset(e, 0, sizeof *e);
+    e->index = r->nevals + 1;
+    e->phase = f->phase;
+    e->left_out = f->left_out;
+    memcpy(e->x, x, sizeof x);
+    e->quarters = nq;
+    e->rmse_wt_percent = nq ? sqrt(ss / (double)nq) : NAN;
+    e->wall_s = ms_now_s() - w0;
+    e->cpu_s = cpu_now_s() - c0;
+    if (rc) {
+        f->rc = rc;
+        free(cmp);
+        free(se);
+        return HUGE_VAL;
+    }
+    r->nevals++;
+    double v = nq ? e->rmse_wt_percent : HUGE_VAL;
+    int is_search = f->phase == MS_FIT_SEARCH || f->phase == MS_FIT_HOLDOUT;
+    if (is_search && v < f->best) {
+        f->best = v;
+        memcpy(f->best_t, t, f->p * sizeof *t);
+        if (f->phase == MS_FIT_SEARCH) { /* the table at the best point of the fit */
+            for (size_t c = 0; c < f->s->ncases; c++) {
+                r->cases[c].at_fit = cmp[c];
+                memcpy(r->cases[c].simulated_se_percent, se[c], sizeof se[c]);
+            }
+            memcpy(r->value, x, sizeof x);
+            r->rmse_wt_percent = v;
+            r->quarters = nq;
+        }
+    }
+    if (f->phase == MS_FIT_PREDICT && f->left_out >= 0)
+        r->cases[f->left_out].predicted = cmp[f->left_out];
+    free(cmp);
+    free(se);
+    if (f->o->progress) {
+        double spent = ms_now_s() - f->t0_wall;
+        size_t left = f->planned > r->nevals ? f->planned - r->nevals : 1;
+        f->o->progress(f->o->arg, e, f->best, spent / (double)r->nevals * (double)left);
+    }
+    return v;
+}
+
+/* The objective of GSL's one-dimensional searches: parameter 0 at t. */
+static double fn_1d(double t, void *arg)
+{
+    struct fitter *f = arg;
+    double tt[MS_FIT_MAX_PARAMS];
+    memcpy(tt, f->t, sizeof tt);
+    tt[0] = t;
+    return evaluate(f, tt);
+}
+
+/* GSL's simplex: every parameter in u. */
+static double fn_nd(const gsl_vector *u, void *arg)
+{
+    struct fitter *f = arg;
+    double t[MS_FIT_MAX_PARAMS];
+    for (size_t i = 0; i < f->p; i++)
+        t[i] = t_of_u(gsl_vector_get(u, i));
+    return evaluate(f, t);
+}
+
+/* Brent's minimiser on [a, b] around x (f(x) below both ends), to TOL_T. */
+static int brent_min(struct fitter *f, double a, double x, double b, double fx, double fa,
+                     double fb)
+{
+    gsl_function F = {.function = fn_1d, .params = f};
+    gsl_min_fminimizer *m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+    if (!m)
+        return f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    int st = gsl_min_fminimizer_set_with_values(m, &F, x, fx, a, fa, b, fb);
+    for (int it = 0; st == GSL_SUCCESS && !f->rc && it < MAX_ITER; it++) {
+        st = gsl_min_fminimizer_iterate(m);
+        if (st)
+            break;
+        double lo = gsl_min_fminimizer_x_lower(m), hi = gsl_min_fminimizer_x_upper(m);
+        if (gsl_min_test_interval(lo, hi, TOL_T, 0.0) == GSL_SUCCESS) {
+            if (f->phase == MS_FIT_SEARCH)
+                f->r->converged = 1;
+            break;
+        }
+    }
+    gsl_min_fminimizer_free(m);
+    return f->rc;
+}
+
+/* One parameter from a grid over the bounds, the grid's best point then
+ * bracketed for Brent. */
+static int search_1d_grid(struct fitter *f)
+{
+    double g[MS_FIT_GRID], ft[MS_FIT_GRID];
+    size_t best = 0;
+    for (size_t k = 0; k < MS_FIT_GRID && !f->rc; k++) {
+        g[k] = (k + 0.5) / MS_FIT_GRID;
+        ft[k] = fn_1d(g[k], f);
+        if (ft[k] < ft[best])
+            best = k;
+    }
+    if (f->rc)
+        return f->rc;
+    double a = best ? g[best - 1] : 0.0, b = best + 1 < MS_FIT_GRID ? g[best + 1] : 1.0;
+    double fa = best ? ft[best - 1] : fn_1d(a, f), fb = best + 1 < MS_FIT_GRID ? ft[best + 1] : fn_1d(b, f);
+    if (f->rc)
+        return f->rc;
+    if (!(ft[best] < fa && ft[best] < fb)) { /* the least value at a bound (or a flat stretch) */
+        f->r->converged = f->phase == MS_FIT_SEARCH;
+        return MS_OK;
+    }
+    return brent_min(f, a, g[best], b, ft[best], fa, fb);
+}
+
+/* One parameter from a start t0 (a refit): a bracket grown from t0 (the
+ * step doubled, moving to the lower side) for Brent, or the bound where
+ * the objective is least. */
+static int search_1d_from(struct fitter *f, double t0)
+{
+    double d = 0.05, x = t0, fx = fn_1d(x, f);
+    for (int it = 0; it < 20 && !f->rc; it++) {
+        double a = fmax(0.0, x - d), b = fmin(1.0, x + d);
+        double fa = fn_1d(a, f), fb = fn_1d(b, f);
+        if (f->rc)
+            break;
+        if (fx < fa && fx < fb)
+            return brent_min(f, a, x, b, fx, fa, fb);
+        if (fa < fb ? a == 0.0 && fa <= fx : b == 1.0 && fb <= fx)
+            return MS_OK; /* least at a bound */
+        if (fmin(fa, fb) <= fx) {
+            x = fa < fb ? a : b;
+            fx = fmin(fa, fb);
+        }
+        d *= 2;
+    }
+    return f->rc;
+}
+
+/* Two or more parameters: GSL's simplex from t0, steps `step` in u. */
+static int search_nd(struct fitter *f, const double *t0, double step)
+{
+    size_t p = f->p;
+    gsl_multimin_function F = {.f = fn_nd, .n = p, .params = f};
+    gsl_vector *u = gsl_vector_alloc(p), *ss = gsl_vector_alloc(p);
+    gsl_multimin_fminimizer *m = gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, p);
+    if (!u || !ss || !m) {
+        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    } else {
+        for (size_t i = 0; i < p; i++) {
+            gsl_vector_set(u, i, u_of_t(t0[i]));
+            gsl_vector_set(ss, i, step);
+        }
+        size_t max = f->o->max_evaluations ? f->o->max_evaluations : MS_FIT_MAX_EVALUATIONS;
+        size_t first = f->r->nevals;
+        int st = gsl_multimin_fminimizer_set(m, &F, u, ss);
+        while (st == GSL_SUCCESS && !f->rc && f->r->nevals - first < max) {
+            st = gsl_multimin_fminimizer_iterate(m);
+            if (st || f->rc)
+                break;
+            if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(m), SIMPLEX_SIZE) ==
+                GSL_SUCCESS) {
+                if (f->phase == MS_FIT_SEARCH)
+                    f->r->converged = 1;
+                break;
+            }
+        }
+    }
+    gsl_multimin_fminimizer_free(m);
+    gsl_vector_free(u);
+    gsl_vector_free(ss);
+    return f->rc;
+}
+
+/* --------------------------------------------------------------- intervals */
+
+/* s^2 of the intervals from the table at the fit (fit.h). */
+static void sigma(struct fitter *f)
+{
+    struct ms_fit_result *r = f->r;
+    double sum = 0;
+    size_t n = 0;
+    for (size_t c = 0; c < r->ncases; c++)
+        for (int q = 0; q < MS_QUARTERS; q++)
+            if (r->cases[c].at_fit.have[q]) {
+                const struct ms_comparison *m = &r->cases[c].at_fit;
+                double sm = m->samples[q] ? m->measured_sd_percent[q] / sqrt((double)m->samples[q]) : 0;
+                double ss = r->cases[c].simulated_se_percent[q];
+                sum += sm * sm + ss * ss;
+                n++;
+            }
+    double meas = n ? sum / (double)n : 0;
+    double smin = r->rmse_wt_percent * r->rmse_wt_percent * (double)r->quarters;
+    double resid = r->quarters > f->p ? smin / (double)(r->quarters - f->p) : 0;
+    r->sigma_from = resid > meas ? "residuals" : "measurements";
+    double s2 = fmax(meas, resid);
+    r->sigma_wt_percent = sqrt(s2);
+    r->rmse_edge_wt_percent = sqrt((smin + s2) / (double)r->quarters);
+}
+
+static double fn_root(double t, void *arg)
+{
+    struct fitter *f = arg;
+    return fn_1d(t, f) - f->r->rmse_edge_wt_percent;
+}
+
+/* Where the objective crosses the edge between t_in (inside) and t_out
+ * (outside, above the edge). */
+static double crossing(struct fitter *f, double t_in, double t_out)
+{
+    gsl_function F = {.function = fn_root, .params = f};
+    gsl_root_fsolver *rs = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    double lo = fmin(t_in, t_out), hi = fmax(t_in, t_out), root = t_out;
+    if (!rs) {
+        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+        return root;
+    }
+    if (gsl_root_fsolver_set(rs, &F, lo, hi) == GSL_SUCCESS)
+        for (int it = 0; it < MAX_ITER && !f->rc; it++) {
+            if (gsl_root_fsolver_iterate(rs))
+                break;
+            root = gsl_root_fsolver_root(rs);
+            if (gsl_root_test_interval(gsl_root_fsolver_x_lower(rs), gsl_root_fsolver_x_upper(rs),
+                                       ROOT_TOL_T, 0.0) == GSL_SUCCESS)
+                break;
+        }
+    gsl_root_fsolver_free(rs);
+    return root;
+}
+
+/* One parameter: the profile's two crossings. */
+static int interval_1d(struct fitter *f)
+{
+    struct ms_fit_result *r = f->r;
+    const struct ms_fit_param *p = &r->params[0];
+    double t0 = f->best_t[0];
+    r->interval_method = "profile";
+    r->identified = 1;
+    double e = r->rmse_edge_wt_percent;
+    double f_lo = fn_1d(0.0, f), f_hi = fn_1d(1.0, f);
+    if (f->rc)
+        return f->rc;
+    r->low[0] = f_lo <= e || t0 <= 0 ? p->lo : x_of_t(p, crossing(f, t0, 0.0));
+    r->high[0] = f_hi <= e || t0 >= 1 ? p->hi : x_of_t(p, crossing(f, t0, 1.0));
+    r->identified = !(f_lo <= e && f_hi <= e);
+    return f->rc;
+}
+
+/* The second derivatives of the objective's S = N RMSE^2 in t at t0, by
+ * differences with steps h (central where they fit in [0, 1]). */
+static int hessian(struct fitter *f, const double *t0, const double *h, double *H, double f0)
+{
+    size_t p = f->p;
+    double fp[MS_FIT_MAX_PARAMS], dir[MS_FIT_MAX_PARAMS];
+    double N = (double)f->r->quarters;
+    double S0 = N * f0 * f0;
+    for (size_t i = 0; i < p && !f->rc; i++) {
+        double t[MS_FIT_MAX_PARAMS];
+        memcpy(t, t0, p * sizeof *t);
+        dir[i] = t0[i] + h[i] <= 1.0 ? 1.0 : -1.0;
+        if (t0[i] + h[i] <= 1.0 && t0[i] - h[i] >= 0.0) {
+            t[i] = t0[i] + h[i];
+            double a = evaluate(f, t);
+            t[i] = t0[i] - h[i];
+            double b = evaluate(f, t);
+            fp[i] = a;
+            H[i * p + i] = N * (a * a + b * b) - 2 * S0;
+        } else { /* one-sided, away from the bound */
+            t[i] = t0[i] + dir[i] * h[i];
+            double a = evaluate(f, t);
+            t[i] = t0[i] + 2 * dir[i] * h[i];
+            double b = evaluate(f, t);
+            fp[i] = a;
+            H[i * p + i] = N * b * b - 2 * N * a * a + S0;
+        }
+        H[i * p + i] /= h[i] * h[i];
+    }
+    for (size_t i = 0; i < p && !f->rc; i++)
+        for (size_t j = i + 1; j < p && !f->rc; j++) {
+            double t[MS_FIT_MAX_PARAMS];
+            memcpy(t, t0, p * sizeof *t);
+            t[i] += dir[i] * h[i];
+            t[j] += dir[j] * h[j];
+            double fij = evaluate(f, t);
+            double v = (N * fij * fij - N * fp[i] * fp[i] - N * fp[j] * fp[j] + S0) /
+                       (dir[i] * dir[j] * h[i] * h[j]);
+            H[i * p + j] = H[j * p + i] = v;
+        }
+    return f->rc;
+}
+
+/* Two or more parameters: the covariance 2 s^2 H^-1 (fit.h). */
+static int interval_nd(struct fitter *f)
+{
+    struct ms_fit_result *r = f->r;
+    size_t p = f->p;
+    double t0[MS_FIT_MAX_PARAMS], h[MS_FIT_MAX_PARAMS] = {0}, H[MS_FIT_MAX_PARAMS * MS_FIT_MAX_PARAMS] = {0};
+    memcpy(t0, f->best_t, sizeof t0);
+    r->interval_method = "hessian";
+    double s2 = r->sigma_wt_percent * r->sigma_wt_percent;
+    for (size_t i = 0; i < p; i++)
+        h[i] = 0.05;
+    if (hessian(f, t0, h, H, r->rmse_wt_percent))
+        return f->rc;
+    /* steps again at about one interval, where S has risen by s^2: the
+     * curvature over the stretch the interval spans, not over the beads'
+     * steps */
+    for (size_t i = 0; i < p; i++) {
+        double hi = H[i * p + i] > 0 ? sqrt(2 * s2 / H[i * p + i]) : 0.2;
+        h[i] = hi < 0.01 ? 0.01 : hi > 0.2 ? 0.2 : hi;
+    }
+    if (hessian(f, t0, h, H, r->rmse_wt_percent))
+        return f->rc;
+    gsl_matrix *m = gsl_matrix_alloc(p, p);
+    if (!m)
+        return f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t i = 0; i < p; i++)
+        for (size_t j = 0; j < p; j++)
+            gsl_matrix_set(m, i, j, H[i * p + j]);
+    int ok = gsl_linalg_cholesky_decomp1(m) == GSL_SUCCESS &&
+             gsl_linalg_cholesky_invert(m) == GSL_SUCCESS;
+    r->identified = ok;
+    for (size_t i = 0; i < p; i++) {
+        const struct ms_fit_param *q = &r->params[i];
+        if (!ok) {
+            r->low[i] = q->lo;
+            r->high[i] = q->hi;
+            for (size_t j = 0; j < p; j++)
+                r->correlation[i][j] = NAN;
+            continue;
+        }
+        double ci = 2 * s2 * gsl_matrix_get(m, i, i);
+        double sd = sqrt(ci) * dx_dt(q, t0[i]);
+        r->low[i] = fmax(q->lo, r->value[i] - sd);
+        r->high[i] = fmin(q->hi, r->value[i] + sd);
+        for (size_t j = 0; j < p; j++)
+            r->correlation[i][j] = gsl_matrix_get(m, i, j) /
+                                   sqrt(gsl_matrix_get(m, i, i) * gsl_matrix_get(m, j, j));
+    }
+    gsl_matrix_free(m);
+    return f->rc;
+}
+
+/* ---------------------------------------------------------------- the fit */
+
+int ms_fit_check(struct ms_sweep *s, const struct ms_fit_options *o)
+{
+    if (o->nparams == 0)
+        return ms_error(MS_ERR_INPUT, "fit: no --param SECTION.KEY=LO:HI");
+    if (o->nparams > MS_FIT_MAX_PARAMS)
+        return ms_error(MS_ERR_INPUT, "fit: at most %d parameters", MS_FIT_MAX_PARAMS);
+    size_t quarters = 0;
+    for (size_t i = 0; i < o->nparams; i++) {
+        struct ms_fit_param p;
+        char arg[MS_FIT_KEY_MAX + 64];
+        snprintf(arg, sizeof arg, "%s=%.17g:%.17g", o->params[i].key, o->params[i].lo,
+                 o->params[i].hi);
+        int rc = ms_fit_parse_param(arg, &p);
+        if (rc)
+            return rc;
+        for (size_t j = 0; j < i; j++)
+            if (strcmp(o->params[i].key, o->params[j].key) == 0)
+                return ms_error(MS_ERR_INPUT, "fit: --param %s is given twice", o->params[i].key);
+    }
+    for (size_t c = 0; c < s->ncases; c++) {
+        const struct ms_sweep_case *cs = &s->cases[c];
+        if (!cs->has_measured)
+            return ms_error(MS_ERR_INPUT, "%s: case '%s' has no measurement (measured = SHEET "
+                            "in [campaign] or its axis entry): a fit needs every case measured",
+                            s->name, cs->label);
+        for (int q = 0; q < MS_QUARTERS; q++)
+            quarters += cs->measured.count[q] > 0;
+    }
+    if (quarters < o->nparams)
+        return ms_error(MS_ERR_INPUT, "%s: %zu measured quarter%s for %zu parameters: a fit "
+                        "needs at least as many quarters as parameters", s->name, quarters,
+                        quarters == 1 ? "" : "s", o->nparams);
+    if (o->holdout_loo && s->ncases < 2)
+        return ms_error(MS_ERR_INPUT, "%s: --holdout loo needs at least 2 cases", s->name);
+    /* every case takes both bounds (a scene's cross-key checks) */
+    for (int end = 0; end < 2; end++)
+        for (size_t i = 0; i < o->nparams; i++) {
+            char set[MS_FIT_KEY_MAX + 40];
+            snprintf(set, sizeof set, "%s=%.17g", o->params[i].key,
+                     end ? o->params[i].hi : o->params[i].lo);
+            int rc = ms_sweep_set(s, set);
+            if (rc)
+                return ms_error(rc, "--param %s: %s", o->params[i].key, ms_error_message());
+        }
+    return MS_OK;
+}
+
+/* Evaluations a fit usually takes (for the time left; docs/calibration.md). */
+static size_t planned(size_t p, size_t ncases, int loo, int curves)
+{
+    size_t search = p == 1 ? MS_FIT_GRID + 12 : 25 * p;
+    size_t interval = p == 1 ? 14 : 4 * p + p * (p - 1);
+    size_t refit = p == 1 ? 12 : 15 * p;
+    return search + interval + (curves && p > 1 ? MS_FIT_GRID * p : 0) +
+           (loo ? ncases * (refit + 1) : 0);
+}
+
+static void result_free(struct ms_fit_result *r)
+{
+    if (!r)
+        return;
+    free(r->cases);
+    free(r->evals);
+    free(r);
+}
+
+void ms_fit_result_free(struct ms_fit_result *r)
+{
+    result_free(r);
+}
+
+static void search(struct fitter *f, const double *t0, double step)
+{
+    f->best = HUGE_VAL;
+    if (f->p == 1) {
+        memcpy(f->t, t0, sizeof f->t);
+        if (step > 0.5)
+            search_1d_grid(f);
+        else
+            search_1d_from(f, t0[0]);
+    } else {
+        search_nd(f, t0, step);
+    }
+}
+
+int ms_fit_run(struct ms_sweep *s, const struct ms_fit_options *o, struct ms_fit_result **out)
+{
+    *out = NULL;
+    struct ms_fit_result *r = calloc(1, sizeof *r);
+    struct fitter f = {.s = s, .o = o, .r = r, .p = o->nparams, .left_out = -1};
+    if (r) {
+        r->cases = calloc(s->ncases ? s->ncases : 1, sizeof *r->cases);
+        f.use = calloc(s->ncases ? s->ncases : 1, 1);
+    }
+    if (!r || !r->cases || !f.use) {
+        if (r)
+            free(r->cases);
+        free(r);
+        free(f.use);
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    }
+    r->nparams = o->nparams;
+    memcpy(r->params, o->params, sizeof r->params);
+    r->ncases = s->ncases;
+    r->holdout_loo = o->holdout_loo;
+    r->held_out_rmse_wt_percent = NAN;
+    r->rmse_wt_percent = NAN;
+    r->interval_method = o->nparams == 1 ? "profile" : "hessian";
+    r->sigma_from = "measurements";
+    for (size_t i = 0; i < MS_FIT_MAX_PARAMS; i++)
+        for (size_t j = 0; j < MS_FIT_MAX_PARAMS; j++)
+            r->correlation[i][j] = NAN;
+    for (size_t c = 0; c < s->ncases; c++) {
+        snprintf(r->cases[c].label, sizeof r->cases[c].label, "%s", s->cases[c].label);
+        f.use[c] = 1;
+    }
+    f.planned = planned(f.p, s->ncases, o->holdout_loo, o->curves);
+    f.t0_wall = ms_now_s();
+    f.t0_cpu = cpu_now_s();
+    double mid[MS_FIT_MAX_PARAMS];
+    for (size_t i = 0; i < MS_FIT_MAX_PARAMS; i++)
+        mid[i] = 0.5;
+    /* 1. the search: a grid (one parameter) or the simplex from the middle,
+     * steps of 1 in u (t from 0.27 to 0.73) */
+    f.phase = MS_FIT_SEARCH;
+    search(&f, mid, 1.0);
+    double best_t[MS_FIT_MAX_PARAMS];
+    memcpy(best_t, f.best_t, sizeof best_t);
+    for (size_t i = 0; i < f.p; i++)
+        r->low[i] = r->high[i] = r->value[i];
+    /* 2. the intervals */
+    if (!f.rc && isfinite(f.best)) {
+        sigma(&f);
+        f.phase = MS_FIT_INTERVAL;
+        memcpy(f.t, best_t, sizeof f.t);
+        if (f.p == 1)
+            interval_1d(&f);
+        else
+            interval_nd(&f);
+    }
+    /* 3. the objective along each parameter through the optimum (one
+     * parameter: the search's own evaluations are that curve) */
+    if (!f.rc && o->curves && f.p > 1) {
+        f.phase = MS_FIT_CURVE;
+        for (size_t i = 0; i < f.p && !f.rc; i++)
+            for (size_t k = 0; k < MS_FIT_GRID && !f.rc; k++) {
+                double t[MS_FIT_MAX_PARAMS];
+                memcpy(t, best_t, sizeof t);
+                t[i] = (k + 0.5) / MS_FIT_GRID;
+                evaluate(&f, t);
+            }
+    }
+    /* 4. leave one out: refit from the fit's optimum without case k, then
+     * case k alone at the refit's values */
+    if (!f.rc && o->holdout_loo && isfinite(f.best)) {
+        double ss = 0;
+        size_t nq = 0;
+        for (size_t k = 0; k < s->ncases && !f.rc; k++) {
+            for (size_t c = 0; c < s->ncases; c++)
+                f.use[c] = c != k;
+            f.left_out = (long)k;
+            f.phase = MS_FIT_HOLDOUT;
+            search(&f, best_t, 0.3);
+            if (f.rc || !isfinite(f.best))
+                break;
+            double t[MS_FIT_MAX_PARAMS];
+            memcpy(t, f.best_t, sizeof t);
+            for (size_t c = 0; c < s->ncases; c++)
+                f.use[c] = c == k;
+            f.phase = MS_FIT_PREDICT;
+            evaluate(&f, t);
+            if (f.rc)
+                break;
+            struct ms_fit_case *fc = &r->cases[k];
+            for (size_t i = 0; i < f.p; i++)
+                fc->loo_value[i] = x_of_t(&r->params[i], t[i]);
+            fc->has_loo = 1;
+            for (int q = 0; q < MS_QUARTERS; q++)
+                if (fc->predicted.have[q]) {
+                    double d = fc->predicted.simulated_percent[q] - fc->predicted.measured_percent[q];
+                    ss += d * d;
+                    nq++;
+                }
+        }
+        if (!f.rc) {
+            r->held_out_quarters = nq;
+            r->held_out_rmse_wt_percent = nq ? sqrt(ss / (double)nq) : NAN;
+        }
+    }
+    r->wall_s = ms_now_s() - f.t0_wall;
+    r->cpu_s = cpu_now_s() - f.t0_cpu;
+    r->stopped = f.rc == MS_ERR_STOPPED;
+    free(f.use);
+    if (r->nevals == 0 || !isfinite(r->rmse_wt_percent)) {
+        int rc = f.rc ? f.rc : ms_error(MS_ERR_RUN, "%s: no quarter was compared (did the melt "
+                                        "reach none?)", s->name);
+        result_free(r);
+        return rc;
+    }
+    *out = r;
+    return f.rc;
+}

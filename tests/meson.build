@@ -112,3 +112,13 @@ endif
 # docs/architecture.md): tools/diagnostics/call_loops.py over src/.
 test('call-loops', find_program('python3'),
   args : [files('../tools/diagnostics/call_loops.py'), meson.project_source_root() / 'src'])
+
+# moldseg fit: the identifiability test on the small campaign
+# fixtures/campaigns/fit_small.ini (sheets generated at known values of one
+# and of two keys, fitted back within their 95 % intervals), leave-one-out,
+# Ctrl-C, and what a fit refuses before any run (tests/fit_identifiability.sh;
+# about 20 s of CPU).
+test('fit', find_program('fit_identifiability.sh'),
+  args : [moldseg_exe.full_path(), gen_burnoff.full_path(), meson.project_source_root()],
+  depends : [moldseg_exe, gen_burnoff],
+  timeout : 600)

@@ -18,19 +18,25 @@
  * GSL's Nelder-Mead simplex (gsl_multimin_fminimizer_nmsimplex2) from the
  * middle of the bounds.
  *
- * The interval of a parameter is where the sum of squares S = N RMSE^2
- * stays within s^2 of its least value (Delta chi^2 = 1, 68 %), s^2 the
- * mean squared standard error of a measured quarter (sd^2 / n over the
- * specimens, plus the seeds' standard error where there are several), or
- * S_min / (N - p) where that is larger (the fit worse than the
- * measurements' errors explain: the errors scaled up to the misfit, the
- * Birge ratio). One parameter: the two crossings of the objective itself
- * (GSL's Brent root finder, gsl_root_fsolver_brent). Two or more: the
- * Hessian H of S by finite differences at the optimum (steps of about one
- * interval), covariance 2 s^2 H^-1, the interval +- its square root on the
- * diagonal and the correlations from it (a profile of the quadratic
- * surface); where H is not positive definite the parameters are not
- * identified and their intervals are the bounds.
+ * The interval of a parameter (95 %) is where the sum of squares S =
+ * N RMSE^2 stays within z^2 s^2 of its least value (Delta chi^2 = z^2, z =
+ * MS_FIT_INTERVAL_Z), s^2 the mean squared standard error of a measured
+ * quarter (sd^2 / n over the specimens, plus the seeds' standard error
+ * where there are several), or S_min / (N - p) where that is larger (the
+ * fit worse than the measurements' errors explain: the errors scaled up to
+ * the misfit, the Birge ratio; it takes in the simulation's own
+ * statistical error). S is not taken from single evaluations: the DEM is
+ * chaotic, and one evaluation's RMSE jitters with the beads' fates by more
+ * than s (docs/calibration.md). So S is a quadratic response surface,
+ * fitted by least squares (gsl_multifit_linear) to a design of points
+ * around the search's best (+- h, +- 2 h along each parameter and the
+ * corners of each pair, h set again at about one standard deviation) and
+ * to the evaluations near it: the fitted values are the surface's minimum
+ * (then run once for the table), the covariance is 2 s^2 H^-1 with H the
+ * surface's Hessian, the interval +- z times its root on the diagonal (in
+ * t, so asymmetric in x on a log scale: the profile of the quadratic
+ * surface), the correlations from it. Where H is not positive definite
+ * the parameters are not identified and their intervals are the bounds.
  */
 #ifndef MOLDSEG_FIT_H
 #define MOLDSEG_FIT_H
@@ -51,6 +57,7 @@ extern "C" {
 #define MS_FIT_KEY_MAX 96
 #define MS_FIT_GRID 7               /* grid points of a one-parameter search and of a curve */
 #define MS_FIT_MAX_EVALUATIONS 200  /* default limit of one search */
+#define MS_FIT_INTERVAL_Z 1.96      /* the intervals are 95 % (normal errors) */
 
 struct ms_fit_param {
     char key[MS_FIT_KEY_MAX];       /* SECTION.KEY, a real-valued scene key */
@@ -115,7 +122,7 @@ struct ms_fit_result {
     struct ms_fit_param params[MS_FIT_MAX_PARAMS];
     double value[MS_FIT_MAX_PARAMS], low[MS_FIT_MAX_PARAMS], high[MS_FIT_MAX_PARAMS];
     int identified;                 /* 0: the intervals are the bounds (H not positive definite) */
-    const char *interval_method;    /* "profile" or "hessian" */
+    const char *interval_method;    /* "surface" (the quadratic response surface) */
     double correlation[MS_FIT_MAX_PARAMS][MS_FIT_MAX_PARAMS]; /* NAN with one parameter */
     double rmse_wt_percent;         /* in-sample, at value */
     size_t quarters;

@@ -21,10 +21,12 @@ void ms_cli_help_fit(FILE *out)
             "campaign (as moldseg sweep) at the trial values with the campaign's own seeds.\n"
             "One key: a grid of %d points, then Brent's minimiser (GSL); two or more:\n"
             "Nelder-Mead (GSL nmsimplex2) inside the bounds (a logistic transform; a log\n"
-            "one for LO > 0 and HI >= 10 LO). The interval of each key: where the sum of\n"
-            "squares stays within s^2 of its least (one key: the profile's crossings; two\n"
-            "or more: the Hessian, with the correlations), s a quarter's standard error\n"
-            "(the sheets' sd/sqrt(n) and the seeds'), or the misfit where that is larger.\n"
+            "one for LO > 0 and HI >= 10 LO). The 95 %% interval of each key (and the\n"
+            "correlations): from a quadratic response surface of the sum of squares fitted\n"
+            "to a design of runs around the best point (one run's RMSE jitters: the DEM is\n"
+            "chaotic), where it stays within 1.96^2 s^2 of its least; s a quarter's\n"
+            "standard error (the sheets' sd/sqrt(n) and the seeds'), or the misfit where\n"
+            "that is larger. The fitted values: the surface's minimum.\n"
             "Refused before any run (exit 2): a key that is not a real number, bounds\n"
             "reversed or outside the key's range, a case without a measurement, fewer\n"
             "measured quarters than keys. Ctrl-C writes the best point so far (exit 130).\n"
@@ -150,8 +152,6 @@ int ms_cli_fit(int argc, char **argv)
     rc = ms_fit_run(s, &o, &r);
     /* a stop writes the best point so far; a failed run writes nothing */
     if (r && (!rc || rc == MS_ERR_STOPPED)) {
-        char msg[1024];
-        snprintf(msg, sizeof msg, "%s", ms_error_message());
         ms_fit_print(r, stdout);
         int wrc = MS_OK;
         if (json)
@@ -162,8 +162,9 @@ int ms_cli_fit(int argc, char **argv)
             wrc = ms_fit_plot(r, plot, s->name);
         if (wrc)
             rc = wrc;
-        else if (rc)
-            ms_error(rc, "%s (the best point so far written)", msg);
+        else if (rc) /* the run's own words say nothing was written: the fit wrote */
+            ms_error(rc, "fit: stopped (signal %d) after %zu evaluations; the best point so far "
+                     "is written", ms_stop_signal(), r->nevals);
     }
     ms_fit_result_free(r);
     ms_sweep_free(s);

@@ -11,7 +11,7 @@
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_multimin.h>
-#include <gsl/gsl_roots.h>
+#include <gsl/gsl_multifit.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,14 +19,14 @@
 #include <time.h>
 
 /* Tolerances of the searches, in the bounded coordinate t in [0, 1] of
- * each parameter (t = L(u) for the simplex): 1e-3 of the range is well
- * below the intervals of any fit the sheets allow (docs/calibration.md),
- * and below it the objective's steps of single beads changing fate take
- * over. */
-#define TOL_T 1e-3
-#define SIMPLEX_SIZE 1e-2  /* in u: t moves at most 1/4 as fast */
-#define ROOT_TOL_T 2e-3
-#define MAX_ITER 60        /* of a bracketing search or a root */
+ * each parameter (t = L(u) for the simplex). The DEM is chaotic: a change
+ * of a key by 0.5 % moves one evaluation's RMSE by as much as a change
+ * by 20 % (docs/calibration.md), so a search finer than about 1 % of the
+ * range chases that jitter; the response surface (intervals) finds the
+ * minimum between. */
+#define TOL_T 1e-2
+#define SIMPLEX_SIZE 5e-2  /* in u: t moves at most 1/4 as fast */
+#define MAX_ITER 60        /* of a bracketing search */
 
 const char *ms_fit_phase_name(enum ms_fit_phase p)
 {
@@ -101,12 +101,6 @@ static double x_of_t(const struct ms_fit_param *p, double t)
     return t >= 1 ? p->hi : p->lo + t * (p->hi - p->lo);
 }
 
-/* dx/dt at t */
-static double dx_dt(const struct ms_fit_param *p, double t)
-{
-    return log_scale(p) ? x_of_t(p, t) * log(p->hi / p->lo) : p->hi - p->lo;
-}
-
 static double t_of_u(double u)
 {
     return 1.0 / (1.0 + exp(-u));
@@ -134,6 +128,8 @@ struct fitter {
     double best_t[MS_FIT_MAX_PARAMS];
     double t[MS_FIT_MAX_PARAMS];  /* the other parameters while one is searched (1-D) */
     size_t planned;               /* evaluations planned for the whole fit, updated */
+    double meas_s2;               /* the measurements' part of s^2 */
+    int table;                    /* 1: this evaluation's table is the fit's */
     double t0_wall, t0_cpu;
 };
 
@@ -175,7 +171,7 @@ static double evaluate(struct fitter *f, const double *t)
     for (size_t i = 0; i < f->p; i++)
         x[i] = x_of_t(&r->params[i], t[i]);
     for (size_t k = 0; k < r->nevals; k++)
-        if (r->evals[k].left_out == f->left_out && r->evals[k].phase != MS_FIT_PREDICT &&
+        if (!f->table && r->evals[k].left_out == f->left_out && r->evals[k].phase != MS_FIT_PREDICT &&
             f->phase != MS_FIT_PREDICT && memcmp(r->evals[k].x, x, sizeof x) == 0)
             return isfinite(r->evals[k].rmse_wt_percent) ? r->evals[k].rmse_wt_percent : HUGE_VAL;
     if (r->nevals == f->cap) {
@@ -234,18 +230,19 @@ static double evaluate(struct fitter *f, const double *t)
     r->nevals++;
     double v = nq ? e->rmse_wt_percent : HUGE_VAL;
     int is_search = f->phase == MS_FIT_SEARCH || f->phase == MS_FIT_HOLDOUT;
-    if (is_search && v < f->best) {
+    int better = is_search && v < f->best;
+    if (better) {
         f->best = v;
         memcpy(f->best_t, t, f->p * sizeof *t);
-        if (f->phase == MS_FIT_SEARCH) { /* the table at the best point of the fit */
-            for (size_t c = 0; c < f->s->ncases; c++) {
-                r->cases[c].at_fit = cmp[c];
-                memcpy(r->cases[c].simulated_se_percent, se[c], sizeof se[c]);
-            }
-            memcpy(r->value, x, sizeof x);
-            r->rmse_wt_percent = v;
-            r->quarters = nq;
+    }
+    if ((better && f->phase == MS_FIT_SEARCH) || f->table) { /* the table at the fit's point */
+        for (size_t c = 0; c < f->s->ncases; c++) {
+            r->cases[c].at_fit = cmp[c];
+            memcpy(r->cases[c].simulated_se_percent, se[c], sizeof se[c]);
         }
+        memcpy(r->value, x, sizeof x);
+        r->rmse_wt_percent = v;
+        r->quarters = nq;
     }
     if (f->phase == MS_FIT_PREDICT && f->left_out >= 0)
         r->cases[f->left_out].predicted = cmp[f->left_out];
@@ -389,10 +386,12 @@ static int search_nd(struct fitter *f, const double *t0, double step)
 
 /* --------------------------------------------------------------- intervals */
 
-/* s^2 of the intervals from the table at the fit (fit.h). */
-static void sigma(struct fitter *f)
+/* The measurements' part of s^2 (fit.h), from the table at the search's
+ * best point: the mean over the compared quarters of the sheet's sd^2 / n
+ * and the seeds' se^2. */
+static void measurement_s2(struct fitter *f)
 {
-    struct ms_fit_result *r = f->r;
+    const struct ms_fit_result *r = f->r;
     double sum = 0;
     size_t n = 0;
     for (size_t c = 0; c < r->ncases; c++)
@@ -404,155 +403,195 @@ static void sigma(struct fitter *f)
                 sum += sm * sm + ss * ss;
                 n++;
             }
-    double meas = n ? sum / (double)n : 0;
-    double smin = r->rmse_wt_percent * r->rmse_wt_percent * (double)r->quarters;
-    double resid = r->quarters > f->p ? smin / (double)(r->quarters - f->p) : 0;
-    r->sigma_from = resid > meas ? "residuals" : "measurements";
-    double s2 = fmax(meas, resid);
-    r->sigma_wt_percent = sqrt(s2);
-    r->rmse_edge_wt_percent = sqrt((smin + s2) / (double)r->quarters);
+    f->meas_s2 = n ? sum / (double)n : 0;
 }
 
-static double fn_root(double t, void *arg)
+static double t_of_x(const struct ms_fit_param *p, double x)
 {
-    struct fitter *f = arg;
-    return fn_1d(t, f) - f->r->rmse_edge_wt_percent;
+    if (log_scale(p))
+        return log(x / p->lo) / log(p->hi / p->lo);
+    return (x - p->lo) / (p->hi - p->lo);
 }
 
-/* Where the objective crosses the edge between t_in (inside) and t_out
- * (outside, above the edge). */
-static double crossing(struct fitter *f, double t_in, double t_out)
+/* The quadratic response surface of S = N RMSE^2 around tc, fitted by
+ * least squares (GSL) to a design of points tc +- h_i, tc +- 2 h_i and the
+ * corners tc +- h_i +- h_j (each in [0, 1]), and to every other evaluation
+ * of the whole campaign within 2.5 h of tc: S(tc + d) = c0 + g.d +
+ * d.H.d / 2. The DEM is chaotic: one evaluation's S jitters with the beads'
+ * fates (docs/calibration.md), so the surface, not the lowest point,
+ * carries the curvature. */
+static int surface(struct fitter *f, const double *tc, const double *h, double *H, double *g,
+                   double *c0)
 {
-    gsl_function F = {.function = fn_root, .params = f};
-    gsl_root_fsolver *rs = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-    double lo = fmin(t_in, t_out), hi = fmax(t_in, t_out), root = t_out;
-    if (!rs) {
-        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
-        return root;
-    }
-    if (gsl_root_fsolver_set(rs, &F, lo, hi) == GSL_SUCCESS)
-        for (int it = 0; it < MAX_ITER && !f->rc; it++) {
-            if (gsl_root_fsolver_iterate(rs))
-                break;
-            root = gsl_root_fsolver_root(rs);
-            if (gsl_root_test_interval(gsl_root_fsolver_x_lower(rs), gsl_root_fsolver_x_upper(rs),
-                                       ROOT_TOL_T, 0.0) == GSL_SUCCESS)
-                break;
-        }
-    gsl_root_fsolver_free(rs);
-    return root;
-}
-
-/* One parameter: the profile's two crossings. */
-static int interval_1d(struct fitter *f)
-{
-    struct ms_fit_result *r = f->r;
-    const struct ms_fit_param *p = &r->params[0];
-    double t0 = f->best_t[0];
-    r->interval_method = "profile";
-    r->identified = 1;
-    double e = r->rmse_edge_wt_percent;
-    double f_lo = fn_1d(0.0, f), f_hi = fn_1d(1.0, f);
+    size_t p = f->p;
+    const int sgn[2] = {1, -1};
+    for (size_t i = 0; i < p && !f->rc; i++)
+        for (int m = 1; m <= 2 && !f->rc; m++)
+            for (int k = 0; k < 2 && !f->rc; k++) {
+                double t[MS_FIT_MAX_PARAMS];
+                memcpy(t, tc, p * sizeof *t);
+                t[i] = fmin(1.0, fmax(0.0, tc[i] + sgn[k] * m * h[i]));
+                evaluate(f, t);
+            }
+    for (size_t i = 0; i < p && !f->rc; i++)
+        for (size_t j = i + 1; j < p && !f->rc; j++)
+            for (int k = 0; k < 4 && !f->rc; k++) {
+                double t[MS_FIT_MAX_PARAMS];
+                memcpy(t, tc, p * sizeof *t);
+                t[i] = fmin(1.0, fmax(0.0, tc[i] + sgn[k & 1] * h[i]));
+                t[j] = fmin(1.0, fmax(0.0, tc[j] + sgn[k >> 1] * h[j]));
+                evaluate(f, t);
+            }
     if (f->rc)
         return f->rc;
-    r->low[0] = f_lo <= e || t0 <= 0 ? p->lo : x_of_t(p, crossing(f, t0, 0.0));
-    r->high[0] = f_hi <= e || t0 >= 1 ? p->hi : x_of_t(p, crossing(f, t0, 1.0));
-    r->identified = !(f_lo <= e && f_hi <= e);
-    return f->rc;
-}
-
-/* The second derivatives of the objective's S = N RMSE^2 in t at t0, by
- * differences with steps h (central where they fit in [0, 1]). */
-static int hessian(struct fitter *f, const double *t0, const double *h, double *H, double f0)
-{
-    size_t p = f->p;
-    double fp[MS_FIT_MAX_PARAMS], dir[MS_FIT_MAX_PARAMS];
-    double N = (double)f->r->quarters;
-    double S0 = N * f0 * f0;
-    for (size_t i = 0; i < p && !f->rc; i++) {
-        double t[MS_FIT_MAX_PARAMS];
-        memcpy(t, t0, p * sizeof *t);
-        dir[i] = t0[i] + h[i] <= 1.0 ? 1.0 : -1.0;
-        if (t0[i] + h[i] <= 1.0 && t0[i] - h[i] >= 0.0) {
-            t[i] = t0[i] + h[i];
-            double a = evaluate(f, t);
-            t[i] = t0[i] - h[i];
-            double b = evaluate(f, t);
-            fp[i] = a;
-            H[i * p + i] = N * (a * a + b * b) - 2 * S0;
-        } else { /* one-sided, away from the bound */
-            t[i] = t0[i] + dir[i] * h[i];
-            double a = evaluate(f, t);
-            t[i] = t0[i] + 2 * dir[i] * h[i];
-            double b = evaluate(f, t);
-            fp[i] = a;
-            H[i * p + i] = N * b * b - 2 * N * a * a + S0;
+    const struct ms_fit_result *r = f->r;
+    size_t ncoef = 1 + p + p * (p + 1) / 2, n = 0;
+    gsl_matrix *X = gsl_matrix_alloc(r->nevals, ncoef), *cov = gsl_matrix_alloc(ncoef, ncoef);
+    gsl_vector *y = gsl_vector_alloc(r->nevals), *c = gsl_vector_alloc(ncoef);
+    gsl_multifit_linear_workspace *w = NULL;
+    if (!X || !cov || !y || !c)
+        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; !f->rc && k < r->nevals; k++) {
+        const struct ms_fit_evaluation *e = &r->evals[k];
+        if (e->left_out >= 0 || e->phase == MS_FIT_PREDICT || !isfinite(e->rmse_wt_percent))
+            continue;
+        double d[MS_FIT_MAX_PARAMS];
+        int near = 1;
+        for (size_t i = 0; i < p; i++) {
+            d[i] = t_of_x(&r->params[i], e->x[i]) - tc[i];
+            near &= fabs(d[i]) <= 2.5 * h[i] + 1e-12;
         }
-        H[i * p + i] /= h[i] * h[i];
+        if (!near)
+            continue;
+        size_t col = 0;
+        gsl_matrix_set(X, n, col++, 1.0);
+        for (size_t i = 0; i < p; i++)
+            gsl_matrix_set(X, n, col++, d[i]);
+        for (size_t i = 0; i < p; i++)
+            for (size_t j = i; j < p; j++)
+                gsl_matrix_set(X, n, col++, i == j ? 0.5 * d[i] * d[i] : d[i] * d[j]);
+        gsl_vector_set(y, n, (double)e->quarters * e->rmse_wt_percent * e->rmse_wt_percent);
+        n++;
     }
-    for (size_t i = 0; i < p && !f->rc; i++)
-        for (size_t j = i + 1; j < p && !f->rc; j++) {
-            double t[MS_FIT_MAX_PARAMS];
-            memcpy(t, t0, p * sizeof *t);
-            t[i] += dir[i] * h[i];
-            t[j] += dir[j] * h[j];
-            double fij = evaluate(f, t);
-            double v = (N * fij * fij - N * fp[i] * fp[i] - N * fp[j] * fp[j] + S0) /
-                       (dir[i] * dir[j] * h[i] * h[j]);
-            H[i * p + j] = H[j * p + i] = v;
-        }
+    if (!f->rc && n <= ncoef)
+        f->rc = ms_error(MS_ERR_RUN, "fit: %zu points for a surface of %zu coefficients", n, ncoef);
+    if (!f->rc && !(w = gsl_multifit_linear_alloc(n, ncoef)))
+        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    if (!f->rc) {
+        gsl_matrix_view Xv = gsl_matrix_submatrix(X, 0, 0, n, ncoef);
+        gsl_vector_view yv = gsl_vector_subvector(y, 0, n);
+        double chisq;
+        if (gsl_multifit_linear(&Xv.matrix, &yv.vector, c, cov, &chisq, w) != GSL_SUCCESS)
+            f->rc = ms_error(MS_ERR_RUN, "fit: the response surface could not be fitted");
+    }
+    if (!f->rc) {
+        size_t col = 0;
+        *c0 = gsl_vector_get(c, col++);
+        for (size_t i = 0; i < p; i++)
+            g[i] = gsl_vector_get(c, col++);
+        for (size_t i = 0; i < p; i++)
+            for (size_t j = i; j < p; j++)
+                H[i * p + j] = H[j * p + i] = gsl_vector_get(c, col++);
+    }
+    gsl_multifit_linear_free(w);
+    gsl_matrix_free(X);
+    gsl_matrix_free(cov);
+    gsl_vector_free(y);
+    gsl_vector_free(c);
     return f->rc;
 }
 
-/* Two or more parameters: the covariance 2 s^2 H^-1 (fit.h). */
-static int interval_nd(struct fitter *f)
+/* The intervals from the response surface (fit.h): its minimum (within
+ * the design's reach of the search's best point), covariance 2 s^2 H^-1;
+ * the design's steps set again once at about one interval. Then one run at
+ * the surface's minimum: the fitted values and their table. */
+static int intervals(struct fitter *f)
 {
     struct ms_fit_result *r = f->r;
     size_t p = f->p;
-    double t0[MS_FIT_MAX_PARAMS], h[MS_FIT_MAX_PARAMS] = {0}, H[MS_FIT_MAX_PARAMS * MS_FIT_MAX_PARAMS] = {0};
-    memcpy(t0, f->best_t, sizeof t0);
-    r->interval_method = "hessian";
-    double s2 = r->sigma_wt_percent * r->sigma_wt_percent;
+    double tc[MS_FIT_MAX_PARAMS], h[MS_FIT_MAX_PARAMS], ts[MS_FIT_MAX_PARAMS] = {0};
+    double H[MS_FIT_MAX_PARAMS * MS_FIT_MAX_PARAMS] = {0}, g[MS_FIT_MAX_PARAMS] = {0}, c0 = 0;
+    double sd[MS_FIT_MAX_PARAMS] = {0}, s2 = 0, Ss = 0, N = (double)r->quarters;
+    memcpy(tc, f->best_t, sizeof tc);
     for (size_t i = 0; i < p; i++)
-        h[i] = 0.05;
-    if (hessian(f, t0, h, H, r->rmse_wt_percent))
-        return f->rc;
-    /* steps again at about one interval, where S has risen by s^2: the
-     * curvature over the stretch the interval spans, not over the beads'
-     * steps */
-    for (size_t i = 0; i < p; i++) {
-        double hi = H[i * p + i] > 0 ? sqrt(2 * s2 / H[i * p + i]) : 0.2;
-        h[i] = hi < 0.01 ? 0.01 : hi > 0.2 ? 0.2 : hi;
-    }
-    if (hessian(f, t0, h, H, r->rmse_wt_percent))
-        return f->rc;
+        h[i] = 0.1;
+    r->interval_method = "surface";
     gsl_matrix *m = gsl_matrix_alloc(p, p);
-    if (!m)
-        return f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
-    for (size_t i = 0; i < p; i++)
-        for (size_t j = 0; j < p; j++)
-            gsl_matrix_set(m, i, j, H[i * p + j]);
-    int ok = gsl_linalg_cholesky_decomp1(m) == GSL_SUCCESS &&
-             gsl_linalg_cholesky_invert(m) == GSL_SUCCESS;
-    r->identified = ok;
-    for (size_t i = 0; i < p; i++) {
-        const struct ms_fit_param *q = &r->params[i];
-        if (!ok) {
-            r->low[i] = q->lo;
-            r->high[i] = q->hi;
+    gsl_vector *gv = gsl_vector_alloc(p), *st = gsl_vector_alloc(p);
+    if (!m || !gv || !st)
+        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+    int ok = 0;
+    for (int pass = 0; pass < 2 && !f->rc; pass++) {
+        if (surface(f, tc, h, H, g, &c0))
+            break;
+        for (size_t i = 0; i < p; i++) {
+            gsl_vector_set(gv, i, g[i]);
             for (size_t j = 0; j < p; j++)
-                r->correlation[i][j] = NAN;
-            continue;
+                gsl_matrix_set(m, i, j, H[i * p + j]);
         }
-        double ci = 2 * s2 * gsl_matrix_get(m, i, i);
-        double sd = sqrt(ci) * dx_dt(q, t0[i]);
-        r->low[i] = fmax(q->lo, r->value[i] - sd);
-        r->high[i] = fmin(q->hi, r->value[i] + sd);
-        for (size_t j = 0; j < p; j++)
-            r->correlation[i][j] = gsl_matrix_get(m, i, j) /
-                                   sqrt(gsl_matrix_get(m, i, i) * gsl_matrix_get(m, j, j));
+        ok = gsl_linalg_cholesky_decomp1(m) == GSL_SUCCESS &&
+             gsl_linalg_cholesky_solve(m, gv, st) == GSL_SUCCESS &&
+             gsl_linalg_cholesky_invert(m) == GSL_SUCCESS;
+        if (!ok)
+            break;
+        /* the minimum -H^-1 g, no further than the design reaches */
+        double d[MS_FIT_MAX_PARAMS];
+        for (size_t i = 0; i < p; i++) {
+            d[i] = -gsl_vector_get(st, i);
+            d[i] = fmax(-2 * h[i], fmin(2 * h[i], d[i]));
+            ts[i] = fmin(1.0, fmax(0.0, tc[i] + d[i]));
+            d[i] = ts[i] - tc[i];
+        }
+        Ss = c0;
+        for (size_t i = 0; i < p; i++) {
+            Ss += g[i] * d[i];
+            for (size_t j = 0; j < p; j++)
+                Ss += 0.5 * d[i] * H[i * p + j] * d[j];
+        }
+        Ss = fmax(Ss, 0.0);
+        double resid = r->quarters > p ? Ss / (double)(r->quarters - p) : 0;
+        r->sigma_from = resid > f->meas_s2 ? "residuals" : "measurements";
+        s2 = fmax(resid, f->meas_s2);
+        int again = 0;
+        for (size_t i = 0; i < p; i++) {
+            sd[i] = sqrt(2 * s2 * gsl_matrix_get(m, i, i));
+            if (!(sd[i] > h[i] / 3 && sd[i] < 3 * h[i]))
+                again = 1;
+        }
+        if (!again || pass == 1)
+            break;
+        for (size_t i = 0; i < p; i++) {
+            h[i] = fmax(0.02, fmin(0.25, sd[i]));
+            tc[i] = ts[i];
+        }
+    }
+    r->identified = ok;
+    if (!f->rc && ok) {
+        r->sigma_wt_percent = sqrt(s2);
+        r->rmse_edge_wt_percent = sqrt((Ss + MS_FIT_INTERVAL_Z * MS_FIT_INTERVAL_Z * s2) / N);
+        for (size_t i = 0; i < p; i++) {
+            const struct ms_fit_param *q = &r->params[i];
+            r->low[i] = x_of_t(q, ts[i] - MS_FIT_INTERVAL_Z * sd[i]);
+            r->high[i] = x_of_t(q, ts[i] + MS_FIT_INTERVAL_Z * sd[i]);
+            for (size_t j = 0; j < p; j++)
+                r->correlation[i][j] = p > 1 ? gsl_matrix_get(m, i, j) /
+                                                   sqrt(gsl_matrix_get(m, i, i) *
+                                                        gsl_matrix_get(m, j, j))
+                                             : NAN;
+        }
+        f->table = 1; /* the fitted values and their table: one run there */
+        evaluate(f, ts);
+        f->table = 0;
+        memcpy(f->best_t, ts, sizeof ts);
+    } else if (!f->rc) { /* not identified: the bounds, the search's best point */
+        for (size_t i = 0; i < p; i++) {
+            r->low[i] = r->params[i].lo;
+            r->high[i] = r->params[i].hi;
+        }
     }
     gsl_matrix_free(m);
+    gsl_vector_free(gv);
+    gsl_vector_free(st);
     return f->rc;
 }
 
@@ -609,7 +648,7 @@ int ms_fit_check(struct ms_sweep *s, const struct ms_fit_options *o)
 static size_t planned(size_t p, size_t ncases, int loo, int curves)
 {
     size_t search = p == 1 ? MS_FIT_GRID + 12 : 25 * p;
-    size_t interval = p == 1 ? 14 : 4 * p + p * (p - 1);
+    size_t interval = 2 * (4 * p + 2 * p * (p - 1)) + 1;
     size_t refit = p == 1 ? 12 : 15 * p;
     return search + interval + (curves && p > 1 ? MS_FIT_GRID * p : 0) +
            (loo ? ncases * (refit + 1) : 0);
@@ -665,7 +704,7 @@ int ms_fit_run(struct ms_sweep *s, const struct ms_fit_options *o, struct ms_fit
     r->holdout_loo = o->holdout_loo;
     r->held_out_rmse_wt_percent = NAN;
     r->rmse_wt_percent = NAN;
-    r->interval_method = o->nparams == 1 ? "profile" : "hessian";
+    r->interval_method = "surface";
     r->sigma_from = "measurements";
     for (size_t i = 0; i < MS_FIT_MAX_PARAMS; i++)
         for (size_t j = 0; j < MS_FIT_MAX_PARAMS; j++)
@@ -688,15 +727,12 @@ int ms_fit_run(struct ms_sweep *s, const struct ms_fit_options *o, struct ms_fit
     memcpy(best_t, f.best_t, sizeof best_t);
     for (size_t i = 0; i < f.p; i++)
         r->low[i] = r->high[i] = r->value[i];
-    /* 2. the intervals */
+    /* 2. the intervals, and the fitted values at the surface's minimum */
     if (!f.rc && isfinite(f.best)) {
-        sigma(&f);
+        measurement_s2(&f);
         f.phase = MS_FIT_INTERVAL;
-        memcpy(f.t, best_t, sizeof f.t);
-        if (f.p == 1)
-            interval_1d(&f);
-        else
-            interval_nd(&f);
+        intervals(&f);
+        memcpy(best_t, f.best_t, sizeof best_t);
     }
     /* 3. the objective along each parameter through the optimum (one
      * parameter: the search's own evaluations are that curve) */

@@ -1,0 +1,162 @@
+#!/bin/sh
+# moldseg fit: the identifiability test (docs/calibration.md). Sheets are
+# GENERATED from `moldseg run` results at known values of one key and of
+# two keys (tools/gen_burnoff: scatter sd 0.3 wt%, 3 specimens; the runs
+# with seed 1001, not the campaign's 11, so the sheet's dice are not the
+# fit's), on the small campaign fixtures/campaigns/fit_small.ini; `moldseg
+# fit` must give back values inside their intervals, and the intervals
+# must hold the truth. Then what a fit refuses before any run (exit 2).
+#
+# usage: fit_identifiability.sh MOLDSEG GEN_BURNOFF SOURCE_ROOT [--write]
+#   --write: also (re)write fixtures/burnoff/fit_small_hold2.csv, the
+#   campaign's own sheet (the one-key truth), and stop.
+set -eu
+moldseg="$1"
+gen="$2"
+src="$3"
+write="${4:-}"
+tmp=$(mktemp -d)
+[ -n "${KEEP:-}" ] || trap 'rm -rf "$tmp"' EXIT
+fail=0
+campaign="$src/fixtures/campaigns/fit_small.ini"
+
+# The campaign's own settings (its `set =` lines) for moldseg run.
+sets=$(sed -n 's/^set = \(.*\)$/--set \1/p' "$campaign")
+
+# sheet FILE SEED KEY=VALUE...: a generated sheet from runs at these values
+sheet() {
+    out="$1"
+    gseed="$2"
+    shift 2
+    extra=""
+    append=""
+    for kv in "$@"; do extra="$extra --set $kv"; done
+    for rate in 5 20; do
+        # shellcheck disable=SC2086
+        "$moldseg" run "$src/fixtures/scenes/plaque_${rate}cm3s.ini" $sets $extra \
+            --set numerics.seed=1001 --json "$tmp/truth_$rate.json" >/dev/null 2>&1
+        # shellcheck disable=SC2086
+        "$gen" --out "$out" $append --from "$tmp/truth_$rate.json" --scatter 0.3 \
+            --specimens 3 --seed $((gseed + rate)) --mixture 25wt%-250um --rate "$rate"
+        echo "# the rows above: GENERATED (not measured): moldseg run $(basename "$campaign")'s case $rate cm3/s at $* with seed 1001, then tools/gen_burnoff --scatter 0.3 --specimens 3 --seed $((gseed + rate))" >> "$out"
+        append=--append
+    done
+}
+
+# campaign_with SHEET: the fixture campaign against SHEET, paths absolute
+campaign_with() {
+    sed -e "s#\.\./scenes/#$src/fixtures/scenes/#" -e "s#^measured = .*#measured = $1#" \
+        "$campaign"
+}
+
+if [ "$write" = "--write" ]; then
+    rm -f "$src/fixtures/burnoff/fit_small_hold2.csv"
+    sheet "$src/fixtures/burnoff/fit_small_hold2.csv" 26000 numerics.tearout_hold_c=2
+    echo "wrote $src/fixtures/burnoff/fit_small_hold2.csv"
+    exit 0
+fi
+
+# check JSON KEY=TRUTH...: every value inside its interval, every truth too
+check() {
+    python3 - "$@" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+truth = dict(kv.split("=") for kv in sys.argv[2:])
+bad = 0
+for p in r["parameters"]:
+    t = float(truth[p["key"]])
+    ok = p["low"] <= p["value"] <= p["high"] and p["low"] <= t <= p["high"]
+    print("%s: %s = %.4g in [%.4g, %.4g], truth %g" % ("ok" if ok else "FAIL", p["key"],
+          p["value"], p["low"], p["high"], t))
+    bad |= not ok
+if not r["identified"]:
+    print("FAIL: not identified"); bad = 1
+print("RMSE %.4f wt%%, %d evaluations" % (r["rmse_wt_percent"], r["evaluations"]))
+sys.exit(bad)
+PY
+}
+
+# 1. one key: numerics.tearout_hold_c = 2
+sheet "$tmp/one.csv" 26000 numerics.tearout_hold_c=2
+campaign_with "$tmp/one.csv" > "$tmp/one.ini"
+# (with leave-one-out, the evaluations' CSV and the plot)
+"$moldseg" fit "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 --jobs 2 --quiet \
+    --holdout loo --json "$tmp/one.json" --csv "$tmp/one_evaluations.csv" \
+    --plot "$tmp/one.png" > "$tmp/one.txt"
+check "$tmp/one.json" numerics.tearout_hold_c=2 || fail=1
+python3 - "$tmp/one.json" "$tmp/one_evaluations.csv" <<'PY' || fail=1
+import csv, json, math, sys
+r = json.load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+ok = r["holdout"] == "loo" and math.isfinite(r["held_out_rmse_wt_percent"])
+ok = ok and all(len(c["held_out_values"]) == 1 for c in r["cases"])
+ok = ok and len(rows) == r["evaluations"]
+ok = ok and {x["phase"] for x in rows} >= {"search", "interval", "holdout", "predict"}
+print("%s: held out %.4f wt%% beside %.4f in sample; %d evaluations in the CSV" %
+      ("ok" if ok else "FAIL", r["held_out_rmse_wt_percent"], r["rmse_wt_percent"], len(rows)))
+sys.exit(not ok)
+PY
+[ -s "$tmp/one.png" ] || { echo "FAIL: no plot"; fail=1; }
+
+# Ctrl-C: the best point so far written, exit 130
+rc=0
+"$moldseg" fit "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 --jobs 2 \
+    --json "$tmp/stopped.json" > /dev/null 2> "$tmp/stopped.err" &
+pid=$!
+n=0
+while ! grep -q "evaluation 3 " "$tmp/stopped.err" && [ $n -lt 600 ]; do
+    sleep 0.1
+    n=$((n + 1))
+done
+kill -INT $pid
+wait $pid || rc=$?
+if [ $rc -eq 130 ] && grep -q '"stopped": *true' "$tmp/stopped.json"; then
+    echo "ok: Ctrl-C after 3 evaluations: exit 130, the best point so far written"
+else
+    echo "FAIL: Ctrl-C: exit $rc, $(cat "$tmp/stopped.err" | tail -2)"
+    fail=1
+fi
+
+# 2. two keys of two mechanisms: the front's hold on the roll, and theta's
+# fall at low shear rates (numerics.theta_shear_rate_1_s = 300: a shallower
+# embedding holds below it, more so at 5 cm3/s than at 20). (The two
+# tear-out constants together are not: docs/calibration.md.)
+sheet "$tmp/two.csv" 27000 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300
+campaign_with "$tmp/two.csv" > "$tmp/two.ini"
+"$moldseg" fit "$tmp/two.ini" --param numerics.tearout_hold_c=0.1:10 \
+    --param numerics.theta_shear_rate_1_s=30:3000 --jobs 2 --quiet --json "$tmp/two.json" \
+    --csv "$tmp/two_evaluations.csv" > "$tmp/two.txt"
+check "$tmp/two.json" numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300 || fail=1
+
+# 3. refused before any run, exit 2, nothing written
+refuse() {
+    what="$1"
+    shift
+    rc=0
+    "$moldseg" fit "$@" --json "$tmp/refused.json" > /dev/null 2> "$tmp/err.txt" || rc=$?
+    if [ "$rc" -ne 2 ] || [ -e "$tmp/refused.json" ] || grep -q "evaluation" "$tmp/err.txt"; then
+        echo "FAIL: $what: exit $rc (want 2, nothing run or written): $(cat "$tmp/err.txt")"
+        fail=1
+    else
+        echo "ok: $what refused: $(cat "$tmp/err.txt")"
+    fi
+}
+refuse "a key that is not a real number" "$tmp/one.ini" --param numerics.seeds=1:3
+refuse "a text key" "$tmp/one.ini" --param numerics.scheme=1:3
+refuse "no such key" "$tmp/one.ini" --param numerics.hold=1:3
+refuse "bounds reversed" "$tmp/one.ini" --param numerics.tearout_hold_c=10:0.1
+refuse "bounds outside the key's range" "$tmp/one.ini" --param numerics.tearout_hold_c=0:10
+refuse "theta past 2 radii" "$tmp/one.ini" --param numerics.theta=0.5:2.5
+refuse "bounds not numbers" "$tmp/one.ini" --param numerics.tearout_hold_c=a:b
+refuse "the same key twice" "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 \
+    --param numerics.tearout_hold_c=1:2
+# a case without a measurement: the 80 cm3/s case has no sheet
+{ campaign_with "$tmp/one.csv" | sed -e '/^measured = /d' \
+      -e "s#^5 = scene=\(.*\)#5 = scene=\1, measured=$tmp/one.csv#"; } > "$tmp/unmeasured.ini"
+refuse "a case without a measurement" "$tmp/unmeasured.ini" --param numerics.tearout_hold_c=0.1:10
+# fewer quarters than parameters: a sheet of one specimen of one quarter
+{ sed -n '1,/^sample;/p' "$tmp/one.csv"; grep -m1 ';1;.*;5;' "$tmp/one.csv"; } > "$tmp/q1.csv"
+{ campaign_with "$tmp/q1.csv" | sed -e '/^20 = /d'; } > "$tmp/q1.ini"
+refuse "fewer quarters than parameters" "$tmp/q1.ini" --param numerics.tearout_hold_c=0.1:10 \
+    --param numerics.tearout_melt_c=0.1:10
+exit $fail

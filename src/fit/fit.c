@@ -164,6 +164,8 @@ static int case_comparison(const struct ms_sweep *s, size_t c, struct ms_compari
  * twice. */
 static double evaluate(struct fitter *f, const double *t)
 {
+    if (!f->rc && ms_stop_signal()) /* also between runs, and for a point run before */
+        f->rc = ms_error(MS_ERR_STOPPED, "fit: stopped (signal %d)", ms_stop_signal());
     if (f->rc)
         return HUGE_VAL;
     struct ms_fit_result *r = f->r;
@@ -366,7 +368,11 @@ static int search_nd(struct fitter *f, const double *t0, double step)
         size_t max = f->o->max_evaluations ? f->o->max_evaluations : MS_FIT_MAX_EVALUATIONS;
         size_t first = f->r->nevals;
         int st = gsl_multimin_fminimizer_set(m, &F, u, ss);
-        while (st == GSL_SUCCESS && !f->rc && f->r->nevals - first < max) {
+        /* iterations counted too: at a bound every trial point is the
+         * bound's (L(u) is 1 to double precision), run once, and the
+         * simplex may wander there without new evaluations */
+        for (size_t it = 0; st == GSL_SUCCESS && !f->rc && f->r->nevals - first < max &&
+                            it < 4 * max; it++) {
             st = gsl_multimin_fminimizer_iterate(m);
             if (st || f->rc)
                 break;

@@ -58,7 +58,7 @@ static void panel(size_t k, size_t n)
     size_t col = k % cols, row = k / cols;
     double w = 0.96 / (double)cols, h = (rows == 1 ? 0.70 : 0.34);
     double x0 = 0.02 + (double)col * w, y1 = 0.86 - (double)row * (h + 0.10);
-    plvpor(x0 + 0.07, x0 + w - 0.02, y1 - h, y1);
+    plvpor(x0 + 0.10, x0 + w - 0.02, y1 - h, y1);
 }
 
 int ms_plot_fit(const char *path, const char *title, const struct ms_plot_fit_curve *curves,

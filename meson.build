@@ -61,7 +61,8 @@ subdir('tools')
 install_headers(
   'include/moldseg/api.h', 'include/moldseg/burnoff.h', 'include/moldseg/compare.h',
   'include/moldseg/constants.h', 'include/moldseg/dem.h', 'include/moldseg/error.h',
-  'include/moldseg/fields.h', 'include/moldseg/import.h', 'include/moldseg/moldseg.h',
+  'include/moldseg/fields.h', 'include/moldseg/fit.h', 'include/moldseg/import.h',
+  'include/moldseg/moldseg.h',
   'include/moldseg/output.h', 'include/moldseg/plot.h', 'include/moldseg/report.h',
   'include/moldseg/run.h', 'include/moldseg/scene.h', 'include/moldseg/sweep.h',
   'include/moldseg/vis.h',

@@ -5,6 +5,8 @@
 
 #include "cli_testutil.h"
 
+#include "moldseg/moldseg.h"
+
 #include <json-c/json.h>
 
 static int same_file(const char *a, const char *b)
@@ -309,6 +311,45 @@ static void usage(void **state)
     assert_err_has("missing SHARD.json");
 }
 
+/* What a fit uses (sweep.h): a key set on every case, all or none; a run
+ * of some cases only; the same results when a campaign runs again (the
+ * field caches kept) and when a key is set back. */
+static void set_and_run_cases(void **state)
+{
+    (void)state;
+    struct ms_sweep *s;
+    assert_int_equal(ms_sweep_load(fixture("campaigns/small.ini"), &s), MS_OK);
+    assert_int_equal(ms_sweep_run(s, 0, 0, 2, NULL, NULL), MS_OK);
+    double first[MS_QUARTERS];
+    for (int q = 0; q < MS_QUARTERS; q++)
+        first[q] = s->jobs[s->seeds].wt_percent[q]; /* case 1, its first seed */
+    char *id = strdup(s->cases[1].identity);
+    /* refused: out of range, the campaign's own key */
+    assert_int_equal(ms_sweep_set(s, "numerics.theta=3"), MS_ERR_INPUT);
+    assert_int_equal(ms_sweep_set(s, "numerics.seeds=2"), MS_ERR_INPUT);
+    assert_true(tu_contains(ms_error_message(), "campaign's own"));
+    assert_int_equal(ms_sweep_set(s, "numerics.tearout_hold_c=5"), MS_OK);
+    assert_string_not_equal(s->cases[1].identity, id);
+    /* case 1 alone: its jobs run, the others' not */
+    unsigned char use[4] = {0, 1, 0, 0};
+    assert_int_equal(s->ncases, 4);
+    assert_int_equal(ms_sweep_run_cases(s, use, 2, NULL, NULL), MS_OK);
+    for (size_t j = 0; j < s->njobs; j++)
+        assert_int_equal(s->jobs[j].done, s->jobs[j].case_index == 1);
+    int differs = 0;
+    for (int q = 0; q < MS_QUARTERS; q++)
+        differs |= s->jobs[s->seeds].wt_percent[q] != first[q];
+    assert_true(differs); /* C_h = 5 holds more beads than 1 */
+    /* set back: the identity and the results of the first run */
+    assert_int_equal(ms_sweep_set(s, "numerics.tearout_hold_c=1"), MS_OK);
+    assert_string_equal(s->cases[1].identity, id);
+    assert_int_equal(ms_sweep_run_cases(s, use, 1, NULL, NULL), MS_OK);
+    for (int q = 0; q < MS_QUARTERS; q++)
+        assert_true(s->jobs[s->seeds].wt_percent[q] == first[q]);
+    free(id);
+    ms_sweep_free(s);
+}
+
 int main(int argc, char **argv)
 {
     if (cli_test_args(argc, argv, "test_sweep"))
@@ -318,6 +359,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(campaign_errors),
         cmocka_unit_test(merge_refusals),
         cmocka_unit_test(sweep_equals_merged_shards),
+        cmocka_unit_test(set_and_run_cases),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -120,5 +120,6 @@ test('call-loops', find_program('python3'),
 # about 20 s of CPU).
 test('fit', find_program('fit_identifiability.sh'),
   args : [moldseg_exe.full_path(), gen_burnoff.full_path(), meson.project_source_root()],
+  env : ['LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan_plplot.supp'],
   depends : [moldseg_exe, gen_burnoff],
   timeout : 600)

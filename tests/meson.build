@@ -120,3 +120,14 @@ test('faults-numbers', find_program('faults_numbers.sh'),
   args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures'],
   depends : [moldseg_exe],
   timeout : 300)
+
+# moldseg fit: the identifiability test on the small campaign
+# fixtures/campaigns/fit_small.ini (sheets generated at known values of one
+# and of two keys, fitted back within their 95 % intervals), leave-one-out,
+# Ctrl-C, and what a fit refuses before any run (tests/fit_identifiability.sh;
+# about 20 s of CPU).
+test('fit', find_program('fit_identifiability.sh'),
+  args : [moldseg_exe.full_path(), gen_burnoff.full_path(), meson.project_source_root()],
+  env : ['LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan_plplot.supp'],
+  depends : [moldseg_exe, gen_burnoff],
+  timeout : 600)

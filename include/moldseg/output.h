@@ -60,6 +60,39 @@ MS_API int ms_output_commit(ms_output *o);
  * nothing). Keeps errno. */
 MS_API void ms_output_abort(ms_output *o);
 
+/* Whether two paths (each as ms_output_check resolved it) name one file:
+ * the same device and inode when both exist (hard links, symlinks, "./x"
+ * and an absolute path alike), else the same folder (device and inode)
+ * and the same final name. "-" names no file (0). */
+MS_API int ms_output_same_file(const char *a, const char *b);
+/* No two of the n outputs (resolved paths, NULL ones skipped; whats[i]
+ * and paths[i] name them in the message) are one file (ms_output_same_file):
+ * MS_OK, else MS_ERR_INPUT. "-" (standard output) is no file here. */
+MS_API int ms_output_distinct(const char *const *whats, const char *const *paths,
+                              const char *const *resolved, size_t n);
+
+/* A set of outputs committed together: between ms_output_set_begin and
+ * ms_output_set_end, ms_output_commit (and so ms_output_write) of this
+ * thread only flushes the temporary file to disk and holds it; the end
+ * renames every held file over its target (`status` MS_OK) or removes
+ * them all (any other status), so that a command that fails after some
+ * of its outputs were written leaves none of them. Sets nest: only the
+ * outermost end commits. ms_output_set_end returns `status`, or MS_ERR_IO
+ * (with the message) when a rename fails (the outputs not yet renamed are
+ * then removed). Standard output ("-") is written at once. */
+MS_API void ms_output_set_begin(void);
+MS_API int ms_output_set_end(int status);
+/* The temporary file holding the output to `path` (a resolved path) in
+ * this thread's open set, for a writer that reads an output back before
+ * the set ends (the sidecar of a cache); NULL when none is held. */
+MS_API const char *ms_output_pending(const char *path);
+
+/* `len` bytes written whole to the temporary file of `o` (replacing what it
+ * holds): MS_OK, or MS_ERR_IO with `what` and the reason (o untouched: the
+ * caller aborts it). For writers that build a file in memory (the HDF5
+ * files, ms_h5_finish). */
+MS_API int ms_output_fill(ms_output *o, const void *data, size_t len);
+
 /* Remove the temporary file of every output still being written. Safe in
  * a signal handler (it only calls unlink): for a handler that ends the
  * process before the outputs could abort themselves. */

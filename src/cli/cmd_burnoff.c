@@ -67,7 +67,7 @@ int ms_cli_burnoff(int argc, char **argv)
         return ms_cli_fail(rc);
     if (csv && (rc = ms_output_check("--csv", csv, &path, 1, bpath, sizeof bpath)))
         return ms_cli_fail(rc);
-    if (json && csv && strcmp(a, bpath) == 0)
+    if (json && csv && (ms_output_same_file(a, bpath) || (!strcmp(a, "-") && !strcmp(bpath, "-"))))
         return ms_cli_fail(ms_error(MS_ERR_INPUT, "--json %s and --csv %s: the same %s", json,
                                     csv, strcmp(a, "-") == 0 ? "standard output" : "file"));
     struct ms_burnoff *b;

@@ -113,7 +113,7 @@ int ms_cli_convert(int argc, char **argv)
         rc = ms_error(MS_ERR_INPUT, "-o -: the HDF5 cache cannot go to standard output");
     char side[4096];
     if (!rc && xdmf && (rc = ms_output_check("--xdmf", xdmf, paths, n, side, sizeof side)) == 0 &&
-        strcmp(side, target) == 0)
+        ms_output_same_file(side, target))
         rc = ms_error(MS_ERR_INPUT, "--xdmf %s: is the cache -o %s", xdmf, output);
     if (rc)
         return ms_cli_fail(rc);

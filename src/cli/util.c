@@ -34,13 +34,15 @@ int ms_cli_output_check(struct ms_cli_output *o, const char *const *inputs, size
 
 int ms_cli_outputs_distinct(const struct ms_cli_output *out, size_t n)
 {
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = i + 1; out[i].path && j < n; j++)
-            if (out[j].path && strcmp(out[i].resolved, "-") != 0 &&
-                strcmp(out[i].resolved, out[j].resolved) == 0)
-                return ms_error(MS_ERR_INPUT, "%s %s and %s %s: the same file", out[i].opt,
-                                out[i].path, out[j].opt, out[j].path);
-    return MS_OK;
+    const char *whats[16], *paths[16], *resolved[16];
+    if (n > 16)
+        return ms_error(MS_ERR_INPUT, "more than 16 outputs");
+    for (size_t i = 0; i < n; i++) {
+        whats[i] = out[i].opt;
+        paths[i] = out[i].path;
+        resolved[i] = out[i].path ? out[i].resolved : NULL;
+    }
+    return ms_output_distinct(whats, paths, resolved, n);
 }
 
 int ms_cli_parse_rate(const char *cmd, const char *arg, double *rate)

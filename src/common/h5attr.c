@@ -1,6 +1,10 @@
 /* moldseg — HDF5 attributes (see h5attr.h). */
 #include "common/h5attr.h"
 
+#include "moldseg/error.h"
+
+#include <errno.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -115,4 +119,38 @@ hid_t ms_h5_create(const char *path)
     H5Pclose(fcpl);
     H5Pclose(fapl);
     return file;
+}
+
+/* 1 once a write or close of an HDF5 file failed (h5attr.h) */
+static _Atomic int h5_write_failed;
+
+static void h5_end(void)
+{
+    if (!atomic_load(&h5_write_failed))
+        H5close();
+}
+
+/* Before main and before any HDF5 call: the library's own exit handler
+ * replaced by h5_end (H5dont_atexit works only before the library starts). */
+__attribute__((constructor)) static void h5_begin(void)
+{
+    if (H5dont_atexit() >= 0)
+        atexit(h5_end);
+}
+
+int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path)
+{
+    int err = errno;
+    if (file >= 0 && H5Fclose(file) < 0) {
+        bad = 1;
+        err = errno ? errno : err;
+    }
+    if (!bad)
+        return MS_OK;
+    atomic_store(&h5_write_failed, 1);
+    if (err == EFBIG || err == ENOSPC || err == EDQUOT || err == EIO)
+        return ms_error(MS_ERR_IO, "%s %s: cannot write the HDF5 file: %s", what, path,
+                        strerror(err));
+    return ms_error(MS_ERR_IO, "%s %s: cannot write the HDF5 file (is the disk full?)", what,
+                    path);
 }

@@ -190,9 +190,27 @@ static int sync_path(const char *path, int flags)
     return rc;
 }
 
+/* This thread's open set (ms_output_set_begin): how deep, and the outputs
+ * it holds, flushed to disk, to rename at its end. */
+static _Thread_local int set_depth;
+static _Thread_local ms_output *set_held[MAX_OPEN];
+static _Thread_local size_t set_n;
+
 int ms_output_commit(ms_output *o)
 {
     const char *tmp = slot_tmp[o->slot];
+    if (set_depth > 0) { /* held: renamed with the rest of the set */
+        if (sync_path(tmp, 0) != 0) {
+            int err = errno;
+            int rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target,
+                              strerror(err));
+            ms_output_abort(o);
+            errno = err;
+            return rc;
+        }
+        set_held[set_n++] = o; /* at most MAX_OPEN outputs exist at once */
+        return MS_OK;
+    }
     if (sync_path(tmp, 0) != 0 || rename(tmp, o->target) != 0) {
         int err = errno;
         int rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target,
@@ -210,6 +228,111 @@ int ms_output_commit(ms_output *o)
     sync_path(dir, O_DIRECTORY);
     errno = err;
     free(o);
+    return MS_OK;
+}
+
+void ms_output_set_begin(void) { set_depth++; }
+
+int ms_output_set_end(int status)
+{
+    if (set_depth <= 0 || --set_depth > 0)
+        return status; /* the outermost end decides */
+    size_t i = 0;
+    for (; status == MS_OK && i < set_n; i++) {
+        ms_output *o = set_held[i];
+        if (rename(slot_tmp[o->slot], o->target) != 0) {
+            /* the temporary files are complete and in the targets' folders:
+             * a rename fails only on a failing file system; those renamed
+             * stay (each whole), the others go */
+            status = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target,
+                              strerror(errno));
+            break;
+        }
+        slot_release(o->slot);
+        char dir[PATH_MAX];
+        ms_path_folder(o->target, dir, sizeof dir);
+        sync_path(dir, O_DIRECTORY);
+        free(o);
+        set_held[i] = NULL;
+    }
+    for (; i < set_n; i++)
+        ms_output_abort(set_held[i]);
+    set_n = 0;
+    return status;
+}
+
+const char *ms_output_pending(const char *path)
+{
+    for (size_t i = 0; i < set_n; i++)
+        if (set_held[i] && ms_output_same_file(set_held[i]->target, path))
+            return slot_tmp[set_held[i]->slot];
+    return NULL;
+}
+
+int ms_output_fill(ms_output *o, const void *data, size_t len)
+{
+    int fd = open(slot_tmp[o->slot], O_WRONLY | O_TRUNC | O_CLOEXEC);
+    const char *p = data;
+    size_t done = 0;
+    while (fd >= 0 && done < len) {
+        ssize_t k = write(fd, p + done, len - done);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0) {
+            if (k == 0)
+                errno = ENOSPC;
+            break;
+        }
+        done += (size_t)k;
+    }
+    int err = errno;
+    if (fd >= 0 && close(fd) != 0 && done == len) {
+        err = errno;
+        done = 0;
+    }
+    if (fd < 0 || done != len)
+        return ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target,
+                        strerror(err));
+    return MS_OK;
+}
+
+/* The folder of `path` and its final name. */
+static int folder_of(const char *path, struct stat *ds, const char **name)
+{
+    char dir[PATH_MAX];
+    ms_path_folder(path, dir, sizeof dir);
+    const char *slash = strrchr(path, '/');
+    *name = slash ? slash + 1 : path;
+    return stat(dir, ds);
+}
+
+int ms_output_same_file(const char *a, const char *b)
+{
+    if (!a || !b || strcmp(a, "-") == 0 || strcmp(b, "-") == 0)
+        return 0;
+    struct stat sa, sb;
+    int ea = stat(a, &sa) == 0, eb = stat(b, &sb) == 0;
+    if (ea && eb)
+        return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    if (ea != eb)
+        return 0; /* one name exists, the other not: two files */
+    const char *na, *nb;
+    if (folder_of(a, &sa, &na) != 0 || folder_of(b, &sb, &nb) != 0)
+        return strcmp(a, b) == 0;
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino && strcmp(na, nb) == 0;
+}
+
+int ms_output_distinct(const char *const *whats, const char *const *paths,
+                       const char *const *resolved, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; resolved[i] && j < n; j++) {
+            if (!resolved[j])
+                continue;
+            if (ms_output_same_file(resolved[i], resolved[j]))
+                return ms_error(MS_ERR_INPUT, "%s %s and %s %s: the same file; give each "
+                                "output its own file", whats[i], paths[i], whats[j], paths[j]);
+        }
     return MS_OK;
 }
 
@@ -234,11 +357,7 @@ int ms_output_write(const char *what, const char *path, const char *data, size_t
     ms_output *o;
     if ((rc = ms_output_begin(what, target, &o)))
         return rc;
-    FILE *fp = fopen(ms_output_tmp_path(o), "wb");
-    int ok = fp && fwrite(data, 1, len, fp) == len;
-    ok = (fp ? fclose(fp) == 0 : 0) && ok;
-    if (!ok) {
-        rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", what, target, strerror(errno));
+    if ((rc = ms_output_fill(o, data, len))) {
         ms_output_abort(o);
         return rc;
     }

@@ -306,12 +306,16 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
         bad = put_sim(file, k, sims[k]);
     /* the completeness mark, last: a file without it was not finished */
     bad = bad || put_int_attr(file, "complete", 1);
-    if (H5Fclose(file) < 0)
-        bad = 1;
     if (bad) {
+        ms_h5_close_written(file, 1, "--checkpoint", path);
         ms_output_abort(out);
-        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint (HDF5 write failed; is the "
-                        "disk full?); the earlier checkpoint, if any, is left as it was", path);
+        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint (HDF5 write failed); the "
+                        "earlier checkpoint, if any, is left as it was", path);
+    }
+    if ((rc = ms_h5_close_written(file, 0, "--checkpoint", path))) {
+        ms_output_abort(out);
+        return ms_error(rc, "%s; the earlier checkpoint, if any, is left as it was",
+                        ms_error_message());
     }
     if (ms_output_commit(out))
         return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint: %s; the earlier "

@@ -192,19 +192,17 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     int one = 1; /* the completeness mark, last: a cache without it was not finished */
     if (!rc)
         rc = ms_h5_put_scalar_attr(file, "complete", H5T_STD_I32LE, H5T_NATIVE_INT, &one);
-    if (H5Fclose(file) < 0)
-        rc = 1;
-    if (ms_stop_signal()) {
+    int stopped = ms_stop_signal();
+    rc = ms_h5_close_written(file, rc || stopped, "-o", path);
+    if (stopped) {
         ms_output_abort(out);
         return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while writing the cache; the "
-                        "unfinished file was removed, nothing was written", path, ms_stop_signal());
+                        "unfinished file was removed, nothing was written", path, stopped);
     }
     if (rc) {
         ms_output_abort(out);
-        return ms_error(MS_ERR_IO, "%s: cannot write the HDF5 file", path);
+        return rc;
     }
-    if (ms_output_commit(out))
-        return ms_error(MS_ERR_IO, "%s: cannot write the HDF5 file", path);
-    return MS_OK;
+    return ms_output_commit(out);
 }
 

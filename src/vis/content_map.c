@@ -117,17 +117,18 @@ int ms_vis_content_map_write(const struct ms_content_map *m, const char *h5_path
               write_xdmf(mem, file, ref, m);
     if (mem && fclose(mem) != 0)
         bad = 1;
-    if (file >= 0 && H5Fclose(file) < 0)
-        bad = 1;
-    if (bad) {
+    rc = ms_h5_close_written(file, bad, OPT, h5);
+    if (rc) {
         ms_output_abort(out);
         free(xml);
-        return ms_error(MS_ERR_IO, OPT " %s: cannot write the HDF5 file", h5);
+        return rc;
     }
-    if (ms_output_commit(out))
-        rc = ms_error(MS_ERR_IO, OPT " %s: cannot write the HDF5 file", h5);
-    else if ((rc = ms_output_write(OPT " (its XDMF sidecar)", xmf, xml, len)))
-        unlink(h5); /* no content map without its sidecar */
+    /* the two together: no content map without its sidecar */
+    ms_output_set_begin();
+    rc = ms_output_commit(out);
+    if (!rc)
+        rc = ms_output_write(OPT " (its XDMF sidecar)", xmf, xml, len);
+    rc = ms_output_set_end(rc);
     free(xml);
     return rc;
 }

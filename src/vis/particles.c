@@ -115,8 +115,8 @@ static void discard(ms_vis_particles *w)
     for (int k = 0; k < N_DSETS; k++)
         if (w->d[k] >= 0)
             H5Dclose(w->d[k]);
-    if (w->file >= 0)
-        H5Fclose(w->file);
+    if (w->file >= 0) /* a file given up: after a failed write (h5attr.h) */
+        ms_h5_close_written(w->file, 1, "--particles", w->h5);
     ms_output_abort(w->out);
     free(w->t);
     free(w->offset);
@@ -370,19 +370,17 @@ int ms_vis_particles_close(ms_vis_particles *w, int status)
             bad = 1;
         w->d[k] = -1;
     }
-    if (H5Fclose(w->file) < 0)
-        bad = 1;
+    int rc = ms_h5_close_written(w->file, bad, "--particles", w->h5);
     w->file = -1;
-    int rc = MS_OK;
-    if (bad) {
-        rc = ms_error(MS_ERR_IO, "--particles %s: cannot write the HDF5 file", w->h5);
-    } else {
+    if (!rc) {
         ms_output *h5 = w->out;
         w->out = NULL; /* committed or removed below */
-        if (ms_output_commit(h5))
-            rc = ms_error(MS_ERR_IO, "--particles %s: cannot write the HDF5 file", w->h5);
-        else if ((rc = ms_output_write("output", w->xmf, xml, len)))
-            unlink(w->h5); /* no particles file without its sidecar */
+        /* the two together: no particles file without its sidecar */
+        ms_output_set_begin();
+        rc = ms_output_commit(h5);
+        if (!rc)
+            rc = ms_output_write("--particles (its XDMF sidecar)", w->xmf, xml, len);
+        rc = ms_output_set_end(rc);
     }
     free(xml);
     discard(w);

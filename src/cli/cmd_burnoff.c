@@ -76,10 +76,12 @@ int ms_cli_burnoff(int argc, char **argv)
         return ms_cli_fail(rc);
     for (size_t i = 0; i < b->nskipped; i++)
         fprintf(stderr, "moldseg: skipped %s\n", b->skipped[i]);
+    ms_output_set_begin(); /* both or neither */
     if (json)
         rc = ms_burnoff_write_json(b, path, json);
     if (!rc && csv)
         rc = ms_burnoff_write_csv(b, csv);
+    rc = ms_output_set_end(rc);
     int to_stdout = (json && strcmp(json, "-") == 0) || (csv && strcmp(csv, "-") == 0);
     if (rc || to_stdout) {
         ms_burnoff_free(b);

@@ -141,7 +141,13 @@ int ms_cli_convert(int argc, char **argv)
     }
     struct ms_export_info info;
     ms_export_describe(ex, &info);
+    /* the cache and its sidecar together (the sidecar read from the
+     * cache's temporary file): a refusal leaves the old cache */
+    ms_output_set_begin();
     rc = ms_export_write_h5(ex, output, info.importer, sources, note);
+    if (!rc && xdmf)
+        rc = ms_vis_cache_xdmf(output, xdmf);
+    rc = ms_output_set_end(rc);
     ms_import_set_progress(NULL, NULL);
     if (cp.shown) /* the line goes before anything else is said */
         fprintf(stderr, "\r\033[K");
@@ -157,7 +163,7 @@ int ms_cli_convert(int argc, char **argv)
                 printf(", %s", ms_quantity_label(q));
         printf("\n");
     }
-    if (!rc && xdmf && (rc = ms_vis_cache_xdmf(output, xdmf)) == 0)
+    if (!rc && xdmf)
         printf("moldseg convert: %s: XDMF sidecar of %s\n", xdmf, output);
     ms_export_free(ex);
     ms_import_set_progress(NULL, NULL);

@@ -166,22 +166,28 @@ static int particles_begin(const struct run_opts *o, const struct ms_scene *scen
     return rc;
 }
 
-static int particles_end(ms_vis_particles *vp, int rc, const struct run_opts *o)
+/* The particles file closed (written only when rc is MS_OK); its frame
+ * count and write time for the line said once every output is in place. */
+static int particles_end(ms_vis_particles *vp, int rc, size_t *frames, double *write_s)
 {
     if (!vp)
         return rc;
-    size_t frames;
-    double write_s, t0 = wall_now_s();
-    ms_vis_particles_stats(vp, &frames, &write_s);
+    double t0 = wall_now_s();
+    ms_vis_particles_stats(vp, frames, write_s);
     rc = ms_vis_particles_close(vp, rc);
+    *write_s += wall_now_s() - t0;
+    return rc;
+}
+
+static void particles_said(const struct run_opts *o, size_t frames, double write_s)
+{
     char xmf[4096];
     struct stat st;
-    if (!rc && !o->quiet && ms_vis_sidecar_path(o->particles, xmf, sizeof xmf) == 0 &&
+    if (!o->quiet && ms_vis_sidecar_path(o->particles, xmf, sizeof xmf) == 0 &&
         stat(o->particles, &st) == 0)
         fprintf(stderr, "moldseg: %zu particle frame(s) written to %s (%.2f MB, %.3f s) and %s; "
                         "open %s in ParaView\n", frames, o->particles, (double)st.st_size / 1e6,
-                write_s + wall_now_s() - t0, xmf, xmf);
-    return rc;
+                write_s, xmf, xmf);
 }
 
 /* The run's snapshots: the particles file's frames and, at the end, the
@@ -278,25 +284,33 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                     cpu_s, work ? 1e9 * cpu_s / (double)work : 0.0,
                     rep.resumed_at_s >= 0 ? " (since the resume)" : "");
     }
+    /* every output of the run together: when one fails, none is left
+     * (output.h, a set of outputs) */
+    ms_output_set_begin();
     if (!rc && o->json)
         rc = ms_report_write_json(&rep, o->json);
     if (!rc && o->csv)
         rc = ms_report_write_csv(&rep, o->csv);
     if (!rc && o->plot)
         rc = ms_plot_report(&rep, o->plot, NULL);
-    if (!rc && o->content_map) {
+    if (!rc && o->content_map)
         rc = sn.have_map ? ms_vis_content_map_write(&sn.map, o->content_map)
                          : ms_error(MS_ERR_RUN, "--content-map: the run did not reach its end");
-        char xmf[4096];
-        if (!rc && !o->quiet && ms_vis_sidecar_path(o->content_map, xmf, sizeof xmf) == 0)
-            fprintf(stderr, "moldseg: content map (%zu x %zu cells) written to %s and %s\n",
-                    sn.map.nx, sn.map.nl, o->content_map, xmf);
-    }
     if (!rc && o->map_plot)
         rc = sn.have_map ? ms_plot_content_map(&sn.map, o->map_plot, scene->name)
                          : ms_error(MS_ERR_RUN, "--map-plot: the run did not reach its end");
+    size_t frames = 0;
+    double write_s = 0;
+    rc = particles_end(vp, rc, &frames, &write_s);
+    rc = ms_output_set_end(rc);
+    if (!rc && vp)
+        particles_said(o, frames, write_s);
+    char xmf[4096];
+    if (!rc && o->content_map && !o->quiet &&
+        ms_vis_sidecar_path(o->content_map, xmf, sizeof xmf) == 0)
+        fprintf(stderr, "moldseg: content map (%zu x %zu cells) written to %s and %s\n",
+                sn.map.nx, sn.map.nl, o->content_map, xmf);
     ms_report_content_map_clear(&sn.map);
-    rc = particles_end(vp, rc, o); /* kept only when every other output was written */
     ms_report_clear(&rep);
     return rc;
 }

@@ -93,13 +93,14 @@ static int write_tables(const struct ms_sweep *s, const char *csv, const char *j
                         const char *plot)
 {
     int rc = MS_OK;
+    ms_output_set_begin(); /* all of them or none */
     if (csv)
         rc = ms_sweep_write_csv(s, csv);
     if (!rc && json)
         rc = ms_sweep_write_json(s, json);
     if (!rc && plot)
         rc = ms_sweep_plot(s, plot);
-    return rc;
+    return ms_output_set_end(rc);
 }
 
 /* A whole number 1 .. hi in arg (no sign, nothing after it) into *v; 0 when

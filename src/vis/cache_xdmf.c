@@ -132,21 +132,35 @@ int ms_vis_cache_xdmf(const char *cache, const char *xmf_path)
                       "file");
     if (rc)
         return rc;
-    if (!realpath(cache, h5))
+    /* a cache written in this set of outputs (convert -o --xdmf) is read
+     * from its temporary file, and named by the path it will have */
+    const char *pending = ms_output_pending(cache);
+    if (pending) {
+        char dir[PATH_MAX], real[PATH_MAX];
+        const char *slash = strrchr(cache, '/');
+        snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - cache) : 1,
+                 slash ? (slash == cache ? "/" : cache) : ".");
+        if (!realpath(dir, real) ||
+            (size_t)snprintf(h5, sizeof h5, "%s/%s", real, slash ? slash + 1 : cache) >=
+                sizeof h5)
+            return ms_error(MS_ERR_INPUT, "%s: cannot resolve the cache's folder", cache);
+    } else if (!realpath(cache, h5)) {
         return ms_error(MS_ERR_INPUT, "%s: cannot open the cache", cache);
+    }
+    const char *read_path = pending ? pending : cache;
     /* a complete moldseg cache, as a run would read it (the hdf5 importer
      * checks format, completeness and the grids) */
     struct ms_export *ex = ms_export_new();
     if (!ex)
         return ms_error(MS_ERR_NOMEM, "out of memory");
-    rc = ms_import_files("hdf5", &cache, 1, MS_Q_VELOCITY, NULL, ex);
+    rc = ms_import_files("hdf5", &read_path, 1, MS_Q_VELOCITY, NULL, ex);
     ms_export_free(ex);
     if (rc)
         return rc;
     if ((rc = ms_xdmf_h5_ref(xmf, h5, ref, sizeof ref)))
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t file = H5Fopen(h5, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t file = H5Fopen(read_path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0)
         return ms_error(MS_ERR_IO, "%s: cannot open the cache", cache);
     char *xml = NULL;

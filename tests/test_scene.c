@@ -139,7 +139,7 @@ static void errors_name_line_and_value(void **state)
     assert_string_equal(s.name, "plaque #2"); /* '#' inside a value stays, as with inih */
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, "/nonexistent/scene.ini"), MS_ERR_IO);
-    assert_message_has("/nonexistent/scene.ini: cannot open the scene file");
+    assert_message_has("/nonexistent/scene.ini: cannot open");
 }
 
 static const struct ms_scene_key_info *key_info(const char *section, const char *key)

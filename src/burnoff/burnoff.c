@@ -1,4 +1,5 @@
 /* moldseg — burnoff sheets (Eq. 1) and per-quarter statistics. */
+#include "common/fileio.h"
 #include "moldseg/burnoff.h"
 
 #include "burnoff/grid.h"
@@ -320,6 +321,8 @@ int ms_burnoff_read_sheet(const char *path, const char *sheet, int skip_bad,
     *out = NULL;
     struct ms_grid *g = NULL;
     int rc;
+    if ((rc = ms_input_check(path))) /* a FIFO would block, a device never end */
+        return rc;
     if (ms_xlsx_is_workbook(path)) {
         if ((rc = ms_xlsx_read_grid(path, sheet, header_score, NREQUIRED, &g)))
             return rc;

@@ -4,22 +4,69 @@
 #include "moldseg/error.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const char *kind_of(mode_t m)
+{
+    return S_ISDIR(m) ? "a directory" : S_ISCHR(m) || S_ISBLK(m) ? "a device"
+           : S_ISFIFO(m)                                          ? "a FIFO"
+           : S_ISSOCK(m)                                          ? "a socket"
+                                                                  : "not a regular file";
+}
+
+int ms_input_check(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || S_ISREG(st.st_mode))
+        return MS_OK;
+    return ms_error(MS_ERR_INPUT, "%s: is %s; an input must be a regular file", path,
+                    kind_of(st.st_mode));
+}
 
 char *ms_file_read_all(const char *path, size_t *len)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
+    if (ms_input_check(path))
+        return NULL;
+    /* O_NONBLOCK: a FIFO put in place after the check must not block the
+     * open; the fstat below refuses it */
+    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) {
         ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
-    size_t cap = 1 << 16, n = 0, got;
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        ms_error(MS_ERR_INPUT, "%s: is %s; an input must be a regular file", path,
+                 kind_of(st.st_mode));
+        close(fd);
+        return NULL;
+    }
+    if ((unsigned long long)st.st_size > MS_FILE_READ_MAX) {
+        ms_error(MS_ERR_INPUT, "%s: %.1f GB, larger than the %zu MiB a text file may have here "
+                 "(a CSV table, scene or campaign); convert a large export from its XML",
+                 path, (double)st.st_size / 1e9, MS_FILE_READ_MAX >> 20);
+        close(fd);
+        return NULL;
+    }
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    size_t chunk = (size_t)1 << 16, cap = chunk + 1, n = 0;
     char *buf = malloc(cap);
-    while (buf && (got = fread(buf + n, 1, cap - n - 1, fp)) > 0) {
-        n += got;
-        if (n + 1 == cap) {
+    int err = 0, stopped = 0, too_big = 0;
+    while (buf) {
+        if (ms_stop_signal()) {
+            stopped = 1;
+            break;
+        }
+        if (n + chunk + 1 > cap) {
+            if (n + chunk > MS_FILE_READ_MAX) { /* it grew while read */
+                too_big = 1;
+                break;
+            }
             char *nb = realloc(buf, cap * 2);
             if (!nb) {
                 free(buf);
@@ -29,16 +76,34 @@ char *ms_file_read_all(const char *path, size_t *len)
             buf = nb;
             cap *= 2;
         }
+        ssize_t got = read(fd, buf + n, chunk);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            err = errno;
+            break;
+        }
+        if (got == 0)
+            break;
+        int binary = memchr(buf + n, '\0', (size_t)got) != NULL;
+        n += (size_t)got;
+        if (binary)
+            break; /* the caller refuses it; no need to read the rest */
     }
-    int err = ferror(fp);
-    fclose(fp);
+    close(fd);
     if (!buf) {
         ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
         return NULL;
     }
-    if (err) {
+    if (err || stopped || too_big) {
         free(buf);
-        ms_error(MS_ERR_IO, "%s: read error", path);
+        if (stopped)
+            ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                     ms_stop_signal());
+        else if (too_big)
+            ms_error(MS_ERR_INPUT, "%s: larger than %zu MiB", path, MS_FILE_READ_MAX >> 20);
+        else
+            ms_error(MS_ERR_IO, "%s: cannot read: %s", path, strerror(err));
         return NULL;
     }
     buf[n] = '\0';
@@ -49,6 +114,9 @@ char *ms_file_read_all(const char *path, size_t *len)
 size_t ms_file_head(const char *path, char *buf, size_t n)
 {
     buf[0] = '\0';
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return 0;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return 0;

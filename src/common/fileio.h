@@ -4,12 +4,28 @@
 
 #include <stddef.h>
 
+/* The largest file read whole into memory (a CSV table, a scene, a
+ * campaign, a Patran mesh): 1 GiB, our choice (the CSV tables of the
+ * largest exports seen are a few hundred MB; bigger ones go through the
+ * streamed XML reader or the HDF5 cache). */
+#define MS_FILE_READ_MAX ((size_t)1 << 30)
+
+/* An input before it is opened: MS_OK for a regular file or one that does
+ * not exist (its reader says so); MS_ERR_INPUT with the message for a
+ * directory, device, FIFO or socket (a FIFO would block the open, a
+ * device such as /dev/zero never end). */
+int ms_input_check(const char *path);
+
 /* The whole file in a new NUL-terminated buffer (*len without the NUL), or
- * NULL with a message naming the file. */
+ * NULL with a message naming the file: not a regular file (ms_input_check),
+ * larger than MS_FILE_READ_MAX, or stopped by a signal (ms_stop_signal)
+ * while reading. Binary data end the read early: a NUL byte in a 64 KiB
+ * chunk returns the file up to that chunk's end (every caller refuses NUL
+ * bytes, with its own message). */
 char *ms_file_read_all(const char *path, size_t *len);
 
 /* Up to n - 1 first bytes of the file into buf, NUL-terminated; the count
- * (0 when the file cannot be read). */
+ * (0 when the file cannot be read or is not a regular file). */
 size_t ms_file_head(const char *path, char *buf, size_t n);
 
 /* The folder of `path` into dir: "." when it has none, "/" for a file in

@@ -1,5 +1,6 @@
 /* moldseg — export data: ownership and the frame builder shared by
  * importers (the importers' table and the import itself: import.c). */
+#include "common/fileio.h"
 #include "io/frames_build.h"
 #include "io/export_data.h"
 
@@ -372,6 +373,9 @@ int ms_import_with(const struct ms_importer *imp, const char *const *paths, size
 /* 64-bit FNV-1a of a file's content and its size. */
 static int file_fnv1a64(const char *path, unsigned long long *size, unsigned long long *hash)
 {
+    int rc = ms_input_check(path);
+    if (rc)
+        return rc;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return ms_error(MS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));

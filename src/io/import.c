@@ -1,6 +1,7 @@
 /* moldseg — the import: the importers' table, a format picked by name or
  * probed, and the checks every export passes whatever read it. Above the
  * importers: they call export.c, never this file. */
+#include "common/fileio.h"
 #include "moldseg/import.h"
 #include "io/export_data.h"
 
@@ -28,6 +29,11 @@ int ms_import_files(const char *format, const char *const *paths, size_t n, unsi
     memset(out, 0, sizeof *out);
     if (n == 0)
         return ms_error(MS_ERR_INPUT, "export: no files given");
+    for (size_t i = 0; i < n; i++) { /* a FIFO would block, a device never end */
+        int rc = ms_input_check(paths[i]);
+        if (rc)
+            return rc;
+    }
     const struct ms_importer *imp = NULL;
     if (strcasecmp(format, "auto") == 0 && opt && opt->csv.n_columns) {
         imp = &ms_importer_csv; /* a described foreign table, whatever its name */

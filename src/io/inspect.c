@@ -2,6 +2,7 @@
  * The dispatcher: it picks the format, calls that importer's own reading
  * in inspect mode and counts the problems listed (io/problems.h); no
  * importer calls back into it. */
+#include "common/fileio.h"
 #include "moldseg/import.h"
 #include "io/export_data.h"
 
@@ -114,6 +115,9 @@ static int inspect_csv(const char *path, FILE *out, struct ms_problems *P)
 
 int ms_inspect(const char *path, FILE *out)
 {
+    int rc0 = ms_input_check(path); /* a FIFO would block, /dev/zero never end */
+    if (rc0)
+        return rc0;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return ms_error(MS_ERR_IO, "%s: cannot open", path);

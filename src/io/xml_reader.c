@@ -5,6 +5,7 @@
  * (the "/>" lines) and comments are ignored; libxml2's messages are kept for
  * ours and never printed.
  */
+#include "common/fileio.h"
 #include "io/xml_private.h"
 
 #include "moldseg/error.h"
@@ -173,6 +174,10 @@ int ms_xml_read(struct xml_reader *rd, const char *path, const struct xml_events
      * left calling back into rd */
     xmlSetGenericErrorFunc(rd, on_generic_error);
     int ret = 0, rc = MS_OK, root_seen = 0;
+    if (ms_input_check(path)) {
+        rc = MS_ERR_INPUT;
+        goto end;
+    }
     rd->r = xmlReaderForFile(path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_COMPACT);
     if (!rd->r) {
         rc = ms_error(MS_ERR_IO, "%s: cannot open", path);

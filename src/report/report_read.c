@@ -1,5 +1,6 @@
 /* moldseg — a result JSON (ms_report_write_json) read back into a report:
  * what a plot of it needs. */
+#include "common/fileio.h"
 #include "moldseg/report.h"
 
 #include "moldseg/error.h"
@@ -51,6 +52,8 @@ int ms_report_read_json(const char *path, struct ms_report *out)
 {
     memset(out, 0, sizeof *out);
     out->resumed_at_s = -1;
+    if (ms_input_check(path))
+        return MS_ERR_INPUT;
     json_object *root = json_object_from_file(path);
     if (!root)
         return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,

@@ -1,4 +1,5 @@
 /* moldseg — report outputs: table, JSON (json-c), CSV; result JSON input. */
+#include "common/fileio.h"
 #include "moldseg/report.h"
 
 #include "moldseg/constants.h"
@@ -429,6 +430,8 @@ int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
 int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixture,
                           size_t nmixture, double *rate)
 {
+    if (ms_input_check(path))
+        return MS_ERR_INPUT;
     json_object *root = json_object_from_file(path);
     if (!root)
         return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,

@@ -422,7 +422,7 @@ int ms_scene_load(struct ms_scene *s, const char *path)
     size_t len;
     char *text = ms_file_read_all(path, &len);
     if (!text)
-        return ms_error(MS_ERR_IO, "%s: cannot open the scene file", path);
+        return ms_error(MS_ERR_IO, "%s (the scene file)", ms_error_message());
     if (memchr(text, '\0', len)) {
         free(text);
         return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text scene file", path);

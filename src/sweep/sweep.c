@@ -489,7 +489,7 @@ int ms_sweep_load(const char *path, struct ms_sweep **out)
     size_t len;
     char *text = ms_file_read_all(path, &len);
     if (!text)
-        return ms_error(MS_ERR_IO, "%s: cannot open the campaign file", path);
+        return ms_error(MS_ERR_IO, "%s (the campaign file)", ms_error_message());
     if (memchr(text, '\0', len)) {
         free(text);
         return ms_error(MS_ERR_INPUT, "%s: a NUL byte: not a text campaign file", path);

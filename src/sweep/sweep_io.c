@@ -2,6 +2,7 @@
  * (sweep.h). Numbers in shard files are written with 17 significant digits
  * (json-c's default), which read back to the same doubles: a merged
  * campaign's table is the same bytes as one run in one process. */
+#include "common/fileio.h"
 #include "moldseg/sweep.h"
 
 #include "sweep/sweep_private.h"
@@ -171,6 +172,8 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
 static int read_shard(const char *path, struct ms_sweep **out)
 {
     *out = NULL;
+    if (ms_input_check(path))
+        return MS_ERR_INPUT;
     json_object *root = json_object_from_file(path);
     if (!root)
         return ms_error(MS_ERR_INPUT, "%s: not a readable JSON file (%s)", path,

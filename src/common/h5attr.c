@@ -4,9 +4,12 @@
 #include "moldseg/error.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 int ms_h5_put_string_attr(hid_t loc, const char *name, const char *value)
 {
@@ -153,4 +156,46 @@ int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path)
                         strerror(err));
     return ms_error(MS_ERR_IO, "%s %s: cannot write the HDF5 file (is the disk full?)", what,
                     path);
+}
+
+/* 1 in the child of ms_h5_vet (no second child from there) */
+static int in_vet_child;
+
+int ms_h5_vet(const char *path, int (*read)(void *arg), void *arg)
+{
+    if (in_vet_child)
+        return MS_OK;
+    pid_t pid = fork();
+    if (pid < 0)
+        return MS_OK;
+    if (pid == 0) {
+        /* a signal ends the child at once (the parent stops on its own) */
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        in_vet_child = 1;
+        read(arg);
+        _exit(0); /* no exit handlers: the parent's files and streams are its own */
+    }
+    int st = 0;
+    while (waitpid(pid, &st, 0) < 0) {
+        if (errno != EINTR)
+            return MS_OK;
+        if (ms_stop_signal()) {
+            kill(pid, SIGKILL);
+            while (waitpid(pid, &st, 0) < 0 && errno == EINTR)
+                ;
+            return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                            ms_stop_signal());
+        }
+    }
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 0)
+        return MS_OK;
+    if (ms_stop_signal())
+        return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                        ms_stop_signal());
+    if (WIFSIGNALED(st))
+        return ms_error(MS_ERR_INPUT, "%s: the HDF5 library failed reading this file (damaged "
+                        "or crafted; signal %d inside libhdf5)", path, WTERMSIG(st));
+    return ms_error(MS_ERR_INPUT, "%s: the HDF5 library failed reading this file (damaged or "
+                    "crafted; its reader ended with status %d)", path, WEXITSTATUS(st));
 }

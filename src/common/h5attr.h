@@ -44,4 +44,17 @@ hid_t ms_h5_create(const char *path);
  * command ends on it). */
 int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path);
 
+/* An untrusted HDF5 file read first in a child process: `read(arg)` runs
+ * there (its result and output are thrown away) before the caller reads
+ * the file itself. libhdf5 1.10 decodes a file's metadata unchecked (the
+ * crashes in tests/fuzz/findings/): a crash there ends the child only.
+ * MS_OK when the child ended its read (whether the read succeeded or
+ * not: the caller's own read then says why); MS_ERR_INPUT "PATH: the HDF5
+ * library failed reading this file (damaged or crafted)" when it did not
+ * (a signal, an abort, a sanitizer's report); MS_ERR_STOPPED when a
+ * signal stopped the wait (ms_stop_signal). Without a child (fork fails;
+ * already in one) MS_OK: the file is read unvetted. The price: the file
+ * is read twice. */
+int ms_h5_vet(const char *path, int (*read)(void *arg), void *arg);
+
 #endif /* MOLDSEG_COMMON_H5ATTR_H */

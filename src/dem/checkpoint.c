@@ -477,9 +477,41 @@ static hid_t open_checked(const char *path, size_t n, const struct ms_run_identi
     return file;
 }
 
+static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path);
+
+struct vet_arg {
+    const char *path;
+    size_t n;
+    const struct ms_run_identity *id;
+    ms_sim *const *sims; /* NULL: the check only */
+};
+
+/* In the vetting child (ms_h5_vet): the reads the parent will make. */
+static int read_in_child(void *arg)
+{
+    const struct vet_arg *v = arg;
+    int rc;
+    hid_t file = open_checked(v->path, v->n, v->id, &rc);
+    for (size_t k = 0; file >= 0 && !rc && v->sims && k < v->n; k++)
+        rc = get_sim(file, k, v->sims[k], v->path);
+    return rc;
+}
+
+static int vet(const char *path, size_t n, const struct ms_run_identity *id, ms_sim *const *sims)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return MS_OK; /* open_checked says why */
+    struct vet_arg v = {path, n, id, sims};
+    int rc = ms_h5_vet(path, read_in_child, &v);
+    return rc ? ms_error(rc, "--resume %s", ms_error_message()) : MS_OK;
+}
+
 int ms_sim_checkpoint_check(const char *path, size_t n, const struct ms_run_identity *id)
 {
-    int rc;
+    int rc = vet(path, n, id, NULL);
+    if (rc)
+        return rc;
     hid_t file = open_checked(path, n, id, &rc);
     if (file >= 0)
         H5Fclose(file);
@@ -647,7 +679,9 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
 int ms_sim_checkpoint_read(const char *path, ms_sim *const *sims, size_t n,
                            const struct ms_run_identity *id)
 {
-    int rc;
+    int rc = vet(path, n, id, sims);
+    if (rc)
+        return rc;
     hid_t file = open_checked(path, n, id, &rc);
     if (file < 0)
         return rc;

@@ -328,8 +328,46 @@ static int h5_probe(const char *path)
     return ms_file_head(path, sig, sizeof sig) == 8 && memcmp(sig, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
+static int h5_read_direct(const char *const *paths, size_t n, unsigned want,
+                          const struct ms_import_options *opt, struct ms_export *out);
+
+/* In the vetting child (ms_h5_vet): the file read as a run reads it, every
+ * frame included. */
+static int h5_read_everything(void *arg)
+{
+    const char *path = arg;
+    struct ms_export e;
+    int rc = h5_read_direct(&path, 1, MS_Q_ALL, NULL, &e);
+    size_t nv = e.velocity.n_stations * e.velocity.n_layers, nf = e.frozen.n_stations;
+    double *a = rc ? NULL : malloc((nv > nf ? nv : nf) * sizeof *a + 1);
+    double *b = rc ? NULL : malloc(nv * sizeof *b + 1);
+    for (size_t k = 0; a && b && (e.have & MS_Q_VELOCITY) && k < e.velocity.n_frames; k++)
+        if (e.lazy.read(e.lazy.state, MS_Q_VELOCITY, k, a, b))
+            break;
+    for (size_t k = 0; a && (e.have & MS_Q_FROZEN) && k < e.frozen.n_frames; k++)
+        if (e.lazy.read(e.lazy.state, MS_Q_FROZEN, k, a, NULL))
+            break;
+    free(a);
+    free(b);
+    if (!rc)
+        ms_export_clear(&e);
+    return rc;
+}
+
 static int h5_read(const char *const *paths, size_t n, unsigned want,
                    const struct ms_import_options *opt, struct ms_export *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n != 1)
+        return ms_error(MS_ERR_INPUT, "hdf5: one cache file holds the whole export (%zu given)", n);
+    if (!h5_probe(paths[0]))
+        return ms_error(MS_ERR_INPUT, "%s: not an HDF5 file", paths[0]);
+    int rc = ms_h5_vet(paths[0], h5_read_everything, (void *)paths[0]);
+    return rc ? rc : h5_read_direct(paths, n, want, opt, out);
+}
+
+static int h5_read_direct(const char *const *paths, size_t n, unsigned want,
+                          const struct ms_import_options *opt, struct ms_export *out)
 {
     (void)opt;
     memset(out, 0, sizeof *out);
@@ -480,7 +518,33 @@ static void h5_check(const char *path, struct ms_problems *P)
     ms_export_clear(&e);
 }
 
+static int h5_inspect_direct(const char *path, FILE *out, struct ms_problems *P);
+
+struct inspect_arg {
+    const char *path;
+};
+
+/* In the vetting child: the whole inspection, said to /dev/null. */
+static int h5_inspect_quietly(void *arg)
+{
+    const struct inspect_arg *ia = arg;
+    FILE *null = fopen("/dev/null", "w");
+    if (!null)
+        return MS_ERR_IO;
+    struct ms_problems P = {null, 0};
+    int rc = h5_inspect_direct(ia->path, null, &P);
+    fclose(null);
+    return rc;
+}
+
 int ms_h5_inspect(const char *path, FILE *out, struct ms_problems *P)
+{
+    struct inspect_arg ia = {path};
+    int rc = ms_h5_vet(path, h5_inspect_quietly, &ia);
+    return rc ? rc : h5_inspect_direct(path, out, P);
+}
+
+static int h5_inspect_direct(const char *path, FILE *out, struct ms_problems *P)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);

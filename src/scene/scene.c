@@ -454,8 +454,11 @@ int ms_scene_set(struct ms_scene *s, const char *assignment)
     memcpy(name, dot + 1, nn);
     name[nn] = '\0';
     char msg[1024];
+    /* a long value shown cut (the reason must fit in the message) */
+    int shown = (int)strlen(assignment) > 120 ? 100 : (int)strlen(assignment);
     if (assign(s, section, name, eq + 1, msg, sizeof msg))
-        return ms_error(MS_ERR_INPUT, "--set '%s': %s", assignment, msg);
+        return ms_error(MS_ERR_INPUT, "--set '%.*s%s': %s", shown, assignment,
+                        shown < (int)strlen(assignment) ? "..." : "", msg);
     return MS_OK;
 }
 

@@ -89,6 +89,19 @@ test('symbols', find_program('check_symbols.sh'),
 
 subdir('fuzz')
 
+# Faults on files, disks and inputs (tests/faults_files.sh; docs/reliability.md
+# "Files, disk and inputs"): a full disk (a file-size limit) under every
+# writer, /dev/zero, FIFOs and huge inputs, outputs naming one file twice,
+# refused and failed commands' outputs, double SIGINTs, crafted HDF5 files.
+# (ASan's report in the vetting child of a crafted file, and its leak check
+# of a process that ends after a failed HDF5 write, are expected there.)
+test('faults-files', find_program('faults_files.sh'),
+  args : [moldseg_exe.full_path(), meson.project_source_root() / 'fixtures',
+          meson.current_source_dir() / 'fuzz' / 'findings'],
+  env : ['ASAN_OPTIONS=detect_leaks=0'],
+  depends : [moldseg_exe],
+  timeout : 600)
+
 # The fast part of the stress table (tools/stress --fast): absurd settings
 # and damaged exports refused before stepping, each with its message.
 test('stress', find_program('python3'),

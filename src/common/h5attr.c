@@ -1,6 +1,7 @@
 /* moldseg — HDF5 attributes (see h5attr.h). */
 #include "common/h5attr.h"
 
+#include "common/output_private.h"
 #include "moldseg/error.h"
 
 #include <errno.h>
@@ -118,7 +119,9 @@ hid_t ms_h5_create(const char *path)
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_obj_track_times(fcpl, 0); /* the root group too: same data, same bytes */
+    ms_output_create_enter(); /* TRUNC recreates a removed name */
     hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    ms_output_create_leave();
     H5Pclose(fcpl);
     H5Pclose(fapl);
     return file;

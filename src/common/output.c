@@ -7,6 +7,7 @@
 #include "moldseg/output.h"
 
 #include "common/fileio.h"
+#include "common/output_private.h"
 #include "moldseg/error.h"
 
 #include <errno.h>
@@ -144,7 +145,9 @@ int ms_output_begin(const char *what, const char *path, ms_output **out)
         /* marked before it exists: a signal between the two removes a
          * file of this name, which only this process makes */
         atomic_store(&slot_state[o->slot], SLOT_FILE);
+        ms_output_create_enter();
         int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        ms_output_create_leave();
         if (fd >= 0) {
             close(fd);
             break;
@@ -336,8 +339,37 @@ int ms_output_distinct(const char *const *whats, const char *const *paths,
     return MS_OK;
 }
 
+/* The removal under way (a second signal), and the calls creating a
+ * temporary file now (all threads; this thread's). */
+static _Atomic int removing;
+static _Atomic int creating;
+static _Thread_local int creating_here;
+
+void ms_output_create_enter(void)
+{
+    creating_here++;
+    atomic_fetch_add(&creating, 1);
+    if (atomic_load(&removing)) { /* the process is ending: create nothing */
+        atomic_fetch_sub(&creating, 1);
+        creating_here--;
+        for (;;)
+            pause();
+    }
+}
+
+void ms_output_create_leave(void)
+{
+    atomic_fetch_sub(&creating, 1);
+    creating_here--;
+}
+
 void ms_output_remove_all(void)
 {
+    /* every creation on another thread done first (a few system calls:
+     * the wait is short); one interrupted on this thread cannot finish */
+    atomic_store(&removing, 1);
+    while (atomic_load(&creating) - creating_here > 0)
+        ;
     for (int i = 0; i < MAX_OPEN; i++)
         if (atomic_load(&slot_state[i]) == SLOT_FILE)
             unlink(slot_tmp[i]);

@@ -46,6 +46,7 @@
  */
 #include "dem/sim_private.h"
 #include "common/h5attr.h"
+#include "common/output_private.h"
 
 #include "moldseg/error.h"
 #include "moldseg/output.h"
@@ -289,7 +290,9 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
         return rc;
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST); /* checksummed metadata */
+    ms_output_create_enter(); /* TRUNC recreates a removed name */
     hid_t file = H5Fcreate(ms_output_tmp_path(out), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    ms_output_create_leave();
     H5Pclose(fapl);
     if (file < 0) {
         ms_output_abort(out);

@@ -17,6 +17,7 @@
 #include <plplot.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -115,7 +116,12 @@ static int plot_open(struct plot_file *pf, const char *what, const char *path)
     pf->title[0] = '\0';
     if ((rc = ms_output_begin(what, pf->path, &pf->out)))
         return rc;
-    FILE *fp = fopen(ms_output_tmp_path(pf->out), "wb");
+    /* the file ms_output_begin made, not created again: a second signal
+     * may have removed it (ms_output_remove_all) */
+    int fd = open(ms_output_tmp_path(pf->out), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    FILE *fp = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    if (!fp && fd >= 0)
+        close(fd);
     if (!fp) {
         rc = ms_error(MS_ERR_IO, "%s %s: cannot create a file there: %s", what, path,
                       strerror(errno));

@@ -94,9 +94,15 @@ MS_API const char *ms_output_pending(const char *path);
 MS_API int ms_output_fill(ms_output *o, const void *data, size_t len);
 
 /* Remove the temporary file of every output still being written. Safe in
- * a signal handler (it only calls unlink): for a handler that ends the
- * process before the outputs could abort themselves. */
+ * a signal handler (it only calls unlink, after waiting for the temporary
+ * files other threads are creating at that moment): for a handler that
+ * ends the process before the outputs could abort themselves. */
 MS_API void ms_output_remove_all(void);
+/* From now on no temporary file is created: a thread that would create
+ * one waits for the end of the process. Safe in a signal handler; for one
+ * that ends the process, before ms_output_remove_all (else another thread
+ * could create a file after the removal, left when the process ends). */
+MS_API void ms_output_block_creation(void);
 
 #ifdef __cplusplus
 }

@@ -18,6 +18,7 @@
 static void on_signal(int sig)
 {
     if (ms_stop_signal()) {
+        ms_output_block_creation(); /* none made on another thread after the removal */
         ms_output_remove_all();
         signal(sig, SIG_DFL);
         raise(sig);

@@ -28,6 +28,16 @@ int ms_input_check(const char *path)
                     kind_of(st.st_mode));
 }
 
+int ms_input_check_text(const char *path)
+{
+    struct stat st;
+    int rc = ms_input_check(path);
+    if (!rc && stat(path, &st) == 0 && (unsigned long long)st.st_size > MS_FILE_READ_MAX)
+        rc = ms_error(MS_ERR_INPUT, "%s: %.1f GB, larger than the %zu MiB a text file may have "
+                      "here", path, (double)st.st_size / 1e9, MS_FILE_READ_MAX >> 20);
+    return rc;
+}
+
 char *ms_file_read_all(const char *path, size_t *len)
 {
     if (ms_input_check(path))

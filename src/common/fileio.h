@@ -15,6 +15,9 @@
  * directory, device, FIFO or socket (a FIFO would block the open, a
  * device such as /dev/zero never end). */
 int ms_input_check(const char *path);
+/* ms_input_check, and a file a library reads whole (a JSON result or shard)
+ * refused when it is larger than MS_FILE_READ_MAX. */
+int ms_input_check_text(const char *path);
 
 /* The whole file in a new NUL-terminated buffer (*len without the NUL), or
  * NULL with a message naming the file: not a regular file (ms_input_check),

@@ -148,12 +148,15 @@ int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path)
 {
     int err = errno;
     if (file >= 0 && H5Fclose(file) < 0) {
+        /* the half-closed file that crashes the library's cleanup */
+        atomic_store(&h5_write_failed, 1);
         bad = 1;
         err = errno ? errno : err;
     }
     if (!bad)
         return MS_OK;
-    atomic_store(&h5_write_failed, 1);
+    if (!what) /* a file given up: the caller's message stays */
+        return MS_ERR_IO;
     if (err == EFBIG || err == ENOSPC || err == EDQUOT || err == EIO)
         return ms_error(MS_ERR_IO, "%s %s: cannot write the HDF5 file: %s", what, path,
                         strerror(err));

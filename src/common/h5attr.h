@@ -36,12 +36,13 @@ hid_t ms_h5_create(const char *path);
 
 /* Close a file being written (every object in it closed); `bad` non-zero:
  * an earlier write failed. MS_OK, else MS_ERR_IO with `what`, `path` and
- * the reason in the message. After a failed write or close libhdf5 1.10
- * crashes in its exit-time cleanup (H5F__close_cb on the half-closed
- * file: a full disk gave exit 139), so the library is ended by our own
- * exit handler, which leaves it alone once a write failed: the process is
- * ending, and no HDF5 call follows a failed write in moldseg (each
- * command ends on it). */
+ * the reason in the message (`what` NULL: no message, for a file given
+ * up after another failure). After a failed H5Fclose (a full disk: the
+ * close flushes) libhdf5 1.10 crashes in its exit-time cleanup
+ * (H5F__close_cb on the half-closed file: exit 139), so the library is
+ * ended by our own exit handler, which leaves it alone once a close
+ * failed: the process is ending, and no HDF5 call follows a failed write
+ * in moldseg (each command ends on it). */
 int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path);
 
 /* An untrusted HDF5 file read first in a child process: `read(arg)` runs

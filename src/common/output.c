@@ -363,11 +363,12 @@ void ms_output_create_leave(void)
     creating_here--;
 }
 
+void ms_output_block_creation(void) { atomic_store(&removing, 1); }
+
 void ms_output_remove_all(void)
 {
     /* every creation on another thread done first (a few system calls:
      * the wait is short); one interrupted on this thread cannot finish */
-    atomic_store(&removing, 1);
     while (atomic_load(&creating) - creating_here > 0)
         ;
     for (int i = 0; i < MAX_OPEN; i++)

@@ -7,8 +7,8 @@
  * with H5F_ACC_TRUNC): ms_output_remove_all, run by a second signal on
  * another thread, waits until every such call has returned before it
  * removes the files, so that none is made again after the removal and
- * left behind when the process ends. A thread that enters after the
- * removal began waits for the end of the process. */
+ * left behind when the process ends. A thread that enters after
+ * ms_output_block_creation waits for the end of the process. */
 void ms_output_create_enter(void);
 void ms_output_create_leave(void);
 

@@ -193,7 +193,7 @@ int ms_export_write_h5(const struct ms_export *e, const char *path, const char *
     if (!rc)
         rc = ms_h5_put_scalar_attr(file, "complete", H5T_STD_I32LE, H5T_NATIVE_INT, &one);
     int stopped = ms_stop_signal();
-    rc = ms_h5_close_written(file, rc || stopped, "-o", path);
+    rc = ms_h5_close_written(file, rc, "-o", path);
     if (stopped) {
         ms_output_abort(out);
         return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while writing the cache; the "

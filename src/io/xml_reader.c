@@ -193,6 +193,9 @@ int ms_xml_read(struct xml_reader *rd, const char *path, const struct xml_events
     while (rc == MS_OK && (ret = xmlTextReaderRead(rd->r)) == 1) {
         rc = on_node(rd, ev, arg, &root_seen);
         if (++nodes % 4096 == 0) { /* now and then: what the parser has consumed */
+            if (rc == MS_OK && ms_stop_signal()) /* Ctrl-C honoured during the read */
+                rc = ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                              ms_stop_signal());
             long done = xmlTextReaderByteConsumed(rd->r);
             if (done - reported >= 256 * 1024) {
                 ms_import_progress(what, (double)done, size);

@@ -52,7 +52,7 @@ int ms_report_read_json(const char *path, struct ms_report *out)
 {
     memset(out, 0, sizeof *out);
     out->resumed_at_s = -1;
-    if (ms_input_check(path))
+    if (ms_input_check_text(path)) /* json-c reads it whole */
         return MS_ERR_INPUT;
     json_object *root = json_object_from_file(path);
     if (!root)

@@ -430,7 +430,7 @@ int ms_report_read_quarters(const char *path, double wt[MS_QUARTERS])
 int ms_report_read_result(const char *path, double wt[MS_QUARTERS], char *mixture,
                           size_t nmixture, double *rate)
 {
-    if (ms_input_check(path))
+    if (ms_input_check_text(path)) /* json-c reads it whole */
         return MS_ERR_INPUT;
     json_object *root = json_object_from_file(path);
     if (!root)

@@ -172,7 +172,7 @@ static void get_quarters(struct rd *r, json_object *o, const char *key, double *
 static int read_shard(const char *path, struct ms_sweep **out)
 {
     *out = NULL;
-    if (ms_input_check(path))
+    if (ms_input_check_text(path)) /* json-c reads it whole */
         return MS_ERR_INPUT;
     json_object *root = json_object_from_file(path);
     if (!root)

@@ -115,8 +115,8 @@ static void discard(ms_vis_particles *w)
     for (int k = 0; k < N_DSETS; k++)
         if (w->d[k] >= 0)
             H5Dclose(w->d[k]);
-    if (w->file >= 0) /* a file given up: after a failed write (h5attr.h) */
-        ms_h5_close_written(w->file, 1, "--particles", w->h5);
+    if (w->file >= 0) /* a file given up (a failed close noted: h5attr.h) */
+        ms_h5_close_written(w->file, 0, NULL, NULL);
     ms_output_abort(w->out);
     free(w->t);
     free(w->offset);

@@ -26,6 +26,14 @@ SCENE="$FIX/scenes/demo.ini"
 SHORT="--quiet --set geometry.strip_width_mm=0.75 --set filler.diameter_um=250
        --set numerics.scheme=stokes --set numerics.end_time_s=0.05"
 
+# 1 GB of address space for the memory-bound cases; not under
+# AddressSanitizer, whose shadow memory alone reserves terabytes of it
+vlimit() { ulimit -v 1000000; }
+if ldd "$BIN" 2>/dev/null | grep -q libasan; then
+    vlimit() { :; }
+    echo "note: a sanitizer build: the memory-bound cases run without the 1 GB limit"
+fi
+
 ok() { echo "ok   $1"; }
 fail() { echo "FAIL $1"; fails=$((fails + 1)); }
 # $1: what; $2: exit status; $3: the message expected in err (grep -F)
@@ -102,7 +110,7 @@ fi
 
 # ---- 2. endless, huge and non-regular inputs --------------------------------
 # /dev/zero in bounded memory (1 GB of address space), refused at once
-(ulimit -v 1000000; timeout -k 5 20 "$BIN" inspect /dev/zero) >out 2>err
+(vlimit; timeout -k 5 20 "$BIN" inspect /dev/zero) >out 2>err
 refused "inspect /dev/zero under 1 GB of address space" $? "is a device"
 mkfifo fifo
 timeout -k 5 10 "$BIN" convert fifo -o c.h5 >out 2>err
@@ -121,11 +129,11 @@ timeout -k 5 10 "$BIN" burnoff . >out 2>err
 refused "a directory as a burnoff sheet" $? "is a directory"
 # a file over the stated cap (1 GiB; sparse, no disk used), refused unread
 truncate -s 1100M huge.csv
-(ulimit -v 1000000; timeout -k 5 20 "$BIN" burnoff huge.csv) >out 2>err
+(vlimit; timeout -k 5 20 "$BIN" burnoff huge.csv) >out 2>err
 refused "burnoff on a 1.1 GB file" $? "larger than the 1024 MiB"
 # binary under the cap: refused after its first 64 KiB, in bounded memory
 truncate -s 900M zeros.csv
-(ulimit -v 1000000; timeout -k 5 20 "$BIN" inspect zeros.csv) >out 2>err
+(vlimit; timeout -k 5 20 "$BIN" inspect zeros.csv) >out 2>err
 refused "inspect a 900 MB file of NUL bytes under 1 GB" $? "NUL"
 rm -f huge.csv zeros.csv
 

@@ -114,7 +114,7 @@ int ms_cli_convert(int argc, char **argv)
         rc = ms_error(MS_ERR_INPUT, "-o -: the HDF5 cache cannot go to standard output");
     char side[4096];
     if (!rc && xdmf && (rc = ms_output_check("--xdmf", xdmf, paths, n, side, sizeof side)) == 0 &&
-        strcmp(side, target) == 0)
+        ms_output_same_file(side, target))
         rc = ms_error(MS_ERR_INPUT, "--xdmf %s: is the cache -o %s", xdmf, output);
     if (rc)
         return ms_cli_fail(rc);
@@ -142,7 +142,13 @@ int ms_cli_convert(int argc, char **argv)
     }
     struct ms_export_info info;
     ms_export_describe(ex, &info);
+    /* the cache and its sidecar together (the sidecar read from the
+     * cache's temporary file): a refusal leaves the old cache */
+    ms_output_set_begin();
     rc = ms_export_write_h5(ex, output, info.importer, sources, note);
+    if (!rc && xdmf)
+        rc = ms_vis_cache_xdmf(output, xdmf);
+    rc = ms_output_set_end(rc);
     ms_import_set_progress(NULL, NULL);
     if (cp.shown) /* the line goes before anything else is said */
         fprintf(stderr, "\r\033[K");
@@ -158,7 +164,7 @@ int ms_cli_convert(int argc, char **argv)
                 printf(", %s", ms_quantity_label(q));
         printf("\n");
     }
-    if (!rc && xdmf && (rc = ms_vis_cache_xdmf(output, xdmf)) == 0)
+    if (!rc && xdmf)
         printf("moldseg convert: %s: XDMF sidecar of %s\n", xdmf, output);
     ms_export_free(ex);
     ms_import_set_progress(NULL, NULL);

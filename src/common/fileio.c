@@ -4,24 +4,87 @@
 #include "moldseg/error.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const char *kind_of(mode_t m)
+{
+    return S_ISDIR(m) ? "a directory" : S_ISCHR(m) || S_ISBLK(m) ? "a device"
+           : S_ISFIFO(m)                                          ? "a FIFO"
+           : S_ISSOCK(m)                                          ? "a socket"
+                                                                  : "not a regular file";
+}
+
+int ms_input_check(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || S_ISREG(st.st_mode))
+        return MS_OK;
+    return ms_error(MS_ERR_INPUT, "%s: is %s; an input must be a regular file", path,
+                    kind_of(st.st_mode));
+}
+
+int ms_input_check_text(const char *path)
+{
+    struct stat st;
+    int rc = ms_input_check(path);
+    if (!rc && stat(path, &st) == 0 && (unsigned long long)st.st_size > MS_FILE_READ_MAX)
+        rc = ms_error(MS_ERR_INPUT, "%s: %.1f GB, larger than the %zu MiB a text file may have "
+                      "here", path, (double)st.st_size / 1e9, MS_FILE_READ_MAX >> 20);
+    return rc;
+}
 
 char *ms_file_read_all(const char *path, size_t *len)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
+    /* errno says the status of every failure (ms_file_status): ENXIO an
+     * input that is not a regular file or too large, EINTR stopped */
+    if (ms_input_check(path)) {
+        errno = ENXIO;
+        return NULL;
+    }
+    /* O_NONBLOCK: a FIFO put in place after the check must not block the
+     * open; the fstat below refuses it */
+    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) {
         int e = errno;
         ms_error(ms_file_status(e), "%s: cannot open: %s", path, strerror(e));
         errno = e;
         return NULL;
     }
-    size_t cap = 1 << 16, n = 0, got;
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        ms_error(MS_ERR_INPUT, "%s: is %s; an input must be a regular file", path,
+                 kind_of(st.st_mode));
+        close(fd);
+        errno = ENXIO;
+        return NULL;
+    }
+    if ((unsigned long long)st.st_size > MS_FILE_READ_MAX) {
+        ms_error(MS_ERR_INPUT, "%s: %.1f GB, larger than the %zu MiB a text file may have here "
+                 "(a CSV table, scene or campaign); convert a large export from its XML",
+                 path, (double)st.st_size / 1e9, MS_FILE_READ_MAX >> 20);
+        close(fd);
+        errno = ENXIO;
+        return NULL;
+    }
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    size_t chunk = (size_t)1 << 16, cap = chunk + 1, n = 0;
     char *buf = malloc(cap);
-    while (buf && (got = fread(buf + n, 1, cap - n - 1, fp)) > 0) {
-        n += got;
-        if (n + 1 == cap) {
+    int err = 0, stopped = 0, too_big = 0;
+    while (buf) {
+        if (ms_stop_signal()) {
+            stopped = 1;
+            break;
+        }
+        if (n + chunk + 1 > cap) {
+            if (n + chunk > MS_FILE_READ_MAX) { /* it grew while read */
+                too_big = 1;
+                break;
+            }
             char *nb = realloc(buf, cap * 2);
             if (!nb) {
                 free(buf);
@@ -31,18 +94,36 @@ char *ms_file_read_all(const char *path, size_t *len)
             buf = nb;
             cap *= 2;
         }
+        ssize_t got = read(fd, buf + n, chunk);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            err = errno;
+            break;
+        }
+        if (got == 0)
+            break;
+        int binary = memchr(buf + n, '\0', (size_t)got) != NULL;
+        n += (size_t)got;
+        if (binary)
+            break; /* the caller refuses it; no need to read the rest */
     }
-    int e = errno, err = ferror(fp);
-    fclose(fp);
+    close(fd);
     if (!buf) {
         ms_error(MS_ERR_NOMEM, "%s: out of memory", path);
         errno = ENOMEM;
         return NULL;
     }
-    if (err) {
+    if (err || stopped || too_big) {
         free(buf);
-        ms_file_read_error(path, e);
-        errno = e;
+        if (stopped)
+            ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                     ms_stop_signal());
+        else if (too_big)
+            ms_error(MS_ERR_INPUT, "%s: larger than %zu MiB", path, MS_FILE_READ_MAX >> 20);
+        else
+            ms_file_read_error(path, err);
+        errno = stopped ? EINTR : too_big ? ENXIO : err;
         return NULL;
     }
     buf[n] = '\0';
@@ -58,6 +139,8 @@ int ms_file_status(int err)
         return MS_ERR_INPUT; /* the name given is wrong or not readable */
     case ENOMEM:
         return MS_ERR_NOMEM;
+    case EINTR:
+        return MS_ERR_STOPPED; /* a signal asked the read to stop */
     default:
         return MS_ERR_IO; /* EIO, EMFILE, ...: the machine, not the name */
     }
@@ -91,6 +174,9 @@ int ms_file_open_error(const char *path)
 size_t ms_file_head(const char *path, char *buf, size_t n)
 {
     buf[0] = '\0';
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return 0;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return 0;

@@ -1,15 +1,19 @@
 /* moldseg — HDF5 attributes (see h5attr.h). */
 #include "common/h5attr.h"
 
+#include "common/output_private.h"
 #include "moldseg/error.h"
 
 #include <errno.h>
+#include <signal.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-
+#include <sys/wait.h>
+#include <unistd.h>
 /* A little-endian unsigned of `n` bytes (the superblock's offsets). */
 static uint64_t le(const unsigned char *p, int n)
 {
@@ -160,8 +164,89 @@ hid_t ms_h5_create(const char *path)
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_obj_track_times(fcpl, 0); /* the root group too: same data, same bytes */
+    ms_output_create_enter(); /* TRUNC recreates a removed name */
     hid_t file = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    ms_output_create_leave();
     H5Pclose(fcpl);
     H5Pclose(fapl);
     return file;
+}
+
+/* 1 once a write or close of an HDF5 file failed (h5attr.h) */
+static _Atomic int h5_write_failed;
+
+static void h5_end(void)
+{
+    if (!atomic_load(&h5_write_failed))
+        H5close();
+}
+
+/* Before main and before any HDF5 call: the library's own exit handler
+ * replaced by h5_end (H5dont_atexit works only before the library starts). */
+__attribute__((constructor)) static void h5_begin(void)
+{
+    if (H5dont_atexit() >= 0)
+        atexit(h5_end);
+}
+
+int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path)
+{
+    int err = errno;
+    if (file >= 0 && H5Fclose(file) < 0) {
+        /* the half-closed file that crashes the library's cleanup */
+        atomic_store(&h5_write_failed, 1);
+        bad = 1;
+        err = errno ? errno : err;
+    }
+    if (!bad)
+        return MS_OK;
+    if (!what) /* a file given up: the caller's message stays */
+        return MS_ERR_IO;
+    if (err == EFBIG || err == ENOSPC || err == EDQUOT || err == EIO)
+        return ms_error(MS_ERR_IO, "%s %s: cannot write the HDF5 file: %s", what, path,
+                        strerror(err));
+    return ms_error(MS_ERR_IO, "%s %s: cannot write the HDF5 file (is the disk full?)", what,
+                    path);
+}
+
+/* 1 in the child of ms_h5_vet (no second child from there) */
+static int in_vet_child;
+
+int ms_h5_vet(const char *path, int (*read)(void *arg), void *arg)
+{
+    if (in_vet_child)
+        return MS_OK;
+    pid_t pid = fork();
+    if (pid < 0)
+        return MS_OK;
+    if (pid == 0) {
+        /* a signal ends the child at once (the parent stops on its own) */
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        in_vet_child = 1;
+        read(arg);
+        _exit(0); /* no exit handlers: the parent's files and streams are its own */
+    }
+    int st = 0;
+    while (waitpid(pid, &st, 0) < 0) {
+        if (errno != EINTR)
+            return MS_OK;
+        if (ms_stop_signal()) {
+            kill(pid, SIGKILL);
+            while (waitpid(pid, &st, 0) < 0 && errno == EINTR)
+                ;
+            return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                            ms_stop_signal());
+        }
+    }
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 0)
+        return MS_OK;
+    if (ms_stop_signal())
+        return ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                        ms_stop_signal());
+    if (WIFSIGNALED(st))
+        return ms_error(MS_ERR_INPUT, "%s: the HDF5 library failed reading this file (damaged "
+                        "or crafted; signal %d inside libhdf5)", path, WTERMSIG(st));
+    return ms_error(MS_ERR_INPUT, "%s: the HDF5 library failed reading this file (damaged or "
+                    "crafted; its reader ended with status %d)", path, WEXITSTATUS(st));
 }

@@ -41,4 +41,28 @@ hid_t ms_h5_create(const char *path);
  * file's role ("the HDF5 file", "the cache"). MS_ERR_INPUT. */
 int ms_h5_open_error(const char *path, const char *what);
 
+/* Close a file being written (every object in it closed); `bad` non-zero:
+ * an earlier write failed. MS_OK, else MS_ERR_IO with `what`, `path` and
+ * the reason in the message (`what` NULL: no message, for a file given
+ * up after another failure). After a failed H5Fclose (a full disk: the
+ * close flushes) libhdf5 1.10 crashes in its exit-time cleanup
+ * (H5F__close_cb on the half-closed file: exit 139), so the library is
+ * ended by our own exit handler, which leaves it alone once a close
+ * failed: the process is ending, and no HDF5 call follows a failed write
+ * in moldseg (each command ends on it). */
+int ms_h5_close_written(hid_t file, int bad, const char *what, const char *path);
+
+/* An untrusted HDF5 file read first in a child process: `read(arg)` runs
+ * there (its result and output are thrown away) before the caller reads
+ * the file itself. libhdf5 1.10 decodes a file's metadata unchecked (the
+ * crashes in tests/fuzz/findings/): a crash there ends the child only.
+ * MS_OK when the child ended its read (whether the read succeeded or
+ * not: the caller's own read then says why); MS_ERR_INPUT "PATH: the HDF5
+ * library failed reading this file (damaged or crafted)" when it did not
+ * (a signal, an abort, a sanitizer's report); MS_ERR_STOPPED when a
+ * signal stopped the wait (ms_stop_signal). Without a child (fork fails;
+ * already in one) MS_OK: the file is read unvetted. The price: the file
+ * is read twice. */
+int ms_h5_vet(const char *path, int (*read)(void *arg), void *arg);
+
 #endif /* MOLDSEG_COMMON_H5ATTR_H */

@@ -47,6 +47,7 @@
 #include "dem/sim_private.h"
 #include "common/fileio.h"
 #include "common/h5attr.h"
+#include "common/output_private.h"
 
 #include "moldseg/error.h"
 #include "moldseg/output.h"
@@ -290,7 +291,9 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
         return rc;
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST); /* checksummed metadata */
+    ms_output_create_enter(); /* TRUNC recreates a removed name */
     hid_t file = H5Fcreate(ms_output_tmp_path(out), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    ms_output_create_leave();
     H5Pclose(fapl);
     if (file < 0) {
         ms_output_abort(out);
@@ -307,12 +310,16 @@ int ms_sim_checkpoint_write(const char *path, const ms_sim *const *sims, size_t 
         bad = put_sim(file, k, sims[k]);
     /* the completeness mark, last: a file without it was not finished */
     bad = bad || put_int_attr(file, "complete", 1);
-    if (H5Fclose(file) < 0)
-        bad = 1;
     if (bad) {
+        ms_h5_close_written(file, 1, "--checkpoint", path);
         ms_output_abort(out);
-        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint (HDF5 write failed; is the "
-                        "disk full?); the earlier checkpoint, if any, is left as it was", path);
+        return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint (HDF5 write failed); the "
+                        "earlier checkpoint, if any, is left as it was", path);
+    }
+    if ((rc = ms_h5_close_written(file, 0, "--checkpoint", path))) {
+        ms_output_abort(out);
+        return ms_error(rc, "%s; the earlier checkpoint, if any, is left as it was",
+                        ms_error_message());
     }
     if (ms_output_commit(out))
         return ms_error(MS_ERR_IO, "%s: cannot write the checkpoint: %s; the earlier "
@@ -475,9 +482,41 @@ static hid_t open_checked(const char *path, size_t n, const struct ms_run_identi
     return file;
 }
 
+static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path);
+
+struct vet_arg {
+    const char *path;
+    size_t n;
+    const struct ms_run_identity *id;
+    ms_sim *const *sims; /* NULL: the check only */
+};
+
+/* In the vetting child (ms_h5_vet): the reads the parent will make. */
+static int read_in_child(void *arg)
+{
+    const struct vet_arg *v = arg;
+    int rc;
+    hid_t file = open_checked(v->path, v->n, v->id, &rc);
+    for (size_t k = 0; file >= 0 && !rc && v->sims && k < v->n; k++)
+        rc = get_sim(file, k, v->sims[k], v->path);
+    return rc;
+}
+
+static int vet(const char *path, size_t n, const struct ms_run_identity *id, ms_sim *const *sims)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return MS_OK; /* open_checked says why */
+    struct vet_arg v = {path, n, id, sims};
+    int rc = ms_h5_vet(path, read_in_child, &v);
+    return rc ? ms_error(rc, "--resume %s", ms_error_message()) : MS_OK;
+}
+
 int ms_sim_checkpoint_check(const char *path, size_t n, const struct ms_run_identity *id)
 {
-    int rc;
+    int rc = vet(path, n, id, NULL);
+    if (rc)
+        return rc;
     hid_t file = open_checked(path, n, id, &rc);
     if (file >= 0)
         H5Fclose(file);
@@ -646,7 +685,9 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
 int ms_sim_checkpoint_read(const char *path, ms_sim *const *sims, size_t n,
                            const struct ms_run_identity *id)
 {
-    int rc;
+    int rc = vet(path, n, id, sims);
+    if (rc)
+        return rc;
     hid_t file = open_checked(path, n, id, &rc);
     if (file < 0)
         return rc;

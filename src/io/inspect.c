@@ -115,6 +115,9 @@ static int inspect_csv(const char *path, FILE *out, struct ms_problems *P)
 
 int ms_inspect(const char *path, FILE *out)
 {
+    int rc0 = ms_input_check(path); /* a FIFO would block, /dev/zero never end */
+    if (rc0)
+        return rc0;
     FILE *fp = fopen(path, "rb");
     if (!fp)
         return ms_file_open_error(path);

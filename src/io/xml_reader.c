@@ -5,6 +5,7 @@
  * (the "/>" lines) and comments are ignored; libxml2's messages are kept for
  * ours and never printed.
  */
+#include "common/fileio.h"
 #include "io/xml_private.h"
 
 #include "common/fileio.h"
@@ -174,6 +175,10 @@ int ms_xml_read(struct xml_reader *rd, const char *path, const struct xml_events
      * left calling back into rd */
     xmlSetGenericErrorFunc(rd, on_generic_error);
     int ret = 0, rc = MS_OK, root_seen = 0;
+    if (ms_input_check(path)) {
+        rc = MS_ERR_INPUT;
+        goto end;
+    }
     rd->r = xmlReaderForFile(path, NULL, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_COMPACT);
     if (!rd->r) {
         rc = ms_file_open_error(path);
@@ -189,6 +194,9 @@ int ms_xml_read(struct xml_reader *rd, const char *path, const struct xml_events
     while (rc == MS_OK && (ret = xmlTextReaderRead(rd->r)) == 1) {
         rc = on_node(rd, ev, arg, &root_seen);
         if (++nodes % 4096 == 0) { /* now and then: what the parser has consumed */
+            if (rc == MS_OK && ms_stop_signal()) /* Ctrl-C honoured during the read */
+                rc = ms_error(MS_ERR_STOPPED, "%s: stopped (signal %d) while reading", path,
+                              ms_stop_signal());
             long done = xmlTextReaderByteConsumed(rd->r);
             if (done - reported >= 256 * 1024) {
                 ms_import_progress(what, (double)done, size);

@@ -1,4 +1,5 @@
 /* moldseg — report outputs: table, JSON (json-c), CSV; result JSON input. */
+#include "common/fileio.h"
 #include "moldseg/report.h"
 
 #include "moldseg/constants.h"

@@ -2,6 +2,7 @@
  * (sweep.h). Numbers in shard files are written with 17 significant digits
  * (json-c's default), which read back to the same doubles: a merged
  * campaign's table is the same bytes as one run in one process. */
+#include "common/fileio.h"
 #include "moldseg/sweep.h"
 
 #include "sweep/sweep_private.h"

@@ -221,10 +221,10 @@ expect "burnoff: m_sample_cup 1e308" 2 "heavy.csv:7: m_sample_cup 1e+308 g is mo
     "$m" burnoff "$work/heavy.csv"
 
 # ---- 10: messages that say why
-expect "inspect a directory" 2 "$work: a directory, not a file" "$m" inspect "$work"
-expect "burnoff a directory" 2 "$work: a directory, not a file" "$m" burnoff "$work"
-expect "convert a directory" 2 "$work: a directory, not a file" "$m" convert "$work" -o "$work/c.h5"
-expect "run a directory" 2 "the scene file $work: a directory, not a file" "$m" run "$work"
+expect "inspect a directory" 2 "$work: is a directory; an input must be a regular file" "$m" inspect "$work"
+expect "burnoff a directory" 2 "$work: is a directory; an input must be a regular file" "$m" burnoff "$work"
+expect "convert a directory" 2 "$work: is a directory; an input must be a regular file" "$m" convert "$work" -o "$work/c.h5"
+expect "run a directory" 2 "the scene file $work: is a directory; an input must be a regular file" "$m" run "$work"
 if [ "$(id -u)" != 0 ]; then
     cp "$fx/plaque_20cm3s/fill_time.xml" "$work/locked.xml"
     chmod 000 "$work/locked.xml"

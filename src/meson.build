@@ -71,6 +71,7 @@ libmoldseg_sources = files(
   'plot/plot_fit.c',
   'fit/fit.c',
   'fit/fit_io.c',
+  'fit/quadratic.c',
   'vis/xdmf.c',
   'vis/particles.c',
   'vis/cache_xdmf.c',

@@ -88,15 +88,51 @@ python3 - "$tmp/one.json" "$tmp/one_evaluations.csv" <<'PY' || fail=1
 import csv, json, math, sys
 r = json.load(open(sys.argv[1]))
 rows = list(csv.DictReader(open(sys.argv[2])))
-ok = r["holdout"] == "loo" and math.isfinite(r["held_out_rmse_wt_percent"])
+ok = r["holdout"] == "loo-surface" and math.isfinite(r["held_out_rmse_wt_percent"])
 ok = ok and all(len(c["held_out_values"]) == 1 for c in r["cases"])
 ok = ok and len(rows) == r["evaluations"]
-ok = ok and {x["phase"] for x in rows} >= {"search", "interval", "holdout", "predict"}
+ok = ok and {x["phase"] for x in rows} >= {"search", "interval", "predict"}
 print("%s: held out %.4f wt%% beside %.4f in sample; %d evaluations in the CSV" %
       ("ok" if ok else "FAIL", r["held_out_rmse_wt_percent"], r["rmse_wt_percent"], len(rows)))
 sys.exit(not ok)
 PY
 [ -s "$tmp/one.png" ] || { echo "FAIL: no plot"; fail=1; }
+
+# The cheap leave-one-out (--holdout loo: the other cases' response
+# surface, then one run of the left-out case) against the exact refits
+# (--holdout loo-refit): a refit from the surface within half the fit's
+# interval of the exact one (in log x: the key is searched on a log scale),
+# the held-out RMSEs within 25 % of each other (each case's prediction is
+# one run of a chaotic DEM: its RMSE jitters by about a tenth here,
+# docs/calibration.md), at least one case from the surface, and fewer runs
+# after the fit than the exact refits took.
+"$moldseg" fit "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 --jobs 2 --quiet \
+    --holdout loo-refit --json "$tmp/one_refit.json" --csv "$tmp/one_refit.csv" > /dev/null
+python3 - "$tmp/one.json" "$tmp/one_evaluations.csv" "$tmp/one_refit.json" \
+    "$tmp/one_refit.csv" <<'PY' || fail=1
+import csv, json, math, sys
+cheap, exact = json.load(open(sys.argv[1])), json.load(open(sys.argv[3]))
+def loo_runs(path):
+    return sum(x["phase"] in ("holdout", "predict") for x in csv.DictReader(open(path)))
+n_cheap, n_exact = loo_runs(sys.argv[2]), loo_runs(sys.argv[4])
+p = exact["parameters"][0]
+width = math.log(p["high"] / p["low"])
+ok = exact["holdout"] == "loo-refit" and exact["holdout_refits"] == len(exact["cases"])
+ok = ok and cheap["holdout_refits"] < len(cheap["cases"])
+for c, e in zip(cheap["cases"], exact["cases"]):
+    moved = abs(math.log(c["held_out_values"][0] / e["held_out_values"][0]))
+    good = c["held_out_from"] == "refit" or moved <= 0.5 * width
+    print("%s: case %s: %s %.4g, exact refit %.4g (%.2f of the interval)" %
+          ("ok" if good else "FAIL", c["case"], c["held_out_from"], c["held_out_values"][0],
+           e["held_out_values"][0], moved / width))
+    ok = ok and good
+a, b = cheap["held_out_rmse_wt_percent"], exact["held_out_rmse_wt_percent"]
+ok = ok and abs(a - b) <= 0.25 * b and n_cheap < n_exact
+print("%s: held out %.4f wt%% (loo, %d runs after the fit, %d of %d cases refitted) beside "
+      "%.4f (loo-refit, %d runs)" % ("ok" if ok else "FAIL", a, n_cheap, cheap["holdout_refits"],
+      len(cheap["cases"]), b, n_exact))
+sys.exit(not ok)
+PY
 
 # Ctrl-C: the best point so far written, exit 130
 rc=0

@@ -37,6 +37,17 @@
  * t, so asymmetric in x on a log scale: the profile of the quadratic
  * surface), the correlations from it. Where H is not positive definite
  * the parameters are not identified and their intervals are the bounds.
+ *
+ * Leave one out (--holdout loo, MS_FIT_LOO_SURFACE): every evaluation of
+ * the whole campaign keeps each case's sum of squares, so the sum over
+ * the cases other than k is known at every point run. Its quadratic
+ * response surface, fitted to the same points as the intervals' surface,
+ * has a minimum (inside the bounds) that stands for the refit without k;
+ * the campaign's case k alone is run once there, its prediction. Where
+ * that surface is not positive definite, or its minimum lies beyond the
+ * points it was fitted to (or the fit is not identified), case k is
+ * refitted exactly as MS_FIT_LOO_REFIT does for every case (a search from
+ * the fit's optimum without k), and counted (holdout_refits).
  */
 #ifndef MOLDSEG_FIT_H
 #define MOLDSEG_FIT_H
@@ -95,10 +106,18 @@ struct ms_fit_evaluation {
 typedef void (*ms_fit_progress_fn)(void *arg, const struct ms_fit_evaluation *e, double best_rmse,
                                    double seconds_left);
 
+enum ms_fit_loo {
+    MS_FIT_LOO_NONE = 0,            /* no held-out validation */
+    MS_FIT_LOO_SURFACE,             /* --holdout loo: the others' response surface, one run */
+    MS_FIT_LOO_REFIT,               /* --holdout loo-refit: a search without each case */
+};
+/* "loo-surface", "loo-refit" (the JSON's "holdout"), "none" */
+MS_API const char *ms_fit_loo_name(int loo);
+
 struct ms_fit_options {
     size_t nparams;
     struct ms_fit_param params[MS_FIT_MAX_PARAMS];
-    int holdout_loo;                /* refit leaving each case out */
+    int holdout_loo;                /* enum ms_fit_loo: how each case is left out */
     int curves;                     /* the objective along each parameter through the optimum */
     unsigned jobs;                  /* jobs at once; 0: the cores */
     size_t max_evaluations;         /* of one search; 0: MS_FIT_MAX_EVALUATIONS */
@@ -115,6 +134,7 @@ struct ms_fit_case {
     double loo_value[MS_FIT_MAX_PARAMS];
     struct ms_comparison predicted; /* this case at loo_value */
     int has_loo;
+    int loo_refit;                  /* 1: loo_value from an exact refit (else the surface) */
 };
 
 struct ms_fit_result {
@@ -129,7 +149,8 @@ struct ms_fit_result {
     double sigma_wt_percent;        /* s, a quarter's error the intervals are drawn at */
     const char *sigma_from;         /* "measurements" or "residuals" */
     double rmse_edge_wt_percent;    /* sqrt((S_min + s^2) / N): the RMSE at an interval's edge */
-    int holdout_loo;
+    int holdout_loo;                /* enum ms_fit_loo */
+    size_t holdout_refits;          /* cases refitted exactly (all of them with loo-refit) */
     double held_out_rmse_wt_percent; /* Eq. (3) over every left-out case's quarters */
     size_t held_out_quarters;
     size_t ncases;

@@ -34,9 +34,15 @@ void ms_cli_help_fit(FILE *out)
             "\n"
             "  --param SECTION.KEY=LO:HI  a key to fit and its bounds, in the key's unit\n"
             "                  (repeatable), e.g. numerics.tearout_hold_c=0.1:10\n"
-            "  --holdout loo|none  loo: refit leaving each case out and report the RMSE of\n"
-            "                  the left-out cases' prediction (held_out_rmse_wt_percent:\n"
-            "                  what to quote) beside the in-sample RMSE (none)\n"
+            "  --holdout loo|loo-refit|none  leave each case out, refit without it and report\n"
+            "                  the RMSE of the left-out cases' prediction at the refits\n"
+            "                  (held_out_rmse_wt_percent: what to quote) beside the\n"
+            "                  in-sample RMSE. loo: each refit is the least of the other\n"
+            "                  cases' response surface (from the fit's own runs), then\n"
+            "                  one run of the left-out case (a case whose surface is not\n"
+            "                  positive definite is refitted exactly); loo-refit: a\n"
+            "                  search without each case (exact, about 15 runs a case);\n"
+            "                  none (the default)\n"
             "  --jobs N        jobs at once in each evaluation (default: the cores)\n"
             "  --max-evaluations N  of one search (default %d)\n"
             "  --json FILE     parameters[] (key, value, low, high, correlation), rmse,\n"
@@ -101,9 +107,14 @@ int ms_cli_fit(int argc, char **argv)
                 return ms_cli_fail(rc);
             break;
         case 'H':
-            if (strcmp(optarg, "loo") && strcmp(optarg, "none"))
-                return ms_cli_usage("fit", "--holdout takes loo or none");
-            o.holdout_loo = strcmp(optarg, "loo") == 0;
+            if (strcmp(optarg, "loo") == 0)
+                o.holdout_loo = MS_FIT_LOO_SURFACE;
+            else if (strcmp(optarg, "loo-refit") == 0)
+                o.holdout_loo = MS_FIT_LOO_REFIT;
+            else if (strcmp(optarg, "none") == 0)
+                o.holdout_loo = MS_FIT_LOO_NONE;
+            else
+                return ms_cli_usage("fit", "--holdout takes loo, loo-refit or none");
             break;
         case 'j':
             if (!whole_number(optarg, 1024, &v))

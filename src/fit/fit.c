@@ -4,6 +4,7 @@
 #include "moldseg/fit.h"
 
 #include "common/clock.h"
+#include "quadratic.h"
 #include "moldseg/error.h"
 #include "moldseg/scene.h"
 
@@ -11,7 +12,6 @@
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_multimin.h>
-#include <gsl/gsl_multifit.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,6 +32,11 @@ const char *ms_fit_phase_name(enum ms_fit_phase p)
 {
     static const char *const names[] = {"search", "interval", "curve", "holdout", "predict"};
     return (unsigned)p < sizeof names / sizeof names[0] ? names[p] : "?";
+}
+
+const char *ms_fit_loo_name(int loo)
+{
+    return loo == MS_FIT_LOO_SURFACE ? "loo-surface" : loo == MS_FIT_LOO_REFIT ? "loo-refit" : "none";
 }
 
 /* ------------------------------------------------------------ parameters */
@@ -130,6 +135,9 @@ struct fitter {
     size_t planned;               /* evaluations planned for the whole fit, updated */
     double meas_s2;               /* the measurements' part of s^2 */
     int table;                    /* 1: this evaluation's table is the fit's */
+    double *case_ss;              /* [evaluation * ncases + case]: that case's sum of squares */
+    int has_surface;              /* the intervals' surface is positive definite, at: */
+    double stc[MS_FIT_MAX_PARAMS], sh[MS_FIT_MAX_PARAMS]; /* its centre and steps (in t) */
     double t0_wall, t0_cpu;
 };
 
@@ -184,6 +192,12 @@ static double evaluate(struct fitter *f, const double *t)
             return HUGE_VAL;
         }
         r->evals = e;
+        double *css = realloc(f->case_ss, cap * (f->s->ncases ? f->s->ncases : 1) * sizeof *css);
+        if (!css) {
+            f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
+            return HUGE_VAL;
+        }
+        f->case_ss = css;
         f->cap = cap;
     }
     double w0 = ms_now_s(), c0 = cpu_now_s();
@@ -211,6 +225,15 @@ static double evaluate(struct fitter *f, const double *t)
                 double d = cmp[c].simulated_percent[q] - cmp[c].measured_percent[q];
                 ss += d * d;
                 nq++;
+            }
+    }
+    double *css = &f->case_ss[r->nevals * f->s->ncases];
+    for (size_t c = 0; !rc && c < f->s->ncases; c++) {
+        css[c] = 0;
+        for (int q = 0; f->use[c] && q < MS_QUARTERS; q++)
+            if (cmp[c].have[q]) {
+                double d = cmp[c].simulated_percent[q] - cmp[c].measured_percent[q];
+                css[c] += d * d;
             }
     }
     struct ms_fit_evaluation *e = &r->evals[r->nevals];
@@ -419,15 +442,14 @@ static double t_of_x(const struct ms_fit_param *p, double x)
     return (x - p->lo) / (p->hi - p->lo);
 }
 
-/* The quadratic response surface of S = N RMSE^2 around tc, fitted by
- * least squares (GSL) to a design of points tc +- h_i, tc +- 2 h_i and the
- * corners tc +- h_i +- h_j (each in [0, 1]), and to every other evaluation
- * of the whole campaign within 2.5 h of tc: S(tc + d) = c0 + g.d +
- * d.H.d / 2. The DEM is chaotic: one evaluation's S jitters with the beads'
+/* The design of the quadratic response surface of S = N RMSE^2 around tc
+ * (surface_fit): the points tc +- h_i, tc +- 2 h_i and the corners tc +-
+ * h_i +- h_j (each in [0, 1]), run; the surface S(tc + d) = c0 + g.d +
+ * d.H.d / 2 is fitted to them and to every other evaluation of the whole
+ * campaign within 2.5 h of tc. The DEM is chaotic: one evaluation's S jitters with the beads'
  * fates (docs/calibration.md), so the surface, not the lowest point,
  * carries the curvature. */
-static int surface(struct fitter *f, const double *tc, const double *h, double *H, double *g,
-                   double *c0)
+static int design(struct fitter *f, const double *tc, const double *h)
 {
     size_t p = f->p;
     const int sgn[2] = {1, -1};
@@ -448,63 +470,51 @@ static int surface(struct fitter *f, const double *tc, const double *h, double *
                 t[j] = fmin(1.0, fmax(0.0, tc[j] + sgn[k >> 1] * h[j]));
                 evaluate(f, t);
             }
-    if (f->rc)
-        return f->rc;
+    return f->rc;
+}
+
+/* The quadratic response surface of S around tc (design() above) from
+ * every evaluation of the whole campaign within 2.5 h of tc: S of all the
+ * cases (leave < 0), or of all but case `leave` (leave one out, fit.h).
+ * MS_OK or the error (not recorded in f->rc: a leave-one-out surface that
+ * cannot be fitted is refitted exactly). */
+static int surface_fit(struct fitter *f, const double *tc, const double *h, long leave,
+                       double *H, double *g, double *c0)
+{
     const struct ms_fit_result *r = f->r;
-    size_t ncoef = 1 + p + p * (p + 1) / 2, n = 0;
-    gsl_matrix *X = gsl_matrix_alloc(r->nevals, ncoef), *cov = gsl_matrix_alloc(ncoef, ncoef);
-    gsl_vector *y = gsl_vector_alloc(r->nevals), *c = gsl_vector_alloc(ncoef);
-    gsl_multifit_linear_workspace *w = NULL;
-    if (!X || !cov || !y || !c)
-        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
-    for (size_t k = 0; !f->rc && k < r->nevals; k++) {
+    size_t p = f->p, n = 0;
+    double *d = malloc((r->nevals ? r->nevals : 1) * p * sizeof *d);
+    double *y = malloc((r->nevals ? r->nevals : 1) * sizeof *y);
+    if (!d || !y) {
+        free(d);
+        free(y);
+        return ms_error(MS_ERR_NOMEM, "out of memory");
+    }
+    for (size_t k = 0; k < r->nevals; k++) {
         const struct ms_fit_evaluation *e = &r->evals[k];
         if (e->left_out >= 0 || e->phase == MS_FIT_PREDICT || !isfinite(e->rmse_wt_percent))
             continue;
-        double d[MS_FIT_MAX_PARAMS];
         int near = 1;
         for (size_t i = 0; i < p; i++) {
-            d[i] = t_of_x(&r->params[i], e->x[i]) - tc[i];
-            near &= fabs(d[i]) <= 2.5 * h[i] + 1e-12;
+            d[n * p + i] = t_of_x(&r->params[i], e->x[i]) - tc[i];
+            near &= fabs(d[n * p + i]) <= 2.5 * h[i] + 1e-12;
         }
         if (!near)
             continue;
-        size_t col = 0;
-        gsl_matrix_set(X, n, col++, 1.0);
-        for (size_t i = 0; i < p; i++)
-            gsl_matrix_set(X, n, col++, d[i]);
-        for (size_t i = 0; i < p; i++)
-            for (size_t j = i; j < p; j++)
-                gsl_matrix_set(X, n, col++, i == j ? 0.5 * d[i] * d[i] : d[i] * d[j]);
-        gsl_vector_set(y, n, (double)e->quarters * e->rmse_wt_percent * e->rmse_wt_percent);
+        if (leave < 0) {
+            y[n] = (double)e->quarters * e->rmse_wt_percent * e->rmse_wt_percent;
+        } else {
+            y[n] = 0;
+            for (size_t c = 0; c < r->ncases; c++)
+                if (c != (size_t)leave)
+                    y[n] += f->case_ss[k * r->ncases + c];
+        }
         n++;
     }
-    if (!f->rc && n <= ncoef)
-        f->rc = ms_error(MS_ERR_RUN, "fit: %zu points for a surface of %zu coefficients", n, ncoef);
-    if (!f->rc && !(w = gsl_multifit_linear_alloc(n, ncoef)))
-        f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
-    if (!f->rc) {
-        gsl_matrix_view Xv = gsl_matrix_submatrix(X, 0, 0, n, ncoef);
-        gsl_vector_view yv = gsl_vector_subvector(y, 0, n);
-        double chisq;
-        if (gsl_multifit_linear(&Xv.matrix, &yv.vector, c, cov, &chisq, w) != GSL_SUCCESS)
-            f->rc = ms_error(MS_ERR_RUN, "fit: the response surface could not be fitted");
-    }
-    if (!f->rc) {
-        size_t col = 0;
-        *c0 = gsl_vector_get(c, col++);
-        for (size_t i = 0; i < p; i++)
-            g[i] = gsl_vector_get(c, col++);
-        for (size_t i = 0; i < p; i++)
-            for (size_t j = i; j < p; j++)
-                H[i * p + j] = H[j * p + i] = gsl_vector_get(c, col++);
-    }
-    gsl_multifit_linear_free(w);
-    gsl_matrix_free(X);
-    gsl_matrix_free(cov);
-    gsl_vector_free(y);
-    gsl_vector_free(c);
-    return f->rc;
+    int rc = ms_quadratic_fit(p, n, d, y, H, g, c0);
+    free(d);
+    free(y);
+    return rc;
 }
 
 /* The intervals from the response surface (fit.h): its minimum (within
@@ -528,7 +538,7 @@ static int intervals(struct fitter *f)
         f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
     int ok = 0;
     for (int pass = 0; pass < 2 && !f->rc; pass++) {
-        if (surface(f, tc, h, H, g, &c0))
+        if (design(f, tc, h) || (f->rc = surface_fit(f, tc, h, -1, H, g, &c0)))
             break;
         for (size_t i = 0; i < p; i++) {
             gsl_vector_set(gv, i, g[i]);
@@ -564,6 +574,8 @@ static int intervals(struct fitter *f)
             if (!(sd[i] > h[i] / 3 && sd[i] < 3 * h[i]))
                 again = 1;
         }
+        memcpy(f->stc, tc, sizeof tc);
+        memcpy(f->sh, h, sizeof h);
         if (!again || pass == 1)
             break;
         for (size_t i = 0; i < p; i++) {
@@ -572,6 +584,7 @@ static int intervals(struct fitter *f)
         }
     }
     r->identified = ok;
+    f->has_surface = ok;
     if (!f->rc && ok) {
         r->sigma_wt_percent = sqrt(s2);
         r->rmse_edge_wt_percent = sqrt((Ss + MS_FIT_INTERVAL_Z * MS_FIT_INTERVAL_Z * s2) / N);
@@ -657,7 +670,7 @@ static size_t planned(size_t p, size_t ncases, int loo, int curves)
     size_t interval = 2 * (4 * p + 2 * p * (p - 1)) + 1;
     size_t refit = p == 1 ? 12 : 15 * p;
     return search + interval + (curves && p > 1 ? MS_FIT_GRID * p : 0) +
-           (loo ? ncases * (refit + 1) : 0);
+           (loo == MS_FIT_LOO_REFIT ? ncases * (refit + 1) : loo ? ncases : 0);
 }
 
 static void result_free(struct ms_fit_result *r)
@@ -685,6 +698,82 @@ static void search(struct fitter *f, const double *t0, double step)
             search_1d_from(f, t0[0]);
     } else {
         search_nd(f, t0, step);
+    }
+}
+
+/* The refit without case k from the others' response surface (fit.h):
+ * 1 and its point t, or 0 where that surface is not positive definite or
+ * its least (in the bounds) lies beyond the points it was fitted to. */
+static int loo_surface(struct fitter *f, size_t k, double *t)
+{
+    size_t p = f->p;
+    double H[MS_FIT_MAX_PARAMS * MS_FIT_MAX_PARAMS], g[MS_FIT_MAX_PARAMS], c0, lo[MS_FIT_MAX_PARAMS],
+        hi[MS_FIT_MAX_PARAMS], d[MS_FIT_MAX_PARAMS];
+    if (!f->has_surface)
+        return 0;
+    int rc = surface_fit(f, f->stc, f->sh, (long)k, H, g, &c0);
+    if (rc == MS_ERR_NOMEM)
+        f->rc = rc;
+    if (rc)
+        return 0;
+    for (size_t i = 0; i < p; i++) {
+        lo[i] = -f->stc[i];
+        hi[i] = 1.0 - f->stc[i];
+    }
+    if (!ms_quadratic_box_min(p, H, g, lo, hi, d))
+        return 0;
+    for (size_t i = 0; i < p; i++) {
+        if (fabs(d[i]) > 2.5 * f->sh[i] + 1e-12)
+            return 0;
+        t[i] = f->stc[i] + d[i];
+    }
+    return 1;
+}
+
+/* Leave each case out: its refit (the others' surface, or a search from
+ * the fit's optimum without it), then the case alone at the refit's
+ * values, its prediction. */
+static void leave_one_out(struct fitter *f, const double *best_t)
+{
+    struct ms_fit_result *r = f->r;
+    struct ms_sweep *s = f->s;
+    double ss = 0;
+    size_t nq = 0;
+    for (size_t k = 0; k < s->ncases && !f->rc; k++) {
+        double t[MS_FIT_MAX_PARAMS] = {0};
+        int refit = f->o->holdout_loo == MS_FIT_LOO_REFIT || !loo_surface(f, k, t);
+        f->left_out = (long)k;
+        if (refit && !f->rc) {
+            for (size_t c = 0; c < s->ncases; c++)
+                f->use[c] = c != k;
+            f->phase = MS_FIT_HOLDOUT;
+            search(f, best_t, 0.3);
+            if (f->rc || !isfinite(f->best))
+                break;
+            memcpy(t, f->best_t, sizeof t);
+            r->holdout_refits++;
+        }
+        for (size_t c = 0; c < s->ncases; c++)
+            f->use[c] = c == k;
+        f->phase = MS_FIT_PREDICT;
+        evaluate(f, t);
+        if (f->rc)
+            break;
+        struct ms_fit_case *fc = &r->cases[k];
+        for (size_t i = 0; i < f->p; i++)
+            fc->loo_value[i] = x_of_t(&r->params[i], t[i]);
+        fc->has_loo = 1;
+        fc->loo_refit = refit;
+        for (int q = 0; q < MS_QUARTERS; q++)
+            if (fc->predicted.have[q]) {
+                double d = fc->predicted.simulated_percent[q] - fc->predicted.measured_percent[q];
+                ss += d * d;
+                nq++;
+            }
+    }
+    if (!f->rc) {
+        r->held_out_quarters = nq;
+        r->held_out_rmse_wt_percent = nq ? sqrt(ss / (double)nq) : NAN;
     }
 }
 
@@ -752,47 +841,14 @@ int ms_fit_run(struct ms_sweep *s, const struct ms_fit_options *o, struct ms_fit
                 evaluate(&f, t);
             }
     }
-    /* 4. leave one out: refit from the fit's optimum without case k, then
-     * case k alone at the refit's values */
-    if (!f.rc && o->holdout_loo && isfinite(f.best)) {
-        double ss = 0;
-        size_t nq = 0;
-        for (size_t k = 0; k < s->ncases && !f.rc; k++) {
-            for (size_t c = 0; c < s->ncases; c++)
-                f.use[c] = c != k;
-            f.left_out = (long)k;
-            f.phase = MS_FIT_HOLDOUT;
-            search(&f, best_t, 0.3);
-            if (f.rc || !isfinite(f.best))
-                break;
-            double t[MS_FIT_MAX_PARAMS];
-            memcpy(t, f.best_t, sizeof t);
-            for (size_t c = 0; c < s->ncases; c++)
-                f.use[c] = c == k;
-            f.phase = MS_FIT_PREDICT;
-            evaluate(&f, t);
-            if (f.rc)
-                break;
-            struct ms_fit_case *fc = &r->cases[k];
-            for (size_t i = 0; i < f.p; i++)
-                fc->loo_value[i] = x_of_t(&r->params[i], t[i]);
-            fc->has_loo = 1;
-            for (int q = 0; q < MS_QUARTERS; q++)
-                if (fc->predicted.have[q]) {
-                    double d = fc->predicted.simulated_percent[q] - fc->predicted.measured_percent[q];
-                    ss += d * d;
-                    nq++;
-                }
-        }
-        if (!f.rc) {
-            r->held_out_quarters = nq;
-            r->held_out_rmse_wt_percent = nq ? sqrt(ss / (double)nq) : NAN;
-        }
-    }
+    /* 4. leave one out (fit.h) */
+    if (!f.rc && o->holdout_loo && isfinite(f.best))
+        leave_one_out(&f, best_t);
     r->wall_s = ms_now_s() - f.t0_wall;
     r->cpu_s = cpu_now_s() - f.t0_cpu;
     r->stopped = f.rc == MS_ERR_STOPPED;
     free(f.use);
+    free(f.case_ss);
     if (r->nevals == 0 || !isfinite(r->rmse_wt_percent)) {
         int rc = f.rc ? f.rc : ms_error(MS_ERR_RUN, "%s: no quarter was compared (did the melt "
                                         "reach none?)", s->name);

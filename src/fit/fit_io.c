@@ -69,7 +69,8 @@ int ms_fit_write_json(const struct ms_fit_result *r, const struct ms_sweep *s, c
     json_object_object_add(root, "rmse_wt_percent", ms_json_number_or_null(r->rmse_wt_percent));
     json_object_object_add(root, "rmse_quarters", json_object_new_int64((int64_t)r->quarters));
     if (r->holdout_loo) {
-        json_object_object_add(root, "holdout", json_object_new_string("loo"));
+        json_object_object_add(root, "holdout", json_object_new_string(ms_fit_loo_name(r->holdout_loo)));
+        json_object_object_add(root, "holdout_refits", json_object_new_int64((int64_t)r->holdout_refits));
         json_object_object_add(root, "held_out_rmse_wt_percent",
                                ms_json_number_or_null(r->held_out_rmse_wt_percent));
         json_object_object_add(root, "held_out_quarters",
@@ -90,6 +91,8 @@ int ms_fit_write_json(const struct ms_fit_result *r, const struct ms_sweep *s, c
             for (size_t i = 0; i < r->nparams; i++)
                 json_object_array_add(v, ms_json_number_or_null(fc->loo_value[i]));
             json_object_object_add(o, "held_out_values", v);
+            json_object_object_add(o, "held_out_from",
+                                   json_object_new_string(fc->loo_refit ? "refit" : "surface"));
             json_object_object_add(o, "held_out_rmse_wt_percent",
                                    ms_json_number_or_null(fc->predicted.rmse_percent));
             json_object_object_add(o, "held_out_quarters", quarters_json(&fc->predicted, NULL));
@@ -166,7 +169,8 @@ void ms_fit_print(const struct ms_fit_result *r, FILE *out)
     fprintf(out, "RMSE (Eq. 3) over %zu quarters of %zu cases: %.4f wt%%", r->quarters, r->ncases,
             r->rmse_wt_percent);
     if (r->holdout_loo)
-        fprintf(out, "; held out (leave one case out): %.4f wt%% over %zu quarters",
+        fprintf(out, "; held out (%s, %zu of %zu cases refitted): %.4f wt%% over %zu quarters",
+                ms_fit_loo_name(r->holdout_loo), r->holdout_refits, r->ncases,
                 r->held_out_rmse_wt_percent, r->held_out_quarters);
     fprintf(out, "\n%zu evaluations, %.1f s wall, %.1f s CPU%s%s\n", r->nevals, r->wall_s,
             r->cpu_s, r->converged ? "" : "; the search did not meet its tolerance",

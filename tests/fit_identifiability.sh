@@ -158,7 +158,9 @@ fi
 # embedding holds below it, more so at 5 cm3/s than at 20). (The two
 # tear-out constants together are not: docs/calibration.md.)
 sheet "$tmp/two.csv" 27000 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300
-campaign_with "$tmp/two.csv" > "$tmp/two.ini"
+# two seeds: their standard error enters s (with one, the simulation's own
+# error is known only through the misfit of eight quarters)
+campaign_with "$tmp/two.csv" | sed "s/^seeds = 1$/seeds = 2/" > "$tmp/two.ini"
 "$moldseg" fit "$tmp/two.ini" --param numerics.tearout_hold_c=0.1:10 \
     --param numerics.theta_shear_rate_1_s=30:3000 --jobs 2 --quiet --json "$tmp/two.json" \
     --csv "$tmp/two_evaluations.csv" > "$tmp/two.txt"

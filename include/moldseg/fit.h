@@ -20,7 +20,8 @@
  *
  * The interval of a parameter (95 %) is where the sum of squares S =
  * N RMSE^2 stays within z^2 s^2 of its least value (Delta chi^2 = z^2, z =
- * MS_FIT_INTERVAL_Z), s^2 the mean squared standard error of a measured
+ * MS_FIT_INTERVAL_Z, or Student's t at 0.975 with N - p degrees of freedom
+ * where s is from the residuals), s^2 the mean squared standard error of a measured
  * quarter (sd^2 / n over the specimens, plus the seeds' standard error
  * where there are several), or S_min / (N - p) where that is larger (the
  * fit worse than the measurements' errors explain: the errors scaled up to
@@ -148,6 +149,8 @@ struct ms_fit_result {
     size_t quarters;
     double sigma_wt_percent;        /* s, a quarter's error the intervals are drawn at */
     const char *sigma_from;         /* "measurements" or "residuals" */
+    double interval_z;              /* the intervals' quantile: 1.96, or Student's t
+                                     * (0.975, N - p) where s is from the residuals */
     double rmse_edge_wt_percent;    /* sqrt((S_min + s^2) / N): the RMSE at an interval's edge */
     int holdout_loo;                /* enum ms_fit_loo */
     size_t holdout_refits;          /* cases refitted exactly (all of them with loo-refit) */

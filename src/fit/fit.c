@@ -8,6 +8,7 @@
 #include "moldseg/error.h"
 #include "moldseg/scene.h"
 
+#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_min.h>
@@ -586,12 +587,20 @@ static int intervals(struct fitter *f)
     r->identified = ok;
     f->has_surface = ok;
     if (!f->rc && ok) {
+        /* s estimated from the misfit itself (N - p degrees of freedom):
+         * Student's t quantile instead of the normal one, which with the
+         * few quarters of a campaign (8 quarters, 2 keys: t = 2.45 against
+         * 1.96) would leave the intervals too narrow */
+        double z = MS_FIT_INTERVAL_Z;
+        if (strcmp(r->sigma_from, "residuals") == 0 && r->quarters > p)
+            z = gsl_cdf_tdist_Pinv(0.975, (double)(r->quarters - p));
+        r->interval_z = z;
         r->sigma_wt_percent = sqrt(s2);
-        r->rmse_edge_wt_percent = sqrt((Ss + MS_FIT_INTERVAL_Z * MS_FIT_INTERVAL_Z * s2) / N);
+        r->rmse_edge_wt_percent = sqrt((Ss + z * z * s2) / N);
         for (size_t i = 0; i < p; i++) {
             const struct ms_fit_param *q = &r->params[i];
-            r->low[i] = x_of_t(q, ts[i] - MS_FIT_INTERVAL_Z * sd[i]);
-            r->high[i] = x_of_t(q, ts[i] + MS_FIT_INTERVAL_Z * sd[i]);
+            r->low[i] = x_of_t(q, ts[i] - z * sd[i]);
+            r->high[i] = x_of_t(q, ts[i] + z * sd[i]);
             for (size_t j = 0; j < p; j++)
                 r->correlation[i][j] = p > 1 ? gsl_matrix_get(m, i, j) /
                                                    sqrt(gsl_matrix_get(m, i, i) *
@@ -801,6 +810,7 @@ int ms_fit_run(struct ms_sweep *s, const struct ms_fit_options *o, struct ms_fit
     r->rmse_wt_percent = NAN;
     r->interval_method = "surface";
     r->sigma_from = "measurements";
+    r->interval_z = MS_FIT_INTERVAL_Z;
     for (size_t i = 0; i < MS_FIT_MAX_PARAMS; i++)
         for (size_t j = 0; j < MS_FIT_MAX_PARAMS; j++)
             r->correlation[i][j] = NAN;

@@ -64,6 +64,7 @@ int ms_fit_write_json(const struct ms_fit_result *r, const struct ms_sweep *s, c
     json_object_object_add(root, "interval_level", json_object_new_double(0.95));
     json_object_object_add(root, "interval_sigma_wt_percent", ms_json_number_or_null(r->sigma_wt_percent));
     json_object_object_add(root, "interval_sigma_from", json_object_new_string(r->sigma_from));
+    json_object_object_add(root, "interval_quantile", ms_json_number_or_null(r->interval_z));
     json_object_object_add(root, "interval_edge_rmse_wt_percent",
                            ms_json_number_or_null(r->rmse_edge_wt_percent));
     json_object_object_add(root, "rmse_wt_percent", ms_json_number_or_null(r->rmse_wt_percent));

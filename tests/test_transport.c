@@ -32,19 +32,26 @@ static void load_plaque(const char *rate, struct ms_export *e)
                      MS_OK);
 }
 
+/* A scene of 125 um point tracers at 25 wt% on a strip (m) of an in-memory
+ * export, at the flow's step (tracers have no contacts to resolve). */
+static void tracer_scene(struct ms_scene *sc, double strip_m)
+{
+    ms_scene_init(sc);
+    sc->n_files = 1;
+    strcpy(sc->files[0], "in-memory");
+    sc->weight_fraction = 0.25;
+    sc->diameter_m = 125e-6;
+    sc->strip_width_m = strip_m;
+    sc->tracer = 1;
+    sc->time_step_s = 1e-4;
+}
+
 static void run_tracers(const char *rate, int continuity, unsigned bins, struct drift *out)
 {
     struct ms_export e;
     load_plaque(rate, &e);
     struct ms_scene sc;
-    ms_scene_init(&sc);
-    sc.n_files = 1;
-    strcpy(sc.files[0], "in-memory");
-    sc.weight_fraction = 0.25;
-    sc.diameter_m = 125e-6;
-    sc.strip_width_m = 0.5e-3;
-    sc.tracer = 1;
-    sc.time_step_s = 1e-4; /* the flow's step: tracers have no contacts to resolve */
+    tracer_scene(&sc, 0.5e-3);
     sc.bins = bins;
     sc.continuity = continuity;
     struct ms_fields_options o = {.thickness_m = sc.thickness_m, .interp = MS_INTERP_LINEAR,
@@ -173,14 +180,7 @@ static void tracers_pooled_have_no_end_bias(void **state)
     struct ms_export e;
     load_plaque("20", &e);
     struct ms_scene sc;
-    ms_scene_init(&sc);
-    sc.n_files = 1;
-    strcpy(sc.files[0], "in-memory");
-    sc.weight_fraction = 0.25;
-    sc.diameter_m = 125e-6;
-    sc.strip_width_m = 2e-3;
-    sc.tracer = 1;
-    sc.time_step_s = 1e-4;
+    tracer_scene(&sc, 2e-3);
     sc.seeds = 16;
     struct ms_fields_options o = {.thickness_m = sc.thickness_m, .interp = MS_INTERP_LINEAR};
     ms_fields *fields;

@@ -6,6 +6,10 @@
 
 #include <stdio.h>
 
+/* A whole number 1 .. hi in arg (no sign, nothing after it) into *v; 0
+ * when it is not one (util.c). */
+int ms_cli_whole_number(const char *arg, unsigned long hi, unsigned *v);
+
 int ms_cli_run(int argc, char **argv);
 int ms_cli_burnoff(int argc, char **argv);
 int ms_cli_compare(int argc, char **argv);

@@ -74,17 +74,6 @@ static void on_evaluation(void *arg, const struct ms_fit_evaluation *e, double b
             e->rmse_wt_percent, best, e->wall_s, seconds_left);
 }
 
-static int whole_number(const char *arg, unsigned long hi, unsigned long *v)
-{
-    char *end;
-    errno = 0;
-    unsigned long x = strtoul(arg, &end, 10);
-    if (end == arg || *end || errno || x < 1 || x > hi || arg[0] == '-')
-        return 0;
-    *v = x;
-    return 1;
-}
-
 int ms_cli_fit(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -96,7 +85,7 @@ int ms_cli_fit(int argc, char **argv)
     struct ms_fit_options o = {0};
     const char *csv = NULL, *json = NULL, *plot = NULL;
     int quiet = 0, c, rc;
-    unsigned long v;
+    unsigned v;
     optind = 1;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         switch (c) {
@@ -117,12 +106,12 @@ int ms_cli_fit(int argc, char **argv)
                 return ms_cli_usage("fit", "--holdout takes loo, loo-refit or none");
             break;
         case 'j':
-            if (!whole_number(optarg, 1024, &v))
+            if (!ms_cli_whole_number(optarg, 1024, &v))
                 return ms_cli_usage("fit", "--jobs needs a whole number 1-1024");
-            o.jobs = (unsigned)v;
+            o.jobs = v;
             break;
         case 'm':
-            if (!whole_number(optarg, 100000, &v))
+            if (!ms_cli_whole_number(optarg, 100000, &v))
                 return ms_cli_usage("fit", "--max-evaluations needs a whole number 1-100000");
             o.max_evaluations = v;
             break;

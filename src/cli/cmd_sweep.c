@@ -111,19 +111,6 @@ static FILE *human_out(const char *csv, const char *json)
     return machine ? stderr : stdout;
 }
 
-/* A whole number 1 .. hi in arg (no sign, nothing after it) into *v; 0 when
- * it is not one. */
-static int whole_number(const char *arg, unsigned long hi, unsigned *v)
-{
-    char *end;
-    errno = 0;
-    unsigned long x = strtoul(arg, &end, 10);
-    if (end == arg || *end || errno || x < 1 || x > hi || arg[0] == '-')
-        return 0;
-    *v = (unsigned)x;
-    return 1;
-}
-
 int ms_cli_sweep(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -140,11 +127,11 @@ int ms_cli_sweep(int argc, char **argv)
     while ((c = ms_cli_getopt(argc, argv, "", longopts)) != -1) {
         switch (c) {
         case 'j':
-            if (!whole_number(optarg, 1024, &jobs))
+            if (!ms_cli_whole_number(optarg, 1024, &jobs))
                 return ms_cli_usage("sweep", "--jobs needs a whole number 1-1024");
             break;
         case 't':
-            if (!whole_number(optarg, MS_SIM_MAX_WORKERS, &job_threads))
+            if (!ms_cli_whole_number(optarg, MS_SIM_MAX_WORKERS, &job_threads))
                 return ms_cli_usage("sweep", "--job-threads needs a whole number 1-16");
             break;
         case 's': {

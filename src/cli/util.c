@@ -105,3 +105,14 @@ int ms_cli_exit(int rc)
         fprintf(stderr, "moldseg: standard output: cannot write (a write failed)\n");
     return rc ? rc : ms_status_exit_code(MS_ERR_IO);
 }
+
+int ms_cli_whole_number(const char *arg, unsigned long hi, unsigned *v)
+{
+    char *end;
+    errno = 0;
+    unsigned long x = strtoul(arg, &end, 10);
+    if (end == arg || *end || errno || x < 1 || x > hi || arg[0] == '-')
+        return 0;
+    *v = (unsigned)x;
+    return 1;
+}

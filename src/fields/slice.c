@@ -215,12 +215,12 @@ static int slice_sample(const ms_fields_slice *s, double x, double z, int frozen
     int two = s->den[i] > 0.0 && s->den[i + 1] > 0.0;
     if (two || s->den[i] > 0.0 || s->den[i + 1] > 0.0) {
         /* ms_fields_interp_tx: linear in x between two profiles, else the one */
-        double a1 = two ? ax : (s->den[i] > 0.0 ? 0.0 : 1.0), a0 = 1.0 - a1;
-        out->u_m_s = two ? (1.0 - ax) * ua + ax * ub : (a1 == 0.0 ? ua : ub);
+        int only_b = !two && !(s->den[i] > 0.0);
+        out->u_m_s = two ? (1.0 - ax) * ua + ax * ub : (only_b ? ub : ua);
         if (s->has_w) {
             const double *w0 = s->nw + i * nl + l, *w1 = w0 + nl;
             double wa = (1.0 - az) * w0[0] + az * w0[1], wb = (1.0 - az) * w1[0] + az * w1[1];
-            out->w_m_s = two ? a0 * wa + a1 * wb : (a1 == 0.0 ? wa : wb);
+            out->w_m_s = two ? (1.0 - ax) * wa + ax * wb : (only_b ? wb : wa);
         } else if (s->cg && two) {
             double h = (v->zeta[l + 1] - v->zeta[l]) * 0.5 * f->thickness_m;
             out->w_m_s = ms_fields_cell_w_at(s->cg + i * nl, s->cw + i * nl, l, az, h);

@@ -199,29 +199,28 @@ static _Thread_local int set_depth;
 static _Thread_local ms_output *set_held[MAX_OPEN];
 static _Thread_local size_t set_n;
 
+/* A commit that failed (errno its reason): the message, the output
+ * given up. */
+static int commit_failed(ms_output *o)
+{
+    int err = errno;
+    int rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target, strerror(err));
+    ms_output_abort(o);
+    errno = err;
+    return rc;
+}
+
 int ms_output_commit(ms_output *o)
 {
     const char *tmp = slot_tmp[o->slot];
     if (set_depth > 0) { /* held: renamed with the rest of the set */
-        if (sync_path(tmp, 0) != 0) {
-            int err = errno;
-            int rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target,
-                              strerror(err));
-            ms_output_abort(o);
-            errno = err;
-            return rc;
-        }
+        if (sync_path(tmp, 0) != 0)
+            return commit_failed(o);
         set_held[set_n++] = o; /* at most MAX_OPEN outputs exist at once */
         return MS_OK;
     }
-    if (sync_path(tmp, 0) != 0 || rename(tmp, o->target) != 0) {
-        int err = errno;
-        int rc = ms_error(MS_ERR_IO, "%s %s: cannot write: %s", o->what, o->target,
-                          strerror(err));
-        ms_output_abort(o);
-        errno = err;
-        return rc;
-    }
+    if (sync_path(tmp, 0) != 0 || rename(tmp, o->target) != 0)
+        return commit_failed(o);
     slot_release(o->slot);
     /* the rename on disk too; the target is whole either way, so a folder
      * that cannot be flushed is not an error */

@@ -128,6 +128,22 @@ static inline double ms_fields_station_blend(const struct ms_frames *fr,
     *sum = v;
     return d;
 }
+
+/* Station s's whole profile blended in time (ms_fields_station_blend per
+ * layer, divided by its weight) into out ([layer]); 0 where no frame in
+ * use has a value there. Returns the weight (0: no value). */
+static inline double ms_fields_station_profile(const struct ms_frames *fr,
+                                               const double *const fa[2], int nk,
+                                               const size_t k[2], const double wt[2], size_t s,
+                                               double *out)
+{
+    double d = 0.0;
+    for (size_t l = 0; l < fr->n_layers; l++) {
+        d = ms_fields_station_blend(fr, fa, nk, k, wt, s, l, 0.0, &out[l]);
+        out[l] = d > 0.0 ? out[l] / d : 0.0;
+    }
+    return d;
+}
 /* The values of the (one or two) frames in use. */
 int ms_fields_frames_in_use(const ms_fields *f, ms_fields_accel *acc, unsigned q, int nk,
                             const size_t k[2], const double *fa[2], const double *fb[2]);

@@ -327,15 +327,9 @@ static int continuity_w(const ms_fields *f, ms_fields_accel *acc, const struct t
         acc->prof_cap = 4 * nl;
     }
     double *ua = acc->prof, *ub = ua + nl, *g = ub + nl, *cw = g + nl;
-    for (size_t j = 0; j < nl; j++) {
-        double sa, sb;
-        double da = ms_fields_station_blend(v, fa, p->nk, p->k, p->wt, p->i, j, 0.0, &sa);
-        double db = ms_fields_station_blend(v, fa, p->nk, p->k, p->wt, p->i + 1, j, 0.0, &sb);
-        if (!(da > 0.0 && db > 0.0))
-            return MS_OK;
-        ua[j] = sa / da;
-        ub[j] = sb / db;
-    }
+    if (!(ms_fields_station_profile(v, fa, p->nk, p->k, p->wt, p->i, ua) > 0.0 &&
+          ms_fields_station_profile(v, fa, p->nk, p->k, p->wt, p->i + 1, ub) > 0.0))
+        return MS_OK;
     ms_fields_cell_w(ua, ub, f->loc_vx.inv_dx[p->i], v->zeta, nl, f->thickness_m, g, cw);
     double h = (v->zeta[l + 1] - v->zeta[l]) * 0.5 * f->thickness_m;
     *w = ms_fields_cell_w_at(g, cw, l, az, h);

@@ -87,18 +87,9 @@ static void slice_blend(ms_fields_slice *s)
     const struct ms_frames *v = &f->data.velocity;
     size_t ns = v->n_stations, nl = v->n_layers, last[2] = {SIZE_MAX, SIZE_MAX};
     for (size_t i = 0; i < ns; i++) {
-        double *nu = s->nu + i * nl, *nw = s->nw + i * nl, d = 0.0;
-        for (size_t l = 0; l < nl; l++) {
-            d = ms_fields_station_blend(v, s->fa, s->nk, s->k, s->wt, i, l, 0.0, &nu[l]);
-            nu[l] = d > 0.0 ? nu[l] / d : 0.0;
-        }
-        for (size_t l = 0; s->has_w && l < nl; l++) {
-            nw[l] = 0.0;
-            if (d > 0.0) {
-                ms_fields_station_blend(v, s->fb, s->nk, s->k, s->wt, i, l, 0.0, &nw[l]);
-                nw[l] /= d;
-            }
-        }
+        double d = ms_fields_station_profile(v, s->fa, s->nk, s->k, s->wt, i, s->nu + i * nl);
+        if (s->has_w)
+            ms_fields_station_profile(v, s->fb, s->nk, s->k, s->wt, i, s->nw + i * nl);
         s->den[i] = d;
         s->fq[i] = -1;
         for (int q = 0; q < s->nk; q++) {

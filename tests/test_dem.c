@@ -706,7 +706,7 @@ static void bead_table(void **state)
                 assert_true(!tab[j].name || strcmp(tab[j].name, tab[k].name) != 0);
         }
     }
-    assert_int_equal(named, 22);
+    assert_int_equal(named, 23);
     assert_int_equal(ms_dem_grow(sim, 3 * cap + 7), MS_OK);
     assert_true(sim->cap >= 3 * cap + 7);
     for (size_t k = 0; k < ntab; k++) {
@@ -1108,6 +1108,148 @@ static void cell_axis_inv_is_the_division(void **state)
  * the cell list is the one inserting beads 0 .. n - 1 one by one gives:
  * every bead in the cell of ms_dem_cell_axis, each cell's chain in
  * descending index. On a strip of one cell and of several. */
+/* [numerics] sort_every: a rebuild that sorts puts the bead arrays in the
+ * order of the cell list (cells ascending), every bead's state moving with
+ * it, its number (id) kept: ms_sim_particle(k) is bead k before and after,
+ * the list of teleported beads follows; sort_every = 0 keeps the
+ * insertion order, sort_every = 3 sorts at rebuilds 0, 3, 6, ... only. */
+static void sorted_beads_keep_their_numbers(void **state)
+{
+    (void)state;
+    const unsigned every[] = {1, 0, 3};
+    for (size_t e = 0; e < sizeof every / sizeof every[0]; e++) {
+        struct tu_field f = steady_filled;
+        struct ms_scene sc;
+        ms_fields *fields = steady_case(&f, &sc);
+        sc.strip_width_m = 1.0e-3;
+        sc.end_time_s = 0.01;
+        sc.sort_every = every[e];
+        ms_sim *sim;
+        if (ms_sim_create(&sc, fields, &sim))
+            fail_msg("%s", ms_error_message());
+        ms_sim_set_insertion(sim, 0);
+        const struct ms_plan *p = ms_sim_plan(sim);
+        uint64_t r = 0xD1B54A32D192ED03u + e;
+#define NEXT_U01() (r ^= r << 13, r ^= r >> 7, r ^= r << 17, (double)(r >> 11) / 9007199254740992.0)
+        size_t nb = 800;
+        double *want = malloc(3 * nb * sizeof *want);
+        assert_non_null(want);
+        for (size_t b = 0; b < nb; b++) {
+            double x = 1.4e-3 - NEXT_U01() * 1.6e-3;
+            double half = 0.5 * (x < 0 ? p->gate_thickness_m : p->thickness_m);
+            double y = NEXT_U01() * sc.strip_width_m;
+            double z = (2.0 * NEXT_U01() - 1.0) * half;
+            assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
+            sim->tears[b] = (uint32_t)(3 * b + 1);
+            sim->held[b] = 0.5 * (double)b;
+            want[3 * b] = x;
+            want[3 * b + 1] = y;
+            want[3 * b + 2] = z;
+        }
+#undef NEXT_U01
+        const int32_t jumped[] = {5, 100, 799};
+        sim->njumped = 3;
+        memcpy(sim->jumped, jumped, sizeof jumped);
+        for (unsigned reb = 0; reb < 4; reb++) {
+            assert_int_equal(ms_dem_pairs_rebuild(sim), MS_OK);
+            int sorted = every[e] && reb % every[e] == 0;
+            size_t in_order = 0, ascending = 0;
+            for (size_t k = 0; k < nb; k++) {
+                struct ms_particle q;
+                ms_sim_particle(sim, k, &q);
+                assert_true(q.x_m == want[3 * k] && q.y_m == want[3 * k + 1] &&
+                            q.z_m == want[3 * k + 2]);
+                assert_int_equal(q.tears, 3 * k + 1);
+                size_t i = sim->at[k];
+                assert_int_equal(sim->id[i], k);
+                assert_true(sim->held[i] == 0.5 * (double)k);
+                in_order += (size_t)(sim->id[k] == k);
+                ascending += (size_t)(k == 0 || sim->cell[k - 1] <= sim->cell[k]);
+            }
+            if (every[e] == 0) { /* never sorted: the insertion order, not the cells' */
+                assert_int_equal(in_order, nb);
+                assert_true(ascending < nb);
+            }
+            if (sorted) {
+                assert_int_equal(ascending, nb); /* the arrays in cell order */
+                assert_true(in_order < nb);
+            }
+            for (size_t t = 0; t < 3; t++)
+                assert_int_equal(sim->id[sim->jumped[t]], jumped[t]);
+            /* between sorts (sort_every 3, rebuilds 1 and 2) the order is
+             * the last sort's: still ascending in cells where nothing moved */
+            if (every[e] == 3 && reb > 0)
+                assert_int_equal(ascending, nb);
+            /* the pairs are those of the arrays' order, as ever */
+            for (size_t q = 0; q < sim->npairs; q++)
+                assert_true(sim->pa[q] >= 0 && (size_t)sim->pa[q] < nb && sim->pb[q] >= 0 &&
+                            (size_t)sim->pb[q] < nb);
+        }
+        free(want);
+        ms_sim_free(sim);
+        ms_fields_free(fields);
+    }
+}
+
+/* The gate's pair search by strips along y lists the pairs of the scan
+ * over the whole sorted list, in its order (ms_dem_gate_pairs), on strips
+ * of one, three and many strips' width, beads across the periodic edge. */
+static void gate_pairs_by_strips_are_the_whole_scan(void **state)
+{
+    (void)state;
+    const double widths[] = {0.5e-3, 1.2e-3, 6.0e-3};
+    for (size_t w = 0; w < sizeof widths / sizeof widths[0]; w++) {
+        struct tu_field f = steady_filled;
+        struct ms_scene sc;
+        ms_fields *fields = steady_case(&f, &sc);
+        sc.strip_width_m = widths[w];
+        sc.end_time_s = 0.01;
+        ms_sim *sim;
+        if (ms_sim_create(&sc, fields, &sim))
+            fail_msg("%s", ms_error_message());
+        ms_sim_set_insertion(sim, 0);
+        const struct ms_plan *p = ms_sim_plan(sim);
+        uint64_t r = 0xA0761D6478BD642Fu + w;
+#define NEXT_U01() (r ^= r << 13, r ^= r >> 7, r ^= r << 17, (double)(r >> 11) / 9007199254740992.0)
+        size_t nb = (size_t)(2500.0 * widths[w] / 1e-3) + 100;
+        for (size_t b = 0; b < nb; b++) {
+            double x = -p->gate_length_m * NEXT_U01();
+            double y = NEXT_U01() * sc.strip_width_m;
+            double z = (2.0 * NEXT_U01() - 1.0) * (0.5 * p->gate_thickness_m - p->radius_m);
+            assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
+        }
+#undef NEXT_U01
+        /* sorted by x (then index), as ms_dem_project_gate sorts them */
+        int32_t *order = malloc(nb * sizeof *order);
+        assert_non_null(order);
+        for (size_t b = 0; b < nb; b++)
+            order[b] = (int32_t)b;
+        for (size_t a = 1; a < nb; a++) /* insertion sort: the test's own */
+            for (size_t b = a; b > 0 && (sim->x[order[b - 1]] > sim->x[order[b]] ||
+                                         (sim->x[order[b - 1]] == sim->x[order[b]] &&
+                                          order[b - 1] > order[b]));
+                 b--) {
+                int32_t t = order[b];
+                order[b] = order[b - 1];
+                order[b - 1] = t;
+            }
+        double reach = 1.5 * 2.0 * sim->rmax;
+        size_t n_whole = 0, n_strips = 0;
+        assert_true(ms_dem_gate_pairs(sim, order, nb, reach, &n_whole, 0));
+        int32_t *whole = malloc(2 * n_whole * sizeof *whole + 1);
+        assert_non_null(whole);
+        memcpy(whole, sim->gate_pairs, 2 * n_whole * sizeof *whole);
+        assert_true(ms_dem_gate_pairs(sim, order, nb, reach, &n_strips, 1));
+        assert_true(n_whole > nb / 2); /* pairs to compare */
+        assert_int_equal(n_strips, n_whole);
+        assert_memory_equal(sim->gate_pairs, whole, 2 * n_whole * sizeof *whole);
+        free(whole);
+        free(order);
+        ms_sim_free(sim);
+        ms_fields_free(fields);
+    }
+}
+
 static void rebuild_finds_the_brute_force_pairs(void **state)
 {
     (void)state;
@@ -1633,6 +1775,8 @@ int main(void)
         cmocka_unit_test(one_cell_strip_counts_pairs_once),
         cmocka_unit_test(cell_axis_inv_is_the_division),
         cmocka_unit_test(rebuild_finds_the_brute_force_pairs),
+        cmocka_unit_test(sorted_beads_keep_their_numbers),
+        cmocka_unit_test(gate_pairs_by_strips_are_the_whole_scan),
         cmocka_unit_test(rate_capture_race),
         cmocka_unit_test(balance_single_bead),
         cmocka_unit_test(balance_tears_out_a_standing_bead),

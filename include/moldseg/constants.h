@@ -58,6 +58,10 @@
  * 25 wt%, 20 cm3/s, less than the method's own step error there (0.15),
  * with 20x fewer bead-steps than the method. */
 #define MS_DEFAULT_RELATIVE_STEP       0.2
+/* Pair-list rebuilds between two sorts of the bead arrays into cell order
+ * ([numerics] sort_every; measured, docs/performance.md "Beads in space
+ * order"). */
+#define MS_DEFAULT_SORT_EVERY          8
 /* The stokes scheme's second bound on the step: a bead meets at most this
  * many new neighbours a step, on average, at the cavity's largest shear
  * rate. In simple shear a sphere meets others of its size at

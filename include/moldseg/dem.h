@@ -379,7 +379,10 @@ MS_API double ms_sim_time_s(const ms_sim *sim);
 MS_API double ms_sim_front_x_m(const ms_sim *sim);
 MS_API const struct ms_plan *ms_sim_plan(const ms_sim *sim);
 MS_API const struct ms_scene *ms_sim_scene(const ms_sim *sim);
+/* Beads inserted so far. */
 MS_API size_t ms_sim_count(const ms_sim *sim);
+/* Bead number i (0 .. ms_sim_count - 1, in insertion order, whatever its
+ * place in memory: [numerics] sort_every reorders the arrays). */
 MS_API void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *out);
 /* Counts of the beads by state and of the events of the run. */
 MS_API int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *out);

@@ -85,6 +85,8 @@ struct ms_scene {
     double collisions_per_step;               /* stokes scheme: dt <= this pi / (8 phi_v
                                                  gamma_max); 0: no such bound */
     double overlap_cap;                       /* method scheme: overlaps held below this / d; 0 off */
+    unsigned sort_every;                      /* bead arrays put in cell order every this many
+                                                 pair-list rebuilds; 0: never */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */
     double time_step_s;                       /* 0: automatic */

@@ -7,6 +7,7 @@
 
 #include <stddef.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* The element type of a field, for the checkpoint's datasets. */
 #define BEAD_TYPE(T) \
@@ -62,4 +63,42 @@ void ms_dem_beads_free(ms_sim *sim)
         free(*a);
         *a = NULL;
     }
+}
+
+void ms_dem_beads_permute(ms_sim *sim)
+{
+    size_t n = sim->n;
+    const int32_t *order = sim->sorted;
+    char *buf = (char *)sim->scratch;
+    for (size_t k = 0; k < sizeof table / sizeof table[0]; k++) {
+        if (!table[k].name && table[k].offset != offsetof(struct ms_sim, zwall))
+            continue;
+        char *a = *ms_dem_bead_ptr(sim, &table[k]);
+        size_t sz = table[k].size;
+        _Static_assert(sizeof(double) >= sizeof(uint32_t), "the buffer holds any state element");
+        switch (sz) { /* the gather with the element size known */
+        case 8:
+            for (size_t i = 0; i < n; i++)
+                memcpy(buf + 8 * i, a + 8 * (size_t)order[i], 8);
+            break;
+        case 4:
+            for (size_t i = 0; i < n; i++)
+                memcpy(buf + 4 * i, a + 4 * (size_t)order[i], 4);
+            break;
+        default:
+            for (size_t i = 0; i < n; i++)
+                memcpy(buf + sz * i, a + sz * (size_t)order[i], sz);
+            break;
+        }
+        memcpy(a, buf, n * sz);
+    }
+    /* rank[i]: the new index of the bead at old index i */
+    for (size_t k = 0; k < sim->njumped; k++)
+        sim->jumped[k] = (int32_t)sim->rank[sim->jumped[k]];
+    if (sim->bad_a >= 0) {
+        sim->bad_a = (int32_t)sim->rank[sim->bad_a];
+        sim->bad_b = (int32_t)sim->rank[sim->bad_b];
+    }
+    for (size_t i = 0; i < n; i++)
+        sim->at[sim->id[i]] = (uint32_t)i;
 }

@@ -4,9 +4,9 @@
  * One HDF5 file holds the whole state of the simulations of one run (the
  * seeds of [numerics] seeds, in order), at a step boundary of each: what
  * the continuation depends on, so that a resumed run gives the same bytes
- * as one that was never stopped. Layout (format CKPT_VERSION, 5):
+ * as one that was never stopped. Layout (format CKPT_VERSION, 6):
  *
- *   /  attributes  format = "moldseg checkpoint", format_version = 5,
+ *   /  attributes  format = "moldseg checkpoint", format_version = 6,
  *                  moldseg_version, scene (ms_scene_describe), export
  *                  (ms_export_files_identity), seeds, rng_type,
  *                  complete = 1 (written last: a file without it was not
@@ -27,7 +27,10 @@
  *                  (the capture rule's memory, in its units), capture_time
  *                  (s; NaN: not captured; format 2), state, moved (uint8),
  *                  generation, cell, tears (uint32; format 5: times torn
- *                  out of the skin), cell_next (int32)
+ *                  out of the skin), id (uint32; format 6: the bead's number
+ *                  in insertion order; the arrays are in their order in
+ *                  memory, which [numerics] sort_every changes), cell_next
+ *                  (int32)
  *     jumped       int32 [njumped]: beads teleported in the last step
  *     cell_head    int32 [cells]: the cell list (-1: empty), cell_stamp
  *                  uint32 [cells] (its epoch stamps)
@@ -65,7 +68,7 @@
 #include <unistd.h>
 
 #define CKPT_FORMAT "moldseg checkpoint"
-#define CKPT_VERSION 5
+#define CKPT_VERSION 6
 
 /* Chunks of at most this many elements (HDF5 chunks stay below 4 GB). */
 #define CHUNK_MAX ((hsize_t)1 << 20)
@@ -546,6 +549,21 @@ static int indices_valid(const ms_sim *sim, size_t ncell)
     return 0;
 }
 
+/* The beads' numbers are 0 .. n - 1, each once: 0, and at[] made
+ * (their inverse), else -1. */
+static int ids_valid(ms_sim *sim)
+{
+    size_t n = sim->n;
+    for (size_t k = 0; k < n; k++)
+        sim->at[k] = UINT32_MAX;
+    for (size_t i = 0; i < n; i++) {
+        if (sim->id[i] >= n || sim->at[sim->id[i]] != UINT32_MAX)
+            return -1;
+        sim->at[sim->id[i]] = (uint32_t)i;
+    }
+    return 0;
+}
+
 static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
 {
     char name[32], names[1024];
@@ -640,7 +658,7 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
         sim->n = n;
         sim->npairs = npairs;
         sim->njumped = nj;
-        if (bad || indices_valid(sim, ncell))
+        if (bad || indices_valid(sim, ncell) || ids_valid(sim))
             rc = ms_error(MS_ERR_INPUT, "--resume %s: %s (%s)", path, DAMAGED, name);
     }
     if (!rc) {

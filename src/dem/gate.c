@@ -89,6 +89,8 @@ static int place(ms_sim *sim, double x, double y, double z, double r, enum ms_pa
     sim->moved[i] = 0;
     sim->gen[i] = 0;
     sim->tears[i] = 0;
+    sim->id[i] = (uint32_t)i; /* the next number: beads are only ever added */
+    sim->at[i] = (uint32_t)i;
     ms_dem_set_reference(sim, i);
     if (!sim->contacts)
         return MS_OK; /* no cells, no pairs: nothing looks for neighbours */

@@ -93,11 +93,17 @@ static size_t cells_around(const ms_sim *sim, size_t cx, size_t cy, size_t cz, s
     return n;
 }
 
-/* 1 when bead j overlaps a sphere of radius r at (x, y, z). */
+/* 1 when bead j overlaps a sphere of radius r at (x, y, z) (j where the
+ * moves' pass in bead order sees it, sim->moves_before). */
 static int touches(const ms_sim *sim, size_t j, double x, double y, double z, double r)
 {
-    double ex = sim->x[j] - x, ez = sim->z[j] - z;
-    double ey = ms_dem_wrap_dy(sim->y[j] - y, sim->plan.strip_width_m);
+    /* in the moves' pass in bead order, a bead after the one moving is
+     * where it was before the step */
+    int before = j > sim->moves_before;
+    const double *bx = before ? sim->xo : sim->x, *by = before ? sim->yo : sim->y;
+    const double *bz = before ? sim->zo : sim->z;
+    double ex = bx[j] - x, ez = bz[j] - z;
+    double ey = ms_dem_wrap_dy(by[j] - y, sim->plan.strip_width_m);
     double c = r + sim->rad[j];
     return ex * ex + ey * ey + ez * ez < c * c;
 }
@@ -224,15 +230,39 @@ int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
  * itself is made from it: the same head, next and stamps as that).
  * Only the cells of the columns cx_min .. cx_max + 1 get a cell_start
  * (the half stencil of a bead in column cx reaches columns cx and
- * cx + 1 only); the counts (cell_count) are zero between rebuilds: the
- * placing takes each back to zero. */
-static void cells_sort(ms_sim *sim)
+ * cx + 1 only); the counts are zero between rebuilds: the placing takes
+ * each back to zero.
+ *
+ * On the run's threads, with two shares of the beads at most (lo .. hi -
+ * 1, in bead order) and their own counts (cell_count for share 0,
+ * share_count[1] for share 1): the cells and counts, then (one thread)
+ * the starts and the placing (one thread), then the chains. Share 1's beads (the
+ * higher indices) take the bottom of each cell's range, share 0's the
+ * top, so that any split gives the one order above; each places from its
+ * end of the range and so takes its counts back to zero. */
+struct sort_job {
+    ms_sim *sim;
+    size_t cxmin[2], cxmax[2];
+};
+
+static uint32_t *share_counts(ms_sim *sim, unsigned t)
 {
-    size_t n = sim->n, ny = sim->ncy, nz = sim->ncz, col = ny * nz;
+    return t == 0 ? sim->cell_count : sim->share_count[t];
+}
+
+/* Share t: the beads' cells and the reference positions; their counts. */
+static void sort_cells(void *ctx, unsigned t, unsigned n)
+{
+    struct sort_job *job = ctx;
+    ms_sim *sim = job->sim;
+    if (t >= 2)
+        return;
+    n = n < 2 ? n : 2;
+    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n, ny = sim->ncy, nz = sim->ncz;
+    size_t col = ny * nz, cxmin = sim->ncx, cxmax = 0;
     double xlo = -sim->plan.gate_length_m, zlo = -0.5 * sim->plan.thickness_m;
-    uint32_t *start = sim->cell_start, *count = sim->cell_count;
-    size_t cxmin = sim->ncx, cxmax = 0;
-    for (size_t i = 0; i < n; i++) {
+    uint32_t *count = share_counts(sim, t);
+    for (size_t i = lo; i < hi; i++) {
         sim->moved[i] = 0;
         double x = sim->x0[i] = sim->x[i], y = sim->y0[i] = sim->y[i], z = sim->z0[i] = sim->z[i];
         size_t cx = ms_dem_cell_axis_inv(x, xlo, sim->csx, sim->icsx, sim->ncx);
@@ -247,22 +277,46 @@ static void cells_sort(ms_sim *sim)
         sim->cell[i] = (uint32_t)c;
         count[c]++;
     }
-    if (n == 0)
+    job->cxmin[t] = cxmin;
+    job->cxmax[t] = cxmax;
+}
+
+/* Share t: its beads into their cells' ranges, a cell's beads in
+ * descending index from its start. Share 0 (the lower indices) fills the
+ * top of a cell's range, upwards from its part's bottom, taking its beads
+ * from the last; share 1 the bottom, downwards from its part's top,
+ * taking its beads from the first. */
+static void sort_place(void *ctx, unsigned t, unsigned n)
+{
+    struct sort_job *job = ctx;
+    ms_sim *sim = job->sim;
+    if (t >= 2)
         return;
-    size_t c0 = cxmin * col, c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
-    uint32_t sum = 0;
-    for (size_t c = c0; c < c1; c++) {
-        start[c] = sum;
-        sum += count[c];
+    n = n < 2 ? n : 2;
+    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
+    const uint32_t *start = sim->cell_start;
+    uint32_t *count = share_counts(sim, t);
+    if (t == 0) {
+        for (size_t i = hi; i-- > lo;) {
+            size_t c = sim->cell[i];
+            sim->sorted[start[c + 1] - count[c]--] = (int32_t)i;
+        }
+    } else {
+        for (size_t i = lo; i < hi; i++) {
+            size_t c = sim->cell[i];
+            sim->sorted[start[c] + --count[c]] = (int32_t)i;
+        }
     }
-    start[c1] = sum;
-    /* bead i (ascending) at the end of its cell's free slots: the cell's
-     * beads in descending index from its start */
-    for (size_t i = 0; i < n; i++) {
-        size_t c = sim->cell[i];
-        sim->sorted[start[c] + --count[c]] = (int32_t)i;
-    }
-    for (size_t k = 0; k < n; k++) {
+}
+
+/* Share t of the sorted beads: the chains, ranks and candidate slots. */
+static void sort_chains(void *ctx, unsigned t, unsigned n)
+{
+    struct sort_job *job = ctx;
+    ms_sim *sim = job->sim;
+    const uint32_t *start = sim->cell_start;
+    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
+    for (size_t k = lo; k < hi; k++) {
         size_t i = (size_t)sim->sorted[k], c = sim->cell[i];
         if (k == start[c]) { /* the cell's first: its head */
             sim->stamp[c] = sim->epoch;
@@ -277,6 +331,47 @@ static void cells_sort(ms_sim *sim)
                                             .i = (int32_t)i,
                                             .frozen = sim->state[i] == MS_P_FROZEN};
     }
+}
+
+static void cells_sort(ms_sim *sim)
+{
+    size_t n = sim->n, col = sim->ncy * sim->ncz;
+    struct sort_job job = {.sim = sim};
+    unsigned nt = ms_dem_split_threads(sim), S = nt < 2 ? nt : 2;
+    if (nt > 1)
+        ms_pool_run(sim->pool, sort_cells, &job);
+    else
+        sort_cells(&job, 0, 1);
+    if (n == 0)
+        return;
+    size_t cxmin = sim->ncx, cxmax = 0;
+    for (unsigned t = 0; t < S; t++) {
+        cxmin = job.cxmin[t] < cxmin ? job.cxmin[t] : cxmin;
+        cxmax = job.cxmax[t] > cxmax ? job.cxmax[t] : cxmax;
+    }
+    size_t c0 = cxmin * col, c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
+    uint32_t *start = sim->cell_start, sum = 0;
+    const uint32_t *count = sim->cell_count, *count1 = S > 1 ? sim->share_count[1] : NULL;
+    if (count1) {
+        for (size_t c = c0; c < c1; c++) {
+            start[c] = sum;
+            sum += count[c] + count1[c];
+        }
+    } else {
+        for (size_t c = c0; c < c1; c++) {
+            start[c] = sum;
+            sum += count[c];
+        }
+    }
+    start[c1] = sum;
+    /* the placing on one thread: two threads writing beside each other in
+     * `sorted` cost more than they gain */
+    for (unsigned t = 0; t < S; t++)
+        sort_place(&job, t, S);
+    if (nt > 1)
+        ms_pool_run(sim->pool, sort_chains, &job);
+    else
+        sort_chains(&job, 0, 1);
 }
 
 /* Rebuild cells and pairs from the current positions.
@@ -377,21 +472,35 @@ struct rebuild_job {
     int rc[MS_SIM_MAX_WORKERS];
 };
 
-/* Share t of n: the pairs of beads n_beads t / n .. into pshare[t]. */
+/* Share t of n: the pairs of beads n_beads t / n .. into the list itself
+ * (share 0: the first pairs of the list) or pshare[t]. */
 static void rebuild_share(void *ctx, unsigned t, unsigned n)
 {
     struct rebuild_job *job = ctx;
     ms_sim *sim = job->sim;
+    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
+    if (t == 0) {
+        job->rc[t] = range_pairs(sim, lo, hi, &sim->pa, &sim->pb, &sim->ga, &sim->gb,
+                                 &sim->npairs, &sim->cap_pairs);
+        return;
+    }
     struct ms_dem_pair_share *sh = &sim->pshare[t];
     sh->np = 0;
-    job->rc[t] = range_pairs(sim, sim->n * t / n, sim->n * (t + 1) / n, &sh->pa, &sh->pb,
-                             &sh->ga, &sh->gb, &sh->np, &sh->cap);
+    job->rc[t] = range_pairs(sim, lo, hi, &sh->pa, &sh->pb, &sh->ga, &sh->gb, &sh->np, &sh->cap);
 }
 
 int ms_dem_pairs_rebuild(ms_sim *sim)
 {
     sim->epoch++;
     cells_sort(sim);
+    /* every sort_every rebuilds the bead arrays in the cell order just
+     * made, and the cells anew for that order (the same cells, each
+     * cell's beads renumbered) */
+    unsigned every = sim->scene->sort_every;
+    if (every && sim->rebuilds % every == 0 && sim->n > 1) {
+        ms_dem_beads_permute(sim);
+        cells_sort(sim);
+    }
     sim->npairs = 0;
     sim->rebuild = 0;
     sim->rebuilds++;
@@ -402,7 +511,8 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
     if (nt == 1)
         return range_pairs(sim, 0, n, &sim->pa, &sim->pb, &sim->ga, &sim->gb, &sim->npairs,
                            &sim->cap_pairs);
-    /* the shares' pairs joined in bead order: the list of one thread */
+    /* the shares' pairs joined in bead order: the list of one thread (the
+     * first share's are in it already) */
     struct rebuild_job job = {.sim = sim};
     ms_pool_run(sim->pool, rebuild_share, &job);
     size_t total = 0;
@@ -410,12 +520,12 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
         if (job.rc[t]) /* (the message was made on the share's thread) */
             return ms_error(job.rc[t], "DEM: out of memory for the contact pairs of %zu beads",
                             n);
-        total += sim->pshare[t].np;
+        total += t == 0 ? sim->npairs : sim->pshare[t].np;
     }
-    int rc = pairs_reserve(sim, total);
+    int rc = pairs_reserve(sim, total - sim->npairs);
     if (rc)
         return rc;
-    for (unsigned t = 0; t < nt; t++) {
+    for (unsigned t = 1; t < nt; t++) {
         const struct ms_dem_pair_share *sh = &sim->pshare[t];
         memcpy(sim->pa + sim->npairs, sh->pa, sh->np * sizeof *sh->pa);
         memcpy(sim->pb + sim->npairs, sh->pb, sh->np * sizeof *sh->pb);

@@ -20,8 +20,8 @@ int ms_dem_lost(const ms_sim *sim, size_t i, const char *why)
     return ms_error(MS_ERR_RUN,
                     "DEM: particle %zu %s at t = %.9g s (x = %.6g mm, z = %.6g mm); the step "
                     "(%.3g s) or the stiffness (%.3g N/m) is unstable for this scene",
-                    i, why, sim->t, sim->x[i] * 1e3, sim->z[i] * 1e3, sim->plan.time_step_s,
-                    sim->plan.stiffness_N_m);
+                    (size_t)sim->id[i], why, sim->t, sim->x[i] * 1e3, sim->z[i] * 1e3,
+                    sim->plan.time_step_s, sim->plan.stiffness_N_m);
 }
 
 static void bead_thread(void *ctx, unsigned t, unsigned n)

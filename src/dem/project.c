@@ -391,6 +391,113 @@ static int gate_by_x(const void *a, const void *b)
     return xi < xj ? -1 : xi > xj ? 1 : (i > j) - (i < j);
 }
 
+/* Gate pair (order[a], order[b]), b > a, appended when closer than
+ * GATE_PAIR_REACH contact distances; 0 when out of memory. */
+static int gate_pair_add(ms_sim *sim, const int32_t *order, size_t a, size_t b, size_t *np)
+{
+    size_t i = (size_t)order[a], j = (size_t)order[b];
+    double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
+    double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
+    double lim = GATE_PAIR_REACH * (sim->rad[i] + sim->rad[j]);
+    if (ex * ex + ey * ey + ez * ez >= lim * lim)
+        return 1;
+    if (*np + 1 > sim->cap_gate_pairs) {
+        size_t cap = sim->cap_gate_pairs ? 2 * sim->cap_gate_pairs : 1024;
+        int32_t *g = realloc(sim->gate_pairs, 2 * cap * sizeof *g);
+        if (!g)
+            return 0;
+        sim->gate_pairs = g;
+        sim->cap_gate_pairs = cap;
+    }
+    sim->gate_pairs[2 * *np] = (int32_t)i;
+    sim->gate_pairs[2 * *np + 1] = (int32_t)j;
+    (*np)++;
+    return 1;
+}
+
+/* The gate's strips along y for the pair search: as many as the strip
+ * holds at least `reach` wide; below three, one (every bead a neighbour
+ * across y). */
+static size_t gate_bins(double ws, double reach)
+{
+    double nb = floor(ws / (reach * (1.0 + 1e-9))); /* strips a little wider than the reach:
+                                                        rounding never puts a pair two apart */
+    return nb >= 3.0 ? (nb < 4096.0 ? (size_t)nb : 4096) : 1;
+}
+
+/* The strip along y of bead i (nb strips over the width ws). */
+static size_t gate_bin_of(const ms_sim *sim, size_t i, size_t nb, double ws)
+{
+    double y = sim->y[i] - ws * floor(sim->y[i] / ws);
+    size_t b = (size_t)(y / ws * (double)nb);
+    return b < nb ? b : nb - 1;
+}
+
+/* (sim_private.h) */
+int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double reach, size_t *np,
+                      int strips)
+{
+    double ws = sim->plan.strip_width_m;
+    size_t nb = strips ? gate_bins(ws, reach) : 1;
+    *np = 0;
+    if (nb == 1) {
+        for (size_t a = 0; a < ng; a++)
+            for (size_t b = a + 1; b < ng && sim->x[order[b]] - sim->x[order[a]] < reach; b++)
+                if (!gate_pair_add(sim, order, a, b, np))
+                    return 0;
+        return 1;
+    }
+    if (sim->cap_gate_bins < nb + 1) {
+        uint32_t *q = realloc(sim->gate_bin_start, 2 * (nb + 1) * sizeof *q);
+        if (!q)
+            return 0;
+        sim->gate_bin_start = q;
+        sim->cap_gate_bins = nb + 1;
+    }
+    /* counting sort of the sort positions by strip (each strip's in sort
+     * order), in gate_rank; gate_bin_start[s] .. [s + 1] - 1 is strip s,
+     * gate_bin_start[nb + 1 + s] its cursor: the first position > a */
+    uint32_t *start = sim->gate_bin_start, *cur = start + nb + 1;
+    int32_t *pos = sim->gate_rank;
+    memset(start, 0, (nb + 1) * sizeof *start);
+    for (size_t a = 0; a < ng; a++)
+        start[gate_bin_of(sim, (size_t)order[a], nb, ws) + 1]++;
+    for (size_t s = 0; s < nb; s++)
+        start[s + 1] += start[s];
+    memcpy(cur, start, nb * sizeof *cur);
+    for (size_t a = 0; a < ng; a++)
+        pos[cur[gate_bin_of(sim, (size_t)order[a], nb, ws)]++] = (int32_t)a;
+    memcpy(cur, start, nb * sizeof *cur);
+    for (size_t a = 0; a < ng; a++) {
+        size_t s = gate_bin_of(sim, (size_t)order[a], nb, ws);
+        cur[s]++; /* past a itself: a is the next of its strip */
+        size_t bins[3] = {(s + nb - 1) % nb, s, (s + 1) % nb}, k[3], end[3];
+        double xa = sim->x[order[a]];
+        for (int q = 0; q < 3; q++) {
+            k[q] = cur[bins[q]];
+            end[q] = start[bins[q] + 1];
+            /* the strip's beads within the reach along x: its positions
+             * after a are in sort order, so x ascends */
+            size_t e = k[q];
+            while (e < end[q] && sim->x[order[pos[e]]] - xa < reach)
+                e++;
+            end[q] = e;
+        }
+        /* merge the three runs in sort order */
+        for (;;) {
+            int best = -1;
+            for (int q = 0; q < 3; q++)
+                if (k[q] < end[q] && (best < 0 || pos[k[q]] < pos[k[best]]))
+                    best = q;
+            if (best < 0)
+                break;
+            if (!gate_pair_add(sim, order, a, (size_t)pos[k[best]++], np))
+                return 0;
+        }
+    }
+    return 1;
+}
+
 int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
 {
     /* the pairs: beads sorted by x, each against those after it within
@@ -400,30 +507,11 @@ int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
         memcpy(order, beads, ng * sizeof *order);
     gate_sort_sim = sim;
     qsort(order, ng, sizeof *order, gate_by_x);
-    double ws = sim->plan.strip_width_m, reach = GATE_PAIR_REACH * 2.0 * sim->rmax;
+    double reach = GATE_PAIR_REACH * 2.0 * sim->rmax;
     size_t np = 0;
-    for (size_t a = 0; a < ng; a++) {
-        size_t i = (size_t)order[a];
-        for (size_t b = a + 1; b < ng && sim->x[order[b]] - sim->x[i] < reach; b++) {
-            size_t j = (size_t)order[b];
-            double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
-            double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], ws);
-            double lim = GATE_PAIR_REACH * (sim->rad[i] + sim->rad[j]);
-            if (ex * ex + ey * ey + ez * ez >= lim * lim)
-                continue;
-            if (np + 1 > sim->cap_gate_pairs) {
-                size_t cap = sim->cap_gate_pairs ? 2 * sim->cap_gate_pairs : 1024;
-                int32_t *g = realloc(sim->gate_pairs, 2 * cap * sizeof *g);
-                if (!g)
-                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu gate pairs", cap);
-                sim->gate_pairs = g;
-                sim->cap_gate_pairs = cap;
-            }
-            sim->gate_pairs[2 * np] = (int32_t)i;
-            sim->gate_pairs[2 * np + 1] = (int32_t)j;
-            np++;
-        }
-    }
+    if (!ms_dem_gate_pairs(sim, order, ng, reach, &np, 1))
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu gate pairs",
+                        sim->cap_gate_pairs);
     /* Gauss-Seidel sweeps, as the step's (gate beads are free: half each) */
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
@@ -449,13 +537,15 @@ int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
  * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
  * of the list. A bead the sweeps move by skin/2 asks for a rebuild at the
  * start of the next step. */
-int ms_dem_project(ms_sim *sim)
+int ms_dem_project(ms_sim *sim, double *mark)
 {
     int rc;
+    ms_dem_lap(sim, MS_STAGE_CONTACTS, mark);
     if (sim->contacts && sim->rebuild && (rc = ms_dem_pairs_rebuild(sim)))
         return rc;
     if (sim->contacts && (rc = ms_dem_pairs_refresh_moved(sim)))
         return rc;
+    ms_dem_lap(sim, MS_STAGE_PAIRS, mark);
     if (!sim->contacts)
         for (size_t k = 0; k < sim->njumped; k++)
             sim->moved[sim->jumped[k]] = 0;
@@ -504,8 +594,10 @@ int ms_dem_project(ms_sim *sim)
         for (size_t i = 0; i < sim->n && !sim->rebuild; i++)
             sim->rebuild = ms_dem_past_half_skin(sim, i);
         if (sim->rebuild) {
+            ms_dem_lap(sim, MS_STAGE_CONTACTS, mark);
             if ((rc = ms_dem_pairs_rebuild(sim)))
                 return rc;
+            ms_dem_lap(sim, MS_STAGE_PAIRS, mark);
             ms_dem_blocks_split(sim);
             valid_lists(sim);
             for (int b = 0; b <= MS_DEM_ACROSS; b++)

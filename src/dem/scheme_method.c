@@ -218,29 +218,16 @@ static int method_forces(ms_sim *sim)
     return MS_OK;
 }
 
-/* The step's velocity of beads lo .. hi - 1: the flow plus mobility times
- * force. Each reads only its own bead, so they are computed before the
- * moves, at once. */
-static int velocity_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
+/* The step's velocity of free bead i: the flow plus mobility times force
+ * (reads bead i alone). */
+static void method_velocity(ms_sim *sim, size_t i, double dt)
 {
-    double dt = *(const double *)arg;
-    for (size_t i = sh->lo; i < sh->hi; i++) {
-        if (sim->state[i] == MS_P_FROZEN)
-            continue;
-        struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i], .radius_m = sim->rad[i],
-                                     .viscosity_Pa_s = NAN, .shear_rate_1_s = NAN};
-        double mob = sim->scheme->mobility(sim->scheme_state, &in);
-        sim->vx[i] = sim->ux[i] + mob * sim->fx[i];
-        sim->vy[i] = mob * sim->fy[i];
-        sim->vz[i] = sim->uz[i] + mob * sim->fz[i];
-    }
-    return MS_OK;
-}
-
-static int method_velocities(ms_sim *sim, double dt)
-{
-    struct ms_dem_bead_job job;
-    return ms_dem_over_beads(sim, velocity_range, &dt, &job);
+    struct ms_scheme_input in = {.dt_s = dt, .mass_kg = sim->mass[i], .radius_m = sim->rad[i],
+                                 .viscosity_Pa_s = NAN, .shear_rate_1_s = NAN};
+    double mob = sim->scheme->mobility(sim->scheme_state, &in);
+    sim->vx[i] = sim->ux[i] + mob * sim->fx[i];
+    sim->vy[i] = mob * sim->fy[i];
+    sim->vz[i] = sim->uz[i] + mob * sim->fz[i];
 }
 
 /* After the moves: the moved beads' pairs, then the overlap cap. */
@@ -269,7 +256,7 @@ static int method_after_moves(ms_sim *sim, double *mark)
 static const struct ms_dem_step method_step = {
     .positional = 0,
     .forces = method_forces,
-    .velocities = method_velocities,
+    .velocity = method_velocity,
     .after_moves = method_after_moves,
 };
 

@@ -110,36 +110,25 @@ static int stokes_gate_substeps(ms_sim *sim, double dt)
     return MS_OK;
 }
 
-/* The step's velocity of beads lo .. hi - 1: a cavity bead's from its
- * samples (Adams-Bashforth's, sample_range), a gate bead's the gate
- * profile at its layer (on the layer the substeps left it at). */
-static int velocity_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
-{
-    (void)arg;
-    for (size_t i = sh->lo; i < sh->hi; i++) {
-        if (sim->state[i] == MS_P_FROZEN)
-            continue;
-        int melt = sim->state[i] == MS_P_MELT;
-        sim->vx[i] = melt ? sim->vx[i] : sim->ux[i];
-        sim->vy[i] = 0.0;
-        sim->vz[i] = melt ? sim->vz[i] : sim->uz[i];
-        if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
-            sim->vx[i] = ms_dem_gate_velocity(sim, sim->z[i]);
-    }
-    return MS_OK;
-}
-
-static int stokes_velocities(ms_sim *sim, double dt)
+/* The step's velocity of free bead i: a cavity bead's from its samples
+ * (Adams-Bashforth's, sample_range), a gate bead's the gate profile at its
+ * layer (on the layer the substeps left it at). */
+static void stokes_velocity(ms_sim *sim, size_t i, double dt)
 {
     (void)dt;
-    struct ms_dem_bead_job job;
-    return ms_dem_over_beads(sim, velocity_range, NULL, &job);
+    int melt = sim->state[i] == MS_P_MELT;
+    sim->vx[i] = melt ? sim->vx[i] : sim->ux[i];
+    sim->vy[i] = 0.0;
+    sim->vz[i] = melt ? sim->vz[i] : sim->uz[i];
+    if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
+        sim->vx[i] = ms_dem_gate_velocity(sim, sim->z[i]);
 }
 
-/* After the moves: the overlap projection. */
+/* After the moves: the overlap projection (its pair-list work timed as
+ * the pairs stage). */
 static int stokes_after_moves(ms_sim *sim, double *mark)
 {
-    int rc = ms_dem_project(sim);
+    int rc = ms_dem_project(sim, mark);
     ms_dem_lap(sim, MS_STAGE_CONTACTS, mark);
     return rc;
 }
@@ -147,7 +136,7 @@ static int stokes_after_moves(ms_sim *sim, double *mark)
 static const struct ms_dem_step stokes_step = {
     .positional = 1,
     .before_moves = stokes_gate_substeps,
-    .velocities = stokes_velocities,
+    .velocity = stokes_velocity,
     .after_moves = stokes_after_moves,
 };
 

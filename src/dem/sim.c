@@ -3,7 +3,8 @@
  *
  * One step, top to bottom (ms_sim_step):
  *   pair list → gate → insert → sample field and capture → the scheme's
- *   forces → its moves (velocities; gate exit, fountain) → its overlap
+ *   forces → its moves (gate substeps beside the velocities and advection;
+ *   gate exit, fountain) → its overlap
  *   resolution and pair-list refresh → stats
  * Files: gate.c (gate profile, insertion), skin.c (the bead-skin
  * interaction: what a reading of the frozen layer is told, what follows),
@@ -48,6 +49,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     if (!sim)
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory");
     memset(sim, 0, sizeof *sim);
+    sim->moves_before = SIZE_MAX;
     sim->scene = scene;
     sim->fields = fields;
     /* the plan refuses unknown parts */
@@ -130,6 +132,14 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     return MS_OK;
 }
 
+static void share_counts_free(ms_sim *sim)
+{
+    for (unsigned t = 0; t < 2; t++) {
+        free(sim->share_count[t]);
+        sim->share_count[t] = NULL;
+    }
+}
+
 void ms_sim_free(ms_sim *sim)
 {
     if (!sim)
@@ -140,8 +150,11 @@ void ms_sim_free(ms_sim *sim)
         free(sim->blk[b].active);
     }
     free(sim->gate_pairs);
+    free(sim->gate_bin_start);
+    free(sim->chunks);
     free(sim->cell_start);
     free(sim->cell_count);
+    share_counts_free(sim);
     free(sim->pa);
     free(sim->pb);
     free(sim->ga);
@@ -179,7 +192,18 @@ int ms_sim_set_workers(ms_sim *sim, unsigned n)
         return ms_error(MS_ERR_INPUT, "DEM: %u threads in a run (1 to %d)", n, MS_SIM_MAX_WORKERS);
     ms_pool_free(sim->pool);
     sim->pool = NULL;
-    return n > 1 ? ms_pool_create(n, &sim->pool) : MS_OK;
+    share_counts_free(sim);
+    if (n < 2)
+        return MS_OK;
+    /* the cell sort's counts of its second share (zero between rebuilds;
+     * the sort takes two shares at most) */
+    size_t ncell = sim->ncx * sim->ncy * sim->ncz;
+    for (unsigned t = 1; t < 2; t++)
+        if (!(sim->share_count[t] = calloc(ncell, sizeof *sim->share_count[t]))) {
+            share_counts_free(sim);
+            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the cells of %u threads", n);
+        }
+    return ms_pool_create(n, &sim->pool);
 }
 
 /* ---- the step ----------------------------------------------------------- */
@@ -283,8 +307,9 @@ static int overlap_guard(const ms_sim *sim)
                     "DEM: beads %zu and %zu overlap %.0f %% of d (limit %.0f %%) at t = %.9g s, "
                     "x = %.6g mm, z = %.6g mm; dt = %.3g s, stable step sqrt(m/k) = %.3g s (k = "
                     "%.3g N/m): lower [numerics] time_step_s or raise the stiffness (0 = the rule)",
-                    i, j, 100 * sim->max_overlap, 100 * MS_RUN_MAX_OVERLAP, sim->t, sim->x[i] * 1e3,
-                    sim->z[i] * 1e3, p->time_step_s, sqrt(p->particle_mass_kg / p->stiffness_N_m),
+                    (size_t)sim->id[i], (size_t)sim->id[j], 100 * sim->max_overlap,
+                    100 * MS_RUN_MAX_OVERLAP, sim->t, sim->x[i] * 1e3, sim->z[i] * 1e3,
+                    p->time_step_s, sqrt(p->particle_mass_kg / p->stiffness_N_m),
                     p->stiffness_N_m);
 }
 
@@ -333,8 +358,6 @@ int ms_sim_step(ms_sim *sim)
     ms_dem_lap(sim, MS_STAGE_CONTACTS, &mark);
     if (sim->bad_a >= 0)
         return overlap_guard(sim);
-    if (st->before_moves && (rc = st->before_moves(sim, dt)))
-        return rc;
     if ((rc = ms_dem_integrate(sim, dt)))
         return rc;
     ms_dem_lap(sim, MS_STAGE_INTEGRATE, &mark);
@@ -414,8 +437,9 @@ const struct ms_plan *ms_sim_plan(const ms_sim *sim) { return &sim->plan; }
 const struct ms_scene *ms_sim_scene(const ms_sim *sim) { return sim->scene; }
 size_t ms_sim_count(const ms_sim *sim) { return sim->n; }
 
-void ms_sim_particle(const ms_sim *sim, size_t i, struct ms_particle *p)
+void ms_sim_particle(const ms_sim *sim, size_t k, struct ms_particle *p)
 {
+    size_t i = sim->at[k];
     p->x_m = sim->x[i];
     p->y_m = sim->y[i];
     p->z_m = sim->z[i];

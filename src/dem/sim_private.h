@@ -56,7 +56,18 @@ struct ms_dem_pair_share {
  * order of the visits, and so the result, is the same on any number of
  * threads. */
 #define MS_DEM_BLOCKS 2
+
 #define MS_DEM_ACROSS MS_DEM_BLOCKS
+
+/* A chunk of the moves' advection (moves.c): how many of its beads wait
+ * for the pass in bead order (listed in moves_due from the chunk's first
+ * bead on), the bead it stopped at (SIZE_MAX: none) and why, and whether
+ * a bead moved half the skin. */
+struct ms_dem_chunk {
+    size_t ndue, bad;
+    const char *why;
+    int rebuild;
+};
 
 /* What one block's visits found (merged in block order). */
 struct ms_dem_found {
@@ -115,6 +126,9 @@ struct ms_dem_block {
                                               pairs die */ \
     X(uint32_t, cell, "cell", NULL)        /* cell of the reference position */ \
     X(uint32_t, tears, "tears", NULL)      /* times the flow tore it out of the skin */ \
+    X(uint32_t, id, "id", NULL)            /* the bead's number, in insertion order (what \
+                                              outputs and messages call it; its place in \
+                                              the arrays changes when they are sorted) */ \
     X(int32_t, next, "cell_next", NULL)    /* cell list chain */ \
     X(int32_t, jumped, NULL, NULL)         /* the beads teleported this step, [njumped] \
                                               (saved by the checkpoint with its count) */ \
@@ -132,7 +146,19 @@ struct ms_dem_block {
                                               step's sweeps */ \
     X(unsigned char, push_mark, NULL, NULL) /* stokes: 1 while listed in its block's \
                                               pushed */ \
-    X(int32_t, gate_beads, NULL, NULL)     /* stokes: the gate beads of a substep */
+    X(int32_t, gate_beads, NULL, NULL)     /* stokes: the gate beads of a substep */ \
+    X(double, xo, NULL, "m")               /* the moves: position before the step's \
+                                              advection */ \
+    X(double, yo, NULL, "m") \
+    X(double, zo, NULL, "m") \
+    X(int32_t, moves_due, NULL, NULL)      /* the moves: beads for the pass in bead order \
+                                              (each chunk's from its first bead on) */ \
+    X(int32_t, moves_due_gate, NULL, NULL) /* the same of the gate beads */ \
+    X(uint32_t, at, NULL, NULL)            /* bead number k is at index at[k] (id's \
+                                              inverse) */ \
+    X(double, scratch, NULL, NULL)         /* the sort's gathering buffer (8 bytes a bead) */ \
+    X(int32_t, gate_rank, NULL, NULL)      /* stokes: the gate beads' sort positions by \
+                                              strip along y (the gate's pair search) */
 
 /* One per-bead array of the table (beads.c). */
 enum ms_dem_bead_type { MS_DEM_F64, MS_DEM_U8, MS_DEM_U32, MS_DEM_I32, MS_DEM_OTHER };
@@ -152,6 +178,12 @@ static inline void **ms_dem_bead_ptr(ms_sim *sim, const struct ms_dem_bead_array
 }
 /* Free every per-bead array. */
 void ms_dem_beads_free(ms_sim *sim);
+/* The bead arrays in the order of the rebuild's sort (after cells_sort):
+ * the bead at index sorted[k] moves to index k in every array that holds
+ * a bead's state from step to step (the checkpoint's, and zwall); the
+ * lists of bead indices that live across it (jumped) are renumbered; id
+ * and at follow. The rebuild's own workspace is made anew after. */
+void ms_dem_beads_permute(ms_sim *sim);
 
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
@@ -197,6 +229,12 @@ struct ms_sim {
     MS_DEM_BEAD_ARRAYS(MS_DEM_BEAD_FIELD)
 #undef MS_DEM_BEAD_FIELD
     size_t njumped;                   /* beads teleported this step, listed in jumped */
+    struct ms_dem_chunk *chunks;      /* [cap_chunks] the moves' chunks, the gate beads' last */
+    size_t cap_chunks;
+    size_t moves_before;              /* the moves' pass in bead order is at this bead: the
+                                         beads after it are where they were before the
+                                         step's advection (xo, yo, zo; ms_dem_overlaps);
+                                         SIZE_MAX outside that pass */
 
     /* cell list of the reference positions, cells >= d + skin; epoch
      * stamps instead of clearing */
@@ -216,8 +254,13 @@ struct ms_sim {
                                          cell_start[c + 1] - 1] (the cells in reach of
                                          a bead's half stencil only) */
     uint32_t *cell_count;             /* [cells] beads per cell while sorting; 0 between */
+    uint32_t *share_count[2];         /* the same for the sort's second share ([1]; [0]
+                                         unused: cell_count), made with the pool */
     int32_t *gate_pairs;              /* [2 cap_gate_pairs] their pairs near contact */
     size_t cap_gate_pairs;
+    uint32_t *gate_bin_start;         /* [2 cap_gate_bins] the gate's pair search: where
+                                         each strip along y starts, and its cursor */
+    size_t cap_gate_bins;
 
     /* Verlet pair list: every pair closer than r_i + r_j + skin at its
      * reference positions; rebuilt when a bead has moved skin/2 (the skin
@@ -261,8 +304,9 @@ struct ms_sim {
 
 /* The step hooks of a scheme (struct ms_scheme's step), in the order the
  * step calls them (sim.c, ms_sim_step): pair list → gate → insert → sample
- * field and capture → forces → before_moves → moves (velocities, then
- * integrate's gate exits and fountain) → after_moves. NULL: nothing. */
+ * field and capture → forces → moves (before_moves beside the velocities
+ * and advection, then integrate's gate exits and fountain) → after_moves.
+ * NULL: nothing. */
 struct ms_dem_step {
     /* 1: overlaps are resolved in position after the moves; a cavity
      * bead's step velocity comes from its samples (Adams-Bashforth's
@@ -270,11 +314,13 @@ struct ms_dem_step {
     int positional;
     /* the forces of the step into fx, fy, fz (before the moves) */
     int (*forces)(ms_sim *sim);
-    /* before the moves (the stokes scheme's gate substeps) */
+    /* before the gate beads' moves (the stokes scheme's gate substeps):
+     * it moves the gate beads alone, so the other beads' moves run beside
+     * it on the run's other threads */
     int (*before_moves)(ms_sim *sim, double dt);
-    /* the step's velocity of every free bead into vx, vy, vz (per bead,
-     * at once on the run's threads) */
-    int (*velocities)(ms_sim *sim, double dt);
+    /* the step's velocity of free bead i into its vx, vy, vz, reading
+     * bead i alone (called from the moves, on any thread) */
+    void (*velocity)(ms_sim *sim, size_t i, double dt);
     /* after the moves: the pair list brought up to date for the moved
      * beads, overlaps resolved; *mark as ms_dem_lap's */
     int (*after_moves)(ms_sim *sim, double *mark);
@@ -366,14 +412,17 @@ int ms_dem_captured_at_theta(void *state, const struct ms_capture_input *in);
  * frozen layer is that isotherm). */
 double ms_dem_front_viscosity_Pa_s(const struct ms_scene *scene);
 
-/* The moves of a step of dt (moves.c): the scheme's velocities, then in
- * bead order the advection, gate exits and fountain jumps. */
+/* The moves of a step of dt (moves.c): the scheme's gate substeps
+ * (before_moves) and every bead's velocity and advection, on the run's
+ * threads, then in bead order the gate exits and fountain jumps. */
 int ms_dem_integrate(ms_sim *sim, double dt);
 
 /* The overlap projection (project.c): the stokes scheme's resolution of
  * a step's contacts and walls in position (the pair list made current,
- * Gauss-Seidel sweeps until every overlap is below the tolerance). */
-int ms_dem_project(ms_sim *sim);
+ * Gauss-Seidel sweeps until every overlap is below the tolerance); the
+ * time of its rebuilds goes to the pairs stage, the rest to contacts
+ * (*mark as ms_dem_lap's). */
+int ms_dem_project(ms_sim *sim, double *mark);
 /* The z limit of bead i for this step's sweeps (m): a radius inside the
  * gate walls, or inside the frozen surface (the mold wall where there is
  * none). */
@@ -492,6 +541,18 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
  * step's pair list), and the gate walls, until every overlap is below the
  * tolerance. */
 int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng);
+/* The gate pairs of order[0 .. ng - 1] (sorted by x) into sim->gate_pairs
+ * (*np of them): each bead against those after it within `reach` (m)
+ * along x and GATE_PAIR_REACH contact distances in space, in the order of
+ * the sort (a, then b), as one scan over the whole list lists them. With
+ * `strips` the beads after a are looked for in a's strip along y and the
+ * two beside it only (a strip is at least the reach wide; three strips at
+ * least, else one), each strip's beads in sort order, merged, so that the
+ * cost per bead does not grow with the strip's width; the pairs and their
+ * order are the whole scan's (strips = 0; test
+ * gate_pairs_by_strips_are_the_whole_scan). 0 when out of memory. */
+int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double reach, size_t *np,
+                      int strips);
 /* The threads a pass over the beads or the pairs is split over: the run's
  * pool, one below MS_DEM_SPLIT_MIN_BEADS beads. */
 static inline unsigned ms_dem_split_threads(const ms_sim *sim)

@@ -128,6 +128,11 @@ static const struct key keys[] = {
      "stokes scheme: new neighbours a bead meets per step at the cavity's largest shear rate "
      "(Smoluchowski's (8/pi) phi_v gamma dt); dt is the smaller of the two bounds; 0 = this "
      "bound off (0.025)"},
+    {"numerics", "sort_every", K_UINT, OFF(sort_every), 0, 1, 0, 1000000, 0,
+     "the bead arrays are put in the order of the cell list every this many pair-list rebuilds, "
+     "so that neighbours in space are neighbours in memory (the order of the contacts' visits "
+     "and of the jumps follows: results differ within the seeds' noise); 0 = never, insertion "
+     "order (8)"},
     {"numerics", "overlap_cap_percent", K_DOUBLE, OFF(overlap_cap), 0, 1e-2, 0, 50, 0,
      "method scheme: bead-bead overlaps above this % of d are moved back to it after each step "
      "(the stiffness rule's design overlap); 0 = the springs alone (5)"},
@@ -279,6 +284,7 @@ void ms_scene_init(struct ms_scene *s)
     s->relative_step = MS_DEFAULT_RELATIVE_STEP;
     s->collisions_per_step = MS_DEFAULT_COLLISIONS_PER_STEP;
     s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;
+    s->sort_every = MS_DEFAULT_SORT_EVERY;
     s->bins = 4;
     s->thickness_bins = MS_DEFAULT_THICKNESS_BINS;
     s->seeds = 1;

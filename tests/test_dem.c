@@ -702,6 +702,7 @@ static void bead_table(void **state)
         if (tab[k].name) {
             named++;
             assert_true(tab[k].type != MS_DEM_OTHER);
+            assert_true(tab[k].size <= sizeof(double)); /* the sort's scratch holds it */
             for (size_t j = 0; j < k; j++)
                 assert_true(!tab[j].name || strcmp(tab[j].name, tab[k].name) != 0);
         }
@@ -1108,6 +1109,33 @@ static void cell_axis_inv_is_the_division(void **state)
  * the cell list is the one inserting beads 0 .. n - 1 one by one gives:
  * every bead in the cell of ms_dem_cell_axis, each cell's chain in
  * descending index. On a strip of one cell and of several. */
+/* xorshift64's next number in [0, 1) (the tests' own dice). */
+static double next_u01(uint64_t *r)
+{
+    *r ^= *r << 13;
+    *r ^= *r >> 7;
+    *r ^= *r << 17;
+    return (double)(*r >> 11) / 9007199254740992.0;
+}
+
+/* A simulation of the steady filled channel on a strip `width` (m) wide,
+ * its insertion off, for beads placed by hand (sort_every: [numerics]
+ * sort_every); the scene *sc is the caller's, as the simulation borrows it. */
+static ms_sim *hand_placed(struct ms_scene *sc, double width, unsigned sort_every,
+                           ms_fields **fields)
+{
+    struct tu_field f = steady_filled;
+    *fields = steady_case(&f, sc);
+    sc->strip_width_m = width;
+    sc->end_time_s = 0.01;
+    sc->sort_every = sort_every;
+    ms_sim *sim;
+    if (ms_sim_create(sc, *fields, &sim))
+        fail_msg("%s", ms_error_message());
+    ms_sim_set_insertion(sim, 0);
+    return sim;
+}
+
 /* [numerics] sort_every: a rebuild that sorts puts the bead arrays in the
  * order of the cell list (cells ascending), every bead's state moving with
  * it, its number (id) kept: ms_sim_particle(k) is bead k before and after,
@@ -1118,27 +1146,19 @@ static void sorted_beads_keep_their_numbers(void **state)
     (void)state;
     const unsigned every[] = {1, 0, 3};
     for (size_t e = 0; e < sizeof every / sizeof every[0]; e++) {
-        struct tu_field f = steady_filled;
         struct ms_scene sc;
-        ms_fields *fields = steady_case(&f, &sc);
-        sc.strip_width_m = 1.0e-3;
-        sc.end_time_s = 0.01;
-        sc.sort_every = every[e];
-        ms_sim *sim;
-        if (ms_sim_create(&sc, fields, &sim))
-            fail_msg("%s", ms_error_message());
-        ms_sim_set_insertion(sim, 0);
+        ms_fields *fields;
+        ms_sim *sim = hand_placed(&sc, 1.0e-3, every[e], &fields);
         const struct ms_plan *p = ms_sim_plan(sim);
         uint64_t r = 0xD1B54A32D192ED03u + e;
-#define NEXT_U01() (r ^= r << 13, r ^= r >> 7, r ^= r << 17, (double)(r >> 11) / 9007199254740992.0)
         size_t nb = 800;
         double *want = malloc(3 * nb * sizeof *want);
         assert_non_null(want);
         for (size_t b = 0; b < nb; b++) {
-            double x = 1.4e-3 - NEXT_U01() * 1.6e-3;
+            double x = 1.4e-3 - next_u01(&r) * 1.6e-3;
             double half = 0.5 * (x < 0 ? p->gate_thickness_m : p->thickness_m);
-            double y = NEXT_U01() * sc.strip_width_m;
-            double z = (2.0 * NEXT_U01() - 1.0) * half;
+            double y = next_u01(&r) * sc.strip_width_m;
+            double z = (2.0 * next_u01(&r) - 1.0) * half;
             assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
             sim->tears[b] = (uint32_t)(3 * b + 1);
             sim->held[b] = 0.5 * (double)b;
@@ -1146,7 +1166,6 @@ static void sorted_beads_keep_their_numbers(void **state)
             want[3 * b + 1] = y;
             want[3 * b + 2] = z;
         }
-#undef NEXT_U01
         const int32_t jumped[] = {5, 100, 799};
         sim->njumped = 3;
         memcpy(sim->jumped, jumped, sizeof jumped);
@@ -1199,26 +1218,18 @@ static void gate_pairs_by_strips_are_the_whole_scan(void **state)
     (void)state;
     const double widths[] = {0.5e-3, 1.2e-3, 6.0e-3};
     for (size_t w = 0; w < sizeof widths / sizeof widths[0]; w++) {
-        struct tu_field f = steady_filled;
         struct ms_scene sc;
-        ms_fields *fields = steady_case(&f, &sc);
-        sc.strip_width_m = widths[w];
-        sc.end_time_s = 0.01;
-        ms_sim *sim;
-        if (ms_sim_create(&sc, fields, &sim))
-            fail_msg("%s", ms_error_message());
-        ms_sim_set_insertion(sim, 0);
+        ms_fields *fields;
+        ms_sim *sim = hand_placed(&sc, widths[w], MS_DEFAULT_SORT_EVERY, &fields);
         const struct ms_plan *p = ms_sim_plan(sim);
         uint64_t r = 0xA0761D6478BD642Fu + w;
-#define NEXT_U01() (r ^= r << 13, r ^= r >> 7, r ^= r << 17, (double)(r >> 11) / 9007199254740992.0)
         size_t nb = (size_t)(2500.0 * widths[w] / 1e-3) + 100;
         for (size_t b = 0; b < nb; b++) {
-            double x = -p->gate_length_m * NEXT_U01();
-            double y = NEXT_U01() * sc.strip_width_m;
-            double z = (2.0 * NEXT_U01() - 1.0) * (0.5 * p->gate_thickness_m - p->radius_m);
+            double x = -p->gate_length_m * next_u01(&r);
+            double y = next_u01(&r) * sc.strip_width_m;
+            double z = (2.0 * next_u01(&r) - 1.0) * (0.5 * p->gate_thickness_m - p->radius_m);
             assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
         }
-#undef NEXT_U01
         /* sorted by x (then index), as ms_dem_project_gate sorts them */
         int32_t *order = malloc(nb * sizeof *order);
         assert_non_null(order);
@@ -1255,31 +1266,23 @@ static void rebuild_finds_the_brute_force_pairs(void **state)
     (void)state;
     const double widths[] = {0.35e-3, 1.0e-3, 1.3e-3};
     for (size_t w = 0; w < sizeof widths / sizeof widths[0]; w++) {
-        struct tu_field f = steady_filled;
         struct ms_scene sc;
-        ms_fields *fields = steady_case(&f, &sc);
-        sc.strip_width_m = widths[w];
-        sc.end_time_s = 0.01;
-        ms_sim *sim;
-        if (ms_sim_create(&sc, fields, &sim))
-            fail_msg("%s", ms_error_message());
-        ms_sim_set_insertion(sim, 0);
+        ms_fields *fields;
+        ms_sim *sim = hand_placed(&sc, widths[w], MS_DEFAULT_SORT_EVERY, &fields);
         assert_true(w == 0 ? sim->ncy == 1 : sim->ncy >= 3);
         const struct ms_plan *p = ms_sim_plan(sim);
         uint64_t r = 0x9E3779B97F4A7C15u + w;
-#define NEXT_U01() (r ^= r << 13, r ^= r >> 7, r ^= r << 17, (double)(r >> 11) / 9007199254740992.0)
         size_t nb = 1500;
         for (size_t b = 0; b < nb; b++) {
             /* dense, across the gate exit and both periodic edges */
-            double x = -0.3e-3 + NEXT_U01() * 1.6e-3;
+            double x = -0.3e-3 + next_u01(&r) * 1.6e-3;
             double half = 0.5 * (x < 0 ? p->gate_thickness_m : p->thickness_m);
-            double y = NEXT_U01() * sc.strip_width_m;
-            double z = (2.0 * NEXT_U01() - 1.0) * half;
+            double y = next_u01(&r) * sc.strip_width_m;
+            double z = (2.0 * next_u01(&r) - 1.0) * half;
             assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
-            if (NEXT_U01() < 0.3)
+            if (next_u01(&r) < 0.3)
                 sim->state[b] = MS_P_FROZEN;
         }
-#undef NEXT_U01
         /* positions off the references, as after a step */
         for (size_t i = 0; i < nb; i += 7)
             sim->x[i] += 0.01e-3;

@@ -342,8 +342,9 @@ MS_API int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, 
 MS_API void ms_sim_free(ms_sim *sim);
 
 /* Threads inside one run (1 to MS_SIM_MAX_WORKERS; 1 by default): the
- * field samples and capture tests, the walls and the velocities of a
- * step, and the pair search of a pair-list rebuild are split over them by
+ * field samples and capture tests, the walls, the velocities and the
+ * advection of a step (the stokes gate substeps beside it), and the cell
+ * sort and pair search of a pair-list rebuild are split over them by
  * bead; the pair visits (the stokes scheme's sweeps, the method's forces)
  * over two blocks of cell columns, then the pairs across. The result is
  * the same bytes for any number (two or more use two for the pairs). */

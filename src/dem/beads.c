@@ -74,8 +74,7 @@ void ms_dem_beads_permute(ms_sim *sim)
         if (!table[k].name && table[k].offset != offsetof(struct ms_sim, zwall))
             continue;
         char *a = *ms_dem_bead_ptr(sim, &table[k]);
-        size_t sz = table[k].size;
-        _Static_assert(sizeof(double) >= sizeof(uint32_t), "the buffer holds any state element");
+        size_t sz = table[k].size; /* at most 8: scratch holds 8 bytes a bead (test bead_table) */
         switch (sz) { /* the gather with the element size known */
         case 8:
             for (size_t i = 0; i < n; i++)

@@ -61,8 +61,8 @@ static const char *const LOST_NONFINITE = "reached a non-finite position",
                          *const LOST_MOLD_WALL = "went through a mold wall",
                          *const LOST_END_WALL = "went through the end wall";
 
-/* The advection of bead i at its scheme's velocity (its old position kept
- * in xo, yo, zo) and the checks on its new place. Returns 1 when the bead
+/* The advection of bead i at the velocity its scheme gave it this step
+ * (its old position kept in xo, yo, zo) and the checks on its new place. Returns 1 when the bead
  * needs a jump or a check on the front (the pass in bead order,
  * jump_bead), 0 when its move is done; *why set (the rest undone) when it
  * is lost. Reads and writes bead i only. */
@@ -75,7 +75,6 @@ static int advect_bead(ms_sim *sim, const struct moves *m, size_t i, int *rebuil
     sim->zo[i] = sim->z[i];
     if (sim->state[i] == MS_P_FROZEN)
         return 0;
-    sim->scheme->step->velocity(sim, i, m->dt);
     double v[3] = {sim->vx[i], sim->vy[i], sim->vz[i]};
     double h = m->dt; /* this bead's step: a gate bead's last substep in the stokes scheme */
     if (sim->state[i] == MS_P_GATE && sim->plan.gate_substeps > 1)
@@ -122,6 +121,11 @@ static void advect_chunk(ms_sim *sim, const struct moves *m, size_t lo, size_t h
     int rebuild = 0;
     size_t k = 0;
     c->bad = SIZE_MAX;
+    /* the chunk's velocities first, then its advection: two short loops
+     * over a few arrays each stream better than one over all of them */
+    for (size_t i = lo; i < hi; i++)
+        if (sim->state[i] != MS_P_FROZEN && !(skip_gate && sim->state[i] == MS_P_GATE))
+            sim->scheme->step->velocity(sim, i, m->dt);
     for (size_t i = lo; i < hi; i++) {
         if (skip_gate && sim->state[i] == MS_P_GATE)
             continue;
@@ -173,6 +177,7 @@ static void moves_thread(void *ctx, unsigned t, unsigned n)
             for (size_t i = 0; i < sim->n; i++) {
                 if (sim->state[i] != MS_P_GATE)
                     continue;
+                sim->scheme->step->velocity(sim, i, job->dt);
                 const char *why = NULL;
                 int r = advect_bead(sim, job->m, i, &rebuild, &why);
                 if (why) {

@@ -250,15 +250,26 @@ static uint32_t *share_counts(ms_sim *sim, unsigned t)
     return t == 0 ? sim->cell_count : sim->share_count[t];
 }
 
+/* The beads *lo .. *hi - 1 of the sort's share t of the run's n threads
+ * (two shares at most); 0 for a thread beyond them. */
+static int sort_share(const ms_sim *sim, unsigned t, unsigned n, size_t *lo, size_t *hi)
+{
+    if (t >= 2)
+        return 0;
+    n = n < 2 ? n : 2;
+    *lo = sim->n * t / n;
+    *hi = sim->n * (t + 1) / n;
+    return 1;
+}
+
 /* Share t: the beads' cells and the reference positions; their counts. */
 static void sort_cells(void *ctx, unsigned t, unsigned n)
 {
     struct sort_job *job = ctx;
     ms_sim *sim = job->sim;
-    if (t >= 2)
+    size_t lo, hi, ny = sim->ncy, nz = sim->ncz;
+    if (!sort_share(sim, t, n, &lo, &hi))
         return;
-    n = n < 2 ? n : 2;
-    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n, ny = sim->ncy, nz = sim->ncz;
     size_t col = ny * nz, cxmin = sim->ncx, cxmax = 0;
     double xlo = -sim->plan.gate_length_m, zlo = -0.5 * sim->plan.thickness_m;
     uint32_t *count = share_counts(sim, t);
@@ -290,10 +301,9 @@ static void sort_place(void *ctx, unsigned t, unsigned n)
 {
     struct sort_job *job = ctx;
     ms_sim *sim = job->sim;
-    if (t >= 2)
+    size_t lo, hi;
+    if (!sort_share(sim, t, n, &lo, &hi))
         return;
-    n = n < 2 ? n : 2;
-    size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
     const uint32_t *start = sim->cell_start;
     uint32_t *count = share_counts(sim, t);
     if (t == 0) {

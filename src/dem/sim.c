@@ -198,11 +198,8 @@ int ms_sim_set_workers(ms_sim *sim, unsigned n)
     /* the cell sort's counts of its second share (zero between rebuilds;
      * the sort takes two shares at most) */
     size_t ncell = sim->ncx * sim->ncy * sim->ncz;
-    for (unsigned t = 1; t < 2; t++)
-        if (!(sim->share_count[t] = calloc(ncell, sizeof *sim->share_count[t]))) {
-            share_counts_free(sim);
-            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the cells of %u threads", n);
-        }
+    if (!(sim->share_count[1] = calloc(ncell, sizeof *sim->share_count[1])))
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the cells of %u threads", n);
     return ms_pool_create(n, &sim->pool);
 }
 

@@ -235,8 +235,8 @@ int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
  *
  * On the run's threads, with two shares of the beads at most (lo .. hi -
  * 1, in bead order) and their own counts (cell_count for share 0,
- * share_count[1] for share 1): the cells and counts, then (one thread)
- * the starts and the placing (one thread), then the chains. Share 1's beads (the
+ * share_count[1] for share 1): the cells and counts, then on one thread
+ * the starts and the placing, then the chains. Share 1's beads (the
  * higher indices) take the bottom of each cell's range, share 0's the
  * top, so that any split gives the one order above; each places from its
  * end of the range and so takes its counts back to zero. */

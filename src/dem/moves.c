@@ -112,11 +112,19 @@ static int advect_bead(ms_sim *sim, const struct moves *m, size_t i, int *rebuil
  * substeps takes fewer). */
 #define MOVES_CHUNK 2048
 
-/* The advection of beads lo .. hi - 1 (the gate beads left out when
- * `skip_gate`): the ones for the pass in bead order listed in due[0 ..],
- * in bead order; it stops at a lost bead (c->bad, c->why). */
-static void advect_chunk(ms_sim *sim, const struct moves *m, size_t lo, size_t hi, int skip_gate,
-                         int32_t *due, struct ms_dem_chunk *c)
+/* Which beads a pass of the advection takes. */
+enum moves_beads { MOVES_ALL, MOVES_NOT_GATE, MOVES_GATE };
+
+static int moves_takes(const ms_sim *sim, size_t i, enum moves_beads which)
+{
+    return which == MOVES_ALL || (sim->state[i] == MS_P_GATE) == (which == MOVES_GATE);
+}
+
+/* The advection of those of beads lo .. hi - 1 that `which` takes: the
+ * ones for the pass in bead order listed in due[0 ..], in bead order; it
+ * stops at a lost bead (c->bad, c->why). */
+static void advect_chunk(ms_sim *sim, const struct moves *m, size_t lo, size_t hi,
+                         enum moves_beads which, int32_t *due, struct ms_dem_chunk *c)
 {
     int rebuild = 0;
     size_t k = 0;
@@ -124,10 +132,10 @@ static void advect_chunk(ms_sim *sim, const struct moves *m, size_t lo, size_t h
     /* the chunk's velocities first, then its advection: two short loops
      * over a few arrays each stream better than one over all of them */
     for (size_t i = lo; i < hi; i++)
-        if (sim->state[i] != MS_P_FROZEN && !(skip_gate && sim->state[i] == MS_P_GATE))
+        if (sim->state[i] != MS_P_FROZEN && moves_takes(sim, i, which))
             sim->scheme->step->velocity(sim, i, m->dt);
     for (size_t i = lo; i < hi; i++) {
-        if (skip_gate && sim->state[i] == MS_P_GATE)
+        if (!moves_takes(sim, i, which))
             continue;
         const char *why = NULL;
         int r = advect_bead(sim, m, i, &rebuild, &why);
@@ -166,37 +174,19 @@ static void moves_thread(void *ctx, unsigned t, unsigned n)
     struct moves_job *job = ctx;
     ms_sim *sim = job->sim;
     if (t == 0 && job->gate_apart) {
+        /* the gate substeps, then the gate beads (chunk record nchunks) */
         job->rc = sim->scheme->step->before_moves(sim, job->dt);
-        struct ms_dem_chunk *c = &sim->chunks[job->nchunks];
-        c->ndue = 0;
-        c->bad = SIZE_MAX;
-        c->rebuild = 0;
-        if (!job->rc) {
-            /* the gate beads, in bead order */
-            int rebuild = 0;
-            for (size_t i = 0; i < sim->n; i++) {
-                if (sim->state[i] != MS_P_GATE)
-                    continue;
-                sim->scheme->step->velocity(sim, i, job->dt);
-                const char *why = NULL;
-                int r = advect_bead(sim, job->m, i, &rebuild, &why);
-                if (why) {
-                    c->bad = i;
-                    c->why = why;
-                    break;
-                }
-                if (r)
-                    sim->moves_due_gate[c->ndue++] = (int32_t)i;
-            }
-            c->rebuild = rebuild;
-        }
+        if (!job->rc)
+            advect_chunk(sim, job->m, 0, sim->n, MOVES_GATE, sim->moves_due_gate,
+                         &sim->chunks[job->nchunks]);
     }
     for (;;) {
         size_t k = atomic_fetch_add_explicit(&job->next, 1, memory_order_relaxed);
         if (k >= job->nchunks)
             break;
         size_t lo = k * MOVES_CHUNK, hi = lo + MOVES_CHUNK < sim->n ? lo + MOVES_CHUNK : sim->n;
-        advect_chunk(sim, job->m, lo, hi, job->gate_apart, sim->moves_due + lo, &sim->chunks[k]);
+        advect_chunk(sim, job->m, lo, hi, job->gate_apart ? MOVES_NOT_GATE : MOVES_ALL,
+                     sim->moves_due + lo, &sim->chunks[k]);
     }
 }
 

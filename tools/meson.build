@@ -16,6 +16,9 @@ thermal_fill = executable('thermal_fill', 'thermal_fill.c', ms_commit_h,
   dependencies : [fillmodel_dep],
   install : false)
 
+# The machine's memory bandwidth (docs/performance.md, the pairs stage's floor).
+bench_bandwidth = executable('bench_bandwidth', 'bench_bandwidth.c', install : false)
+
 bench_import = executable('bench_import', 'bench_import.c',
   include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep],

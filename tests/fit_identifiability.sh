@@ -76,9 +76,12 @@ sys.exit(bad)
 PY
 }
 
-# 1. one key: numerics.tearout_hold_c = 2
+# 1. one key: numerics.tearout_hold_c = 2, two seeds (with one, a left-out
+# case's prediction, one run of a chaotic DEM on ~300 beads a quarter,
+# jittered its RMSE by a third between the refits below: the roll in one
+# implicit step, docs/tearout.md)
 sheet "$tmp/one.csv" 26000 numerics.tearout_hold_c=2
-campaign_with "$tmp/one.csv" > "$tmp/one.ini"
+campaign_with "$tmp/one.csv" | sed "s/^seeds = 1$/seeds = 2/" > "$tmp/one.ini"
 # (with leave-one-out, the evaluations' CSV and the plot)
 "$moldseg" fit "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 --jobs 2 --quiet \
     --holdout loo --json "$tmp/one.json" --csv "$tmp/one_evaluations.csv" \

@@ -1421,7 +1421,7 @@ static double rate_capture_time(double t_ramp, double dt, double *roll_m_s)
  * the thickness over t_ramp (stokes), under `capture` with the balance's
  * front resistance hold_c: the capture time (-1: never), and the bead at
  * the end. */
-static double skin_single_bead(const char *capture, double hold_c, double t_ramp,
+static double skin_single_bead(const char *capture, double hold_c, double t_ramp, int steps,
                                struct ms_particle *end)
 {
     struct tu_field f = {.L = 0.02, .H = 2e-3, .q = 2.5e-4, .n = 0.5, .f0 = 0.0, .ff = 0.2,
@@ -1431,7 +1431,7 @@ static double skin_single_bead(const char *capture, double hold_c, double t_ramp
     struct ms_scene sc;
     tu_scene(&sc, &f);
     sc.end_time_s = t_ramp;
-    sc.time_step_s = t_ramp / 800;
+    sc.time_step_s = t_ramp / steps;
     strcpy(sc.scheme, "stokes");
     strcpy(sc.capture, capture);
     sc.tearout_hold_c = hold_c;
@@ -1457,8 +1457,9 @@ static double skin_single_bead(const char *capture, double hold_c, double t_ramp
  * a front far more viscous than the melt (C_h = 1e6) holds it as engulf
  * does, at the same time within a step; a front as fluid as nothing
  * (C_h = 1e-6) lets the flow roll it out, and it rides at the surface
- * (within the surface band), moved along the flow by the roll, as the wall
- * reading's bead does. The wall reading never embeds it. The front's
+ * (within the surface band) where the wall reading's bead is held, moved
+ * along the flow by the roll, the same for a step 4 times finer. The wall
+ * reading never embeds it. The front's
  * speed decides too: the same fluid front 40 times faster outruns the
  * roll and captures. */
 static void balance_single_bead(void **state)
@@ -1466,25 +1467,32 @@ static void balance_single_bead(void **state)
     (void)state;
     double r = 62.5e-6, t_ramp = 0.5; /* s grows 0.2 mm in 0.5 s: 0.4 mm/s */
     struct ms_particle pe, pb, pw, pf;
-    double t_engulf = skin_single_bead("engulf", 1.0, t_ramp, &pe);
+    double t_engulf = skin_single_bead("engulf", 1.0, t_ramp, 800, &pe);
     /* engulf: captured once e = s >= theta r: at s = r, t = r / (ds/dt) */
     assert_true(t_engulf > 0);
     assert_near(t_engulf, r / (0.2e-3 / t_ramp), 2 * t_ramp / 800 + 1e-12);
-    double t_stiff = skin_single_bead("balance", 1e6, t_ramp, &pb);
+    double t_stiff = skin_single_bead("balance", 1e6, t_ramp, 800, &pb);
     assert_near(t_stiff, t_engulf, 1.5 * t_ramp / 800);
     /* a fluid front: rolled out, riding at the surface at the end */
-    assert_true(skin_single_bead("balance", 1e-6, t_ramp, &pf) < 0);
+    assert_true(skin_single_bead("balance", 1e-6, t_ramp, 800, &pf) < 0);
     assert_int_equal(pf.state, MS_P_MELT);
     double surface = 1e-3 - 0.2e-3;
     assert_true(fabs(pf.z_m) + r > surface);                         /* touching */
     assert_true(fabs(pf.z_m) + r - surface < MS_SKIN_SURFACE_BAND * r); /* at the surface */
     /* the wall reading: never inside, the same place across */
-    assert_true(skin_single_bead("wall", 1.0, t_ramp, &pw) < 0);
+    assert_true(skin_single_bead("wall", 1.0, t_ramp, 800, &pw) < 0);
     assert_true(fabs(pw.z_m) + r - surface < 1e-3 * r);
     /* the fluid front's limit is the wall's: the same place across */
     assert_near(pf.z_m, pw.z_m, 0.02 * r);
+    /* the roll, not the melt, carries it along the flow while it touches,
+     * and how far does not depend on the step: 4 times finer moves it by
+     * 0.2 % of its travel (the explicit roll's move grew as dt^-1/2) */
+    struct ms_particle fine;
+    assert_true(skin_single_bead("balance", 1e-6, t_ramp, 3200, &fine) < 0);
+    assert_near(fine.x_m, pf.x_m, 0.005 * (pf.x_m - 5e-3));
+    assert_near(fine.z_m, pf.z_m, 0.02 * r);
     /* the fluid front 40 times faster outruns the roll: captured */
-    assert_true(skin_single_bead("balance", 1e-6, t_ramp / 40, &pf) > 0);
+    assert_true(skin_single_bead("balance", 1e-6, t_ramp / 40, 800, &pf) > 0);
 }
 
 /* A bead half a radius into a steady frozen layer (no front speed): the

@@ -277,6 +277,71 @@ static void monotone(void **state)
     }
 }
 
+/* The roll of a touching bead over T, cut into steps of dt as the balance
+ * reading cuts it (src/dem/capture_balance.c): each step the front embeds
+ * it by ds/dt dt (or, from the surface, for the time since it reached
+ * it), then ms_dem_tearout_roll_end_m rolls it back; x sums the roll's
+ * move along the flow, Omega(y) (r - y) tau. The depth at the end. */
+static double roll_over(struct ms_tearout_input in, double T, double dt, double *x)
+{
+    double r = in.radius_m, s = in.front_speed_m_s, e = 0.0;
+    long n = lround(T / dt);
+    *x = 0.0;
+    for (long k = 0; k < n; k++) {
+        e += s * dt;
+        double tau = s * dt > e ? e / s : dt;
+        in.embed_m = e;
+        double y = ms_dem_tearout_roll_end_m(&in, tau);
+        assert_true(y >= 0.0 && y <= e);
+        double omega = ms_dem_tearout_flow_moment_N_m(in.melt_viscosity_Pa_s, in.shear_rate_1_s,
+                                                      r, y) / ms_dem_tearout_hold_N_m_s(&in, y);
+        *x += omega * (r - y) * tau;
+        e = y;
+    }
+    return e;
+}
+
+/* What the roll does over a time does not depend on how the time is cut
+ * into steps. The hand-computed case's bead at the surface rides at e_1
+ * (v_out(e_1) = ds/dt, 0.0424 um) and rolls downstream at Omega(e_1)
+ * (r - e_1) = 11.669 mm/s, for steps from 1 ms (6 times the roll's whole
+ * time from e_c, the explicit step's swing between e and 0) down to 1 us;
+ * and from half a radius deep with the front held still it reaches the
+ * surface in the closed form's time. */
+static void roll_does_not_depend_on_the_step(void **state)
+{
+    (void)state;
+    struct ms_tearout_input in = hand_case(0.0);
+    double r = in.radius_m, e1 = decide(&in).ride_embed_m, T = 0.02;
+    in.embed_m = e1;
+    double omega1 = ms_dem_tearout_flow_moment_N_m(537.0, 187.3, r, e1) /
+                    ms_dem_tearout_hold_N_m_s(&in, e1);
+    double x_ride = omega1 * (r - e1) * T;
+    assert_near(x_ride, 11.669e-3 * T, 0.001e-3 * T);
+    for (double dt = 1e-3; dt > 0.9e-6; dt /= 10) {
+        double x, e = roll_over(in, T, dt, &x);
+        assert_near(e, e1, 1e-3 * e1);
+        assert_near(x, x_ride, 0.01 * x_ride);
+    }
+    /* torn out from half a radius deep, no front: at e <= 0.01 r after the
+     * closed form's time from 0.5 r to 0.01 r, within 1 % */
+    in.front_speed_m_s = 0.0;
+    in.embed_m = 0.5 * r;
+    double t_half = ms_dem_tearout_time_s(&in);
+    in.embed_m = 0.01 * r;
+    double t_out = t_half - ms_dem_tearout_time_s(&in), dt = t_out / 2000, t = 0.0, e = 0.5 * r;
+    while (e > 0.01 * r) {
+        in.embed_m = e;
+        e = ms_dem_tearout_roll_end_m(&in, dt);
+        t += dt;
+    }
+    assert_near(t, t_out, 0.01 * t_out);
+    /* nothing turns it: it stays */
+    in.shear_rate_1_s = 0.0;
+    in.embed_m = 0.3 * r;
+    assert_near(ms_dem_tearout_roll_end_m(&in, 1.0), 0.3 * r, 0);
+}
+
 static void cross_wlf(void **state)
 {
     (void)state;
@@ -328,6 +393,7 @@ int main(void)
         cmocka_unit_test(limit_wall),
         cmocka_unit_test(lands_downstream),
         cmocka_unit_test(monotone),
+        cmocka_unit_test(roll_does_not_depend_on_the_step),
         cmocka_unit_test(cross_wlf),
         cmocka_unit_test(refuses_bad_inputs),
     };

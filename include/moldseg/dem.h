@@ -221,9 +221,11 @@ struct ms_capture_input {
     double dt_s;
     double *held_m;                  /* the bead's own memory of the rule (its units), in/out */
     /* out, with MS_CAPTURE_TORN or _ROLLED: where the bead lands, its
-     * centre moved by dx along the flow (m, signed) and ending `height`
-     * above the frozen surface on the melt side (m) */
-    double *landing_dx_m, *landing_height_m;
+     * centre moved by dx along the flow (m, signed; the bead's own move
+     * in the mold's frame) and ending `height` above the frozen surface on
+     * the melt side (m), after rolling for roll_time (s, at most dt_s):
+     * for that time the roll, not the melt, moves it along the flow */
+    double *landing_dx_m, *landing_height_m, *roll_time_s;
 };
 /* What a capture rule decides for a bead this step. */
 enum ms_capture_outcome {

@@ -1,21 +1,24 @@
 /* moldseg — the `balance` reading, the default (docs/method.md "The
  * readings of the frozen layer", docs/tearout.md): the frozen surface is
- * no wall; a bead moves with the melt around it and the front embeds it
- * as it passes. The flow's moment about the downstream rim of its contact
- * disc, resisted by the viscous front around the embedded cap and the melt
- * around the rest, rolls it back out at v_out(e) (src/dem/tearout.c), so
- * that while it touches its embedding obeys
+ * no wall; a free bead moves with the melt around it and the front embeds
+ * it as it passes. The flow's moment about the downstream rim of its
+ * contact disc (that on a bead at rest), resisted by the viscous front
+ * around the embedded cap and the melt around the rest, turns it about the
+ * rim at Omega = M / R and lifts it back out at v_out(e) = a Omega
+ * (src/dem/tearout.c), so that while it touches its embedding obeys
  *
  *   de/dt = ds/dt - v_out(e):
  *
  * the front's advance is in the bead's own frozen thickness (the field),
- * the roll is this rule's: each step the bead is turned about the rim by
- * Omega dt, its centre lifted by v_out dt towards the core and moved
- * Omega (r - e) dt along the flow (at most back to touching). Where the
- * front outruns the roll at every depth the bead sinks to theta r and is
+ * the roll is this rule's, over the time the bead touched in the last step
+ * in one implicit step (ms_dem_tearout_roll_end_m: the roll settles far
+ * faster than a step); the turn about the rim is the bead's whole motion
+ * while it touches, its centre moved Omega (r - y) tau along the flow
+ * (skin.c takes the melt's advection over that time off). Where the front
+ * outruns the roll at every depth the bead sinks to theta r and is
  * captured; else it rides at the surface, at the depth e_1 where the two
- * rates are equal. One evaluation of the balance a touching bead and step;
- * the crossings ms_dem_tearout_decide finds are where this settles. */
+ * rates are equal; the crossings ms_dem_tearout_decide finds are where
+ * this settles. */
 #include "dem/sim_private.h"
 
 #include "dem/tearout.h"
@@ -69,23 +72,35 @@ static int balance_captured(void *state, const struct ms_capture_input *in)
         .hold_c = st->hold_c,
         .melt_c = st->melt_c,
     };
+    double s = ti.front_speed_m_s, tau = in->dt_s;
+    if (s * tau > e)
+        tau = e / s; /* the front reached it within the step */
+    *in->roll_time_s = tau;
     double v = ms_dem_tearout_rollout_speed_m_s(&ti, e);
-    if (!(v > 0.0))
-        return MS_CAPTURE_FREE; /* nothing turns it: the front embeds it */
-    double hold = ms_dem_tearout_hold_N_m_s(&ti, e);
-    double omega = ms_dem_tearout_flow_moment_N_m(ti.melt_viscosity_Pa_s, ti.shear_rate_1_s, r,
-                                                  e) / hold; /* 1/s, signed as the flow */
-    double lift = fmin(v * in->dt_s, e);                  /* back to touching at most */
+    if (!(v > 0.0)) {
+        /* nothing turns it (a front held rigid, no shear): it stays where
+         * the front holds it, as a bead that rolls ever so slowly does */
+        *in->landing_dx_m = 0.0;
+        *in->landing_height_m = r - e;
+        return MS_CAPTURE_ROLLED;
+    }
     int deep = e > MS_SKIN_SURFACE_BAND * r;
     int torn = deep && v > ti.front_speed_m_s && *in->held_m == 0.0;
     if (!deep)
         *in->held_m = 0.0;
     else if (torn)
         *in->held_m = 1.0;
-    /* the turn about the rim: the centre's height over the surface grows
-     * by the lift, its x by Omega (r - e) dt, the rim's lever (rolling) */
-    *in->landing_dx_m = omega * (r - e) * (lift / v);
-    *in->landing_height_m = r - e + lift;
+    /* the roll over the time the bead touched in the last step (all of it,
+     * or since the front reached it), in one implicit step: where it ends,
+     * and its turn about the rim, the centre's height over the surface
+     * r - y and its x moved by Omega(y) (r - y) tau, the rim's lever
+     * (rolling) */
+    double y = ms_dem_tearout_roll_end_m(&ti, tau);
+    double omega = ms_dem_tearout_flow_moment_N_m(ti.melt_viscosity_Pa_s, ti.shear_rate_1_s, r,
+                                                  y) /
+                   ms_dem_tearout_hold_N_m_s(&ti, y); /* 1/s, signed as the flow */
+    *in->landing_dx_m = omega * (r - y) * tau;
+    *in->landing_height_m = r - y;
     return torn ? MS_CAPTURE_TORN : MS_CAPTURE_ROLLED;
 }
 

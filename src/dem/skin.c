@@ -91,7 +91,7 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final)
         if (rc)
             return rc;
     }
-    double dx = 0.0, height = NAN;
+    double dx = 0.0, height = NAN, roll_time = 0.0;
     struct ms_capture_input in = {
         .embed_m = e,
         .radius_m = r,
@@ -105,6 +105,7 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final)
         .held_m = &sim->held[i],
         .landing_dx_m = &dx,
         .landing_height_m = &height,
+        .roll_time_s = &roll_time,
     };
     int outcome = sim->capture->captured(sim->capture_state, &in);
     switch (outcome) {
@@ -122,7 +123,15 @@ int ms_dem_skin_test(ms_sim *sim, size_t i, double s_old, int final)
          * any move (a rebuild past half the skin) */
         double zc = ms_frozen_surface_m(H, s) - (isfinite(height) ? fmin(height, r) : r);
         sim->z[i] = copysign(fmax(0.0, zc), sim->z[i]);
-        sim->x[i] = fmin(sim->x[i] + dx, p->length_m - ms_dem_margin(sim, i));
+        /* the roll about the rim is the bead's whole motion along the flow
+         * while it touches (the flow's moment is that on a bead at rest,
+         * docs/tearout.md): the melt's advection at its centre over that
+         * time, which the moves give it, is taken off. The shear rate is
+         * a magnitude: the roll goes the melt's way. Not upstream past a
+         * radius off the gate's shoulder. */
+        double moved = copysign(dx, sim->ux[i]) - sim->ux[i] * roll_time;
+        double x = fmax(sim->x[i] + moved, fmin(sim->x[i], r));
+        sim->x[i] = fmin(x, p->length_m - ms_dem_margin(sim, i));
         sim->tears[i] += outcome == MS_CAPTURE_TORN;
         break;
     }

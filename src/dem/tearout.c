@@ -97,6 +97,49 @@ double ms_dem_tearout_rollout_speed_m_s(const struct ms_tearout_input *in, doubl
     return a * fabs(m) / hold;
 }
 
+/* |Omega| = |M| / R at depth y (1/s; 0 where the front holds it rigidly). */
+static double roll_rate(const struct ms_tearout_input *in, double y)
+{
+    double hold = ms_dem_tearout_hold_N_m_s(in, y);
+    if (isinf(hold))
+        return 0.0;
+    return fabs(ms_dem_tearout_flow_moment_N_m(in->melt_viscosity_Pa_s, in->shear_rate_1_s,
+                                               in->radius_m, y)) / hold;
+}
+
+double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s)
+{
+    double r = in->radius_m, e = fmin(in->embed_m, 2.0 * r);
+    if (!(e > 0.0))
+        return 0.0;
+    if (!(tau_s > 0.0))
+        return e;
+    /* y + tau sqrt(y) w(y) = e, w = sqrt(2r - y) |Omega(y)| (v_out = sqrt(y) w):
+     * with w held, a quadratic in sqrt(y); w changes slowly with y, so a few
+     * of these steps converge, each kept inside the bracket [lo, hi] where
+     * h(y) = y + tau v_out(y) - e changes sign (bisection where one leaves
+     * it; h(0) = -e < 0 <= h(e)) */
+    double lo = 0.0, hi = e, y = e;
+    for (int it = 0; it < 100; it++) {
+        double w = sqrt(2.0 * r - y) * roll_rate(in, y);
+        double h = y + tau_s * sqrt(y) * w - e;
+        if (h == 0.0)
+            return y; /* also where nothing turns it at e */
+        if (h > 0.0)
+            hi = y;
+        else
+            lo = y;
+        double b = tau_s * w, q = 2.0 * e / (b + sqrt(b * b + 4.0 * e)); /* no cancellation */
+        double next = q * q;
+        if (!(next > lo && next < hi))
+            next = 0.5 * (lo + hi);
+        if (fabs(next - y) <= 1e-12 * r || hi - lo <= 1e-12 * r)
+            return next;
+        y = next;
+    }
+    return y;
+}
+
 /* The two integrals of the roll's time over the rotation angle, in
  * t = tan(psi / 2) (docs/tearout.md): K for the melt-side resistance,
  * J for the front side's, J = t^5/5 + 2t^3/3 - 2t + 2 atan t, summed as

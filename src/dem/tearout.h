@@ -74,6 +74,22 @@ double ms_dem_tearout_flow_moment_N_m(double melt_viscosity_Pa_s, double shear_r
 double ms_dem_tearout_hold_N_m_s(const struct ms_tearout_input *in, double embed_m);
 /* How fast the roll alone lifts the bead out at embedding e (m/s, >= 0). */
 double ms_dem_tearout_rollout_speed_m_s(const struct ms_tearout_input *in, double embed_m);
+/* The depth at the end of tau seconds of contact (m, in [0, e]), the
+ * front's advance over them already in in->embed_m = e: the roll of
+ * de/dt = ds/dt - v_out(e) in one implicit (backward Euler) step,
+ * y + tau v_out(y) = e, its largest root (the one reached from e as tau
+ * grows from 0; the iteration falls to it from e). Where the roll is far
+ * faster than the step (most beads at the surface) it gives the depth e_1
+ * where it balances the front (v_out(e_1) = ds/dt) instead of the explicit
+ * step's swing between e and 0, so that what the roll does over a time
+ * does not depend on how that time is cut into steps (test
+ * roll_does_not_depend_on_the_step). The root is the only one while
+ * tau max(-v_out') < 1 on the falling side of v_out (max(-v_out') =
+ * 0.84 G at mu_f / mu = 20, 3.4 G at 10^4, 10.7 G at 10^6, C_h = C_m = 1:
+ * the stokes default step, tau G <= 0.2 at the cavity's largest shear
+ * rate, keeps within it up to mu_f / mu of about 10^4; the scenes' front
+ * is 20-100 times the melt). */
+double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s);
 /* The roll's time from e to 0 with the front held still (s; closed form). */
 double ms_dem_tearout_time_s(const struct ms_tearout_input *in);
 

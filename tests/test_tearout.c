@@ -304,10 +304,12 @@ static double roll_over(struct ms_tearout_input in, double T, double dt, double 
 /* What the roll does over a time does not depend on how the time is cut
  * into steps. The hand-computed case's bead at the surface rides at e_1
  * (v_out(e_1) = ds/dt, 0.0424 um) and rolls downstream at Omega(e_1)
- * (r - e_1) = 11.669 mm/s, for steps from 1 ms (6 times the roll's whole
- * time from e_c, the explicit step's swing between e and 0) down to 1 us;
- * and from half a radius deep with the front held still it reaches the
- * surface in the closed form's time. */
+ * (r - e_1) = 11.669 mm/s (Omega = G (6.9895 / 7) (1 - x/2)^3 / (1 + g
+ * (mu_f / mu - 1)) = 186.83 1/s at x = e_1 / r = 6.8e-4, times 62.458 um),
+ * the same for steps from 1 ms (five times the time in which it settles
+ * there, 1 / v_out'(e_1) = 0.2 ms; an explicit step swings between e and
+ * 0) down to 1 us; and from half a radius deep with the front held still
+ * it reaches the surface in the closed form's time. */
 static void roll_does_not_depend_on_the_step(void **state)
 {
     (void)state;

@@ -5,16 +5,10 @@
  * one write); and a read-only sum, 8 bytes an element. One thread.
  *
  * usage: build/tools/bench_bandwidth */
+#include "common/clock.h"
+
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 int main(void)
 {
@@ -30,17 +24,17 @@ int main(void)
     }
     double copy = 1e300, read = 1e300, sum = 0.0;
     for (int r = 0; r < 5; r++) {
-        double t = now_s();
+        double t = ms_now_s();
         for (size_t i = 0; i < n; i++)
             b[i] = a[i] * 1.0000001;
-        t = now_s() - t;
+        t = ms_now_s() - t;
         copy = t < copy ? t : copy;
     }
     for (int r = 0; r < 5; r++) {
-        double t = now_s();
+        double t = ms_now_s();
         for (size_t i = 0; i < n; i++)
             sum += b[i];
-        t = now_s() - t;
+        t = ms_now_s() - t;
         read = t < read ? t : read;
     }
     printf("read and scale: %.1f GB/s (16 B an element); read: %.1f GB/s (8 B an element; "

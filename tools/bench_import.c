@@ -24,13 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "io/export_data.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#include "common/clock.h"
 
 static long fsize(const char *p)
 {
@@ -99,7 +93,7 @@ int main(int argc, char **argv)
     nodes = nx * ny;
     double L = 0.08, W = 0.08, t_end = 0.64;
     char p_mesh[4096], p_fill[4096], p_vel[4096], p_frz[4096];
-    double t0 = now();
+    double t0 = ms_now_s();
     FILE *fp = open_w(dir, "mesh.pat", p_mesh);
     for (long j = 0; j < ny; j++)
         for (long i = 0; i < nx; i++) {
@@ -149,14 +143,14 @@ int main(int argc, char **argv)
         fprintf(q ? ff : fv, "</Blocks>\r\n</Dataset>\r\n</MoldflowXMLDocument>\r\n");
     fclose(fv);
     fclose(ff);
-    double t_gen = now() - t0;
+    double t_gen = ms_now_s() - t0;
     long bytes = fsize(p_mesh) + fsize(p_fill) + fsize(p_vel) + fsize(p_frz);
     printf("generated %ld nodes x %ld frames x %ld layers: %.1f MB in %s (%.1f s)\n", nodes, frames,
            layers, bytes / 1e6, dir, t_gen);
 
     fflush(stdout);
     /* the import, in a child: its own peak RSS */
-    double t1 = now();
+    double t1 = ms_now_s();
     pid_t pid = fork();
     if (pid == 0) {
         const char *paths[] = {p_mesh, p_fill, p_vel, p_frz};
@@ -177,7 +171,7 @@ int main(int argc, char **argv)
     int st;
     struct rusage ru;
     wait4(pid, &st, 0, &ru);
-    double t_imp = now() - t1;
+    double t_imp = ms_now_s() - t1;
     if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
         fprintf(stderr, "bench_import: the import failed\n");
         return 1;

@@ -17,7 +17,8 @@ thermal_fill = executable('thermal_fill', 'thermal_fill.c', ms_commit_h,
   install : false)
 
 # The machine's memory bandwidth (docs/performance.md, the pairs stage's floor).
-bench_bandwidth = executable('bench_bandwidth', 'bench_bandwidth.c', install : false)
+bench_bandwidth = executable('bench_bandwidth', 'bench_bandwidth.c',
+  include_directories : [src_inc], install : false)
 
 bench_import = executable('bench_import', 'bench_import.c',
   include_directories : [inc, src_inc, config_inc],

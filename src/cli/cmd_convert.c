@@ -1,5 +1,6 @@
 /* moldseg convert — any export to the HDF5 cache format. */
 #include "cli/cli.h"
+#include "common/clock.h"
 
 #include "moldseg/moldseg.h"
 
@@ -37,17 +38,10 @@ struct convert_progress {
     int shown;
 };
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void show_progress(void *arg, const char *what, double done, double total)
 {
     struct convert_progress *cp = arg;
-    double t = now_s();
+    double t = ms_now_s();
     if (cp->shown && t - cp->last < 0.25 && done < total)
         return;
     cp->last = t;

@@ -1,5 +1,6 @@
 /* moldseg run — scene → export → field cache → DEM → report [→ compare]. */
 #include "cli/cli.h"
+#include "common/clock.h"
 
 #include "moldseg/moldseg.h"
 
@@ -123,18 +124,11 @@ struct progress_line {
     int shown;
 };
 
-static double wall_now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void show_progress(void *arg, double t, double end, size_t beads,
                           unsigned long long bead_steps)
 {
     struct progress_line *pl = arg;
-    double wall = wall_now_s() - pl->wall0;
+    double wall = ms_now_s() - pl->wall0;
     if (isnan(pl->t0))
         pl->t0 = t;
     if (!(wall > 0.0))
@@ -180,10 +174,10 @@ static int particles_end(ms_vis_particles *vp, int rc, size_t *frames, double *w
 {
     if (!vp)
         return rc;
-    double t0 = wall_now_s();
+    double t0 = ms_now_s();
     ms_vis_particles_stats(vp, frames, write_s);
     rc = ms_vis_particles_close(vp, rc);
-    *write_s += wall_now_s() - t0;
+    *write_s += ms_now_s() - t0;
     return rc;
 }
 
@@ -241,7 +235,7 @@ static int simulate(const struct ms_scene *scene, const ms_fields *fields,
                                 .resume = o->resume,
                                 .id = {.scene = id->scene, .export_files = id->export_files}};
     /* a progress line only for a person watching a terminal */
-    struct progress_line pl = {.wall0 = wall_now_s(), .t0 = NAN};
+    struct progress_line pl = {.wall0 = ms_now_s(), .t0 = NAN};
     if (!o->quiet && isatty(STDERR_FILENO)) {
         ro.progress = show_progress;
         ro.progress_arg = &pl;

@@ -6,6 +6,9 @@
 #include "testutil.h"
 
 #include "dem/tearout.h"
+#include "moldseg/dem.h"
+#include "moldseg/error.h"
+#include "moldseg/scene.h"
 
 /* The hand-computed case: a 125 um bead (r = 62.5 um) at the melt-side
  * shear rate 187.3 1/s, melt 537 Pa s, front 1.13e4 Pa s, front speed
@@ -277,27 +280,45 @@ static void monotone(void **state)
     }
 }
 
-/* The roll of a touching bead over T, cut into steps of dt as the balance
- * reading cuts it (src/dem/capture_balance.c): each step the front embeds
- * it by ds/dt dt (or, from the surface, for the time since it reached
- * it), then ms_dem_tearout_roll_end_m rolls it back; x sums the roll's
- * move along the flow, Omega(y) (r - y) tau. The depth at the end. */
+/* The roll of a touching bead over T, cut into steps of dt, by the
+ * balance reading itself (ms_capture_balance, src/dem/capture_balance.c):
+ * each step the front embeds it by ds/dt dt, then the rule rolls it back
+ * and moves it along the flow; x sums those moves. The depth at the end. */
 static double roll_over(struct ms_tearout_input in, double T, double dt, double *x)
 {
-    double r = in.radius_m, s = in.front_speed_m_s, e = 0.0;
+    struct ms_scene sc = {.tearout_hold_c = in.hold_c, .tearout_melt_c = in.melt_c};
+    void *rule;
+    assert_int_equal(ms_capture_balance.create(NULL, &sc, &rule), MS_OK);
+    double r = in.radius_m, e = 0.0, held = 0.0;
     long n = lround(T / dt);
     *x = 0.0;
     for (long k = 0; k < n; k++) {
-        e += s * dt;
-        double tau = s * dt > e ? e / s : dt;
-        in.embed_m = e;
-        double y = ms_dem_tearout_roll_end_m(&in, tau);
+        e += in.front_speed_m_s * dt;
+        double dx = NAN, height = NAN, tau = NAN;
+        struct ms_capture_input ci = {
+            .embed_m = e,
+            .radius_m = r,
+            .frozen_m = 1e-3,
+            .frozen_speed_m_s = in.front_speed_m_s,
+            .shear_rate_1_s = in.shear_rate_1_s,
+            .viscosity_Pa_s = in.melt_viscosity_Pa_s,
+            .front_viscosity_Pa_s = in.front_viscosity_Pa_s,
+            .theta = in.theta,
+            .dt_s = dt,
+            .held_m = &held,
+            .landing_dx_m = &dx,
+            .landing_height_m = &height,
+            .roll_time_s = &tau,
+        };
+        int outcome = ms_capture_balance.captured(rule, &ci);
+        assert_true(outcome == MS_CAPTURE_ROLLED || outcome == MS_CAPTURE_TORN);
+        assert_near(tau, dt, 1e-12 * dt); /* it touches for the whole step */
+        double y = r - height;
         assert_true(y >= 0.0 && y <= e);
-        double omega = ms_dem_tearout_flow_moment_N_m(in.melt_viscosity_Pa_s, in.shear_rate_1_s,
-                                                      r, y) / ms_dem_tearout_hold_N_m_s(&in, y);
-        *x += omega * (r - y) * tau;
+        *x += dx;
         e = y;
     }
+    ms_capture_balance.free(rule);
     return e;
 }
 

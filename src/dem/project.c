@@ -314,20 +314,21 @@ static void sweep_block(ms_sim *sim, int b, void *ctx)
     f->ncontacts = touching;
 }
 
-/* The valid pairs of the list (projectable this step) into the lists of
- * their blocks, each in pair order (one pass over the list; the first
- * sweep then visits each block's list as the later ones do). */
-static void valid_lists(ms_sim *sim)
+int ms_dem_valid_lists(ms_sim *sim)
 {
+    int ok = 1;
     for (int b = 0; b <= MS_DEM_ACROSS; b++)
         sim->blk[b].nvalid = 0;
     for (size_t p = 0; p < sim->npairs; p++) {
         if (!projectable(sim, p))
             continue;
         struct ms_dem_block *B = &sim->blk[ms_dem_pair_block(sim, p)];
-        if (!ms_dem_list_add(&B->valid, &B->nvalid, &B->cap_valid, p))
+        if (!ms_dem_list_add(&B->valid, &B->nvalid, &B->cap_valid, p)) {
             B->nomem = 1;
+            ok = 0;
+        }
     }
+    return ok;
 }
 
 /* When and where the run's largest overlap left after a step is (the
@@ -360,7 +361,7 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
         sim->blk[b].nomem = 0;
     if (pass == MS_PROJECT_START) {
         ms_dem_blocks_split(sim);
-        valid_lists(sim);
+        (void)ms_dem_valid_lists(sim); /* (nomem: below) */
     }
     ms_dem_run_blocks(sim, sweep_block, &pass);
     sweep_block(sim, MS_DEM_ACROSS, &pass);
@@ -599,11 +600,9 @@ int ms_dem_project(ms_sim *sim, double *mark)
                 return rc;
             ms_dem_lap(sim, MS_STAGE_PAIRS, mark);
             ms_dem_blocks_split(sim);
-            valid_lists(sim);
-            for (int b = 0; b <= MS_DEM_ACROSS; b++)
-                if (sim->blk[b].nomem)
-                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                    sim->npairs);
+            if (!ms_dem_valid_lists(sim))
+                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                sim->npairs);
         }
         double worst = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
         if (worst > sim->max_overlap) {

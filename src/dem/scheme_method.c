@@ -94,41 +94,28 @@ static void pair_force(ms_sim *sim, struct ms_dem_found *f, size_t i, size_t j)
     f->ncontacts++;
 }
 
-/* Block b's forces (MS_DEM_ACROSS: the pairs across, which block 0 lists). */
+/* Block b's forces (MS_DEM_ACROSS: the pairs across), from its valid
+ * list in pair order. pair_force leaves a pair of the gate and the cavity
+ * alone, which the list does not hold: the same forces as every pair of
+ * the list in order. */
 static void force_block(ms_sim *sim, int b, void *ctx)
 {
     (void)ctx;
-    struct ms_dem_block *B = &sim->blk[b], *X = &sim->blk[MS_DEM_ACROSS];
+    struct ms_dem_block *B = &sim->blk[b];
     B->found = (struct ms_dem_found){.max_overlap = sim->max_overlap, .bad_a = -1, .bad_b = -1};
-    if (b == MS_DEM_ACROSS) {
-        for (size_t k = 0; k < B->nvalid; k++)
-            pair_force(sim, &B->found, (size_t)sim->pa[B->valid[k]], (size_t)sim->pb[B->valid[k]]);
-        return;
-    }
-    B->nomem = 0;
-    for (size_t p = 0; p < sim->npairs; p++) {
-        size_t i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
-        if (sim->ga[p] != sim->gen[i] || sim->gb[p] != sim->gen[j])
-            continue; /* a bead of this pair has teleported since */
-        if (sim->state[i] == MS_P_FROZEN && sim->state[j] == MS_P_FROZEN)
-            continue;
-        int pb = ms_dem_pair_block(sim, p);
-        if (pb == b)
-            pair_force(sim, &B->found, i, j);
-        else if (b == 0 && pb == MS_DEM_ACROSS && !ms_dem_list_add(&X->valid, &X->nvalid, &X->cap_valid, p))
-            B->nomem = 1;
-    }
+    for (size_t k = 0; k < B->nvalid; k++)
+        pair_force(sim, &B->found, (size_t)sim->pa[B->valid[k]], (size_t)sim->pb[B->valid[k]]);
 }
 
-/* Bead-bead forces of the valid pairs into fx, fy, fz (the blocks at once
- * on the run's threads, then the pairs across). */
+/* Bead-bead forces of the valid pairs into fx, fy, fz (the valid lists in
+ * one pass, the blocks at once on the run's threads, then the pairs
+ * across). */
 static int contacts_pairs(ms_sim *sim)
 {
     ms_dem_blocks_split(sim);
-    sim->blk[MS_DEM_ACROSS].nvalid = 0;
+    if (!ms_dem_valid_lists(sim))
+        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the contact pairs of a block");
     ms_dem_run_blocks(sim, force_block, NULL);
-    if (sim->blk[0].nomem)
-        return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the contact pairs across blocks");
     force_block(sim, MS_DEM_ACROSS, NULL);
     /* merged in block order: the one-thread result */
     for (int b = 0; b <= MS_DEM_ACROSS; b++) {

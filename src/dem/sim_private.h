@@ -81,9 +81,9 @@ struct ms_dem_found {
 /* A block's lists (workspace, not state; grown as needed); on lines of its
  * own, since a block's thread writes its counts pair by pair. */
 struct ms_dem_block {
-    _Alignas(MS_DEM_LINE) uint32_t *valid; /* the block's pairs the sweeps of this step
-                                         visit (listed by MS_PROJECT_START; the method's
-                                         forces: the pairs across, listed by block 0) */
+    _Alignas(MS_DEM_LINE) uint32_t *valid; /* the block's pairs this step visits
+                                         (ms_dem_valid_lists: at the stokes scheme's
+                                         MS_PROJECT_START, before the method's forces) */
     size_t nvalid, cap_valid;
     uint32_t *active;                 /* of those, the ones near contact */
     size_t nactive, cap_active;
@@ -602,6 +602,12 @@ static inline int ms_dem_list_add(uint32_t **list, size_t *n, size_t *cap, size_
  * along x, from the gate inlet to the front at sim->t (the end wall once
  * filled); the beads in between are about evenly shared. */
 void ms_dem_blocks_split(ms_sim *sim);
+/* The pairs of the list a step visits (the generations current, not both
+ * frozen, both in the gate or both in the cavity) into the valid lists of
+ * their blocks (ms_dem_blocks_split first), each in pair order: one pass
+ * over the list, for the stokes scheme's sweeps and the method's forces.
+ * 0 when a list could not grow (that block's nomem set). */
+int ms_dem_valid_lists(ms_sim *sim);
 /* fn(ctx, b) for the blocks 0 .. MS_DEM_BLOCKS - 1, at once on the run's
  * threads (in order on one). */
 void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), void *ctx);

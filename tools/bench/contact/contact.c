@@ -9,12 +9,13 @@
  * - beads reordered by cell (counting sort) at every build, so that
  *   neighbours are near in memory and the three cells of a row along x are
  *   one range of beads;
- * - a half stencil (the own cell and 13 neighbours, as 5 such ranges)
- *   copied per cell side by side with each neighbour cell's periodic image
- *   applied, so that a bead's candidates are one loop; the image is a
- *   shift code stored in the high bits of the pair entry (no minimum image
- *   in the force loop, no division in binning and search, a branch-free
- *   candidate test);
+ * - a half stencil (the own cell and 13 neighbours, as 5 such ranges,
+ *   more where a row wraps around the box) scanned in place in the
+ *   build's positions as three arrays, each range's periodic image taken
+ *   off bead i; the image is a shift code stored in the high bits of the
+ *   pair entry (no minimum image in the force loop, no division in
+ *   binning and search, a branch-free candidate test, eight candidates at
+ *   a time with AVX-512 where the processor has it: scan_avx512);
  * - forces in chunks of pairs: the pairs in contact are listed without
  *   branches, then only those get a root and a division;
  * - a Verlet list with skin, rebuilt when the two largest displacements
@@ -58,6 +59,7 @@ void bench_contact_default(struct bench_contact_scene *s)
     s->thermo_every = 500;
     s->seed = 15485863;
     s->threads = 1;
+    s->simd = 1;
 }
 
 /* Marsaglia's generator as LAMMPS has it (RanMars): the peers draw the
@@ -130,17 +132,8 @@ struct vec3 {
     double x, y, z;
 };
 
-/* The candidates of a cell: the beads of its half stencil, shifted to
- * their periodic image, copied side by side (a bead's scan is then one
- * loop, not one per range of cells). */
-struct stencil {
-    double *x, *y, *z;
-    uint32_t *w;                  /* pair entry: index and shift code */
-    size_t cap;
-};
-
-/* A range of beads of the stencil (cells next to each other along x) and
- * its periodic image. */
+/* A range of beads of the half stencil (cells next to each other along
+ * x) and its periodic image. */
 struct range {
     size_t lo, hi;
     uint32_t code;                /* shift code, in the entry's high bits */
@@ -158,7 +151,6 @@ struct range {
 struct block {
     _Alignas(LINE) uint32_t *pi, *pj; /* the pairs of the block's beads: bead, other entry */
     size_t np, cap;
-    struct stencil st;
     size_t c_lo, c_hi, i_lo, i_hi; /* its cells, and its beads */
     /* forces on beads outside the block: beads h_lo .. h_hi - 1, added to
      * the forces after both blocks are done (block order) */
@@ -168,13 +160,20 @@ struct block {
     int rc;
 };
 
+struct kernel;
+struct range;
+typedef size_t scan_fn(const struct kernel *K, const struct range *rg, size_t nr, uint32_t i,
+                       uint32_t *restrict pi, uint32_t *restrict pj, size_t np);
+
 struct kernel {
     size_t n, nc;                 /* beads; cells per side */
+    scan_fn *scan;                /* the candidate scan (pick_scan) */
     unsigned threads;
     ms_pool *pool;                /* NULL: one thread */
     double box, inv_cs, cut2, c2, k, skin;
-    struct vec3 *p, *v, *p0;      /* positions, velocities, positions at the build */
+    struct vec3 *p, *v;           /* positions, velocities */
     struct vec3 *tmp;             /* the next p, sorted at a build */
+    double *x, *y, *z;            /* the positions of the build, as arrays (the search's) */
     struct vec3 *f;               /* forces; zero between a kick and the next forces */
     uint32_t *cell, *start, *count, *order;
     struct block blk[NBLOCK];
@@ -226,17 +225,15 @@ static void kernel_free(struct kernel *K)
         ms_pool_free(K->pool);
     free(K->p);
     free(K->v);
-    free(K->p0);
     free(K->tmp);
+    free(K->x);
+    free(K->y);
+    free(K->z);
     free(K->f);
     for (int b = 0; b < NBLOCK; b++) {
         free(K->blk[b].pi);
         free(K->blk[b].pj);
         free(K->blk[b].h);
-        free(K->blk[b].st.x);
-        free(K->blk[b].st.y);
-        free(K->blk[b].st.z);
-        free(K->blk[b].st.w);
     }
     free(K->cell);
     free(K->start);
@@ -269,24 +266,90 @@ static int grow_block(struct block *g, size_t np, size_t need)
     return MS_OK;
 }
 
-static int grow_stencil(struct stencil *t, size_t need)
+/* The pairs of bead i at (xi, yi, zi) of cell c with the beads of c's
+ * half stencil, the ranges rg[0 .. nr - 1] (rg[0] starts with the own
+ * cell: its beads after i), within the squared cut-off cut2 of the
+ * beads' positions x, y, z (the sorted order, as arrays), appended at np
+ * (room for every candidate and SCAN_SPARE more: a candidate is written
+ * before it is counted); the new np. A range's image is taken off bead i
+ * (xi - shift - x_j; no image: xi - x_j). Both versions give the same
+ * pairs in the same order: the same squared distance, (dx dx + dy dy) +
+ * dz dz without fused multiply-adds, compared with the same <. */
+#define SCAN_SPARE 8
+
+static size_t scan_plain(const struct kernel *K, const struct range *rg, size_t nr, uint32_t i,
+                         uint32_t *restrict pi, uint32_t *restrict pj, size_t np)
 {
-    if (t->cap >= need)
-        return MS_OK;
-    size_t cap = 2 * t->cap + need;
-    double **d[] = {&t->x, &t->y, &t->z};
-    for (int a = 0; a < 3; a++) {
-        double *nd = realloc(*d[a], cap * sizeof *nd);
-        if (!nd)
-            return MS_ERR_NOMEM;
-        *d[a] = nd;
+    const double *restrict px = K->x, *restrict py = K->y, *restrict pz = K->z;
+    double cut2 = K->cut2;
+    for (size_t r = 0; r < nr; r++) {
+        double xi = px[i] - rg[r].sh->x, yi = py[i] - rg[r].sh->y, zi = pz[i] - rg[r].sh->z;
+        uint32_t code = rg[r].code;
+        for (size_t j = r == 0 ? i + 1 : rg[r].lo; j < rg[r].hi; j++) {
+            double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
+            pi[np] = i; /* written always, kept when within the cut-off */
+            pj[np] = (uint32_t)j | code;
+            np += dx * dx + dy * dy + dz * dz < cut2;
+        }
     }
-    uint32_t *nw = realloc(t->w, cap * sizeof *nw);
-    if (!nw)
-        return MS_ERR_NOMEM;
-    t->w = nw;
-    t->cap = cap;
-    return MS_OK;
+    return np;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SCAN_AVX512 1
+#include <immintrin.h>
+
+/* scan_plain eight candidates at a time (AVX-512F and VL): the eight
+ * squared distances in one vector, the mask of those within the cut-off,
+ * their entries packed to the front of a register and stored whole (up to
+ * 8 entries past the last pair: SCAN_SPARE). The packing is in a register
+ * (not a compressing store to memory, which some cores run slowly). */
+__attribute__((target("avx512f,avx512vl"))) static size_t
+scan_avx512(const struct kernel *K, const struct range *rg, size_t nr, uint32_t i,
+            uint32_t *restrict pi, uint32_t *restrict pj, size_t np)
+{
+    const double *px = K->x, *py = K->y, *pz = K->z;
+    const __m512d C = _mm512_set1_pd(K->cut2);
+    const __m256i I = _mm256_set1_epi32((int)i);
+    const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (size_t r = 0; r < nr; r++) {
+        const __m512d X = _mm512_set1_pd(px[i] - rg[r].sh->x);
+        const __m512d Y = _mm512_set1_pd(py[i] - rg[r].sh->y);
+        const __m512d Z = _mm512_set1_pd(pz[i] - rg[r].sh->z);
+        size_t hi = rg[r].hi;
+        for (size_t j = r == 0 ? i + 1 : rg[r].lo; j < hi; j += 8) {
+            size_t left = hi - j;
+            __mmask8 in = left >= 8 ? (__mmask8)0xff : (__mmask8)((1u << left) - 1u);
+            __m512d dx = _mm512_sub_pd(X, _mm512_maskz_loadu_pd(in, px + j));
+            __m512d dy = _mm512_sub_pd(Y, _mm512_maskz_loadu_pd(in, py + j));
+            __m512d dz = _mm512_sub_pd(Z, _mm512_maskz_loadu_pd(in, pz + j));
+            __m512d d2 = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+            __mmask8 hit = _mm512_mask_cmp_pd_mask(in, d2, C, _CMP_LT_OQ);
+            __m256i w = _mm256_add_epi32(_mm256_set1_epi32((int)((uint32_t)j | rg[r].code)), step);
+            _mm256_storeu_si256((__m256i *)(void *)(pj + np), _mm256_maskz_compress_epi32(hit, w));
+            _mm256_storeu_si256((__m256i *)(void *)(pi + np), I);
+            np += (size_t)__builtin_popcount((unsigned)hit);
+        }
+    }
+    return np;
+}
+#endif
+
+/* The candidate scan this machine runs: scan_avx512 where the processor
+ * has AVX-512F and VL and the scene allows it, else scan_plain. */
+static scan_fn *pick_scan(int simd)
+{
+#ifdef SCAN_AVX512
+    if (simd) {
+        __builtin_cpu_init();
+        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+            return scan_avx512;
+    }
+#else
+    (void)simd;
+#endif
+    return scan_plain;
 }
 
 /* Pairs of the beads of block g's cells. Beads are in cell order, so the
@@ -299,13 +362,14 @@ static void *search_block(void *arg)
     struct block *g = ((void **)arg)[1];
     struct kernel *K = ((void **)arg)[0];
     size_t nc = K->nc;
-    const struct vec3 *restrict P = K->p;
     const uint32_t *start = K->start;
-    double cut2 = K->cut2;
     size_t np = 0; /* g->np when done */
     g->rc = MS_OK;
     size_t cx = g->c_lo % nc, cy = (g->c_lo / nc) % nc, cz = g->c_lo / (nc * nc);
     for (size_t c = g->c_lo; c < g->c_hi; c++) {
+        size_t i0 = start[c], i1 = start[c + 1];
+        if (i0 == i1)
+            goto next; /* an empty cell */
         struct range rg[10];
         size_t nr = 0, span = 0;
         for (int row = 0; row < 5; row++) {
@@ -316,6 +380,16 @@ static void *search_block(void *arg)
             iz -= sz * (long)nc;
             size_t base = ((size_t)iz * nc + (size_t)iy) * nc;
             long x0 = row == 0 ? (long)cx : (long)cx - 1, x1 = (long)cx + 1;
+            if (x0 >= 0 && x1 < (long)nc) { /* the row does not wrap along x */
+                int code = 9 + (sy + 1) * 3 + (sz + 1);
+                rg[nr].lo = start[base + (size_t)x0];
+                rg[nr].hi = start[base + (size_t)x1 + 1];
+                rg[nr].code = (uint32_t)code << CODE_SHIFT;
+                rg[nr].sh = &K->shift[code];
+                span += rg[nr].hi - rg[nr].lo;
+                nr++;
+                continue;
+            }
             for (long ix = x0; ix <= x1;) { /* split the x range where it wraps */
                 int sx = ix >= (long)nc ? 1 : (ix < 0 ? -1 : 0);
                 long jx = ix - sx * (long)nc, kx = ix;
@@ -331,37 +405,13 @@ static void *search_block(void *arg)
                 ix = kx + 1;
             }
         }
-        size_t i0 = start[c], i1 = start[c + 1];
-        if (i0 == i1)
-            goto next; /* an empty cell */
-        if (grow_block(g, np, span * (i1 - i0)) || grow_stencil(&g->st, span)) {
+        if (grow_block(g, np, span * (i1 - i0) + SCAN_SPARE)) {
             g->np = np;
             g->rc = MS_ERR_NOMEM;
             return NULL;
         }
-        /* the stencil's beads: row 0 starts with the own cell's */
-        double *restrict tx = g->st.x, *restrict ty = g->st.y, *restrict tz = g->st.z;
-        uint32_t *restrict tw = g->st.w;
-        size_t nt = 0;
-        for (size_t q = 0; q < nr; q++) {
-            const struct vec3 *sh = rg[q].sh;
-            for (size_t j = rg[q].lo; j < rg[q].hi; j++, nt++) {
-                tx[nt] = P[j].x + sh->x;
-                ty[nt] = P[j].y + sh->y;
-                tz[nt] = P[j].z + sh->z;
-                tw[nt] = (uint32_t)j | rg[q].code;
-            }
-        }
-        uint32_t *restrict pi = g->pi, *restrict pj = g->pj;
-        for (size_t i = i0; i < i1; i++) {
-            double xi = P[i].x, yi = P[i].y, zi = P[i].z;
-            for (size_t q = i - i0 + 1; q < nt; q++) { /* the own cell: after bead i */
-                double dx = xi - tx[q], dy = yi - ty[q], dz = zi - tz[q];
-                pi[np] = (uint32_t)i; /* written always, kept when within the cut-off */
-                pj[np] = tw[q];
-                np += dx * dx + dy * dy + dz * dz < cut2;
-            }
-        }
+        for (size_t i = i0; i < i1; i++)
+            np = K->scan(K, rg, nr, (uint32_t)i, g->pi, g->pj, np);
     next:
         if (++cx == nc) {
             cx = 0;
@@ -422,8 +472,8 @@ static void *bin_share(void *arg)
     return NULL;
 }
 
-/* Sorted beads lo .. hi - 1: positions into tmp, velocities into p0 (the
- * positions of the last build are not needed any more). */
+/* Sorted beads lo .. hi - 1: positions into tmp, velocities into f (the
+ * forces are zero at a build: the kick took them). */
 static void *permute_share(void *arg)
 {
     struct bead_share *a = arg;
@@ -431,17 +481,24 @@ static void *permute_share(void *arg)
     const uint32_t *order = K->order;
     for (size_t k = a->lo; k < a->hi; k++) {
         K->tmp[k] = K->p[order[k]];
-        K->p0[k] = K->v[order[k]];
+        K->f[k] = K->v[order[k]];
     }
     return NULL;
 }
 
-/* The positions of this build, for beads lo .. hi - 1. */
+/* The positions of this build as three arrays (the search's, and the
+ * reference of the displacements), and the forces zero, for beads lo ..
+ * hi - 1. */
 static void *reference_share(void *arg)
 {
     struct bead_share *a = arg;
     struct kernel *K = a->K;
-    memcpy(K->p0 + a->lo, K->p + a->lo, (a->hi - a->lo) * sizeof *K->p);
+    memset(K->f + a->lo, 0, (a->hi - a->lo) * sizeof *K->f);
+    for (size_t i = a->lo; i < a->hi; i++) {
+        K->x[i] = K->p[i].x;
+        K->y[i] = K->p[i].y;
+        K->z[i] = K->p[i].z;
+    }
     return NULL;
 }
 
@@ -476,14 +533,13 @@ static int rebuild(struct kernel *K)
     for (size_t i = 0; i < n; i++)
         K->order[K->count[K->cell[i]]++] = (uint32_t)i;
     over_beads(K, permute_share);
-    struct vec3 *t = K->p; /* p <- tmp <- (old p), v <- p0 <- (old v) */
+    struct vec3 *t = K->p; /* p <- tmp <- (old p), v <- f <- (old v), zeroed */
     K->p = K->tmp;
     K->tmp = t;
     t = K->v;
-    K->v = K->p0;
-    K->p0 = t;
+    K->v = K->f;
+    K->f = t;
     over_beads(K, reference_share);
-    /* the forces are zero here (moved by the kick): no need to permute */
 
     /* blocks of whole cells, split by bead count */
     void *args[NBLOCK][2];
@@ -602,7 +658,7 @@ static void *move_thread(void *arg)
     struct kernel *K = a->K;
     double kick = a->kick, dt = a->dt, m1 = 0.0, m2 = 0.0;
     struct vec3 *restrict P = K->p, *restrict V = K->v, *restrict F = K->f;
-    const struct vec3 *restrict P0 = K->p0;
+    const double *restrict X0 = K->x, *restrict Y0 = K->y, *restrict Z0 = K->z;
     if (dt == 0.0) {
         for (size_t i = a->lo; i < a->hi; i++) {
             V[i].x += kick * F[i].x;
@@ -618,7 +674,7 @@ static void *move_thread(void *arg)
             P[i].x += dt * V[i].x;
             P[i].y += dt * V[i].y;
             P[i].z += dt * V[i].z;
-            double ex = P[i].x - P0[i].x, ey = P[i].y - P0[i].y, ez = P[i].z - P0[i].z;
+            double ex = P[i].x - X0[i], ey = P[i].y - Y0[i], ez = P[i].z - Z0[i];
             double e2 = ex * ex + ey * ey + ez * ez;
             if (e2 > m2) {
                 m2 = e2 > m1 ? m1 : e2;
@@ -681,6 +737,8 @@ int bench_contact_run(const struct bench_contact_scene *s, struct bench_contact_
     K.c2 = s->diameter_m * s->diameter_m;
     K.k = s->stiffness_N_m;
     K.skin = s->skin_m;
+    K.scan = pick_scan(s->simd);
+    r->simd = K.scan != scan_plain;
     for (int c = 0; c < 27; c++) {
         K.shift[c].x = (double)(c / 9 - 1) * s->box_m;
         K.shift[c].y = (double)((c / 3) % 3 - 1) * s->box_m;
@@ -688,10 +746,13 @@ int bench_contact_run(const struct bench_contact_scene *s, struct bench_contact_
     }
     size_t ncell = K.nc * K.nc * K.nc;
     int ok = 1;
-    struct vec3 **d[] = {&K.p, &K.v, &K.p0, &K.tmp};
+    struct vec3 **d[] = {&K.p, &K.v, &K.tmp};
     for (size_t i = 0; i < sizeof d / sizeof d[0]; i++)
         ok &= (*d[i] = malloc(n * sizeof **d[i])) != NULL;
     ok &= (K.f = calloc(n, sizeof *K.f)) != NULL;
+    double **xyz[] = {&K.x, &K.y, &K.z};
+    for (size_t i = 0; i < 3; i++)
+        ok &= (*xyz[i] = malloc(n * sizeof **xyz[i])) != NULL;
     ok &= (K.cell = malloc(n * sizeof *K.cell)) != NULL;
     ok &= (K.order = malloc(n * sizeof *K.order)) != NULL;
     ok &= (K.start = malloc((ncell + 1) * sizeof *K.start)) != NULL;
@@ -759,13 +820,13 @@ int bench_contact_run(const struct bench_contact_scene *s, struct bench_contact_
     r->threads = s->threads;
     r->rebuilds = K.rebuilds;
     r->particle_steps_per_s = r->seconds > 0 ? (double)n * (double)s->steps / r->seconds : 0.0;
-    /* what the kernel holds per bead: 5 vector arrays, 2 of uint32_t, the
-     * blocks' pairs, stencils and halos, and two uint32_t per cell */
+    /* what the kernel holds per bead: 4 vector arrays, 3 of double, 2 of
+     * uint32_t, the blocks' pairs and halos, and two uint32_t per cell */
     size_t blocks = 0;
     for (int b = 0; b < NBLOCK; b++)
-        blocks += K.blk[b].cap * 2 * sizeof(uint32_t) + K.blk[b].h_cap * sizeof(struct vec3) +
-                  K.blk[b].st.cap * (3 * sizeof(double) + sizeof(uint32_t));
-    r->bytes_per_bead = (double)(5 * sizeof(struct vec3) + 2 * sizeof(uint32_t)) +
+        blocks += K.blk[b].cap * 2 * sizeof(uint32_t) + K.blk[b].h_cap * sizeof(struct vec3);
+    r->bytes_per_bead =
+        (double)(4 * sizeof(struct vec3) + 3 * sizeof(double) + 2 * sizeof(uint32_t)) +
                         (double)(blocks + (2 * ncell + 1) * sizeof(uint32_t)) / (double)n;
     kernel_free(&K);
     return rc;

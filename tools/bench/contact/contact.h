@@ -16,6 +16,9 @@ struct bench_contact_scene {
     unsigned long steps, thermo_every;
     int seed;                          /* of the velocities (LAMMPS RanMars) */
     unsigned threads;                  /* 1 or 2; the same bytes either way */
+    int simd;                          /* 1: the pair search's vector scan where the
+                                        * processor has one (AVX-512); 0: the plain
+                                        * loop; the same bytes either way */
 };
 /* The scene of tools/bench/lammps-contact.in. */
 void bench_contact_default(struct bench_contact_scene *s);
@@ -25,6 +28,7 @@ struct bench_contact_result {
     size_t n;
     unsigned long steps, rebuilds;
     unsigned threads;
+    int simd;                          /* 1: the vector scan ran */
     double seconds;                    /* wall time of the steps (setup not counted) */
     double particle_steps_per_s;
     double bytes_per_bead;             /* memory the kernel holds, per bead */

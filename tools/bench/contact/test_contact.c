@@ -40,6 +40,18 @@ static void bench_contact_matches_the_peers(void **state)
     assert_int_equal(r2.rebuilds, r.rebuilds);
     assert_memory_equal(r2.thermo_ke_J, r.thermo_ke_J, r.n_thermo * sizeof(double));
     assert_memory_equal(r2.thermo_contacts, r.thermo_contacts, r.n_thermo * sizeof(double));
+    /* the plain loop of the pair search: the same bytes as the vector scan
+     * (where this processor has one; else both ran the plain loop) */
+    struct bench_contact_result r3;
+    sc.threads = 1;
+    sc.simd = 0;
+    assert_int_equal(bench_contact_run(&sc, &r3), MS_OK);
+    assert_false(r3.simd);
+    if (!r.simd)
+        print_message("bench_contact: no AVX-512 here, the vector scan was not compared\n");
+    assert_int_equal(r3.rebuilds, r.rebuilds);
+    assert_memory_equal(r3.thermo_ke_J, r.thermo_ke_J, r.n_thermo * sizeof(double));
+    assert_memory_equal(r3.thermo_contacts, r.thermo_contacts, r.n_thermo * sizeof(double));
 }
 
 /* A scene without beads is refused by name, not run. */

@@ -405,7 +405,9 @@ static ms_fields *channel_case(struct tu_field *f, struct ms_scene *sc, int froz
 /* Two threads inside a run give the same beads, bit for bit, as one: the
  * samples and capture tests of a step and the pair search of a rebuild are
  * split, each share into its own buffers joined in bead order. The strip
- * is wide enough for more beads than the split's threshold. */
+ * is wide enough for more beads than the split's threshold. So does the
+ * pair search's plain loop ([numerics] simd = off) against its AVX-512
+ * test (where this processor has one; else both runs had the plain loop). */
 static void same_bytes_on_two_threads(void **state)
 {
     (void)state;
@@ -422,15 +424,20 @@ static void same_bytes_on_two_threads(void **state)
         struct ms_plan plan;
         assert_int_equal(ms_dem_plan(&sc, fields, &plan), MS_OK);
         assert_true(s == 0 ? plan.gate_substeps == 1 : plan.gate_substeps >= 2);
-        struct ms_particle *p[2] = {NULL, NULL};
-        size_t n[2];
-        unsigned long rebuilds[2];
-        for (int k = 0; k < 2; k++) {
+        struct ms_particle *p[3] = {NULL, NULL, NULL};
+        size_t n[3];
+        unsigned long rebuilds[3];
+        for (int k = 0; k < 3; k++) {
             ms_sim *sim;
+            sc.simd = k < 2; /* run 2: the plain loop */
             assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+            assert_true(k < 2 || sim->scan == ms_dem_pick_scan(0));
+            if (k == 0 && sim->scan == ms_dem_pick_scan(0))
+                print_message("same_bytes_on_two_threads: no AVX-512 here, the plain loop "
+                              "was not compared with it\n");
             assert_int_equal(ms_sim_set_workers(sim, 0), MS_ERR_INPUT);
             assert_message_has("threads in a run");
-            assert_int_equal(ms_sim_set_workers(sim, k ? 2 : 1), MS_OK);
+            assert_int_equal(ms_sim_set_workers(sim, k == 1 ? 2 : 1), MS_OK);
             assert_int_equal(ms_sim_run(sim), MS_OK);
             n[k] = ms_sim_count(sim);
             p[k] = calloc(n[k], sizeof *p[k]);
@@ -452,12 +459,15 @@ static void same_bytes_on_two_threads(void **state)
         }
         assert_true(n[0] > 4000); /* split from 2048 beads on */
         assert_true(rebuilds[0] > 10);
-        assert_int_equal(rebuilds[0], rebuilds[1]);
-        assert_int_equal(n[0], n[1]);
-        assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
-        free(p[0]);
-        free(p[1]);
+        for (int k = 1; k < 3; k++) {
+            assert_int_equal(rebuilds[0], rebuilds[k]);
+            assert_int_equal(n[0], n[k]);
+            assert_memory_equal(p[0], p[k], n[0] * sizeof *p[0]);
+        }
+        for (int k = 0; k < 3; k++)
+            free(p[k]);
     }
+    sc.simd = 1;
     ms_fields_free(fields);
 }
 

@@ -87,6 +87,8 @@ struct ms_scene {
     double overlap_cap;                       /* method scheme: overlaps held below this / d; 0 off */
     unsigned sort_every;                      /* bead arrays put in cell order every this many
                                                  pair-list rebuilds; 0: never */
+    int simd;                                 /* 1: the pair search's AVX-512 test where
+                                                 the processor has it; 0: the plain loop */
     enum ms_interp interp;
     double stiffness_N_m;                     /* 0: automatic */
     double time_step_s;                       /* 0: automatic */

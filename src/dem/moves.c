@@ -107,10 +107,10 @@ static int advect_bead(ms_sim *sim, const struct moves *m, size_t i, int *rebuil
     return 0;
 }
 
-/* Beads advected in chunks of this many (our choice: the threads take the
- * next chunk as they come free, so that the one that runs the gate's
+/* Beads advected in chunks of this many (MS_DEM_CHUNK: the threads take
+ * the next chunk as they come free, so that the one that runs the gate's
  * substeps takes fewer). */
-#define MOVES_CHUNK 2048
+#define MOVES_CHUNK MS_DEM_CHUNK
 
 /* Which beads a pass of the advection takes. */
 enum moves_beads { MOVES_ALL, MOVES_NOT_GATE, MOVES_GATE };
@@ -155,7 +155,8 @@ static void advect_chunk(ms_sim *sim, const struct moves *m, size_t lo, size_t h
  * the thread that called runs the scheme's gate substeps (before_moves)
  * first and then advects the gate beads (their list, moves_due_gate, and
  * chunk nchunks of the records), while every thread advects the other
- * beads chunk by chunk, each taking the next chunk free. The substeps
+ * beads chunk by chunk, each taking the next chunk free from its end of
+ * the beads (ms_dem_take_chunk). The substeps
  * move the gate beads alone and the advection of a bead reads that bead
  * alone, so the result does not depend on who ran what. */
 struct moves_job {
@@ -164,7 +165,8 @@ struct moves_job {
     double dt;
     int gate_apart;                  /* the gate beads wait for the substeps */
     size_t nchunks;
-    _Atomic size_t next;             /* the next chunk free */
+    _Atomic uint64_t free;           /* the chunks not yet taken: lo (low 32 bits) ..
+                                        hi - 1 (high 32 bits) */
     int rc;                          /* before_moves' (its message on the calling thread) */
 };
 
@@ -180,10 +182,8 @@ static void moves_thread(void *ctx, unsigned t, unsigned n)
             advect_chunk(sim, job->m, 0, sim->n, MOVES_GATE, sim->moves_due_gate,
                          &sim->chunks[job->nchunks]);
     }
-    for (;;) {
-        size_t k = atomic_fetch_add_explicit(&job->next, 1, memory_order_relaxed);
-        if (k >= job->nchunks)
-            break;
+    size_t k;
+    while (ms_dem_take_chunk(&job->free, t, &k)) {
         size_t lo = k * MOVES_CHUNK, hi = lo + MOVES_CHUNK < sim->n ? lo + MOVES_CHUNK : sim->n;
         advect_chunk(sim, job->m, lo, hi, job->gate_apart ? MOVES_NOT_GATE : MOVES_ALL,
                      sim->moves_due + lo, &sim->chunks[k]);
@@ -211,7 +211,7 @@ int ms_dem_integrate(ms_sim *sim, double dt)
     }
     struct moves_job job = {.sim = sim, .m = &m, .dt = dt, .gate_apart = st->before_moves != NULL,
                             .nchunks = nchunks};
-    atomic_init(&job.next, 0);
+    atomic_init(&job.free, (uint64_t)nchunks << 32);
     sim->chunks[nchunks].ndue = 0; /* the gate beads' (none unless gate_apart) */
     sim->chunks[nchunks].bad = SIZE_MAX;
     sim->chunks[nchunks].rebuild = 0;

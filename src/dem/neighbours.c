@@ -334,12 +334,12 @@ static void sort_chains(void *ctx, unsigned t, unsigned n)
         }
         sim->next[i] = k + 1 < start[c + 1] ? sim->sorted[k + 1] : -1;
         sim->rank[i] = (uint32_t)k;
-        sim->slot[k] = (struct ms_dem_slot){.x = sim->x0[i],
-                                            .y = sim->y0[i],
-                                            .z = sim->z0[i],
-                                            .r = sim->rad[i],
-                                            .i = (int32_t)i,
-                                            .frozen = sim->state[i] == MS_P_FROZEN};
+        sim->cand_x[k] = sim->x0[i];
+        sim->cand_y[k] = sim->y0[i];
+        sim->cand_z[k] = sim->z0[i];
+        sim->cand_r[k] = sim->rad[i];
+        sim->cand_i[k] = (int32_t)i;
+        sim->cand_frozen[k] = sim->state[i] == MS_P_FROZEN;
     }
 }
 
@@ -394,41 +394,102 @@ static void cells_sort(ms_sim *sim)
  * range of the sorted beads. The pairs and their order are those of
  * walking the cell list's chains over the 13 neighbour cells one by one. */
 /* The candidates of bead (xi, yi, zi, radius ri, frozen fi) among the
- * sorted beads b .. e - 1: pair_candidate's test, without branches; each
- * bead's index goes to pb[np] and np moves on where it passes (pb has room
- * for e - b more). Returns the new np. */
-static inline size_t scan_range(const struct ms_dem_slot *b, const struct ms_dem_slot *e,
-                                int32_t *pb, size_t np, double xi, double yi, double zi,
-                                double ri, unsigned fi, double ws, double skin)
+ * sorted beads b .. e - 1 (cand_*): pair_candidate's test, without
+ * branches; each bead's index goes to pb[np] and np moves on where it
+ * passes (pb has room for e - b + MS_DEM_SCAN_SPARE more). Returns the new
+ * np. */
+static inline __attribute__((always_inline)) size_t
+scan_plain(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi, double yi,
+           double zi, double ri, unsigned fi)
 {
-    double hw = 0.5 * ws;
+    const double *restrict cx = sim->cand_x, *restrict cy = sim->cand_y,
+                           *restrict cz = sim->cand_z, *restrict cr = sim->cand_r;
+    const int32_t *restrict ci = sim->cand_i;
+    const uint32_t *restrict cf = sim->cand_frozen;
+    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m, hw = 0.5 * ws;
     for (; b < e; b++) {
-        double ex = xi - b->x, dy = yi - b->y, ez = zi - b->z;
+        double ex = xi - cx[b], dy = yi - cy[b], ez = zi - cz[b];
         double ey = dy > hw ? dy - ws : dy;
         ey = dy < -hw ? dy + ws : ey; /* ms_dem_wrap_dy */
-        double lim = ri + b->r + skin;
-        unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & b->frozen);
-        pb[np] = b->i;
+        double lim = ri + cr[b] + skin;
+        unsigned hit = (ex * ex + ey * ey + ez * ez < lim * lim) & ~(fi & cf[b]);
+        pb[np] = ci[b];
         np += hit & 1u;
     }
     return np;
 }
 
-/* The pairs of bead i (after cells_sort) into pb[np ..] (room for n + 1
- * more), and their pa, ga, gb; the new np. */
-static size_t bead_pairs(const ms_sim *sim, size_t i, int32_t *restrict pa, int32_t *restrict pb,
-                         uint32_t *restrict ga, uint32_t *restrict gb, size_t np)
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SCAN_AVX512 1
+#include <immintrin.h>
+
+/* scan_plain eight candidates at a time (AVX-512F and VL): the same
+ * operations in the same order (no fused multiply-adds: -ffp-contract=off),
+ * so the same pairs; those that pass are packed to the front of a register
+ * and stored whole, up to 8 entries past the last pair (a compressing
+ * store to memory is slow on some cores). A range of up to eight
+ * candidates is one pass: no branch on its length to mispredict. */
+__attribute__((target("avx512f,avx512vl"))) static inline __attribute__((always_inline)) size_t
+scan_avx512(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi, double yi,
+            double zi, double ri, unsigned fi)
+{
+    double ws = sim->plan.strip_width_m, hw = 0.5 * ws;
+    const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
+    const __m512d R = _mm512_set1_pd(ri), S = _mm512_set1_pd(sim->plan.skin_m);
+    const __m512d W = _mm512_set1_pd(ws), HW = _mm512_set1_pd(hw), NHW = _mm512_set1_pd(-hw);
+    for (; b < e; b += 8) {
+        size_t left = e - b;
+        __mmask8 in = left >= 8 ? (__mmask8)0xff : (__mmask8)((1u << left) - 1u);
+        __m512d ex = _mm512_sub_pd(X, _mm512_maskz_loadu_pd(in, sim->cand_x + b));
+        __m512d dy = _mm512_sub_pd(Y, _mm512_maskz_loadu_pd(in, sim->cand_y + b));
+        __m512d ez = _mm512_sub_pd(Z, _mm512_maskz_loadu_pd(in, sim->cand_z + b));
+        __m512d ey = _mm512_mask_sub_pd(dy, _mm512_cmp_pd_mask(dy, HW, _CMP_GT_OQ), dy, W);
+        ey = _mm512_mask_add_pd(ey, _mm512_cmp_pd_mask(dy, NHW, _CMP_LT_OQ), dy, W);
+        __m512d lim = _mm512_add_pd(_mm512_add_pd(R, _mm512_maskz_loadu_pd(in, sim->cand_r + b)), S);
+        __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ex, ex), _mm512_mul_pd(ey, ey)),
+                                   _mm512_mul_pd(ez, ez));
+        __mmask8 hit = _mm512_mask_cmp_pd_mask(in, d2, _mm512_mul_pd(lim, lim), _CMP_LT_OQ);
+        if (fi) { /* not two captured beads */
+            __m256i f = _mm256_maskz_loadu_epi32(in, sim->cand_frozen + b);
+            hit &= (__mmask8)~_mm256_test_epi32_mask(f, f);
+        }
+        __m256i idx = _mm256_maskz_loadu_epi32(in, sim->cand_i + b);
+        _mm256_storeu_si256((__m256i *)(void *)(pb + np), _mm256_maskz_compress_epi32(hit, idx));
+        np += (size_t)__builtin_popcount((unsigned)hit);
+    }
+    return np;
+}
+#endif
+
+ms_dem_scan_fn *ms_dem_pick_scan(int simd)
+{
+#ifdef SCAN_AVX512
+    if (simd) {
+        __builtin_cpu_init();
+        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+            return scan_avx512;
+    }
+#else
+    (void)simd;
+#endif
+    return scan_plain;
+}
+
+/* The pairs of bead i (after cells_sort) into pb[np ..] (room for n +
+ * MS_DEM_SCAN_SPARE more), and their pa, ga, gb; the new np. Made once per
+ * scan (bead_pairs_plain, bead_pairs_avx512), the scan inlined into it. */
+static inline __attribute__((always_inline)) size_t
+bead_pairs_with(ms_dem_scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa,
+                int32_t *restrict pb, uint32_t *restrict ga, uint32_t *restrict gb, size_t np)
 {
     const uint32_t *start = sim->cell_start;
-    const struct ms_dem_slot *slot = sim->slot;
     size_t ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
-    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m;
     size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
     size_t zlo = cz == 0 ? 0 : cz - 1, zhi = (cz + 1 == nz ? cz : cz + 1) + 1;
     double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
     unsigned fi = sim->state[i] == MS_P_FROZEN;
     size_t first = np;
-#define SCAN(lo, hi) np = scan_range(slot + (lo), slot + (hi), pb, np, xi, yi, zi, ri, fi, ws, skin)
+#define SCAN(lo, hi) np = scan(sim, (lo), (hi), pb, np, xi, yi, zi, ri, fi)
     SCAN(sim->rank[i] + 1, start[c + 1]); /* the own cell, the beads after i */
     if (cx + 1 < ncx) {
         size_t base = (cx + 1) * ny, row;
@@ -459,22 +520,51 @@ static size_t bead_pairs(const ms_sim *sim, size_t i, int32_t *restrict pa, int3
     return np;
 }
 
+/* The pairs of beads lo .. hi - 1 (bead_pairs_with) appended to the four
+ * arrays (*np pairs in them now, capacity *cap): room for each bead made
+ * before it, *np + n + MS_DEM_SCAN_SPARE (a bead has fewer than n
+ * candidates, and a scan writes up to MS_DEM_SCAN_SPARE entries past its
+ * last pair). */
+#define RANGE_PAIRS_BODY(scan)                                                                   \
+    for (size_t i = lo; i < hi; i++) {                                                          \
+        if (*np + sim->n + MS_DEM_SCAN_SPARE > *cap) {                                          \
+            int rc = pairs_room(pa, pb, ga, gb, *np, cap, sim->n + MS_DEM_SCAN_SPARE);          \
+            if (rc)                                                                             \
+                return rc;                                                                      \
+        }                                                                                       \
+        *np = bead_pairs_with(scan, sim, i, *pa, *pb, *ga, *gb, *np);                          \
+    }                                                                                           \
+    return MS_OK
+
+typedef int range_pairs_fn(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
+                           uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap);
+
+static int range_pairs_plain(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa,
+                             int32_t **pb, uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
+{
+    RANGE_PAIRS_BODY(scan_plain);
+}
+
+#ifdef SCAN_AVX512
+__attribute__((target("avx512f,avx512vl"))) static int
+range_pairs_avx512(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
+                   uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
+{
+    RANGE_PAIRS_BODY(scan_avx512);
+}
+#endif
+
 /* The pairs of beads lo .. hi - 1 appended to the four arrays (*np pairs
- * in them now, capacity *cap). */
+ * in them now, capacity *cap), by the rebuild's scan (sim->scan). */
 static int range_pairs(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
                        uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
 {
-    for (size_t i = lo; i < hi; i++) {
-        /* a bead has fewer than n candidates (one spare slot: a candidate
-         * is written before it is counted) */
-        if (*np + sim->n + 1 > *cap) {
-            int rc = pairs_room(pa, pb, ga, gb, *np, cap, sim->n + 1);
-            if (rc)
-                return rc;
-        }
-        *np = bead_pairs(sim, i, *pa, *pb, *ga, *gb, *np);
-    }
-    return MS_OK;
+    range_pairs_fn *fn = range_pairs_plain;
+#ifdef SCAN_AVX512
+    if (sim->scan == scan_avx512)
+        fn = range_pairs_avx512;
+#endif
+    return fn(sim, lo, hi, pa, pb, ga, gb, np, cap);
 }
 
 struct rebuild_job {

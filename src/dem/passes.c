@@ -6,6 +6,8 @@
 #include "common/clock.h"
 #include "moldseg/error.h"
 
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 
 void ms_dem_lap(ms_sim *sim, int st, double *mark)
@@ -24,14 +26,47 @@ int ms_dem_lost(const ms_sim *sim, size_t i, const char *why)
                     sim->plan.time_step_s, sim->plan.stiffness_N_m);
 }
 
+int ms_dem_take_chunk(_Atomic uint64_t *free, unsigned t, size_t *k)
+{
+    uint64_t cur = atomic_load_explicit(free, memory_order_relaxed);
+    for (;;) {
+        uint64_t lo = cur & 0xffffffffu, hi = cur >> 32;
+        if (lo >= hi)
+            return 0;
+        uint64_t next = t % 2 == 0 ? (hi << 32) | (lo + 1) : ((hi - 1) << 32) | lo;
+        if (atomic_compare_exchange_weak_explicit(free, &cur, next, memory_order_relaxed,
+                                                  memory_order_relaxed)) {
+            *k = (size_t)(t % 2 == 0 ? lo : hi - 1);
+            return 1;
+        }
+    }
+}
+
+/* Thread t's chunks, their counts added into its share; at its first
+ * error it stops, with that chunk's first bead in sh->lo (the error of the
+ * lowest such chunk is the first bead's: every chunk below it is taken
+ * from the bottom up and run whole). */
 static void bead_thread(void *ctx, unsigned t, unsigned n)
 {
     struct ms_dem_bead_job *job = ctx;
     (void)n;
     struct ms_dem_share *sh = &job->share[t];
-    sh->rc = job->fn(job->sim, sh, job->arg);
-    if (sh->rc)
-        snprintf(sh->msg, sizeof sh->msg, "%s", ms_error_message());
+    size_t k, nb = job->sim->n;
+    while (ms_dem_take_chunk(&job->free, t, &k)) {
+        struct ms_dem_share c = {.lo = k * MS_DEM_CHUNK};
+        c.hi = c.lo + MS_DEM_CHUNK < nb ? c.lo + MS_DEM_CHUNK : nb;
+        c.rc = job->fn(job->sim, &c, job->arg);
+        sh->bead_steps += c.bead_steps;
+        sh->skipped += c.skipped;
+        sh->euler += c.euler;
+        sh->worst = c.worst > sh->worst ? c.worst : sh->worst;
+        if (c.rc) {
+            sh->rc = c.rc;
+            sh->lo = c.lo;
+            snprintf(sh->msg, sizeof sh->msg, "%s", ms_error_message());
+            return;
+        }
+    }
 }
 
 int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg),
@@ -44,19 +79,20 @@ int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *s
     job->n = n;
     for (unsigned t = 0; t < n; t++) {
         struct ms_dem_share *sh = &job->share[t];
-        sh->lo = sim->n * t / n;
-        sh->hi = sim->n * (t + 1) / n;
+        sh->lo = SIZE_MAX;
         sh->bead_steps = sh->skipped = sh->euler = 0;
         sh->worst = 0.0;
         sh->rc = MS_OK;
     }
+    size_t nchunks = (sim->n + MS_DEM_CHUNK - 1) / MS_DEM_CHUNK;
+    atomic_init(&job->free, (uint64_t)nchunks << 32);
     if (n > 1)
         ms_pool_run(sim->pool, bead_thread, job);
     else
         bead_thread(job, 0, 1);
+    const struct ms_dem_share *first = NULL;
     for (unsigned t = 0; t < n; t++)
-        if (job->share[t].rc)
-            return ms_error(job->share[t].rc, "%s", job->share[t].msg);
-    return MS_OK;
+        if (job->share[t].rc && (!first || job->share[t].lo < first->lo))
+            first = &job->share[t];
+    return first ? ms_error(first->rc, "%s", first->msg) : MS_OK;
 }
-

@@ -22,14 +22,6 @@ struct ms_fountain_ws {
     double *hz, *hu, *psi;            /* owned, [cap] */
 };
 
-/* A bead in the cell order of a rebuild: reference position and radius
- * (m), its index, 1 when captured (one load per candidate). */
-struct ms_dem_slot {
-    double x, y, z, r;
-    int32_t i;
-    uint32_t frozen;
-};
-
 /* The cache line of current x86 and arm64 cores (64 bytes): a record that
  * one thread writes while another reads its neighbours starts a line of
  * its own (false sharing made the two-thread pair search of the contact
@@ -140,8 +132,14 @@ struct ms_dem_block {
     X(uint32_t, ccx, NULL, NULL)           /* rebuild: cell coordinates of bead i */ \
     X(uint32_t, ccy, NULL, NULL) \
     X(uint32_t, ccz, NULL, NULL) \
-    X(struct ms_dem_slot, slot, NULL, NULL) /* rebuild: what the candidate test reads, \
-                                              in cell order */ \
+    X(double, cand_x, NULL, "m")           /* rebuild: what the candidate test reads, \
+                                              in cell order: reference position, \
+                                              radius, index, 1 when captured */ \
+    X(double, cand_y, NULL, "m") \
+    X(double, cand_z, NULL, "m") \
+    X(double, cand_r, NULL, "m") \
+    X(int32_t, cand_i, NULL, NULL) \
+    X(uint32_t, cand_frozen, NULL, NULL) \
     X(double, zwall, NULL, "m")            /* stokes: |z| limit of each bead in this \
                                               step's sweeps */ \
     X(unsigned char, push_mark, NULL, NULL) /* stokes: 1 while listed in its block's \
@@ -184,6 +182,17 @@ void ms_dem_beads_free(ms_sim *sim);
  * lists of bead indices that live across it (jumped) are renumbered; id
  * and at follow. The rebuild's own workspace is made anew after. */
 void ms_dem_beads_permute(ms_sim *sim);
+
+/* The rebuild's candidate test over the sorted beads b .. e - 1
+ * (neighbours.c): the plain loop, or eight at a time with AVX-512 where
+ * the processor has it; the same pairs in the same order. */
+typedef size_t ms_dem_scan_fn(const struct ms_sim *sim, size_t b, size_t e, int32_t *pb,
+                              size_t np, double xi, double yi, double zi, double ri,
+                              unsigned fi);
+/* Entries a scan may write past its last pair (into room the caller has). */
+#define MS_DEM_SCAN_SPARE 9
+/* The scan for this processor; `simd` 0: the plain loop ([numerics] simd). */
+ms_dem_scan_fn *ms_dem_pick_scan(int simd);
 
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
@@ -272,6 +281,7 @@ struct ms_sim {
     struct ms_dem_pair_share pshare[MS_SIM_MAX_WORKERS];
     int rebuild;
     unsigned long rebuilds;
+    ms_dem_scan_fn *scan;             /* the rebuild's candidate test (ms_dem_pick_scan) */
 
     /* gate state of this step */
     size_t nl;
@@ -342,12 +352,29 @@ struct ms_dem_bead_job {
     int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg);
     const void *arg;
     unsigned n;
+    _Atomic uint64_t free;        /* the chunks not yet taken (ms_dem_take_chunk) */
     struct ms_dem_share share[MS_SIM_MAX_WORKERS];
 };
+/* Beads a thread takes at a time in the passes over the beads and the
+ * moves (our choice: small enough to balance, large enough that a chunk's
+ * arrays stream). */
+#define MS_DEM_CHUNK 2048
+/* The next chunk free for thread t (into *k; 0 when none is left) of the
+ * chunks lo .. hi - 1 not yet taken, *free = lo | hi << 32 (start: 0 |
+ * nchunks << 32): the even threads take them from the first bead up, the
+ * odd ones from the last bead down, so that with two threads each passes
+ * over the same half of the beads in every pass of a step (and reads them
+ * from its own cache), and takes chunks of the other half only where it
+ * is done first. (Taking the next chunk in one order moved about half the
+ * beads' arrays from core to core between passes; the same bytes either
+ * way.) */
+int ms_dem_take_chunk(_Atomic uint64_t *free, unsigned t, size_t *k);
 /* fn(sim, share, arg) over every bead, split over the run's threads (one
- * below MS_DEM_SPLIT_MIN_BEADS beads); job->share[0 .. job->n - 1] hold
- * the shares' counts after. Returns the first bead's error, whatever the
- * split. */
+ * below MS_DEM_SPLIT_MIN_BEADS beads) in chunks of MS_DEM_CHUNK
+ * (ms_dem_take_chunk; fn sees one chunk at a time in sh->lo .. hi - 1 and
+ * adds to sh's counts, which start at 0; worst: the largest of the
+ * chunks'); job->share[0 .. job->n - 1] hold each thread's counts after.
+ * Returns the first bead's error, whatever the split. */
 int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg),
                       const void *arg, struct ms_dem_bead_job *job);
 /* Time since *mark goes to stage `st`; *mark moves on. */

@@ -133,6 +133,9 @@ static const struct key keys[] = {
      "so that neighbours in space are neighbours in memory (the order of the contacts' visits "
      "and of the jumps follows: results differ within the seeds' noise); 0 = never, insertion "
      "order (8)"},
+    {"numerics", "simd", K_BOOL, OFF(simd), 0, 0, 0, 0, 0,
+     "the pair search's candidate test eight at a time with AVX-512 where the processor has "
+     "AVX-512F and VL; off = the plain loop everywhere (the same pairs, the same bytes) (on)"},
     {"numerics", "overlap_cap_percent", K_DOUBLE, OFF(overlap_cap), 0, 1e-2, 0, 50, 0,
      "method scheme: bead-bead overlaps above this % of d are moved back to it after each step "
      "(the stiffness rule's design overlap); 0 = the springs alone (5)"},
@@ -285,6 +288,7 @@ void ms_scene_init(struct ms_scene *s)
     s->collisions_per_step = MS_DEFAULT_COLLISIONS_PER_STEP;
     s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;
     s->sort_every = MS_DEFAULT_SORT_EVERY;
+    s->simd = 1;
     s->bins = 4;
     s->thickness_bins = MS_DEFAULT_THICKNESS_BINS;
     s->seeds = 1;

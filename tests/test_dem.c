@@ -448,13 +448,14 @@ static void same_bytes_on_two_threads(void **state)
             rebuilds[k] = c.pair_rebuilds;
             /* the last step's pair visits were shared by both blocks, with
              * few pairs across: the split is at work (the stokes scheme's
-             * lists; the method lists the pairs across only) */
+             * at the middle of the melt's extent, the method's at the
+             * list's middle pair) */
             size_t across = sim->blk[MS_DEM_ACROSS].nvalid;
             assert_true(across > 0 && across < sim->npairs / 10);
-            if (s == 1) {
-                size_t b0 = sim->blk[0].nvalid, b1 = sim->blk[1].nvalid;
-                assert_true(b0 > (b0 + b1) / 4 && b1 > (b0 + b1) / 4);
-            }
+            size_t b0 = sim->blk[0].nvalid, b1 = sim->blk[1].nvalid;
+            assert_true(b0 > (b0 + b1) / 4 && b1 > (b0 + b1) / 4);
+            if (s == 0) /* the method's: halved within 10 % */
+                assert_true(b0 > (b0 + b1) * 2 / 5 && b1 > (b0 + b1) * 2 / 5);
             ms_sim_free(sim);
         }
         assert_true(n[0] > 4000); /* split from 2048 beads on */

@@ -664,6 +664,17 @@ void ms_dem_blocks_split(ms_sim *sim)
     sim->split_cell = (uint32_t)(cx * sim->ncy * sim->ncz);
 }
 
+void ms_dem_blocks_split_by_pairs(ms_sim *sim)
+{
+    if (sim->npairs == 0) {
+        ms_dem_blocks_split(sim);
+        return;
+    }
+    size_t col = sim->ncy * sim->ncz;
+    uint32_t c = sim->cell[sim->pa[sim->npairs / 2]];
+    sim->split_cell = (uint32_t)(c / col * col);
+}
+
 struct blocks_job {
     ms_sim *sim;
     void (*fn)(ms_sim *sim, int b, void *ctx);

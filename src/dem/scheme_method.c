@@ -112,7 +112,7 @@ static void force_block(ms_sim *sim, int b, void *ctx)
  * across). */
 static int contacts_pairs(ms_sim *sim)
 {
-    ms_dem_blocks_split(sim);
+    ms_dem_blocks_split_by_pairs(sim);
     if (!ms_dem_valid_lists(sim))
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the contact pairs of a block");
     ms_dem_run_blocks(sim, force_block, NULL);
@@ -191,12 +191,23 @@ static void contacts_walls(ms_sim *sim)
         sim->max_wall_overlap = fmax(sim->max_wall_overlap, job.share[t].worst);
 }
 
-/* The method's forces: bead-bead springs and the walls. */
+/* The forces of beads lo .. hi - 1 to zero. */
+static int zero_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
+{
+    (void)arg;
+    size_t n = sh->hi - sh->lo;
+    memset(sim->fx + sh->lo, 0, n * sizeof *sim->fx);
+    memset(sim->fy + sh->lo, 0, n * sizeof *sim->fy);
+    memset(sim->fz + sh->lo, 0, n * sizeof *sim->fz);
+    return MS_OK;
+}
+
+/* The method's forces: bead-bead springs and the walls (the forces zeroed
+ * first on the run's threads, each its chunks). */
 static int method_forces(ms_sim *sim)
 {
-    memset(sim->fx, 0, sim->n * sizeof *sim->fx);
-    memset(sim->fy, 0, sim->n * sizeof *sim->fy);
-    memset(sim->fz, 0, sim->n * sizeof *sim->fz);
+    struct ms_dem_bead_job job;
+    (void)ms_dem_over_beads(sim, zero_range, NULL, &job);
     int rc;
     if (sim->contacts && (rc = contacts_pairs(sim)))
         return rc;

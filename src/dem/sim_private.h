@@ -629,6 +629,13 @@ static inline int ms_dem_list_add(uint32_t **list, size_t *n, size_t *cap, size_
  * along x, from the gate inlet to the front at sim->t (the end wall once
  * filled); the beads in between are about evenly shared. */
 void ms_dem_blocks_split(ms_sim *sim);
+/* The method's split: at the cell column of the middle pair of the list
+ * (its first bead's cell; the list runs bead by bead, and the beads are in
+ * cell order since the last sort), so that the two blocks hold about as
+ * many pairs; ms_dem_blocks_split where there are none. Made from the
+ * list and the cells alone (a checkpoint's state): the same split on
+ * resume. */
+void ms_dem_blocks_split_by_pairs(ms_sim *sim);
 /* The pairs of the list a step visits (the generations current, not both
  * frozen, both in the gate or both in the cavity) into the valid lists of
  * their blocks (ms_dem_blocks_split first), each in pair order: one pass

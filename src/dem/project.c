@@ -314,21 +314,63 @@ static void sweep_block(ms_sim *sim, int b, void *ctx)
     f->ncontacts = touching;
 }
 
-int ms_dem_valid_lists(ms_sim *sim)
+/* Share t of the valid lists: pairs lo .. hi - 1 (share 0: the first half,
+ * into the blocks' lists; share 1: the second, into sim->vshare). */
+static void valid_share(void *ctx, unsigned t, unsigned n)
 {
-    int ok = 1;
-    for (int b = 0; b <= MS_DEM_ACROSS; b++)
-        sim->blk[b].nvalid = 0;
-    for (size_t p = 0; p < sim->npairs; p++) {
+    ms_sim *sim = ctx;
+    if (t >= 2)
+        return;
+    n = n < 2 ? n : 2;
+    size_t lo = sim->npairs * t / n, hi = sim->npairs * (t + 1) / n;
+    struct ms_dem_valid_share *v = &sim->vshare;
+    uint32_t **list[MS_DEM_ACROSS + 1];
+    size_t *cnt[MS_DEM_ACROSS + 1], *cap[MS_DEM_ACROSS + 1];
+    for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+        struct ms_dem_block *B = &sim->blk[b];
+        list[b] = t ? &v->list[b] : &B->valid;
+        cnt[b] = t ? &v->n[b] : &B->nvalid;
+        cap[b] = t ? &v->cap[b] : &B->cap_valid;
+        *cnt[b] = 0;
+    }
+    int nomem = 0;
+    for (size_t p = lo; p < hi; p++) {
         if (!projectable(sim, p))
             continue;
-        struct ms_dem_block *B = &sim->blk[ms_dem_pair_block(sim, p)];
-        if (!ms_dem_list_add(&B->valid, &B->nvalid, &B->cap_valid, p)) {
-            B->nomem = 1;
-            ok = 0;
+        int b = ms_dem_pair_block(sim, p);
+        if (!ms_dem_list_add(list[b], cnt[b], cap[b], p))
+            nomem = 1;
+    }
+    if (t)
+        v->nomem = nomem;
+    else
+        for (int b = 0; b <= MS_DEM_ACROSS; b++)
+            sim->blk[b].nomem |= nomem;
+}
+
+int ms_dem_valid_lists(ms_sim *sim)
+{
+    unsigned nt = ms_dem_split_threads(sim);
+    if (nt < 2) {
+        valid_share(sim, 0, 1);
+    } else {
+        ms_pool_run(sim->pool, valid_share, sim);
+        struct ms_dem_valid_share *v = &sim->vshare;
+        for (int b = 0; b <= MS_DEM_ACROSS; b++) {
+            struct ms_dem_block *B = &sim->blk[b];
+            if (v->nomem ||
+                !ms_dem_list_reserve(&B->valid, &B->cap_valid, B->nvalid + v->n[b])) {
+                B->nomem = 1;
+                continue;
+            }
+            memcpy(B->valid + B->nvalid, v->list[b], v->n[b] * sizeof *v->list[b]);
+            B->nvalid += v->n[b];
         }
     }
-    return ok;
+    for (int b = 0; b <= MS_DEM_ACROSS; b++)
+        if (sim->blk[b].nomem)
+            return 0;
+    return 1;
 }
 
 /* When and where the run's largest overlap left after a step is (the

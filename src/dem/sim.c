@@ -148,6 +148,7 @@ void ms_sim_free(ms_sim *sim)
     ms_dem_beads_free(sim);
     for (int b = 0; b <= MS_DEM_ACROSS; b++) {
         free(sim->blk[b].valid);
+        free(sim->vshare.list[b]);
         free(sim->blk[b].active);
     }
     free(sim->gate_pairs);

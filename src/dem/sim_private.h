@@ -216,6 +216,12 @@ struct ms_sim {
     struct ms_dem_block blk[MS_DEM_BLOCKS + 1]; /* the two blocks and the pairs across
                                          (MS_DEM_ACROSS) of this step's sweeps or forces */
     uint32_t split_cell;              /* cells from this one on are block 1 (this step) */
+    struct ms_dem_valid_share {       /* ms_dem_valid_lists' second half of the pair list:
+                                         its valid pairs of each block, in pair order */
+        _Alignas(MS_DEM_LINE) uint32_t *list[MS_DEM_BLOCKS + 1];
+        size_t n[MS_DEM_BLOCKS + 1], cap[MS_DEM_BLOCKS + 1];
+        int nomem;
+    } vshare;
     ms_pool *pool;                    /* threads for the samples inside a step; NULL: one */
 
     double t;                         /* s */
@@ -639,8 +645,10 @@ void ms_dem_blocks_split_by_pairs(ms_sim *sim);
 /* The pairs of the list a step visits (the generations current, not both
  * frozen, both in the gate or both in the cavity) into the valid lists of
  * their blocks (ms_dem_blocks_split first), each in pair order: one pass
- * over the list, for the stokes scheme's sweeps and the method's forces.
- * 0 when a list could not grow (that block's nomem set). */
+ * over the list, for the stokes scheme's sweeps and the method's forces
+ * (on two threads, the second half of the list into sim->vshare, then
+ * appended: the same lists). 0 when a list could not grow (that block's
+ * nomem set). */
 int ms_dem_valid_lists(ms_sim *sim);
 /* fn(ctx, b) for the blocks 0 .. MS_DEM_BLOCKS - 1, at once on the run's
  * threads (in order on one). */

@@ -8,6 +8,8 @@
  * its own neighbour through the minimum image). */
 #include "dem/sim_private.h"
 
+#include "common/cpu.h"
+
 #include "moldseg/constants.h"
 #include "moldseg/error.h"
 
@@ -419,8 +421,7 @@ scan_plain(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double
     return np;
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SCAN_AVX512 1
+#ifdef MS_CPU_X86_VECTORS
 #include <immintrin.h>
 
 /* scan_plain eight candidates at a time (AVX-512F and VL): the same
@@ -463,16 +464,7 @@ scan_avx512(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, doubl
 
 ms_dem_scan_fn *ms_dem_pick_scan(int simd)
 {
-#ifdef SCAN_AVX512
-    if (simd) {
-        __builtin_cpu_init();
-        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
-            return scan_avx512;
-    }
-#else
-    (void)simd;
-#endif
-    return scan_plain;
+    return MS_CPU_PICK(simd, scan_avx512, scan_plain);
 }
 
 /* The pairs of bead i (after cells_sort) into pb[np ..] (room for n +
@@ -545,7 +537,7 @@ static int range_pairs_plain(const ms_sim *sim, size_t lo, size_t hi, int32_t **
     RANGE_PAIRS_BODY(scan_plain);
 }
 
-#ifdef SCAN_AVX512
+#ifdef MS_CPU_X86_VECTORS
 __attribute__((target("avx512f,avx512vl"))) static int
 range_pairs_avx512(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
                    uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
@@ -560,7 +552,7 @@ static int range_pairs(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, in
                        uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
 {
     range_pairs_fn *fn = range_pairs_plain;
-#ifdef SCAN_AVX512
+#ifdef MS_CPU_X86_VECTORS
     if (sim->scan == scan_avx512)
         fn = range_pairs_avx512;
 #endif

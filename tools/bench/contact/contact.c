@@ -38,6 +38,7 @@
 #include "moldseg/error.h"
 
 #include "common/clock.h"
+#include "common/cpu.h"
 #include "common/pool.h"
 
 #include <math.h>
@@ -295,8 +296,7 @@ static size_t scan_plain(const struct kernel *K, const struct range *rg, size_t 
     return np;
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SCAN_AVX512 1
+#ifdef MS_CPU_X86_VECTORS
 #include <immintrin.h>
 
 /* scan_plain eight candidates at a time (AVX-512F and VL): the eight
@@ -340,16 +340,7 @@ scan_avx512(const struct kernel *K, const struct range *rg, size_t nr, uint32_t 
  * has AVX-512F and VL and the scene allows it, else scan_plain. */
 static scan_fn *pick_scan(int simd)
 {
-#ifdef SCAN_AVX512
-    if (simd) {
-        __builtin_cpu_init();
-        if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
-            return scan_avx512;
-    }
-#else
-    (void)simd;
-#endif
-    return scan_plain;
+    return MS_CPU_PICK(simd, scan_avx512, scan_plain);
 }
 
 /* Pairs of the beads of block g's cells. Beads are in cell order, so the

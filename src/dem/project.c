@@ -350,6 +350,9 @@ static void valid_share(void *ctx, unsigned t, unsigned n)
 
 int ms_dem_valid_lists(ms_sim *sim)
 {
+    for (int b = 0; b <= MS_DEM_ACROSS; b++)
+        sim->blk[b].nomem = 0;
+    sim->vshare.nomem = 0;
     unsigned nt = ms_dem_split_threads(sim);
     if (nt < 2) {
         valid_share(sim, 0, 1);

@@ -256,7 +256,8 @@ static void key_table_is_documented(void **state)
 
 /* The effective scene as text (the identity of a checkpoint): every key in
  * its written units, overrides included; every line applied back as an
- * override gives the same scene; no export paths, no threads. */
+ * override gives the same scene; no export paths, no threads, no simd
+ * (both give the same bytes whatever their value). */
 static void describe_round_trips(void **state)
 {
     (void)state;
@@ -268,6 +269,7 @@ static void describe_round_trips(void **state)
     assert_int_equal(ms_scene_load(&s, p), MS_OK);
     assert_int_equal(ms_scene_set(&s, "numerics.end_time_s=0.1"), MS_OK);
     assert_int_equal(ms_scene_set(&s, "numerics.threads=3"), MS_OK);
+    assert_int_equal(ms_scene_set(&s, "numerics.simd=off"), MS_OK);
     static char text[32768], again[32768];
     assert_int_equal(ms_scene_describe(&s, text, sizeof text), MS_OK);
     assert_true(tu_contains(text, "[numerics] end_time_s = 0.1\n"));
@@ -275,6 +277,7 @@ static void describe_round_trips(void **state)
     assert_true(tu_contains(text, "[filler] weight_percent = 12.5\n"));
     assert_true(tu_contains(text, "[export] map = Skin=frozen\n"));
     assert_false(tu_contains(text, "threads"));
+    assert_false(tu_contains(text, "simd"));
     assert_false(tu_contains(text, "a.csv"));
     /* the lines that differ from the defaults, read back as overrides of a
      * fresh scene: the same text (the defaults' own lines can hold values

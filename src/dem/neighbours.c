@@ -469,7 +469,7 @@ ms_dem_scan_fn *ms_dem_pick_scan(int simd)
 
 /* The pairs of bead i (after cells_sort) into pb[np ..] (room for n +
  * MS_DEM_SCAN_SPARE more), and their pa, ga, gb; the new np. Made once per
- * scan (bead_pairs_plain, bead_pairs_avx512), the scan inlined into it. */
+ * scan (range_pairs_plain, range_pairs_avx512), the scan inlined into it. */
 static inline __attribute__((always_inline)) size_t
 bead_pairs_with(ms_dem_scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa,
                 int32_t *restrict pb, uint32_t *restrict ga, uint32_t *restrict gb, size_t np)

@@ -43,9 +43,10 @@ int ms_dem_take_chunk(_Atomic uint64_t *free, unsigned t, size_t *k)
 }
 
 /* Thread t's chunks, their counts added into its share; at its first
- * error it stops, with that chunk's first bead in sh->lo (the error of the
- * lowest such chunk is the first bead's: every chunk below it is taken
- * from the bottom up and run whole). */
+ * error it stops, with that chunk's first bead in sh->lo. The error of the
+ * lowest such chunk is the first bead's: thread 0 takes chunks from the
+ * bottom up and stops only at an error of its own, so every chunk below
+ * the lowest error is taken by some thread and run whole. */
 static void bead_thread(void *ctx, unsigned t, unsigned n)
 {
     struct ms_dem_bead_job *job = ctx;

@@ -366,7 +366,8 @@ int ms_dem_valid_lists(ms_sim *sim)
                 B->nomem = 1;
                 continue;
             }
-            memcpy(B->valid + B->nvalid, v->list[b], v->n[b] * sizeof *v->list[b]);
+            if (v->n[b]) /* (no list yet where it was always empty) */
+                memcpy(B->valid + B->nvalid, v->list[b], v->n[b] * sizeof *v->list[b]);
             B->nvalid += v->n[b];
         }
     }

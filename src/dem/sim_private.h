@@ -41,8 +41,10 @@ struct ms_dem_pair_share {
 #define MS_DEM_SPLIT_MIN_BEADS 2048
 
 /* Blocks of a step's pair visits (the stokes scheme's sweeps, the method's
- * forces): the beads of the cell columns below the middle of the melt's
- * extent (sim->split_cell) are block 0, the others block 1. A pair of one
+ * forces): the beads of the cells below sim->split_cell are block 0, the
+ * others block 1 (the split: the middle of the melt's extent for the
+ * sweeps, ms_dem_blocks_split; the list's middle pair for the method's
+ * forces, ms_dem_blocks_split_by_pairs). A pair of one
  * block moves no bead of the other, so the two blocks' pairs are visited
  * at once, and the pairs across them (MS_DEM_ACROSS) after both. The
  * order of the visits, and so the result, is the same on any number of
@@ -592,7 +594,7 @@ static inline unsigned ms_dem_split_threads(const ms_sim *sim)
 {
     return (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
 }
-/* The block of bead i this step (0 or 1; ms_dem_blocks_split first). */
+/* The block of bead i this step (0 or 1; a split first). */
 static inline int ms_dem_bead_block(const ms_sim *sim, size_t i)
 {
     return sim->cell[i] >= sim->split_cell;
@@ -636,15 +638,18 @@ static inline int ms_dem_list_add(uint32_t **list, size_t *n, size_t *cap, size_
  * filled); the beads in between are about evenly shared. */
 void ms_dem_blocks_split(ms_sim *sim);
 /* The method's split: at the cell column of the middle pair of the list
- * (its first bead's cell; the list runs bead by bead, and the beads are in
- * cell order since the last sort), so that the two blocks hold about as
- * many pairs; ms_dem_blocks_split where there are none. Made from the
+ * (its first bead's cell; a rebuild lists the pairs bead by bead, and the
+ * beads are in cell order after each sort, so the two blocks hold about
+ * as many pairs: roughly, as beads inserted or teleported since the last
+ * sort add theirs out of that order, and sort_every = 0 never sorts);
+ * ms_dem_blocks_split where there are none. It sets the balance only, not
+ * the result's independence of the thread count. Made from the
  * list and the cells alone (a checkpoint's state): the same split on
  * resume. */
 void ms_dem_blocks_split_by_pairs(ms_sim *sim);
 /* The pairs of the list a step visits (the generations current, not both
  * frozen, both in the gate or both in the cavity) into the valid lists of
- * their blocks (ms_dem_blocks_split first), each in pair order: one pass
+ * their blocks (a split first), each in pair order: one pass
  * over the list, for the stokes scheme's sweeps and the method's forces
  * (on two threads, the second half of the list into sim->vshare, then
  * appended: the same lists). 0 when a list could not grow (that block's

@@ -637,6 +637,8 @@ int ms_scene_describe(const struct ms_scene *s, char *buf, size_t n)
             break;
         case K_STRING: PUT("[%s] %s = %s\n", k->section, k->name, base); break;
         case K_BOOL:
+            if (strcmp(k->name, "simd") == 0)
+                break; /* the same bytes either way, as threads */
             PUT("[%s] %s = %s\n", k->section, k->name, *(const int *)base ? "on" : "off");
             break;
         case K_INTERP:

@@ -209,8 +209,55 @@ static int projectable(const ms_sim *sim, size_t p);
  * (our choice; what is left over shows in the next step's overlap). */
 #define CAP_SWEEPS 4
 
+/* 1 when project_in would move beads i and j to the cap `allowed`: its
+ * own test, in its own arithmetic (touching, and the centres closer than
+ * (1 - allowed) c). */
+static inline int over_cap(const struct proj_arrays *a, size_t i, size_t j, double allowed)
+{
+    double ex = a->x[i] - a->x[j];
+    double ey = ms_dem_wrap_dy(a->y[i] - a->y[j], a->ws);
+    double ez = a->z[i] - a->z[j];
+    double r2 = ex * ex + ey * ey + ez * ez, c = a->rad[i] + a->rad[j];
+    return r2 < c * c && r2 != 0.0 && sqrt(r2) < (1.0 - allowed) * c;
+}
+
+struct cap_check {
+    ms_sim *sim;
+    double cap;
+    int found[2];                 /* share t holds a pair over the cap */
+};
+
+/* Share t (of two at most) of the pair list: is any valid pair over the
+ * cap? (Reads only.) */
+static void cap_check_share(void *ctx, unsigned t, unsigned n)
+{
+    struct cap_check *c = ctx;
+    ms_sim *sim = c->sim;
+    if (t >= 2)
+        return;
+    n = n < 2 ? n : 2;
+    size_t lo = sim->npairs * t / n, hi = sim->npairs * (t + 1) / n;
+    const struct proj_arrays a = proj_arrays_of(sim);
+    int found = 0;
+    for (size_t p = lo; p < hi && !found; p++)
+        found = projectable(sim, p) && over_cap(&a, (size_t)sim->pa[p], (size_t)sim->pb[p], c->cap);
+    c->found[t] = found;
+}
+
+/* The cap's sweeps are Gauss-Seidel over the list, in list order, on one
+ * thread. Most steps that call it find no pair over the cap, and a sweep
+ * that moves nothing leaves every bead as it is: the threads look for one
+ * first (reading only), and the sweeps run only where there is one. The
+ * same bytes as the sweeps alone. */
 void ms_dem_cap_overlaps(ms_sim *sim, double cap)
 {
+    struct cap_check chk = {.sim = sim, .cap = cap};
+    if (ms_dem_split_threads(sim) > 1)
+        ms_pool_run(sim->pool, cap_check_share, &chk);
+    else
+        cap_check_share(&chk, 0, 1);
+    if (!chk.found[0] && !chk.found[1])
+        return;
     for (int k = 0; k < CAP_SWEEPS; k++) {
         unsigned long long moved = 0;
         for (size_t p = 0; p < sim->npairs; p++) {

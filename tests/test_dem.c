@@ -431,8 +431,8 @@ static void same_bytes_on_two_threads(void **state)
             ms_sim *sim;
             sc.simd = k < 2; /* run 2: the plain loop */
             assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-            assert_true(k < 2 || sim->scan == ms_dem_pick_scan(0));
-            if (k == 0 && sim->scan == ms_dem_pick_scan(0))
+            assert_true(k < 2 || sim->range_pairs == ms_dem_pick_pairs(0));
+            if (k == 0 && sim->range_pairs == ms_dem_pick_pairs(0))
                 print_message("same_bytes_on_two_threads: no AVX-512 here, the plain loop "
                               "was not compared with it\n");
             assert_int_equal(ms_sim_set_workers(sim, 0), MS_ERR_INPUT);

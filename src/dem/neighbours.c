@@ -252,17 +252,6 @@ static uint32_t *share_counts(ms_sim *sim, unsigned t)
     return t == 0 ? sim->cell_count : sim->share_count[t];
 }
 
-/* The beads *lo .. *hi - 1 of the sort's share t of the run's n threads
- * (two shares at most); 0 for a thread beyond them. */
-static int sort_share(const ms_sim *sim, unsigned t, unsigned n, size_t *lo, size_t *hi)
-{
-    if (t >= 2)
-        return 0;
-    n = n < 2 ? n : 2;
-    *lo = sim->n * t / n;
-    *hi = sim->n * (t + 1) / n;
-    return 1;
-}
 
 /* Share t: the beads' cells and the reference positions; their counts. */
 static void sort_cells(void *ctx, unsigned t, unsigned n)
@@ -270,7 +259,7 @@ static void sort_cells(void *ctx, unsigned t, unsigned n)
     struct sort_job *job = ctx;
     ms_sim *sim = job->sim;
     size_t lo, hi, ny = sim->ncy, nz = sim->ncz;
-    if (!sort_share(sim, t, n, &lo, &hi))
+    if (!ms_dem_share_of_two(sim->n, t, n, &lo, &hi))
         return;
     size_t col = ny * nz, cxmin = sim->ncx, cxmax = 0;
     double xlo = -sim->plan.gate_length_m, zlo = -0.5 * sim->plan.thickness_m;
@@ -304,7 +293,7 @@ static void sort_place(void *ctx, unsigned t, unsigned n)
     struct sort_job *job = ctx;
     ms_sim *sim = job->sim;
     size_t lo, hi;
-    if (!sort_share(sim, t, n, &lo, &hi))
+    if (!ms_dem_share_of_two(sim->n, t, n, &lo, &hi))
         return;
     const uint32_t *start = sim->cell_start;
     uint32_t *count = share_counts(sim, t);
@@ -395,10 +384,16 @@ static void cells_sort(ms_sim *sim)
  * a row are consecutive in the cell order, so each row is one contiguous
  * range of the sorted beads. The pairs and their order are those of
  * walking the cell list's chains over the 13 neighbour cells one by one. */
+/* Entries a scan may write past its last pair (into room the caller has). */
+#define SCAN_SPARE 9
+
+typedef size_t scan_fn(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi,
+                       double yi, double zi, double ri, unsigned fi);
+
 /* The candidates of bead (xi, yi, zi, radius ri, frozen fi) among the
  * sorted beads b .. e - 1 (cand_*): pair_candidate's test, without
  * branches; each bead's index goes to pb[np] and np moves on where it
- * passes (pb has room for e - b + MS_DEM_SCAN_SPARE more). Returns the new
+ * passes (pb has room for e - b + SCAN_SPARE more). Returns the new
  * np. */
 static inline __attribute__((always_inline)) size_t
 scan_plain(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi, double yi,
@@ -462,16 +457,11 @@ scan_avx512(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, doubl
 }
 #endif
 
-ms_dem_scan_fn *ms_dem_pick_scan(int simd)
-{
-    return MS_CPU_PICK(simd, scan_avx512, scan_plain);
-}
-
 /* The pairs of bead i (after cells_sort) into pb[np ..] (room for n +
- * MS_DEM_SCAN_SPARE more), and their pa, ga, gb; the new np. Made once per
+ * SCAN_SPARE more), and their pa, ga, gb; the new np. Made once per
  * scan (range_pairs_plain, range_pairs_avx512), the scan inlined into it. */
 static inline __attribute__((always_inline)) size_t
-bead_pairs_with(ms_dem_scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa,
+bead_pairs_with(scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa,
                 int32_t *restrict pb, uint32_t *restrict ga, uint32_t *restrict gb, size_t np)
 {
     const uint32_t *start = sim->cell_start;
@@ -514,22 +504,19 @@ bead_pairs_with(ms_dem_scan_fn *scan, const ms_sim *sim, size_t i, int32_t *rest
 
 /* The pairs of beads lo .. hi - 1 (bead_pairs_with) appended to the four
  * arrays (*np pairs in them now, capacity *cap): room for each bead made
- * before it, *np + n + MS_DEM_SCAN_SPARE (a bead has fewer than n
- * candidates, and a scan writes up to MS_DEM_SCAN_SPARE entries past its
+ * before it, *np + n + SCAN_SPARE (a bead has fewer than n
+ * candidates, and a scan writes up to SCAN_SPARE entries past its
  * last pair). */
-#define RANGE_PAIRS_BODY(scan)                                                                   \
+#define RANGE_PAIRS_BODY(scan)                                                                  \
     for (size_t i = lo; i < hi; i++) {                                                          \
-        if (*np + sim->n + MS_DEM_SCAN_SPARE > *cap) {                                          \
-            int rc = pairs_room(pa, pb, ga, gb, *np, cap, sim->n + MS_DEM_SCAN_SPARE);          \
+        if (*np + sim->n + SCAN_SPARE > *cap) {                                                 \
+            int rc = pairs_room(pa, pb, ga, gb, *np, cap, sim->n + SCAN_SPARE);                 \
             if (rc)                                                                             \
                 return rc;                                                                      \
         }                                                                                       \
-        *np = bead_pairs_with(scan, sim, i, *pa, *pb, *ga, *gb, *np);                          \
+        *np = bead_pairs_with(scan, sim, i, *pa, *pb, *ga, *gb, *np);                           \
     }                                                                                           \
     return MS_OK
-
-typedef int range_pairs_fn(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
-                           uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap);
 
 static int range_pairs_plain(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa,
                              int32_t **pb, uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
@@ -546,17 +533,9 @@ range_pairs_avx512(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_
 }
 #endif
 
-/* The pairs of beads lo .. hi - 1 appended to the four arrays (*np pairs
- * in them now, capacity *cap), by the rebuild's scan (sim->scan). */
-static int range_pairs(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa, int32_t **pb,
-                       uint32_t **ga, uint32_t **gb, size_t *np, size_t *cap)
+ms_dem_pairs_fn *ms_dem_pick_pairs(int simd)
 {
-    range_pairs_fn *fn = range_pairs_plain;
-#ifdef MS_CPU_X86_VECTORS
-    if (sim->scan == scan_avx512)
-        fn = range_pairs_avx512;
-#endif
-    return fn(sim, lo, hi, pa, pb, ga, gb, np, cap);
+    return MS_CPU_PICK(simd, range_pairs_avx512, range_pairs_plain);
 }
 
 struct rebuild_job {
@@ -572,13 +551,13 @@ static void rebuild_share(void *ctx, unsigned t, unsigned n)
     ms_sim *sim = job->sim;
     size_t lo = sim->n * t / n, hi = sim->n * (t + 1) / n;
     if (t == 0) {
-        job->rc[t] = range_pairs(sim, lo, hi, &sim->pa, &sim->pb, &sim->ga, &sim->gb,
+        job->rc[t] = sim->range_pairs(sim, lo, hi, &sim->pa, &sim->pb, &sim->ga, &sim->gb,
                                  &sim->npairs, &sim->cap_pairs);
         return;
     }
     struct ms_dem_pair_share *sh = &sim->pshare[t];
     sh->np = 0;
-    job->rc[t] = range_pairs(sim, lo, hi, &sh->pa, &sh->pb, &sh->ga, &sh->gb, &sh->np, &sh->cap);
+    job->rc[t] = sim->range_pairs(sim, lo, hi, &sh->pa, &sh->pb, &sh->ga, &sh->gb, &sh->np, &sh->cap);
 }
 
 int ms_dem_pairs_rebuild(ms_sim *sim)
@@ -601,7 +580,7 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
     size_t n = sim->n;
     unsigned nt = ms_dem_split_threads(sim);
     if (nt == 1)
-        return range_pairs(sim, 0, n, &sim->pa, &sim->pb, &sim->ga, &sim->gb, &sim->npairs,
+        return sim->range_pairs(sim, 0, n, &sim->pa, &sim->pb, &sim->ga, &sim->gb, &sim->npairs,
                            &sim->cap_pairs);
     /* the shares' pairs joined in bead order: the list of one thread (the
      * first share's are in it already) */

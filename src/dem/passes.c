@@ -54,8 +54,11 @@ static void bead_thread(void *ctx, unsigned t, unsigned n)
     struct ms_dem_share *sh = &job->share[t];
     size_t k, nb = job->sim->n;
     while (ms_dem_take_chunk(&job->free, t, &k)) {
-        struct ms_dem_share c = {.lo = k * MS_DEM_CHUNK};
+        struct ms_dem_share c; /* (its msg is not touched: the thread's share holds it) */
+        c.lo = k * MS_DEM_CHUNK;
         c.hi = c.lo + MS_DEM_CHUNK < nb ? c.lo + MS_DEM_CHUNK : nb;
+        c.bead_steps = c.skipped = c.euler = 0;
+        c.worst = 0.0;
         c.rc = job->fn(job->sim, &c, job->arg);
         sh->bead_steps += c.bead_steps;
         sh->skipped += c.skipped;

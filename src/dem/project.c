@@ -233,10 +233,9 @@ static void cap_check_share(void *ctx, unsigned t, unsigned n)
 {
     struct cap_check *c = ctx;
     ms_sim *sim = c->sim;
-    if (t >= 2)
+    size_t lo, hi;
+    if (!ms_dem_share_of_two(sim->npairs, t, n, &lo, &hi))
         return;
-    n = n < 2 ? n : 2;
-    size_t lo = sim->npairs * t / n, hi = sim->npairs * (t + 1) / n;
     const struct proj_arrays a = proj_arrays_of(sim);
     int found = 0;
     for (size_t p = lo; p < hi && !found; p++)
@@ -366,10 +365,9 @@ static void sweep_block(ms_sim *sim, int b, void *ctx)
 static void valid_share(void *ctx, unsigned t, unsigned n)
 {
     ms_sim *sim = ctx;
-    if (t >= 2)
+    size_t lo, hi;
+    if (!ms_dem_share_of_two(sim->npairs, t, n, &lo, &hi))
         return;
-    n = n < 2 ? n : 2;
-    size_t lo = sim->npairs * t / n, hi = sim->npairs * (t + 1) / n;
     struct ms_dem_valid_share *v = &sim->vshare;
     uint32_t **list[MS_DEM_ACROSS + 1];
     size_t *cnt[MS_DEM_ACROSS + 1], *cap[MS_DEM_ACROSS + 1];

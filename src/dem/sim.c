@@ -105,7 +105,7 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->acc_front = ms_fields_accel_create();
     sim->slice = ms_fields_slice_create(fields);
     sim->positional = scheme->step->positional;
-    sim->scan = ms_dem_pick_scan(scene->simd);
+    sim->range_pairs = ms_dem_pick_pairs(scene->simd);
     sim->head = malloc(ncell * sizeof *sim->head);
     sim->stamp = calloc(ncell, sizeof *sim->stamp);
     sim->cell_start = calloc(ncell + 1, sizeof *sim->cell_start);

@@ -185,16 +185,15 @@ void ms_dem_beads_free(ms_sim *sim);
  * and at follow. The rebuild's own workspace is made anew after. */
 void ms_dem_beads_permute(ms_sim *sim);
 
-/* The rebuild's candidate test over the sorted beads b .. e - 1
- * (neighbours.c): the plain loop, or eight at a time with AVX-512 where
- * the processor has it; the same pairs in the same order. */
-typedef size_t ms_dem_scan_fn(const struct ms_sim *sim, size_t b, size_t e, int32_t *pb,
-                              size_t np, double xi, double yi, double zi, double ri,
-                              unsigned fi);
-/* Entries a scan may write past its last pair (into room the caller has). */
-#define MS_DEM_SCAN_SPARE 9
-/* The scan for this processor; `simd` 0: the plain loop ([numerics] simd). */
-ms_dem_scan_fn *ms_dem_pick_scan(int simd);
+/* A rebuild's pair search over beads lo .. hi - 1, appended to the four
+ * pair arrays (*np pairs in them, capacity *cap; neighbours.c): its
+ * candidate test the plain loop, or eight at a time with AVX-512 where the
+ * processor has it; the same pairs in the same order. */
+typedef int ms_dem_pairs_fn(const struct ms_sim *sim, size_t lo, size_t hi, int32_t **pa,
+                            int32_t **pb, uint32_t **ga, uint32_t **gb, size_t *np,
+                            size_t *cap);
+/* The search for this processor; `simd` 0: the plain loop ([numerics] simd). */
+ms_dem_pairs_fn *ms_dem_pick_pairs(int simd);
 
 struct ms_sim {
     const struct ms_scene *scene;     /* borrowed */
@@ -289,7 +288,7 @@ struct ms_sim {
     struct ms_dem_pair_share pshare[MS_SIM_MAX_WORKERS];
     int rebuild;
     unsigned long rebuilds;
-    ms_dem_scan_fn *scan;             /* the rebuild's candidate test (ms_dem_pick_scan) */
+    ms_dem_pairs_fn *range_pairs;     /* the rebuild's pair search (ms_dem_pick_pairs) */
 
     /* gate state of this step */
     size_t nl;
@@ -593,6 +592,18 @@ int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double reach
 static inline unsigned ms_dem_split_threads(const ms_sim *sim)
 {
     return (sim->pool && sim->n >= MS_DEM_SPLIT_MIN_BEADS) ? ms_pool_size(sim->pool) : 1;
+}
+/* Share t of a pass split in two at most (the run's first two threads;
+ * a thread beyond them has none: 0): items *lo .. *hi - 1 of count. */
+static inline int ms_dem_share_of_two(size_t count, unsigned t, unsigned n, size_t *lo,
+                                      size_t *hi)
+{
+    if (t >= 2)
+        return 0;
+    n = n < 2 ? n : 2;
+    *lo = count * t / n;
+    *hi = count * (t + 1) / n;
+    return 1;
 }
 /* The block of bead i this step (0 or 1; a split first). */
 static inline int ms_dem_bead_block(const ms_sim *sim, size_t i)

@@ -23,6 +23,7 @@ refuses "--steps needs a positive whole number" --steps 0
 refuses "--skin-um needs a length in um, above 0" --skin-um wide
 refuses "--skin-um needs a length in um, above 0" --skin-um 0
 refuses "takes no arguments" everything
+refuses "unknown option" --no-simd=yes
 out=$("$prog" --help) || { echo "--help failed"; fail=1; }
 case "$out" in
 *"75 um beads on a 105 um simple cubic lattice"*"not a flow run"*) ;;

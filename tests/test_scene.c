@@ -106,8 +106,8 @@ static void errors_name_line_and_value(void **state)
     expect_scene_error("e15.ini", "[material]\nmelt_density_kg_m3 = 0\n",
                        "e15.ini:2: [material] melt_density_kg_m3 = 0: out of range, must be > 0");
     expect_scene_error("e16.ini", "[numerics]\ncontinuity = sometimes\n", "expected on or off");
-    expect_scene_error("e19.ini", "[numerics]\nsimd = avx\n",
-                       "e19.ini:2: [numerics] simd = avx: expected on or off");
+    expect_scene_error("e22.ini", "[numerics]\nsimd = avx\n",
+                       "e22.ini:2: [numerics] simd = avx: expected on or off");
     expect_scene_error("e17.ini", "[material]\npolymer_density_kg_m3 = 905\n",
                        "polymer_density_kg_m3");
     /* a key given twice (the second used to win silently); file and map

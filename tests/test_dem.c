@@ -472,6 +472,68 @@ static void same_bytes_on_two_threads(void **state)
     ms_fields_free(fields);
 }
 
+/* Beads surely clear of the frozen surface read no frozen fraction and
+ * take no capture test (sample_range, MS_SURFACE_SKIP_MARGIN): the beads
+ * come out the same bytes as with every bead read, for both schemes and
+ * the readings without a frozen wall, and no bead met the surface right
+ * after a step it skipped (surface_misses 0). The readings with a frozen
+ * wall (`wall`, `depth`) read every bead. */
+static void surface_skip_same_bytes(void **state)
+{
+    (void)state;
+    struct tu_field f;
+    struct ms_scene sc;
+    ms_fields *fields = channel_case(&f, &sc, 1);
+    const char *cases[][2] = {{"stokes", "balance"}, {"method", "balance"},
+                              {"stokes", "engulf"}, {"stokes", "wall"}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        strcpy(sc.scheme, cases[c][0]);
+        strcpy(sc.capture, cases[c][1]);
+        struct ms_particle *p[2];
+        double *held[2];
+        size_t n[2];
+        struct ms_sim_counts cnt[2];
+        for (int k = 0; k < 2; k++) {
+            ms_sim *sim;
+            assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+            if (k == 0)
+                assert_int_equal(sim->surface_skip, !sim->capture->frozen_wall);
+            sim->surface_skip = k == 0 && sim->surface_skip;
+            assert_int_equal(ms_sim_run(sim), MS_OK);
+            n[k] = ms_sim_count(sim);
+            p[k] = calloc(n[k], sizeof *p[k]);
+            held[k] = calloc(n[k], sizeof *held[k]);
+            for (size_t i = 0; i < n[k]; i++) {
+                ms_sim_particle(sim, i, &p[k][i]);
+                held[k][i] = sim->held[sim->at[i]];
+            }
+            assert_int_equal(ms_sim_counts(sim, &cnt[k]), MS_OK);
+            ms_sim_free(sim);
+        }
+        int skips = !ms_capture_find(cases[c][1])->frozen_wall;
+        /* most free bead-steps are clear of a layer of 0.15 of 2 mm */
+        if (skips)
+            assert_true(cnt[0].surface_skipped > cnt[0].bead_steps / 4);
+        else
+            assert_int_equal(cnt[0].surface_skipped, 0);
+        assert_int_equal(cnt[0].surface_misses, 0);
+        assert_int_equal(cnt[1].surface_skipped, 0);
+        assert_int_equal(cnt[0].bead_steps, cnt[1].bead_steps);
+        assert_int_equal(n[0], n[1]);
+        size_t captured = 0;
+        for (size_t i = 0; i < n[0]; i++)
+            captured += p[0][i].state == MS_P_FROZEN;
+        assert_true(!skips || captured > 0); /* the capture tests were at work */
+        assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
+        assert_memory_equal(held[0], held[1], n[0] * sizeof *held[0]);
+        for (int k = 0; k < 2; k++) {
+            free(p[k]);
+            free(held[k]);
+        }
+    }
+    ms_fields_free(fields);
+}
+
 /* The stokes scheme's pair list, with its skin of MS_STOKES_SKIN_FRACTION
  * d, holds every overlap: after each step of a dense fill (40 wt%, gate
  * substeps, the front, the end wall) the largest overlap over every pair
@@ -1812,6 +1874,7 @@ int main(void)
         cmocka_unit_test(accounting_and_inflow),
         cmocka_unit_test(same_seed_same_json),
         cmocka_unit_test(same_bytes_on_two_threads),
+        cmocka_unit_test(surface_skip_same_bytes),
         cmocka_unit_test(stokes_list_holds_every_overlap),
         cmocka_unit_test(stokes_step_bounds_new_neighbours),
         cmocka_unit_test(checkpoint_continues_bit_for_bit),

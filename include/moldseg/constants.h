@@ -78,6 +78,16 @@
  * The bound is the smaller step from about 15 wt% of glass on (phi_v 0.049
  * with the densities 2600 and 738 kg/m3 of the bundled scenes). */
 #define MS_DEFAULT_COLLISIONS_PER_STEP 0.025
+/* A free bead whose surface is farther than this many of its diameters
+ * from the frozen surface (with the largest frozen fraction of the frames
+ * in use at the stations around its x) reads no frozen fraction and takes
+ * no capture test that step (src/dem/sim.c sample_range). Our choice: a
+ * step moves a bead across the thickness by a few per cent of d (w dt,
+ * the projection's pushes) and the frozen surface by microns, so such a
+ * bead cannot reach the surface at the next step, where its frozen speed
+ * would be wanted; the runs count the bead-steps where one did
+ * (surface_misses). */
+#define MS_SURFACE_SKIP_MARGIN         1.0
 /* Method scheme: bead-bead overlaps above this share of the contact
  * distance are moved back to it after each step. 0.05 is the overlap the
  * stiffness rule is designed for (k = m (v_c / (0.05 d))^2, at v_c); beads

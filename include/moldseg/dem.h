@@ -331,6 +331,10 @@ struct ms_sim_counts {
     unsigned long long captured_skipped; /* bead-steps of captured beads, skipped */
     unsigned long long sweeps;       /* overlap projection sweeps (stokes scheme), 0 otherwise */
     unsigned long long gate_substeps; /* gate substeps run before a step's own (stokes) */
+    unsigned long long surface_skipped; /* bead-steps of free beads whose frozen fraction was
+                                      * not read: surely clear of the frozen surface */
+    unsigned long long surface_misses; /* bead-steps that reached the surface just after such a
+                                      * step (their frozen speed taken as 0; 0 expected) */
     unsigned long long euler_steps;  /* bead-steps advected by Euler's step, not Adams-
                                       * Bashforth's (stokes): right after an insertion or a
                                       * jump, or where the extrapolation was limited */

@@ -87,13 +87,19 @@ MS_API double ms_fields_slice_front_x(const ms_fields_slice *s);
 /* u and w of ms_fields_slice_sample alone (the frozen fraction is not read). */
 MS_API int ms_fields_slice_velocity(const ms_fields_slice *s, double x_m, double z_m, double *u_m_s,
                                     double *w_m_s);
-/* ms_fields_shear_rate at the slice's time (equal within rounding). */
+/* An upper bound of the frozen fraction ms_fields_slice_sample gives at
+ * any x' within one frozen-fraction station interval of x's (either side):
+ * the largest value of the frames in use at the stations around; 0 without
+ * a frozen fraction; NAN where x is outside its stations (a sample there
+ * is an error). For skipping the frozen fraction far from it. */
+MS_API double ms_fields_slice_frozen_bound(const ms_fields_slice *s, double x_m);
 /* An exported extra quantity (MS_Q_SHEAR_RATE, MS_Q_VISCOSITY,
  * MS_Q_TEMPERATURE; SI: 1/s, Pa s, K) at the slice's time, interpolated
  * like the velocity (masked in (t, x), linear in zeta) over its own
  * frames; MS_ERR_RUN when the export does not have it. */
 MS_API int ms_fields_slice_quantity(const ms_fields_slice *s, unsigned q, double x_m, double z_m,
                                     double *value);
+/* ms_fields_shear_rate at the slice's time (equal within rounding). */
 MS_API int ms_fields_slice_shear_rate(const ms_fields_slice *s, double x_m, double z_m,
                                       double *rate_1_s);
 

@@ -68,7 +68,7 @@
 #include <unistd.h>
 
 #define CKPT_FORMAT "moldseg checkpoint"
-#define CKPT_VERSION 6
+#define CKPT_VERSION 7
 
 /* Chunks of at most this many elements (HDF5 chunks stay below 4 GB). */
 #define CHUNK_MAX ((hsize_t)1 << 20)
@@ -80,12 +80,13 @@ static const char *const counter_names[] = {
     "fountain_moves", "gate_exits", "deferred", "deferred_moves", "exits_off_layer",
     "ncontacts", "bead_steps", "captured_skipped", "sweeps", "epoch", "cells", "npairs",
     "njumped", "layers", "seed", "overlap_caps", "plan_gate_substeps", "gate_substeps",
-    "euler_steps"};
+    "euler_steps", "surface_skipped", "surface_misses"};
 enum {
     C_N, C_STEP, C_PLAN_STEPS, C_STARTED, C_INSERTING, C_REBUILD, C_REBUILDS, C_FOUNTAIN,
     C_GATE_EXITS, C_DEFERRED, C_DEFERRED_MOVES, C_OFF_LAYER, C_NCONTACTS, C_BEAD_STEPS,
     C_SKIPPED, C_SWEEPS, C_EPOCH, C_CELLS, C_NPAIRS, C_NJUMPED, C_LAYERS, C_SEED, C_CAPS,
-    C_PLAN_GATE_SUBSTEPS, C_GATE_SUBSTEPS, C_EULER_STEPS, N_COUNTERS
+    C_PLAN_GATE_SUBSTEPS, C_GATE_SUBSTEPS, C_EULER_STEPS, C_SURFACE_SKIPPED,
+    C_SURFACE_MISSES, N_COUNTERS
 };
 static const char *const real_names[] = {
     "t_s", "carry", "rmax_m", "max_overlap", "max_wall_overlap", "gate_ratio", "gate_umax_m_s",
@@ -215,6 +216,8 @@ static int put_sim(hid_t file, size_t k, const ms_sim *sim)
     c[C_PLAN_GATE_SUBSTEPS] = sim->plan.gate_substeps;
     c[C_GATE_SUBSTEPS] = sim->gate_substeps;
     c[C_EULER_STEPS] = sim->euler_steps;
+    c[C_SURFACE_SKIPPED] = sim->surface_skipped;
+    c[C_SURFACE_MISSES] = sim->surface_misses;
     double r[N_REALS];
     r[R_T] = sim->t;
     r[R_CARRY] = sim->carry;
@@ -678,6 +681,8 @@ static int get_sim(hid_t file, size_t k, ms_sim *sim, const char *path)
         sim->sweeps = c[C_SWEEPS];
         sim->gate_substeps = c[C_GATE_SUBSTEPS];
         sim->euler_steps = c[C_EULER_STEPS];
+        sim->surface_skipped = c[C_SURFACE_SKIPPED];
+        sim->surface_misses = c[C_SURFACE_MISSES];
         sim->overlap_caps = c[C_CAPS];
         sim->epoch = (uint32_t)c[C_EPOCH];
         sim->t = r[R_T];

@@ -57,12 +57,14 @@ static void bead_thread(void *ctx, unsigned t, unsigned n)
         struct ms_dem_share c; /* (its msg is not touched: the thread's share holds it) */
         c.lo = k * MS_DEM_CHUNK;
         c.hi = c.lo + MS_DEM_CHUNK < nb ? c.lo + MS_DEM_CHUNK : nb;
-        c.bead_steps = c.skipped = c.euler = 0;
+        c.bead_steps = c.skipped = c.euler = c.surface_skipped = c.surface_misses = 0;
         c.worst = 0.0;
         c.rc = job->fn(job->sim, &c, job->arg);
         sh->bead_steps += c.bead_steps;
         sh->skipped += c.skipped;
         sh->euler += c.euler;
+        sh->surface_skipped += c.surface_skipped;
+        sh->surface_misses += c.surface_misses;
         sh->worst = c.worst > sh->worst ? c.worst : sh->worst;
         if (c.rc) {
             sh->rc = c.rc;
@@ -84,7 +86,7 @@ int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *s
     for (unsigned t = 0; t < n; t++) {
         struct ms_dem_share *sh = &job->share[t];
         sh->lo = SIZE_MAX;
-        sh->bead_steps = sh->skipped = sh->euler = 0;
+        sh->bead_steps = sh->skipped = sh->euler = sh->surface_skipped = sh->surface_misses = 0;
         sh->worst = 0.0;
         sh->rc = MS_OK;
     }

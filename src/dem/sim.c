@@ -68,6 +68,8 @@ int ms_sim_create(const struct ms_scene *scene, const ms_fields *fields, ms_sim 
     sim->tracer = scene->tracer;
     sim->contacts = scene->contacts && !scene->tracer;
     sim->freezing = scene->freezing && !scene->tracer;
+    /* a frozen wall reads every bead's frozen thickness (its walls) */
+    sim->surface_skip = sim->freezing && !sim->capture->frozen_wall;
     sim->has_w = ms_fields_has_w(fields);
     sim->front_viscosity = ms_dem_front_viscosity_Pa_s(scene);
     sim->t = p->start_time_s;
@@ -247,7 +249,21 @@ static int sample_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
             continue;
         }
         struct ms_field_sample fs;
-        rc = ms_fields_slice_sample(sim->slice, sim->x[i], sim->z[i], &fs);
+        /* a bead surely clear of the frozen surface by more than the
+         * margin (with the largest frozen fraction around its x) needs
+         * neither its frozen thickness nor a capture test: every rule
+         * answers free for e <= 0 and keeps no memory (held 0). Its s is
+         * marked unread (-inf); should it meet the surface at the next
+         * step (a miss, counted), its frozen speed there is taken as
+         * after a jump (0). */
+        double r = sim->rad[i], fb = sim->surface_skip
+                                         ? ms_fields_slice_frozen_bound(sim->slice, sim->x[i])
+                                         : NAN;
+        int far = fabs(sim->z[i]) + r + MS_SURFACE_SKIP_MARGIN * 2.0 * r <
+                  ms_frozen_surface_m(H, ms_frozen_thickness_m(fb, H));
+        rc = far ? ms_fields_slice_velocity(sim->slice, sim->x[i], sim->z[i], &fs.u_m_s,
+                                            &fs.w_m_s)
+                 : ms_fields_slice_sample(sim->slice, sim->x[i], sim->z[i], &fs);
         if (rc) {
             char msg[1024];
             snprintf(msg, sizeof msg, "%s", ms_error_message());
@@ -270,8 +286,18 @@ static int sample_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
         }
         /* with freezing off the frozen layer is transparent to the beads:
          * neither capture nor a wall (tracer runs) */
+        if (far) {
+            sim->s[i] = -INFINITY;
+            sim->held[i] = 0.0;
+            sh->surface_skipped++;
+            continue;
+        }
         double s_old = sim->s[i];
         sim->s[i] = sim->freezing ? ms_frozen_thickness_m(fs.frozen_fraction, H) : 0.0;
+        if (s_old == -INFINITY) {
+            sh->surface_misses += ms_embedding_depth_m(sim->z[i], r, H, sim->s[i]) > 0.0;
+            s_old = NAN;
+        }
         if (sim->freezing && (rc = ms_dem_skin_test(sim, i, s_old, isnan(a->ratio))))
             return rc;
     }
@@ -292,6 +318,8 @@ static int sample_and_freeze(ms_sim *sim, double dt)
         sim->bead_steps += job.share[t].bead_steps;
         sim->captured_skipped += job.share[t].skipped;
         sim->euler_steps += job.share[t].euler;
+        sim->surface_skipped += job.share[t].surface_skipped;
+        sim->surface_misses += job.share[t].surface_misses;
     }
     return rc;
 }
@@ -481,6 +509,8 @@ int ms_sim_counts(const ms_sim *sim, struct ms_sim_counts *c)
     c->sweeps = sim->sweeps;
     c->gate_substeps = sim->gate_substeps;
     c->euler_steps = sim->euler_steps;
+    c->surface_skipped = sim->surface_skipped;
+    c->surface_misses = sim->surface_misses;
     memcpy(c->stage_s, sim->stage_s, sizeof c->stage_s);
     return MS_OK;
 }

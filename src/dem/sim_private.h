@@ -209,6 +209,11 @@ struct ms_sim {
     int positional;                   /* the scheme resolves overlaps in position (no forces):
                                          its step->positional */
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
+    unsigned long long surface_skipped; /* bead-steps whose frozen fraction was not read (far
+                                         * from the frozen surface, surface_far) */
+    unsigned long long surface_misses; /* bead-steps that met the surface right after a step
+                                        * whose frozen thickness was not read (0 expected) */
+    int surface_skip;                 /* 1: skip the frozen fraction far from the surface */
     unsigned long long euler_steps;   /* stokes scheme: bead-steps advected by Euler's step
                                          (no sample before on the path, or the
                                          extrapolation limited) */
@@ -349,7 +354,7 @@ struct ms_dem_step {
  * result does not depend on the split. */
 struct ms_dem_share {
     size_t lo, hi;
-    unsigned long long bead_steps, skipped, euler;
+    unsigned long long bead_steps, skipped, euler, surface_skipped, surface_misses;
     double worst;                 /* largest wall overlap / d (the method's walls) */
     int rc;
     char msg[1024];               /* the message of rc, from the thread that ran it */

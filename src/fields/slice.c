@@ -39,6 +39,10 @@ struct ms_fields_slice {
      * use fq[i] (-1: none) at station fj[i] */
     signed char *fq;
     size_t *fj;
+    /* per frozen-station interval j: the largest frozen fraction of the
+     * frames in use at stations j - 1 .. j + 2 (ms_fields_slice_frozen_bound);
+     * owned, [frozen stations] */
+    double *fbound;
 };
 
 void ms_fields_slice_free(ms_fields_slice *s)
@@ -52,6 +56,7 @@ void ms_fields_slice_free(ms_fields_slice *s)
     free(s->cw);
     free(s->fq);
     free(s->fj);
+    free(s->fbound);
     free(s);
 }
 
@@ -70,6 +75,11 @@ ms_fields_slice *ms_fields_slice_create(const ms_fields *f)
     s->den = malloc(ns * sizeof *s->den);
     s->fq = malloc(ns);
     s->fj = malloc(ns * sizeof *s->fj);
+    size_t nf = f->data.frozen.n_stations;
+    if ((f->data.have & MS_Q_FROZEN) && nf > 0 && !(s->fbound = malloc(nf * sizeof *s->fbound))) {
+        ms_fields_slice_free(s);
+        return NULL;
+    }
     if (f->derive_w) {
         s->cg = calloc(n, sizeof *s->cg);
         s->cw = calloc(n, sizeof *s->cw);
@@ -115,6 +125,49 @@ static void slice_blend(ms_fields_slice *s)
     }
 }
 
+/* fbound: each station's largest frozen fraction over the frames in use
+ * (0 where a frame has none: what frozen_value reads), then per interval j
+ * the largest of stations j - 1 .. j + 2. A sample in interval j blends
+ * two frames' values, each linear in x between stations j and j + 1, with
+ * weights in [0, 1] (in t or in the root of the time since the fill), so
+ * it lies within those values: the bound holds for x anywhere in
+ * intervals j - 1 .. j + 1. */
+static void frozen_bounds(ms_fields_slice *s)
+{
+    const struct ms_frames *fr = &s->f->data.frozen;
+    size_t ns = fr->n_stations;
+    double *b = s->fbound;
+    for (size_t i = 0; i < ns; i++) {
+        double m = 0.0;
+        for (int q = 0; q < s->nkf; q++) {
+            double v = fr->valid[s->kf[q] * ns + i] ? s->fz[q][i] : 0.0;
+            m = v > m ? v : m;
+        }
+        b[i] = m;
+    }
+    /* b[j] = max of stations j - 1 .. j + 2, in place from the left */
+    double prev = 0.0; /* station j - 1's own value */
+    for (size_t j = 0; j < ns; j++) {
+        double own = b[j], m = own;
+        m = j > 0 && prev > m ? prev : m;
+        for (size_t k = j + 1; k <= j + 2 && k < ns; k++)
+            m = b[k] > m ? b[k] : m;
+        prev = own;
+        b[j] = m;
+    }
+}
+
+double ms_fields_slice_frozen_bound(const ms_fields_slice *s, double x)
+{
+    const ms_fields *f = s->f;
+    const struct ms_frames *fr = &f->data.frozen;
+    if (!s->nkf)
+        return 0.0; /* no frozen fraction: every sample's is 0 */
+    if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
+        return NAN; /* a sample there is an error */
+    return s->fbound[locate(&f->loc_fx, fr->x_m, fr->n_stations, x)];
+}
+
 int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *acc, double t)
 {
     const ms_fields *f = s->f;
@@ -133,6 +186,7 @@ int ms_fields_slice_set(ms_fields_slice *s, ms_fields_accel *acc, double t)
             return ms_fields_domain_error("time of the frozen fraction", t, NAN, NAN);
         if ((rc = ms_fields_frames_in_use(f, acc, MS_Q_FROZEN, s->nkf, s->kf, s->fz, unused)))
             return rc;
+        frozen_bounds(s);
     }
     for (unsigned q = MS_Q_SHEAR_RATE; q <= MS_Q_TEMPERATURE; q <<= 1) {
         int j = ms_extra_index(q);

@@ -150,6 +150,8 @@ int ms_report_combine(const struct ms_report *runs, size_t n, struct ms_report *
         out->counts.sweeps += c->sweeps;
         out->counts.gate_substeps += c->gate_substeps;
         out->counts.euler_steps += c->euler_steps;
+        out->counts.surface_skipped += c->surface_skipped;
+        out->counts.surface_misses += c->surface_misses;
         for (int s = 0; s < MS_SIM_STAGES; s++)
             out->counts.stage_s[s] += c->stage_s[s];
     }

@@ -245,6 +245,15 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     fprintf(out, "work: %llu bead-steps, %llu of captured beads skipped (%.1f %%)\n",
             r->counts.bead_steps, r->counts.captured_skipped,
             all ? 100.0 * (double)r->counts.captured_skipped / (double)all : 0.0);
+    if (r->counts.surface_skipped || r->counts.surface_misses)
+        fprintf(out,
+                "surface: %llu bead-steps clear of the frozen surface read no frozen fraction "
+                "(%.1f %%); %llu met it the step after (frozen speed taken as 0)\n",
+                r->counts.surface_skipped,
+                r->counts.bead_steps
+                    ? 100.0 * (double)r->counts.surface_skipped / (double)r->counts.bead_steps
+                    : 0.0,
+                r->counts.surface_misses);
     if (r->counts.sweeps)
         fprintf(out,
                 "projection: %.2f sweeps per step (the stokes scheme's overlaps); advection: "
@@ -431,6 +440,10 @@ int ms_report_write_json(const struct ms_report *r, const char *path)
                            json_object_new_int64((int64_t)r->counts.gate_substeps));
     json_object_object_add(pf, "euler_bead_steps",
                            json_object_new_int64((int64_t)r->counts.euler_steps));
+    json_object_object_add(pf, "surface_bead_steps_skipped",
+                           json_object_new_int64((int64_t)r->counts.surface_skipped));
+    json_object_object_add(pf, "surface_misses",
+                           json_object_new_int64((int64_t)r->counts.surface_misses));
     if (r->timings) {
         double total = 0.0;
         json_object *st = json_object_new_object();

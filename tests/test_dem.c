@@ -475,63 +475,74 @@ static void same_bytes_on_two_threads(void **state)
 /* Beads surely clear of the frozen surface read no frozen fraction and
  * take no capture test (sample_range, MS_SURFACE_SKIP_MARGIN): the beads
  * come out the same bytes as with every bead read, for both schemes and
- * the readings without a frozen wall, and no bead met the surface right
- * after a step it skipped (surface_misses 0). The readings with a frozen
- * wall (`wall`, `depth`) read every bead. */
+ * the readings without a frozen wall, on a layer of constant thickness
+ * and on one that grows from nothing (linear in the root of the time
+ * since the fill), and no bead met the surface right after a step it
+ * skipped (surface_misses 0). The readings with a frozen wall (`wall`,
+ * `depth`) read every bead, and so does interpolation hold (its layer
+ * jumps at the frames: no bound). */
 static void surface_skip_same_bytes(void **state)
 {
     (void)state;
     struct tu_field f;
     struct ms_scene sc;
-    ms_fields *fields = channel_case(&f, &sc, 1);
     const char *cases[][2] = {{"stokes", "balance"}, {"method", "balance"},
                               {"stokes", "engulf"}, {"stokes", "wall"}};
-    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        strcpy(sc.scheme, cases[c][0]);
-        strcpy(sc.capture, cases[c][1]);
-        struct ms_particle *p[2];
-        double *held[2];
-        size_t n[2];
-        struct ms_sim_counts cnt[2];
-        for (int k = 0; k < 2; k++) {
-            ms_sim *sim;
-            assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
-            if (k == 0)
-                assert_int_equal(sim->surface_skip, !sim->capture->frozen_wall);
-            sim->surface_skip = k == 0 && sim->surface_skip;
-            assert_int_equal(ms_sim_run(sim), MS_OK);
-            n[k] = ms_sim_count(sim);
-            p[k] = calloc(n[k], sizeof *p[k]);
-            held[k] = calloc(n[k], sizeof *held[k]);
-            for (size_t i = 0; i < n[k]; i++) {
-                ms_sim_particle(sim, i, &p[k][i]);
-                held[k][i] = sim->held[sim->at[i]];
+    for (int var = 0; var < 3; var++) {
+        ms_fields *fields = channel_case(&f, &sc, 1);
+        if (var > 0) { /* the layer grows from 0 at the first frame */
+            ms_fields_free(fields);
+            f.ramp = 1;
+            fields = tu_make_fields(&f, var == 2 ? MS_INTERP_HOLD : MS_INTERP_LINEAR);
+        }
+        size_t ncases = var == 0 ? sizeof cases / sizeof cases[0] : 1;
+        for (size_t c = 0; c < ncases; c++) {
+            strcpy(sc.scheme, cases[c][0]);
+            strcpy(sc.capture, cases[c][1]);
+            struct ms_particle *p[2];
+            double *held[2];
+            size_t n[2];
+            struct ms_sim_counts cnt[2];
+            for (int k = 0; k < 2; k++) {
+                ms_sim *sim;
+                assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
+                if (k == 0)
+                    assert_int_equal(sim->surface_skip, !sim->capture->frozen_wall);
+                sim->surface_skip = k == 0 && sim->surface_skip;
+                assert_int_equal(ms_sim_run(sim), MS_OK);
+                n[k] = ms_sim_count(sim);
+                p[k] = calloc(n[k], sizeof *p[k]);
+                held[k] = calloc(n[k], sizeof *held[k]);
+                for (size_t i = 0; i < n[k]; i++) {
+                    ms_sim_particle(sim, i, &p[k][i]);
+                    held[k][i] = sim->held[sim->at[i]];
+                }
+                assert_int_equal(ms_sim_counts(sim, &cnt[k]), MS_OK);
+                ms_sim_free(sim);
             }
-            assert_int_equal(ms_sim_counts(sim, &cnt[k]), MS_OK);
-            ms_sim_free(sim);
+            int skips = !ms_capture_find(cases[c][1])->frozen_wall && var < 2;
+            /* most free bead-steps are clear of a layer of 0.15 of 2 mm */
+            if (skips)
+                assert_true(cnt[0].surface_skipped > cnt[0].bead_steps / 4);
+            else
+                assert_int_equal(cnt[0].surface_skipped, 0);
+            assert_int_equal(cnt[0].surface_misses, 0);
+            assert_int_equal(cnt[1].surface_skipped, 0);
+            assert_int_equal(cnt[0].bead_steps, cnt[1].bead_steps);
+            assert_int_equal(n[0], n[1]);
+            size_t captured = 0;
+            for (size_t i = 0; i < n[0]; i++)
+                captured += p[0][i].state == MS_P_FROZEN;
+            assert_true(!skips || captured > 0); /* the capture tests were at work */
+            assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
+            assert_memory_equal(held[0], held[1], n[0] * sizeof *held[0]);
+            for (int k = 0; k < 2; k++) {
+                free(p[k]);
+                free(held[k]);
+            }
         }
-        int skips = !ms_capture_find(cases[c][1])->frozen_wall;
-        /* most free bead-steps are clear of a layer of 0.15 of 2 mm */
-        if (skips)
-            assert_true(cnt[0].surface_skipped > cnt[0].bead_steps / 4);
-        else
-            assert_int_equal(cnt[0].surface_skipped, 0);
-        assert_int_equal(cnt[0].surface_misses, 0);
-        assert_int_equal(cnt[1].surface_skipped, 0);
-        assert_int_equal(cnt[0].bead_steps, cnt[1].bead_steps);
-        assert_int_equal(n[0], n[1]);
-        size_t captured = 0;
-        for (size_t i = 0; i < n[0]; i++)
-            captured += p[0][i].state == MS_P_FROZEN;
-        assert_true(!skips || captured > 0); /* the capture tests were at work */
-        assert_memory_equal(p[0], p[1], n[0] * sizeof *p[0]);
-        assert_memory_equal(held[0], held[1], n[0] * sizeof *held[0]);
-        for (int k = 0; k < 2; k++) {
-            free(p[k]);
-            free(held[k]);
-        }
+        ms_fields_free(fields);
     }
-    ms_fields_free(fields);
 }
 
 /* The stokes scheme's pair list, with its skin of MS_STOKES_SKIN_FRACTION

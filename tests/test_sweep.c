@@ -50,6 +50,24 @@ static void sweep_equals_merged_shards(void **state)
     assert_memory_equal(png, "\x89PNG\r\n\x1a\n", 8);
     assert_true(same_file(tmp("whole.csv"), tmp("merged.csv")));
     assert_true(same_file(tmp("whole.json"), tmp("merged.json")));
+    /* every job says how many of its bead-steps met the frozen surface
+     * right after a step that read no frozen fraction: none */
+    json_object *wj = json_object_from_file(tmp("whole_jobs.json")), *jobs, *sm;
+    assert_non_null(wj);
+    assert_true(json_object_object_get_ex(wj, "jobs", &jobs));
+    assert_true(json_object_array_length(jobs) > 0);
+    for (size_t k = 0; k < json_object_array_length(jobs); k++) {
+        assert_true(json_object_object_get_ex(json_object_array_get_idx(jobs, k),
+                                              "surface_misses", &sm));
+        assert_int_equal(json_object_get_int64(sm), 0);
+        /* a jobs file of an earlier version has none: it reads as 0 */
+        json_object_object_del(json_object_array_get_idx(jobs, k), "surface_misses");
+    }
+    assert_int_equal(json_object_to_file(tmp("old_jobs.json"), wj), 0);
+    json_object_put(wj);
+    const char *mo[] = {"merge", tmp("old_jobs.json"), "--csv", tmp("old.csv"), NULL};
+    assert_int_equal(run(mo), 0);
+    assert_true(same_file(tmp("whole.csv"), tmp("old.csv")));
     /* the whole campaign's jobs are a set of one shard */
     const char *m1[] = {"merge", tmp("whole_jobs.json"), "--csv", tmp("one.csv"), NULL};
     assert_int_equal(run(m1), 0);

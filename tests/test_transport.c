@@ -209,7 +209,7 @@ static void slice_equals_sample(void **state)
     (void)state;
     const char *rates[] = {"5", "80"};
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    size_t compared = 0, unfilled = 0, errors = 0;
+    size_t compared = 0, unfilled = 0, errors = 0, bounded = 0;
     for (int r = 0; r < 2; r++)
         for (int mode = 0; mode < 4; mode++) {
             struct ms_export e;
@@ -253,6 +253,20 @@ static void slice_equals_sample(void **state)
                     assert_true(fabs(p.u_m_s - q.u_m_s) <= tol);
                     assert_true(fabs(p.w_m_s - q.w_m_s) <= 1e-12 * (1.0 + fabs(p.w_m_s)));
                     assert_true(fabs(p.frozen_fraction - q.frozen_fraction) <= 1e-12);
+                    /* the frozen fraction's bound, at x and half a station
+                     * (1 mm apart) either side: at least the sample's;
+                     * none with hold (its layer jumps at the frames) */
+                    for (int side = -1; side <= 1; side++) {
+                        double xb = x + 0.5e-3 * side;
+                        if (!(xb >= 0.0 && xb <= x1))
+                            continue;
+                        double fb = ms_fields_slice_frozen_bound(sl, xb);
+                        if (o.interp == MS_INTERP_HOLD)
+                            assert_true(isnan(fb));
+                        else
+                            assert_true(fb >= q.frozen_fraction);
+                        bounded += o.interp != MS_INTERP_HOLD;
+                    }
                     double uv, wv; /* the velocity alone: the same numbers */
                     assert_int_equal(ms_fields_slice_velocity(sl, x, z, &uv, &wv), MS_OK);
                     assert_true(uv == q.u_m_s && wv == q.w_m_s);
@@ -269,9 +283,10 @@ static void slice_equals_sample(void **state)
             ms_fields_free(f);
         }
     gsl_rng_free(rng);
-    printf("# slice vs sample: %zu points equal, %zu of them unfilled, %zu domain errors alike\n",
-           compared, unfilled, errors);
-    assert_true(compared > 50000 && unfilled > 1000 && errors > 1000);
+    printf("# slice vs sample: %zu points equal, %zu of them unfilled, %zu domain errors alike; "
+           "the frozen fraction within its bound at %zu\n",
+           compared, unfilled, errors, bounded);
+    assert_true(compared > 50000 && unfilled > 1000 && errors > 1000 && bounded > 50000);
 }
 
 int main(void)

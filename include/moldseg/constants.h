@@ -83,10 +83,12 @@
  * in use at the stations around its x) reads no frozen fraction and takes
  * no capture test that step (src/dem/sim.c sample_range). Our choice: a
  * step moves a bead across the thickness by a few per cent of d (w dt,
- * the projection's pushes) and the frozen surface by microns, so such a
- * bead cannot reach the surface at the next step, where its frozen speed
- * would be wanted; the runs count the bead-steps where one did
- * (surface_misses). */
+ * the projection's pushes) and, with the frames blended linearly in time,
+ * the frozen surface by microns, so such a bead does not reach the
+ * surface at the next step, where its frozen speed would be wanted; the
+ * runs count the bead-steps where one did (surface_misses). With
+ * interpolation hold the layer jumps at the frames (tens of microns on
+ * the bundled exports): no bead skips. */
 #define MS_SURFACE_SKIP_MARGIN         1.0
 /* Method scheme: bead-bead overlaps above this share of the contact
  * distance are moved back to it after each step. 0.05 is the overlap the

@@ -90,8 +90,12 @@ MS_API int ms_fields_slice_velocity(const ms_fields_slice *s, double x_m, double
 /* An upper bound of the frozen fraction ms_fields_slice_sample gives at
  * any x' within one frozen-fraction station interval of x's (either side):
  * the largest value of the frames in use at the stations around; 0 without
- * a frozen fraction; NAN where x is outside its stations (a sample there
- * is an error). For skipping the frozen fraction far from it. */
+ * a frozen fraction. Linear in time, a sample at a later time exceeds it
+ * by no more than the layer grows over that time (the frames' blend is
+ * continuous). NAN where it bounds nothing: x outside the frozen
+ * fraction's stations (a sample there is an error), or interpolation
+ * hold (the layer jumps at each frame). For skipping the frozen fraction
+ * far from it. */
 MS_API double ms_fields_slice_frozen_bound(const ms_fields_slice *s, double x_m);
 /* An exported extra quantity (MS_Q_SHEAR_RATE, MS_Q_VISCOSITY,
  * MS_Q_TEMPERATURE; SI: 1/s, Pa s, K) at the slice's time, interpolated

@@ -75,6 +75,7 @@ struct ms_sweep_job {
     size_t beads[MS_QUARTERS], captured[MS_QUARTERS];
     double end_minus_begin_wt_percent;
     unsigned long long bead_steps;
+    unsigned long long surface_misses; /* the run's (ms_sim_counts; 0 expected) */
 };
 
 /* A campaign and the results of (some of) its jobs. */

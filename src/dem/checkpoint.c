@@ -4,9 +4,9 @@
  * One HDF5 file holds the whole state of the simulations of one run (the
  * seeds of [numerics] seeds, in order), at a step boundary of each: what
  * the continuation depends on, so that a resumed run gives the same bytes
- * as one that was never stopped. Layout (format CKPT_VERSION, 6):
+ * as one that was never stopped. Layout (format CKPT_VERSION, 7):
  *
- *   /  attributes  format = "moldseg checkpoint", format_version = 6,
+ *   /  attributes  format = "moldseg checkpoint", format_version = 7,
  *                  moldseg_version, scene (ms_scene_describe), export
  *                  (ms_export_files_identity), seeds, rng_type,
  *                  complete = 1 (written last: a file without it was not
@@ -23,7 +23,9 @@
  *                  step, Adams-Bashforth's previous sample in the stokes
  *                  scheme; NaN: none on the bead's path since its
  *                  insertion or jump), radius (m), mass (kg), frozen_m (frozen
- *                  thickness the bead saw last, m; NaN: none yet), held_m
+ *                  thickness the bead saw last, m; NaN: none yet; -inf:
+ *                  not read, the bead clear of the surface; format 7),
+ *                  held_m
  *                  (the capture rule's memory, in its units), capture_time
  *                  (s; NaN: not captured; format 2), state, moved (uint8),
  *                  generation, cell, tears (uint32; format 5: times torn

@@ -110,7 +110,8 @@ struct ms_dem_block {
     X(double, rad, "radius", "m")          /* radius */ \
     X(double, mass, "mass", "kg") \
     X(double, s, "frozen_m", "m")          /* frozen thickness at the bead this step (NAN: \
-                                              not seen) */ \
+                                              not seen; -inf: not read, clear of \
+                                              the surface) */ \
     X(double, held, "held_m", NULL)        /* the capture rule's memory (its units) */ \
     X(double, tcap, "capture_time", "s")   /* the start of the step that captured it; \
                                               NAN while not captured */ \
@@ -399,7 +400,7 @@ int ms_dem_lost(const ms_sim *sim, size_t i, const char *why);
  * wall); 0 before the bead has seen one. */
 static inline double ms_dem_wall_frozen_m(const ms_sim *sim, size_t i)
 {
-    return sim->capture->frozen_wall && !isnan(sim->s[i]) ? sim->s[i] : 0.0;
+    return sim->capture->frozen_wall && isfinite(sim->s[i]) ? sim->s[i] : 0.0;
 }
 
 /* The layer interval of the export's layers zeta[0 .. n - 1] (ascending,

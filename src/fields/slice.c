@@ -163,6 +163,9 @@ double ms_fields_slice_frozen_bound(const ms_fields_slice *s, double x)
     const struct ms_frames *fr = &f->data.frozen;
     if (!s->nkf)
         return 0.0; /* no frozen fraction: every sample's is 0 */
+    if (f->interp == MS_INTERP_HOLD)
+        return NAN; /* the layer jumps at each frame: this frame's values bound
+                     * nothing after it */
     if (!(x >= fr->x_m[0] && x <= fr->x_m[fr->n_stations - 1]))
         return NAN; /* a sample there is an error */
     return s->fbound[locate(&f->loc_fx, fr->x_m, fr->n_stations, x)];

@@ -248,7 +248,8 @@ void ms_report_print(const struct ms_report *r, FILE *out)
     if (r->counts.surface_skipped || r->counts.surface_misses)
         fprintf(out,
                 "surface: %llu bead-steps clear of the frozen surface read no frozen fraction "
-                "(%.1f %%); %llu met it the step after (frozen speed taken as 0)\n",
+                "(%.1f %% of the bead-steps); %llu met it the step after (frozen speed taken as "
+                "0)\n",
                 r->counts.surface_skipped,
                 r->counts.bead_steps
                     ? 100.0 * (double)r->counts.surface_skipped / (double)r->counts.bead_steps

@@ -637,6 +637,7 @@ static int run_job(struct work *w, size_t j)
     }
     job->end_minus_begin_wt_percent = rep.end_minus_begin_wt_percent;
     job->bead_steps = rep.counts.bead_steps;
+    job->surface_misses = rep.counts.surface_misses;
     job->done = 1;
     ms_report_clear(&rep);
     return MS_OK;

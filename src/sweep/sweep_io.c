@@ -100,6 +100,8 @@ int ms_sweep_write_shard(const struct ms_sweep *s, const char *path)
         json_object_object_add(o, "end_minus_begin_wt_percent",
                                ms_json_number_or_null(jb->end_minus_begin_wt_percent));
         json_object_object_add(o, "bead_steps", json_object_new_int64((int64_t)jb->bead_steps));
+        json_object_object_add(o, "surface_misses",
+                               json_object_new_int64((int64_t)jb->surface_misses));
         json_object_array_add(jobs, o);
     }
     json_object_object_add(root, "jobs", jobs);
@@ -330,6 +332,12 @@ static int read_shard(const char *path, struct ms_sweep **out)
             r.rc = ms_error(MS_ERR_INPUT, "%s: job %lld has no 'end_minus_begin_wt_percent'",
                             path, j);
         jb->bead_steps = (unsigned long long)get_int(&r, o, "bead_steps", 0, INT64_MAX);
+        /* (absent from the files of versions before it) */
+        json_object *sm = NULL;
+        jb->surface_misses = json_object_object_get_ex(o, "surface_misses", &sm)
+                                 ? (unsigned long long)get_int(&r, o, "surface_misses", 0,
+                                                               INT64_MAX)
+                                 : 0;
         r.where = NULL;
         check_quarters(&r, where, "wt_percent", jb->wt_percent, 0, 100, 1, "a filler content");
         /* end - begin is quarter 4 - quarter 1 of the same job, as written

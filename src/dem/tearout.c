@@ -53,10 +53,15 @@ static double touching_moment_coeff(void)
     return 3.0 * MS_TOUCHING_SPHERE_FORCE_COEFF + 2.0 * MS_TOUCHING_SPHERE_TORQUE_COEFF;
 }
 
-/* e / r within [0, 2]. */
+/* e / r within [0, 2] (NaN: 0). Comparisons, not fmax / fmin: this is in
+ * every step of the roll's iteration, and the C library's are calls; the
+ * same values (a -0 that fmax might keep gives the same moment and
+ * resistance as 0). */
 static double depth_ratio(double radius_m, double embed_m)
 {
-    return fmin(fmax(embed_m / radius_m, 0.0), 2.0);
+    double x = embed_m / radius_m;
+    x = x > 0.0 ? x : 0.0;
+    return x < 2.0 ? x : 2.0;
 }
 
 /* The embedded share of the bead's volume: the cap of height e,

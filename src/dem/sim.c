@@ -284,14 +284,14 @@ static int sample_range(ms_sim *sim, struct ms_dem_share *sh, const void *arg)
             sim->vx[i] = euler ? fs.u_m_s : fs.u_m_s + cu;
             sim->vz[i] = euler ? fs.w_m_s : fs.w_m_s + cw;
         }
-        /* with freezing off the frozen layer is transparent to the beads:
-         * neither capture nor a wall (tracer runs) */
         if (far) {
             sim->s[i] = -INFINITY;
             sim->held[i] = 0.0;
             sh->surface_skipped++;
             continue;
         }
+        /* with freezing off the frozen layer is transparent to the beads:
+         * neither capture nor a wall (tracer runs) */
         double s_old = sim->s[i];
         sim->s[i] = sim->freezing ? ms_frozen_thickness_m(fs.frozen_fraction, H) : 0.0;
         if (s_old == -INFINITY) {

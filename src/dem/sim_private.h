@@ -210,8 +210,8 @@ struct ms_sim {
     int positional;                   /* the scheme resolves overlaps in position (no forces):
                                          its step->positional */
     unsigned long long sweeps;        /* projection sweeps over the run (stokes scheme) */
-    unsigned long long surface_skipped; /* bead-steps whose frozen fraction was not read (far
-                                         * from the frozen surface, surface_far) */
+    unsigned long long surface_skipped; /* bead-steps whose frozen fraction was not read (clear
+                                         * of the frozen surface: sample_range) */
     unsigned long long surface_misses; /* bead-steps that met the surface right after a step
                                         * whose frozen thickness was not read (0 expected) */
     int surface_skip;                 /* 1: skip the frozen fraction far from the surface */

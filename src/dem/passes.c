@@ -42,6 +42,25 @@ int ms_dem_take_chunk(_Atomic uint64_t *free, unsigned t, size_t *k)
     }
 }
 
+/* A share's counts and result zeroed (its beads and message untouched). */
+static void share_clear(struct ms_dem_share *s)
+{
+    s->bead_steps = s->skipped = s->euler = s->surface_skipped = s->surface_misses = 0;
+    s->worst = 0.0;
+    s->rc = MS_OK;
+}
+
+/* Chunk c's counts added into share s. */
+static void share_add(struct ms_dem_share *s, const struct ms_dem_share *c)
+{
+    s->bead_steps += c->bead_steps;
+    s->skipped += c->skipped;
+    s->euler += c->euler;
+    s->surface_skipped += c->surface_skipped;
+    s->surface_misses += c->surface_misses;
+    s->worst = c->worst > s->worst ? c->worst : s->worst;
+}
+
 /* Thread t's chunks, their counts added into its share; at its first
  * error it stops, with that chunk's first bead in sh->lo. The error of the
  * lowest such chunk is the first bead's: thread 0 takes chunks from the
@@ -55,17 +74,11 @@ static void bead_thread(void *ctx, unsigned t, unsigned n)
     size_t k, nb = job->sim->n;
     while (ms_dem_take_chunk(&job->free, t, &k)) {
         struct ms_dem_share c; /* (its msg is not touched: the thread's share holds it) */
+        share_clear(&c);
         c.lo = k * MS_DEM_CHUNK;
         c.hi = c.lo + MS_DEM_CHUNK < nb ? c.lo + MS_DEM_CHUNK : nb;
-        c.bead_steps = c.skipped = c.euler = c.surface_skipped = c.surface_misses = 0;
-        c.worst = 0.0;
         c.rc = job->fn(job->sim, &c, job->arg);
-        sh->bead_steps += c.bead_steps;
-        sh->skipped += c.skipped;
-        sh->euler += c.euler;
-        sh->surface_skipped += c.surface_skipped;
-        sh->surface_misses += c.surface_misses;
-        sh->worst = c.worst > sh->worst ? c.worst : sh->worst;
+        share_add(sh, &c);
         if (c.rc) {
             sh->rc = c.rc;
             sh->lo = c.lo;
@@ -85,10 +98,8 @@ int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *s
     job->n = n;
     for (unsigned t = 0; t < n; t++) {
         struct ms_dem_share *sh = &job->share[t];
+        share_clear(sh);
         sh->lo = SIZE_MAX;
-        sh->bead_steps = sh->skipped = sh->euler = sh->surface_skipped = sh->surface_misses = 0;
-        sh->worst = 0.0;
-        sh->rc = MS_OK;
     }
     size_t nchunks = (sim->n + MS_DEM_CHUNK - 1) / MS_DEM_CHUNK;
     atomic_init(&job->free, (uint64_t)nchunks << 32);

@@ -219,6 +219,25 @@ static void merge_refusals(void **state)
     const char *m7[] = {"merge", tmp("a1.json"), tmp("j2.json"), NULL};
     assert_int_equal(run(m7), 2);
     assert_err_has("job 1 (case '40', seed 1) is missing (an unfinished shard?)");
+    /* a job's surface_misses out of range, and not a count */
+    const char *bad_misses[] = {"-1", "\"none\""};
+    for (int k = 0; k < 2; k++) {
+        slurp(tmp("a2.json"), text, sizeof text);
+        char *sm = strstr(text, "\"surface_misses\":");
+        assert_non_null(sm);
+        char *end = sm + strlen("\"surface_misses\":");
+        while (*end == ' ')
+            end++;
+        char edited[sizeof text];
+        snprintf(edited, sizeof edited, "%.*s%s%s", (int)(end - text), text, bad_misses[k],
+                 end + strspn(end, "0123456789"));
+        write_file("m2.json", edited);
+        const char *mm[] = {"merge", tmp("a1.json"), tmp("m2.json"), "--csv", tmp("no.csv"), NULL};
+        assert_int_equal(run(mm), 2);
+        assert_err_has(tmp("m2.json"));
+        assert_err_has("surface_misses");
+        assert_false(exists(tmp("no.csv")));
+    }
     const char *r[] = {"run", fixture("scenes/demo.ini"), "--quiet", "--set",
                        "numerics.end_time_s=0.001", "--json", tmp("result.json"), NULL};
     assert_int_equal(run(r), 0);

@@ -1294,6 +1294,18 @@ static void sorted_beads_keep_their_numbers(void **state)
     }
 }
 
+/* nb beads at random places in the gate of sim (its scene *sc). */
+static void add_gate_beads(ms_sim *sim, const struct ms_scene *sc, size_t nb, uint64_t *r)
+{
+    const struct ms_plan *p = ms_sim_plan(sim);
+    for (size_t b = 0; b < nb; b++) {
+        double x = -p->gate_length_m * next_u01(r);
+        double y = next_u01(r) * sc->strip_width_m;
+        double z = (2.0 * next_u01(r) - 1.0) * (0.5 * p->gate_thickness_m - p->radius_m);
+        assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
+    }
+}
+
 /* The gate's pair search by strips along y lists the pairs of the scan
  * over the whole sorted list, in its order (ms_dem_gate_pairs), on strips
  * of one, three and many strips' width, beads across the periodic edge. */
@@ -1305,16 +1317,10 @@ static void gate_pairs_by_strips_are_the_whole_scan(void **state)
         struct ms_scene sc;
         ms_fields *fields;
         ms_sim *sim = hand_placed(&sc, widths[w], MS_DEFAULT_SORT_EVERY, &fields);
-        const struct ms_plan *p = ms_sim_plan(sim);
         uint64_t r = 0xA0761D6478BD642Fu + w;
         size_t nb = (size_t)(2500.0 * widths[w] / 1e-3) + 100;
-        for (size_t b = 0; b < nb; b++) {
-            double x = -p->gate_length_m * next_u01(&r);
-            double y = next_u01(&r) * sc.strip_width_m;
-            double z = (2.0 * next_u01(&r) - 1.0) * (0.5 * p->gate_thickness_m - p->radius_m);
-            assert_int_equal(ms_sim_add_particle(sim, x, y, z), MS_OK);
-        }
-        /* sorted by x (then index), as ms_dem_project_gate sorts them */
+        add_gate_beads(sim, &sc, nb, &r);
+        /* sorted by x (then index), as ms_dem_gate_list sorts them */
         int32_t *order = malloc(nb * sizeof *order);
         assert_non_null(order);
         for (size_t b = 0; b < nb; b++)
@@ -1328,7 +1334,7 @@ static void gate_pairs_by_strips_are_the_whole_scan(void **state)
                 order[b] = order[b - 1];
                 order[b - 1] = t;
             }
-        double reach = 1.5 * 2.0 * sim->rmax;
+        double reach = 1.5; /* contact distances */
         size_t n_whole = 0, n_strips = 0;
         assert_true(ms_dem_gate_pairs(sim, order, nb, reach, &n_whole, 0));
         int32_t *whole = malloc(2 * n_whole * sizeof *whole + 1);
@@ -1343,6 +1349,97 @@ static void gate_pairs_by_strips_are_the_whole_scan(void **state)
         ms_sim_free(sim);
         ms_fields_free(fields);
     }
+}
+
+/* A gate list made for e substeps (ms_dem_gate_list) holds every pair the
+ * list of a later one of them would: gate beads sheared past each other by
+ * plan.step_relative_motion of their distance a substep (the most the
+ * substeps allow) for e - 1 substeps, every pair within 1.5 contact
+ * distances then is in it; a list for one substep misses some. It is made
+ * again (ms_dem_gate_list_holds) when the sweeps moved two beads together
+ * by more than its allowance, or a bead it does not hold is back in the
+ * gate. */
+static void gate_list_holds_its_substeps_pairs(void **state)
+{
+    (void)state;
+    struct ms_scene sc;
+    ms_fields *fields;
+    ms_sim *sim = hand_placed(&sc, 1.2e-3, MS_DEFAULT_SORT_EVERY, &fields);
+    sim->plan.step_relative_motion = 0.0625; /* 40 wt%'s collision bound; life 3 */
+    unsigned e = ms_dem_gate_list_life(sim);
+    assert_int_equal(e, 3);
+    uint64_t r = 0x9E3779B97F4A7C15u;
+    size_t nb = 3000;
+    add_gate_beads(sim, &sc, nb, &r);
+    double *x0 = malloc(nb * sizeof *x0);
+    assert_non_null(x0);
+    for (size_t b = 0; b < nb; b++)
+        x0[b] = sim->x[b];
+    const unsigned made_for[2] = {e, 1};
+    for (int m = 0; m < 2; m++) {
+        for (size_t b = 0; b < nb; b++) {
+            sim->x[b] = x0[b];
+            sim->gate_beads[b] = (int32_t)b;
+        }
+        assert_int_equal(ms_dem_gate_list(sim, nb, nb, made_for[m]), MS_OK);
+        assert_true(ms_dem_gate_list_holds(sim, nb));
+        size_t np = sim->ngate_pairs;
+        int32_t *pairs = malloc(2 * np * sizeof *pairs + 1);
+        assert_non_null(pairs);
+        memcpy(pairs, sim->gate_pairs, 2 * np * sizeof *pairs);
+        /* e - 1 substeps of shear: x moved by (e - 1) rel z */
+        double shear = (double)(e - 1) * sim->plan.step_relative_motion;
+        for (size_t b = 0; b < nb; b++)
+            sim->x[b] = x0[b] + shear * sim->z[b];
+        size_t missed = 0, near = 0;
+        for (size_t i = 0; i < nb; i++)
+            for (size_t j = i + 1; j < nb; j++) {
+                double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
+                double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
+                double lim = 1.5 * (sim->rad[i] + sim->rad[j]);
+                if (ex * ex + ey * ey + ez * ez >= lim * lim)
+                    continue;
+                near++;
+                int found = 0;
+                for (size_t k = 0; k < np && !found; k++)
+                    found = (pairs[2 * k] == (int32_t)i && pairs[2 * k + 1] == (int32_t)j) ||
+                            (pairs[2 * k] == (int32_t)j && pairs[2 * k + 1] == (int32_t)i);
+                missed += !found;
+            }
+        assert_true(near > nb / 2); /* pairs to look for */
+        if (made_for[m] == e)
+            assert_int_equal(missed, 0);
+        else
+            assert_true(missed > 0);
+        free(pairs);
+    }
+    /* pushed together by more than the allowance: made again */
+    double d = sim->plan.diameter_m;
+    sim->gate_push[sim->gate_beads[7]] = 0.1 * d;
+    assert_true(ms_dem_gate_list_holds(sim, nb));
+    sim->gate_push[sim->gate_beads[7]] = 0.2 * d;
+    assert_false(ms_dem_gate_list_holds(sim, nb));
+    /* a bead the list does not hold (out of the gate when it was made) */
+    assert_int_equal(ms_dem_gate_list(sim, nb - 1, nb, e), MS_OK);
+    assert_true(ms_dem_gate_list_holds(sim, nb - 1));
+    assert_false(ms_dem_gate_list_holds(sim, nb));
+    /* the sweeps count what they move: bead 1 put half a diameter from
+     * bead 0, both pushed apart and counted by at least their move */
+    for (size_t b = 0; b < nb; b++)
+        sim->gate_beads[b] = (int32_t)b;
+    sim->x[0] = -0.5 * ms_sim_plan(sim)->gate_length_m;
+    sim->x[1] = sim->x[0] - 0.5 * d;
+    sim->y[1] = sim->y[0];
+    sim->z[1] = sim->z[0];
+    assert_int_equal(ms_dem_gate_list(sim, nb, nb, 1), MS_OK);
+    ms_dem_project_gate(sim, nb);
+    double gap = fabs(sim->x[0] - sim->x[1]);
+    assert_true(gap > 0.9 * d);
+    assert_true(sim->gate_push[0] + sim->gate_push[1] >= gap - 0.5 * d);
+    assert_false(ms_dem_gate_list_holds(sim, nb));
+    free(x0);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
 }
 
 static void rebuild_finds_the_brute_force_pairs(void **state)
@@ -1872,6 +1969,7 @@ int main(void)
         cmocka_unit_test(rebuild_finds_the_brute_force_pairs),
         cmocka_unit_test(sorted_beads_keep_their_numbers),
         cmocka_unit_test(gate_pairs_by_strips_are_the_whole_scan),
+        cmocka_unit_test(gate_list_holds_its_substeps_pairs),
         cmocka_unit_test(rate_capture_race),
         cmocka_unit_test(balance_single_bead),
         cmocka_unit_test(balance_tears_out_a_standing_bead),

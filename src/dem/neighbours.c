@@ -378,17 +378,41 @@ static void cells_sort(ms_sim *sim)
 /* Rebuild cells and pairs from the current positions.
  *
  * The pairs of bead i (i ascending) are those with the beads after it in
- * its own cell's range (lower indices) and with the beads of the half
- * stencil: the rows of cells (cx + 1, cy - 1 .. cy + 1, cz - 1 .. cz + 1),
- * then (cx, cy + 1, cz - 1 .. cz + 1), then (cx, cy, cz + 1); the cells of
- * a row are consecutive in the cell order, so each row is one contiguous
- * range of the sorted beads. The pairs and their order are those of
- * walking the cell list's chains over the 13 neighbour cells one by one. */
+ * its own cell's range (lower indices) and in the cell above it, (cx, cy,
+ * cz + 1), and with the beads of the rest of the half stencil: the rows of
+ * cells (cx + 1, cy - 1 .. cy + 1, cz - 1 .. cz + 1), then (cx, cy + 1,
+ * cz - 1 .. cz + 1); the cells of a row are consecutive in the cell order,
+ * so each row is one contiguous range of the sorted beads, and so are the
+ * own cell's rest and the cell above it. */
 /* Entries a scan may write past its last pair (into room the caller has). */
 #define SCAN_SPARE 9
 
-typedef size_t scan_fn(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi,
-                       double yi, double zi, double ri, unsigned fi);
+/* What the rebuild's scans read, taken from the run once per share (a
+ * scan's stores may alias anything as far as the compiler knows: held in
+ * locals, nothing is read from the run's record again after each). */
+struct scan_view {
+    const double *cx, *cy, *cz, *cr;  /* cand_* */
+    const int32_t *ci;
+    const uint32_t *cf;
+    double ws, hw, skin;
+    const uint32_t *start, *ccx, *ccy, *ccz, *cell, *rank, *gen;
+    const double *x0, *y0, *z0, *rad;
+    const unsigned char *state;
+    size_t ncx, ny, nz, n;
+};
+
+static inline struct scan_view scan_view_of(const ms_sim *sim)
+{
+    double ws = sim->plan.strip_width_m;
+    return (struct scan_view){
+        sim->cand_x, sim->cand_y, sim->cand_z, sim->cand_r, sim->cand_i, sim->cand_frozen,
+        ws, 0.5 * ws, sim->plan.skin_m, sim->cell_start, sim->ccx, sim->ccy, sim->ccz,
+        sim->cell, sim->rank, sim->gen, sim->x0, sim->y0, sim->z0, sim->rad, sim->state,
+        sim->ncx, sim->ncy, sim->ncz, sim->n};
+}
+
+typedef size_t scan_fn(const struct scan_view *v, size_t b, size_t e, int32_t *pb, size_t np,
+                       double xi, double yi, double zi, double ri, unsigned fi);
 
 /* The candidates of bead (xi, yi, zi, radius ri, frozen fi) among the
  * sorted beads b .. e - 1 (cand_*): pair_candidate's test, without
@@ -396,14 +420,14 @@ typedef size_t scan_fn(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_
  * passes (pb has room for e - b + SCAN_SPARE more). Returns the new
  * np. */
 static inline __attribute__((always_inline)) size_t
-scan_plain(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi, double yi,
-           double zi, double ri, unsigned fi)
+scan_plain(const struct scan_view *v, size_t b, size_t e, int32_t *pb, size_t np, double xi,
+           double yi, double zi, double ri, unsigned fi)
 {
-    const double *restrict cx = sim->cand_x, *restrict cy = sim->cand_y,
-                           *restrict cz = sim->cand_z, *restrict cr = sim->cand_r;
-    const int32_t *restrict ci = sim->cand_i;
-    const uint32_t *restrict cf = sim->cand_frozen;
-    double ws = sim->plan.strip_width_m, skin = sim->plan.skin_m, hw = 0.5 * ws;
+    const double *restrict cx = v->cx, *restrict cy = v->cy, *restrict cz = v->cz,
+                           *restrict cr = v->cr;
+    const int32_t *restrict ci = v->ci;
+    const uint32_t *restrict cf = v->cf;
+    double ws = v->ws, skin = v->skin, hw = v->hw;
     for (; b < e; b++) {
         double ex = xi - cx[b], dy = yi - cy[b], ez = zi - cz[b];
         double ey = dy > hw ? dy - ws : dy;
@@ -426,30 +450,30 @@ scan_plain(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double
  * store to memory is slow on some cores). A range of up to eight
  * candidates is one pass: no branch on its length to mispredict. */
 __attribute__((target("avx512f,avx512vl"))) static inline __attribute__((always_inline)) size_t
-scan_avx512(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, double xi, double yi,
-            double zi, double ri, unsigned fi)
+scan_avx512(const struct scan_view *v, size_t b, size_t e, int32_t *pb, size_t np, double xi,
+            double yi, double zi, double ri, unsigned fi)
 {
-    double ws = sim->plan.strip_width_m, hw = 0.5 * ws;
+    double ws = v->ws, hw = v->hw;
     const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
-    const __m512d R = _mm512_set1_pd(ri), S = _mm512_set1_pd(sim->plan.skin_m);
+    const __m512d R = _mm512_set1_pd(ri), S = _mm512_set1_pd(v->skin);
     const __m512d W = _mm512_set1_pd(ws), HW = _mm512_set1_pd(hw), NHW = _mm512_set1_pd(-hw);
     for (; b < e; b += 8) {
         size_t left = e - b;
         __mmask8 in = left >= 8 ? (__mmask8)0xff : (__mmask8)((1u << left) - 1u);
-        __m512d ex = _mm512_sub_pd(X, _mm512_maskz_loadu_pd(in, sim->cand_x + b));
-        __m512d dy = _mm512_sub_pd(Y, _mm512_maskz_loadu_pd(in, sim->cand_y + b));
-        __m512d ez = _mm512_sub_pd(Z, _mm512_maskz_loadu_pd(in, sim->cand_z + b));
+        __m512d ex = _mm512_sub_pd(X, _mm512_maskz_loadu_pd(in, v->cx + b));
+        __m512d dy = _mm512_sub_pd(Y, _mm512_maskz_loadu_pd(in, v->cy + b));
+        __m512d ez = _mm512_sub_pd(Z, _mm512_maskz_loadu_pd(in, v->cz + b));
         __m512d ey = _mm512_mask_sub_pd(dy, _mm512_cmp_pd_mask(dy, HW, _CMP_GT_OQ), dy, W);
         ey = _mm512_mask_add_pd(ey, _mm512_cmp_pd_mask(dy, NHW, _CMP_LT_OQ), dy, W);
-        __m512d lim = _mm512_add_pd(_mm512_add_pd(R, _mm512_maskz_loadu_pd(in, sim->cand_r + b)), S);
+        __m512d lim = _mm512_add_pd(_mm512_add_pd(R, _mm512_maskz_loadu_pd(in, v->cr + b)), S);
         __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ex, ex), _mm512_mul_pd(ey, ey)),
                                    _mm512_mul_pd(ez, ez));
         __mmask8 hit = _mm512_mask_cmp_pd_mask(in, d2, _mm512_mul_pd(lim, lim), _CMP_LT_OQ);
         if (fi) { /* not two captured beads */
-            __m256i f = _mm256_maskz_loadu_epi32(in, sim->cand_frozen + b);
+            __m256i f = _mm256_maskz_loadu_epi32(in, v->cf + b);
             hit &= (__mmask8)~_mm256_test_epi32_mask(f, f);
         }
-        __m256i idx = _mm256_maskz_loadu_epi32(in, sim->cand_i + b);
+        __m256i idx = _mm256_maskz_loadu_epi32(in, v->ci + b);
         _mm256_storeu_si256((__m256i *)(void *)(pb + np), _mm256_maskz_compress_epi32(hit, idx));
         np += (size_t)__builtin_popcount((unsigned)hit);
     }
@@ -461,18 +485,20 @@ scan_avx512(const ms_sim *sim, size_t b, size_t e, int32_t *pb, size_t np, doubl
  * SCAN_SPARE more), and their pa, ga, gb; the new np. Made once per
  * scan (range_pairs_plain, range_pairs_avx512), the scan inlined into it. */
 static inline __attribute__((always_inline)) size_t
-bead_pairs_with(scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa,
+bead_pairs_with(scan_fn *scan, const struct scan_view *v, size_t i, int32_t *restrict pa,
                 int32_t *restrict pb, uint32_t *restrict ga, uint32_t *restrict gb, size_t np)
 {
-    const uint32_t *start = sim->cell_start;
-    size_t ncx = sim->ncx, ny = sim->ncy, nz = sim->ncz;
-    size_t cx = sim->ccx[i], cy = sim->ccy[i], cz = sim->ccz[i], c = sim->cell[i];
+    const uint32_t *start = v->start;
+    size_t ncx = v->ncx, ny = v->ny, nz = v->nz;
+    size_t cx = v->ccx[i], cy = v->ccy[i], cz = v->ccz[i], c = v->cell[i];
     size_t zlo = cz == 0 ? 0 : cz - 1, zhi = (cz + 1 == nz ? cz : cz + 1) + 1;
-    double xi = sim->x0[i], yi = sim->y0[i], zi = sim->z0[i], ri = sim->rad[i];
-    unsigned fi = sim->state[i] == MS_P_FROZEN;
+    double xi = v->x0[i], yi = v->y0[i], zi = v->z0[i], ri = v->rad[i];
+    unsigned fi = v->state[i] == MS_P_FROZEN;
     size_t first = np;
-#define SCAN(lo, hi) np = scan(sim, (lo), (hi), pb, np, xi, yi, zi, ri, fi)
-    SCAN(sim->rank[i] + 1, start[c + 1]); /* the own cell, the beads after i */
+#define SCAN(lo, hi) np = scan(v, (lo), (hi), pb, np, xi, yi, zi, ri, fi)
+    /* the own cell's beads after i and the cell above it (cx, cy, cz + 1),
+     * next to each other in the cell order: one range */
+    SCAN(v->rank[i] + 1, start[cz + 1 < nz ? c + 2 : c + 1]);
     if (cx + 1 < ncx) {
         size_t base = (cx + 1) * ny, row;
         if (ny > 1) {
@@ -490,14 +516,12 @@ bead_pairs_with(scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa
         size_t row = (cx * ny + (cy + 1 == ny ? 0 : cy + 1)) * nz;
         SCAN(start[row + zlo], start[row + zhi]);
     }
-    if (cz + 1 < nz)
-        SCAN(start[c + 1], start[c + 2]);
 #undef SCAN
-    uint32_t gi = sim->gen[i];
+    uint32_t gi = v->gen[i];
     for (size_t p = first; p < np; p++) {
         pa[p] = (int32_t)i;
         ga[p] = gi;
-        gb[p] = sim->gen[pb[p]];
+        gb[p] = v->gen[pb[p]];
     }
     return np;
 }
@@ -508,14 +532,22 @@ bead_pairs_with(scan_fn *scan, const ms_sim *sim, size_t i, int32_t *restrict pa
  * candidates, and a scan writes up to SCAN_SPARE entries past its
  * last pair). */
 #define RANGE_PAIRS_BODY(scan)                                                                  \
+    const struct scan_view v = scan_view_of(sim);                                               \
+    size_t n_ = *np, cap_ = *cap;                                                               \
+    int32_t *pa_ = *pa, *pb_ = *pb;                                                             \
+    uint32_t *ga_ = *ga, *gb_ = *gb;                                                            \
     for (size_t i = lo; i < hi; i++) {                                                          \
-        if (*np + sim->n + SCAN_SPARE > *cap) {                                                 \
-            int rc = pairs_room(pa, pb, ga, gb, *np, cap, sim->n + SCAN_SPARE);                 \
+        if (n_ + v.n + SCAN_SPARE > cap_) {                                                     \
+            int rc = pairs_room(pa, pb, ga, gb, n_, cap, v.n + SCAN_SPARE);                     \
+            *np = n_;                                                                           \
             if (rc)                                                                             \
                 return rc;                                                                      \
+            cap_ = *cap;                                                                        \
+            pa_ = *pa, pb_ = *pb, ga_ = *ga, gb_ = *gb;                                         \
         }                                                                                       \
-        *np = bead_pairs_with(scan, sim, i, *pa, *pb, *ga, *gb, *np);                           \
+        n_ = bead_pairs_with(scan, &v, i, pa_, pb_, ga_, gb_, n_);                              \
     }                                                                                           \
+    *np = n_;                                                                                   \
     return MS_OK
 
 static int range_pairs_plain(const ms_sim *sim, size_t lo, size_t hi, int32_t **pa,

@@ -296,7 +296,7 @@ static inline void push(ms_sim *sim, size_t i)
     }
 }
 
-/* A Gauss-Seidel pass over list[0 .. n - 1] (pair indices): project_in
+/* A Gauss-Seidel pass over list[0 .. n - 1] (their beads): project_in
  * of each pair (allowed 0), the arrays held in locals (the hot loop of the
  * stokes scheme); `move` moves the pairs overlapping, `gap` gives the
  * shares of pairs near contact, `listed` lists the beads moved (push),
@@ -304,16 +304,15 @@ static inline void push(ms_sim *sim, size_t i)
  * reserved). *worst and *touching as sweep_block's. Called with constant
  * flags: one loop per kind of pass. */
 static inline __attribute__((always_inline)) void
-sweep_list(ms_sim *sim, struct ms_dem_block *B, const uint32_t *restrict list, size_t n, int move,
-           int gap, int listed, int relist, double *worst_out, size_t *touching_out)
+sweep_list(ms_sim *sim, struct ms_dem_block *B, const struct ms_dem_pair *restrict list, size_t n,
+           int move, int gap, int listed, int relist, double *worst_out, size_t *touching_out)
 {
     const struct proj_arrays a = proj_arrays_of(sim);
-    const int32_t *restrict pa = sim->pa, *restrict pb = sim->pb;
-    uint32_t *restrict act = relist ? B->active : NULL;
+    struct ms_dem_pair *restrict act = relist ? B->active : NULL;
     size_t nact = 0, touching = 0;
     double worst = 0.0;
     for (size_t k = 0; k < n; k++) {
-        size_t p = list[k], i = (size_t)pa[p], j = (size_t)pb[p];
+        size_t i = (size_t)list[k].i, j = (size_t)list[k].j;
         int did;
         double ov = project_in(&a, i, j, move, 0.0, gap, &did);
         if (listed && did) {
@@ -321,7 +320,7 @@ sweep_list(ms_sim *sim, struct ms_dem_block *B, const uint32_t *restrict list, s
             push(sim, j);
         }
         if (relist && ov > -ACTIVE_GAP)
-            act[nact++] = (uint32_t)p;
+            act[nact++] = list[k];
         if (ov > 0.0) {
             worst = larger(worst, ov);
             touching++;
@@ -369,7 +368,7 @@ static void valid_share(void *ctx, unsigned t, unsigned n)
     if (!ms_dem_share_of_two(sim->npairs, t, n, &lo, &hi))
         return;
     struct ms_dem_valid_share *v = &sim->vshare;
-    uint32_t **list[MS_DEM_ACROSS + 1];
+    struct ms_dem_pair **list[MS_DEM_ACROSS + 1];
     size_t *cnt[MS_DEM_ACROSS + 1], *cap[MS_DEM_ACROSS + 1];
     for (int b = 0; b <= MS_DEM_ACROSS; b++) {
         struct ms_dem_block *B = &sim->blk[b];
@@ -383,7 +382,7 @@ static void valid_share(void *ctx, unsigned t, unsigned n)
         if (!projectable(sim, p))
             continue;
         int b = ms_dem_pair_block(sim, p);
-        if (!ms_dem_list_add(list[b], cnt[b], cap[b], p))
+        if (!ms_dem_list_add(sim, list[b], cnt[b], cap[b], p))
             nomem = 1;
     }
     if (t)
@@ -435,7 +434,7 @@ static void place_of_largest(ms_sim *sim)
     for (int b = 0; b <= MS_DEM_ACROSS; b++) {
         const struct ms_dem_block *B = &sim->blk[b];
         for (size_t k = 0; k < B->nvalid; k++) {
-            size_t p = B->valid[k], i = (size_t)sim->pa[p], j = (size_t)sim->pb[p];
+            size_t i = (size_t)B->valid[k].i, j = (size_t)B->valid[k].j;
             double ov = project_in(&a, i, j, 0, 0.0, 0, NULL);
             if (ov > best) {
                 best = ov;
@@ -467,10 +466,55 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
     return worst;
 }
 
-/* Gate pairs are listed within this many contact distances at the start
- * of a substep (our choice: the sweeps move a bead by a share of its
- * overlaps, which a substep keeps below MS_STOKES_MAX_RELATIVE_STEP d). */
+/* Gate pairs are listed within this many contact distances after a
+ * substep's advection for its sweeps (our choice: the sweeps move a bead by
+ * a share of its overlaps, which a substep keeps below
+ * MS_STOKES_MAX_RELATIVE_STEP d). */
 #define GATE_PAIR_REACH 1.5
+/* The most contact distances a gate list made for several substeps
+ * reaches (our choice: the pairs to sweep grow as its cube). */
+#define GATE_PAIR_REACH_MAX 2.0
+/* What the sweeps of the substeps a gate list serves may move two of its
+ * beads together, beyond the advection its reach covers, in diameters of
+ * the smallest bead (our choice): a list whose beads moved more is made
+ * again (ms_dem_gate_list_holds). */
+#define GATE_PUSH_ALLOWANCE 0.25
+
+/* The reach (contact distances) of a gate list made after a substep's
+ * advection and used through e substeps: neighbours move past each other
+ * by at most rel of their distance a substep (plan.step_relative_motion:
+ * the substeps keep the gate's shear to the cavity's), so a pair beyond it
+ * is still beyond GATE_PAIR_REACH at the last of them unless the sweeps
+ * moved its beads together by more than GATE_PUSH_ALLOWANCE. A list for
+ * one substep is that substep's alone: GATE_PAIR_REACH. */
+static double gate_list_reach(unsigned e, double rel)
+{
+    if (e < 2)
+        return GATE_PAIR_REACH;
+    return (GATE_PAIR_REACH + GATE_PUSH_ALLOWANCE) / (1.0 - (double)(e - 1) * rel);
+}
+
+unsigned ms_dem_gate_list_life(const ms_sim *sim)
+{
+    double rel = sim->plan.step_relative_motion;
+    if (!(rel > 0.0))
+        return 1;
+    double e = 1.0 + floor((1.0 - (GATE_PAIR_REACH + GATE_PUSH_ALLOWANCE) / GATE_PAIR_REACH_MAX) /
+                           rel);
+    if (e < 2.0)
+        return 1;
+    return e < (double)MS_STOKES_MAX_GATE_SUBSTEPS ? (unsigned)e : MS_STOKES_MAX_GATE_SUBSTEPS;
+}
+
+int ms_dem_gate_list_holds(const ms_sim *sim, size_t ng)
+{
+    double worst = 0.0;
+    for (size_t k = 0; k < ng; k++) {
+        double d = sim->gate_push[sim->gate_beads[k]];
+        worst = d > worst ? d : worst;
+    }
+    return 2.0 * worst <= GATE_PUSH_ALLOWANCE * sim->plan.diameter_m;
+}
 
 static _Thread_local const ms_sim *gate_sort_sim; /* (qsort has no context argument; runs
                                                      of a campaign share the process) */
@@ -484,13 +528,14 @@ static int gate_by_x(const void *a, const void *b)
 }
 
 /* Gate pair (order[a], order[b]), b > a, appended when closer than
- * GATE_PAIR_REACH contact distances; 0 when out of memory. */
-static int gate_pair_add(ms_sim *sim, const int32_t *order, size_t a, size_t b, size_t *np)
+ * `factor` contact distances; 0 when out of memory. */
+static int gate_pair_add(ms_sim *sim, const int32_t *order, size_t a, size_t b, double factor,
+                         size_t *np)
 {
     size_t i = (size_t)order[a], j = (size_t)order[b];
     double ex = sim->x[i] - sim->x[j], ez = sim->z[i] - sim->z[j];
     double ey = ms_dem_wrap_dy(sim->y[i] - sim->y[j], sim->plan.strip_width_m);
-    double lim = GATE_PAIR_REACH * (sim->rad[i] + sim->rad[j]);
+    double lim = factor * (sim->rad[i] + sim->rad[j]);
     if (ex * ex + ey * ey + ez * ez >= lim * lim)
         return 1;
     if (*np + 1 > sim->cap_gate_pairs) {
@@ -526,16 +571,16 @@ static size_t gate_bin_of(const ms_sim *sim, size_t i, size_t nb, double ws)
 }
 
 /* (sim_private.h) */
-int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double reach, size_t *np,
+int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double factor, size_t *np,
                       int strips)
 {
-    double ws = sim->plan.strip_width_m;
+    double ws = sim->plan.strip_width_m, reach = factor * 2.0 * sim->rmax;
     size_t nb = strips ? gate_bins(ws, reach) : 1;
     *np = 0;
     if (nb == 1) {
         for (size_t a = 0; a < ng; a++)
             for (size_t b = a + 1; b < ng && sim->x[order[b]] - sim->x[order[a]] < reach; b++)
-                if (!gate_pair_add(sim, order, a, b, np))
+                if (!gate_pair_add(sim, order, a, b, factor, np))
                     return 0;
         return 1;
     }
@@ -583,42 +628,55 @@ int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double reach
                     best = q;
             if (best < 0)
                 break;
-            if (!gate_pair_add(sim, order, a, (size_t)pos[k[best]++], np))
+            if (!gate_pair_add(sim, order, a, (size_t)pos[k[best]++], factor, np))
                 return 0;
         }
     }
     return 1;
 }
 
-int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng)
+int ms_dem_gate_list(ms_sim *sim, size_t ng, size_t nall, unsigned substeps)
 {
+    double factor = gate_list_reach(substeps, sim->plan.step_relative_motion);
     /* the pairs: beads sorted by x, each against those after it within
      * the reach along x */
     int32_t *order = sim->gate_beads;
-    if (order != beads)
-        memcpy(order, beads, ng * sizeof *order);
+    for (size_t k = 0; k < nall; k++)
+        sim->gate_push[order[k]] = k < ng ? 0.0 : INFINITY;
     gate_sort_sim = sim;
     qsort(order, ng, sizeof *order, gate_by_x);
-    double reach = GATE_PAIR_REACH * 2.0 * sim->rmax;
-    size_t np = 0;
-    if (!ms_dem_gate_pairs(sim, order, ng, reach, &np, 1))
+    if (!ms_dem_gate_pairs(sim, order, ng, factor, &sim->ngate_pairs, 1))
         return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu gate pairs",
                         sim->cap_gate_pairs);
-    /* Gauss-Seidel sweeps, as the step's (gate beads are free: half each) */
+    return MS_OK;
+}
+
+void ms_dem_project_gate(ms_sim *sim, size_t ng)
+{
+    const int32_t *order = sim->gate_beads;
+    /* Gauss-Seidel sweeps, as the step's (gate beads are free: half each),
+     * over the listed pairs of beads still in the gate */
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
-        for (size_t p = 0; p < np; p++) {
-            double ov = project_beads(sim, (size_t)sim->gate_pairs[2 * p],
-                                      (size_t)sim->gate_pairs[2 * p + 1], 1, 0.0, 0, NULL);
+        for (size_t p = 0; p < sim->ngate_pairs; p++) {
+            size_t i = (size_t)sim->gate_pairs[2 * p], j = (size_t)sim->gate_pairs[2 * p + 1];
+            if (!(sim->x[i] < 0.0 && sim->x[j] < 0.0))
+                continue;
+            int moved;
+            double ov = project_beads(sim, i, j, 1, 0.0, 0, &moved);
             if (ov > 0.0)
                 worst = larger(worst, ov);
+            if (moved) { /* each moved by a share of the overlap: at most all of it */
+                double by = ov * (sim->rad[i] + sim->rad[j]);
+                sim->gate_push[i] += by;
+                sim->gate_push[j] += by;
+            }
         }
         for (size_t a = 0; a < ng; a++)
             ms_dem_clamp_bead(sim, (size_t)order[a]);
         if (worst < MS_STOKES_OVERLAP_TOL)
             break;
     }
-    return MS_OK;
 }
 
 /* The stokes scheme's contacts: the pair list made current for the
@@ -645,10 +703,14 @@ int ms_dem_project(ms_sim *sim, double *mark)
         return MS_OK; /* no walls, no contacts */
     size_t touching = 0;
     /* a full sweep (every pair, the near ones listed) first and every
-     * MS_STOKES_FULL_EVERY sweeps, the listed ones in between; done when a
-     * full sweep finds every overlap below the tolerance (a sweep over the
-     * listed pairs alone can miss a pair the sweeps pushed together) */
-    int full = 1;
+     * MS_STOKES_FULL_EVERY sweeps, the listed ones in between. Done when a
+     * full sweep finds every overlap below the tolerance, or when a sweep
+     * over the listed pairs does and a look at every pair that moves
+     * nothing (the measure below) finds the same: a sweep over the listed
+     * pairs alone can miss a pair the sweeps pushed together, and the look
+     * costs less than a full sweep (it moves no bead and lists nothing) */
+    int full = 1, measured = 0;
+    double measure = 0.0;
     clamp_walls_prepare(sim);
     for (int b = 0; b < MS_DEM_BLOCKS; b++)
         sim->blk[b].npushed = 0;
@@ -673,6 +735,14 @@ int ms_dem_project(ms_sim *sim, double *mark)
         if (worst < MS_STOKES_OVERLAP_TOL) {
             if (full)
                 break;
+            measure = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
+            if (measure < 0.0)
+                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                sim->npairs);
+            if (measure < MS_STOKES_OVERLAP_TOL) {
+                measured = 1;
+                break;
+            }
             full = 1;
         } else {
             full = (k + 1) % MS_STOKES_FULL_EVERY == 0;
@@ -694,8 +764,10 @@ int ms_dem_project(ms_sim *sim, double *mark)
             if (!ms_dem_valid_lists(sim))
                 return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
                                 sim->npairs);
+            measured = 0; /* new pairs: measured again */
         }
-        double worst = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
+        double worst =
+            measured ? measure : ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
         if (worst > sim->max_overlap) {
             sim->max_overlap = worst;
             place_of_largest(sim);

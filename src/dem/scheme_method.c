@@ -104,7 +104,7 @@ static void force_block(ms_sim *sim, int b, void *ctx)
     struct ms_dem_block *B = &sim->blk[b];
     B->found = (struct ms_dem_found){.max_overlap = sim->max_overlap, .bad_a = -1, .bad_b = -1};
     for (size_t k = 0; k < B->nvalid; k++)
-        pair_force(sim, &B->found, (size_t)sim->pa[B->valid[k]], (size_t)sim->pb[B->valid[k]]);
+        pair_force(sim, &B->found, (size_t)B->valid[k].i, (size_t)B->valid[k].j);
 }
 
 /* Bead-bead forces of the valid pairs into fx, fy, fz (the valid lists in

@@ -71,7 +71,8 @@ static int stokes_check(const struct ms_plan *p, const struct ms_scene *s, const
 /* The stokes scheme's gate beads, whose shear is the inlet's times ratio^2:
  * the first m - 1 of their plan.gate_substeps steps of dt / m (advection
  * on the gate profile at the bead's layer, then overlaps and walls
- * projected out among the gate beads still in the gate); the last is
+ * projected out among the gate beads still in the gate, their pairs listed
+ * once for up to ms_dem_gate_list_life substeps); the last is
  * integrate's and project's, with every bead. A bead past the gate exit
  * (x >= 0) goes on on its layer and leaves the gate in integrate, as a
  * bead that crossed within one step always did. A gate bead moved by
@@ -88,6 +89,7 @@ static int stokes_gate_substeps(ms_sim *sim, double dt)
     if (ng == 0)
         return MS_OK;
     double h = dt / (double)m;
+    unsigned life = ms_dem_gate_list_life(sim), left = 0;
     for (size_t k = 0; k < ng; k++)
         sim->zwall[sim->gate_beads[k]] = ms_dem_zwall_of(sim, (size_t)sim->gate_beads[k]);
     for (unsigned q = 1; q < m; q++) {
@@ -100,9 +102,18 @@ static int stokes_gate_substeps(ms_sim *sim, double dt)
                 sim->gate_beads[in++] = i;
             }
         }
-        int rc = sim->contacts ? ms_dem_project_gate(sim, sim->gate_beads, in) : MS_OK;
-        if (rc)
-            return rc;
+        if (sim->contacts) {
+            /* a gate list serves up to `life` substeps, this one first,
+             * while it holds every pair that can touch */
+            if (left == 0 || !ms_dem_gate_list_holds(sim, in)) {
+                left = life < m - q ? life : m - q;
+                int rc = ms_dem_gate_list(sim, in, ng, left);
+                if (rc)
+                    return rc;
+            }
+            left--;
+            ms_dem_project_gate(sim, in);
+        }
         sim->gate_substeps++;
     }
     for (size_t k = 0; k < ng && sim->contacts && !sim->rebuild; k++)

@@ -72,14 +72,21 @@ struct ms_dem_found {
     double worst;                     /* largest overlap / contact distance of a sweep */
 };
 
+/* A pair of beads as a step's visits read it: its two beads, not its
+ * index in the pair list (one load less before the positions). */
+struct ms_dem_pair {
+    int32_t i, j;
+};
+
 /* A block's lists (workspace, not state; grown as needed); on lines of its
  * own, since a block's thread writes its counts pair by pair. */
 struct ms_dem_block {
-    _Alignas(MS_DEM_LINE) uint32_t *valid; /* the block's pairs this step visits
+    _Alignas(MS_DEM_LINE) struct ms_dem_pair *valid; /* the block's pairs this step visits
                                          (ms_dem_valid_lists: at the stokes scheme's
-                                         MS_PROJECT_START, before the method's forces) */
+                                         MS_PROJECT_START, before the method's forces),
+                                         in pair-list order */
     size_t nvalid, cap_valid;
-    uint32_t *active;                 /* of those, the ones near contact */
+    struct ms_dem_pair *active;       /* of those, the ones near contact */
     size_t nactive, cap_active;
     int32_t *pushed;                  /* [cap] beads of the block a sweep after the first
                                          moved (each once; blocks 0 and 1) */
@@ -148,6 +155,9 @@ struct ms_dem_block {
     X(unsigned char, push_mark, NULL, NULL) /* stokes: 1 while listed in its block's \
                                               pushed */ \
     X(int32_t, gate_beads, NULL, NULL)     /* stokes: the gate beads of a substep */ \
+    X(double, gate_push, NULL, "m")        /* stokes: how far the gate sweeps moved the bead \
+                                              since its gate list (at most; INFINITY: not \
+                                              in it) */ \
     X(double, xo, NULL, "m")               /* the moves: position before the step's \
                                               advection */ \
     X(double, yo, NULL, "m") \
@@ -225,7 +235,7 @@ struct ms_sim {
     uint32_t split_cell;              /* cells from this one on are block 1 (this step) */
     struct ms_dem_valid_share {       /* ms_dem_valid_lists' second half of the pair list:
                                          its valid pairs of each block, in pair order */
-        _Alignas(MS_DEM_LINE) uint32_t *list[MS_DEM_BLOCKS + 1];
+        _Alignas(MS_DEM_LINE) struct ms_dem_pair *list[MS_DEM_BLOCKS + 1];
         size_t n[MS_DEM_BLOCKS + 1], cap[MS_DEM_BLOCKS + 1];
         int nomem;
     } vshare;
@@ -279,7 +289,7 @@ struct ms_sim {
     uint32_t *share_count[2];         /* the same for the sort's second share ([1]; [0]
                                          unused: cell_count), made with the pool */
     int32_t *gate_pairs;              /* [2 cap_gate_pairs] their pairs near contact */
-    size_t cap_gate_pairs;
+    size_t cap_gate_pairs, ngate_pairs;
     uint32_t *gate_bin_start;         /* [2 cap_gate_bins] the gate's pair search: where
                                          each strip along y starts, and its cursor */
     size_t cap_gate_bins;
@@ -574,24 +584,42 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
     double ey = ms_dem_wrap_dy(sim->y[i] - sim->y0[i], sim->plan.strip_width_m);
     return ex * ex + ey * ey + ez * ez > 0.25 * skin * skin;
 }
-/* The stokes scheme's substep of the gate beads beads[0 .. ng - 1]
- * (already advected; sorted in place by x, as sim->gate_beads when beads
- * is that list): Gauss-Seidel sweeps over their pairs near contact,
- * found anew among them (they move past each other too fast for the
- * step's pair list), and the gate walls, until every overlap is below the
+/* The stokes scheme's gate pairs for `substeps` of its substeps, this one
+ * (after its advection) and those after it: sim->gate_beads[0 .. ng - 1]
+ * (the beads in the gate; those up to nall - 1 have left it) sorted in
+ * place by x and their pairs listed
+ * (ms_dem_gate_pairs, into sim->gate_pairs, sim->ngate_pairs of them),
+ * within a reach that grows with the substeps served (1.5 contact
+ * distances for one): they move past each other too fast for the step's
+ * pair list. */
+int ms_dem_gate_list(ms_sim *sim, size_t ng, size_t nall, unsigned substeps);
+/* The most substeps one gate list serves (ms_dem_gate_list): 1 + 0.125 /
+ * plan.step_relative_motion (1 below two), so that its reach stays within
+ * 2 contact distances. */
+unsigned ms_dem_gate_list_life(const ms_sim *sim);
+/* 1 while the gate list still holds every pair of the gate beads
+ * sim->gate_beads[0 .. ng - 1] that can touch: each was in it, and the
+ * sweeps since it was made moved no two of them together by more than
+ * the list's allowance beyond the advection its reach covers. */
+int ms_dem_gate_list_holds(const ms_sim *sim, size_t ng);
+/* A substep's overlaps of the gate beads sim->gate_beads[0 .. ng - 1]
+ * (already advected): Gauss-Seidel sweeps over the pairs of
+ * ms_dem_gate_list whose beads are both still in the gate (x < 0), and the
+ * gate walls of those ng beads, until every overlap is below the
  * tolerance. */
-int ms_dem_project_gate(ms_sim *sim, const int32_t *beads, size_t ng);
+void ms_dem_project_gate(ms_sim *sim, size_t ng);
 /* The gate pairs of order[0 .. ng - 1] (sorted by x) into sim->gate_pairs
- * (*np of them): each bead against those after it within `reach` (m)
- * along x and GATE_PAIR_REACH contact distances in space, in the order of
- * the sort (a, then b), as one scan over the whole list lists them. With
- * `strips` the beads after a are looked for in a's strip along y and the
- * two beside it only (a strip is at least the reach wide; three strips at
- * least, else one), each strip's beads in sort order, merged, so that the
- * cost per bead does not grow with the strip's width; the pairs and their
+ * (*np of them): each bead against those after it within `factor` times
+ * the largest diameter along x and `factor` contact distances in space,
+ * in the order of the sort (a, then b), as one scan over the whole list
+ * lists them. With `strips` the beads after a are looked for in a's strip
+ * along y and the two beside it only (a strip is at least the reach wide;
+ * three strips at least, else one), each strip's beads in sort order,
+ * merged, so that the cost per bead does not grow with the strip's
+ * width; the pairs and their
  * order are the whole scan's (strips = 0; test
  * gate_pairs_by_strips_are_the_whole_scan). 0 when out of memory. */
-int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double reach, size_t *np,
+int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double factor, size_t *np,
                       int strips);
 /* The threads a pass over the beads or the pairs is split over: the run's
  * pool, one below MS_DEM_SPLIT_MIN_BEADS beads. */
@@ -626,13 +654,13 @@ static inline int ms_dem_pair_block(const ms_sim *sim, size_t p)
 
 /* Room for n entries in *list (capacity *cap, doubling from 1024); 0 when
  * out of memory. */
-static inline int ms_dem_list_reserve(uint32_t **list, size_t *cap, size_t n)
+static inline int ms_dem_list_reserve(struct ms_dem_pair **list, size_t *cap, size_t n)
 {
     if (*cap >= n)
         return 1;
     size_t c = *cap ? 2 * *cap : 1024;
     c = c > n ? c : n;
-    uint32_t *a = realloc(*list, c * sizeof *a);
+    struct ms_dem_pair *a = realloc(*list, c * sizeof *a);
     if (!a)
         return 0;
     *list = a;
@@ -640,13 +668,14 @@ static inline int ms_dem_list_reserve(uint32_t **list, size_t *cap, size_t n)
     return 1;
 }
 
-/* Pair index p appended to *list (n entries, capacity *cap, doubling);
- * 0 when out of memory. */
-static inline int ms_dem_list_add(uint32_t **list, size_t *n, size_t *cap, size_t p)
+/* The beads of pair p of the list appended to *list (n entries, capacity
+ * *cap, doubling); 0 when out of memory. */
+static inline int ms_dem_list_add(const ms_sim *sim, struct ms_dem_pair **list, size_t *n,
+                                  size_t *cap, size_t p)
 {
     if (*n == *cap && !ms_dem_list_reserve(list, cap, *n + 1))
         return 0;
-    (*list)[(*n)++] = (uint32_t)p;
+    (*list)[(*n)++] = (struct ms_dem_pair){sim->pa[p], sim->pb[p]};
     return 1;
 }
 

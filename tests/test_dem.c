@@ -1334,13 +1334,13 @@ static void gate_pairs_by_strips_are_the_whole_scan(void **state)
                 order[b] = order[b - 1];
                 order[b - 1] = t;
             }
-        double reach = 1.5; /* contact distances */
+        double factor = 1.5; /* the reach, in contact distances */
         size_t n_whole = 0, n_strips = 0;
-        assert_true(ms_dem_gate_pairs(sim, order, nb, reach, &n_whole, 0));
+        assert_true(ms_dem_gate_pairs(sim, order, nb, factor, &n_whole, 0));
         int32_t *whole = malloc(2 * n_whole * sizeof *whole + 1);
         assert_non_null(whole);
         memcpy(whole, sim->gate_pairs, 2 * n_whole * sizeof *whole);
-        assert_true(ms_dem_gate_pairs(sim, order, nb, reach, &n_strips, 1));
+        assert_true(ms_dem_gate_pairs(sim, order, nb, factor, &n_strips, 1));
         assert_true(n_whole > nb / 2); /* pairs to compare */
         assert_int_equal(n_strips, n_whole);
         assert_memory_equal(sim->gate_pairs, whole, 2 * n_whole * sizeof *whole);

@@ -381,8 +381,9 @@ static void valid_share(void *ctx, unsigned t, unsigned n)
     for (size_t p = lo; p < hi; p++) {
         if (!projectable(sim, p))
             continue;
-        int b = ms_dem_pair_block(sim, p);
-        if (!ms_dem_list_add(sim, list[b], cnt[b], cap[b], p))
+        struct ms_dem_pair q = {sim->pa[p], sim->pb[p]};
+        int b = ms_dem_pair_block(sim, q);
+        if (!ms_dem_list_add(list[b], cnt[b], cap[b], q))
             nomem = 1;
     }
     if (t)

@@ -587,11 +587,10 @@ static inline int ms_dem_past_half_skin(const ms_sim *sim, size_t i)
 /* The stokes scheme's gate pairs for `substeps` of its substeps, this one
  * (after its advection) and those after it: sim->gate_beads[0 .. ng - 1]
  * (the beads in the gate; those up to nall - 1 have left it) sorted in
- * place by x and their pairs listed
- * (ms_dem_gate_pairs, into sim->gate_pairs, sim->ngate_pairs of them),
- * within a reach that grows with the substeps served (1.5 contact
- * distances for one): they move past each other too fast for the step's
- * pair list. */
+ * place by x and their pairs listed (ms_dem_gate_pairs, into
+ * sim->gate_pairs, sim->ngate_pairs of them) within a reach that grows
+ * with the substeps served (1.5 contact distances for one): they move
+ * past each other too fast for the step's pair list. */
 int ms_dem_gate_list(ms_sim *sim, size_t ng, size_t nall, unsigned substeps);
 /* The most substeps one gate list serves (ms_dem_gate_list): 1 + 0.125 /
  * plan.step_relative_motion (1 below two), so that its reach stays within
@@ -616,9 +615,8 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng);
  * along y and the two beside it only (a strip is at least the reach wide;
  * three strips at least, else one), each strip's beads in sort order,
  * merged, so that the cost per bead does not grow with the strip's
- * width; the pairs and their
- * order are the whole scan's (strips = 0; test
- * gate_pairs_by_strips_are_the_whole_scan). 0 when out of memory. */
+ * width; the pairs and their order are the whole scan's (strips = 0;
+ * test gate_pairs_by_strips_are_the_whole_scan). 0 when out of memory. */
 int ms_dem_gate_pairs(ms_sim *sim, const int32_t *order, size_t ng, double factor, size_t *np,
                       int strips);
 /* The threads a pass over the beads or the pairs is split over: the run's
@@ -644,11 +642,11 @@ static inline int ms_dem_bead_block(const ms_sim *sim, size_t i)
 {
     return sim->cell[i] >= sim->split_cell;
 }
-/* The block of pair p this step: its beads' (MS_DEM_ACROSS when they
+/* The block of pair q this step: its beads' (MS_DEM_ACROSS when they
  * differ). */
-static inline int ms_dem_pair_block(const ms_sim *sim, size_t p)
+static inline int ms_dem_pair_block(const ms_sim *sim, struct ms_dem_pair q)
 {
-    int a = ms_dem_bead_block(sim, (size_t)sim->pa[p]), b = ms_dem_bead_block(sim, (size_t)sim->pb[p]);
+    int a = ms_dem_bead_block(sim, (size_t)q.i), b = ms_dem_bead_block(sim, (size_t)q.j);
     return a == b ? a : MS_DEM_ACROSS;
 }
 
@@ -668,14 +666,14 @@ static inline int ms_dem_list_reserve(struct ms_dem_pair **list, size_t *cap, si
     return 1;
 }
 
-/* The beads of pair p of the list appended to *list (n entries, capacity
- * *cap, doubling); 0 when out of memory. */
-static inline int ms_dem_list_add(const ms_sim *sim, struct ms_dem_pair **list, size_t *n,
-                                  size_t *cap, size_t p)
+/* Pair q appended to *list (n entries, capacity *cap, doubling); 0 when
+ * out of memory. */
+static inline int ms_dem_list_add(struct ms_dem_pair **list, size_t *n, size_t *cap,
+                                  struct ms_dem_pair q)
 {
     if (*n == *cap && !ms_dem_list_reserve(list, cap, *n + 1))
         return 0;
-    (*list)[(*n)++] = (struct ms_dem_pair){sim->pa[p], sim->pb[p]};
+    (*list)[(*n)++] = q;
     return 1;
 }
 

@@ -972,6 +972,37 @@ static void bead_stops_a_radius_off_the_end_wall(void **state)
     ms_fields_free(fields);
 }
 
+/* The method scheme's overlap cap moves a pair to the cap exactly (not
+ * over-relaxed as the stokes sweeps are): two beads placed 30 % of d into
+ * each other on the mid-plane are 0.95 d apart after the first step (cap
+ * 5 %, the springs' push within a step far short of it). */
+static void method_cap_moves_a_pair_to_the_cap(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    sc.overlap_cap = 0.05;
+    sc.end_time_s = 0.02;
+    ms_sim *sim;
+    if (ms_sim_create(&sc, fields, &sim))
+        fail_msg("%s", ms_error_message());
+    assert_string_equal(sc.scheme, "method");
+    ms_sim_set_insertion(sim, 0);
+    double d = sc.diameter_m;
+    assert_int_equal(ms_sim_add_particle(sim, 4e-3, 0.25e-3, 0.0), MS_OK);
+    assert_int_equal(ms_sim_add_particle(sim, 4e-3 + 0.7 * d, 0.25e-3, 0.0), MS_OK);
+    if (ms_sim_step(sim))
+        fail_msg("%s", ms_error_message());
+    struct ms_particle a, b;
+    ms_sim_particle(sim, 0, &a);
+    ms_sim_particle(sim, 1, &b);
+    double dist = sqrt(pow(a.x_m - b.x_m, 2) + pow(a.y_m - b.y_m, 2) + pow(a.z_m - b.z_m, 2));
+    assert_true(fabs(dist - 0.95 * d) < 1e-9 * d);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
+}
+
 /* The stokes scheme's advection is second order: in a filled cavity whose
  * flow speeds up linearly in time (the second frame carries 3x the
  * first), a bead on the mid-plane is advected over T in 10 and in 20
@@ -1028,7 +1059,10 @@ static void stokes_advection_is_second_order(void **state)
 /* The stokes scheme resolves overlaps in position: two beads placed 30 %
  * of d into each other on the mid-plane, and one pressed 40 % of d into the
  * end wall, are apart (below the 1 % tolerance) after the first step, and
- * the run reports that as its largest overlap. */
+ * the run reports that as its largest overlap. The sweeps over-relax: the
+ * pair (on one layer, so the advection keeps its distance) is moved apart
+ * by MS_STOKES_OVER_RELAXATION times its overlap in one sweep, to
+ * d + (omega - 1) 0.3 d, and stays there. */
 static void stokes_projects_overlaps_out(void **state)
 {
     (void)state;
@@ -1054,6 +1088,8 @@ static void stokes_projects_overlaps_out(void **state)
     ms_sim_particle(sim, 2, &c);
     double dist = sqrt(pow(a.x_m - b.x_m, 2) + pow(a.y_m - b.y_m, 2) + pow(a.z_m - b.z_m, 2));
     assert_true(dist > d * (1.0 - MS_STOKES_OVERLAP_TOL));
+    assert_true(MS_STOKES_OVER_RELAXATION > 1.0);
+    assert_true(fabs(dist - d * (1.0 + (MS_STOKES_OVER_RELAXATION - 1.0) * 0.3)) < 1e-9 * d);
     assert_true(c.x_m <= f.L - r + 1e-15);
     struct ms_sim_counts n;
     assert_int_equal(ms_sim_counts(sim, &n), MS_OK);
@@ -1424,19 +1460,24 @@ static void gate_list_holds_its_substeps_pairs(void **state)
     assert_true(ms_dem_gate_list_holds(sim, nb - 1));
     assert_false(ms_dem_gate_list_holds(sim, nb));
     /* the sweeps count what they move: bead 1 put half a diameter from
-     * bead 0, both pushed apart and counted by at least their move */
-    for (size_t b = 0; b < nb; b++)
-        sim->gate_beads[b] = (int32_t)b;
+     * bead 0, the two alone in the list, pushed apart over-relaxed, to
+     * d + (omega - 1) 0.5 d, and each counted by at least its own move;
+     * the list then no longer holds */
     sim->x[0] = -0.5 * ms_sim_plan(sim)->gate_length_m;
     sim->x[1] = sim->x[0] - 0.5 * d;
     sim->y[1] = sim->y[0];
     sim->z[1] = sim->z[0];
-    assert_int_equal(ms_dem_gate_list(sim, nb, nb, 1), MS_OK);
-    ms_dem_project_gate(sim, nb);
+    double xb[2] = {sim->x[0], sim->x[1]};
+    sim->gate_beads[0] = 0;
+    sim->gate_beads[1] = 1;
+    assert_int_equal(ms_dem_gate_list(sim, 2, 2, 1), MS_OK);
+    assert_int_equal(sim->ngate_pairs, 1);
+    ms_dem_project_gate(sim, 2);
     double gap = fabs(sim->x[0] - sim->x[1]);
-    assert_true(gap > 0.9 * d);
-    assert_true(sim->gate_push[0] + sim->gate_push[1] >= gap - 0.5 * d);
-    assert_false(ms_dem_gate_list_holds(sim, nb));
+    assert_true(fabs(gap - d * (1.0 + (MS_STOKES_OVER_RELAXATION - 1.0) * 0.5)) < 1e-9 * d);
+    assert_true(sim->gate_push[0] >= fabs(sim->x[0] - xb[0]));
+    assert_true(sim->gate_push[1] >= fabs(sim->x[1] - xb[1]));
+    assert_false(ms_dem_gate_list_holds(sim, 2));
     free(x0);
     ms_sim_free(sim);
     ms_fields_free(fields);
@@ -1961,6 +2002,7 @@ int main(void)
         cmocka_unit_test(bead_stops_a_radius_off_the_end_wall),
         cmocka_unit_test(stokes_advection_is_second_order),
         cmocka_unit_test(stokes_gate_takes_substeps),
+        cmocka_unit_test(method_cap_moves_a_pair_to_the_cap),
         cmocka_unit_test(stokes_projects_overlaps_out),
         cmocka_unit_test(overlap_guard_stops_the_run),
         cmocka_unit_test(narrow_strip_keeps_skin),

@@ -195,7 +195,8 @@ static void unequal_pair(void **state)
     ms_sim_free(sim);
 
     /* the stokes scheme's projection: the move shared as 1 / r, the small
-     * bead taking r2 / (r1 + r2) of it, to touching */
+     * bead taking r2 / (r1 + r2) of it, to touching and past it by the
+     * over-relaxation's share of the overlap */
     strcpy(sc.scheme, "stokes");
     sc.time_step_s = 1e-4;
     if (ms_sim_create(&sc, fields, &sim))
@@ -206,10 +207,11 @@ static void unequal_pair(void **state)
     assert_int_equal(ms_sim_step(sim), MS_OK);
     ms_sim_particle(sim, 0, &a);
     ms_sim_particle(sim, 1, &b);
-    assert_near(b.x_m - a.x_m, r1 + r2, 1e-3 * delta);
+    double moved = MS_STOKES_OVER_RELAXATION * delta;
+    assert_near(b.x_m - a.x_m, r1 + r2 - delta + moved, 1e-3 * delta);
     double adv = u0 * sc.time_step_s; /* the first step: Euler's */
-    assert_near(x1 + adv - a.x_m, delta * r2 / (r1 + r2), 1e-3 * delta);
-    assert_near(b.x_m - x2 - adv, delta * r1 / (r1 + r2), 1e-3 * delta);
+    assert_near(x1 + adv - a.x_m, moved * r2 / (r1 + r2), 1e-3 * delta);
+    assert_near(b.x_m - x2 - adv, moved * r1 / (r1 + r2), 1e-3 * delta);
     ms_sim_free(sim);
     ms_fields_free(fields);
 }

@@ -365,6 +365,49 @@ static void roll_does_not_depend_on_the_step(void **state)
     assert_near(ms_dem_tearout_roll_end_m(&in, 1.0), 0.3 * r, 0);
 }
 
+/* The roll's implicit step ends within 2e-6 of its roll e - y (or 1e-11 r)
+ * of the largest root of y + tau v_out(y) = e (found here by scanning
+ * down from e in steps of e / 2000 to the first sign change, then
+ * bisection to 1e-15 r), for
+ * depths from 0.001 r to 0.99 r (the roll's range: a bead at theta r is
+ * held, theta = 1 in the method) and tau G from 1e-6 to 1 (G the shear
+ * rate; the stokes step's tau G is at most its relative_step, 0.2, the
+ * method's about 1e-3). */
+static void roll_end_is_the_root(void **state)
+{
+    (void)state;
+    struct ms_tearout_input in = hand_case(0.0);
+    double r = in.radius_m, worst = 0.0;
+    const double depth[] = {0.001, 0.003, 0.01, 0.03, 0.1, 0.2, 0.3, 0.4, 0.5,
+                            0.6, 0.7, 0.8, 0.9, 0.95, 0.99};
+    for (size_t k = 0; k < sizeof depth / sizeof depth[0]; k++)
+        for (double tg = 1e-6; tg < 1.0001; tg *= 1.25) {
+            double e = depth[k] * r, tau = tg / in.shear_rate_1_s;
+            in.embed_m = e;
+            double y = ms_dem_tearout_roll_end_m(&in, tau), hi = e, lo = e;
+            /* h(y) = y + tau v_out(y) - e: h(e) >= 0, h(0) = -e < 0 */
+            while (lo > 0.0 &&
+                   lo + tau * ms_dem_tearout_rollout_speed_m_s(&in, lo) - e >= 0.0) {
+                hi = lo;
+                lo = fmax(0.0, lo - e / 2000.0);
+            }
+            while (hi - lo > 1e-15 * r) {
+                double mid = 0.5 * (lo + hi);
+                if (mid + tau * ms_dem_tearout_rollout_speed_m_s(&in, mid) - e >= 0.0)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            double root = 0.5 * (lo + hi);
+            double roll = e - root, err = fabs(y - root);
+            worst = fmax(worst, err / fmax(roll, 1e-300));
+            if (!(err <= 2e-6 * roll + 1e-11 * r))
+                fail_msg("e = %g r, tau G = %g: %.15g r, the root %.15g r", depth[k], tg, y / r,
+                         root / r);
+        }
+    print_message("roll_end_is_the_root: largest error %.3g of the roll\n", worst);
+}
+
 static void cross_wlf(void **state)
 {
     (void)state;
@@ -417,6 +460,7 @@ int main(void)
         cmocka_unit_test(lands_downstream),
         cmocka_unit_test(monotone),
         cmocka_unit_test(roll_does_not_depend_on_the_step),
+        cmocka_unit_test(roll_end_is_the_root),
         cmocka_unit_test(cross_wlf),
         cmocka_unit_test(refuses_bad_inputs),
     };

@@ -102,6 +102,23 @@
 #define MS_STOKES_SWEEPS               20
 #define MS_STOKES_OVERLAP_TOL          0.01
 #define MS_STOKES_FULL_EVERY           4
+/* Over-relaxation of those sweeps (the factor of successive
+ * over-relaxation, Young 1954, 1 < omega < 2): a sweep moves an
+ * overlapping pair apart by this many times its overlap (1: to touching),
+ * so that the chains of overlaps of a crowd settle in fewer sweeps. The
+ * constraint is one-sided, so the overshoot is not pulled back: a pair
+ * the last sweep moved is left (omega - 1) times its overlap apart. A
+ * step makes overlaps of at most about step_relative_motion d (0.06 to
+ * 0.2 d with the default step rule), and those shrink with the step, so
+ * the extra separation is of the order of the step and vanishes with it.
+ * Our choice, measured (docs/performance.md, "Over-relaxed sweeps";
+ * docs/accuracy.md, "Over-relaxed sweeps and the step"): at 20 cm3/s /
+ * 75 um / 40 wt% 3.79 -> 3.40 sweeps a step and 10 % less CPU at 1.2,
+ * 1 % more at 1.4, and at 1.6 an overlap of 3.7 % of d got through; the
+ * quarters within the seeds' noise of 1's at relative_step 1/30 and at
+ * the default step rule (8 paired seeds; quarter 2 -0.13 wt% at
+ * relative_step 0.2 with the collision bound off). */
+#define MS_STOKES_OVER_RELAXATION      1.2
 
 /* Limits of a plan (src/dem/plan.c), refused before stepping (our choices):
  * random close packing of equal spheres, 0.64 (Scott and Kilgour 1969,

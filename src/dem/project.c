@@ -143,13 +143,15 @@ static inline struct proj_arrays proj_arrays_of(ms_sim *sim)
 
 /* Project beads i and j (a valid pair, of one region, not both captured)
  * apart, to a distance (1 - allowed) of their contact distance (allowed
- * 0: touching); returns the overlap / contact distance before the move
+ * 0: touching), the move times `relax` (1: to that distance exactly;
+ * MS_STOKES_OVER_RELAXATION in the stokes sweeps: past it by relax - 1
+ * times the overlap); returns the overlap / contact distance before the move
  * (> 0: touching); for a pair apart that share (<= 0) only with `gap` and
  * when it is above -ACTIVE_GAP, else some value <= -ACTIVE_GAP (gap) or 0
  * (no gap); *moved (may be NULL) whether it moved. */
 static inline __attribute__((always_inline)) double
-project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double allowed, int gap,
-           int *moved)
+project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double allowed,
+           double relax, int gap, int *moved)
 {
     double ex = a->x[i] - a->x[j];
     double ey = ms_dem_wrap_dy(a->y[i] - a->y[j], a->ws);
@@ -175,7 +177,7 @@ project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double all
         int fi = a->state[i] == MS_P_FROZEN, fj = a->state[j] == MS_P_FROZEN;
         double ri = a->rad[i], rj = a->rad[j];
         double wi = fi ? 0.0 : (fj ? 1.0 : (ri == rj ? 0.5 : rj / (ri + rj)));
-        double wj = 1.0 - wi, g = (lim - dist) / dist;
+        double wj = 1.0 - wi, g = relax * (lim - dist) / dist;
         a->x[i] += wi * g * ex;
         a->y[i] += wi * g * ey;
         a->z[i] += wi * g * ez;
@@ -190,17 +192,18 @@ project_in(const struct proj_arrays *a, size_t i, size_t j, int move, double all
 
 /* project_in on the run's arrays. */
 static inline double project_beads(ms_sim *sim, size_t i, size_t j, int move, double allowed,
-                                   int gap, int *moved)
+                                   double relax, int gap, int *moved)
 {
     struct proj_arrays a = proj_arrays_of(sim);
-    return project_in(&a, i, j, move, allowed, gap, moved);
+    return project_in(&a, i, j, move, allowed, relax, gap, moved);
 }
 
-/* project_beads for pair p of the list. */
+/* project_beads for pair p of the list, to the distance exactly (the cap). */
 static inline double project_pair(ms_sim *sim, size_t p, int move, double allowed, int gap,
                                   int *moved)
 {
-    return project_beads(sim, (size_t)sim->pa[p], (size_t)sim->pb[p], move, allowed, gap, moved);
+    return project_beads(sim, (size_t)sim->pa[p], (size_t)sim->pb[p], move, allowed, 1.0, gap,
+                         moved);
 }
 
 static int projectable(const ms_sim *sim, size_t p);
@@ -314,7 +317,7 @@ sweep_list(ms_sim *sim, struct ms_dem_block *B, const struct ms_dem_pair *restri
     for (size_t k = 0; k < n; k++) {
         size_t i = (size_t)list[k].i, j = (size_t)list[k].j;
         int did;
-        double ov = project_in(&a, i, j, move, 0.0, gap, &did);
+        double ov = project_in(&a, i, j, move, 0.0, MS_STOKES_OVER_RELAXATION, gap, &did);
         if (listed && did) {
             push(sim, i);
             push(sim, j);
@@ -436,7 +439,7 @@ static void place_of_largest(ms_sim *sim)
         const struct ms_dem_block *B = &sim->blk[b];
         for (size_t k = 0; k < B->nvalid; k++) {
             size_t i = (size_t)B->valid[k].i, j = (size_t)B->valid[k].j;
-            double ov = project_in(&a, i, j, 0, 0.0, 0, NULL);
+            double ov = project_in(&a, i, j, 0, 0.0, 1.0, 0, NULL);
             if (ov > best) {
                 best = ov;
                 sim->max_overlap_t = sim->t;
@@ -469,8 +472,8 @@ double ms_dem_project_pairs(ms_sim *sim, int pass, size_t *touching)
 
 /* Gate pairs are listed within this many contact distances after a
  * substep's advection for its sweeps (our choice: the sweeps move a bead by
- * a share of its overlaps, which a substep keeps below
- * MS_STOKES_MAX_RELATIVE_STEP d). */
+ * a share of its overlaps times MS_STOKES_OVER_RELAXATION, which a substep
+ * keeps below MS_STOKES_MAX_RELATIVE_STEP d). */
 #define GATE_PAIR_REACH 1.5
 /* The most contact distances a gate list made for several substeps
  * reaches (our choice: the pairs to sweep grow as its cube). */
@@ -655,8 +658,9 @@ int ms_dem_gate_list(ms_sim *sim, size_t ng, size_t nall, unsigned substeps)
 void ms_dem_project_gate(ms_sim *sim, size_t ng)
 {
     const int32_t *order = sim->gate_beads;
-    /* Gauss-Seidel sweeps, as the step's (gate beads are free: half each),
-     * over the listed pairs of beads still in the gate */
+    /* Gauss-Seidel sweeps, as the step's (gate beads are free: shared as
+     * 1 / r, over-relaxed), over the listed pairs of beads still in the
+     * gate */
     for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
         double worst = 0.0;
         for (size_t p = 0; p < sim->ngate_pairs; p++) {
@@ -664,11 +668,11 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng)
             if (!(sim->x[i] < 0.0 && sim->x[j] < 0.0))
                 continue;
             int moved;
-            double ov = project_beads(sim, i, j, 1, 0.0, 0, &moved);
+            double ov = project_beads(sim, i, j, 1, 0.0, MS_STOKES_OVER_RELAXATION, 0, &moved);
             if (ov > 0.0)
                 worst = larger(worst, ov);
-            if (moved) { /* each moved by a share of the overlap: at most all of it */
-                double by = ov * (sim->rad[i] + sim->rad[j]);
+            if (moved) { /* each moved by its share (< 1) of the relaxed overlap */
+                double by = MS_STOKES_OVER_RELAXATION * ov * (sim->rad[i] + sim->rad[j]);
                 sim->gate_push[i] += by;
                 sim->gate_push[j] += by;
             }

@@ -481,8 +481,9 @@ double ms_dem_zwall_of(const ms_sim *sim, size_t i);
  * step); a bead already within them stays as it is, bit for bit. */
 void ms_dem_clamp_bead(ms_sim *sim, size_t i);
 /* One Gauss-Seidel sweep over the valid pairs: each overlapping pair is
- * moved apart along its normal by its overlap (shared equally, all to the
- * free bead when the other is captured). MS_PROJECT_START (the first
+ * moved apart along its normal by MS_STOKES_OVER_RELAXATION times its
+ * overlap (shared as 1 / r, all to the free bead when the other is
+ * captured). MS_PROJECT_START (the first
  * sweep of a step) lists the valid pairs of each block in one pass over
  * the list (the pair list, generations and states do not change during a
  * step's sweeps), then visits them and lists those near contact;

@@ -112,6 +112,21 @@ static double roll_rate(const struct ms_tearout_input *in, double y)
                                                in->radius_m, y)) / hold;
 }
 
+/* The roll's iteration stops when the depth it has left to go, as its
+ * shrinking steps tell (a step s after one of s / rho leaves about
+ * s rho / (1 - rho)), is below this share of the step's roll e - y (or
+ * 1e-12 r, the stop of before, where that is larger): our choice. The
+ * share is relative, not of r: the method scheme's short step rolls a
+ * bead by little a step, and a stop at 1e-6 r, one-sided as the
+ * iteration comes from e, shifted end - begin of the demo by
+ * +0.085 +- 0.026 wt% over seven seeds. Measured (docs/performance.md,
+ * "The roll's stop"): 2.95 iterations a call against 5.41 at 250 um /
+ * 25 wt% (stokes), 2.15 against 3.57 in the demo (method); the depth
+ * within 1e-6 of the roll of the root (test roll_end_is_the_root:
+ * 9.9e-7 at most). */
+#define ROLL_TOL 1e-6
+#define ROLL_TOL_R 1e-12
+
 double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s)
 {
     double r = in->radius_m, e = fmin(in->embed_m, 2.0 * r);
@@ -124,7 +139,7 @@ double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s
      * of these steps converge, each kept inside the bracket [lo, hi] where
      * h(y) = y + tau v_out(y) - e changes sign (bisection where one leaves
      * it; h(0) = -e < 0 <= h(e)) */
-    double lo = 0.0, hi = e, y = e;
+    double lo = 0.0, hi = e, y = e, last = 0.0; /* last: the step before (0: none) */
     for (int it = 0; it < 100; it++) {
         double w = sqrt(2.0 * r - y) * roll_rate(in, y);
         double h = y + tau_s * sqrt(y) * w - e;
@@ -136,10 +151,18 @@ double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s
             lo = y;
         double b = tau_s * w, q = 2.0 * e / (b + sqrt(b * b + 4.0 * e)); /* no cancellation */
         double next = q * q;
-        if (!(next > lo && next < hi))
+        int bisect = !(next > lo && next < hi);
+        if (bisect)
             next = 0.5 * (lo + hi);
-        if (fabs(next - y) <= 1e-12 * r || hi - lo <= 1e-12 * r)
+        /* two steps of the iteration shrinking by rho leave about
+         * step rho / (1 - rho) to go: done when that is within the
+         * tolerance (the step itself after a bisection or the first step) */
+        double step = fabs(next - y), rho = !bisect && step < last ? step / last : -1.0;
+        double tol = fmax(ROLL_TOL * fabs(e - next), ROLL_TOL_R * r);
+        int done = rho >= 0.0 ? step * rho <= tol * (1.0 - rho) : step <= tol;
+        if (done || hi - lo <= tol)
             return next;
+        last = bisect ? 0.0 : step;
         y = next;
     }
     return y;

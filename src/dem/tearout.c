@@ -140,6 +140,7 @@ double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s
      * h(y) = y + tau v_out(y) - e changes sign (bisection where one leaves
      * it; h(0) = -e < 0 <= h(e)) */
     double lo = 0.0, hi = e, y = e, last = 0.0; /* last: the step before (0: none) */
+    double tol_r = ROLL_TOL_R * r;
     for (int it = 0; it < 100; it++) {
         double w = sqrt(2.0 * r - y) * roll_rate(in, y);
         double h = y + tau_s * sqrt(y) * w - e;
@@ -158,7 +159,8 @@ double ms_dem_tearout_roll_end_m(const struct ms_tearout_input *in, double tau_s
          * step rho / (1 - rho) to go: done when that is within the
          * tolerance (the step itself after a bisection or the first step) */
         double step = fabs(next - y), rho = !bisect && step < last ? step / last : -1.0;
-        double tol = fmax(ROLL_TOL * fabs(e - next), ROLL_TOL_R * r);
+        double tol = ROLL_TOL * fabs(e - next);
+        tol = tol > tol_r ? tol : tol_r; /* a comparison, not fmax (a call, every step) */
         int done = rho >= 0.0 ? step * rho <= tol * (1.0 - rho) : step <= tol;
         if (done || hi - lo <= tol)
             return next;

@@ -165,14 +165,17 @@ fi
 # embedding holds below it, more so at 5 cm3/s than at 20). (The two
 # tear-out constants together are not: docs/calibration.md.)
 sheet "$tmp/two.csv" 27000 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300
-# four seeds: their standard error enters s (with one, the simulation's
+# six seeds: their standard error enters s (with one, the simulation's
 # own error is known only through the misfit of eight quarters), and
 # theta's weak response stands out of the chaos of a new draw: with two
 # seeds this fit was identified on one draw of every run's chaos and not
 # on the next (the bead arrays' sort, [numerics] sort_every, made a new
 # one; docs/calibration.md); with three the theta interval was the whole
-# bounds
-campaign_with "$tmp/two.csv" | sed "s/^seeds = 1$/seeds = 4/" > "$tmp/two.ini"
+# bounds; with four, after the stokes sweeps' far-pushed beads were given
+# new pairs without a rebuild (2026-12-24: the sorts fall on other steps,
+# a new draw), tearout_hold_c came out 0.80 in [0.35, 1.81], truth 2
+# outside; six identify both (1.62 in [0.79, 3.34], theta 162 in [43, 607])
+campaign_with "$tmp/two.csv" | sed "s/^seeds = 1$/seeds = 6/" > "$tmp/two.ini"
 "$moldseg" fit "$tmp/two.ini" --param numerics.tearout_hold_c=0.1:10 \
     --param numerics.theta_shear_rate_1_s=30:3000 --jobs 2 --quiet --json "$tmp/two.json" \
     --csv "$tmp/two_evaluations.csv" > "$tmp/two.txt"

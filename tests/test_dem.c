@@ -549,16 +549,23 @@ static void surface_skip_same_bytes(void **state)
  * d, holds every overlap: after each step of a dense fill (40 wt%, gate
  * substeps, the front, the end wall) the largest overlap over every pair
  * of beads (brute force: same region, not both captured) is the one the
- * list's measuring pass finds. */
-static void stokes_list_holds_every_overlap(void **state)
+ * list's measuring pass finds. At the default step the sweeps rarely push
+ * a bead past half the skin; at relative_step 0.2 with the bounds off
+ * they do in most steps, and those beads get new pairs one by one rather
+ * than a rebuild (far_refreshed counts them): the list holds every
+ * overlap there too. Returns the largest overlap of the run. */
+static double list_holds_every_overlap(double relative_step, int bounds_off,
+                                       unsigned long long *far_refreshed)
 {
-    (void)state;
     struct tu_field f;
     struct ms_scene sc;
     ms_fields *fields = channel_case(&f, &sc, 1);
     strcpy(sc.scheme, "stokes");
     sc.weight_fraction = 0.4;
     sc.strip_width_m = 0.6e-3;
+    sc.relative_step = relative_step;
+    if (bounds_off)
+        sc.meetings_per_step = sc.collisions_per_step = 0.0;
     ms_sim *sim;
     assert_int_equal(ms_sim_create(&sc, fields, &sim), MS_OK);
     assert_near(sim->plan.skin_m, MS_STOKES_SKIN_FRACTION * sc.diameter_m, 1e-18);
@@ -588,11 +595,25 @@ static void stokes_list_holds_every_overlap(void **state)
                      steps, all, listed);
         worst = all > worst ? all : worst;
     }
-    assert_true(steps > 100 && sim->n > 1000);
+    assert_true(steps > 50 && sim->n > 1000);
     assert_true(touching_steps * 2 > steps); /* beads in contact in most steps */
-    assert_true(worst > 0.0 && worst < 2.0 * MS_STOKES_OVERLAP_TOL);
+    *far_refreshed = sim->far_refreshed;
     ms_sim_free(sim);
     ms_fields_free(fields);
+    return worst;
+}
+
+static void stokes_list_holds_every_overlap(void **state)
+{
+    (void)state;
+    unsigned long long far_default, far_large;
+    double worst = list_holds_every_overlap(MS_DEFAULT_RELATIVE_STEP, 0, &far_default);
+    assert_true(worst > 0.0 && worst < 2.0 * MS_STOKES_OVERLAP_TOL);
+    double worst_large = list_holds_every_overlap(0.2, 1, &far_large);
+    assert_true(worst_large > 0.0);
+    assert_true(far_large > 100); /* the path without a rebuild was taken */
+    print_message("far-pushed beads given new pairs: %llu (default step), %llu (0.2)\n",
+                  far_default, far_large);
 }
 
 /* A simulation's beads and counts (stage times cleared: wall clock). */
@@ -1843,12 +1864,14 @@ static void rate_capture_race(void **state)
     assert_true(rate_capture_time(t_slow, t_slow / 400, &roll) < 0);
 }
 
-/* The stokes scheme's step is the smaller of its two bounds at the
- * cavity's largest shear rate: neighbours move relative_step d past each
- * other, and a bead meets collisions_per_step new neighbours at
- * Smoluchowski's rate (8/pi) phi_v gamma. Dilute, the first sets it; at
- * 40 wt% the second; with the second off (0), the first alone. The plan
- * reports both numbers of the step it took. */
+/* The stokes scheme's step is the smallest of its bounds at the cavity's
+ * largest shear rate: neighbours move relative_step d past each other, a
+ * bead meets meetings_per_step new neighbours while it touches another,
+ * (8/pi) phi_v^2 gamma, and (off by default) collisions_per_step new
+ * neighbours, Smoluchowski's (8/pi) phi_v gamma. Dilute and at 25 wt% the
+ * first sets it; at 40 wt% the second; the third where it is set; with
+ * the bounds off, the first alone. The plan reports the three numbers of
+ * the step it took. */
 static void stokes_step_bounds_new_neighbours(void **state)
 {
     (void)state;
@@ -1856,7 +1879,8 @@ static void stokes_step_bounds_new_neighbours(void **state)
     struct ms_scene sc;
     ms_fields *fields = channel_case(&f, &sc, 0);
     strcpy(sc.scheme, "stokes");
-    assert_true(sc.relative_step == 0.2 && sc.collisions_per_step == 0.025);
+    assert_true(sc.relative_step == 0.2 && sc.collisions_per_step == 0.0 &&
+                sc.meetings_per_step == 0.004);
     struct ms_plan p;
     /* 5 wt%: phi_v ~ 0.015, (8/pi) phi 0.2 ~ 0.008 new neighbours */
     sc.weight_fraction = 0.05;
@@ -1865,23 +1889,39 @@ static void stokes_step_bounds_new_neighbours(void **state)
     assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
     assert_true(fabs(p.step_relative_motion - 0.2) < 1e-12);
     assert_true(fabs(p.step_collisions - 8.0 / M_PI * p.volume_fraction * 0.2) < 1e-12);
-    assert_true(p.step_collisions < 0.025);
-    /* 40 wt%: the collision bound, f = 0.025 pi / (8 phi_v) */
+    assert_true(fabs(p.step_meetings - p.step_collisions * p.volume_fraction) < 1e-15);
+    assert_true(p.step_meetings < 0.004);
+    /* 25 wt%: meetings of three still below the bound at 0.2 (phi_v 0.086
+     * with the bundled densities), though new neighbours are past the old
+     * bound's 0.025 */
+    sc.weight_fraction = 0.25;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
+    assert_true(p.step_meetings < 0.004 && p.step_collisions > 0.025);
+    /* 40 wt%: the bound on meetings of three, f = 0.004 pi / (8 phi_v^2) */
     sc.weight_fraction = 0.40;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
-    double fc = 0.025 * M_PI / (8.0 * p.volume_fraction);
-    assert_true(fc < 0.1);
-    assert_true(fabs(p.time_step_s - fc / g) < 1e-12 * p.time_step_s);
-    assert_true(fabs(p.step_collisions - 0.025) < 1e-12);
+    double phi = p.volume_fraction, fm = 0.004 * M_PI / (8.0 * phi * phi);
+    assert_true(fm < 0.1);
+    assert_true(fabs(p.time_step_s - fm / g) < 1e-12 * p.time_step_s);
+    assert_true(fabs(p.step_meetings - 0.004) < 1e-12);
     unsigned long steps_bound = p.steps;
-    /* ... off: relative_step alone, about 3x fewer steps */
+    /* the collision bound where it is the smaller, f = c pi / (8 phi_v) */
+    sc.collisions_per_step = 0.02;
+    assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
+    double fc = 0.02 * M_PI / (8.0 * phi);
+    assert_true(fc < fm);
+    assert_true(fabs(p.time_step_s - fc / g) < 1e-12 * p.time_step_s);
+    assert_true(fabs(p.step_collisions - 0.02) < 1e-12);
+    /* ... both off: relative_step alone, about 3x fewer steps */
     sc.collisions_per_step = 0.0;
+    sc.meetings_per_step = 0.0;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
     assert_true(steps_bound > 2 * p.steps);
     /* the method's step is its own (Eq. 2); the plan still says what it is */
     strcpy(sc.scheme, "method");
-    sc.collisions_per_step = 0.025;
+    sc.meetings_per_step = 0.004;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s - ms_time_step_rule(p.particle_mass_kg, p.stiffness_N_m)) <
                 1e-12 * p.time_step_s);

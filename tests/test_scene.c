@@ -120,6 +120,9 @@ static void errors_name_line_and_value(void **state)
     expect_scene_error("e21.ini", "[numerics]\ncollisions_per_step = -0.01\n",
                        "e21.ini:2: [numerics] collisions_per_step = -0.01: out of range, must be "
                        ">= 0 and <= 1");
+    expect_scene_error("e21m.ini", "[numerics]\nmeetings_per_step = 1.5\n",
+                       "e21m.ini:2: [numerics] meetings_per_step = 1.5: out of range, must be "
+                       ">= 0 and <= 1");
     struct ms_scene s;
     ms_scene_init(&s);
     assert_int_equal(ms_scene_load(&s, tu_write("two_files.ini", "[export]\nfile = a.csv\n"

@@ -62,7 +62,8 @@
  * ([numerics] sort_every; measured, docs/performance.md "Beads in space
  * order"). */
 #define MS_DEFAULT_SORT_EVERY          8
-/* The stokes scheme's second bound on the step: a bead meets at most this
+/* A bound on the stokes scheme's step, off by default since the bound on
+ * meetings of three below (2026-12-24): a bead meets at most this
  * many new neighbours a step, on average, at the cavity's largest shear
  * rate. In simple shear a sphere meets others of its size at
  * Smoluchowski's rate (8/pi) phi_v gamma (the flux n gamma |z| into its
@@ -75,9 +76,32 @@
  * phi_v f; at 0.025, 107 of 108 quarters are within 0.2 wt% of the
  * reference, the last at the limit (-0.220 +- 0.058 wt%), at 1.76x the
  * steps at 25 wt% and 3.2x at 40 wt%.
- * The bound is the smaller step from about 15 wt% of glass on (phi_v 0.049
- * with the densities 2600 and 738 kg/m3 of the bundled scenes). */
-#define MS_DEFAULT_COLLISIONS_PER_STEP 0.025
+ * The bound was the smaller step from about 15 wt% of glass on (phi_v 0.049
+ * with the densities 2600 and 738 kg/m3 of the bundled scenes). Its
+ * default until 2026-12-24 was 0.025; 0 now (off). */
+#define MS_DEFAULT_COLLISIONS_PER_STEP 0.0
+/* The stokes scheme's second bound on the step: a bead meets at most this
+ * many new neighbours a step while it touches another, on average, at the
+ * cavity's largest shear rate: (8/pi) phi_v^2 gamma dt, Smoluchowski's
+ * rate of new neighbours (8/pi) phi_v gamma (above) times phi_v, the order
+ * of the share of the time a bead spends touching one (a meeting lasts
+ * about 1/gamma, a bead has (8/pi) phi_v of them per 1/gamma), so
+ * dt <= c3 pi / (8 phi_v^2 gamma_max). Why meetings of three: two beads
+ * alone carry no step error (tools/diagnostics/two_bead_shear.py: a bead
+ * riding over another gains 0.1311 d at relative_step 0.2, 0.1317 d from
+ * 0.1 down), contacts carry nearly all of it (docs/accuracy.md). Measured
+ * (docs/accuracy.md, "A bound on meetings of three"), 20 cm3/s, 75 um,
+ * 8 paired seeds against relative_step 1/30: at the same count of new
+ * neighbours a step, (8/pi) phi_v f = 0.044, end - begin is off by
+ * -0.10 +- 0.06 wt% at 25 wt% and -0.28 +- 0.05 at 40 wt%, so that count
+ * is not what sets the error; at 40 wt% -0.06 +- 0.04 at f = 0.062 (the
+ * old bound's step), and at 25 wt% no quarter of the 27-case campaign
+ * moved between f = 0.114 (the old bound's) and 0.2. Our choice: the old
+ * bound's count times the 40 wt% phi_v of the bundled densities,
+ * 0.025 x 0.159 = 0.004 (rounded), so that 40 wt% keeps its step
+ * (f 0.062) and 25 wt% takes relative_step's 0.2; above 40 wt% this bound
+ * is the stricter of the two (50 wt%: f 0.032 against 0.044). */
+#define MS_DEFAULT_MEETINGS_PER_STEP   0.004
 /* A free bead whose surface is farther than this many of its diameters
  * from the frozen surface (with the largest frozen fraction of the frames
  * in use at the stations around its x) reads no frozen fraction and takes

@@ -78,6 +78,8 @@ struct ms_plan {
                                         shear rate, in d: dt gamma_max (any scheme) */
     double step_collisions;          /* new neighbours a bead meets a step there,
                                         Smoluchowski's (8/pi) phi_v dt gamma_max */
+    double step_meetings;            /* ... while it touches another: (8/pi) phi_v^2 dt
+                                        gamma_max (the stokes scheme's bound) */
     unsigned gate_substeps;          /* stokes scheme: steps of dt / this for the gate beads,
                                         whose shear is the larger (1: none) */
     double planned_bead_steps;       /* sum over the steps of the beads expected by then (the

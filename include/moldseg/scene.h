@@ -84,6 +84,8 @@ struct ms_scene {
     double relative_step;                     /* stokes scheme: dt <= this / gamma_max */
     double collisions_per_step;               /* stokes scheme: dt <= this pi / (8 phi_v
                                                  gamma_max); 0: no such bound */
+    double meetings_per_step;                 /* stokes scheme: dt <= this pi / (8 phi_v^2
+                                                 gamma_max); 0: no such bound */
     double overlap_cap;                       /* method scheme: overlaps held below this / d; 0 off */
     unsigned sort_every;                      /* bead arrays put in cell order every this many
                                                  pair-list rebuilds; 0: never */

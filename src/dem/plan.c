@@ -326,6 +326,7 @@ int ms_dem_plan(const struct ms_scene *s, const ms_fields *f, struct ms_plan *p)
     }
     p->step_relative_motion = p->time_step_s * p->cavity_shear_rate_1_s;
     p->step_collisions = 8.0 / M_PI * p->volume_fraction * p->step_relative_motion;
+    p->step_meetings = p->step_collisions * p->volume_fraction;
     p->gate_substeps = !s->tracer && scheme->gate_substeps ? scheme->gate_substeps(p, s) : 1;
     p->start_time_s = ms_fields_t_min_s(f);
     p->end_time_s = s->end_time_s > 0 ? s->end_time_s : ms_fields_fill_end_s(f);

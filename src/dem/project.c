@@ -692,6 +692,13 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng)
  * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
  * of the list. A bead the sweeps move by skin/2 asks for a rebuild at the
  * start of the next step. */
+/* The share of the beads pushed past half the skin by a step's sweeps
+ * beyond which the pair list is rebuilt rather than those beads given new
+ * pairs one by one (ms_dem_pairs_refresh_moved). Our choice: an eighth, a
+ * thirtieth and a half gave the same time within 1 % (docs/performance.md,
+ * "The sweeps' far-pushed beads": such beads are a few a step). */
+#define FAR_PUSHED_SHARE 0.125
+
 int ms_dem_project(ms_sim *sim, double *mark)
 {
     int rc;
@@ -754,15 +761,28 @@ int ms_dem_project(ms_sim *sim, double *mark)
         }
     }
     if (sim->contacts) {
-        /* a bead the sweeps moved by half the skin: the list is rebuilt
+        /* beads the sweeps moved by half the skin: the list is made good
          * now, not at the next step's start (the same list: nothing moves
          * in between), so that the overlap left is measured over every
-         * pair that can touch */
-        for (size_t i = 0; i < sim->n && !sim->rebuild; i++)
-            sim->rebuild = ms_dem_past_half_skin(sim, i);
-        if (sim->rebuild) {
+         * pair that can touch. A few such beads get new pairs and cells,
+         * as a teleported bead does (a pair with neither of them was
+         * beyond the skin and is still apart); more than
+         * FAR_PUSHED_SHARE of the beads, a rebuild. */
+        size_t far = 0;
+        for (size_t i = 0; i < sim->n; i++)
+            if (ms_dem_past_half_skin(sim, i)) {
+                sim->moved[i] = 1;
+                far++;
+            }
+        if (far > 0 || sim->rebuild) {
             ms_dem_lap(sim, MS_STAGE_CONTACTS, mark);
-            if ((rc = ms_dem_pairs_rebuild(sim)))
+            if (sim->rebuild || far > (size_t)(FAR_PUSHED_SHARE * (double)sim->n)) {
+                rc = ms_dem_pairs_rebuild(sim); /* (its sort clears moved) */
+            } else {
+                rc = ms_dem_pairs_refresh_moved(sim);
+                sim->far_refreshed += far;
+            }
+            if (rc)
                 return rc;
             ms_dem_lap(sim, MS_STAGE_PAIRS, mark);
             ms_dem_blocks_split(sim);

@@ -15,9 +15,11 @@
 /* Inertialess beads (docs/method.md "The stokes scheme"): Stokes number
  * ~1e-6, so a bead moves with the melt; contacts and walls are resolved in
  * position after each step. The step is set by how far neighbours move
- * past each other, relative_step d, and by how many new neighbours a bead
- * meets, collisions_per_step (Smoluchowski's (8/pi) phi_v gamma dt), at
- * the cavity's largest shear rate (the gate beads take substeps,
+ * past each other, relative_step d, by how many new neighbours a bead
+ * meets while it touches another, meetings_per_step ((8/pi) phi_v^2 gamma
+ * dt), and (off by default) by how many new neighbours it meets,
+ * collisions_per_step (Smoluchowski's (8/pi) phi_v gamma dt), at the
+ * cavity's largest shear rate (the gate beads take substeps,
  * plan.gate_substeps, to keep to both there). */
 static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene *scene)
 {
@@ -26,6 +28,8 @@ static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene
     double f = scene->relative_step, phi = plan->volume_fraction;
     if (scene->collisions_per_step > 0 && phi > 0)
         f = fmin(f, scene->collisions_per_step * M_PI / (8.0 * phi));
+    if (scene->meetings_per_step > 0 && phi > 0)
+        f = fmin(f, scene->meetings_per_step * M_PI / (8.0 * phi * phi));
     return g > 0 ? f / g : NAN; /* no shear: no step (the plan refuses) */
 }
 
@@ -154,10 +158,11 @@ static const struct ms_dem_step stokes_step = {
 const struct ms_scheme ms_scheme_stokes = {
     .name = "stokes",
     .help = "inertialess beads: second-order advection, overlaps projected out, dt = "
-            "min(relative_step, collisions_per_step pi / (8 phi_v)) / gamma_max of the cavity "
+            "min(relative_step, meetings_per_step pi / (8 phi_v^2)) / gamma_max of the cavity "
             "(gate beads in substeps)",
     .time_step = stokes_time_step,
-    .time_step_rule = "min(relative_step, collisions_per_step pi / (8 phi_v)) / gamma_max (cavity)",
+    .time_step_rule = "min(relative_step, meetings_per_step pi / (8 phi_v^2), collisions_per_step "
+                      "pi / (8 phi_v)) / gamma_max (cavity)",
     .skin_fraction = MS_STOKES_SKIN_FRACTION,
     .gate_substeps = stokes_gate_substep_count,
     .check = stokes_check,

@@ -304,6 +304,9 @@ struct ms_sim {
     struct ms_dem_pair_share pshare[MS_SIM_MAX_WORKERS];
     int rebuild;
     unsigned long rebuilds;
+    unsigned long long far_refreshed; /* beads the stokes sweeps pushed past half the skin
+                                         that got new pairs without a rebuild (a count
+                                         for the tests; not in the outputs) */
     ms_dem_pairs_fn *range_pairs;     /* the rebuild's pair search (ms_dem_pick_pairs) */
 
     /* gate state of this step */

@@ -52,8 +52,9 @@ void ms_plan_print(const struct ms_plan *p, const struct ms_scene *s, FILE *out)
         fprintf(out, ", gate beads in %u substeps", p->gate_substeps);
     fprintf(out, "\n");
     fprintf(out, "step           neighbours move %.4g d past each other a step at the cavity's "
-                 "largest shear rate, a bead meets %.4g new ones ((8/pi) phi_v dt gamma_max)\n",
-            p->step_relative_motion, p->step_collisions);
+                 "largest shear rate, a bead meets %.4g new ones ((8/pi) phi_v dt gamma_max), "
+                 "%.4g while it touches another ((8/pi) phi_v^2 dt gamma_max)\n",
+            p->step_relative_motion, p->step_collisions, p->step_meetings);
     fprintf(out, "capture        shear rate %s, viscosity %s\n",
             p->shear_rate_exported ? "exported" : "derived from the velocity profile",
             p->viscosity_exported ? "exported" : "not exported");
@@ -333,6 +334,7 @@ static void plan_json(json_object *o, const struct ms_plan *p)
     json_object_object_add(o, "step_relative_motion_d",
                            json_object_new_double(p->step_relative_motion));
     json_object_object_add(o, "step_collisions", json_object_new_double(p->step_collisions));
+    json_object_object_add(o, "step_meetings", json_object_new_double(p->step_meetings));
     json_object_object_add(o, "shear_rate_source",
                            json_object_new_string(p->shear_rate_exported ? "exported" : "derived"));
     json_object_object_add(o, "viscosity_source",

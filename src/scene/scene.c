@@ -126,8 +126,12 @@ static const struct key keys[] = {
      "the cavity's largest shear rate, the gate beads in substeps (0.2)"},
     {"numerics", "collisions_per_step", K_DOUBLE, OFF(collisions_per_step), 0, 1, 0, 1, 0,
      "stokes scheme: new neighbours a bead meets per step at the cavity's largest shear rate "
-     "(Smoluchowski's (8/pi) phi_v gamma dt); dt is the smaller of the two bounds; 0 = this "
-     "bound off (0.025)"},
+     "(Smoluchowski's (8/pi) phi_v gamma dt); dt is the smallest of the bounds; 0 = this "
+     "bound off (0)"},
+    {"numerics", "meetings_per_step", K_DOUBLE, OFF(meetings_per_step), 0, 1, 0, 1, 0,
+     "stokes scheme: new neighbours a bead meets per step while it touches another, at the "
+     "cavity's largest shear rate ((8/pi) phi_v^2 gamma dt); dt is the smallest of the bounds; "
+     "0 = this bound off (0.004)"},
     {"numerics", "sort_every", K_UINT, OFF(sort_every), 0, 1, 0, 1000000, 0,
      "the bead arrays are put in the order of the cell list every this many pair-list rebuilds, "
      "so that neighbours in space are neighbours in memory (the order of the contacts' visits "
@@ -286,6 +290,7 @@ void ms_scene_init(struct ms_scene *s)
     s->wlf_A2_K = MS_FIXTURE_CROSS_WLF_A2_K;
     s->relative_step = MS_DEFAULT_RELATIVE_STEP;
     s->collisions_per_step = MS_DEFAULT_COLLISIONS_PER_STEP;
+    s->meetings_per_step = MS_DEFAULT_MEETINGS_PER_STEP;
     s->overlap_cap = MS_DEFAULT_OVERLAP_CAP;
     s->sort_every = MS_DEFAULT_SORT_EVERY;
     s->simd = 1;

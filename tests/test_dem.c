@@ -446,6 +446,10 @@ static void same_bytes_on_two_threads(void **state)
             struct ms_sim_counts c;
             assert_int_equal(ms_sim_counts(sim, &c), MS_OK);
             rebuilds[k] = c.pair_rebuilds;
+            /* the stokes sweeps' far-pushed beads given new pairs without a
+             * rebuild (src/dem/project.c) on both thread counts too */
+            if (s == 1)
+                assert_true(sim->far_refreshed > 0);
             /* the last step's pair visits were shared by both blocks, with
              * few pairs across: the split is at work (the stokes scheme's
              * at the middle of the melt's extent, the method's at the
@@ -586,6 +590,12 @@ static double list_holds_every_overlap(double relative_step, int bounds_off,
                 double c = sim->rad[i] + sim->rad[j], ov = (c - sqrt(ex * ex + ey * ey + ez * ez)) / c;
                 all = ov > all ? ov : all;
             }
+        /* every bead within half the skin of its place in the cells (as
+         * the placing of insertions and jumps needs), after a rebuild or
+         * the far-pushed beads' new pairs alike */
+        for (size_t i = 0; i < sim->n; i++)
+            if (ms_dem_past_half_skin(sim, i))
+                fail_msg("step %zu: bead %zu is past half the skin of its reference", steps, i);
         size_t touching;
         double listed = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
         if (all > 0.0)

@@ -83,11 +83,13 @@
 /* The stokes scheme's second bound on the step: a bead meets at most this
  * many new neighbours a step while it touches another, on average, at the
  * cavity's largest shear rate: (8/pi) phi_v^2 gamma dt, Smoluchowski's
- * rate of new neighbours (8/pi) phi_v gamma (above) times phi_v, the order
- * of the share of the time a bead spends touching one (a meeting lasts
- * about 1/gamma, a bead has (8/pi) phi_v of them per 1/gamma), so
- * dt <= c3 pi / (8 phi_v^2 gamma_max). Why meetings of three: two beads
- * alone carry no step error (tools/diagnostics/two_bead_shear.py: a bead
+ * rate of new neighbours (8/pi) phi_v gamma (above) times phi_v, taken as
+ * the order of the share of the time a bead spends touching one (an
+ * argument, not measured: a meeting lasts about 1/gamma, a bead has
+ * (8/pi) phi_v of them per 1/gamma), so dt <= c3 pi / (8 phi_v^2
+ * gamma_max); the phi_v^2 scaling itself is empirical, found in one case
+ * at three contents. Why meetings of three: two beads alone carry no step
+ * error (tools/diagnostics/two_bead_shear.py: a bead
  * riding over another gains 0.1311 d at relative_step 0.2, 0.1317 d from
  * 0.1 down), contacts carry nearly all of it (docs/accuracy.md). Measured
  * (docs/accuracy.md, "A bound on meetings of three"), 20 cm3/s, 75 um,
@@ -95,12 +97,15 @@
  * neighbours a step, (8/pi) phi_v f = 0.044, end - begin is off by
  * -0.10 +- 0.06 wt% at 25 wt% and -0.28 +- 0.05 at 40 wt%, so that count
  * is not what sets the error; at 40 wt% -0.06 +- 0.04 at f = 0.062 (the
- * old bound's step), and at 25 wt% no quarter of the 27-case campaign
- * moved between f = 0.114 (the old bound's) and 0.2. Our choice: the old
+ * old bound's step), and at 25 wt% none of the 27-case campaign's
+ * quarters is beyond 0.2 wt% at f = 0.114 (the old bound's) or at 0.2,
+ * its mean end - begin error -0.104 wt% at both. Our choice: the old
  * bound's count times the 40 wt% phi_v of the bundled densities,
  * 0.025 x 0.159 = 0.004 (rounded), so that 40 wt% keeps its step
- * (f 0.062) and 25 wt% takes relative_step's 0.2; above 40 wt% this bound
- * is the stricter of the two (50 wt%: f 0.032 against 0.044). */
+ * (f 0.062) and 25 wt% takes relative_step's 0.2; between them it is the
+ * looser of the two (32 wt%: f 0.113 against 0.083, one case measured),
+ * above 40 wt% the stricter (50 wt%: f 0.032 against 0.044); not measured
+ * on a size distribution (phi_v the total). */
 #define MS_DEFAULT_MEETINGS_PER_STEP   0.004
 /* A free bead whose surface is farther than this many of its diameters
  * from the frozen surface (with the largest frozen fraction of the frames

@@ -690,8 +690,9 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng)
  * looked for), then Gauss-Seidel sweeps of pair and wall projections until
  * every overlap is below MS_STOKES_OVERLAP_TOL of the contact distance or
  * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
- * of the list. A bead the sweeps move by skin/2 asks for a rebuild at the
- * start of the next step. */
+ * of the list, after the beads the sweeps moved by skin/2 got new pairs
+ * (or the list a rebuild). */
+
 /* The share of the beads pushed past half the skin by a step's sweeps
  * beyond which the pair list is rebuilt rather than those beads given new
  * pairs one by one (ms_dem_pairs_refresh_moved). Our choice: an eighth, a

@@ -20,7 +20,7 @@
  * dt), and (off by default) by how many new neighbours it meets,
  * collisions_per_step (Smoluchowski's (8/pi) phi_v gamma dt), at the
  * cavity's largest shear rate (the gate beads take substeps,
- * plan.gate_substeps, to keep to both there). */
+ * plan.gate_substeps, to keep to relative_step there). */
 static double stokes_time_step(const struct ms_plan *plan, const struct ms_scene *scene)
 {
     double g = plan->cavity_shear_rate_1_s > 0 ? plan->cavity_shear_rate_1_s

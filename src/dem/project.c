@@ -697,7 +697,8 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng)
  * beyond which the pair list is rebuilt rather than those beads given new
  * pairs one by one (ms_dem_pairs_refresh_moved). Our choice: an eighth, a
  * thirtieth and a half gave the same time within 1 % (docs/performance.md,
- * "The sweeps' far-pushed beads": such beads are a few a step). */
+ * "The sweeps' far-pushed beads": such beads are fewer than a thirtieth
+ * of them in nearly every step). */
 #define FAR_PUSHED_SHARE 0.125
 
 int ms_dem_project(ms_sim *sim, double *mark)

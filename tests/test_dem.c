@@ -451,14 +451,17 @@ static void same_bytes_on_two_threads(void **state)
             if (s == 1)
                 assert_true(sim->far_refreshed > 0);
             /* the last step's pair visits were shared by both blocks, with
-             * few pairs across: the split is at work (the stokes scheme's
-             * at the middle of the melt's extent, the method's at the
-             * list's middle pair) */
+             * few pairs across: the split is at work (the method's at the
+             * list's middle pair: halved within 10 %; the stokes scheme's
+             * at the middle of the melt's extent in x, whose halves hold
+             * unequal pairs, more by the front: 24 % and 76 % here, 18 %
+             * and 82 % half way through the fill, with this version's
+             * insertion and the one before alike) */
             size_t across = sim->blk[MS_DEM_ACROSS].nvalid;
             assert_true(across > 0 && across < sim->npairs / 10);
             size_t b0 = sim->blk[0].nvalid, b1 = sim->blk[1].nvalid;
-            assert_true(b0 > (b0 + b1) / 4 && b1 > (b0 + b1) / 4);
-            if (s == 0) /* the method's: halved within 10 % */
+            assert_true(b0 > (b0 + b1) / 5 && b1 > (b0 + b1) / 5);
+            if (s == 0)
                 assert_true(b0 > (b0 + b1) * 2 / 5 && b1 > (b0 + b1) * 2 / 5);
             ms_sim_free(sim);
         }
@@ -894,6 +897,46 @@ static ms_sim *one_gate_bead(struct tu_field *f, struct ms_scene *sc, ms_fields 
     ms_sim_set_insertion(sim, 0);
     assert_int_equal(ms_sim_add_particle(sim, x, 0.25e-3, z), MS_OK);
     return sim;
+}
+
+/* An inlet spot is free when the new bead met no gate bead where that
+ * bead was when the new one entered (src/dem/gate.c, insert_beads): a bead
+ * of a slow layer by the wall that entered with the new one, `age` before
+ * the step, is beside it then (taken) although the fast layer has carried
+ * the new one's spot far past it by the step's start (where the beads are
+ * now, the test before this rule, it is free); on the slow bead's own
+ * layer, a new bead that entered 3 d of that layer's travel before it
+ * was 3 d from it (free), one that entered with it where it was (taken). */
+static void inlet_spot_is_tested_at_entry(void **state)
+{
+    (void)state;
+    struct tu_field f = steady_filled;
+    struct ms_scene sc;
+    ms_fields *fields = steady_case(&f, &sc);
+    strcpy(sc.scheme, "stokes");
+    sc.end_time_s = 0.05;
+    ms_sim *sim;
+    if (ms_sim_create(&sc, fields, &sim))
+        fail_msg("%s", ms_error_message());
+    ms_sim_set_insertion(sim, 0);
+    assert_int_equal(ms_dem_gate_prepare(sim), MS_OK);
+    double r = sim->plan.radius_m, d = 2.0 * r, y = 0.25e-3;
+    double x_in = -sim->plan.gate_length_m + sim->plan.wall_margin_m;
+    double zmax = 0.5 * sim->plan.gate_thickness_m - sim->plan.wall_margin_m;
+    double zs = zmax, zf = zmax - 0.9 * d; /* beside each other across the flow */
+    double us = ms_dem_gate_velocity(sim, zs), uf = ms_dem_gate_velocity(sim, zf);
+    assert_true(uf > us && us > 0.0);
+    double age = 3.0 * d / (uf - us); /* the fast layer 3 d ahead by now */
+    assert_true(x_in + uf * age < 0.0); /* still in the gate */
+    assert_int_equal(ms_sim_add_particle(sim, x_in + us * age, y, zs), MS_OK);
+    assert_int_equal(ms_dem_inlet_near_collect(sim, x_in, age), MS_OK);
+    assert_int_equal(ms_dem_inlet_taken(sim, x_in, y, zf, r, age), 1);
+    assert_int_equal(ms_dem_overlaps(sim, x_in + uf * age, y, zf, r, SIZE_MAX, 1), 0);
+    /* the slow bead's own layer: entered 3 d of travel before it, or with it */
+    assert_int_equal(ms_dem_inlet_taken(sim, x_in, y, zs, r, age + 3.0 * d / us), 0);
+    assert_int_equal(ms_dem_inlet_taken(sim, x_in, y, zs, r, age), 1);
+    ms_sim_free(sim);
+    ms_fields_free(fields);
 }
 
 static void gate_exit_layer(void **state)
@@ -1890,7 +1933,7 @@ static void stokes_step_bounds_new_neighbours(void **state)
     ms_fields *fields = channel_case(&f, &sc, 0);
     strcpy(sc.scheme, "stokes");
     assert_true(sc.relative_step == 0.2 && sc.collisions_per_step == 0.0 &&
-                sc.meetings_per_step == 0.004);
+                sc.meetings_per_step == 0.007);
     struct ms_plan p;
     /* 5 wt%: phi_v ~ 0.015, (8/pi) phi 0.2 ~ 0.008 new neighbours */
     sc.weight_fraction = 0.05;
@@ -1900,21 +1943,21 @@ static void stokes_step_bounds_new_neighbours(void **state)
     assert_true(fabs(p.step_relative_motion - 0.2) < 1e-12);
     assert_true(fabs(p.step_collisions - 8.0 / M_PI * p.volume_fraction * 0.2) < 1e-12);
     assert_true(fabs(p.step_meetings - p.step_collisions * p.volume_fraction) < 1e-15);
-    assert_true(p.step_meetings < 0.004);
+    assert_true(p.step_meetings < 0.007);
     /* 25 wt%: meetings of three still below the bound at 0.2 (phi_v 0.086
      * with the bundled densities), though new neighbours are past the old
      * bound's 0.025 */
     sc.weight_fraction = 0.25;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
-    assert_true(p.step_meetings < 0.004 && p.step_collisions > 0.025);
-    /* 40 wt%: the bound on meetings of three, f = 0.004 pi / (8 phi_v^2) */
+    assert_true(p.step_meetings < 0.007 && p.step_collisions > 0.025);
+    /* 40 wt%: the bound on meetings of three, f = 0.007 pi / (8 phi_v^2) */
     sc.weight_fraction = 0.40;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
-    double phi = p.volume_fraction, fm = 0.004 * M_PI / (8.0 * phi * phi);
-    assert_true(fm < 0.1);
+    double phi = p.volume_fraction, fm = 0.007 * M_PI / (8.0 * phi * phi);
+    assert_true(fm < 0.12);
     assert_true(fabs(p.time_step_s - fm / g) < 1e-12 * p.time_step_s);
-    assert_true(fabs(p.step_meetings - 0.004) < 1e-12);
+    assert_true(fabs(p.step_meetings - 0.007) < 1e-12);
     unsigned long steps_bound = p.steps;
     /* the collision bound where it is the smaller, f = c pi / (8 phi_v) */
     sc.collisions_per_step = 0.02;
@@ -1923,15 +1966,15 @@ static void stokes_step_bounds_new_neighbours(void **state)
     assert_true(fc < fm);
     assert_true(fabs(p.time_step_s - fc / g) < 1e-12 * p.time_step_s);
     assert_true(fabs(p.step_collisions - 0.02) < 1e-12);
-    /* ... both off: relative_step alone, about 3x fewer steps */
+    /* ... both off: relative_step alone, about 1.8x fewer steps */
     sc.collisions_per_step = 0.0;
     sc.meetings_per_step = 0.0;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
-    assert_true(steps_bound > 2 * p.steps);
+    assert_true(steps_bound * 10 > 16 * p.steps);
     /* the method's step is its own (Eq. 2); the plan still says what it is */
     strcpy(sc.scheme, "method");
-    sc.meetings_per_step = 0.004;
+    sc.meetings_per_step = 0.007;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s - ms_time_step_rule(p.particle_mass_kg, p.stiffness_N_m)) <
                 1e-12 * p.time_step_s);
@@ -2046,6 +2089,7 @@ int main(void)
         cmocka_unit_test(bead_table),
         cmocka_unit_test(fountain_mapping),
         cmocka_unit_test(fountain_many_layers),
+        cmocka_unit_test(inlet_spot_is_tested_at_entry),
         cmocka_unit_test(gate_exit_layer),
         cmocka_unit_test(gate_exit_clears_the_shoulder),
         cmocka_unit_test(gate_exit_beside_a_full_layer),

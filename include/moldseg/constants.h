@@ -85,28 +85,20 @@
  * cavity's largest shear rate: (8/pi) phi_v^2 gamma dt, Smoluchowski's
  * rate of new neighbours (8/pi) phi_v gamma (above) times phi_v, taken as
  * the order of the share of the time a bead spends touching one (an
- * argument, not measured: a meeting lasts about 1/gamma, a bead has
- * (8/pi) phi_v of them per 1/gamma), so dt <= c3 pi / (8 phi_v^2
- * gamma_max); the phi_v^2 scaling itself is empirical, found in one case
- * at three contents. Why meetings of three: two beads alone carry no step
- * error (tools/diagnostics/two_bead_shear.py: a bead
- * riding over another gains 0.1311 d at relative_step 0.2, 0.1317 d from
- * 0.1 down), contacts carry nearly all of it (docs/accuracy.md). Measured
- * (docs/accuracy.md, "A bound on meetings of three"), 20 cm3/s, 75 um,
- * 8 paired seeds against relative_step 1/30: at the same count of new
- * neighbours a step, (8/pi) phi_v f = 0.044, end - begin is off by
- * -0.10 +- 0.06 wt% at 25 wt% and -0.28 +- 0.05 at 40 wt%, so that count
- * is not what sets the error; at 40 wt% -0.06 +- 0.04 at f = 0.062 (the
- * old bound's step), and at 25 wt% none of the 27-case campaign's
- * quarters is beyond 0.2 wt% at f = 0.114 (the old bound's) or at 0.2,
- * its mean end - begin error -0.104 wt% at both. Our choice: the old
- * bound's count times the 40 wt% phi_v of the bundled densities,
- * 0.025 x 0.159 = 0.004 (rounded), so that 40 wt% keeps its step
- * (f 0.062) and 25 wt% takes relative_step's 0.2; between them it is the
- * looser of the two (32 wt%: f 0.113 against 0.083, one case measured),
- * above 40 wt% the stricter (50 wt%: f 0.032 against 0.044); not measured
- * on a size distribution (phi_v the total). */
-#define MS_DEFAULT_MEETINGS_PER_STEP   0.004
+ * argument, not measured), so dt <= c3 pi / (8 phi_v^2 gamma_max). It was
+ * made (at 0.004) for a step error at 40 wt% that turned out to be the
+ * inlet's, not the contacts' (src/dem/gate.c, insert_beads; docs/
+ * accuracy.md, "The step error was the inlet's"): with the spots tested
+ * where the beads were when they entered, 8 paired seeds against
+ * relative_step 1/30 (20 cm3/s, 75 um, 40 wt%) give every quarter within
+ * 0.034 wt% at f = 0.111 and within 0.024 at 0.062, but quarter 4
+ * -0.084 +- 0.032 and end - begin -0.14 +- 0.06 at 0.2 (250 um, 80 cm3/s:
+ * within 0.045 at 0.111, quarter 1 -0.065 +- 0.039 at 0.2). Our choice:
+ * 0.007, which puts 40 wt% at f 0.109 (the measured 0.111) and leaves
+ * 25 wt% (and 32 wt%: f 0.197) at relative_step's 0.2; 50 wt% takes f
+ * 0.056 (not measured); not measured on a size distribution (phi_v the
+ * total). */
+#define MS_DEFAULT_MEETINGS_PER_STEP   0.007
 /* A free bead whose surface is farther than this many of its diameters
  * from the frozen surface (with the largest frozen fraction of the frames
  * in use at the stations around its x) reads no frozen fraction and takes

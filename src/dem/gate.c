@@ -8,6 +8,7 @@
 #include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Attempts to find a free spot for one new bead before it is deferred to
@@ -140,16 +141,90 @@ void ms_dem_psd_tally(ms_sim *sim)
     }
 }
 
+/* One more gate bead for the inlet's test (x, y, z, r, u). */
+static int inlet_near_add(ms_sim *sim, double x, double y, double z, double r, double u)
+{
+    if (sim->ninlet_near == sim->cap_inlet_near) {
+        size_t cap = sim->cap_inlet_near ? 2 * sim->cap_inlet_near : 256;
+        double *t = realloc(sim->inlet_near, cap * 5 * sizeof *t);
+        if (!t)
+            return ms_error(MS_ERR_NOMEM, "DEM: out of memory for the beads at the inlet");
+        sim->inlet_near = t;
+        sim->cap_inlet_near = cap;
+    }
+    double *q = sim->inlet_near + 5 * sim->ninlet_near++;
+    q[0] = x;
+    q[1] = y;
+    q[2] = z;
+    q[3] = r;
+    q[4] = u;
+    return MS_OK;
+}
+
+/* (sim_private.h) The gate beads a bead inserted this step of dt could
+ * have met when it entered: those within 2 r_max + u_max dt of the inlet's
+ * first spot x_in. */
+int ms_dem_inlet_near_collect(ms_sim *sim, double x_in, double dt)
+{
+    sim->ninlet_near = 0;
+    double reach = x_in + 2.0 * sim->rmax + sim->gate_umax * dt;
+    for (size_t i = 0; i < sim->n; i++) {
+        if (sim->state[i] != MS_P_GATE || !(sim->x[i] < reach))
+            continue;
+        int rc = inlet_near_add(sim, sim->x[i], sim->y[i], sim->z[i], sim->rad[i],
+                                ms_dem_gate_velocity(sim, sim->z[i]));
+        if (rc)
+            return rc;
+    }
+    return MS_OK;
+}
+
+/* 1 when a bead of radius r entering at the inlet (x_in, y, z) `age`
+ * seconds before the step's start meets a gate bead where that bead was
+ * then: each gate bead taken back along its layer by u age (the gate
+ * moves beads along x only; a push since is not undone). */
+int ms_dem_inlet_taken(const ms_sim *sim, double x_in, double y, double z, double r, double age)
+{
+    double ws = sim->plan.strip_width_m;
+    for (size_t k = 0; k < sim->ninlet_near; k++) {
+        const double *q = sim->inlet_near + 5 * k;
+        double ex = x_in - (q[0] - q[4] * age), ez = z - q[2];
+        double ey = ms_dem_wrap_dy(y - q[1], ws), c = r + q[3];
+        if (ex * ex + ey * ey + ez * ez < c * c)
+            return 1;
+    }
+    return 0;
+}
+
 /* Try to place `count` beads; `inlet`: in the melt that entered the gate
- * during this step (z weighted by the gate velocity, x within u dt of the
- * inlet), else uniformly in the whole gate. A bead of a size distribution
- * takes its class (next_class) and diameter before its attempts, and its
- * margins off the walls and its spacing from the others are its own
- * radius's. Returns beads not placed. */
+ * during the last dt, else uniformly in the whole gate. At the inlet the
+ * beads enter one after another, bead b at a time of its own within the
+ * interval (stratified: (b + U) / count of it, so that each is `age` old
+ * at the step's start), z weighted by the gate velocity, and go to where
+ * their layer has taken them since, x_in + u(z) age: a spot is free when
+ * the bead met no gate bead *as they were when it entered*
+ * (ms_dem_inlet_taken), the beads placed before it in this step
+ * included. Testing the spots where the beads are at the step's start
+ * instead (as this did before) made the outcome depend on the step: a
+ * long step's beads of the fast layers, spread over u dt, met one another
+ * as if they had all entered at once, and the layers took beads in
+ * proportions that moved with dt (docs/accuracy.md, "The step error was
+ * the inlet's"). A taken spot draws the layer and spot again; a bead that
+ * finds none in INSERT_ATTEMPTS is deferred to the next step. In the
+ * whole gate (the first fill) the spot is tested where the beads are. A
+ * bead of a size distribution takes its class (next_class) and diameter
+ * before its attempts, and its margins off the walls and its spacing from
+ * the others are its own radius's. Returns beads not placed. */
 static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t *missed)
 {
     const struct ms_plan *p = &sim->plan;
     *missed = 0;
+    int entry = inlet && sim->contacts;
+    if (entry) { /* (the inlet's first spot for the largest bead) */
+        int rc = ms_dem_inlet_near_collect(sim, -p->gate_length_m + sim->rmax, dt);
+        if (rc)
+            return rc;
+    }
     for (size_t b = 0; b < count; b++) {
         int done = 0;
         size_t cls = 0;
@@ -164,21 +239,27 @@ static int insert_beads(ms_sim *sim, size_t count, int inlet, double dt, size_t 
         }
         double zmax = 0.5 * p->gate_thickness_m - margin;
         double x_in = -p->gate_length_m + margin; /* a radius off the inlet wall */
+        double age = inlet ? (1.0 - ((double)b + gsl_rng_uniform(sim->rng)) / (double)count) * dt
+                           : 0.0;
         for (int a = 0; a < INSERT_ATTEMPTS && !done; a++) {
             double z = (2.0 * gsl_rng_uniform(sim->rng) - 1.0) * zmax;
             double y = gsl_rng_uniform(sim->rng) * p->strip_width_m;
-            double x;
+            double x, u = 0.0;
             if (inlet) {
-                double u = ms_dem_gate_velocity(sim, z);
+                u = ms_dem_gate_velocity(sim, z);
                 if (gsl_rng_uniform(sim->rng) * sim->gate_umax >= u)
                     continue; /* flux weighting: rejection on u(z) */
-                x = x_in + gsl_rng_uniform(sim->rng) * u * dt;
+                x = x_in + u * age;
+                if (entry && ms_dem_inlet_taken(sim, x_in, y, z, r, age))
+                    continue;
             } else {
                 x = x_in + gsl_rng_uniform(sim->rng) * (p->gate_length_m - margin);
+                if (sim->contacts && ms_dem_overlaps(sim, x, y, z, r, SIZE_MAX, 1))
+                    continue;
             }
-            if (sim->contacts && ms_dem_overlaps(sim, x, y, z, r, SIZE_MAX, 1))
-                continue;
             int rc = place(sim, x, y, z, r, MS_P_GATE);
+            if (!rc && entry)
+                rc = inlet_near_add(sim, x, y, z, r, u);
             if (rc)
                 return rc;
             if (p->n_classes)

@@ -153,6 +153,7 @@ void ms_sim_free(ms_sim *sim)
         free(sim->vshare.list[b]);
         free(sim->blk[b].active);
     }
+    free(sim->inlet_near);
     free(sim->gate_pairs);
     free(sim->gate_bin_start);
     free(sim->chunks);

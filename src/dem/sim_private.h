@@ -288,6 +288,9 @@ struct ms_sim {
     uint32_t *cell_count;             /* [cells] beads per cell while sorting; 0 between */
     uint32_t *share_count[2];         /* the same for the sort's second share ([1]; [0]
                                          unused: cell_count), made with the pool */
+    double *inlet_near;               /* [5 cap_inlet_near] the gate beads an insertion
+                                         is tested against (gate.c): x, y, z, r, u */
+    size_t cap_inlet_near, ninlet_near;
     int32_t *gate_pairs;              /* [2 cap_gate_pairs] their pairs near contact */
     size_t cap_gate_pairs, ngate_pairs;
     uint32_t *gate_bin_start;         /* [2 cap_gate_bins] the gate's pair search: where
@@ -577,6 +580,8 @@ static inline double ms_dem_wrap_dy(double dy, double ws)
 }
 int ms_dem_overlaps(const ms_sim *sim, double x, double y, double z, double r, size_t skip,
                     int gate);
+int ms_dem_inlet_near_collect(ms_sim *sim, double x_in, double dt);
+int ms_dem_inlet_taken(const ms_sim *sim, double x_in, double y, double z, double r, double age);
 int ms_dem_pairs_add_around(ms_sim *sim, size_t i);
 int ms_dem_pairs_rebuild(ms_sim *sim);
 int ms_dem_pairs_refresh_moved(ms_sim *sim);

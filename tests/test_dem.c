@@ -454,9 +454,10 @@ static void same_bytes_on_two_threads(void **state)
              * few pairs across: the split is at work (the method's at the
              * list's middle pair: halved within 10 %; the stokes scheme's
              * at the middle of the melt's extent in x, whose halves hold
-             * unequal pairs, more by the front: 24 % and 76 % here, 18 %
-             * and 82 % half way through the fill, with this version's
-             * insertion and the one before alike) */
+             * unequal pairs, more by the front: 24 % and 76 % here with
+             * this version's insertion, above a quarter with the one
+             * before; half way through the fill 18 % and 82 % with
+             * either) */
             size_t across = sim->blk[MS_DEM_ACROSS].nvalid;
             assert_true(across > 0 && across < sim->npairs / 10);
             size_t b0 = sim->blk[0].nvalid, b1 = sim->blk[1].nvalid;

@@ -86,18 +86,23 @@
  * rate of new neighbours (8/pi) phi_v gamma (above) times phi_v, taken as
  * the order of the share of the time a bead spends touching one (an
  * argument, not measured), so dt <= c3 pi / (8 phi_v^2 gamma_max). It was
- * made (at 0.004) for a step error at 40 wt% that turned out to be the
- * inlet's, not the contacts' (src/dem/gate.c, insert_beads; docs/
+ * made (at 0.004) for a step error at 40 wt% that turned out to be,
+ * most of it, the inlet's spot test (src/dem/gate.c, insert_beads; docs/
  * accuracy.md, "The step error was the inlet's"): with the spots tested
  * where the beads were when they entered, 8 paired seeds against
  * relative_step 1/30 (20 cm3/s, 75 um, 40 wt%) give every quarter within
  * 0.034 wt% at f = 0.111 and within 0.024 at 0.062, but quarter 4
  * -0.084 +- 0.032 and end - begin -0.14 +- 0.06 at 0.2 (250 um, 80 cm3/s:
- * within 0.045 at 0.111, quarter 1 -0.065 +- 0.039 at 0.2). Our choice:
- * 0.007, which puts 40 wt% at f 0.109 (the measured 0.111) and leaves
- * 25 wt% (and 32 wt%: f 0.197) at relative_step's 0.2; 50 wt% takes f
- * 0.056 (not measured); not measured on a size distribution (phi_v the
- * total). */
+ * within 0.045 at 0.111, quarters 1 and 3 -0.065 +- 0.039 and
+ * +0.070 +- 0.072 at 0.2). Our choice: 0.007, which puts 40 wt% at
+ * f 0.109 (the measured 0.111) and leaves 25 wt% at relative_step's 0.2
+ * (32 wt%: f 0.197, the bound just below it); 50 wt% takes f 0.056 (not
+ * measured); not measured on a size distribution (phi_v the total).
+ * (0.01, f 0.155 at 40 wt%, has every quarter within 0.055 wt% at both
+ * sizes and the campaign 1.1x faster, but at its step the fill of test
+ * stokes_list_holds_every_overlap ends steps with overlaps of up to
+ * 8.5 % of d by the flow front that the sweeps do not remove, against
+ * under 2 % at 0.007: docs/performance.md.) */
 #define MS_DEFAULT_MEETINGS_PER_STEP   0.007
 /* A free bead whose surface is farther than this many of its diameters
  * from the frozen surface (with the largest frozen fraction of the frames

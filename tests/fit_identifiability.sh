@@ -23,22 +23,28 @@ campaign="$src/fixtures/campaigns/fit_small.ini"
 # The campaign's own settings (its `set =` lines) for moldseg run.
 sets=$(sed -n 's/^set = \(.*\)$/--set \1/p' "$campaign")
 
-# sheet FILE SEED KEY=VALUE...: a generated sheet from runs at these values
+# sheet FILE SEED NSEEDS KEY=VALUE...: a generated sheet from runs at these
+# values, the quarters pooled over NSEEDS seeds from 1001 (one run carries
+# the model's own noise, about 0.7-0.9 wt% a quarter here, far above the
+# sheet's weighing scatter; NSEEDS runs stand for the model's expectation,
+# as a lab sheet stands for the part's)
 sheet() {
     out="$1"
     gseed="$2"
-    shift 2
+    nseeds="$3"
+    shift 3
     extra=""
     append=""
     for kv in "$@"; do extra="$extra --set $kv"; done
     for rate in 5 20; do
         # shellcheck disable=SC2086
         "$moldseg" run "$src/fixtures/scenes/plaque_${rate}cm3s.ini" $sets $extra \
-            --set numerics.seed=1001 --json "$tmp/truth_$rate.json" >/dev/null 2>&1
+            --set numerics.seed=1001 --set numerics.seeds="$nseeds" \
+            --json "$tmp/truth_$rate.json" >/dev/null 2>&1
         # shellcheck disable=SC2086
         "$gen" --out "$out" $append --from "$tmp/truth_$rate.json" --scatter 0.3 \
             --specimens 3 --seed $((gseed + rate)) --mixture 25wt%-250um --rate "$rate"
-        echo "# the rows above: GENERATED (not measured): moldseg run $(basename "$campaign")'s case $rate cm3/s at $* with seed 1001, then tools/gen_burnoff --scatter 0.3 --specimens 3 --seed $((gseed + rate))" >> "$out"
+        echo "# the rows above: GENERATED (not measured): moldseg run $(basename "$campaign")'s case $rate cm3/s at $* with seed 1001 ($nseeds seeds pooled), then tools/gen_burnoff --scatter 0.3 --specimens 3 --seed $((gseed + rate))" >> "$out"
         append=--append
     done
 }
@@ -51,7 +57,7 @@ campaign_with() {
 
 if [ "$write" = "--write" ]; then
     rm -f "$src/fixtures/burnoff/fit_small_hold2.csv"
-    sheet "$src/fixtures/burnoff/fit_small_hold2.csv" 26000 numerics.tearout_hold_c=2
+    sheet "$src/fixtures/burnoff/fit_small_hold2.csv" 26000 1 numerics.tearout_hold_c=2
     echo "wrote $src/fixtures/burnoff/fit_small_hold2.csv"
     exit 0
 fi
@@ -80,7 +86,7 @@ PY
 # case's prediction, one run of a chaotic DEM on ~300 beads a quarter,
 # jittered its RMSE by a third between the refits below: the roll in one
 # implicit step, docs/tearout.md)
-sheet "$tmp/one.csv" 26000 numerics.tearout_hold_c=2
+sheet "$tmp/one.csv" 26000 1 numerics.tearout_hold_c=2
 campaign_with "$tmp/one.csv" | sed "s/^seeds = 1$/seeds = 2/" > "$tmp/one.ini"
 # (with leave-one-out, the evaluations' CSV and the plot)
 "$moldseg" fit "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 --jobs 2 --quiet \
@@ -109,10 +115,18 @@ PY
 # best single run of a search: case 5's at 0.27 and 0.79 of the width,
 # case 20's at 0.11 and 0.40, in the draws of 2026-12-24's fourth and
 # fifth stops; a refit at a bound of the search is 1.7 widths off),
-# the held-out RMSEs within 25 % of each other (each case's prediction is
-# one run of a chaotic DEM: its RMSE jitters by about a tenth here,
-# docs/calibration.md), at least one case from the surface, and fewer runs
-# after the fit than the exact refits took.
+# the held-out RMSEs within two standard errors of a difference of two
+# RMSEs over the N held-out quarters, 2 s / sqrt(N), s the fit's own error
+# of a quarter (interval_sigma_wt_percent; an RMSE over N quarters of error
+# s has a standard error of about s / sqrt(2 N), and the two share the
+# sheet, so this errs on the safe side): each case's prediction is one run
+# of a chaotic DEM. (The test had 25 % of each other; on the draws of
+# 2026-12-25, first seeds 11, 12 and 13, the two differed by 0.26, 0.07
+# and 0.21 wt% with s 0.89, 0.81 and 0.67, so that 25 % failed two of
+# three; the search's runs by its bounds, where a refit gone wrong would
+# predict, have RMSEs of 1.6-2.8 wt%.)
+# At least one case from the surface, and fewer runs after the fit than
+# the exact refits took.
 "$moldseg" fit "$tmp/one.ini" --param numerics.tearout_hold_c=0.1:10 --jobs 2 --quiet \
     --holdout loo-refit --json "$tmp/one_refit.json" --csv "$tmp/one_refit.csv" > /dev/null
 python3 - "$tmp/one.json" "$tmp/one_evaluations.csv" "$tmp/one_refit.json" \
@@ -134,10 +148,11 @@ for c, e in zip(cheap["cases"], exact["cases"]):
            e["held_out_values"][0], moved / width))
     ok = ok and good
 a, b = cheap["held_out_rmse_wt_percent"], exact["held_out_rmse_wt_percent"]
-ok = ok and abs(a - b) <= 0.25 * b and n_cheap < n_exact
+tol = 2 * cheap["interval_sigma_wt_percent"] / math.sqrt(cheap["held_out_quarters"])
+ok = ok and abs(a - b) <= tol and n_cheap < n_exact
 print("%s: held out %.4f wt%% (loo, %d runs after the fit, %d of %d cases refitted) beside "
-      "%.4f (loo-refit, %d runs)" % ("ok" if ok else "FAIL", a, n_cheap, cheap["holdout_refits"],
-      len(cheap["cases"]), b, n_exact))
+      "%.4f (loo-refit, %d runs), within %.4f" % ("ok" if ok else "FAIL", a, n_cheap,
+      cheap["holdout_refits"], len(cheap["cases"]), b, n_exact, tol))
 sys.exit(not ok)
 PY
 
@@ -164,7 +179,7 @@ fi
 # fall at low shear rates (numerics.theta_shear_rate_1_s = 300: a shallower
 # embedding holds below it, more so at 5 cm3/s than at 20). (The two
 # tear-out constants together are not: docs/calibration.md.)
-sheet "$tmp/two.csv" 27000 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300
+sheet "$tmp/two.csv" 27000 6 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300
 # six seeds: their standard error enters s (with one, the simulation's
 # own error is known only through the misfit of eight quarters), and
 # theta's weak response stands out of the chaos of a new draw: with two
@@ -174,7 +189,15 @@ sheet "$tmp/two.csv" 27000 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1
 # bounds; with four, after the stokes sweeps' far-pushed beads were given
 # new pairs without a rebuild (2026-12-24: the sorts fall on other steps,
 # a new draw), tearout_hold_c came out 0.80 in [0.35, 1.81], truth 2
-# outside; six identify both (1.62 in [0.79, 3.34], theta 162 in [43, 607])
+# outside; six identified both (1.62 in [0.79, 3.34], theta 162 in [43, 607])
+# on that draw. On the draw after the sweeps' new pairs were swept
+# (2026-12-25) six did not: against a sheet from one run (seed 1001 alone)
+# the fit came out 0.13 in [0.10, 0.81], truth 2 outside, and with first
+# seeds 12 and 13 (and 10 seeds) not identified; the sheet's one run
+# carries the model's own noise of a quarter, which the fit then chases.
+# With the sheet pooled over six seeds all three draws hold both truths:
+# 1.85 / 1.87 / 1.83 in about [1.25, 2.75], theta 402 / 382 / 380 in about
+# [150, 1000].
 campaign_with "$tmp/two.csv" | sed "s/^seeds = 1$/seeds = 6/" > "$tmp/two.ini"
 "$moldseg" fit "$tmp/two.ini" --param numerics.tearout_hold_c=0.1:10 \
     --param numerics.theta_shear_rate_1_s=30:3000 --jobs 2 --quiet --json "$tmp/two.json" \

@@ -561,7 +561,12 @@ static void surface_skip_same_bytes(void **state)
  * a bead past half the skin; at relative_step 0.2 with the bounds off
  * they do in most steps, and those beads get new pairs one by one rather
  * than a rebuild (far_refreshed counts them): the list holds every
- * overlap there too. Returns the largest overlap of the run. */
+ * overlap there too. At both steps the overlap left after every step is
+ * under twice the tolerance: a bead pushed far by a crowd (the one behind
+ * a bead the front holds back) meets beads it had no pair with, and those
+ * new pairs are swept in the sweeps left (before they were only measured:
+ * up to 8.5 % of d at the default step of meetings_per_step 0.01).
+ * Returns the largest overlap of the run. */
 static double list_holds_every_overlap(double relative_step, int bounds_off,
                                        unsigned long long *far_refreshed)
 {
@@ -624,8 +629,10 @@ static void stokes_list_holds_every_overlap(void **state)
     double worst = list_holds_every_overlap(MS_DEFAULT_RELATIVE_STEP, 0, &far_default);
     assert_true(worst > 0.0 && worst < 2.0 * MS_STOKES_OVERLAP_TOL);
     double worst_large = list_holds_every_overlap(0.2, 1, &far_large);
-    assert_true(worst_large > 0.0);
+    assert_true(worst_large > 0.0 && worst_large < 2.0 * MS_STOKES_OVERLAP_TOL);
     assert_true(far_large > 100); /* the path without a rebuild was taken */
+    print_message("largest overlap left after a step: %.4f d (default step), %.4f d (0.2)\n",
+                  worst, worst_large);
     print_message("far-pushed beads given new pairs: %llu (default step), %llu (0.2)\n",
                   far_default, far_large);
 }
@@ -1933,8 +1940,10 @@ static void stokes_step_bounds_new_neighbours(void **state)
     struct ms_scene sc;
     ms_fields *fields = channel_case(&f, &sc, 0);
     strcpy(sc.scheme, "stokes");
+    const double c3 = MS_DEFAULT_MEETINGS_PER_STEP;
+    assert_true(c3 == 0.01);
     assert_true(sc.relative_step == 0.2 && sc.collisions_per_step == 0.0 &&
-                sc.meetings_per_step == 0.007);
+                sc.meetings_per_step == c3);
     struct ms_plan p;
     /* 5 wt%: phi_v ~ 0.015, (8/pi) phi 0.2 ~ 0.008 new neighbours */
     sc.weight_fraction = 0.05;
@@ -1944,21 +1953,22 @@ static void stokes_step_bounds_new_neighbours(void **state)
     assert_true(fabs(p.step_relative_motion - 0.2) < 1e-12);
     assert_true(fabs(p.step_collisions - 8.0 / M_PI * p.volume_fraction * 0.2) < 1e-12);
     assert_true(fabs(p.step_meetings - p.step_collisions * p.volume_fraction) < 1e-15);
-    assert_true(p.step_meetings < 0.007);
+    assert_true(p.step_meetings < c3);
     /* 25 wt%: meetings of three still below the bound at 0.2 (phi_v 0.086
      * with the bundled densities), though new neighbours are past the old
      * bound's 0.025 */
     sc.weight_fraction = 0.25;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
-    assert_true(p.step_meetings < 0.007 && p.step_collisions > 0.025);
-    /* 40 wt%: the bound on meetings of three, f = 0.007 pi / (8 phi_v^2) */
+    assert_true(p.step_meetings < c3 && p.step_collisions > 0.025);
+    /* 40 wt%: the bound on meetings of three, f = c3 pi / (8 phi_v^2),
+     * 0.155 */
     sc.weight_fraction = 0.40;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
-    double phi = p.volume_fraction, fm = 0.007 * M_PI / (8.0 * phi * phi);
-    assert_true(fm < 0.12);
+    double phi = p.volume_fraction, fm = c3 * M_PI / (8.0 * phi * phi);
+    assert_true(fm > 0.15 && fm < 0.16);
     assert_true(fabs(p.time_step_s - fm / g) < 1e-12 * p.time_step_s);
-    assert_true(fabs(p.step_meetings - 0.007) < 1e-12);
+    assert_true(fabs(p.step_meetings - c3) < 1e-12);
     unsigned long steps_bound = p.steps;
     /* the collision bound where it is the smaller, f = c pi / (8 phi_v) */
     sc.collisions_per_step = 0.02;
@@ -1967,15 +1977,15 @@ static void stokes_step_bounds_new_neighbours(void **state)
     assert_true(fc < fm);
     assert_true(fabs(p.time_step_s - fc / g) < 1e-12 * p.time_step_s);
     assert_true(fabs(p.step_collisions - 0.02) < 1e-12);
-    /* ... both off: relative_step alone, about 1.8x fewer steps */
+    /* ... both off: relative_step alone, about 1.3x fewer steps */
     sc.collisions_per_step = 0.0;
     sc.meetings_per_step = 0.0;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s * g - 0.2) < 1e-12);
-    assert_true(steps_bound * 10 > 16 * p.steps);
+    assert_true(steps_bound * 10 > 12 * p.steps);
     /* the method's step is its own (Eq. 2); the plan still says what it is */
     strcpy(sc.scheme, "method");
-    sc.meetings_per_step = 0.007;
+    sc.meetings_per_step = c3;
     assert_int_equal(ms_dem_plan(&sc, fields, &p), MS_OK);
     assert_true(fabs(p.time_step_s - ms_time_step_rule(p.particle_mass_kg, p.stiffness_N_m)) <
                 1e-12 * p.time_step_s);

@@ -94,16 +94,17 @@
  * 0.034 wt% at f = 0.111 and within 0.024 at 0.062, but quarter 4
  * -0.084 +- 0.032 and end - begin -0.14 +- 0.06 at 0.2 (250 um, 80 cm3/s:
  * within 0.045 at 0.111, quarters 1 and 3 -0.065 +- 0.039 and
- * +0.070 +- 0.072 at 0.2). Our choice: 0.007, which puts 40 wt% at
- * f 0.109 (the measured 0.111) and leaves 25 wt% at relative_step's 0.2
- * (32 wt%: f 0.197, the bound just below it); 50 wt% takes f 0.056 (not
- * measured); not measured on a size distribution (phi_v the total).
- * (0.01, f 0.155 at 40 wt%, has every quarter within 0.055 wt% at both
- * sizes and the campaign 1.1x faster, but at its step the fill of test
- * stokes_list_holds_every_overlap ends steps with overlaps of up to
- * 8.5 % of d by the flow front that the sweeps do not remove, against
- * under 2 % at 0.007: docs/performance.md.) */
-#define MS_DEFAULT_MEETINGS_PER_STEP   0.007
+ * +0.070 +- 0.072 at 0.2). Our choice: 0.01, which puts 40 wt% at
+ * f 0.155 (8 paired seeds against 1/30: every quarter within 0.055 wt%
+ * at 75 um / 20 cm3/s and within 0.052 at 250 um / 80 cm3/s,
+ * fixtures/campaigns/step_error_f0155.ini) and leaves contents up to
+ * 36 wt% at relative_step's 0.2; 50 wt% takes f 0.080 (not measured);
+ * not measured on a size distribution (phi_v the total). It was 0.007
+ * (f 0.109 at 40 wt%) until 2026-12-25, while the sweeps left unswept
+ * the overlaps of the beads they pushed far, which at f 0.155 reached
+ * 8.5 % of d by the front (src/dem/project.c, ms_dem_project; test
+ * stokes_list_holds_every_overlap): docs/performance.md. */
+#define MS_DEFAULT_MEETINGS_PER_STEP   0.01
 /* A free bead whose surface is farther than this many of its diameters
  * from the frozen surface (with the largest frozen fraction of the frames
  * in use at the stations around its x) reads no frozen fraction and takes

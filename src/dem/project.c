@@ -689,9 +689,10 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng)
  * between rebuilds: the rebuild is done here, before the overlaps are
  * looked for), then Gauss-Seidel sweeps of pair and wall projections until
  * every overlap is below MS_STOKES_OVERLAP_TOL of the contact distance or
- * MS_STOKES_SWEEPS have run; the overlap left is measured over every pair
- * of the list, after the beads the sweeps moved by skin/2 got new pairs
- * (or the list a rebuild). */
+ * MS_STOKES_SWEEPS have run; the beads the sweeps moved by skin/2 then
+ * get new pairs (or the list a rebuild), the sweeps go on over those (in
+ * the sweeps left) while one overlaps by the tolerance or more, and the
+ * overlap left is measured over every pair of the list. */
 
 /* The share of the beads pushed past half the skin by a step's sweeps
  * beyond which the pair list is rebuilt rather than those beads given new
@@ -729,47 +730,57 @@ int ms_dem_project(ms_sim *sim, double *mark)
     for (int b = 0; b < MS_DEM_BLOCKS; b++)
         sim->blk[b].npushed = 0;
     memset(sim->push_mark, 0, sim->n);
-    for (int k = 0; k < MS_STOKES_SWEEPS; k++) {
-        double worst = 0.0;
-        if (sim->contacts) {
-            worst = ms_dem_project_pairs(
-                sim, k == 0 ? MS_PROJECT_START : full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
-                &touching);
-            if (worst < 0.0)
-                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                sim->npairs);
-        }
-        if (k == 0) {
-            sim->ncontacts = touching;
-            clamp_walls(sim);
-        } else {
-            clamp_pushed(sim);
-        }
-        sim->sweeps++;
-        if (worst < MS_STOKES_OVERLAP_TOL) {
-            if (full)
-                break;
-            measure = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
-            if (measure < 0.0)
-                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                sim->npairs);
-            if (measure < MS_STOKES_OVERLAP_TOL) {
-                measured = 1;
-                break;
+    int k = 0;
+    for (;;) {
+        for (; k < MS_STOKES_SWEEPS; k++) {
+            double worst = 0.0;
+            if (sim->contacts) {
+                worst = ms_dem_project_pairs(
+                    sim, k == 0 ? MS_PROJECT_START : full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
+                    &touching);
+                if (worst < 0.0)
+                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                    sim->npairs);
             }
-            full = 1;
-        } else {
-            full = (k + 1) % MS_STOKES_FULL_EVERY == 0;
+            if (k == 0) {
+                sim->ncontacts = touching;
+                clamp_walls(sim);
+            } else {
+                clamp_pushed(sim);
+            }
+            sim->sweeps++;
+            if (worst < MS_STOKES_OVERLAP_TOL) {
+                if (full) {
+                    k++;
+                    break;
+                }
+                measure = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
+                if (measure < 0.0)
+                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                    sim->npairs);
+                if (measure < MS_STOKES_OVERLAP_TOL) {
+                    measured = 1;
+                    k++;
+                    break;
+                }
+                full = 1;
+            } else {
+                full = (k + 1) % MS_STOKES_FULL_EVERY == 0;
+            }
         }
-    }
-    if (sim->contacts) {
+        if (!sim->contacts)
+            break;
         /* beads the sweeps moved by half the skin: the list is made good
          * now, not at the next step's start (the same list: nothing moves
          * in between), so that the overlap left is measured over every
          * pair that can touch. A few such beads get new pairs and cells,
          * as a teleported bead does (a pair with neither of them was
          * beyond the skin and is still apart); more than
-         * FAR_PUSHED_SHARE of the beads, a rebuild. */
+         * FAR_PUSHED_SHARE of the beads, a rebuild. A new pair that
+         * overlaps by the tolerance or more is swept with the rest, in the
+         * sweeps left (a bead pushed far by a crowd, such as the one
+         * behind a bead held at the front, meets beads it had no pair
+         * with: test stokes_list_holds_every_overlap). */
         size_t far = 0;
         for (size_t i = 0; i < sim->n; i++)
             if (ms_dem_past_half_skin(sim, i)) {
@@ -791,7 +802,15 @@ int ms_dem_project(ms_sim *sim, double *mark)
             if (!ms_dem_valid_lists(sim))
                 return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
                                 sim->npairs);
-            measured = 0; /* new pairs: measured again */
+            measure = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
+            if (measure < 0.0)
+                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
+                                sim->npairs);
+            measured = 1;
+            if (measure >= MS_STOKES_OVERLAP_TOL && k < MS_STOKES_SWEEPS) {
+                full = 1;
+                continue;
+            }
         }
         double worst =
             measured ? measure : ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
@@ -799,6 +818,7 @@ int ms_dem_project(ms_sim *sim, double *mark)
             sim->max_overlap = worst;
             place_of_largest(sim);
         }
+        break;
     }
     return MS_OK;
 }

@@ -131,7 +131,7 @@ static const struct key keys[] = {
     {"numerics", "meetings_per_step", K_DOUBLE, OFF(meetings_per_step), 0, 1, 0, 1, 0,
      "stokes scheme: new neighbours a bead meets per step while it touches another, at the "
      "cavity's largest shear rate ((8/pi) phi_v^2 gamma dt); dt is the smallest of the bounds; "
-     "0 = this bound off (0.007)"},
+     "0 = this bound off (0.01)"},
     {"numerics", "sort_every", K_UINT, OFF(sort_every), 0, 1, 0, 1000000, 0,
      "the bead arrays are put in the order of the cell list every this many pair-list rebuilds, "
      "so that neighbours in space are neighbours in memory (the order of the contacts' visits "

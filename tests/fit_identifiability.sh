@@ -36,6 +36,8 @@ sheet() {
     extra=""
     append=""
     for kv in "$@"; do extra="$extra --set $kv"; done
+    pooled="seed 1001"
+    [ "$nseeds" -gt 1 ] && pooled="seeds 1001-$((1000 + nseeds)) pooled"
     for rate in 5 20; do
         # shellcheck disable=SC2086
         "$moldseg" run "$src/fixtures/scenes/plaque_${rate}cm3s.ini" $sets $extra \
@@ -44,7 +46,7 @@ sheet() {
         # shellcheck disable=SC2086
         "$gen" --out "$out" $append --from "$tmp/truth_$rate.json" --scatter 0.3 \
             --specimens 3 --seed $((gseed + rate)) --mixture 25wt%-250um --rate "$rate"
-        echo "# the rows above: GENERATED (not measured): moldseg run $(basename "$campaign")'s case $rate cm3/s at $* with seed 1001 ($nseeds seeds pooled), then tools/gen_burnoff --scatter 0.3 --specimens 3 --seed $((gseed + rate))" >> "$out"
+        echo "# the rows above: GENERATED (not measured): moldseg run $(basename "$campaign")'s case $rate cm3/s at $* with $pooled, then tools/gen_burnoff --scatter 0.3 --specimens 3 --seed $((gseed + rate))" >> "$out"
         append=--append
     done
 }
@@ -118,9 +120,9 @@ PY
 # the held-out RMSEs within two standard errors of a difference of two
 # RMSEs over the N held-out quarters, 2 s / sqrt(N), s the fit's own error
 # of a quarter (interval_sigma_wt_percent; an RMSE over N quarters of error
-# s has a standard error of about s / sqrt(2 N), and the two share the
-# sheet, so this errs on the safe side): each case's prediction is one run
-# of a chaotic DEM. (The test had 25 % of each other; on the draws of
+# s has a standard error of about s / sqrt(2 N); the two share the sheet,
+# so their difference varies less than that and the bound is generous):
+# each case's prediction is one run of a chaotic DEM. (The test had 25 % of each other; on the draws of
 # 2026-12-25, first seeds 11, 12 and 13, the two differed by 0.26, 0.07
 # and 0.21 wt% with s 0.89, 0.81 and 0.67, so that 25 % failed two of
 # three; the search's runs by its bounds, where a refit gone wrong would

@@ -195,7 +195,8 @@ sheet "$tmp/two.csv" 27000 6 numerics.tearout_hold_c=2 numerics.theta_shear_rate
 # on that draw. On the draw after the sweeps' new pairs were swept
 # (2026-12-25) six did not: against a sheet from one run (seed 1001 alone)
 # the fit came out 0.13 in [0.10, 0.81], truth 2 outside, and with first
-# seeds 12 and 13 (and 10 seeds) not identified; the sheet's one run
+# seeds 12 and 13 not identified (ten seeds: not identified with 11,
+# 0.75 in [0.10, 6.46] with 12); the sheet's one run
 # carries the model's own noise of a quarter, which the fit then chases.
 # With the sheet pooled over six seeds all three draws hold both truths:
 # 1.85 / 1.87 / 1.83 in about [1.25, 2.75], theta 402 / 382 / 380 in about

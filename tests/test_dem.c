@@ -890,9 +890,6 @@ static ms_fields *steady_case(const struct tu_field *f, struct ms_scene *sc)
     return tu_make_fields(f, MS_INTERP_LINEAR);
 }
 
-/* A bead leaving the gate goes to the cavity layer that carries the same
- * share of the flow: z_c = z_g (H/2 - s_0) / (H_g / 2); here, without a
- * frozen layer and with H = 2 H_g, z_c = 2 z_g. */
 /* One bead and no insertion in the steady case, contacts off. */
 static ms_sim *one_gate_bead(struct tu_field *f, struct ms_scene *sc, ms_fields **fields,
                              double x, double z)
@@ -947,6 +944,9 @@ static void inlet_spot_is_tested_at_entry(void **state)
     ms_fields_free(fields);
 }
 
+/* A bead leaving the gate goes to the cavity layer that carries the same
+ * share of the flow: z_c = z_g (H/2 - s_0) / (H_g / 2); here, without a
+ * frozen layer and with H = 2 H_g, z_c = 2 z_g. */
 static void gate_exit_layer(void **state)
 {
     (void)state;

@@ -65,31 +65,81 @@ void ms_dem_beads_free(ms_sim *sim)
     }
 }
 
+/* The permutation of one array (job.a, elements of job.sz bytes) on the
+ * run's threads, each a share of the new indices: the gather into the
+ * scratch (permute_gather), then the copy back (permute_back), so that
+ * no share writes what the other's gather may still read. */
+struct permute_job {
+    ms_sim *sim;
+    char *a;
+    size_t sz;
+};
+
+static void permute_gather(void *ctx, unsigned t, unsigned n)
+{
+    const struct permute_job *job = ctx;
+    ms_sim *sim = job->sim;
+    size_t lo, hi, sz = job->sz;
+    if (!ms_dem_share_of_two(sim->n, t, n, &lo, &hi))
+        return;
+    const int32_t *order = sim->sorted;
+    const char *a = job->a;
+    char *buf = (char *)sim->scratch;
+    switch (sz) { /* the gather with the element size known */
+    case 8:
+        for (size_t i = lo; i < hi; i++)
+            memcpy(buf + 8 * i, a + 8 * (size_t)order[i], 8);
+        break;
+    case 4:
+        for (size_t i = lo; i < hi; i++)
+            memcpy(buf + 4 * i, a + 4 * (size_t)order[i], 4);
+        break;
+    default:
+        for (size_t i = lo; i < hi; i++)
+            memcpy(buf + sz * i, a + sz * (size_t)order[i], sz);
+        break;
+    }
+}
+
+static void permute_back(void *ctx, unsigned t, unsigned n)
+{
+    const struct permute_job *job = ctx;
+    ms_sim *sim = job->sim;
+    size_t lo, hi, sz = job->sz;
+    if (ms_dem_share_of_two(sim->n, t, n, &lo, &hi) && hi > lo)
+        memcpy(job->a + sz * lo, (char *)sim->scratch + sz * lo, sz * (hi - lo));
+}
+
+/* at[id[i]] = i for a share of the beads. */
+static void permute_numbers(void *ctx, unsigned t, unsigned n)
+{
+    const struct permute_job *job = ctx;
+    ms_sim *sim = job->sim;
+    size_t lo, hi;
+    if (ms_dem_share_of_two(sim->n, t, n, &lo, &hi))
+        for (size_t i = lo; i < hi; i++)
+            sim->at[sim->id[i]] = (uint32_t)i;
+}
+
+static void permute_pass(ms_sim *sim, void (*fn)(void *, unsigned, unsigned),
+                         struct permute_job *job)
+{
+    if (ms_dem_split_threads(sim) > 1)
+        ms_pool_run(sim->pool, fn, job);
+    else
+        fn(job, 0, 1);
+}
+
 void ms_dem_beads_permute(ms_sim *sim)
 {
-    size_t n = sim->n;
-    const int32_t *order = sim->sorted;
-    char *buf = (char *)sim->scratch;
+    struct permute_job job = {.sim = sim};
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++) {
         if (!table[k].name && table[k].offset != offsetof(struct ms_sim, zwall))
             continue;
-        char *a = *ms_dem_bead_ptr(sim, &table[k]);
-        size_t sz = table[k].size; /* at most 8: scratch holds 8 bytes a bead (test bead_table) */
-        switch (sz) { /* the gather with the element size known */
-        case 8:
-            for (size_t i = 0; i < n; i++)
-                memcpy(buf + 8 * i, a + 8 * (size_t)order[i], 8);
-            break;
-        case 4:
-            for (size_t i = 0; i < n; i++)
-                memcpy(buf + 4 * i, a + 4 * (size_t)order[i], 4);
-            break;
-        default:
-            for (size_t i = 0; i < n; i++)
-                memcpy(buf + sz * i, a + sz * (size_t)order[i], sz);
-            break;
-        }
-        memcpy(a, buf, n * sz);
+        job.a = *ms_dem_bead_ptr(sim, &table[k]);
+        job.sz = table[k].size; /* at most 8: scratch holds 8 bytes a bead (test bead_table) */
+        permute_pass(sim, permute_gather, &job);
+        permute_pass(sim, permute_back, &job);
     }
     /* rank[i]: the new index of the bead at old index i */
     for (size_t k = 0; k < sim->njumped; k++)
@@ -98,6 +148,5 @@ void ms_dem_beads_permute(ms_sim *sim)
         sim->bad_a = (int32_t)sim->rank[sim->bad_a];
         sim->bad_b = (int32_t)sim->rank[sim->bad_b];
     }
-    for (size_t i = 0; i < n; i++)
-        sim->at[sim->id[i]] = (uint32_t)i;
+    permute_pass(sim, permute_numbers, &job);
 }

@@ -232,19 +232,36 @@ int ms_dem_pairs_add_around(ms_sim *sim, size_t i)
  * itself is made from it: the same head, next and stamps as that).
  * Only the cells of the columns cx_min .. cx_max + 1 get a cell_start
  * (the half stencil of a bead in column cx reaches columns cx and
- * cx + 1 only); the counts are zero between rebuilds: the placing takes
- * each back to zero.
+ * cx + 1 only); the counts are zero between rebuilds.
  *
- * On the run's threads, with two shares of the beads at most (lo .. hi -
- * 1, in bead order) and their own counts (cell_count for share 0,
- * share_count[1] for share 1): the cells and counts, then on one thread
- * the starts and the placing, then the chains. Share 1's beads (the
- * higher indices) take the bottom of each cell's range, share 0's the
- * top, so that any split gives the one order above; each places from its
- * end of the range and so takes its counts back to zero. */
+ * On the run's threads, two shares at most, in four passes:
+ * - sort_cells: share t of the beads (lo .. hi - 1, in bead order) gets
+ *   its cells and reference positions, counted into its own counts
+ *   (cell_count for share 0, share_count[1] for share 1);
+ * - sort_sums: the cells c0 .. c1 - 1 cut into SORT_BLOCKS blocks, share
+ *   t of the blocks summed (both shares' counts);
+ * - sort_place: the blocks cut where the beads are halved (their sums),
+ *   each share writes the starts of its blocks' cells and places their
+ *   beads, scanning every bead from the last: its cells' ranges are its
+ *   own part of `sorted`, and a cell's beads go in descending index from
+ *   its start whoever places them;
+ * - sort_chains: share t of the sorted beads, the chains, ranks and
+ *   candidate slots; then each share's counts back to zero, by the
+ *   thread that counted them (the lines of a count array stay in one
+ *   core's cache).
+ * The order does not depend on the split (one thread runs the same
+ * passes whole). The placing was on one thread until 2026-12-25
+ * (docs/performance.md): it and the starts took about 4 % of a
+ * two-thread run's wall time on an 8 mm strip. */
+#define SORT_BLOCKS 128
+
 struct sort_job {
     ms_sim *sim;
     size_t cxmin[2], cxmax[2];
+    size_t c0, c1;                    /* the cells given a start */
+    uint32_t bsum[SORT_BLOCKS];       /* beads in block j's cells (sort_sums) */
+    uint32_t boff[SORT_BLOCKS + 1];   /* the start of block j's first cell */
+    size_t cut[3];                    /* share t of the placing: blocks cut[t] .. cut[t + 1] - 1 */
 };
 
 static uint32_t *share_counts(ms_sim *sim, unsigned t)
@@ -252,6 +269,11 @@ static uint32_t *share_counts(ms_sim *sim, unsigned t)
     return t == 0 ? sim->cell_count : sim->share_count[t];
 }
 
+/* The first cell of block j of the cells c0 .. c1 - 1. */
+static inline size_t sort_block_cell(const struct sort_job *job, size_t j)
+{
+    return job->c0 + (job->c1 - job->c0) * j / SORT_BLOCKS;
+}
 
 /* Share t: the beads' cells and the reference positions; their counts. */
 static void sort_cells(void *ctx, unsigned t, unsigned n)
@@ -283,34 +305,64 @@ static void sort_cells(void *ctx, unsigned t, unsigned n)
     job->cxmax[t] = cxmax;
 }
 
-/* Share t: its beads into their cells' ranges, a cell's beads in
- * descending index from its start. Share 0 (the lower indices) fills the
- * top of a cell's range, upwards from its part's bottom, taking its beads
- * from the last; share 1 the bottom, downwards from its part's top,
- * taking its beads from the first. */
+/* Share t of the blocks: their sums of both shares' counts. */
+static void sort_sums(void *ctx, unsigned t, unsigned n)
+{
+    struct sort_job *job = ctx;
+    ms_sim *sim = job->sim;
+    size_t jlo, jhi;
+    if (!ms_dem_share_of_two(SORT_BLOCKS, t, n, &jlo, &jhi))
+        return;
+    const uint32_t *count = sim->cell_count, *count1 = n > 1 ? sim->share_count[1] : NULL;
+    for (size_t j = jlo; j < jhi; j++) {
+        uint32_t sum = 0;
+        size_t ce = sort_block_cell(job, j + 1);
+        for (size_t c = sort_block_cell(job, j); c < ce; c++)
+            sum += count[c] + (count1 ? count1[c] : 0);
+        job->bsum[j] = sum;
+    }
+}
+
+/* Share t of the placing: the starts of its blocks' cells, then their
+ * beads into their ranges, from the last bead down, each at its cell's
+ * start, which then moves on (so that after the placing start[c] is the
+ * start of cell c + 1, and the starts are moved back by one cell). */
 static void sort_place(void *ctx, unsigned t, unsigned n)
 {
     struct sort_job *job = ctx;
     ms_sim *sim = job->sim;
-    size_t lo, hi;
-    if (!ms_dem_share_of_two(sim->n, t, n, &lo, &hi))
+    if (t >= 2 || job->cut[t] == job->cut[t + 1])
         return;
-    const uint32_t *start = sim->cell_start;
-    uint32_t *count = share_counts(sim, t);
-    if (t == 0) {
-        for (size_t i = hi; i-- > lo;) {
-            size_t c = sim->cell[i];
-            sim->sorted[start[c + 1] - count[c]--] = (int32_t)i;
+    uint32_t *start = sim->cell_start;
+    const uint32_t *count = sim->cell_count, *count1 = n > 1 ? sim->share_count[1] : NULL;
+    size_t clo = sort_block_cell(job, job->cut[t]), chi = sort_block_cell(job, job->cut[t + 1]);
+    uint32_t first = job->boff[job->cut[t]], sum = first;
+    if (count1)
+        for (size_t c = clo; c < chi; c++) {
+            start[c] = sum;
+            sum += count[c] + count1[c];
         }
-    } else {
-        for (size_t i = lo; i < hi; i++) {
-            size_t c = sim->cell[i];
-            sim->sorted[start[c] + --count[c]] = (int32_t)i;
+    else
+        for (size_t c = clo; c < chi; c++) {
+            start[c] = sum;
+            sum += count[c];
         }
+    const uint32_t *cell = sim->cell;
+    int32_t *sorted = sim->sorted;
+    size_t span = chi - clo;
+    for (size_t i = sim->n; i-- > 0;) {
+        size_t c = cell[i];
+        if (c - clo < span) /* (unsigned: c in clo .. chi - 1) */
+            sorted[start[c]++] = (int32_t)i;
     }
+    for (size_t c = chi - 1; c > clo; c--)
+        start[c] = start[c - 1];
+    start[clo] = first;
 }
 
-/* Share t of the sorted beads: the chains, ranks and candidate slots. */
+/* Share t of the sorted beads: the chains, ranks and candidate slots;
+ * then share t's counts back to zero (each share's beads, as sort_cells
+ * counted them). */
 static void sort_chains(void *ctx, unsigned t, unsigned n)
 {
     struct sort_job *job = ctx;
@@ -332,6 +384,21 @@ static void sort_chains(void *ctx, unsigned t, unsigned n)
         sim->cand_i[k] = (int32_t)i;
         sim->cand_frozen[k] = sim->state[i] == MS_P_FROZEN;
     }
+    if (ms_dem_share_of_two(sim->n, t, n, &lo, &hi)) {
+        uint32_t *count = share_counts(sim, t);
+        for (size_t i = lo; i < hi; i++)
+            count[sim->cell[i]] = 0;
+    }
+}
+
+/* fn on the pool's threads, or whole on this one. */
+static void sort_pass(ms_sim *sim, unsigned nt, void (*fn)(void *, unsigned, unsigned),
+                      struct sort_job *job)
+{
+    if (nt > 1)
+        ms_pool_run(sim->pool, fn, job);
+    else
+        fn(job, 0, 1);
 }
 
 static void cells_sort(ms_sim *sim)
@@ -339,10 +406,7 @@ static void cells_sort(ms_sim *sim)
     size_t n = sim->n, col = sim->ncy * sim->ncz;
     struct sort_job job = {.sim = sim};
     unsigned nt = ms_dem_split_threads(sim), S = nt < 2 ? nt : 2;
-    if (nt > 1)
-        ms_pool_run(sim->pool, sort_cells, &job);
-    else
-        sort_cells(&job, 0, 1);
+    sort_pass(sim, nt, sort_cells, &job);
     if (n == 0)
         return;
     size_t cxmin = sim->ncx, cxmax = 0;
@@ -350,29 +414,23 @@ static void cells_sort(ms_sim *sim)
         cxmin = job.cxmin[t] < cxmin ? job.cxmin[t] : cxmin;
         cxmax = job.cxmax[t] > cxmax ? job.cxmax[t] : cxmax;
     }
-    size_t c0 = cxmin * col, c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
-    uint32_t *start = sim->cell_start, sum = 0;
-    const uint32_t *count = sim->cell_count, *count1 = S > 1 ? sim->share_count[1] : NULL;
-    if (count1) {
-        for (size_t c = c0; c < c1; c++) {
-            start[c] = sum;
-            sum += count[c] + count1[c];
-        }
-    } else {
-        for (size_t c = c0; c < c1; c++) {
-            start[c] = sum;
-            sum += count[c];
-        }
+    job.c0 = cxmin * col;
+    job.c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
+    sort_pass(sim, nt, sort_sums, &job);
+    /* the blocks' starts, and the cut where the beads are halved */
+    job.cut[0] = 0;
+    job.cut[1] = job.cut[2] = SORT_BLOCKS;
+    uint32_t sum = 0;
+    for (size_t j = 0; j < SORT_BLOCKS; j++) {
+        job.boff[j] = sum;
+        if (S > 1 && job.cut[1] == SORT_BLOCKS && 2 * (size_t)sum >= n)
+            job.cut[1] = j;
+        sum += job.bsum[j];
     }
-    start[c1] = sum;
-    /* the placing on one thread: two threads writing beside each other in
-     * `sorted` cost more than they gain */
-    for (unsigned t = 0; t < S; t++)
-        sort_place(&job, t, S);
-    if (nt > 1)
-        ms_pool_run(sim->pool, sort_chains, &job);
-    else
-        sort_chains(&job, 0, 1);
+    job.boff[SORT_BLOCKS] = sum;
+    sim->cell_start[job.c1] = sum;
+    sort_pass(sim, nt, sort_place, &job);
+    sort_pass(sim, nt, sort_chains, &job);
 }
 
 /* Rebuild cells and pairs from the current positions.
@@ -643,8 +701,17 @@ int ms_dem_pairs_rebuild(ms_sim *sim)
  * old pairs die with the generation bump. */
 int ms_dem_pairs_refresh_moved(ms_sim *sim)
 {
-    for (size_t i = 0; i < sim->n; i++) {
-        if (!sim->moved[i])
+    const unsigned char *moved = sim->moved;
+    size_t n = sim->n;
+    for (size_t i = 0; i < n; i++) {
+        /* (eight flags at a time past those none is set of: a step's
+         * moved beads are a few of many) */
+        uint64_t word;
+        while (i + 8 <= n && (memcpy(&word, moved + i, 8), word == 0))
+            i += 8;
+        if (i >= n)
+            break;
+        if (!moved[i])
             continue;
         sim->moved[i] = 0;
         sim->gen[i]++;

@@ -702,6 +702,38 @@ void ms_dem_project_gate(ms_sim *sim, size_t ng)
  * of them in nearly every step). */
 #define FAR_PUSHED_SHARE 0.125
 
+/* The beads past half their skin marked moved, on the run's threads (a
+ * share of the beads each); their count. */
+struct far_job {
+    ms_sim *sim;
+    size_t far[2];
+};
+
+static void far_share(void *ctx, unsigned t, unsigned n)
+{
+    struct far_job *job = ctx;
+    ms_sim *sim = job->sim;
+    size_t lo, hi, far = 0;
+    if (!ms_dem_share_of_two(sim->n, t, n, &lo, &hi))
+        return;
+    for (size_t i = lo; i < hi; i++)
+        if (ms_dem_past_half_skin(sim, i)) {
+            sim->moved[i] = 1;
+            far++;
+        }
+    job->far[t] = far;
+}
+
+static size_t far_pushed(ms_sim *sim)
+{
+    struct far_job job = {.sim = sim};
+    if (ms_dem_split_threads(sim) > 1)
+        ms_pool_run(sim->pool, far_share, &job);
+    else
+        far_share(&job, 0, 1);
+    return job.far[0] + job.far[1];
+}
+
 int ms_dem_project(ms_sim *sim, double *mark)
 {
     int rc;
@@ -781,12 +813,7 @@ int ms_dem_project(ms_sim *sim, double *mark)
          * sweeps left (a bead pushed far by a crowd, such as the one
          * behind a bead held at the front, meets beads it had no pair
          * with: test stokes_list_holds_every_overlap). */
-        size_t far = 0;
-        for (size_t i = 0; i < sim->n; i++)
-            if (ms_dem_past_half_skin(sim, i)) {
-                sim->moved[i] = 1;
-                far++;
-            }
+        size_t far = far_pushed(sim);
         if (far > 0 || sim->rebuild) {
             ms_dem_lap(sim, MS_STAGE_CONTACTS, mark);
             if (sim->rebuild || far > (size_t)(FAR_PUSHED_SHARE * (double)sim->n)) {

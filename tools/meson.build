@@ -20,6 +20,11 @@ thermal_fill = executable('thermal_fill', 'thermal_fill.c', ms_commit_h,
 bench_bandwidth = executable('bench_bandwidth', 'bench_bandwidth.c',
   include_directories : [src_inc], install : false)
 
+# A cache line's round trip between two cores (docs/performance.md, the
+# second thread and the machine).
+bench_core_latency = executable('bench_core_latency', 'bench_core_latency.c',
+  include_directories : [src_inc], dependencies : [dependency('threads')], install : false)
+
 bench_import = executable('bench_import', 'bench_import.c',
   include_directories : [inc, src_inc, config_inc],
   dependencies : [moldseg_dep],

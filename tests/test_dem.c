@@ -1565,18 +1565,26 @@ static void gate_list_holds_its_substeps_pairs(void **state)
     ms_fields_free(fields);
 }
 
+/* ... on one thread and on two (beads above MS_DEM_SPLIT_MIN_BEADS, so
+ * that the sort's passes split: the cells' counts, starts, placing and
+ * chains of each share), the sort's counts zero again after it, the
+ * beads' order sorted (sort_every) or not. */
 static void rebuild_finds_the_brute_force_pairs(void **state)
 {
     (void)state;
     const double widths[] = {0.35e-3, 1.0e-3, 1.3e-3};
-    for (size_t w = 0; w < sizeof widths / sizeof widths[0]; w++) {
+    for (size_t run = 0; run < 2 * sizeof widths / sizeof widths[0]; run++) {
+        size_t w = run % 3;
+        unsigned threads = run < 3 ? 1 : 2;
         struct ms_scene sc;
         ms_fields *fields;
-        ms_sim *sim = hand_placed(&sc, widths[w], MS_DEFAULT_SORT_EVERY, &fields);
+        ms_sim *sim = hand_placed(&sc, widths[w], threads == 1 ? MS_DEFAULT_SORT_EVERY : 1,
+                                  &fields);
+        assert_int_equal(ms_sim_set_workers(sim, threads), MS_OK);
         assert_true(w == 0 ? sim->ncy == 1 : sim->ncy >= 3);
         const struct ms_plan *p = ms_sim_plan(sim);
         uint64_t r = 0x9E3779B97F4A7C15u + w;
-        size_t nb = 1500;
+        size_t nb = threads == 1 ? 1500 : 2 * MS_DEM_SPLIT_MIN_BEADS;
         for (size_t b = 0; b < nb; b++) {
             /* dense, across the gate exit and both periodic edges */
             double x = -0.3e-3 + next_u01(&r) * 1.6e-3;
@@ -1640,6 +1648,10 @@ static void rebuild_finds_the_brute_force_pairs(void **state)
             }
         }
         assert_int_equal(listed, n);
+        assert_true(threads == 1 || ms_dem_split_threads(sim) == 2);
+        for (size_t c = 0; c < ncell; c++) /* zero between rebuilds */
+            assert_true(sim->cell_count[c] == 0 &&
+                        (threads == 1 || sim->share_count[1][c] == 0));
         free(seen);
         ms_sim_free(sim);
         ms_fields_free(fields);

@@ -336,6 +336,8 @@ static void sort_place(void *ctx, unsigned t, unsigned n)
     uint32_t *start = sim->cell_start;
     const uint32_t *count = sim->cell_count, *count1 = n > 1 ? sim->share_count[1] : NULL;
     size_t clo = sort_block_cell(job, job->cut[t]), chi = sort_block_cell(job, job->cut[t + 1]);
+    if (clo >= chi) /* (blocks without cells: fewer cells than blocks) */
+        return;
     uint32_t first = job->boff[job->cut[t]], sum = first;
     if (count1)
         for (size_t c = clo; c < chi; c++) {

@@ -207,6 +207,37 @@ campaign_with "$tmp/two.csv" | sed "s/^seeds = 1$/seeds = 6/" > "$tmp/two.ini"
     --csv "$tmp/two_evaluations.csv" > "$tmp/two.txt"
 check "$tmp/two.json" numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300 || fail=1
 
+# 2b. the same fit against the sheet from one run (seed 1001 alone, above):
+# the search's best lies by the truths (2.22, 252 on the draw of
+# 2026-12-25), but the surfaces fitted around it put their minimum beyond
+# the runs they were fitted to, twice, and until 2026-12-25 the fit
+# reported that extrapolation as identified (0.13 in [0.10, 0.81], truth 2
+# outside, its own run at 1.16 wt% against the search's best 0.61). A fit
+# must now be identified with both truths inside, or not identified with
+# its reason and the search's best point (the least RMSE of its runs).
+sheet "$tmp/two1.csv" 27000 1 numerics.tearout_hold_c=2 numerics.theta_shear_rate_1_s=300
+campaign_with "$tmp/two1.csv" | sed "s/^seeds = 1$/seeds = 6/" > "$tmp/two1.ini"
+"$moldseg" fit "$tmp/two1.ini" --param numerics.tearout_hold_c=0.1:10 \
+    --param numerics.theta_shear_rate_1_s=30:3000 --jobs 2 --quiet --json "$tmp/two1.json" \
+    --csv "$tmp/two1_evaluations.csv" > "$tmp/two1.txt"
+python3 - "$tmp/two1.json" "$tmp/two1_evaluations.csv" <<'PY' || fail=1
+import csv, json, sys
+r = json.load(open(sys.argv[1]))
+runs = [float(x["rmse_wt_percent"]) for x in csv.DictReader(open(sys.argv[2]))  # (6 decimals)
+        if x["phase"] == "search"]
+truth = {"numerics.tearout_hold_c": 2.0, "numerics.theta_shear_rate_1_s": 300.0}
+if r["identified"]:
+    ok = all(p["low"] <= truth[p["key"]] <= p["high"] for p in r["parameters"])
+    what = "identified, the truths %s" % ("inside" if ok else "OUTSIDE")
+else:
+    ok = bool(r["not_identified_because"]) and abs(r["rmse_wt_percent"] - min(runs)) < 1e-5
+    what = "not identified (%s), at the search's best %.4f wt%% (least of its runs %.4f)" % (
+        r["not_identified_because"], r["rmse_wt_percent"], min(runs))
+print("%s: one-run sheet: %s; %s" % ("ok" if ok else "FAIL", what, ", ".join(
+    "%s = %.4g" % (p["key"], p["value"]) for p in r["parameters"])))
+sys.exit(not ok)
+PY
+
 # 3. refused before any run, exit 2, nothing written
 refuse() {
     what="$1"

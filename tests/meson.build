@@ -138,7 +138,7 @@ test('faults-numbers', find_program('faults_numbers.sh'),
 # fixtures/campaigns/fit_small.ini (sheets generated at known values of one
 # and of two keys, fitted back within their 95 % intervals), leave-one-out,
 # Ctrl-C, and what a fit refuses before any run (tests/fit_identifiability.sh;
-# about 20 s of CPU).
+# about 2 minutes of CPU in a release build).
 test('fit', find_program('fit_identifiability.sh'),
   args : [moldseg_exe.full_path(), gen_burnoff.full_path(), meson.project_source_root()],
   env : ['LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan_plplot.supp'],

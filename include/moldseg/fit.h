@@ -36,8 +36,11 @@
  * (then run once for the table), the covariance is 2 s^2 H^-1 with H the
  * surface's Hessian, the interval +- z times its root on the diagonal (in
  * t, so asymmetric in x on a log scale: the profile of the quadratic
- * surface), the correlations from it. Where H is not positive definite
- * the parameters are not identified and their intervals are the bounds.
+ * surface), the correlations from it. Where H is not positive definite,
+ * or the surface's minimum lies beyond the evaluations it was fitted to
+ * (2.5 h) after the design has moved there once, the parameters are not
+ * identified: their intervals are the bounds, their values the search's
+ * best point.
  *
  * Leave one out (--holdout loo, MS_FIT_LOO_SURFACE): every evaluation of
  * the whole campaign keeps each case's sum of squares, so the sum over
@@ -142,7 +145,8 @@ struct ms_fit_result {
     size_t nparams;
     struct ms_fit_param params[MS_FIT_MAX_PARAMS];
     double value[MS_FIT_MAX_PARAMS], low[MS_FIT_MAX_PARAMS], high[MS_FIT_MAX_PARAMS];
-    int identified;                 /* 0: the intervals are the bounds (H not positive definite) */
+    int identified;                 /* 0: the intervals are the bounds (not_identified_because) */
+    const char *not_identified_because; /* NULL when identified */
     const char *interval_method;    /* "surface" (the quadratic response surface) */
     double correlation[MS_FIT_MAX_PARAMS][MS_FIT_MAX_PARAMS]; /* NAN with one parameter */
     double rmse_wt_percent;         /* in-sample, at value */

@@ -474,6 +474,11 @@ static int design(struct fitter *f, const double *tc, const double *h)
     return f->rc;
 }
 
+/* How far from its centre, in design steps h, a surface is fitted to the
+ * evaluations, and trusted (our choice: the design's points lie within
+ * 2 h; the evaluations of the search near them within this). */
+#define SURFACE_REACH 2.5
+
 /* The quadratic response surface of S around tc (design() above) from
  * every evaluation of the whole campaign within 2.5 h of tc: S of all the
  * cases (leave < 0), or of all but case `leave` (leave one out, fit.h).
@@ -498,7 +503,7 @@ static int surface_fit(struct fitter *f, const double *tc, const double *h, long
         int near = 1;
         for (size_t i = 0; i < p; i++) {
             d[n * p + i] = t_of_x(&r->params[i], e->x[i]) - tc[i];
-            near &= fabs(d[n * p + i]) <= 2.5 * h[i] + 1e-12;
+            near &= fabs(d[n * p + i]) <= SURFACE_REACH * h[i] + 1e-12;
         }
         if (!near)
             continue;
@@ -533,6 +538,7 @@ static int intervals(struct fitter *f)
     for (size_t i = 0; i < p; i++)
         h[i] = 0.1;
     r->interval_method = "surface";
+    r->not_identified_because = NULL;
     gsl_matrix *m = gsl_matrix_alloc(p, p);
     gsl_vector *gv = gsl_vector_alloc(p), *st = gsl_vector_alloc(p);
     if (!m || !gv || !st)
@@ -549,12 +555,20 @@ static int intervals(struct fitter *f)
         ok = gsl_linalg_cholesky_decomp1(m) == GSL_SUCCESS &&
              gsl_linalg_cholesky_solve(m, gv, st) == GSL_SUCCESS &&
              gsl_linalg_cholesky_invert(m) == GSL_SUCCESS;
-        if (!ok)
+        if (!ok) {
+            r->not_identified_because = "the surface is not positive definite";
             break;
-        /* the minimum -H^-1 g, no further than the design reaches */
+        }
+        /* the minimum -H^-1 g, no further than the design reaches; one
+         * beyond the points the surface was fitted to (2.5 h, as the
+         * leave-one-out surfaces' rule) is not the surface's to give: the
+         * design moves there once (the next pass), and a second time the
+         * fit is not identified */
         double d[MS_FIT_MAX_PARAMS];
+        int beyond = 0;
         for (size_t i = 0; i < p; i++) {
             d[i] = -gsl_vector_get(st, i);
+            beyond |= fabs(d[i]) > SURFACE_REACH * h[i] + 1e-12;
             d[i] = fmax(-2 * h[i], fmin(2 * h[i], d[i]));
             ts[i] = fmin(1.0, fmax(0.0, tc[i] + d[i]));
             d[i] = ts[i] - tc[i];
@@ -569,7 +583,7 @@ static int intervals(struct fitter *f)
         double resid = r->quarters > p ? Ss / (double)(r->quarters - p) : 0;
         r->sigma_from = resid > f->meas_s2 ? "residuals" : "measurements";
         s2 = fmax(resid, f->meas_s2);
-        int again = 0;
+        int again = beyond;
         for (size_t i = 0; i < p; i++) {
             sd[i] = sqrt(2 * s2 * gsl_matrix_get(m, i, i));
             if (!(sd[i] > h[i] / 3 && sd[i] < 3 * h[i]))
@@ -577,6 +591,12 @@ static int intervals(struct fitter *f)
         }
         memcpy(f->stc, tc, sizeof tc);
         memcpy(f->sh, h, sizeof h);
+        if (beyond && pass == 1) {
+            ok = 0;
+            r->not_identified_because = "the surface's minimum lies beyond the runs it was "
+                                        "fitted to, twice";
+            break;
+        }
         if (!again || pass == 1)
             break;
         for (size_t i = 0; i < p; i++) {
@@ -732,7 +752,7 @@ static int loo_surface(struct fitter *f, size_t k, double *t)
     if (!ms_quadratic_box_min(p, H, g, lo, hi, d))
         return 0;
     for (size_t i = 0; i < p; i++) {
-        if (fabs(d[i]) > 2.5 * f->sh[i] + 1e-12)
+        if (fabs(d[i]) > SURFACE_REACH * f->sh[i] + 1e-12)
             return 0;
         t[i] = f->stc[i] + d[i];
     }

@@ -60,6 +60,10 @@ int ms_fit_write_json(const struct ms_fit_result *r, const struct ms_sweep *s, c
     }
     json_object_object_add(root, "parameters", ps);
     json_object_object_add(root, "identified", json_object_new_boolean(r->identified));
+    json_object_object_add(root, "not_identified_because",
+                           r->not_identified_because
+                               ? json_object_new_string(r->not_identified_because)
+                               : NULL);
     json_object_object_add(root, "interval_method", json_object_new_string(r->interval_method));
     json_object_object_add(root, "interval_level", json_object_new_double(0.95));
     json_object_object_add(root, "interval_sigma_wt_percent", ms_json_number_or_null(r->sigma_wt_percent));
@@ -142,9 +146,15 @@ void ms_fit_print(const struct ms_fit_result *r, FILE *out)
     for (size_t i = 0; i < r->nparams; i++)
         fprintf(out, "%-32s %12.5g %12.5g %12.5g   %g:%g\n", r->params[i].key, r->value[i],
                 r->low[i], r->high[i], r->params[i].lo, r->params[i].hi);
-    fprintf(out, "interval (95 %%): %s, %s, at RMSE %.4f wt%% (a quarter's error %.4f wt%%, from the %s)\n",
-            r->interval_method, r->identified ? "identified" : "NOT identified: the bounds",
-            r->rmse_edge_wt_percent, r->sigma_wt_percent, r->sigma_from);
+    if (r->identified)
+        fprintf(out, "interval (95 %%): %s, identified, at RMSE %.4f wt%% (a quarter's error %.4f "
+                     "wt%%, from the %s)\n",
+                r->interval_method, r->rmse_edge_wt_percent, r->sigma_wt_percent, r->sigma_from);
+    else
+        fprintf(out, "interval (95 %%): %s, NOT identified (%s): the bounds, the search's best "
+                     "point\n",
+                r->interval_method,
+                r->not_identified_because ? r->not_identified_because : "no surface");
     if (r->nparams > 1 && r->identified)
         for (size_t i = 0; i < r->nparams; i++)
             for (size_t j = i + 1; j < r->nparams; j++)

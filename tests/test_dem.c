@@ -1565,10 +1565,11 @@ static void gate_list_holds_its_substeps_pairs(void **state)
     ms_fields_free(fields);
 }
 
-/* ... on one thread and on two (beads above MS_DEM_SPLIT_MIN_BEADS, so
- * that the sort's passes split: the cells' counts, starts, placing and
- * chains of each share), the sort's counts zero again after it, the
- * beads' order sorted (sort_every) or not. */
+/* The rebuild against the brute-force search (the comment above
+ * next_u01), on one thread and on two (beads above
+ * MS_DEM_SPLIT_MIN_BEADS, so that the cell sort's passes split: each
+ * share's counts, starts, placing and chains); the sort's counts zero
+ * again after it. */
 static void rebuild_finds_the_brute_force_pairs(void **state)
 {
     (void)state;

@@ -1,6 +1,6 @@
 /* moldseg tools — how long a cache line takes between two cores, for the
- * second thread of a flow run (docs/performance.md, "The second thread
- * and the machine"): two threads, pinned to cores A and B (default 0 and
+ * second thread of a flow run (docs/performance.md, "the cell sort and
+ * the bead permutation on both threads"): two threads, pinned to cores A and B (default 0 and
  * 1), pass a counter back and forth in one 64-byte line, each waiting for
  * the other's increment; the round trip (two hand-overs) in ns, median of
  * five rounds of 10^6 round trips each. A flow run's passes on two

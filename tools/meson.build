@@ -20,8 +20,8 @@ thermal_fill = executable('thermal_fill', 'thermal_fill.c', ms_commit_h,
 bench_bandwidth = executable('bench_bandwidth', 'bench_bandwidth.c',
   include_directories : [src_inc], install : false)
 
-# A cache line's round trip between two cores (docs/performance.md, the
-# second thread and the machine).
+# A cache line's round trip between two cores (docs/performance.md: what
+# a second thread's hand-overs cost on the machine of the day).
 bench_core_latency = executable('bench_core_latency', 'bench_core_latency.c',
   include_directories : [src_inc], dependencies : [dependency('threads')], install : false)
 

@@ -37,8 +37,9 @@
  * surface's Hessian, the interval +- z times its root on the diagonal (in
  * t, so asymmetric in x on a log scale: the profile of the quadratic
  * surface), the correlations from it. Where H is not positive definite,
- * or the surface's minimum lies beyond the evaluations it was fitted to
- * (2.5 h) after the design has moved there once, the parameters are not
+ * or the surface's least within the bounds lies beyond the evaluations
+ * it was fitted to (2.5 h) both before and after the design has moved
+ * towards it, the parameters are not
  * identified: their intervals are the bounds, their values the search's
  * best point.
  *

@@ -543,7 +543,7 @@ static int intervals(struct fitter *f)
     gsl_vector *gv = gsl_vector_alloc(p), *st = gsl_vector_alloc(p);
     if (!m || !gv || !st)
         f->rc = ms_error(MS_ERR_NOMEM, "out of memory");
-    int ok = 0;
+    int ok = 0, beyond_before = 0;
     for (int pass = 0; pass < 2 && !f->rc; pass++) {
         if (design(f, tc, h) || (f->rc = surface_fit(f, tc, h, -1, H, g, &c0)))
             break;
@@ -559,16 +559,22 @@ static int intervals(struct fitter *f)
             r->not_identified_because = "the surface is not positive definite";
             break;
         }
-        /* the minimum -H^-1 g, no further than the design reaches; one
-         * beyond the points the surface was fitted to (2.5 h, as the
-         * leave-one-out surfaces' rule) is not the surface's to give: the
-         * design moves there once (the next pass), and a second time the
-         * fit is not identified */
-        double d[MS_FIT_MAX_PARAMS];
-        int beyond = 0;
+        /* the minimum -H^-1 g, no further than the design reaches. Where
+         * the surface's least within the bounds lies beyond the points it
+         * was fitted to (SURFACE_REACH h: the leave-one-out surfaces'
+         * rule, loo_surface) it is not the surface's to give: the design
+         * moves towards it (the next pass), and if the next surface's
+         * least lies beyond its points too, the fit is not identified */
+        double d[MS_FIT_MAX_PARAMS], blo[MS_FIT_MAX_PARAMS], bhi[MS_FIT_MAX_PARAMS];
+        for (size_t i = 0; i < p; i++) {
+            blo[i] = -tc[i];
+            bhi[i] = 1.0 - tc[i];
+        }
+        int beyond = !ms_quadratic_box_min(p, H, g, blo, bhi, d);
+        for (size_t i = 0; i < p && !beyond; i++)
+            beyond = fabs(d[i]) > SURFACE_REACH * h[i] + 1e-12;
         for (size_t i = 0; i < p; i++) {
             d[i] = -gsl_vector_get(st, i);
-            beyond |= fabs(d[i]) > SURFACE_REACH * h[i] + 1e-12;
             d[i] = fmax(-2 * h[i], fmin(2 * h[i], d[i]));
             ts[i] = fmin(1.0, fmax(0.0, tc[i] + d[i]));
             d[i] = ts[i] - tc[i];
@@ -591,12 +597,13 @@ static int intervals(struct fitter *f)
         }
         memcpy(f->stc, tc, sizeof tc);
         memcpy(f->sh, h, sizeof h);
-        if (beyond && pass == 1) {
+        if (beyond && beyond_before) {
             ok = 0;
             r->not_identified_because = "the surface's minimum lies beyond the runs it was "
                                         "fitted to, twice";
             break;
         }
+        beyond_before = beyond;
         if (!again || pass == 1)
             break;
         for (size_t i = 0; i < p; i++) {

@@ -121,15 +121,6 @@ static void permute_numbers(void *ctx, unsigned t, unsigned n)
             sim->at[sim->id[i]] = (uint32_t)i;
 }
 
-static void permute_pass(ms_sim *sim, void (*fn)(void *, unsigned, unsigned),
-                         struct permute_job *job)
-{
-    if (ms_dem_split_threads(sim) > 1)
-        ms_pool_run(sim->pool, fn, job);
-    else
-        fn(job, 0, 1);
-}
-
 void ms_dem_beads_permute(ms_sim *sim)
 {
     struct permute_job job = {.sim = sim};
@@ -138,8 +129,8 @@ void ms_dem_beads_permute(ms_sim *sim)
             continue;
         job.a = *ms_dem_bead_ptr(sim, &table[k]);
         job.sz = table[k].size; /* at most 8: scratch holds 8 bytes a bead (test bead_table) */
-        permute_pass(sim, permute_gather, &job);
-        permute_pass(sim, permute_back, &job);
+        ms_dem_split_run(sim, permute_gather, &job);
+        ms_dem_split_run(sim, permute_back, &job);
     }
     /* rank[i]: the new index of the bead at old index i */
     for (size_t k = 0; k < sim->njumped; k++)
@@ -148,5 +139,5 @@ void ms_dem_beads_permute(ms_sim *sim)
         sim->bad_a = (int32_t)sim->rank[sim->bad_a];
         sim->bad_b = (int32_t)sim->rank[sim->bad_b];
     }
-    permute_pass(sim, permute_numbers, &job);
+    ms_dem_split_run(sim, permute_numbers, &job);
 }

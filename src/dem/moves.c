@@ -215,11 +215,7 @@ int ms_dem_integrate(ms_sim *sim, double dt)
     sim->chunks[nchunks].ndue = 0; /* the gate beads' (none unless gate_apart) */
     sim->chunks[nchunks].bad = SIZE_MAX;
     sim->chunks[nchunks].rebuild = 0;
-    unsigned nt = ms_dem_split_threads(sim);
-    if (nt > 1)
-        ms_pool_run(sim->pool, moves_thread, &job);
-    else
-        moves_thread(&job, 0, 1);
+    ms_dem_split_run(sim, moves_thread, &job);
     if (job.rc)
         return job.rc;
     /* the jumps in bead order: a jump looks for a free spot among the

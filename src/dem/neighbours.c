@@ -393,22 +393,12 @@ static void sort_chains(void *ctx, unsigned t, unsigned n)
     }
 }
 
-/* fn on the pool's threads, or whole on this one. */
-static void sort_pass(ms_sim *sim, unsigned nt, void (*fn)(void *, unsigned, unsigned),
-                      struct sort_job *job)
-{
-    if (nt > 1)
-        ms_pool_run(sim->pool, fn, job);
-    else
-        fn(job, 0, 1);
-}
-
 static void cells_sort(ms_sim *sim)
 {
     size_t n = sim->n, col = sim->ncy * sim->ncz;
     struct sort_job job = {.sim = sim};
     unsigned nt = ms_dem_split_threads(sim), S = nt < 2 ? nt : 2;
-    sort_pass(sim, nt, sort_cells, &job);
+    ms_dem_split_run(sim, sort_cells, &job);
     if (n == 0)
         return;
     size_t cxmin = sim->ncx, cxmax = 0;
@@ -418,7 +408,7 @@ static void cells_sort(ms_sim *sim)
     }
     job.c0 = cxmin * col;
     job.c1 = (cxmax + 2 < sim->ncx ? cxmax + 2 : sim->ncx) * col;
-    sort_pass(sim, nt, sort_sums, &job);
+    ms_dem_split_run(sim, sort_sums, &job);
     /* the blocks' starts, and the cut where the beads are halved */
     job.cut[0] = 0;
     job.cut[1] = job.cut[2] = SORT_BLOCKS;
@@ -431,8 +421,8 @@ static void cells_sort(ms_sim *sim)
     }
     job.boff[SORT_BLOCKS] = sum;
     sim->cell_start[job.c1] = sum;
-    sort_pass(sim, nt, sort_place, &job);
-    sort_pass(sim, nt, sort_chains, &job);
+    ms_dem_split_run(sim, sort_place, &job);
+    ms_dem_split_run(sim, sort_chains, &job);
 }
 
 /* Rebuild cells and pairs from the current positions.
@@ -763,9 +753,6 @@ static void blocks_thread(void *ctx, unsigned t, unsigned n)
 void ms_dem_run_blocks(ms_sim *sim, void (*fn)(ms_sim *sim, int b, void *ctx), void *ctx)
 {
     struct blocks_job job = {.sim = sim, .fn = fn, .ctx = ctx};
-    if (ms_dem_split_threads(sim) > 1)
-        ms_pool_run(sim->pool, blocks_thread, &job);
-    else
-        blocks_thread(&job, 0, 1);
+    ms_dem_split_run(sim, blocks_thread, &job);
 }
 

@@ -88,6 +88,14 @@ static void bead_thread(void *ctx, unsigned t, unsigned n)
     }
 }
 
+void ms_dem_split_run(ms_sim *sim, void (*fn)(void *ctx, unsigned t, unsigned n), void *ctx)
+{
+    if (ms_dem_split_threads(sim) > 1)
+        ms_pool_run(sim->pool, fn, ctx);
+    else
+        fn(ctx, 0, 1);
+}
+
 int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg),
                       const void *arg, struct ms_dem_bead_job *job)
 {

@@ -254,10 +254,7 @@ static void cap_check_share(void *ctx, unsigned t, unsigned n)
 void ms_dem_cap_overlaps(ms_sim *sim, double cap)
 {
     struct cap_check chk = {.sim = sim, .cap = cap};
-    if (ms_dem_split_threads(sim) > 1)
-        ms_pool_run(sim->pool, cap_check_share, &chk);
-    else
-        cap_check_share(&chk, 0, 1);
+    ms_dem_split_run(sim, cap_check_share, &chk);
     if (!chk.found[0] && !chk.found[1])
         return;
     for (int k = 0; k < CAP_SWEEPS; k++) {
@@ -727,11 +724,14 @@ static void far_share(void *ctx, unsigned t, unsigned n)
 static size_t far_pushed(ms_sim *sim)
 {
     struct far_job job = {.sim = sim};
-    if (ms_dem_split_threads(sim) > 1)
-        ms_pool_run(sim->pool, far_share, &job);
-    else
-        far_share(&job, 0, 1);
+    ms_dem_split_run(sim, far_share, &job);
     return job.far[0] + job.far[1];
+}
+
+/* The message of a sweep, a measure or the valid lists out of memory. */
+static int pairs_nomem(const ms_sim *sim)
+{
+    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs", sim->npairs);
 }
 
 int ms_dem_project(ms_sim *sim, double *mark)
@@ -771,8 +771,7 @@ int ms_dem_project(ms_sim *sim, double *mark)
                     sim, k == 0 ? MS_PROJECT_START : full ? MS_PROJECT_FIRST : MS_PROJECT_ACTIVE,
                     &touching);
                 if (worst < 0.0)
-                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                    sim->npairs);
+                    return pairs_nomem(sim);
             }
             if (k == 0) {
                 sim->ncontacts = touching;
@@ -788,8 +787,7 @@ int ms_dem_project(ms_sim *sim, double *mark)
                 }
                 measure = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
                 if (measure < 0.0)
-                    return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                    sim->npairs);
+                    return pairs_nomem(sim);
                 if (measure < MS_STOKES_OVERLAP_TOL) {
                     measured = 1;
                     k++;
@@ -827,12 +825,10 @@ int ms_dem_project(ms_sim *sim, double *mark)
             ms_dem_lap(sim, MS_STAGE_PAIRS, mark);
             ms_dem_blocks_split(sim);
             if (!ms_dem_valid_lists(sim))
-                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                sim->npairs);
+                return pairs_nomem(sim);
             measure = ms_dem_project_pairs(sim, MS_PROJECT_MEASURE, &touching);
             if (measure < 0.0)
-                return ms_error(MS_ERR_NOMEM, "DEM: out of memory for %zu contact pairs",
-                                sim->npairs);
+                return pairs_nomem(sim);
             measured = 1;
             if (measure >= MS_STOKES_OVERLAP_TOL && k < MS_STOKES_SWEEPS) {
                 full = 1;

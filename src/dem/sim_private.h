@@ -406,6 +406,9 @@ int ms_dem_take_chunk(_Atomic uint64_t *free, unsigned t, size_t *k);
  * Returns the first bead's error, whatever the split. */
 int ms_dem_over_beads(ms_sim *sim, int (*fn)(ms_sim *sim, struct ms_dem_share *sh, const void *arg),
                       const void *arg, struct ms_dem_bead_job *job);
+/* fn(ctx, t, n) on the run's threads (ms_pool_run), or fn(ctx, 0, 1) on
+ * this one where the run is not split (ms_dem_split_threads). */
+void ms_dem_split_run(ms_sim *sim, void (*fn)(void *ctx, unsigned t, unsigned n), void *ctx);
 /* Time since *mark goes to stage `st`; *mark moves on. */
 void ms_dem_lap(ms_sim *sim, int st, double *mark);
 /* MS_ERR_RUN: bead i `why` (went through a wall, ...) at this step. */

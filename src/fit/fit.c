@@ -523,6 +523,26 @@ static int surface_fit(struct fitter *f, const double *tc, const double *h, long
     return rc;
 }
 
+/* The least of the surface S(tc + d) = c0 + g.d + d.H.d / 2 within the
+ * bounds (tc + d in [0, 1]), into d: 1 where it lies within the points
+ * the surface was fitted to (SURFACE_REACH h of tc along each key), 0
+ * where it lies beyond them or H is not positive definite. */
+static int least_within_reach(size_t p, const double *H, const double *g, const double *tc,
+                              const double *h, double *d)
+{
+    double lo[MS_FIT_MAX_PARAMS] = {0}, hi[MS_FIT_MAX_PARAMS] = {0};
+    for (size_t i = 0; i < p; i++) {
+        lo[i] = -tc[i];
+        hi[i] = 1.0 - tc[i];
+    }
+    if (!ms_quadratic_box_min(p, H, g, lo, hi, d))
+        return 0;
+    for (size_t i = 0; i < p; i++)
+        if (fabs(d[i]) > SURFACE_REACH * h[i] + 1e-12)
+            return 0;
+    return 1;
+}
+
 /* The intervals from the response surface (fit.h): its minimum (within
  * the design's reach of the search's best point), covariance 2 s^2 H^-1;
  * the design's steps set again once at about one interval. Then one run at
@@ -561,18 +581,12 @@ static int intervals(struct fitter *f)
         }
         /* the minimum -H^-1 g, no further than the design reaches. Where
          * the surface's least within the bounds lies beyond the points it
-         * was fitted to (SURFACE_REACH h: the leave-one-out surfaces'
-         * rule, loo_surface) it is not the surface's to give: the design
+         * was fitted to (least_within_reach: the leave-one-out surfaces'
+         * rule too) it is not the surface's to give: the design
          * moves towards it (the next pass), and if the next surface's
          * least lies beyond its points too, the fit is not identified */
-        double d[MS_FIT_MAX_PARAMS], blo[MS_FIT_MAX_PARAMS], bhi[MS_FIT_MAX_PARAMS];
-        for (size_t i = 0; i < p; i++) {
-            blo[i] = -tc[i];
-            bhi[i] = 1.0 - tc[i];
-        }
-        int beyond = !ms_quadratic_box_min(p, H, g, blo, bhi, d);
-        for (size_t i = 0; i < p && !beyond; i++)
-            beyond = fabs(d[i]) > SURFACE_REACH * h[i] + 1e-12;
+        double d[MS_FIT_MAX_PARAMS], least[MS_FIT_MAX_PARAMS];
+        int beyond = !least_within_reach(p, H, g, tc, h, least);
         for (size_t i = 0; i < p; i++) {
             d[i] = -gsl_vector_get(st, i);
             d[i] = fmax(-2 * h[i], fmin(2 * h[i], d[i]));
@@ -743,26 +757,17 @@ static void search(struct fitter *f, const double *t0, double step)
 static int loo_surface(struct fitter *f, size_t k, double *t)
 {
     size_t p = f->p;
-    double H[MS_FIT_MAX_PARAMS * MS_FIT_MAX_PARAMS], g[MS_FIT_MAX_PARAMS], c0, lo[MS_FIT_MAX_PARAMS],
-        hi[MS_FIT_MAX_PARAMS], d[MS_FIT_MAX_PARAMS];
+    double H[MS_FIT_MAX_PARAMS * MS_FIT_MAX_PARAMS], g[MS_FIT_MAX_PARAMS], c0,
+        d[MS_FIT_MAX_PARAMS];
     if (!f->has_surface)
         return 0;
     int rc = surface_fit(f, f->stc, f->sh, (long)k, H, g, &c0);
     if (rc == MS_ERR_NOMEM)
         f->rc = rc;
-    if (rc)
+    if (rc || !least_within_reach(p, H, g, f->stc, f->sh, d))
         return 0;
-    for (size_t i = 0; i < p; i++) {
-        lo[i] = -f->stc[i];
-        hi[i] = 1.0 - f->stc[i];
-    }
-    if (!ms_quadratic_box_min(p, H, g, lo, hi, d))
-        return 0;
-    for (size_t i = 0; i < p; i++) {
-        if (fabs(d[i]) > SURFACE_REACH * f->sh[i] + 1e-12)
-            return 0;
+    for (size_t i = 0; i < p; i++)
         t[i] = f->stc[i] + d[i];
-    }
     return 1;
 }
 
